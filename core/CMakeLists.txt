@@ -1,0 +1,7 @@
+# The core library: no gRPC, no proto. One target per module.
+add_subdirectory(common)
+add_subdirectory(geometry)
+add_subdirectory(world)
+if(SCN_BUILD_TORCH)
+  add_subdirectory(model)
+endif()

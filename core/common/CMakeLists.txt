@@ -1,0 +1,8 @@
+add_library(scn_common
+  progress.cc
+  png_writer.cc
+)
+target_include_directories(scn_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(scn_common
+  PUBLIC absl::status absl::statusor absl::strings Eigen3::Eigen
+  PRIVATE scn_warnings PkgConfig::PNG)

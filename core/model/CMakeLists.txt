@@ -1,0 +1,1 @@
+# libtorch model: see the model module

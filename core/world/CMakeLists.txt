@@ -1,0 +1,14 @@
+add_library(scn_world
+  shapes.cc
+  object_source.cc
+  camera.cc
+  renderer.cc
+  collision.cc
+  scene.cc
+  queries.cc
+  pair_generator.cc
+  dataset.cc
+)
+target_link_libraries(scn_world
+  PUBLIC scn_geometry scn_common
+  PRIVATE scn_warnings fcl embree PkgConfig::ZSTD nlohmann_json::nlohmann_json Threads::Threads)

@@ -1,0 +1,18 @@
+include(GoogleTest)
+
+# scn_add_test(NAME SOURCES ... LIBS ...): one GoogleTest executable; its
+# tests are discovered at test time and run from the source tree so they can
+# reach tests/data and the shared assets next to the checkout.
+function(scn_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main scn_warnings)
+  target_compile_definitions(${name} PRIVATE
+    SCN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SCN_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_MODE PRE_TEST
+                       PROPERTIES TIMEOUT 600)
+endfunction()
+
+add_subdirectory(geometry)
+add_subdirectory(world)
