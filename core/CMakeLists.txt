@@ -2,6 +2,7 @@
 add_subdirectory(common)
 add_subdirectory(geometry)
 add_subdirectory(world)
+add_subdirectory(robot)
 if(SCN_BUILD_TORCH)
   add_subdirectory(model)
 endif()

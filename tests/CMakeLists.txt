@@ -16,3 +16,7 @@ endfunction()
 
 add_subdirectory(geometry)
 add_subdirectory(world)
+add_subdirectory(robot)
+if(SCN_BUILD_TORCH)
+  add_subdirectory(model)
+endif()

@@ -8,6 +8,7 @@ add_library(scn_world
   queries.cc
   pair_generator.cc
   dataset.cc
+  pictures.cc
 )
 target_link_libraries(scn_world
   PUBLIC scn_geometry scn_common

@@ -1,1 +1,87 @@
+#include "core/world/collision.h"
+
 #include <gtest/gtest.h>
+
+#include "core/geometry/pose.h"
+#include "core/world/shapes.h"
+
+namespace scn {
+namespace {
+
+Pose At(double x, double y, double z) {
+  Pose X = Pose::Identity();
+  X.translation() = Vec3(x, y, z);
+  return X;
+}
+
+class CollisionTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    cube_ = CollisionMesh::Create(MakeBoxMesh(Vec3(0.1, 0.1, 0.1)));
+    small_ = CollisionMesh::Create(MakeBoxMesh(Vec3(0.02, 0.02, 0.02)));
+    scene_.AddObject(cube_, At(0, 0, 0.05));  // resting on the table
+    scene_.SetTable(1.0, 1.6);
+  }
+  std::shared_ptr<const CollisionMesh> cube_, small_;
+  CollisionScene scene_;
+};
+
+TEST_F(CollisionTest, TouchingFacesCollide) {
+  // Small cube resting exactly on the big cube's top face.
+  EXPECT_TRUE(scene_.CollidesWithObjects(*small_, At(0, 0, 0.11)));
+  // Resting exactly on the table top.
+  EXPECT_TRUE(scene_.CollidesWithTable(*small_, At(0.3, 0.3, 0.01)));
+}
+
+TEST_F(CollisionTest, OneMillimetreApartIsFree) {
+  EXPECT_FALSE(scene_.Collides(*small_, At(0, 0, 0.111)));       // above the cube
+  EXPECT_FALSE(scene_.Collides(*small_, At(0.061, 0, 0.05)));    // beside the cube
+  EXPECT_FALSE(scene_.Collides(*small_, At(0.3, 0.3, 0.011)));   // above the table
+}
+
+TEST_F(CollisionTest, PenetrationCollides) {
+  EXPECT_TRUE(scene_.Collides(*small_, At(0.055, 0, 0.05)));
+  EXPECT_TRUE(scene_.Collides(*small_, At(0.3, 0.3, 0.005)));
+  // Rotated 45 degrees about z, corner poking into the cube's side.
+  Pose X = At(0.063, 0, 0.05);
+  X.linear() = AxisAngle(Vec3::UnitZ(), M_PI / 4);
+  EXPECT_TRUE(scene_.Collides(*small_, X));
+}
+
+TEST_F(CollisionTest, NestedMeshesCollide) {
+  // No triangles cross, but the small cube is inside the big one.
+  EXPECT_TRUE(scene_.CollidesWithObjects(*small_, At(0.01, -0.01, 0.05)));
+  // And the other way: a big query swallowing a small scene object.
+  CollisionScene s;
+  s.AddObject(small_, At(0.2, 0.2, 0.2));
+  EXPECT_TRUE(s.CollidesWithObjects(*cube_, At(0.2, 0.2, 0.2)));
+  // Fully below the table top: inside the table solid.
+  EXPECT_TRUE(scene_.CollidesWithTable(*small_, At(0.3, 0.3, -0.04)));
+}
+
+TEST_F(CollisionTest, FarAwayIsFree) {
+  EXPECT_FALSE(scene_.Collides(*small_, At(0.3, -0.5, 0.2)));
+}
+
+TEST_F(CollisionTest, WindingNumberInsideOutside) {
+  EXPECT_NEAR(cube_->WindingNumber(Vec3(0.01, 0.02, -0.03)), 1.0, 1e-9);
+  EXPECT_NEAR(cube_->WindingNumber(Vec3(0.2, 0.0, 0.0)), 0.0, 1e-9);
+}
+
+TEST(TransformBoundsTest, RotatedBoxBoundsContainCorners) {
+  Aabb b;
+  b.min = Vec3(-0.1, -0.2, -0.3);
+  b.max = Vec3(0.1, 0.2, 0.3);
+  Pose X = At(1, 2, 3);
+  X.linear() = AxisAngle(Vec3(1, 1, 0), 0.7);
+  const Aabb w = TransformBounds(X, b);
+  for (int i = 0; i < 8; ++i) {
+    const Vec3 c((i & 1) ? b.max.x() : b.min.x(), (i & 2) ? b.max.y() : b.min.y(),
+                 (i & 4) ? b.max.z() : b.min.z());
+    const Vec3 p = X * c;
+    EXPECT_TRUE((p.array() >= w.min.array() - 1e-12).all() && (p.array() <= w.max.array() + 1e-12).all());
+  }
+}
+
+}  // namespace
+}  // namespace scn

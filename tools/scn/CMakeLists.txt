@@ -1,2 +1,10 @@
-add_executable(scn main.cc)
-target_link_libraries(scn PRIVATE scn_world CLI11::CLI11 spdlog::spdlog scn_warnings)
+add_executable(scn main.cc world_flags.cc cmd_data.cc cmd_robot.cc cmd_model.cc)
+target_include_directories(scn PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(scn PRIVATE scn_world CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json scn_warnings)
+# Module targets that exist are linked in below by their CMakeLists.
+if(TARGET scn_robot)
+  target_link_libraries(scn PRIVATE scn_robot)
+endif()
+if(TARGET scn_model)
+  target_link_libraries(scn PRIVATE scn_model)
+endif()

@@ -1,1 +1,23 @@
-int main() { return 0; }
+// scn: the offline tool (data generation, inspection, rendering, robot
+// utilities, training, evaluation and benchmarks). `scn <command> --help`.
+#include <CLI/CLI.hpp>
+
+#include "tools/scn/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"scn: SceneCollisionNet offline tool"};
+  app.require_subcommand(1);
+  scn::tools::RegisterGenerateCommand(app);
+  scn::tools::RegisterInspectCommand(app);
+  scn::tools::RegisterRenderCommand(app);
+  scn::tools::RegisterDemoCommand(app);
+  scn::tools::RegisterBenchDataCommand(app);
+  scn::tools::RegisterRobotCommand(app);
+  scn::tools::RegisterModelCommands(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return scn::tools::kExitOk;
+}

@@ -1,0 +1,334 @@
+// Data subcommands: generate, inspect, render, bench-data, demo.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "absl/strings/str_format.h"
+#include "core/common/png_writer.h"
+#include "core/world/dataset.h"
+#include "core/world/pictures.h"
+#include "tools/scn/commands.h"
+#include "tools/scn/world_flags.h"
+
+namespace scn::tools {
+namespace fs = std::filesystem;
+namespace {
+
+int Fail(const absl::Status& status) {
+  std::fprintf(stderr, "error: %s\n", std::string(status.message()).c_str());
+  return kExitError;
+}
+
+int DefaultThreads() { return std::max(1u, std::thread::hardware_concurrency()); }
+
+// ---- generate ---------------------------------------------------------------
+struct GenerateArgs {
+  WorldFlags world;
+  GenerateOptions gen;
+};
+
+int RunGenerate(const GenerateArgs& a) {
+  auto generator = MakeGenerator(a.world, a.gen.seed);
+  if (!generator.ok()) return Fail(generator.status());
+  auto st = GenerateDataset(**generator, a.gen, WorldFlagsJson(a.world));
+  if (!st.ok()) return Fail(st);
+  std::printf("wrote %lld pairs to %s\n", static_cast<long long>(a.gen.num_pairs),
+              a.gen.out_dir.c_str());
+  return kExitOk;
+}
+
+// ---- inspect ----------------------------------------------------------------
+int RunInspect(const std::string& path, bool json_out) {
+  auto info = ScanDataset(path);
+  if (!info.ok()) return Fail(info.status());
+  auto source = OpenDataset(path);
+  if (!source.ok()) return Fail(source.status());
+  struct CategoryStats {
+    int64_t pairs = 0, queries = 0, collisions = 0;
+  };
+  std::map<std::string, CategoryStats> by_category;
+  int64_t pairs = 0, queries = 0, collisions = 0, scene_points = 0, object_points = 0,
+          scene_objects = 0;
+  for (;;) {
+    auto p = (*source)->Next();
+    if (!p.ok()) {
+      if (absl::IsOutOfRange(p.status())) break;
+      return Fail(p.status());
+    }
+    const int64_t c = std::accumulate(p->labels.begin(), p->labels.end(), int64_t{0});
+    ++pairs;
+    queries += p->labels.size();
+    collisions += c;
+    scene_points += p->scene_cloud_M.rows();
+    object_points += p->object_cloud_Q.rows();
+    scene_objects += p->num_scene_objects;
+    auto& cs = by_category[CategoryName(p->object_category)];
+    ++cs.pairs;
+    cs.queries += p->labels.size();
+    cs.collisions += c;
+  }
+  const double np = std::max<int64_t>(1, pairs);
+  nlohmann::json j;
+  j["path"] = path;
+  j["shards"] = info->shards.size();
+  j["pairs"] = pairs;
+  j["queries"] = queries;
+  j["collision_rate"] = queries ? double(collisions) / queries : 0.0;
+  j["mean_scene_points"] = scene_points / np;
+  j["mean_object_points"] = object_points / np;
+  j["mean_scene_objects"] = scene_objects / np;
+  for (const auto& [name, cs] : by_category) {
+    j["categories"][name] = {{"pairs", cs.pairs},
+                             {"collision_rate", cs.queries ? double(cs.collisions) / cs.queries : 0.0}};
+  }
+  if (json_out) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return kExitOk;
+  }
+  std::printf("dataset      %s (%zu shards)\n", path.c_str(), info->shards.size());
+  std::printf("pairs        %lld\n", static_cast<long long>(pairs));
+  std::printf("queries      %lld (%.1f%% in collision)\n", static_cast<long long>(queries),
+              100.0 * j["collision_rate"].get<double>());
+  std::printf("scene cloud  %.0f points, %.1f objects per scene\n", scene_points / np,
+              scene_objects / np);
+  std::printf("object cloud %.0f points\n", object_points / np);
+  std::printf("%-14s %8s %12s\n", "query object", "pairs", "collision");
+  for (const auto& [name, cs] : by_category)
+    std::printf("%-14s %8lld %11.1f%%\n", name.c_str(), static_cast<long long>(cs.pairs),
+                cs.queries ? 100.0 * cs.collisions / cs.queries : 0.0);
+  return kExitOk;
+}
+
+// ---- render -----------------------------------------------------------------
+struct RenderArgs {
+  WorldFlags world;
+  std::string data;
+  int64_t pair = 0;
+  uint64_t seed = 1;
+  std::string out = "pair";
+};
+
+absl::Status WritePictures(const GeneratedPair* g, const PairSample& pair, const std::string& out,
+                           std::vector<std::string>* written) {
+  Camera camera;
+  camera.X_WC = pair.X_MC;
+  if (g) {
+    auto st = WritePng(out + "_depth.png", DepthToImage(g->scene_depth));
+    if (!st.ok()) return st;
+    written->push_back(out + "_depth.png");
+    st = WritePng(out + "_object_depth.png", DepthToImage(g->object_depth));
+    if (!st.ok()) return st;
+    written->push_back(out + "_object_depth.png");
+  }
+  auto st = WritePng(out + "_queries.png", DrawPairPicture(pair, camera));
+  if (!st.ok()) return st;
+  written->push_back(out + "_queries.png");
+  return absl::OkStatus();
+}
+
+int RunRender(const RenderArgs& a) {
+  std::vector<std::string> written;
+  if (!a.data.empty()) {
+    auto source = OpenDataset(a.data);
+    if (!source.ok()) return Fail(source.status());
+    for (int64_t i = 0;; ++i) {
+      auto p = (*source)->Next();
+      if (!p.ok()) return Fail(p.status());
+      if (i < a.pair) continue;
+      auto st = WritePictures(nullptr, *p, a.out, &written);
+      if (!st.ok()) return Fail(st);
+      break;
+    }
+  } else {
+    auto generator = MakeGenerator(a.world, a.seed);
+    if (!generator.ok()) return Fail(generator.status());
+    auto g = (*generator)->Generate(static_cast<uint64_t>(a.pair));
+    if (!g.ok()) return Fail(g.status());
+    auto st = WritePictures(&*g, g->sample, a.out, &written);
+    if (!st.ok()) return Fail(st);
+  }
+  for (const auto& w : written) std::printf("wrote %s\n", w.c_str());
+  return kExitOk;
+}
+
+// ---- bench-data -------------------------------------------------------------
+struct BenchArgs {
+  WorldFlags world;
+  int pairs = 40;
+  int threads = 0;
+  uint64_t seed = 7;
+  std::string json;
+};
+
+int RunBenchData(const BenchArgs& a) {
+  auto generator = MakeGenerator(a.world, a.seed);
+  if (!generator.ok()) return Fail(generator.status());
+  const int threads = a.threads > 0 ? a.threads : DefaultThreads();
+  // Warm-up pair (first-touch allocations, Embree device start).
+  if (auto w = (*generator)->Generate(1u << 30); !w.ok()) return Fail(w.status());
+  std::vector<double> per_pair(a.pairs), stage[4];
+  for (auto& s : stage) s.resize(a.pairs);
+  std::atomic<int> next{0};
+  std::atomic<int64_t> queries{0};
+  absl::Status error;
+  std::mutex mu;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto work = [&]() {
+    for (int i; (i = next.fetch_add(1)) < a.pairs;) {
+      const auto s = std::chrono::steady_clock::now();
+      auto g = (*generator)->Generate(static_cast<uint64_t>(i));
+      per_pair[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - s).count();
+      if (!g.ok()) {
+        std::lock_guard<std::mutex> l(mu);
+        error = g.status();
+        continue;
+      }
+      queries += g->sample.labels.size();
+      stage[0][i] = g->seconds_scene;
+      stage[1][i] = g->seconds_render;
+      stage[2][i] = g->seconds_object;
+      stage[3][i] = g->seconds_labels;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(work);
+  for (auto& t : pool) t.join();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!error.ok()) return Fail(error);
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+  };
+  nlohmann::json j;
+  j["pairs"] = a.pairs;
+  j["threads"] = threads;
+  j["queries_per_pair"] = a.pairs ? queries.load() / a.pairs : 0;
+  j["wall_seconds"] = wall;
+  j["pairs_per_second"] = a.pairs / wall;
+  j["pairs_per_second_per_thread"] = a.pairs / wall / threads;
+  j["median_seconds_per_pair"] = median(per_pair);
+  j["median_stage_seconds"] = {{"scene", median(stage[0])},
+                               {"render_scene", median(stage[1])},
+                               {"query_object", median(stage[2])},
+                               {"labels", median(stage[3])}};
+  std::printf("%s\n", j.dump(2).c_str());
+  if (!a.json.empty()) {
+    FILE* f = std::fopen(a.json.c_str(), "w");
+    if (!f) return Fail(absl::PermissionDeniedError("cannot write " + a.json));
+    std::fprintf(f, "%s\n", j.dump(2).c_str());
+    std::fclose(f);
+  }
+  return kExitOk;
+}
+
+// ---- demo -------------------------------------------------------------------
+struct DemoArgs {
+  WorldFlags world;
+  uint64_t seed = 2021;
+  std::string out = "demo";
+  int show = 12;
+};
+
+int RunDemo(const DemoArgs& a) {
+  std::error_code ec;
+  fs::create_directories(a.out, ec);
+  auto generator = MakeGenerator(a.world, a.seed);
+  if (!generator.ok()) return Fail(generator.status());
+  const auto t0 = std::chrono::steady_clock::now();
+  auto g = (*generator)->Generate(0);
+  if (!g.ok()) return Fail(g.status());
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const PairSample& p = g->sample;
+  std::vector<std::string> written;
+  auto st = WritePictures(&*g, p, (fs::path(a.out) / "pair").string(), &written);
+  if (!st.ok()) return Fail(st);
+  const int64_t collisions = std::accumulate(p.labels.begin(), p.labels.end(), int64_t{0});
+  std::printf("scene: %d objects on a 1.0 x 1.6 m table, camera at (%.2f, %.2f, %.2f) m\n",
+              p.num_scene_objects, p.X_MC.translation().x(), p.X_MC.translation().y(),
+              p.X_MC.translation().z());
+  std::printf("scene cloud: %lld points; query object: %s (%s), %lld points\n",
+              static_cast<long long>(p.scene_cloud_M.rows()), p.object_name.c_str(),
+              CategoryName(p.object_category), static_cast<long long>(p.object_cloud_Q.rows()));
+  std::printf("queries: %zu poses on %d trajectories, %lld in collision (%.1f%%), made in %.3f s\n",
+              p.labels.size(), a.world.trajectories, static_cast<long long>(collisions),
+              100.0 * collisions / std::max<size_t>(1, p.labels.size()), secs);
+  std::printf("%6s %8s %8s %8s %8s %8s %8s %8s  %s\n", "query", "x", "y", "z", "qw", "qx", "qy",
+              "qz", "label");
+  const int64_t stride = std::max<int64_t>(1, p.poses.rows() / std::max(1, a.show));
+  for (int64_t i = 0; i < p.poses.rows() && i / stride < a.show; i += stride) {
+    std::printf("%6lld %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f  %s\n", static_cast<long long>(i),
+                p.poses(i, 0), p.poses(i, 1), p.poses(i, 2), p.poses(i, 3), p.poses(i, 4),
+                p.poses(i, 5), p.poses(i, 6), p.labels[i] ? "collision" : "free");
+  }
+  for (const auto& w : written) std::printf("wrote %s\n", w.c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+void RegisterGenerateCommand(CLI::App& app) {
+  auto args = std::make_shared<GenerateArgs>();
+  args->gen.threads = DefaultThreads();
+  CLI::App* cmd = app.add_subcommand("generate", "generate a dataset of labelled scene/object pairs");
+  cmd->add_option("--out", args->gen.out_dir, "output directory")->required();
+  cmd->add_option("--pairs", args->gen.num_pairs, "number of pairs")->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", args->gen.seed, "dataset seed (pairs are deterministic in it)");
+  cmd->add_option("--threads", args->gen.threads, "worker threads")->check(CLI::Range(1, 256));
+  cmd->add_option("--pairs-per-shard", args->gen.pairs_per_shard, "pairs per shard file")
+      ->check(CLI::Range(1, 1 << 20));
+  cmd->add_option("--zstd-level", args->gen.zstd_level, "zstd compression level")->check(CLI::Range(1, 19));
+  AddWorldFlags(cmd, &args->world);
+  cmd->callback([args]() { std::exit(RunGenerate(*args)); });
+}
+
+void RegisterInspectCommand(CLI::App& app) {
+  auto path = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  CLI::App* cmd = app.add_subcommand("inspect", "print statistics of a dataset");
+  cmd->add_option("path", *path, "dataset directory or shard file")->required();
+  cmd->add_flag("--json", *json, "print JSON");
+  cmd->callback([path, json]() { std::exit(RunInspect(*path, *json)); });
+}
+
+void RegisterRenderCommand(CLI::App& app) {
+  auto args = std::make_shared<RenderArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "render", "write PNGs of a pair: depth images, and the scene cloud with queries by label");
+  cmd->add_option("--data", args->data, "dataset to read the pair from (else it is generated)");
+  cmd->add_option("--pair", args->pair, "pair index")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", args->seed, "generator seed when generating");
+  cmd->add_option("--out", args->out, "output path prefix");
+  AddWorldFlags(cmd, &args->world);
+  cmd->callback([args]() { std::exit(RunRender(*args)); });
+}
+
+void RegisterBenchDataCommand(CLI::App& app) {
+  auto args = std::make_shared<BenchArgs>();
+  CLI::App* cmd = app.add_subcommand("bench-data", "measure pair generation speed");
+  cmd->add_option("--pairs", args->pairs, "pairs to generate")->check(CLI::Range(1, 100000));
+  cmd->add_option("--threads", args->threads, "threads (default: all cores)");
+  cmd->add_option("--seed", args->seed, "seed");
+  cmd->add_option("--json", args->json, "also write the result to this file");
+  AddWorldFlags(cmd, &args->world);
+  cmd->callback([args]() { std::exit(RunBenchData(*args)); });
+}
+
+void RegisterDemoCommand(CLI::App& app) {
+  auto args = std::make_shared<DemoArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "demo", "the main job on built-in defaults: generate a scene, render it, label queries");
+  cmd->add_option("--seed", args->seed, "seed");
+  cmd->add_option("--out", args->out, "output directory for pictures");
+  cmd->add_option("--show", args->show, "queries to print");
+  AddWorldFlags(cmd, &args->world);
+  cmd->callback([args]() { std::exit(RunDemo(*args)); });
+}
+
+}  // namespace scn::tools

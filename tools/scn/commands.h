@@ -1,0 +1,22 @@
+// Subcommands of the `scn` offline tool. Each lives in its own cmd_*.cc and
+// registers itself on the root CLI11 app.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace scn::tools {
+
+void RegisterGenerateCommand(CLI::App& app);  // datasets
+void RegisterInspectCommand(CLI::App& app);   // dataset statistics
+void RegisterRenderCommand(CLI::App& app);    // pictures of pairs
+void RegisterDemoCommand(CLI::App& app);      // the main job on built-in defaults
+void RegisterBenchDataCommand(CLI::App& app); // generation speed
+void RegisterRobotCommand(CLI::App& app);     // Franka FK / IK / self-collision as JSON
+void RegisterModelCommands(CLI::App& app);    // train, eval, model info
+
+// Exit codes shared by every subcommand.
+constexpr int kExitOk = 0;
+constexpr int kExitError = 1;
+constexpr int kExitUsage = 2;
+
+}  // namespace scn::tools

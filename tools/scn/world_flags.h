@@ -1,0 +1,31 @@
+// Flags shared by every subcommand that builds synthetic pairs.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "absl/status/statusor.h"
+#include "core/world/pair_generator.h"
+
+namespace scn::tools {
+
+struct WorldFlags {
+  std::string objects_dir;
+  double user_fraction = 1.0;
+  std::string categories;  // comma-separated, empty = all
+  int min_objects = 10, max_objects = 20;
+  int trajectories = 64, poses_per_trajectory = 32;
+  int scene_points = 32768, object_points = 1024;
+  bool noise = false;
+  bool store_scene_meshes = false;
+};
+
+void AddWorldFlags(CLI::App* cmd, WorldFlags* flags);
+absl::StatusOr<std::shared_ptr<PairGenerator>> MakeGenerator(const WorldFlags& flags,
+                                                             uint64_t seed);
+// The generation parameters as JSON (stored in dataset manifests).
+std::string WorldFlagsJson(const WorldFlags& flags);
+
+}  // namespace scn::tools
