@@ -9,6 +9,7 @@ add_library(scn_world
   pair_generator.cc
   dataset.cc
   pictures.cc
+  label_check.cc
 )
 target_link_libraries(scn_world
   PUBLIC scn_geometry scn_common

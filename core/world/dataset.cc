@@ -420,14 +420,20 @@ absl::Status GenerateDataset(const PairGenerator& generator, const GenerateOptio
   manifest["pairs_per_shard"] = options.pairs_per_shard;
   manifest["generator"] = nlohmann::json::parse(generator_json);
   const std::string manifest_path = (fs::path(options.out_dir) / "dataset.json").string();
+  // Pair i depends only on the seed and the generator parameters, so a
+  // dataset may be grown by resuming with a larger --pairs.
   auto existing = ReadFile(manifest_path);
   if (existing.ok()) {
     nlohmann::json old = nlohmann::json::parse(*existing, nullptr, false);
-    if (old != manifest)
+    nlohmann::json a = old, b = manifest;
+    if (a.is_object()) a.erase("num_pairs");
+    b.erase("num_pairs");
+    if (a != b)
       return absl::FailedPreconditionError(options.out_dir +
                                            " holds a dataset made with other parameters; "
                                            "use a new --out directory");
-  } else {
+  }
+  {
     auto st = WriteFileAtomic(manifest_path, manifest.dump(2) + "\n");
     if (!st.ok()) return st;
   }

@@ -32,9 +32,12 @@ RgbImage DrawPairPicture(const PairSample& pair, const Camera& camera,
   const auto uvz = Project(pair.scene_cloud_M, camera);
   for (int64_t i = 0; i < uvz.rows(); ++i) {
     if (uvz(i, 2) <= 0) continue;
-    const double h = std::clamp((pair.scene_cloud_M(i, 2) + 0.02) / 0.3, 0.0, 1.0);
-    const uint8_t shade = static_cast<uint8_t>(170 - 120 * h);
-    Splat(&img, &zbuf, uvz(i, 0), uvz(i, 1), uvz(i, 2), 1, shade, shade, shade + 10);
+    // Table points light grey, object points coloured by height so the
+    // objects stand out from the table.
+    const double z = pair.scene_cloud_M(i, 2);
+    uint8_t r = 205, g = 205, b = 210;
+    if (z > 0.004) ColorRamp(0.15 + 0.6 * std::clamp(z / 0.25, 0.0, 1.0), &r, &g, &b);
+    Splat(&img, &zbuf, uvz(i, 0), uvz(i, 1), uvz(i, 2), 1, r, g, b);
   }
   PointCloud t(pair.poses.rows(), 3);
   for (int64_t i = 0; i < pair.poses.rows(); ++i) t.row(i) = pair.poses.block<1, 3>(i, 0);
@@ -48,9 +51,9 @@ RgbImage DrawPairPicture(const PairSample& pair, const Camera& camera,
       g = static_cast<uint8_t>(200 * (1 - p));
       b = 40;
     } else if (pair.labels[i]) {
-      r = 220, g = 30, b = 30;
+      r = 230, g = 20, b = 20;
     } else {
-      r = 30, g = 170, b = 60;
+      r = 20, g = 190, b = 40;
     }
     // Queries are drawn over the cloud so they stay visible.
     Splat(&img, &zbuf, q(i, 0), q(i, 1), q(i, 2) - 10.0, 2, r, g, b);

@@ -12,7 +12,9 @@
 
 #include "absl/strings/str_format.h"
 #include "core/common/png_writer.h"
+#include "core/common/progress.h"
 #include "core/world/dataset.h"
+#include "core/world/label_check.h"
 #include "core/world/pictures.h"
 #include "tools/scn/commands.h"
 #include "tools/scn/world_flags.h"
@@ -228,6 +230,80 @@ int RunBenchData(const BenchArgs& a) {
   return kExitOk;
 }
 
+// ---- check-labels -----------------------------------------------------------
+struct CheckArgs {
+  WorldFlags world;
+  int pairs = 20;
+  int queries_per_pair = 100;
+  int threads = 0;
+  uint64_t seed = 99;
+  double margin = 0.005;
+  double spacing = 0.002;
+  std::string json;
+};
+
+int RunCheckLabels(CheckArgs a) {
+  a.world.store_scene_meshes = true;
+  auto generator = MakeGenerator(a.world, a.seed);
+  if (!generator.ok()) return Fail(generator.status());
+  const int threads = a.threads > 0 ? a.threads : DefaultThreads();
+  LabelCheckOptions o;
+  o.margin = a.margin;
+  o.point_spacing = a.spacing;
+  std::vector<LabelCheckResult> results(a.pairs);
+  std::vector<absl::Status> errors(a.pairs);
+  std::atomic<int> next{0};
+  ProgressBar bar(a.pairs, "check-labels");
+  auto work = [&]() {
+    for (int i; (i = next.fetch_add(1)) < a.pairs;) {
+      auto g = (*generator)->Generate(static_cast<uint64_t>(i));
+      if (!g.ok()) {
+        errors[i] = g.status();
+        continue;
+      }
+      Rng rng(Rng::Mix(a.seed, 1000 + i));
+      std::vector<int64_t> idx;
+      for (int k = 0; k < a.queries_per_pair; ++k)
+        idx.push_back(rng.UniformInt(0, g->sample.poses.rows() - 1));
+      results[i] = CheckLabels(g->sample, idx, o);
+      bar.Advance();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(work);
+  for (auto& t : pool) t.join();
+  bar.Finish();
+  for (const auto& e : errors)
+    if (!e.ok()) return Fail(e);
+  LabelCheckResult total;
+  for (const auto& r : results) {
+    total.queries += r.queries;
+    total.near_contact += r.near_contact;
+    total.agree += r.agree;
+    total.disagree += r.disagree;
+  }
+  nlohmann::json j;
+  j["pairs"] = a.pairs;
+  j["queries_examined"] = total.queries;
+  j["near_contact_skipped"] = total.near_contact;
+  j["compared"] = total.agree + total.disagree;
+  j["agree"] = total.agree;
+  j["disagree"] = total.disagree;
+  j["agreement"] = total.agree + total.disagree > 0
+                       ? double(total.agree) / double(total.agree + total.disagree)
+                       : 0.0;
+  j["margin_m"] = a.margin;
+  j["point_spacing_m"] = a.spacing;
+  std::printf("%s\n", j.dump(2).c_str());
+  if (!a.json.empty()) {
+    FILE* f = std::fopen(a.json.c_str(), "w");
+    if (!f) return Fail(absl::PermissionDeniedError("cannot write " + a.json));
+    std::fprintf(f, "%s\n", j.dump(2).c_str());
+    std::fclose(f);
+  }
+  return kExitOk;
+}
+
 // ---- demo -------------------------------------------------------------------
 struct DemoArgs {
   WorldFlags world;
@@ -318,6 +394,23 @@ void RegisterBenchDataCommand(CLI::App& app) {
   cmd->add_option("--json", args->json, "also write the result to this file");
   AddWorldFlags(cmd, &args->world);
   cmd->callback([args]() { std::exit(RunBenchData(*args)); });
+}
+
+void RegisterCheckLabelsCommand(CLI::App& app) {
+  auto args = std::make_shared<CheckArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "check-labels",
+      "check FCL labels against a dense point-sampled signed-distance test on fresh pairs");
+  cmd->add_option("--pairs", args->pairs, "pairs to generate")->check(CLI::Range(1, 100000));
+  cmd->add_option("--queries-per-pair", args->queries_per_pair, "random queries checked per pair")
+      ->check(CLI::Range(1, 1 << 20));
+  cmd->add_option("--threads", args->threads, "threads (default: all cores)");
+  cmd->add_option("--seed", args->seed, "seed");
+  cmd->add_option("--margin", args->margin, "near-contact band skipped, metres");
+  cmd->add_option("--spacing", args->spacing, "surface sample spacing, metres");
+  cmd->add_option("--json", args->json, "also write the result to this file");
+  AddWorldFlags(cmd, &args->world);
+  cmd->callback([args]() { std::exit(RunCheckLabels(*args)); });
 }
 
 void RegisterDemoCommand(CLI::App& app) {

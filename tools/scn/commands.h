@@ -11,6 +11,7 @@ void RegisterInspectCommand(CLI::App& app);   // dataset statistics
 void RegisterRenderCommand(CLI::App& app);    // pictures of pairs
 void RegisterDemoCommand(CLI::App& app);      // the main job on built-in defaults
 void RegisterBenchDataCommand(CLI::App& app); // generation speed
+void RegisterCheckLabelsCommand(CLI::App& app); // FCL labels vs signed distances
 void RegisterRobotCommand(CLI::App& app);     // Franka FK / IK / self-collision as JSON
 void RegisterModelCommands(CLI::App& app);    // train, eval, model info
 

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   scn::tools::RegisterRenderCommand(app);
   scn::tools::RegisterDemoCommand(app);
   scn::tools::RegisterBenchDataCommand(app);
+  scn::tools::RegisterCheckLabelsCommand(app);
   scn::tools::RegisterRobotCommand(app);
   scn::tools::RegisterModelCommands(app);
   try {
