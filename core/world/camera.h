@@ -43,13 +43,16 @@ Camera MakeCamera(double azimuth, double elevation, double distance,
 struct DepthImage {
   int width = 0;
   int height = 0;
-  std::vector<float> depth;     // row-major, metres along camera z; 0 = no hit
+  std::vector<float> depth;      // row-major, metres along camera z; 0 = no hit
   std::vector<int32_t> segment;  // id of the mesh each pixel hit, -1 = none
   float at(int u, int v) const { return depth[size_t(v) * width + u]; }
 };
 
 // Optional sensor noise: per-pixel Gaussian noise growing with depth
 // squared (sigma = sigma_base + sigma_quadratic * z^2) and random dropout.
+// Valid pixels in row-major order each draw one uniform (dropped with
+// probability `dropout`) and, if kept, one normal; a dropped pixel (or one
+// pushed to depth <= 0) becomes depth 0, segment -1. Same rng state, same image.
 struct DepthNoiseOptions {
   double sigma_base = 0.001;
   double sigma_quadratic = 0.0015;
@@ -60,7 +63,8 @@ void AddDepthNoise(DepthImage* image, const DepthNoiseOptions& options, Rng& rng
 // Every valid pixel as a point in the world frame (pixel centres at
 // integer u, v). With `segment_id` >= 0 only pixels of that mesh are kept.
 PointCloud Deproject(const DepthImage& image, const Camera& camera, int segment_id = -1);
-// Projects world points into the image (u, v, depth); depth <= 0 if behind.
+// Projects world points into the image (u, v, depth); depth <= 0 if behind
+// (then u, v are NaN). Row i of the result is row i of cloud_W.
 Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> Project(const PointCloud& cloud_W,
                                                                   const Camera& camera);
 

@@ -47,8 +47,28 @@ struct ObjectModel {
 
 // Generates the raw mesh of one category (frame: base centre at origin,
 // z up). Sizes are drawn for tabletop objects; the longest side lies in
-// [0.02, 0.30] m.
+// [0.02, 0.30] m. Deterministic in the state of `rng`. Aborts for kUser.
 TriangleMesh GenerateShapeMesh(ShapeCategory category, Rng& rng);
+
+// Building blocks of the library; each returns one closed, outward-facing
+// shell in metres.
+//
+// Solid of revolution about the z axis. `profile_rz` is a polyline of
+// (r, z) points that starts and ends on the axis (r = 0) with r > 0 in
+// between, traced with the solid on its left (for a cylinder:
+// (0,0) (R,0) (R,H) (0,H)). `segments` >= 3 points per ring, the first at
+// angle 0 (on +x).
+TriangleMesh RevolveProfile(const std::vector<Eigen::Vector2d>& profile_rz, int segments);
+// Tube of `radius` along the polyline `centerline` (>= 2 points), `sides`
+// >= 3 per ring, rings kept perpendicular by parallel transport. Open
+// curves get flat end caps; closed loops (last point joined to the first,
+// not repeated) get none and should be planar, or the seam twists.
+TriangleMesh SweepTube(const std::vector<Vec3>& centerline, double radius, int sides,
+                       bool closed_loop);
+// Axis-aligned box of full side lengths `size`, centred at the origin.
+TriangleMesh MakeBoxMesh(const Vec3& size);
+// Concatenates the shells of `meshes` (no welding; they may overlap).
+TriangleMesh MergeMeshes(const std::vector<TriangleMesh>& meshes);
 
 // Full object: mesh re-centred on its centre of mass, stable poses computed.
 absl::StatusOr<std::shared_ptr<const ObjectModel>> MakeProceduralObject(ShapeCategory category,
@@ -72,7 +92,8 @@ class ObjectSource {
   // Loads every mesh in objects_dir once (errors name the bad file).
   static absl::StatusOr<std::shared_ptr<ObjectSource>> Create(const ObjectSourceOptions& options);
 
-  // Draws one object; deterministic in rng.
+  // Draws one object; deterministic in rng. Thread-safe (const, no shared
+  // mutable state) for callers with their own Rng.
   absl::StatusOr<std::shared_ptr<const ObjectModel>> Sample(Rng& rng) const;
   size_t num_user_objects() const { return user_objects_.size(); }
 
