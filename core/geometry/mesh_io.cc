@@ -1,1 +1,1207 @@
-// placeholder
+// Mesh readers and writers. Every parser works on an in-memory copy of the
+// file and checks each count against the bytes that remain before it sizes
+// anything, so no input can make it read out of bounds or allocate more than
+// a small multiple of the file size.
+#include "core/geometry/mesh_io.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <set>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/escaping.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+#include "core/common/status.h"
+
+namespace scn {
+namespace {
+
+using VertexMatrix = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+using FaceMatrix = Eigen::Matrix<int32_t, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+// Faces store int32 indices.
+constexpr int64_t kMaxVertices = std::numeric_limits<int32_t>::max();
+constexpr int kStlHeaderBytes = 80;
+constexpr int kStlPreambleBytes = 84;  // header + uint32 triangle count
+constexpr int kStlTriangleBytes = 50;  // normal, 3 vertices (float32), uint16
+
+// ---------------------------------------------------------------------------
+// Errors.
+
+// A token quoted in an error message: escaped and shortened.
+std::string Quote(absl::string_view token) {
+  constexpr size_t kMax = 32;
+  std::string s = absl::CHexEscape(token.substr(0, kMax));
+  if (token.size() > kMax) s += "...";
+  return absl::StrCat("'", s, "'");
+}
+
+absl::Status LineError(const std::string& name, int64_t line, absl::string_view reason) {
+  return absl::InvalidArgumentError(absl::StrCat(name, ": line ", line, ": ", reason));
+}
+
+absl::Status OffsetError(const std::string& name, uint64_t offset, absl::string_view reason) {
+  return absl::InvalidArgumentError(absl::StrCat(name, ": byte offset ", offset, ": ", reason));
+}
+
+// ---------------------------------------------------------------------------
+// Files.
+
+absl::StatusOr<std::string> ReadFile(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) {
+    const int err = errno;
+    if (err == ENOENT || err == ENOTDIR) {
+      return absl::NotFoundError(absl::StrCat(path, ": no such file"));
+    }
+    return absl::InvalidArgumentError(absl::StrCat(path, ": cannot stat: ", std::strerror(err)));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": not a regular file"));
+  }
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) {
+    const int err = errno;
+    if (err == ENOENT) return absl::NotFoundError(absl::StrCat(path, ": no such file"));
+    return absl::InvalidArgumentError(absl::StrCat(path, ": cannot open: ", std::strerror(err)));
+  }
+  std::string data;
+  if (st.st_size > 0) data.reserve(static_cast<size_t>(st.st_size));
+  char buf[1 << 16];
+  size_t got;
+  while ((got = std::fread(buf, 1, sizeof(buf), f)) > 0) data.append(buf, got);
+  const bool failed = std::ferror(f) != 0;
+  std::fclose(f);
+  if (failed) return absl::InvalidArgumentError(absl::StrCat(path, ": read error"));
+  return data;
+}
+
+absl::Status WriteFile(const std::string& path, const std::string& bytes) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": cannot open for writing: ", std::strerror(errno)));
+  }
+  const size_t written = std::fwrite(bytes.data(), 1, bytes.size(), f);
+  int err = written == bytes.size() ? 0 : errno;
+  if (std::fclose(f) != 0 && err == 0) err = errno;
+  if (written != bytes.size() || err != 0) {
+    const std::string msg = absl::StrCat(path, ": write failed: ", std::strerror(err));
+    if (err == ENOSPC || err == EDQUOT) return absl::ResourceExhaustedError(msg);
+    return absl::InternalError(msg);
+  }
+  return absl::OkStatus();
+}
+
+// ---------------------------------------------------------------------------
+// Numbers and tokens.
+
+bool IsSpace(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
+}
+
+// Locale-independent; the whole token must be a number. A leading '+' is
+// accepted (std::from_chars does not).
+bool ParseDouble(absl::string_view tok, double* out) {
+  if (tok.size() > 1 && tok[0] == '+' && tok[1] != '-' && tok[1] != '+') tok.remove_prefix(1);
+  const char* end = tok.data() + tok.size();
+  const auto [ptr, ec] = std::from_chars(tok.data(), end, *out);
+  return ec == std::errc() && ptr == end && !tok.empty();
+}
+
+bool ParseInt64(absl::string_view tok, int64_t* out) {
+  if (tok.size() > 1 && tok[0] == '+' && tok[1] != '-' && tok[1] != '+') tok.remove_prefix(1);
+  const char* end = tok.data() + tok.size();
+  const auto [ptr, ec] = std::from_chars(tok.data(), end, *out);
+  return ec == std::errc() && ptr == end && !tok.empty();
+}
+
+bool ParseUint64(absl::string_view tok, uint64_t* out) {
+  const char* end = tok.data() + tok.size();
+  const auto [ptr, ec] = std::from_chars(tok.data(), end, *out);
+  return ec == std::errc() && ptr == end && !tok.empty();
+}
+
+// Pops the next whitespace-separated token of one line; empty at the end.
+absl::string_view NextToken(absl::string_view* rest) {
+  size_t i = 0;
+  while (i < rest->size() && IsSpace((*rest)[i])) ++i;
+  size_t j = i;
+  while (j < rest->size() && !IsSpace((*rest)[j])) ++j;
+  const absl::string_view tok = rest->substr(i, j - i);
+  rest->remove_prefix(j);
+  return tok;
+}
+
+// Whitespace-separated tokens across lines, with 1-based line numbers.
+class Tokenizer {
+ public:
+  explicit Tokenizer(absl::string_view data, size_t pos = 0, int64_t line = 1)
+      : data_(data), pos_(pos), line_(line), token_line_(line) {}
+
+  // False at the end of the data.
+  bool Next(absl::string_view* tok) {
+    while (pos_ < data_.size() && IsSpace(data_[pos_])) {
+      if (data_[pos_] == '\n') ++line_;
+      ++pos_;
+    }
+    token_line_ = line_;
+    if (pos_ >= data_.size()) return false;
+    const size_t start = pos_;
+    while (pos_ < data_.size() && !IsSpace(data_[pos_])) ++pos_;
+    *tok = data_.substr(start, pos_ - start);
+    return true;
+  }
+
+  void SkipRestOfLine() {
+    while (pos_ < data_.size() && data_[pos_] != '\n') ++pos_;
+  }
+
+  // Line of the last token returned (or of the end of data after a miss).
+  int64_t line() const { return token_line_; }
+  size_t remaining() const { return data_.size() - pos_; }
+
+ private:
+  absl::string_view data_;
+  size_t pos_;
+  int64_t line_;
+  int64_t token_line_;
+};
+
+// Iterates the lines of a text, without their '\n' and trailing '\r'.
+class LineReader {
+ public:
+  explicit LineReader(absl::string_view data) : data_(data) {}
+  bool Next(absl::string_view* line) {
+    if (pos_ >= data_.size()) return false;
+    size_t end = data_.find('\n', pos_);
+    if (end == absl::string_view::npos) end = data_.size();
+    *line = data_.substr(pos_, end - pos_);
+    if (!line->empty() && line->back() == '\r') line->remove_suffix(1);
+    pos_ = end + 1;
+    ++line_;
+    return true;
+  }
+  int64_t line() const { return line_; }
+  // Offset of the first byte after the last line returned.
+  size_t pos() const { return std::min(pos_, data_.size()); }
+
+ private:
+  absl::string_view data_;
+  size_t pos_ = 0;
+  int64_t line_ = 0;
+};
+
+// ---------------------------------------------------------------------------
+// Little/big endian scalars.
+
+constexpr bool kHostLittleEndian = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
+
+template <typename T>
+T LoadScalar(const char* p, bool little_endian) {
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, p, sizeof(T));
+  if (little_endian != kHostLittleEndian) std::reverse(bytes, bytes + sizeof(T));
+  T v;
+  std::memcpy(&v, bytes, sizeof(T));
+  return v;
+}
+
+template <typename T>
+void AppendLittleEndian(std::string* out, T v) {
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &v, sizeof(T));
+  if (!kHostLittleEndian) std::reverse(bytes, bytes + sizeof(T));
+  out->append(bytes, sizeof(T));
+}
+
+// Shortest text that reads back to the same double.
+void AppendDouble(std::string* out, double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof(buf), v);
+  out->append(buf, res.ptr);
+}
+
+// ---------------------------------------------------------------------------
+// Mesh assembly.
+
+TriangleMesh MakeMesh(const std::vector<double>& xyz, const std::vector<int32_t>& tris) {
+  TriangleMesh mesh;
+  const int64_t nv = static_cast<int64_t>(xyz.size() / 3);
+  const int64_t nf = static_cast<int64_t>(tris.size() / 3);
+  mesh.vertices = Eigen::Map<const VertexMatrix>(xyz.data(), nv, 3);
+  mesh.faces = Eigen::Map<const FaceMatrix>(tris.data(), nf, 3);
+  return mesh;
+}
+
+// Appends the fan (p0, pi, pi+1) of a polygon given by vertex indices.
+void AppendFan(const std::vector<int64_t>& poly, std::vector<int32_t>* tris) {
+  for (size_t i = 1; i + 1 < poly.size(); ++i) {
+    tris->push_back(static_cast<int32_t>(poly[0]));
+    tris->push_back(static_cast<int32_t>(poly[i]));
+    tris->push_back(static_cast<int32_t>(poly[i + 1]));
+  }
+}
+
+// Welds exactly equal vertices (+0 and -0 are the same vertex).
+class VertexWelder {
+ public:
+  void Reserve(size_t n) {
+    index_.reserve(n);
+    xyz_.reserve(3 * n);
+  }
+  // Index of the vertex, adding it if new; -1 when there are too many.
+  int64_t Add(double x, double y, double z) {
+    const Key key{Bits(x), Bits(y), Bits(z)};
+    const auto it = index_.find(key);
+    if (it != index_.end()) return it->second;
+    const int64_t id = static_cast<int64_t>(xyz_.size() / 3);
+    if (id >= kMaxVertices) return -1;
+    index_.emplace(key, static_cast<int32_t>(id));
+    xyz_.insert(xyz_.end(), {x + 0.0, y + 0.0, z + 0.0});
+    return id;
+  }
+  const std::vector<double>& xyz() const { return xyz_; }
+
+ private:
+  struct Key {
+    uint64_t x, y, z;
+    bool operator==(const Key& o) const { return x == o.x && y == o.y && z == o.z; }
+  };
+  struct KeyHash {
+    size_t operator()(const Key& k) const {
+      uint64_t h = k.x * 0x9e3779b97f4a7c15ULL;
+      h ^= (k.y + 0x632be59bd9b4e019ULL + (h << 6) + (h >> 2)) * 0xbf58476d1ce4e5b9ULL;
+      h ^= (k.z + 0x8cb92ba72f3d8dd7ULL + (h << 6) + (h >> 2)) * 0x94d049bb133111ebULL;
+      return static_cast<size_t>(h ^ (h >> 31));
+    }
+  };
+  static uint64_t Bits(double v) {
+    v += 0.0;  // -0 -> +0
+    uint64_t b;
+    std::memcpy(&b, &v, sizeof(b));
+    return b;
+  }
+  std::unordered_map<Key, int32_t, KeyHash> index_;
+  std::vector<double> xyz_;
+};
+
+// Checks a mesh before writing it, so we never write a file we cannot read.
+absl::Status ValidateForWrite(const std::string& path, const TriangleMesh& mesh) {
+  if (mesh.num_faces() == 0)
+    return absl::InvalidArgumentError(absl::StrCat(path, ": mesh has no faces"));
+  if (!mesh.vertices.allFinite()) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": mesh has NaN or infinite vertices"));
+  }
+  const int64_t nv = mesh.num_vertices();
+  for (int64_t f = 0; f < mesh.num_faces(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int64_t v = mesh.faces(f, k);
+      if (v < 0 || v >= nv) {
+        return absl::InvalidArgumentError(absl::StrCat(path, ": face ", f, " has vertex index ", v,
+                                                       " out of range [0, ", nv, ")"));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
+// ---------------------------------------------------------------------------
+// STL.
+
+absl::StatusOr<TriangleMesh> ParseBinaryStl(const std::string& data, const std::string& name,
+                                            uint32_t n) {
+  if (n == 0) return OffsetError(name, kStlHeaderBytes, "binary STL declares 0 triangles");
+  VertexWelder welder;
+  welder.Reserve(std::min<size_t>(3 * static_cast<size_t>(n), size_t{1} << 24));
+  std::vector<int32_t> tris;
+  tris.reserve(3 * static_cast<size_t>(n));  // n was checked against the file size
+  for (uint32_t t = 0; t < n; ++t) {
+    const size_t base = kStlPreambleBytes + static_cast<size_t>(t) * kStlTriangleBytes;
+    for (int k = 0; k < 3; ++k) {
+      const size_t off = base + 12 + 12 * k;
+      double p[3];
+      for (int c = 0; c < 3; ++c) {
+        p[c] = LoadScalar<float>(data.data() + off + 4 * c, /*little_endian=*/true);
+        if (!std::isfinite(p[c])) {
+          return OffsetError(name, off + 4 * c,
+                             absl::StrCat("non-finite vertex coordinate in triangle ", t));
+        }
+      }
+      const int64_t id = welder.Add(p[0], p[1], p[2]);
+      if (id < 0) return OffsetError(name, off, "too many vertices");
+      tris.push_back(static_cast<int32_t>(id));
+    }
+  }
+  return MakeMesh(welder.xyz(), tris);
+}
+
+// True for "solid ..." text: binary files often start with "solid" too, but
+// they contain control bytes.
+bool LooksLikeAsciiStl(absl::string_view data) {
+  size_t i = 0;
+  while (i < data.size() && IsSpace(data[i])) ++i;
+  const absl::string_view rest = data.substr(i);
+  if (!absl::StartsWithIgnoreCase(rest, "solid")) return false;
+  if (rest.size() > 5 && !IsSpace(rest[5])) return false;
+  for (const char c : data) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (u < 0x20 && !IsSpace(c)) return false;
+  }
+  return true;
+}
+
+absl::StatusOr<TriangleMesh> ParseAsciiStl(const std::string& data, const std::string& name) {
+  Tokenizer tz(data);
+  absl::string_view tok;
+  const auto expect = [&](absl::string_view word) -> absl::Status {
+    if (!tz.Next(&tok)) {
+      return LineError(name, tz.line(),
+                       absl::StrCat("unexpected end of file, expected '", word, "'"));
+    }
+    if (!absl::EqualsIgnoreCase(tok, word)) {
+      return LineError(name, tz.line(), absl::StrCat("expected '", word, "', found ", Quote(tok)));
+    }
+    return absl::OkStatus();
+  };
+  const auto number = [&](double* v, absl::string_view what) -> absl::Status {
+    if (!tz.Next(&tok)) {
+      return LineError(name, tz.line(), absl::StrCat("unexpected end of file in ", what));
+    }
+    if (!ParseDouble(tok, v)) {
+      return LineError(name, tz.line(), absl::StrCat("bad number ", Quote(tok), " in ", what));
+    }
+    return absl::OkStatus();
+  };
+
+  SCN_RETURN_IF_ERROR(expect("solid"));
+  tz.SkipRestOfLine();  // the solid's name
+  VertexWelder welder;
+  std::vector<int32_t> tris;
+  std::vector<int64_t> poly;
+  while (true) {
+    if (!tz.Next(&tok)) {
+      return LineError(name, tz.line(), "unexpected end of file, expected 'facet' or 'endsolid'");
+    }
+    if (absl::EqualsIgnoreCase(tok, "endsolid")) {
+      tz.SkipRestOfLine();
+      if (!tz.Next(&tok)) break;
+      if (!absl::EqualsIgnoreCase(tok, "solid")) {
+        return LineError(name, tz.line(),
+                         absl::StrCat("expected 'solid' or end of file after "
+                                      "'endsolid', found ",
+                                      Quote(tok)));
+      }
+      tz.SkipRestOfLine();
+      continue;
+    }
+    if (!absl::EqualsIgnoreCase(tok, "facet")) {
+      return LineError(name, tz.line(),
+                       absl::StrCat("expected 'facet' or 'endsolid', found ", Quote(tok)));
+    }
+    SCN_RETURN_IF_ERROR(expect("normal"));
+    double normal[3];  // recomputed from the vertices by whoever needs it
+    for (double& c : normal) SCN_RETURN_IF_ERROR(number(&c, "facet normal"));
+    SCN_RETURN_IF_ERROR(expect("outer"));
+    SCN_RETURN_IF_ERROR(expect("loop"));
+    poly.clear();
+    while (true) {
+      if (!tz.Next(&tok)) {
+        return LineError(name, tz.line(), "unexpected end of file, expected 'vertex' or 'endloop'");
+      }
+      if (absl::EqualsIgnoreCase(tok, "endloop")) break;
+      if (!absl::EqualsIgnoreCase(tok, "vertex")) {
+        return LineError(name, tz.line(),
+                         absl::StrCat("expected 'vertex' or 'endloop', found ", Quote(tok)));
+      }
+      double p[3];
+      for (double& c : p) {
+        SCN_RETURN_IF_ERROR(number(&c, "vertex"));
+        if (!std::isfinite(c)) {
+          return LineError(name, tz.line(),
+                           absl::StrCat("non-finite vertex coordinate ", Quote(tok)));
+        }
+      }
+      const int64_t id = welder.Add(p[0], p[1], p[2]);
+      if (id < 0) return LineError(name, tz.line(), "too many vertices");
+      poly.push_back(id);
+    }
+    if (poly.size() < 3) {
+      return LineError(name, tz.line(),
+                       absl::StrCat("facet has ", poly.size(), " vertices (need at least 3)"));
+    }
+    SCN_RETURN_IF_ERROR(expect("endfacet"));
+    AppendFan(poly, &tris);
+  }
+  if (tris.empty()) return LineError(name, tz.line(), "STL has no facets");
+  return MakeMesh(welder.xyz(), tris);
+}
+
+// ---------------------------------------------------------------------------
+// PLY.
+
+enum class PlyType { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, kFloat64 };
+
+bool ParsePlyType(absl::string_view s, PlyType* t) {
+  static const std::pair<const char*, PlyType> kNames[] = {
+      {"char", PlyType::kInt8},      {"int8", PlyType::kInt8},       {"uchar", PlyType::kUint8},
+      {"uint8", PlyType::kUint8},    {"short", PlyType::kInt16},     {"int16", PlyType::kInt16},
+      {"ushort", PlyType::kUint16},  {"uint16", PlyType::kUint16},   {"int", PlyType::kInt32},
+      {"int32", PlyType::kInt32},    {"uint", PlyType::kUint32},     {"uint32", PlyType::kUint32},
+      {"float", PlyType::kFloat32},  {"float32", PlyType::kFloat32}, {"double", PlyType::kFloat64},
+      {"float64", PlyType::kFloat64}};
+  for (const auto& [n, type] : kNames) {
+    if (s == n) {
+      *t = type;
+      return true;
+    }
+  }
+  return false;
+}
+
+size_t PlyTypeSize(PlyType t) {
+  switch (t) {
+    case PlyType::kInt8:
+    case PlyType::kUint8:
+      return 1;
+    case PlyType::kInt16:
+    case PlyType::kUint16:
+      return 2;
+    case PlyType::kInt32:
+    case PlyType::kUint32:
+    case PlyType::kFloat32:
+      return 4;
+    case PlyType::kFloat64:
+      return 8;
+  }
+  return 8;
+}
+
+bool IsIntegerType(PlyType t) { return t != PlyType::kFloat32 && t != PlyType::kFloat64; }
+
+void IntegerRange(PlyType t, int64_t* lo, int64_t* hi) {
+  switch (t) {
+    case PlyType::kInt8:
+      *lo = -128;
+      *hi = 127;
+      return;
+    case PlyType::kUint8:
+      *lo = 0;
+      *hi = 255;
+      return;
+    case PlyType::kInt16:
+      *lo = -32768;
+      *hi = 32767;
+      return;
+    case PlyType::kUint16:
+      *lo = 0;
+      *hi = 65535;
+      return;
+    case PlyType::kInt32:
+      *lo = std::numeric_limits<int32_t>::min();
+      *hi = std::numeric_limits<int32_t>::max();
+      return;
+    case PlyType::kUint32:
+      *lo = 0;
+      *hi = std::numeric_limits<uint32_t>::max();
+      return;
+    default:
+      *lo = std::numeric_limits<int64_t>::min();
+      *hi = std::numeric_limits<int64_t>::max();
+      return;
+  }
+}
+
+enum class PlyFormat { kAscii, kBinaryLittleEndian, kBinaryBigEndian };
+
+struct PlyProperty {
+  std::string name;
+  bool is_list = false;
+  PlyType count_type = PlyType::kUint8;  // lists only
+  PlyType type = PlyType::kFloat32;      // the scalar, or the list's items
+};
+
+struct PlyElement {
+  std::string name;
+  uint64_t count = 0;
+  int64_t line = 0;  // header line that declares it
+  std::vector<PlyProperty> props;
+};
+
+struct PlyHeader {
+  PlyFormat format = PlyFormat::kAscii;
+  std::vector<PlyElement> elements;
+  size_t body_offset = 0;
+  int64_t body_line = 1;  // line number of the first body line (ascii)
+};
+
+absl::StatusOr<PlyHeader> ParsePlyHeader(const std::string& data, const std::string& name) {
+  PlyHeader header;
+  LineReader lines(data);
+  absl::string_view line;
+  if (!lines.Next(&line) || line != "ply") {
+    return LineError(name, 1, "not a PLY file (first line is not 'ply')");
+  }
+  bool have_format = false;
+  bool ended = false;
+  std::set<std::string> element_names;
+  while (lines.Next(&line)) {
+    const int64_t ln = lines.line();
+    absl::string_view rest = line;
+    const absl::string_view key = NextToken(&rest);
+    if (key.empty() || key == "comment" || key == "obj_info") continue;
+    if (key == "end_header") {
+      ended = true;
+      break;
+    }
+    if (key == "format") {
+      const absl::string_view fmt = NextToken(&rest);
+      const absl::string_view version = NextToken(&rest);
+      if (have_format) return LineError(name, ln, "duplicate 'format' line");
+      if (fmt == "ascii") {
+        header.format = PlyFormat::kAscii;
+      } else if (fmt == "binary_little_endian") {
+        header.format = PlyFormat::kBinaryLittleEndian;
+      } else if (fmt == "binary_big_endian") {
+        header.format = PlyFormat::kBinaryBigEndian;
+      } else {
+        return LineError(name, ln, absl::StrCat("unknown PLY format ", Quote(fmt)));
+      }
+      if (version != "1.0" && version != "1") {
+        return LineError(name, ln, absl::StrCat("unsupported PLY version ", Quote(version)));
+      }
+      have_format = true;
+    } else if (key == "element") {
+      PlyElement el;
+      el.name = std::string(NextToken(&rest));
+      const absl::string_view count = NextToken(&rest);
+      el.line = ln;
+      if (el.name.empty() || !ParseUint64(count, &el.count)) {
+        return LineError(name, ln, absl::StrCat("bad element line ", Quote(line)));
+      }
+      if (!element_names.insert(el.name).second) {
+        return LineError(name, ln, absl::StrCat("duplicate element ", Quote(el.name)));
+      }
+      header.elements.push_back(std::move(el));
+    } else if (key == "property") {
+      if (header.elements.empty()) return LineError(name, ln, "property before any element");
+      PlyProperty prop;
+      absl::string_view type = NextToken(&rest);
+      if (type == "list") {
+        prop.is_list = true;
+        const absl::string_view count_type = NextToken(&rest);
+        if (!ParsePlyType(count_type, &prop.count_type) || !IsIntegerType(prop.count_type)) {
+          return LineError(name, ln, absl::StrCat("bad list count type ", Quote(count_type)));
+        }
+        type = NextToken(&rest);
+      }
+      if (!ParsePlyType(type, &prop.type)) {
+        return LineError(name, ln, absl::StrCat("unknown property type ", Quote(type)));
+      }
+      prop.name = std::string(NextToken(&rest));
+      if (prop.name.empty()) return LineError(name, ln, "property has no name");
+      header.elements.back().props.push_back(std::move(prop));
+    } else {
+      return LineError(name, ln, absl::StrCat("unknown header keyword ", Quote(key)));
+    }
+  }
+  if (!ended) return LineError(name, lines.line(), "header has no 'end_header' line");
+  if (!have_format) return LineError(name, lines.line(), "header has no 'format' line");
+  header.body_offset = lines.pos();
+  header.body_line = lines.line() + 1;
+
+  // Every row needs at least this many bytes (binary: the scalars and list
+  // counts; ascii: one character and a separator per value). Checking the
+  // declared counts against the body size catches headers that lie before
+  // anything is sized by them.
+  const bool ascii = header.format == PlyFormat::kAscii;
+  const uint64_t body = data.size() - header.body_offset;
+  uint64_t needed = 0;
+  for (const PlyElement& el : header.elements) {
+    uint64_t row = 0;
+    for (const PlyProperty& p : el.props) {
+      row += ascii ? 2 : PlyTypeSize(p.is_list ? p.count_type : p.type);
+    }
+    if (el.count == 0) continue;
+    if (row == 0) {
+      return LineError(name, el.line,
+                       absl::StrCat("element ", Quote(el.name), " has rows but no properties"));
+    }
+    const uint64_t budget = body + 1 - std::min(needed, body + 1);  // +1: last separator optional
+    if (el.count > budget / row) {
+      return LineError(
+          name, el.line,
+          absl::StrCat("element ", Quote(el.name), " declares ", el.count, " rows of at least ",
+                       row, " bytes but only ", budget, " bytes of data remain"));
+    }
+    needed += el.count * row;
+  }
+  return header;
+}
+
+// Reads PLY values from a binary body; errors name the byte offset.
+class PlyBinaryReader {
+ public:
+  PlyBinaryReader(const std::string& data, size_t offset, bool little_endian,
+                  const std::string& name)
+      : data_(data), pos_(offset), little_endian_(little_endian), name_(name) {}
+
+  absl::Status ReadDouble(PlyType t, double* v) {
+    SCN_RETURN_IF_ERROR(Need(PlyTypeSize(t)));
+    const char* p = data_.data() + pos_;
+    start_ = pos_;
+    pos_ += PlyTypeSize(t);
+    switch (t) {
+      case PlyType::kFloat32:
+        *v = LoadScalar<float>(p, little_endian_);
+        break;
+      case PlyType::kFloat64:
+        *v = LoadScalar<double>(p, little_endian_);
+        break;
+      default: {
+        int64_t i = 0;
+        Integer(t, p, &i);
+        *v = static_cast<double>(i);
+      }
+    }
+    return absl::OkStatus();
+  }
+
+  absl::Status ReadInt(PlyType t, int64_t* v) {
+    SCN_RETURN_IF_ERROR(Need(PlyTypeSize(t)));
+    start_ = pos_;
+    Integer(t, data_.data() + pos_, v);
+    pos_ += PlyTypeSize(t);
+    return absl::OkStatus();
+  }
+
+  absl::Status Skip(PlyType t, uint64_t n = 1) {
+    if (n > remaining() / PlyTypeSize(t)) {
+      return Error(absl::StrCat("truncated: ", n, " values of ", PlyTypeSize(t),
+                                " bytes do not fit in the ", remaining(), " bytes left"));
+    }
+    start_ = pos_;
+    pos_ += n * PlyTypeSize(t);
+    return absl::OkStatus();
+  }
+
+  uint64_t remaining() const { return data_.size() - pos_; }
+  // Location of the last value read, for deferred errors.
+  uint64_t location() const { return start_; }
+  absl::Status ErrorAt(uint64_t loc, absl::string_view reason) const {
+    return OffsetError(name_, loc, reason);
+  }
+  absl::Status Error(absl::string_view reason) const { return ErrorAt(pos_, reason); }
+  // Minimum bytes one list item takes.
+  static uint64_t MinBytes(PlyType t) { return PlyTypeSize(t); }
+
+ private:
+  absl::Status Need(size_t n) const {
+    if (remaining() < n) return Error("unexpected end of file (truncated PLY body)");
+    return absl::OkStatus();
+  }
+  void Integer(PlyType t, const char* p, int64_t* v) const {
+    switch (t) {
+      case PlyType::kInt8:
+        *v = LoadScalar<int8_t>(p, little_endian_);
+        break;
+      case PlyType::kUint8:
+        *v = LoadScalar<uint8_t>(p, little_endian_);
+        break;
+      case PlyType::kInt16:
+        *v = LoadScalar<int16_t>(p, little_endian_);
+        break;
+      case PlyType::kUint16:
+        *v = LoadScalar<uint16_t>(p, little_endian_);
+        break;
+      case PlyType::kInt32:
+        *v = LoadScalar<int32_t>(p, little_endian_);
+        break;
+      case PlyType::kUint32:
+        *v = LoadScalar<uint32_t>(p, little_endian_);
+        break;
+      default:
+        *v = 0;
+        break;  // float counts are rejected by the header parser
+    }
+  }
+
+  const std::string& data_;
+  size_t pos_;
+  size_t start_ = 0;
+  bool little_endian_;
+  const std::string& name_;
+};
+
+// Reads PLY values from an ascii body; errors name the line.
+class PlyAsciiReader {
+ public:
+  PlyAsciiReader(const std::string& data, size_t offset, int64_t line, const std::string& name)
+      : tz_(data, offset, line), name_(name) {}
+
+  absl::Status ReadDouble(PlyType t, double* v) {
+    SCN_RETURN_IF_ERROR(Token());
+    if (!ParseDouble(tok_, v)) return Error(absl::StrCat("bad number ", Quote(tok_)));
+    if (IsIntegerType(t)) {
+      int64_t i;
+      if (!ParseInt64(tok_, &i)) return Error(absl::StrCat("bad integer ", Quote(tok_)));
+    }
+    return absl::OkStatus();
+  }
+
+  absl::Status ReadInt(PlyType t, int64_t* v) {
+    SCN_RETURN_IF_ERROR(Token());
+    if (!ParseInt64(tok_, v)) return Error(absl::StrCat("bad integer ", Quote(tok_)));
+    int64_t lo, hi;
+    IntegerRange(t, &lo, &hi);
+    if (*v < lo || *v > hi) return Error(absl::StrCat("integer ", *v, " out of range of its type"));
+    return absl::OkStatus();
+  }
+
+  absl::Status Skip(PlyType t, uint64_t n = 1) {
+    double v;
+    for (uint64_t i = 0; i < n; ++i) SCN_RETURN_IF_ERROR(ReadDouble(t, &v));
+    return absl::OkStatus();
+  }
+
+  uint64_t remaining() const { return tz_.remaining(); }
+  uint64_t location() const { return static_cast<uint64_t>(tz_.line()); }
+  absl::Status ErrorAt(uint64_t loc, absl::string_view reason) const {
+    return LineError(name_, static_cast<int64_t>(loc), reason);
+  }
+  absl::Status Error(absl::string_view reason) const { return ErrorAt(location(), reason); }
+  // "1 " is the shortest list item.
+  static uint64_t MinBytes(PlyType) { return 2; }
+
+ private:
+  absl::Status Token() {
+    if (!tz_.Next(&tok_)) return Error("unexpected end of file (truncated PLY body)");
+    return absl::OkStatus();
+  }
+
+  Tokenizer tz_;
+  absl::string_view tok_;
+  const std::string& name_;
+};
+
+struct PlyData {
+  std::vector<double> xyz;
+  std::vector<int32_t> tris;
+  bool has_faces = false;
+};
+
+template <typename Reader>
+absl::Status ReadPlyBody(const PlyHeader& header, bool want_faces, Reader* reader, PlyData* out) {
+  // Largest face index seen and where, checked once the vertex count is known
+  // (the face element may come first).
+  int64_t max_index = -1;
+  uint64_t max_index_loc = 0;
+  std::vector<int64_t> poly;
+  bool have_vertices = false;
+  for (const PlyElement& el : header.elements) {
+    const bool is_vertex = el.name == "vertex";
+    const bool is_face = want_faces && el.name == "face";
+    int xyz_prop[3] = {-1, -1, -1};
+    int index_prop = -1;
+    if (is_vertex) {
+      static const char* kAxes[3] = {"x", "y", "z"};
+      for (int a = 0; a < 3; ++a) {
+        for (size_t p = 0; p < el.props.size(); ++p) {
+          if (el.props[p].name == kAxes[a] && !el.props[p].is_list)
+            xyz_prop[a] = static_cast<int>(p);
+        }
+        SCN_CHECK(xyz_prop[a] >= 0);  // ParsePlyData checked the header
+      }
+      if (el.count > static_cast<uint64_t>(kMaxVertices)) {
+        return reader->Error(absl::StrCat("too many vertices: ", el.count));
+      }
+      out->xyz.reserve(3 * el.count);  // bounded by the body size (header check)
+      have_vertices = true;
+    }
+    if (is_face) {
+      for (size_t p = 0; p < el.props.size(); ++p) {
+        const PlyProperty& prop = el.props[p];
+        if (prop.is_list && (prop.name == "vertex_indices" || prop.name == "vertex_index")) {
+          index_prop = static_cast<int>(p);
+        }
+      }
+      out->tris.reserve(3 * el.count);  // at least one triangle per face; bounded likewise
+      out->has_faces = true;
+    }
+    for (uint64_t row = 0; row < el.count; ++row) {
+      double xyz[3] = {0, 0, 0};
+      for (size_t p = 0; p < el.props.size(); ++p) {
+        const PlyProperty& prop = el.props[p];
+        if (!prop.is_list) {
+          int axis = -1;
+          for (int a = 0; a < 3; ++a) {
+            if (xyz_prop[a] == static_cast<int>(p)) axis = a;
+          }
+          if (axis < 0) {
+            SCN_RETURN_IF_ERROR(reader->Skip(prop.type));
+            continue;
+          }
+          SCN_RETURN_IF_ERROR(reader->ReadDouble(prop.type, &xyz[axis]));
+          if (!std::isfinite(xyz[axis])) {
+            return reader->ErrorAt(reader->location(),
+                                   absl::StrCat("non-finite coordinate in vertex ", row));
+          }
+          continue;
+        }
+        int64_t n = 0;
+        SCN_RETURN_IF_ERROR(reader->ReadInt(prop.count_type, &n));
+        const uint64_t count_loc = reader->location();
+        if (n < 0) return reader->ErrorAt(count_loc, absl::StrCat("negative list length ", n));
+        if (static_cast<uint64_t>(n) > reader->remaining() / Reader::MinBytes(prop.type) + 1) {
+          return reader->ErrorAt(count_loc, absl::StrCat("list length ", n, " exceeds the ",
+                                                         reader->remaining(), " bytes left"));
+        }
+        if (static_cast<int>(p) != index_prop) {
+          SCN_RETURN_IF_ERROR(reader->Skip(prop.type, static_cast<uint64_t>(n)));
+          continue;
+        }
+        if (n < 3) {
+          return reader->ErrorAt(
+              count_loc, absl::StrCat("face ", row, " has ", n, " vertices (need at least 3)"));
+        }
+        poly.clear();
+        for (int64_t i = 0; i < n; ++i) {
+          int64_t idx = 0;
+          SCN_RETURN_IF_ERROR(reader->ReadInt(prop.type, &idx));
+          if (idx < 0 || idx >= kMaxVertices) {
+            return reader->ErrorAt(
+                reader->location(),
+                absl::StrCat("face ", row, " has vertex index ", idx, " out of range"));
+          }
+          if (idx > max_index) {
+            max_index = idx;
+            max_index_loc = reader->location();
+          }
+          poly.push_back(idx);
+        }
+        AppendFan(poly, &out->tris);
+      }
+      if (is_vertex) out->xyz.insert(out->xyz.end(), xyz, xyz + 3);
+    }
+  }
+  if (!have_vertices) return reader->Error("PLY has no 'vertex' element");
+  const int64_t nv = static_cast<int64_t>(out->xyz.size() / 3);
+  if (max_index >= nv) {
+    return reader->ErrorAt(max_index_loc, absl::StrCat("face vertex index ", max_index,
+                                                       " out of range (", nv, " vertices)"));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ParsePlyData(const std::string& data, const std::string& name, bool want_faces,
+                          PlyData* out) {
+  if (data.empty()) return OffsetError(name, 0, "empty file");
+  SCN_ASSIGN_OR_RETURN(const PlyHeader header, ParsePlyHeader(data, name));
+  // Structural requirements, reported at the declaring header line.
+  bool have_vertex = false;
+  for (const PlyElement& el : header.elements) {
+    if (el.name == "vertex") {
+      have_vertex = true;
+      for (const char* axis : {"x", "y", "z"}) {
+        const bool found = std::any_of(el.props.begin(), el.props.end(), [&](const PlyProperty& p) {
+          return p.name == axis && !p.is_list;
+        });
+        if (!found) {
+          return LineError(name, el.line,
+                           absl::StrCat("vertex element has no scalar '", axis, "' property"));
+        }
+      }
+    }
+    if (want_faces && el.name == "face") {
+      const auto it = std::find_if(el.props.begin(), el.props.end(), [](const PlyProperty& p) {
+        return p.is_list && (p.name == "vertex_indices" || p.name == "vertex_index");
+      });
+      if (it == el.props.end()) {
+        return LineError(name, el.line, "face element has no 'vertex_indices' list property");
+      }
+      if (!IsIntegerType(it->type)) {
+        return LineError(name, el.line, "face vertex indices are not an integer type");
+      }
+    }
+  }
+  if (!have_vertex) return LineError(name, header.body_line - 1, "PLY has no 'vertex' element");
+  if (header.format == PlyFormat::kAscii) {
+    PlyAsciiReader reader(data, header.body_offset, header.body_line, name);
+    return ReadPlyBody(header, want_faces, &reader, out);
+  }
+  PlyBinaryReader reader(data, header.body_offset, header.format == PlyFormat::kBinaryLittleEndian,
+                         name);
+  return ReadPlyBody(header, want_faces, &reader, out);
+}
+
+std::string LowerExtension(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  const size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  return absl::AsciiStrToLower(path.substr(dot));
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// Public API.
+
+absl::StatusOr<TriangleMesh> ParseObj(const std::string& data, const std::string& name) {
+  if (data.empty()) return OffsetError(name, 0, "empty file");
+  std::vector<double> xyz;
+  std::vector<int32_t> tris;
+  std::vector<int64_t> poly;
+  // Positive indices may refer to vertices defined later in the file; the
+  // largest one is checked at the end.
+  int64_t max_index = -1;
+  int64_t max_index_line = 0;
+  LineReader lines(data);
+  absl::string_view line;
+  while (lines.Next(&line)) {
+    const int64_t ln = lines.line();
+    const size_t hash = line.find('#');
+    if (hash != absl::string_view::npos) line = line.substr(0, hash);
+    absl::string_view rest = line;
+    const absl::string_view key = NextToken(&rest);
+    if (key == "v") {
+      double p[3];
+      for (double& c : p) {
+        const absl::string_view tok = NextToken(&rest);
+        if (tok.empty()) return LineError(name, ln, "vertex record needs 3 coordinates");
+        if (!ParseDouble(tok, &c)) {
+          return LineError(name, ln, absl::StrCat("bad number ", Quote(tok), " in vertex record"));
+        }
+        if (!std::isfinite(c)) {
+          return LineError(name, ln, absl::StrCat("non-finite vertex coordinate ", Quote(tok)));
+        }
+      }
+      if (static_cast<int64_t>(xyz.size() / 3) >= kMaxVertices) {
+        return LineError(name, ln, "too many vertices");
+      }
+      xyz.insert(xyz.end(), p, p + 3);
+    } else if (key == "f") {
+      const int64_t nv = static_cast<int64_t>(xyz.size() / 3);
+      poly.clear();
+      for (absl::string_view tok = NextToken(&rest); !tok.empty(); tok = NextToken(&rest)) {
+        const absl::string_view idx_tok = tok.substr(0, tok.find('/'));
+        int64_t idx = 0;
+        if (!ParseInt64(idx_tok, &idx)) {
+          return LineError(name, ln,
+                           absl::StrCat("bad vertex index ", Quote(tok), " in face record"));
+        }
+        if (idx == 0)
+          return LineError(name, ln, "vertex index 0 in face record (OBJ counts from 1)");
+        if (idx < 0) {
+          if (-idx > nv) {
+            return LineError(name, ln,
+                             absl::StrCat("relative vertex index ", idx,
+                                          " refers before "
+                                          "the first vertex (",
+                                          nv, " defined so far)"));
+          }
+          idx += nv;
+        } else {
+          idx -= 1;
+          if (idx >= kMaxVertices) {
+            return LineError(name, ln, absl::StrCat("vertex index ", idx + 1, " out of range"));
+          }
+          if (idx > max_index) {
+            max_index = idx;
+            max_index_line = ln;
+          }
+        }
+        poly.push_back(idx);
+      }
+      if (poly.size() < 3) {
+        return LineError(
+            name, ln, absl::StrCat("face record has ", poly.size(), " vertices (need at least 3)"));
+      }
+      AppendFan(poly, &tris);
+    }
+    // vt, vn, o, g, s, usemtl, mtllib, l, p, ...: not needed.
+  }
+  const int64_t nv = static_cast<int64_t>(xyz.size() / 3);
+  if (max_index >= nv) {
+    return LineError(
+        name, max_index_line,
+        absl::StrCat("face vertex index ", max_index + 1, " out of range (", nv, " vertices)"));
+  }
+  if (tris.empty()) return LineError(name, lines.line(), "end of file reached with no faces");
+  return MakeMesh(xyz, tris);
+}
+
+absl::StatusOr<TriangleMesh> ParseStl(const std::string& data, const std::string& name) {
+  if (data.empty()) return OffsetError(name, 0, "empty file");
+  uint32_t n = 0;
+  uint64_t expected = 0;
+  if (data.size() >= kStlPreambleBytes) {
+    n = LoadScalar<uint32_t>(data.data() + kStlHeaderBytes, /*little_endian=*/true);
+    expected = kStlPreambleBytes + uint64_t{kStlTriangleBytes} * n;
+    if (expected == data.size()) return ParseBinaryStl(data, name, n);
+  }
+  if (LooksLikeAsciiStl(data)) return ParseAsciiStl(data, name);
+  if (data.size() < kStlPreambleBytes) {
+    return OffsetError(name, data.size(),
+                       absl::StrCat("neither ASCII STL nor binary STL (", data.size(),
+                                    " bytes, a binary STL needs at least 84)"));
+  }
+  if (data.size() < expected) {
+    return OffsetError(
+        name, data.size(),
+        absl::StrCat("truncated binary STL: header declares ", n, " triangles (", expected,
+                     " bytes) but the file ends after ", data.size(), " bytes"));
+  }
+  return OffsetError(name, expected,
+                     absl::StrCat("binary STL has ", data.size() - expected, " bytes after the ", n,
+                                  " triangles its header declares"));
+}
+
+absl::StatusOr<TriangleMesh> ParsePly(const std::string& data, const std::string& name) {
+  PlyData ply;
+  SCN_RETURN_IF_ERROR(ParsePlyData(data, name, /*want_faces=*/true, &ply));
+  if (ply.xyz.empty())
+    return absl::InvalidArgumentError(absl::StrCat(name, ": PLY has no vertices"));
+  if (ply.tris.empty()) return absl::InvalidArgumentError(absl::StrCat(name, ": PLY has no faces"));
+  return MakeMesh(ply.xyz, ply.tris);
+}
+
+absl::StatusOr<TriangleMesh> LoadObj(const std::string& path) {
+  SCN_ASSIGN_OR_RETURN(const std::string data, ReadFile(path));
+  return ParseObj(data, path);
+}
+
+absl::StatusOr<TriangleMesh> LoadStl(const std::string& path) {
+  SCN_ASSIGN_OR_RETURN(const std::string data, ReadFile(path));
+  return ParseStl(data, path);
+}
+
+absl::StatusOr<TriangleMesh> LoadPly(const std::string& path) {
+  SCN_ASSIGN_OR_RETURN(const std::string data, ReadFile(path));
+  return ParsePly(data, path);
+}
+
+absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
+  const std::string ext = LowerExtension(path);
+  if (ext == ".obj") return LoadObj(path);
+  if (ext == ".stl") return LoadStl(path);
+  if (ext == ".ply") return LoadPly(path);
+  return absl::InvalidArgumentError(
+      absl::StrCat(path, ": unknown mesh format ", Quote(ext), " (expected .obj, .stl or .ply)"));
+}
+
+absl::Status SaveObj(const std::string& path, const TriangleMesh& mesh) {
+  SCN_RETURN_IF_ERROR(ValidateForWrite(path, mesh));
+  std::string out = "# written by scenecollisionnet\n";
+  out.reserve(out.size() + mesh.num_vertices() * 64 + mesh.num_faces() * 32);
+  for (int64_t i = 0; i < mesh.num_vertices(); ++i) {
+    out += "v";
+    for (int c = 0; c < 3; ++c) {
+      out += ' ';
+      AppendDouble(&out, mesh.vertices(i, c));
+    }
+    out += '\n';
+  }
+  for (int64_t f = 0; f < mesh.num_faces(); ++f) {
+    absl::StrAppend(&out, "f ", mesh.faces(f, 0) + 1, " ", mesh.faces(f, 1) + 1, " ",
+                    mesh.faces(f, 2) + 1, "\n");
+  }
+  return WriteFile(path, out);
+}
+
+absl::Status SaveBinaryStl(const std::string& path, const TriangleMesh& mesh) {
+  SCN_RETURN_IF_ERROR(ValidateForWrite(path, mesh));
+  if (mesh.num_faces() > std::numeric_limits<uint32_t>::max()) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": too many faces for binary STL"));
+  }
+  if (!mesh.vertices.cast<float>().allFinite()) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": vertices exceed the float32 range"));
+  }
+  // The header must not start with "solid": some readers take that as ASCII.
+  std::string out(kStlHeaderBytes, ' ');
+  const absl::string_view tag = "binary STL written by scenecollisionnet";
+  out.replace(0, tag.size(), tag.data(), tag.size());
+  out.reserve(kStlPreambleBytes + kStlTriangleBytes * mesh.num_faces());
+  AppendLittleEndian<uint32_t>(&out, static_cast<uint32_t>(mesh.num_faces()));
+  for (int64_t f = 0; f < mesh.num_faces(); ++f) {
+    const Vec3 a = mesh.vertices.row(mesh.faces(f, 0)).transpose();
+    const Vec3 b = mesh.vertices.row(mesh.faces(f, 1)).transpose();
+    const Vec3 c = mesh.vertices.row(mesh.faces(f, 2)).transpose();
+    Vec3 n = (b - a).cross(c - a);
+    const double len = n.norm();
+    n = len > 0 && std::isfinite(len) ? Vec3(n / len) : Vec3::Zero();
+    for (int k = 0; k < 3; ++k) AppendLittleEndian<float>(&out, static_cast<float>(n[k]));
+    for (const Vec3* p : {&a, &b, &c}) {
+      for (int k = 0; k < 3; ++k) AppendLittleEndian<float>(&out, static_cast<float>((*p)[k]));
+    }
+    AppendLittleEndian<uint16_t>(&out, 0);
+  }
+  return WriteFile(path, out);
+}
+
+absl::Status SavePly(const std::string& path, const TriangleMesh& mesh) {
+  SCN_RETURN_IF_ERROR(ValidateForWrite(path, mesh));
+  std::string out = absl::StrCat(
+      "ply\nformat binary_little_endian 1.0\ncomment written by scenecollisionnet\n"
+      "element vertex ",
+      mesh.num_vertices(),
+      "\nproperty double x\nproperty double y\nproperty double z\n"
+      "element face ",
+      mesh.num_faces(), "\nproperty list uchar int vertex_indices\nend_header\n");
+  out.reserve(out.size() + 24 * mesh.num_vertices() + 13 * mesh.num_faces());
+  for (int64_t i = 0; i < mesh.num_vertices(); ++i) {
+    for (int c = 0; c < 3; ++c) AppendLittleEndian<double>(&out, mesh.vertices(i, c));
+  }
+  for (int64_t f = 0; f < mesh.num_faces(); ++f) {
+    AppendLittleEndian<uint8_t>(&out, 3);
+    for (int c = 0; c < 3; ++c) AppendLittleEndian<int32_t>(&out, mesh.faces(f, c));
+  }
+  return WriteFile(path, out);
+}
+
+absl::Status SavePointCloudPly(const std::string& path, const PointCloud& cloud) {
+  if (!cloud.allFinite()) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": cloud has NaN or infinite points"));
+  }
+  std::string out = absl::StrCat(
+      "ply\nformat binary_little_endian 1.0\ncomment written by scenecollisionnet\n"
+      "element vertex ",
+      cloud.rows(), "\nproperty float x\nproperty float y\nproperty float z\nend_header\n");
+  out.reserve(out.size() + 12 * cloud.rows());
+  for (int64_t i = 0; i < cloud.rows(); ++i) {
+    for (int c = 0; c < 3; ++c) AppendLittleEndian<float>(&out, cloud(i, c));
+  }
+  return WriteFile(path, out);
+}
+
+absl::StatusOr<PointCloud> LoadPointCloudPly(const std::string& path) {
+  SCN_ASSIGN_OR_RETURN(const std::string data, ReadFile(path));
+  PlyData ply;
+  SCN_RETURN_IF_ERROR(ParsePlyData(data, path, /*want_faces=*/false, &ply));
+  const int64_t n = static_cast<int64_t>(ply.xyz.size() / 3);
+  PointCloud cloud(n, 3);
+  for (int64_t i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      cloud(i, c) = static_cast<float>(ply.xyz[3 * i + c]);
+      if (!std::isfinite(cloud(i, c))) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(path, ": point ", i, " exceeds the float32 range"));
+      }
+    }
+  }
+  return cloud;
+}
+
+}  // namespace scn

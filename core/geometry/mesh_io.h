@@ -1,6 +1,7 @@
 // Mesh loaders and writers. Every loader rejects malformed input with an
 // InvalidArgument status naming the file, the line (text formats) or byte
-// offset (binary formats) and the reason; none crashes on any input.
+// offset (binary formats) and the reason (NotFound for a missing file); none
+// crashes on any input.
 // Units are whatever the file holds; the project treats them as metres.
 #pragma once
 

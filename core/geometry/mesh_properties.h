@@ -14,7 +14,8 @@ Aabb ComputeBounds(const PointCloud& cloud);
 // Signed volume by the divergence theorem (m^3); positive for outward faces.
 // A mesh made of several closed shells counts each shell.
 double ComputeVolume(const TriangleMesh& mesh);
-// Centre of mass of the enclosed solid, uniform density.
+// Centre of mass of the enclosed solid, uniform density. A mesh that encloses
+// no volume (open, flat) gets its area-weighted surface centroid instead.
 Vec3 ComputeCenterOfMass(const TriangleMesh& mesh);
 double ComputeSurfaceArea(const TriangleMesh& mesh);
 
@@ -34,11 +35,14 @@ struct StablePose {
 // Stable poses: faces (coplanar hull facets merged) of the convex hull that
 // the centre of mass projects into, with probability proportional to the
 // solid angle that face subtends from the centre of mass. Sorted by
-// descending probability; poses below `min_probability` are dropped.
+// descending probability; poses below `min_probability` are dropped (and the
+// rest renormalised), which may leave none. InvalidArgument for an empty or
+// invalid mesh, a degenerate hull, or min_probability outside [0, 1].
 absl::StatusOr<std::vector<StablePose>> ComputeStablePoses(const TriangleMesh& mesh,
                                                            double min_probability = 0.0);
 
 // Samples n points on the surface, area-weighted, seeded, deterministic.
+// No rows when n <= 0 or the mesh has no faces.
 PointCloud SampleSurfacePoints(const TriangleMesh& mesh, int n, uint64_t seed);
 
 }  // namespace scn

@@ -42,7 +42,10 @@ Mat3 Slerp(const Mat3& R0, const Mat3& R1, double t) {
 Pose LookAt(const Vec3& eye, const Vec3& target, const Vec3& up_W) {
   const Vec3 z = (target - eye).normalized();
   Vec3 x = z.cross(up_W);
+  // Looking along `up`: any horizontal axis will do; pick one that is not
+  // parallel to the view direction.
   if (x.norm() < 1e-9) x = z.cross(Vec3::UnitX());
+  if (x.norm() < 1e-9) x = z.cross(Vec3::UnitY());
   x.normalize();
   const Vec3 y = z.cross(x);  // points "down" in the image
   Mat3 R;
