@@ -1,5 +1,322 @@
+// `scn robot`: Franka Panda forward kinematics, inverse kinematics,
+// self-collision and a benchmark, each printing one JSON document on stdout.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/common/random.h"
+#include "core/robot/ik.h"
+#include "core/robot/kinematics.h"
+#include "core/robot/panda_model.h"
+#include "core/robot/self_collision.h"
 #include "tools/scn/commands.h"
 
 namespace scn::tools {
-void RegisterRobotCommand(CLI::App& app) { (void)app; }
+namespace {
+
+using json = nlohmann::json;
+using panda::JointVector;
+
+struct RobotArgs {
+  std::vector<double> joints;
+  std::vector<double> pose;
+  std::vector<double> seed;
+  double opening = 0.0;
+  double margin = 0.0;
+  int bench_configs = 100000;
+  int bench_ik_poses = 1000;
+  uint64_t bench_seed = 1;
+};
+
+void Print(const json& j) { std::printf("%s\n", j.dump(1).c_str()); }
+
+[[noreturn]] void Fail(int code, const std::string& message) {
+  Print(json{{"ok", false}, {"error", message}});
+  throw CLI::RuntimeError(code);
+}
+
+JointVector ParseJoints(const std::vector<double>& v, const char* what) {
+  if (v.size() != panda::kNumJoints) {
+    Fail(kExitUsage, std::string(what) + ": expected 7 comma-separated joint angles (rad), got " +
+                         std::to_string(v.size()));
+  }
+  JointVector q;
+  for (int i = 0; i < panda::kNumJoints; ++i) {
+    if (!std::isfinite(v[i])) Fail(kExitUsage, std::string(what) + ": joint angles must be finite");
+    q[i] = v[i];
+  }
+  return q;
+}
+
+json JointsJson(const JointVector& q) { return std::vector<double>(q.data(), q.data() + q.size()); }
+
+json PoseJson(const Pose& X) {
+  Eigen::Quaterniond quat(X.linear());
+  if (quat.w() < 0) quat.coeffs() = -quat.coeffs();  // one of the two signs, w >= 0
+  return json{{"position", {X.translation().x(), X.translation().y(), X.translation().z()}},
+              {"quaternion_wxyz", {quat.w(), quat.x(), quat.y(), quat.z()}}};
+}
+
+void RunFk(const RobotArgs& args) {
+  const JointVector q = ParseJoints(args.joints, "--joints");
+  if (!(args.opening >= 0.0 && args.opening <= panda::kMaxOpening)) {
+    Fail(kExitUsage, "--opening must be in [0, 0.08] m");
+  }
+  const auto X_BF = panda::ForwardKinematics(q, args.opening);
+  json frames = json::object();
+  for (int f = 0; f < panda::kNumFrames; ++f) {
+    frames[panda::FrameName(static_cast<panda::Frame>(f))] = PoseJson(X_BF[f]);
+  }
+  Print(json{{"ok", true},
+             {"frame", "base (link0); metres, unit quaternion w x y z"},
+             {"joints", JointsJson(q)},
+             {"opening", args.opening},
+             {"within_limits", panda::WithinLimits(q)},
+             {"frames", frames}});
+}
+
+void RunIk(const RobotArgs& args) {
+  if (args.pose.size() != 7) {
+    Fail(kExitUsage,
+         "--pose: expected x,y,z,qw,qx,qy,qz (7 values), got " + std::to_string(args.pose.size()));
+  }
+  Eigen::Quaterniond quat(args.pose[3], args.pose[4], args.pose[5], args.pose[6]);
+  if (!(quat.norm() > 1e-9) || !std::isfinite(quat.norm())) {
+    Fail(kExitUsage, "--pose: quaternion must be finite and non-zero");
+  }
+  quat.normalize();
+  Pose target = Pose::Identity();
+  target.linear() = quat.toRotationMatrix();
+  target.translation() = Vec3(args.pose[0], args.pose[1], args.pose[2]);
+  const JointVector seed =
+      args.seed.empty() ? JointVector(Eigen::Map<const JointVector>(panda::kInitialConfiguration))
+                        : ParseJoints(args.seed, "--seed");
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto solution = panda::SolveIk(target, seed);
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (!solution.ok()) {
+    Print(json{{"ok", false},
+               {"code", absl::StatusCodeToString(solution.status().code())},
+               {"error", std::string(solution.status().message())},
+               {"time_ms", ms}});
+    throw CLI::RuntimeError(kExitError);
+  }
+  Print(json{{"ok", true},
+             {"joints", JointsJson(solution->q)},
+             {"position_error_m", solution->position_error},
+             {"rotation_error_rad", solution->rotation_error},
+             {"attempts", solution->attempts},
+             {"iterations", solution->iterations},
+             {"distance_to_seed", (solution->q - panda::ClampToLimits(seed)).norm()},
+             {"time_ms", ms}});
+}
+
+std::string PairName(const panda::LinkPair& p) {
+  return std::string(panda::LinkName(p.a)) + "-" + panda::LinkName(p.b);
+}
+
+void RunSelfCollision(const RobotArgs& args) {
+  const JointVector q = ParseJoints(args.joints, "--joints");
+  const panda::SelfCollisionChecker checker;
+  const auto r = checker.Check(q, args.margin);
+  json colliding = json::array();
+  for (size_t k = 0; k < checker.pairs().size(); ++k) {
+    if ((r.colliding_pairs >> k) & 1) colliding.push_back(PairName(checker.pairs()[k]));
+  }
+  Print(json{{"ok", true},
+             {"joints", JointsJson(q)},
+             {"within_limits", r.within_limits},
+             {"in_collision", r.in_collision},
+             {"valid", r.valid()},
+             {"margin_m", args.margin},
+             {"min_distance_m", r.min_distance},
+             {"closest_pair", r.closest_pair >= 0 ? PairName(checker.pairs()[r.closest_pair]) : ""},
+             {"colliding_pairs", colliding}});
+}
+
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::vector<double> RandomConfigurations(int n, Rng& rng) {
+  std::vector<double> q(static_cast<size_t>(n) * panda::kNumJoints);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < panda::kNumJoints; ++j) {
+      q[i * panda::kNumJoints + j] = rng.Uniform(panda::kLowerLimits[j], panda::kUpperLimits[j]);
+    }
+  }
+  return q;
+}
+
+json IkStats(std::vector<double> times_ms, int solved, int n) {
+  std::sort(times_ms.begin(), times_ms.end());
+  return json{{"poses", n},
+              {"success_rate", static_cast<double>(solved) / n},
+              {"median_ms", times_ms[n / 2]},
+              {"p90_ms", times_ms[(9 * n) / 10]},
+              {"max_ms", times_ms.back()}};
+}
+
+void RunBench(const RobotArgs& args) {
+  if (args.bench_configs < 1000 || args.bench_ik_poses < 10) {
+    Fail(kExitUsage, "--configs must be >= 1000 and --ik-poses >= 10");
+  }
+  Rng rng(args.bench_seed);
+  const int n = args.bench_configs;
+  const std::vector<double> q = RandomConfigurations(n, rng);
+  json out{{"ok", true}, {"configs", n}};
+
+  // FK, all 12 frames, one thread: a reused output block (compute only).
+  {
+    Pose X_BF[panda::kNumFrames];
+    double sink = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < n; ++i) {
+      panda::ForwardKinematics(&q[i * panda::kNumJoints], 0.04, X_BF);
+      sink += X_BF[panda::kNumFrames - 1].translation().x();
+    }
+    const double s = Seconds(t0);
+    out["fk_single_thread_configs_per_s"] = n / s;
+    out["fk_check_sum"] = sink;
+  }
+  // FK batch into a caller-owned n x 12 buffer (OpenMP threads if built in).
+  {
+    const int batch = std::min(n, 10000);
+    std::vector<Pose> X_BF(static_cast<size_t>(batch) * panda::kNumFrames);
+    panda::ForwardKinematicsBatch(q.data(), batch, 0.04, X_BF.data());  // first touch
+    const auto t0 = std::chrono::steady_clock::now();
+    int done = 0;
+    for (int off = 0; off + batch <= n; off += batch) {
+      panda::ForwardKinematicsBatch(&q[off * panda::kNumJoints], batch, 0.04, X_BF.data());
+      done += batch;
+    }
+    out["fk_batch_configs_per_s"] = done / Seconds(t0);
+  }
+  // TCP pose + Jacobian (the IK inner loop's kinematics).
+  {
+    Pose X_BT;
+    panda::Jacobian J;
+    double sink = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < n; ++i) {
+      panda::TcpPoseAndJacobian(&q[i * panda::kNumJoints], &X_BT, &J);
+      sink += J(0, 0);
+    }
+    out["tcp_jacobian_per_s"] = n / Seconds(t0);
+    out["jacobian_check_sum"] = sink;
+  }
+  // IK on random reachable poses: from the reference's initial
+  // configuration, and from a seed near the generating configuration.
+  {
+    const int m = args.bench_ik_poses;
+    const JointVector home = Eigen::Map<const JointVector>(panda::kInitialConfiguration);
+    std::vector<double> far_ms, near_ms;
+    int far_ok = 0, near_ok = 0;
+    double worst_p = 0, worst_r = 0;
+    for (int k = 0; k < m; ++k) {
+      JointVector q_true;
+      for (int j = 0; j < panda::kNumJoints; ++j) {
+        q_true[j] = rng.Uniform(panda::kLowerLimits[j], panda::kUpperLimits[j]);
+      }
+      const Pose target = panda::TcpPose(q_true);
+      auto t0 = std::chrono::steady_clock::now();
+      const auto far = panda::SolveIk(target, home);
+      far_ms.push_back(Seconds(t0) * 1e3);
+      if (far.ok()) {
+        ++far_ok;
+        const Pose X = panda::TcpPose(far->q);
+        worst_p = std::max(worst_p, (X.translation() - target.translation()).norm());
+        worst_r =
+            std::max(worst_r, Eigen::AngleAxisd(X.linear() * target.linear().transpose()).angle());
+      }
+      JointVector near_seed = q_true;
+      for (int j = 0; j < panda::kNumJoints; ++j) near_seed[j] += rng.Uniform(-0.2, 0.2);
+      t0 = std::chrono::steady_clock::now();
+      const auto near = panda::SolveIk(target, near_seed);
+      near_ms.push_back(Seconds(t0) * 1e3);
+      near_ok += near.ok();
+    }
+    out["ik_from_initial_configuration"] = IkStats(far_ms, far_ok, m);
+    out["ik_from_initial_configuration"]["worst_position_error_m"] = worst_p;
+    out["ik_from_initial_configuration"]["worst_rotation_error_rad"] = worst_r;
+    out["ik_from_nearby_seed"] = IkStats(near_ms, near_ok, m);
+  }
+  // Self-collision, one thread and batched.
+  {
+    const panda::SelfCollisionChecker checker;
+    int colliding = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < n; ++i) {
+      colliding +=
+          checker.Check(Eigen::Map<const JointVector>(&q[i * panda::kNumJoints])).in_collision;
+    }
+    out["self_collision_single_thread_checks_per_s"] = n / Seconds(t0);
+    out["self_collision_fraction_of_random_configs"] = static_cast<double>(colliding) / n;
+    std::vector<panda::SelfCollisionResult> results(n);
+    checker.CheckBatch(q.data(), n, 0.0, results.data());  // first touch
+    const auto t1 = std::chrono::steady_clock::now();
+    checker.CheckBatch(q.data(), n, 0.0, results.data());
+    out["self_collision_batch_checks_per_s"] = n / Seconds(t1);
+    out["self_collision_pairs"] = checker.pairs().size();
+  }
+  Print(out);
+}
+
+}  // namespace
+
+void RegisterRobotCommand(CLI::App& app) {
+  auto args = std::make_shared<RobotArgs>();
+  CLI::App* robot = app.add_subcommand(
+      "robot", "Franka Panda kinematics, IK and self-collision (JSON on stdout)");
+  robot->require_subcommand(1);
+
+  CLI::App* fk = robot->add_subcommand(
+      "fk", "Forward kinematics: poses of link1..link8, hand, tcp and fingers in the base frame");
+  fk->add_option("--joints", args->joints, "7 joint angles (rad), comma-separated")
+      ->required()
+      ->delimiter(',')
+      ->allow_extra_args(false);
+  fk->add_option("--opening", args->opening, "total finger opening (m), 0 to 0.08")
+      ->capture_default_str();
+  fk->callback([args] { RunFk(*args); });
+
+  CLI::App* ik = robot->add_subcommand("ik", "Inverse kinematics for a TCP pose in the base frame");
+  ik->add_option("--pose", args->pose, "x,y,z,qw,qx,qy,qz (m, unit quaternion)")
+      ->required()
+      ->delimiter(',')
+      ->allow_extra_args(false);
+  ik->add_option("--seed", args->seed,
+                 "7 joint angles (rad) to start from; default: the reference initial configuration")
+      ->delimiter(',')
+      ->allow_extra_args(false);
+  ik->callback([args] { RunIk(*args); });
+
+  CLI::App* sc = robot->add_subcommand(
+      "self-collision", "Capsule self-collision and joint-limit check of a configuration");
+  sc->add_option("--joints", args->joints, "7 joint angles (rad), comma-separated")
+      ->required()
+      ->delimiter(',')
+      ->allow_extra_args(false);
+  sc->add_option("--margin", args->margin, "safety margin (m): closer pairs count as colliding")
+      ->capture_default_str();
+  sc->callback([args] { RunSelfCollision(*args); });
+
+  CLI::App* bench = robot->add_subcommand(
+      "bench", "Measure FK configs/s, IK success and time, self-collision checks/s");
+  bench
+      ->add_option("--configs", args->bench_configs,
+                   "random configurations for FK and self-collision")
+      ->capture_default_str();
+  bench->add_option("--ik-poses", args->bench_ik_poses, "random reachable poses for IK")
+      ->capture_default_str();
+  bench->add_option("--seed", args->bench_seed, "random seed")->capture_default_str();
+  bench->callback([args] { RunBench(*args); });
+}
+
 }  // namespace scn::tools
