@@ -1,5 +1,302 @@
+// Model subcommands: train, eval, model-info.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "core/model/collision_net.h"
+#include "core/model/evaluate.h"
+#include "core/model/model_config.h"
+#include "core/model/model_file.h"
+#include "core/model/openmp_env.h"
+#include "core/model/synthetic.h"
+#include "core/model/trainer.h"
+#include "core/world/dataset.h"
+#include "core/world/pair_generator.h"
 #include "tools/scn/commands.h"
+#include "tools/scn/world_flags.h"
 
 namespace scn::tools {
-void RegisterModelCommands(CLI::App& app) { (void)app; }
+namespace {
+
+int Fail(const absl::Status& status) {
+  std::fprintf(stderr, "error: %s\n", std::string(status.message()).c_str());
+  return kExitError;
+}
+
+// The one place that opens a dataset directory (or shard file) for training
+// and evaluation.
+absl::StatusOr<std::unique_ptr<PairSource>> OpenPairs(const std::string& path,
+                                                      int64_t max_pairs = -1) {
+  return OpenDataset(path, max_pairs);
+}
+
+std::string DatasetManifest(const std::string& path) {
+  auto info = ScanDataset(path);
+  return info.ok() ? info->manifest_json : std::string();
+}
+
+// ---- train ------------------------------------------------------------------
+struct TrainArgs {
+  TrainOptions options;
+  std::string config = "compact";
+  std::string data;
+  bool stream = false;
+  uint64_t stream_seed = 1;
+  int stream_threads = 1;
+  WorldFlags world;
+  std::string val;
+  int profile_steps = 0;
+};
+
+int RunTrain(TrainArgs& a) {
+  auto config = ModelConfigPreset(a.config);
+  if (!config.ok()) return Fail(config.status());
+  a.options.config = *config;
+
+  if (a.profile_steps > 0) {
+    // Timing of a training step on one pair repeated batch-pairs times.
+    PairSample sample;
+    if (!a.data.empty()) {
+      auto source = OpenPairs(a.data, 1);
+      if (!source.ok()) return Fail(source.status());
+      auto p = (*source)->Next();
+      if (!p.ok()) return Fail(p.status());
+      sample = *std::move(p);
+    } else {
+      SyntheticPairOptions so;
+      so.scene_points = config->scene_points;
+      so.object_points = config->object_points;
+      sample = MakeSyntheticPair(a.options.seed, so);
+    }
+    auto prof = ProfileTrainStep(*config, sample, a.options.batch_pairs, a.profile_steps,
+                                 a.options.threads, a.options.device);
+    if (!prof.ok()) return Fail(prof.status());
+    nlohmann::json j{{"config", a.config},
+                     {"parameters", prof->parameters},
+                     {"batch_pairs", a.options.batch_pairs},
+                     {"threads", a.options.threads},
+                     {"device", a.options.device},
+                     {"scene_points", sample.scene_cloud_M.rows()},
+                     {"queries", sample.poses.rows()},
+                     {"ms_per_pair_forward", prof->ms_per_pair_forward},
+                     {"ms_per_pair_backward", prof->ms_per_pair_backward},
+                     {"ms_per_pair_total", prof->ms_per_pair_total},
+                     {"ms_prepare_per_pair", prof->ms_prepare_per_pair}};
+    std::printf("%s\n", j.dump(2).c_str());
+    return kExitOk;
+  }
+
+  if (a.data.empty() == !a.stream) {
+    return Fail(absl::InvalidArgumentError("give exactly one of --data DIR and --stream"));
+  }
+  TrainSourceFactory factory;
+  if (!a.data.empty()) {
+    a.options.data_description = a.data;
+    a.options.data_info_json = DatasetManifest(a.data);
+    const std::string dir = a.data;
+    factory = [dir](int64_t first_pair) -> absl::StatusOr<std::unique_ptr<PairSource>> {
+      auto source = OpenPairs(dir);
+      if (!source.ok()) return source.status();
+      absl::Status st = SkipPairs(**source, first_pair);
+      if (!st.ok()) return st;
+      return std::move(*source);
+    };
+  } else {
+    auto generator = MakeGenerator(a.world, a.stream_seed);
+    if (!generator.ok()) return Fail(generator.status());
+    a.options.data_description = absl::StrCat("stream seed ", a.stream_seed);
+    a.options.data_info_json = nlohmann::json{
+        {"stream_seed", a.stream_seed},
+        {"world", nlohmann::json::parse(WorldFlagsJson(
+                      a.world))}}.dump();
+    std::shared_ptr<const PairGenerator> gen = *generator;
+    const int threads = a.stream_threads;
+    factory = [gen, threads](int64_t first_pair) -> absl::StatusOr<std::unique_ptr<PairSource>> {
+      return std::unique_ptr<PairSource>(
+          new StreamingPairSource(gen, threads, static_cast<uint64_t>(first_pair)));
+    };
+  }
+  std::unique_ptr<PairSource> val;
+  if (!a.val.empty()) {
+    auto v = OpenPairs(a.val, a.options.val_pairs);
+    if (!v.ok()) return Fail(v.status());
+    val = *std::move(v);
+  }
+  auto result = Train(a.options, factory, val.get());
+  if (!result.ok()) return Fail(result.status());
+  if (!result->history.empty()) {
+    const auto& r = result->history.back();
+    std::printf("epoch %d: train loss %.4f, val accuracy %.4f, AP %.4f; best epoch %d -> %s\n",
+                r.epoch, r.train_loss, r.val_accuracy, r.val_ap, result->best_epoch,
+                result->best_model_path.c_str());
+  } else {
+    std::printf("stopped before the end of an epoch; checkpoint in %s\n",
+                a.options.out_dir.c_str());
+  }
+  return kExitOk;
+}
+
+// ---- eval -------------------------------------------------------------------
+struct EvalArgs {
+  std::string model;
+  std::string data;
+  std::string predictions;
+  std::string json;
+  std::string pr_png;
+  double threshold = -1;
+  int64_t max_pairs = -1;
+  std::string device = "cpu";
+  int threads = 2;
+  bool quiet = false;
+};
+
+int RunEval(const EvalArgs& a) {
+  auto model = CollisionNet::Load(a.model, a.device);
+  if (!model.ok()) return Fail(model.status());
+  auto source = OpenPairs(a.data, a.max_pairs);
+  if (!source.ok()) return Fail(source.status());
+  SetModelThreads(a.threads);
+  EvalOptions eo;
+  eo.threshold = a.threshold;
+  eo.max_pairs = a.max_pairs;
+  eo.progress = !a.quiet;
+  auto report = EvaluateModel(**model, **source, eo);
+  if (!report.ok()) return Fail(report.status());
+  report->model = a.model;
+  const std::string json = EvalReportJson(*report);
+  if (!a.json.empty()) {
+    std::ofstream out(a.json);
+    out << json << "\n";
+    if (!out) return Fail(absl::PermissionDeniedError(absl::StrCat("cannot write ", a.json)));
+  }
+  if (!a.predictions.empty()) {
+    auto st = WritePredictionsCsv(a.predictions, *report);
+    if (!st.ok()) return Fail(st);
+  }
+  if (!a.pr_png.empty()) {
+    auto st = WritePrCurvePng(a.pr_png, *report);
+    if (!st.ok()) return Fail(st);
+  }
+  const auto& m = report->metrics;
+  std::printf(
+      "%lld pairs, %lld queries (%lld out of volume): accuracy %.4f  AP %.4f  precision %.4f  "
+      "recall %.4f  F1 %.4f at threshold %.2f; %.1f us/query\n",
+      static_cast<long long>(report->pairs), static_cast<long long>(report->queries),
+      static_cast<long long>(report->out_of_volume), m.accuracy, m.average_precision, m.precision,
+      m.recall, m.f1, report->threshold, report->us_per_query);
+  return kExitOk;
+}
+
+// ---- model-info -------------------------------------------------------------
+int RunModelInfo(const std::string& path, bool tensors) {
+  auto model = LoadModel(path);
+  if (!model.ok()) return Fail(model.status());
+  auto meta = nlohmann::json::parse(model->file.metadata_json);
+  meta["parameters"] = NumParameters(model->config);
+  if (tensors) {
+    nlohmann::json t = nlohmann::json::array();
+    for (const auto& x : model->file.tensors) t.push_back({{"name", x.name}, {"shape", x.shape}});
+    meta["tensors"] = t;
+  }
+  std::printf("%s\n", meta.dump(2).c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+void RegisterModelCommands(CLI::App& app) {
+  {
+    auto a = std::make_shared<TrainArgs>();
+    auto& o = a->options;
+    CLI::App* cmd = app.add_subcommand("train", "train SceneCollisionNet");
+    cmd->add_option("--data", a->data, "training dataset directory (scn generate)");
+    cmd->add_flag("--stream", a->stream, "train on freshly generated pairs (world flags apply)");
+    cmd->add_option("--stream-seed", a->stream_seed, "generator seed for --stream");
+    cmd->add_option("--stream-threads", a->stream_threads, "generator threads for --stream")
+        ->check(CLI::Range(1, 256));
+    cmd->add_option("--val", a->val, "validation dataset directory (evaluated every epoch)");
+    cmd->add_option("--val-pairs", o.val_pairs, "validation pairs kept in memory")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--out", o.out_dir, "run directory (checkpoints, logs, models)");
+    cmd->add_option("--config", a->config,
+                    absl::StrCat("model config: ", absl::StrJoin(ModelConfigPresetNames(), ", ")))
+        ->capture_default_str();
+    cmd->add_option("--epochs", o.epochs, "epochs")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    cmd->add_option("--pairs-per-epoch", o.pairs_per_epoch, "pairs per epoch")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    cmd->add_option("--batch-pairs", o.batch_pairs, "pairs per SGD step")
+        ->check(CLI::Range(1, 4096))
+        ->capture_default_str();
+    cmd->add_option("--threads", o.threads, "intra-op threads")
+        ->check(CLI::Range(1, 256))
+        ->capture_default_str();
+    cmd->add_flag("--resume", o.resume, "continue from the run directory's checkpoint");
+    cmd->add_option("--device", o.device, "cpu, cuda or cuda:N")->capture_default_str();
+    cmd->add_option("--seed", o.seed, "initialisation and sampling seed")->capture_default_str();
+    cmd->add_option("--lr", o.learning_rate, "SGD learning rate")->capture_default_str();
+    cmd->add_option("--momentum", o.momentum, "SGD momentum")->capture_default_str();
+    cmd->add_option("--hard-fraction", o.hard_fraction,
+                    "share of hardest and of random queries in each pair's loss")
+        ->capture_default_str();
+    cmd->add_option("--checkpoint-minutes", o.checkpoint_minutes,
+                    "checkpoint at least this often (and at every epoch end)")
+        ->capture_default_str();
+    cmd->add_option("--threshold", o.threshold,
+                    "decision threshold for metrics (default: model's)");
+    cmd->add_option("--max-steps", o.max_steps, "stop after this many steps in total");
+    cmd->add_option("--max-minutes", o.max_minutes,
+                    "stop at the first epoch end after this many minutes (resume continues)");
+    cmd->add_option("--profile", a->profile_steps,
+                    "only time N training steps on one pair (from --data, else synthetic) and "
+                    "print JSON");
+    cmd->add_flag_function(
+        "--no-progress", [a](int64_t) { a->options.progress = false; }, "no progress bar");
+    AddWorldFlags(cmd, &a->world);
+    cmd->callback([a]() {
+      EnsurePassiveOpenMpWait();
+      if (a->profile_steps <= 0 && a->options.out_dir.empty()) {
+        std::fprintf(stderr, "error: --out is required\n");
+        std::exit(kExitUsage);
+      }
+      std::exit(RunTrain(*a));
+    });
+  }
+  {
+    auto a = std::make_shared<EvalArgs>();
+    CLI::App* cmd = app.add_subcommand("eval", "evaluate a model file on a dataset");
+    cmd->add_option("--model", a->model, "model file (.scnmodel)")->required();
+    cmd->add_option("--data", a->data, "dataset directory or shard")->required();
+    cmd->add_option("--predictions", a->predictions, "write per-query predictions CSV");
+    cmd->add_option("--json", a->json, "write the metrics JSON");
+    cmd->add_option("--pr-png", a->pr_png, "write the precision-recall curve PNG");
+    cmd->add_option("--threshold", a->threshold, "decision threshold (default: model's)");
+    cmd->add_option("--max-pairs", a->max_pairs, "evaluate at most this many pairs");
+    cmd->add_option("--device", a->device, "cpu, cuda or cuda:N")->capture_default_str();
+    cmd->add_option("--threads", a->threads, "intra-op threads")
+        ->check(CLI::Range(1, 256))
+        ->capture_default_str();
+    cmd->add_flag("--quiet", a->quiet, "no progress bar");
+    cmd->callback([a]() {
+      EnsurePassiveOpenMpWait();
+      std::exit(RunEval(*a));
+    });
+  }
+  {
+    auto path = std::make_shared<std::string>();
+    auto tensors = std::make_shared<bool>(false);
+    CLI::App* cmd = app.add_subcommand("model-info", "print a model file's metadata JSON");
+    cmd->add_option("--model", *path, "model file")->required();
+    cmd->add_flag("--tensors", *tensors, "also list tensor names and shapes");
+    cmd->callback([path, tensors]() { std::exit(RunModelInfo(*path, *tensors)); });
+  }
+}
+
 }  // namespace scn::tools

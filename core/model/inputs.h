@@ -1,0 +1,76 @@
+// Network inputs computed on the CPU without libtorch: scene voxelisation,
+// object resampling with farthest point sampling and ball query, and query
+// pose features. The trainer runs these in its prefetch thread; the serving
+// engine can reuse them. All clouds are row-major n x 3 float32, metres.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/model/model_config.h"
+#include "core/world/pair.h"
+
+namespace scn {
+
+// Farthest point sampling over `n` points (xyz row-major): starts at index 0,
+// then repeatedly takes the point farthest (squared Euclidean, float) from
+// the chosen set; ties go to the lowest index. Returns m indices, m <= n.
+std::vector<int32_t> FarthestPointSample(const float* xyz, int64_t n, int64_t m);
+
+// Ball query: for each of the m centres, the first k indices i (in index
+// order) of `points` with |p_i - c|^2 < radius^2. A ball with fewer hits
+// repeats its first hit; a ball with none takes the nearest point.
+// `out` is m x k, row-major.
+void BallQuery(const float* points, int64_t n, const float* centres, int64_t m, float radius, int k,
+               int32_t* out);
+
+// Scene: in-volume points relative to their fine voxel's centre.
+struct SceneInput {
+  std::vector<float> rel;      // n x 3, p - centre of its fine voxel
+  std::vector<int32_t> voxel;  // n, flat fine voxel index, x-major
+  int64_t size() const { return static_cast<int64_t>(voxel.size()); }
+};
+// Points outside [lower, upper) or non-finite are dropped; then, if more
+// than config.scene_points remain, an evenly strided subset is kept.
+SceneInput PrepareScene(const ModelConfig& config, const PointCloud& scene_M);
+
+// Object: the cloud resampled to exactly config.object_points (evenly
+// strided when larger, cycled when smaller; not re-centred: the cloud is in
+// the query frame Q already) and grouped for SA1 and SA2.
+struct ObjectInput {
+  std::vector<float> g1;      // S1 x K1 x 3, neighbour - centroid (SA1)
+  std::vector<float> c1;      // S1 x 3, SA1 centroids
+  std::vector<float> g2;      // S2 x K2 x 3, SA1 centroid - SA2 centroid
+  std::vector<int32_t> idx2;  // S2 x K2, neighbour index into the S1 centroids
+  std::vector<float> c2;      // S2 x 3, SA2 centroids
+};
+// InvalidArgument for an empty cloud or non-finite points.
+absl::StatusOr<ObjectInput> PrepareObject(const ModelConfig& config, const PointCloud& object_Q);
+
+// Queries: pose features for the classifier. Poses are n x 7
+// [tx ty tz qw qx qy qz] = X_MQ; the quaternion is normalised.
+struct QueryInput {
+  std::vector<float> features;     // m x 9: offset (3), R00 R10 R20 R01 R11 R21
+  std::vector<int32_t> voxel;      // m, flat coarse voxel index, x-major
+  std::vector<int32_t> index;      // m, row of the pose in the input
+  std::vector<uint8_t> in_volume;  // n, per input pose
+  int64_t size() const { return static_cast<int64_t>(voxel.size()); }
+};
+// A pose is in the volume iff its translation t satisfies lower <= t < upper
+// on every axis (then j = floor((t - lower) / (2 voxel)) is a valid coarse
+// voxel); non-finite or zero quaternions count as out of volume.
+QueryInput PrepareQueries(const ModelConfig& config, const PoseArray& poses_MQ);
+
+// Everything the network needs for one pair, plus labels of the in-volume
+// queries (training and evaluation).
+struct PreparedPair {
+  uint64_t pair_index = 0;
+  SceneInput scene;
+  ObjectInput object;
+  QueryInput queries;
+  std::vector<float> labels;  // queries.size(), 0 or 1
+};
+absl::StatusOr<PreparedPair> PreparePair(const ModelConfig& config, const PairSample& pair);
+
+}  // namespace scn

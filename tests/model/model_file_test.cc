@@ -1,0 +1,211 @@
+#include "core/model/model_file.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "tests/model/test_util.h"
+
+namespace scn {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TempPath(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("scn_model_file_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return (dir / name).string();
+}
+
+void WriteBytes(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), bytes.size());
+}
+
+TEST(Crc32Test, KnownValues) {
+  EXPECT_EQ(Crc32("123456789", 9), 0xCBF43926u);
+  EXPECT_EQ(Crc32("", 0), 0u);
+  // Chaining equals one pass.
+  const std::string s = "The quick brown fox jumps over the lazy dog";
+  EXPECT_EQ(Crc32(s.data(), s.size()), 0x414FA339u);
+  EXPECT_EQ(Crc32(s.data() + 10, s.size() - 10, Crc32(s.data(), 10)), 0x414FA339u);
+}
+
+TEST(ModelConfigTest, PresetsValidateAndRoundTripThroughJson) {
+  for (const auto& name : ModelConfigPresetNames()) {
+    auto c = ModelConfigPreset(name);
+    ASSERT_TRUE(c.ok()) << name;
+    EXPECT_TRUE(ValidateModelConfig(*c).ok());
+    auto back = ModelConfigFromJson(ModelConfigToJson(*c));
+    ASSERT_TRUE(back.ok()) << back.status();
+    EXPECT_EQ(ModelConfigToJson(*back), ModelConfigToJson(*c));
+  }
+  EXPECT_TRUE(absl::IsNotFound(ModelConfigPreset("huge").status()));
+  const ModelConfig paper = *ModelConfigPreset("paper");
+  EXPECT_EQ(paper.GridDims(), (std::array<int, 3>{8, 16, 4}));
+  EXPECT_EQ(paper.NumCoarseVoxels(), 64);
+  EXPECT_EQ(paper.ClassifierInputWidth(), 2057);
+}
+
+TEST(ModelConfigTest, RejectsInconsistentConfigs) {
+  ModelConfig c;
+  c.voxel_size.x() = 0.3;  // 1.0 m is not a whole number of 0.3 m voxels
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateModelConfig(c)));
+  c = ModelConfig();
+  c.voxel_size.z() = 0.18;  // 2 cells: not divisible by 4
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateModelConfig(c)));
+  c = ModelConfig();
+  c.sa2.centroids = 512;  // more than SA1
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateModelConfig(c)));
+  c = ModelConfig();
+  c.classifier = {};
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateModelConfig(c)));
+  EXPECT_TRUE(absl::IsInvalidArgument(ModelConfigFromJson("{\"name\": 3}").status()));
+  EXPECT_TRUE(absl::IsInvalidArgument(ModelConfigFromJson("not json").status()));
+}
+
+TEST(ModelFileTest, RoundTripIsExact) {
+  const ModelConfig config = testing::TinyConfig();
+  const ModelFile file = RandomModelFile(config, 7);
+  const std::string path = TempPath("round_trip.scnmodel");
+  ASSERT_TRUE(WriteModelFile(path, file).ok());
+  auto back = ReadModelFile(path);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->metadata_json, file.metadata_json);
+  ASSERT_EQ(back->tensors.size(), file.tensors.size());
+  for (size_t i = 0; i < file.tensors.size(); ++i) {
+    EXPECT_EQ(back->tensors[i].name, file.tensors[i].name);
+    EXPECT_EQ(back->tensors[i].shape, file.tensors[i].shape);
+    EXPECT_EQ(0, std::memcmp(back->tensors[i].data.data(), file.tensors[i].data.data(),
+                             file.tensors[i].data.size() * sizeof(float)));
+  }
+  auto loaded = LoadModel(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_EQ(ModelConfigToJson(loaded->config), ModelConfigToJson(config));
+  // Data blobs are 64-byte aligned in the file.
+  const std::string bytes = SerializeModelFile(file);
+  EXPECT_EQ(bytes.size() % 64, 8u);  // aligned data end + 8-byte end marker
+  EXPECT_EQ(bytes.substr(0, 8), "SCNMODEL");
+  EXPECT_EQ(bytes.substr(bytes.size() - 8), "SCNMEND1");
+}
+
+TEST(ModelFileTest, MissingFileIsNotFound) {
+  auto r = ReadModelFile(TempPath("does_not_exist.scnmodel"));
+  EXPECT_TRUE(absl::IsNotFound(r.status())) << r.status();
+  EXPECT_TRUE(absl::IsNotFound(LoadModel(TempPath("nope")).status()));
+}
+
+TEST(ModelFileTest, TruncatedFilesAreRejectedAtEveryLength) {
+  const std::string bytes = SerializeModelFile(RandomModelFile(testing::TinyConfig(), 1));
+  for (size_t len : {size_t{0}, size_t{4}, size_t{20}, size_t{39}, size_t{41}, size_t{300},
+                     bytes.size() / 2, bytes.size() - 9, bytes.size() - 1}) {
+    auto r = ParseModelFile(bytes.substr(0, len), "t.scnmodel");
+    ASSERT_FALSE(r.ok()) << len;
+    EXPECT_TRUE(absl::IsInvalidArgument(r.status())) << r.status();
+    if (len >= 8) {
+      EXPECT_NE(r.status().message().find("truncated"), std::string::npos) << r.status();
+    }
+  }
+  const std::string path = TempPath("truncated.scnmodel");
+  WriteBytes(path, bytes.substr(0, bytes.size() - 100));
+  auto r = LoadModel(path);
+  EXPECT_TRUE(absl::IsInvalidArgument(r.status()));
+  EXPECT_NE(r.status().message().find(path), std::string::npos) << r.status();
+}
+
+TEST(ModelFileTest, CorruptionIsDetectedAndLocated) {
+  const ModelFile file = RandomModelFile(testing::TinyConfig(), 2);
+  const std::string bytes = SerializeModelFile(file);
+  // A flipped bit in the middle (inside the big convolution weights).
+  std::string bad = bytes;
+  bad[bytes.size() / 2] ^= 0x10;
+  auto r = ParseModelFile(bad);
+  EXPECT_TRUE(absl::IsInvalidArgument(r.status()));
+  EXPECT_NE(r.status().message().find("CRC mismatch in tensor"), std::string::npos) << r.status();
+  // In the metadata.
+  bad = bytes;
+  bad[45] ^= 0x01;
+  r = ParseModelFile(bad);
+  EXPECT_NE(r.status().message().find("metadata CRC"), std::string::npos) << r.status();
+  // In the header (the tensor count).
+  bad = bytes;
+  bad[12] ^= 0x01;
+  r = ParseModelFile(bad);
+  EXPECT_NE(r.status().message().find("header CRC"), std::string::npos) << r.status();
+  // Not a model file at all.
+  r = ParseModelFile("PK\x03\x04 something else entirely, long enough for a header....");
+  EXPECT_NE(r.status().message().find("bad magic"), std::string::npos) << r.status();
+  // Trailing garbage.
+  r = ParseModelFile(bytes + "xx");
+  EXPECT_TRUE(absl::IsInvalidArgument(r.status()));
+}
+
+TEST(ModelFileTest, MismatchedTensorsAreRejected) {
+  const ModelConfig config = testing::TinyConfig();
+  ModelFile file = RandomModelFile(config, 3);
+  EXPECT_TRUE(ValidateModelTensors(file, config).ok());
+
+  ModelFile wrong_shape = file;
+  wrong_shape.tensors[0].shape = {wrong_shape.tensors[0].shape[1], wrong_shape.tensors[0].shape[0]};
+  auto st = ValidateModelTensors(wrong_shape, config);
+  EXPECT_TRUE(absl::IsInvalidArgument(st));
+  EXPECT_NE(st.message().find("shape"), std::string::npos) << st;
+
+  ModelFile missing = file;
+  missing.tensors.pop_back();
+  st = ValidateModelTensors(missing, config);
+  EXPECT_NE(st.message().find("lacks tensor"), std::string::npos) << st;
+
+  ModelFile extra = file;
+  extra.tensors.push_back({"scene.mystery.weight", {2}, {1.0f, 2.0f}});
+  st = ValidateModelTensors(extra, config);
+  EXPECT_NE(st.message().find("does not define"), std::string::npos) << st;
+
+  ModelFile nan = file;
+  nan.tensors[3].data[0] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateModelTensors(nan, config)));
+
+  // A file whose metadata says "paper" but whose weights are tiny.
+  ModelFile relabelled = file;
+  auto meta = nlohmann::json::parse(relabelled.metadata_json);
+  meta["config"] = nlohmann::json::parse(ModelConfigToJson(*ModelConfigPreset("paper")));
+  relabelled.metadata_json = meta.dump();
+  const std::string path = TempPath("relabelled.scnmodel");
+  ASSERT_TRUE(WriteModelFile(path, relabelled).ok());
+  auto loaded = LoadModel(path);
+  EXPECT_TRUE(absl::IsInvalidArgument(loaded.status()));
+  EXPECT_NE(loaded.status().message().find("shape"), std::string::npos) << loaded.status();
+
+  // Metadata without a config.
+  ModelFile no_config = file;
+  no_config.metadata_json = "{\"format\": \"scenecollisionnet-model\"}";
+  auto r = LoadModelFromFile(no_config, "x");
+  EXPECT_NE(r.status().message().find("config"), std::string::npos) << r.status();
+}
+
+TEST(ModelFileTest, ExpectedTensorsMatchPaperSizes) {
+  const ModelConfig paper = *ModelConfigPreset("paper");
+  const auto specs = ExpectedTensors(paper);
+  auto find = [&](const std::string& name) {
+    for (const auto& s : specs) {
+      if (s.name == name) return s.shape;
+    }
+    return std::vector<int64_t>{};
+  };
+  EXPECT_EQ(find("scene.mlp.0.weight"), (std::vector<int64_t>{128, 3}));
+  EXPECT_EQ(find("scene.conv1.weight"), (std::vector<int64_t>{512, 256, 3, 3, 3}));
+  EXPECT_EQ(find("scene.conv2.weight"), (std::vector<int64_t>{1024, 512, 3, 3, 3}));
+  EXPECT_EQ(find("scene.deconv.weight"), (std::vector<int64_t>{1024, 512, 2, 2, 2}));
+  EXPECT_EQ(find("object.sa2.mlp.0.weight"), (std::vector<int64_t>{128, 131}));
+  EXPECT_EQ(find("object.sa3.mlp.0.weight"), (std::vector<int64_t>{256, 259}));
+  EXPECT_EQ(find("object.fc.1.weight"), (std::vector<int64_t>{1024, 1024}));
+  EXPECT_EQ(find("classifier.fc.0.weight"), (std::vector<int64_t>{1024, 2057}));
+  EXPECT_EQ(find("classifier.fc.2.weight"), (std::vector<int64_t>{1, 256}));
+}
+
+}  // namespace
+}  // namespace scn
