@@ -47,6 +47,13 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(tools)
+if(SCN_BUILD_SERVICE)
+  find_package(Protobuf REQUIRED)
+  find_package(gRPC CONFIG REQUIRED)
+  add_subdirectory(proto)
+  add_subdirectory(server)
+  add_subdirectory(client)
+endif()
 
 if(SCN_BUILD_TESTS)
   enable_testing()

@@ -1,4 +1,4 @@
-add_executable(scn main.cc world_flags.cc cmd_data.cc cmd_robot.cc cmd_model.cc)
+add_executable(scn main.cc world_flags.cc cmd_data.cc cmd_robot.cc cmd_model.cc cmd_engine.cc)
 target_include_directories(scn PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(scn PRIVATE scn_world CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json scn_warnings)
 # Module targets that exist are linked in below by their CMakeLists.
@@ -7,4 +7,7 @@ if(TARGET scn_robot)
 endif()
 if(TARGET scn_model)
   target_link_libraries(scn PRIVATE scn_model)
+endif()
+if(TARGET scn_engine)
+  target_link_libraries(scn PRIVATE scn_engine)
 endif()

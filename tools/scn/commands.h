@@ -14,6 +14,7 @@ void RegisterBenchDataCommand(CLI::App& app); // generation speed
 void RegisterCheckLabelsCommand(CLI::App& app); // FCL labels vs signed distances
 void RegisterRobotCommand(CLI::App& app);     // Franka FK / IK / self-collision as JSON
 void RegisterModelCommands(CLI::App& app);    // train, eval, model info
+void RegisterEngineCommands(CLI::App& app);   // learned checker benchmark
 
 // Exit codes shared by every subcommand.
 constexpr int kExitOk = 0;

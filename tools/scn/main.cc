@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   scn::tools::RegisterCheckLabelsCommand(app);
   scn::tools::RegisterRobotCommand(app);
   scn::tools::RegisterModelCommands(app);
+  scn::tools::RegisterEngineCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,54 @@
+# Clients of the collision service: the C++ library, the command-line
+# client, the load tester and the Python example (stubs generated here, at
+# build time, from proto/ with the system protoc and grpc_python_plugin).
+add_library(scn_client
+  collision_client.cc
+  cloud_io.cc
+  synthetic.cc
+)
+target_link_libraries(scn_client
+  PUBLIC scn_geometry scn_common absl::status absl::statusor
+  PRIVATE scn_proto scn_engine gRPC::grpc++ nlohmann_json::nlohmann_json absl::strings
+          scn_warnings)
+
+add_executable(scn_client_cli main.cc)
+set_target_properties(scn_client_cli PROPERTIES OUTPUT_NAME scn_client)
+target_link_libraries(scn_client_cli PRIVATE scn_client scn_engine CLI11::CLI11
+                      nlohmann_json::nlohmann_json scn_warnings)
+
+add_executable(scn_loadtest loadtest.cc)
+target_link_libraries(scn_loadtest PRIVATE scn_client scn_proto gRPC::grpc++ CLI11::CLI11
+                      nlohmann_json::nlohmann_json absl::status scn_warnings)
+
+# Python stubs: <build>/client/python/gen/{scn/collision/v1,grpc/health/v1}/*_pb2*.py
+# Debian's python3-grpcio lives in the system interpreter; prefer it over
+# any other python3 on PATH.
+find_program(SCN_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT SCN_PYTHON3)
+  find_program(SCN_PYTHON3 NAMES python3)
+endif()
+find_program(SCN_GRPC_PYTHON_PLUGIN NAMES grpc_python_plugin)
+set(SCN_PYTHON_GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/python/gen CACHE INTERNAL "python stubs")
+if(SCN_GRPC_PYTHON_PLUGIN)
+  set(_py_out)
+  set(_protos)
+  foreach(_stem ${SCN_PROTO_STEMS})
+    list(APPEND _protos ${SCN_PROTO_DIR}/${_stem}.proto)
+    list(APPEND _py_out ${SCN_PYTHON_GEN_DIR}/${_stem}_pb2.py ${SCN_PYTHON_GEN_DIR}/${_stem}_pb2_grpc.py)
+  endforeach()
+  add_custom_command(
+    OUTPUT ${_py_out}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${SCN_PYTHON_GEN_DIR}
+    COMMAND protobuf::protoc
+      --proto_path=${SCN_PROTO_DIR}
+      --python_out=${SCN_PYTHON_GEN_DIR}
+      --grpc_python_out=${SCN_PYTHON_GEN_DIR}
+      --plugin=protoc-gen-grpc_python=${SCN_GRPC_PYTHON_PLUGIN}
+      ${_protos}
+    DEPENDS ${_protos} protobuf::protoc
+    COMMENT "protoc: Python stubs for the example client"
+    VERBATIM)
+  add_custom_target(scn_python_stubs ALL DEPENDS ${_py_out})
+else()
+  message(STATUS "grpc_python_plugin not found: no Python stubs (install protobuf-compiler-grpc)")
+endif()

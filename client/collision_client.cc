@@ -1,0 +1,421 @@
+#include "client/collision_client.h"
+
+#include <grpcpp/grpcpp.h>
+
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "core/engine/collision_checker.h"
+#include "scn/collision/v1/collision_service.grpc.pb.h"
+#include "scn/health/v1/health.grpc.pb.h"
+
+namespace scn::client {
+namespace {
+
+namespace v1 = ::scn::collision::v1;
+namespace health = ::grpc::health::v1;
+
+absl::Status FromGrpc(const grpc::Status& s) {
+  if (s.ok()) return absl::OkStatus();
+  return absl::Status(static_cast<absl::StatusCode>(s.error_code()), s.error_message());
+}
+
+absl::StatusOr<std::string> ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::InvalidArgumentError(absl::StrCat("cannot read ", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void AddPose(const Pose& X, google::protobuf::RepeatedField<float>* out) {
+  float row[12];
+  PoseToRow12(X, row);
+  out->Add(row, row + 12);
+}
+
+void FillQuery(const v1::QueryResponse& r, QueryResult* out) {
+  *out = QueryResult();
+  out->request_id = r.request_id();
+  if (r.status_code() != 0)
+    out->status = absl::Status(static_cast<absl::StatusCode>(r.status_code()), r.status_message());
+  out->probabilities.assign(r.probabilities().begin(), r.probabilities().end());
+  out->collision.assign(r.collision().begin(), r.collision().end());
+  out->out_of_volume.assign(r.out_of_volume().begin(), r.out_of_volume().end());
+  out->self_collision.assign(r.self_collision().begin(), r.self_collision().end());
+  out->within_limits.assign(r.within_limits().begin(), r.within_limits().end());
+  out->num_links = r.num_links();
+  out->link_probabilities.assign(r.link_probabilities().begin(), r.link_probabilities().end());
+  out->link_out_of_volume.assign(r.link_out_of_volume().begin(), r.link_out_of_volume().end());
+  out->threshold = r.threshold();
+  out->timing.queue_us = r.timing().queue_us();
+  out->timing.compute_us = r.timing().compute_us();
+  out->timing.batch_rows = r.timing().batch_rows();
+  out->timing.batch_requests = r.timing().batch_requests();
+}
+
+void BuildPoseRequest(uint64_t id, const std::string& scene, const std::string& object,
+                      const float* poses, int64_t n, std::optional<float> threshold,
+                      v1::QueryRequest* req) {
+  req->set_request_id(id);
+  req->set_scene_id(scene);
+  if (threshold) req->set_threshold(*threshold);
+  v1::PoseQuery* q = req->mutable_poses();
+  q->set_object_id(object);
+  if (n > 0) q->mutable_poses()->Add(poses, poses + 12 * n);
+}
+
+void BuildRobotRequest(uint64_t id, const std::string& scene, const RobotQuery& rq,
+                       std::optional<float> threshold, v1::QueryRequest* req) {
+  req->set_request_id(id);
+  req->set_scene_id(scene);
+  if (threshold) req->set_threshold(*threshold);
+  v1::RobotQuery* q = req->mutable_robot();
+  q->mutable_joints()->Add(rq.joints.begin(), rq.joints.end());
+  q->mutable_openings()->Add(rq.openings.begin(), rq.openings.end());
+  if (rq.X_WB) AddPose(*rq.X_WB, q->mutable_x_wb());
+  if (!rq.attached_object_id.empty()) {
+    q->set_attached_object_id(rq.attached_object_id);
+    AddPose(rq.X_HO, q->mutable_x_ho());
+  }
+  q->set_skip_self_collision(!rq.self_collision);
+  q->set_return_links(rq.return_links);
+}
+
+void FillUpload(const v1::UploadResponse& r, UploadResult* out) {
+  out->id = r.id();
+  out->cache_hit = r.cache_hit();
+  out->checker = r.info().checker();
+  out->points_in = r.info().points_in();
+  out->points_kept = r.info().points_kept();
+  out->points_outside = r.info().points_outside();
+  out->encode_seconds = r.info().encode_seconds();
+  out->bytes = r.info().bytes();
+  if (r.info().centroid_o_size() == 3)
+    out->centroid_O = Vec3(r.info().centroid_o(0), r.info().centroid_o(1), r.info().centroid_o(2));
+}
+
+}  // namespace
+
+absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const ClientOptions& options,
+                                                           int channel_index) {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(-1);
+  args.SetMaxSendMessageSize(-1);
+  // Distinct arguments give each channel its own connection.
+  args.SetInt("scn.channel_index", channel_index);
+  args.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
+  // Reconnect on the same schedule as the call retries, so a restarted
+  // server is found again within the retry budget (gRPC's default first
+  // reconnect waits a second).
+  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS,
+              static_cast<int>(std::max<int64_t>(options.initial_backoff.count(), 10)));
+  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS,
+              static_cast<int>(std::max<int64_t>(options.initial_backoff.count(), 10)));
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS,
+              static_cast<int>(std::max<int64_t>(options.max_backoff.count(), 10)));
+  std::shared_ptr<grpc::ChannelCredentials> creds;
+  if (options.tls) {
+    grpc::SslCredentialsOptions ssl;
+    if (!options.tls_ca_file.empty()) {
+      auto ca = ReadFile(options.tls_ca_file);
+      if (!ca.ok()) return ca.status();
+      ssl.pem_root_certs = *ca;
+    }
+    if (!options.tls_cert_file.empty()) {
+      auto cert = ReadFile(options.tls_cert_file);
+      if (!cert.ok()) return cert.status();
+      auto key = ReadFile(options.tls_key_file);
+      if (!key.ok()) return key.status();
+      ssl.pem_cert_chain = *cert;
+      ssl.pem_private_key = *key;
+    }
+    if (!options.tls_server_name.empty()) args.SetSslTargetNameOverride(options.tls_server_name);
+    creds = grpc::SslCredentials(ssl);
+  } else {
+    creds = grpc::InsecureChannelCredentials();
+  }
+  return grpc::CreateCustomChannel(options.target, creds, args);
+}
+
+struct CollisionClient::Impl {
+  ClientOptions options;
+  std::shared_ptr<grpc::Channel> channel;
+  std::unique_ptr<v1::CollisionService::Stub> stub;
+  std::unique_ptr<health::Health::Stub> health;
+
+  void Prepare(grpc::ClientContext* ctx) const {
+    if (!options.auth_token.empty())
+      ctx->AddMetadata("authorization", "Bearer " + options.auth_token);
+    if (!options.route_key.empty()) ctx->AddMetadata("x-scn-route-key", options.route_key);
+  }
+
+  // Runs call(ctx) until it returns anything but UNAVAILABLE, the attempts
+  // run out or the overall deadline would pass during the backoff.
+  template <typename Call>
+  absl::Status WithRetries(Call&& call) const {
+    const auto deadline = std::chrono::system_clock::now() + options.deadline;
+    double backoff_ms = static_cast<double>(options.initial_backoff.count());
+    thread_local std::mt19937_64 rng(std::random_device{}());
+    for (int attempt = 1;; ++attempt) {
+      grpc::ClientContext ctx;
+      ctx.set_deadline(deadline);
+      Prepare(&ctx);
+      const grpc::Status st = call(&ctx);
+      if (st.error_code() != grpc::StatusCode::UNAVAILABLE || attempt >= options.max_attempts)
+        return FromGrpc(st);
+      const double sleep_ms = backoff_ms * std::uniform_real_distribution<double>(0.5, 1.0)(rng);
+      const auto wake = std::chrono::system_clock::now() +
+                        std::chrono::microseconds(static_cast<int64_t>(sleep_ms * 1000));
+      if (wake >= deadline) return FromGrpc(st);
+      std::this_thread::sleep_until(wake);
+      backoff_ms = std::min(backoff_ms * options.backoff_multiplier,
+                            static_cast<double>(options.max_backoff.count()));
+    }
+  }
+
+  template <typename Request>
+  absl::StatusOr<UploadResult> Upload(bool scene, const float* cloud, int64_t n, const Pose* X_WM,
+                                      const std::string& checker) {
+    v1::UploadResponse resp;
+    absl::Status st;
+    const int64_t chunk = std::max<int64_t>(1, options.stream_chunk_points);
+    auto header = [&](Request* req) {
+      req->set_checker(checker);
+      if constexpr (std::is_same_v<Request, v1::UploadSceneRequest>) {
+        if (X_WM != nullptr) AddPose(*X_WM, req->mutable_x_wm());
+      }
+    };
+    if (n <= chunk) {
+      Request req;
+      header(&req);
+      if (n > 0) req.mutable_points()->Add(cloud, cloud + 3 * n);
+      st = WithRetries([&](grpc::ClientContext* ctx) {
+        if constexpr (std::is_same_v<Request, v1::UploadSceneRequest>)
+          return stub->UploadScene(ctx, req, &resp);
+        else
+          return stub->UploadObject(ctx, req, &resp);
+      });
+    } else {
+      st = WithRetries([&](grpc::ClientContext* ctx) {
+        std::unique_ptr<grpc::ClientWriter<Request>> writer;
+        if constexpr (std::is_same_v<Request, v1::UploadSceneRequest>)
+          writer = stub->UploadSceneStream(ctx, &resp);
+        else
+          writer = stub->UploadObjectStream(ctx, &resp);
+        for (int64_t start = 0; start < n; start += chunk) {
+          Request req;
+          if (start == 0) {
+            header(&req);
+            req.set_total_points(n);
+          }
+          const int64_t m = std::min(chunk, n - start);
+          req.mutable_points()->Add(cloud + 3 * start, cloud + 3 * (start + m));
+          if (!writer->Write(req)) break;  // the server ended it; Finish says why
+        }
+        writer->WritesDone();
+        return writer->Finish();
+      });
+    }
+    (void)scene;
+    if (!st.ok()) return st;
+    UploadResult out;
+    FillUpload(resp, &out);
+    return out;
+  }
+};
+
+absl::StatusOr<std::unique_ptr<CollisionClient>> CollisionClient::Connect(
+    const ClientOptions& options) {
+  auto channel = MakeChannel(options);
+  if (!channel.ok()) return channel.status();
+  return std::make_unique<CollisionClient>(*channel, options);
+}
+
+CollisionClient::CollisionClient(std::shared_ptr<grpc::Channel> channel,
+                                 const ClientOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
+  impl_->channel = channel;
+  impl_->stub = v1::CollisionService::NewStub(channel);
+  impl_->health = health::Health::NewStub(channel);
+}
+
+CollisionClient::~CollisionClient() = default;
+
+const ClientOptions& CollisionClient::options() const { return impl_->options; }
+std::shared_ptr<grpc::Channel> CollisionClient::channel() const { return impl_->channel; }
+
+absl::StatusOr<UploadResult> CollisionClient::UploadScene(const float* cloud_W, int64_t n,
+                                                          const Pose* X_WM,
+                                                          const std::string& checker) {
+  return impl_->Upload<v1::UploadSceneRequest>(true, cloud_W, n, X_WM, checker);
+}
+
+absl::StatusOr<UploadResult> CollisionClient::UploadObject(const float* cloud_O, int64_t n,
+                                                           const std::string& checker) {
+  return impl_->Upload<v1::UploadObjectRequest>(false, cloud_O, n, nullptr, checker);
+}
+
+absl::StatusOr<QueryResult> CollisionClient::QueryPoses(const std::string& scene_id,
+                                                        const std::string& object_id,
+                                                        const float* poses_W, int64_t n,
+                                                        std::optional<float> threshold,
+                                                        uint64_t request_id) {
+  v1::QueryRequest req;
+  BuildPoseRequest(request_id, scene_id, object_id, poses_W, n, threshold, &req);
+  v1::QueryResponse resp;
+  absl::Status st = impl_->WithRetries(
+      [&](grpc::ClientContext* ctx) { return impl_->stub->Query(ctx, req, &resp); });
+  if (!st.ok()) return st;
+  QueryResult out;
+  FillQuery(resp, &out);
+  return out;
+}
+
+absl::StatusOr<QueryResult> CollisionClient::QueryRobot(const std::string& scene_id,
+                                                        const RobotQuery& query,
+                                                        std::optional<float> threshold,
+                                                        uint64_t request_id) {
+  v1::QueryRequest req;
+  BuildRobotRequest(request_id, scene_id, query, threshold, &req);
+  v1::QueryResponse resp;
+  absl::Status st = impl_->WithRetries(
+      [&](grpc::ClientContext* ctx) { return impl_->stub->Query(ctx, req, &resp); });
+  if (!st.ok()) return st;
+  QueryResult out;
+  FillQuery(resp, &out);
+  return out;
+}
+
+absl::StatusOr<int> CollisionClient::Release(const std::vector<std::string>& ids,
+                                             std::vector<std::string>* not_found) {
+  v1::ReleaseRequest req;
+  for (const auto& id : ids) req.add_ids(id);
+  v1::ReleaseResponse resp;
+  absl::Status st = impl_->WithRetries(
+      [&](grpc::ClientContext* ctx) { return impl_->stub->Release(ctx, req, &resp); });
+  if (!st.ok()) return st;
+  if (not_found) not_found->assign(resp.not_found().begin(), resp.not_found().end());
+  return resp.released();
+}
+
+absl::StatusOr<ServerInfo> CollisionClient::GetServerInfo() {
+  v1::GetServerInfoRequest req;
+  v1::ServerInfo r;
+  absl::Status st = impl_->WithRetries(
+      [&](grpc::ClientContext* ctx) { return impl_->stub->GetServerInfo(ctx, req, &r); });
+  if (!st.ok()) return st;
+  ServerInfo out;
+  out.server_version = r.server_version();
+  out.api_version = r.api_version();
+  out.grpc_version = r.grpc_version();
+  out.protobuf_version = r.protobuf_version();
+  out.default_checker = r.default_checker();
+  for (const auto& c : r.checkers()) {
+    CheckerSummary s;
+    s.name = c.name();
+    s.description = c.description();
+    s.exact = c.exact();
+    s.probabilistic = c.probabilistic();
+    s.default_threshold = c.default_threshold();
+    s.robot_queries = c.robot_queries();
+    s.metadata.insert(c.metadata().begin(), c.metadata().end());
+    out.checkers.push_back(std::move(s));
+  }
+  out.max_cloud_points = r.limits().max_cloud_points();
+  out.max_poses_per_request = r.limits().max_poses_per_request();
+  out.max_configs_per_request = r.limits().max_configs_per_request();
+  out.max_message_bytes = r.limits().max_message_bytes();
+  out.max_batch_poses = r.limits().max_batch_poses();
+  out.max_batch_delay_us = r.limits().max_batch_delay_us();
+  out.cache_entries = r.cache().entries();
+  out.cache_bytes = r.cache().bytes();
+  out.cache_budget_bytes = r.cache().budget_bytes();
+  out.cache_hits = r.cache().hits();
+  out.cache_misses = r.cache().misses();
+  out.cache_evictions = r.cache().evictions();
+  out.auth_required = r.auth_required();
+  out.tls = r.tls();
+  out.uptime_seconds = r.uptime_seconds();
+  return out;
+}
+
+absl::StatusOr<std::string> CollisionClient::Health(const std::string& service) {
+  health::HealthCheckRequest req;
+  req.set_service(service);
+  health::HealthCheckResponse resp;
+  absl::Status st = impl_->WithRetries(
+      [&](grpc::ClientContext* ctx) { return impl_->health->Check(ctx, req, &resp); });
+  if (!st.ok()) return st;
+  return health::HealthCheckResponse::ServingStatus_Name(resp.status());
+}
+
+// ---------------------------------------------------------------------------
+
+struct QueryStream::Impl {
+  grpc::ClientContext ctx;
+  std::unique_ptr<grpc::ClientReaderWriter<v1::QueryRequest, v1::QueryResponse>> rw;
+  v1::QueryRequest req;    // reused by the writer
+  v1::QueryResponse resp;  // reused by the reader
+  bool finished = false;
+};
+
+QueryStream::QueryStream(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+QueryStream::~QueryStream() {
+  if (impl_ && !impl_->finished) {
+    impl_->ctx.TryCancel();
+    // Drain so Finish can complete.
+    while (impl_->rw->Read(&impl_->resp)) {
+    }
+    impl_->rw->Finish();
+  }
+}
+
+absl::StatusOr<std::unique_ptr<QueryStream>> CollisionClient::OpenStream(
+    std::optional<std::chrono::milliseconds> deadline) {
+  auto impl = std::make_unique<QueryStream::Impl>();
+  impl_->Prepare(&impl->ctx);
+  if (deadline) impl->ctx.set_deadline(std::chrono::system_clock::now() + *deadline);
+  impl->rw = impl_->stub->StreamQuery(&impl->ctx);
+  if (impl->rw == nullptr) return absl::UnavailableError("could not open the stream");
+  return std::make_unique<QueryStream>(std::move(impl));
+}
+
+bool QueryStream::SendPoses(uint64_t request_id, const std::string& scene_id,
+                            const std::string& object_id, const float* poses_W, int64_t n,
+                            std::optional<float> threshold) {
+  impl_->req.Clear();
+  BuildPoseRequest(request_id, scene_id, object_id, poses_W, n, threshold, &impl_->req);
+  return impl_->rw->Write(impl_->req);
+}
+
+bool QueryStream::SendRobot(uint64_t request_id, const std::string& scene_id,
+                            const RobotQuery& query, std::optional<float> threshold) {
+  impl_->req.Clear();
+  BuildRobotRequest(request_id, scene_id, query, threshold, &impl_->req);
+  return impl_->rw->Write(impl_->req);
+}
+
+bool QueryStream::Read(QueryResult* result) {
+  if (!impl_->rw->Read(&impl_->resp)) return false;
+  FillQuery(impl_->resp, result);
+  return true;
+}
+
+bool QueryStream::WritesDone() { return impl_->rw->WritesDone(); }
+
+absl::Status QueryStream::Finish() {
+  impl_->finished = true;
+  return FromGrpc(impl_->rw->Finish());
+}
+
+void QueryStream::Cancel() { impl_->ctx.TryCancel(); }
+
+}  // namespace scn::client

@@ -1,0 +1,415 @@
+#include "core/engine/learned_checker.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <thread>
+#include <vector>
+
+#include "absl/container/inlined_vector.h"
+#include "absl/strings/str_cat.h"
+#include "core/common/random.h"
+#include "core/common/status.h"
+#include "core/engine/internal/engine_net.h"
+#include "core/engine/internal/thread_pool.h"
+#include "core/model/inputs.h"
+
+namespace scn {
+namespace {
+
+using internal::EngineNet;
+using internal::Scratch;
+
+// Poses per classifier block (measured: 128 beats 32, 64 and 256 for both
+// presets; the block's activations, 128 x h1 floats, stay in L2).
+constexpr int kBlock = 128;
+
+class LearnedSceneEncoding final : public SceneEncoding {
+ public:
+  size_t bytes() const override { return sizeof(*this) + vox_term.size() * sizeof(float); }
+  uint32_t fingerprint = 0;
+  internal::AlignedArray<float> vox_term;  // coarse voxels x h1
+};
+
+class LearnedObjectEncoding final : public ObjectEncoding {
+ public:
+  size_t bytes() const override { return sizeof(*this) + obj_term.size() * sizeof(float); }
+  uint32_t fingerprint = 0;
+  internal::AlignedArray<float> obj_term;  // h1
+};
+
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Voxel coordinate along one axis, or -1 when outside [0, dim) (as
+// core/model/inputs.cc, so assignments agree exactly).
+inline int Cell(double p, double lower, double size, int dim) {
+  const double f = std::floor((p - lower) / size);
+  if (!(f >= 0 && f < dim)) return -1;
+  return static_cast<int>(f);
+}
+
+uint32_t Fingerprint(const ModelFile& file) {
+  uint32_t crc = Crc32(file.metadata_json.data(), file.metadata_json.size());
+  for (const auto& t : file.tensors) {
+    crc = Crc32(t.name.data(), t.name.size(), crc);
+    crc = Crc32(t.data.data(), t.data.size() * sizeof(float), crc);
+  }
+  return crc;
+}
+
+struct QueryGeometry {
+  Vec3 lower, coarse;
+  std::array<int, 3> dims;
+};
+
+// The 9 network features of pose X_MO (row of 12) for an object with
+// centroid c, and its coarse voxel; false when out of volume.
+inline bool PoseFeatures(const QueryGeometry& g, const float* p, const Vec3& c, float* f,
+                         int32_t* voxel) {
+  double t[3];
+  int cell[3];
+  for (int r = 0; r < 3; ++r) {
+    const double tr = static_cast<double>(p[9 + r]) + static_cast<double>(p[3 * r]) * c.x() +
+                      static_cast<double>(p[3 * r + 1]) * c.y() +
+                      static_cast<double>(p[3 * r + 2]) * c.z();
+    t[r] = static_cast<double>(static_cast<float>(tr));
+    cell[r] = Cell(t[r], g.lower[r], g.coarse[r], g.dims[r]);
+    if (cell[r] < 0) return false;
+  }
+  for (int r = 0; r < 3; ++r)
+    f[r] = static_cast<float>(t[r] - (g.lower[r] + (cell[r] + 0.5) * g.coarse[r]));
+  f[3] = p[0];
+  f[4] = p[3];
+  f[5] = p[6];
+  f[6] = p[1];
+  f[7] = p[4];
+  f[8] = p[7];
+  *voxel = (cell[0] * g.dims[1] + cell[1]) * g.dims[2] + cell[2];
+  return true;
+}
+
+inline float Sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
+
+// Scores poses[stride * i + offset] for i in [b, e) (rows of 12 floats)
+// against one object; outputs at the same indices.
+struct PoseRange {
+  const float* poses;
+  int64_t stride, offset;  // pose i is row stride * i + offset
+  float* probabilities;
+  uint8_t* out_of_volume;
+};
+
+void ScoreRange(const EngineNet& net, const QueryGeometry& g, int block, bool bf16,
+                const internal::Bf16Refine& refine, const LearnedSceneEncoding& scene,
+                const LearnedObjectEncoding& object, const PoseRange& r, int64_t b, int64_t e) {
+  Scratch& s = internal::ThreadScratch();
+  if (s.features.size() < static_cast<size_t>(block) * 9) s.features.resize(block * 9);
+  if (s.voxel.size() < static_cast<size_t>(block)) s.voxel.resize(block);
+  if (s.index.size() < static_cast<size_t>(block)) s.index.resize(block);
+  if (s.logits.size() < static_cast<size_t>(block)) s.logits.resize(block);
+  for (int64_t b0 = b; b0 < e; b0 += block) {
+    const int64_t e0 = std::min(e, b0 + block);
+    int m = 0;
+    for (int64_t i = b0; i < e0; ++i) {
+      const int64_t row = r.stride * i + r.offset;
+      if (PoseFeatures(g, r.poses + 12 * row, object.centroid_O, &s.features[9 * m], &s.voxel[m])) {
+        r.out_of_volume[row] = 0;
+        s.index[m++] = static_cast<int32_t>(i - b0);
+      } else {
+        r.out_of_volume[row] = 1;
+        r.probabilities[row] = 0.0f;
+      }
+    }
+    if (m == 0) continue;
+    net.ScoreBlock(m, s.features.data(), s.voxel.data(), object.obj_term.data(),
+                   scene.vox_term.data(), bf16, s, s.logits.data());
+    int near = 0;
+    for (int j = 0; j < m; ++j) {
+      const float p = Sigmoid(s.logits[j]);
+      r.probabilities[r.stride * (b0 + s.index[j]) + r.offset] = p;
+      if (bf16 && refine.margin > 0 && refine.Near(p)) {
+        // Compact in place: entry `near` <= j is no longer needed.
+        std::copy_n(&s.features[9 * j], 9, &s.features[9 * near]);
+        s.voxel[near] = s.voxel[j];
+        s.index[near++] = s.index[j];
+      }
+    }
+    if (near == 0) continue;
+    net.ScoreBlock(near, s.features.data(), s.voxel.data(), object.obj_term.data(),
+                   scene.vox_term.data(), /*bf16=*/false, s, s.logits.data());
+    for (int j = 0; j < near; ++j)
+      r.probabilities[r.stride * (b0 + s.index[j]) + r.offset] = Sigmoid(s.logits[j]);
+  }
+}
+
+internal::Bf16Refine MakeRefine(const LearnedCheckerOptions& o, const ModelConfig& c) {
+  internal::Bf16Refine r;
+  r.margin = static_cast<float>(o.bf16_refine_margin);
+  if (o.bf16_refine_thresholds.empty()) {
+    r.thresholds.push_back(static_cast<float>(c.default_threshold));
+  } else {
+    for (double t : o.bf16_refine_thresholds) r.thresholds.push_back(static_cast<float>(t));
+  }
+  return r;
+}
+
+QueryGeometry Geometry(const ModelConfig& c) {
+  return QueryGeometry{c.volume_lower, 2.0 * c.voxel_size, c.CoarseGridDims()};
+}
+
+}  // namespace
+
+absl::StatusOr<EnginePrecision> ParseEnginePrecision(const std::string& name) {
+  if (name == "float32" || name == "fp32") return EnginePrecision::kFloat32;
+  if (name == "bf16") return EnginePrecision::kBf16;
+  return absl::InvalidArgumentError(
+      absl::StrCat("unknown precision '", name, "' (known: float32, bf16)"));
+}
+
+std::string EnginePrecisionName(EnginePrecision p) {
+  return p == EnginePrecision::kBf16 ? "bf16" : "float32";
+}
+
+LearnedChecker::~LearnedChecker() = default;
+
+absl::StatusOr<std::unique_ptr<LearnedChecker>> LearnedChecker::Load(
+    const std::string& model_path, const LearnedCheckerOptions& options) {
+  auto file = ReadModelFile(model_path);
+  if (!file.ok()) return file.status();
+  return FromModelFile(*std::move(file), options, model_path);
+}
+
+absl::StatusOr<std::unique_ptr<LearnedChecker>> LearnedChecker::FromModelFile(
+    ModelFile file, const LearnedCheckerOptions& options, const std::string& source) {
+  if (options.threads < 0 || options.threads > 256)
+    return absl::InvalidArgumentError(
+        absl::StrCat("threads must be in [0, 256] (0 = all), got ", options.threads));
+  if (!(options.bf16_refine_margin >= 0 && options.bf16_refine_margin <= 1))
+    return absl::InvalidArgumentError("bf16_refine_margin must lie in [0, 1]");
+  for (double t : options.bf16_refine_thresholds)
+    if (!(t >= 0 && t <= 1))
+      return absl::InvalidArgumentError("bf16 refine thresholds must lie in [0, 1]");
+  const uint32_t fingerprint = Fingerprint(file);
+  auto loaded = LoadModelFromFile(std::move(file), source);
+  if (!loaded.ok()) return loaded.status();
+  const bool bf16 = options.precision == EnginePrecision::kBf16;
+  const internal::KernelTable* avx2 = internal::Avx2Kernels();
+  if (options.kernels == EngineKernels::kAvx2 && avx2 == nullptr)
+    return absl::FailedPreconditionError("AVX2 kernels need a CPU with AVX2 and FMA");
+  const internal::KernelTable& kernels =
+      options.kernels == EngineKernels::kGeneric ? internal::GenericKernels()
+      : options.kernels == EngineKernels::kAvx2  ? *avx2
+                                                 : internal::Kernels();
+  if (bf16 && !kernels.native_bf16 && options.kernels != EngineKernels::kGeneric)
+    return absl::FailedPreconditionError(
+        "bf16 precision needs a CPU with AVX512_BF16 (use float32)");
+  auto net = EngineNet::Create(loaded->config, loaded->file, bf16);
+  if (!net.ok())
+    return absl::InvalidArgumentError(absl::StrCat(source, ": ", net.status().message()));
+  std::unique_ptr<LearnedChecker> checker(new LearnedChecker());
+  checker->options_ = options;
+  checker->fingerprint_ = fingerprint;
+  checker->net_ = *std::move(net);
+  checker->net_->set_kernels(&kernels);
+  checker->refine_ = std::make_unique<internal::Bf16Refine>(MakeRefine(options, loaded->config));
+  int threads = options.threads;
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  checker->pool_ = std::make_unique<internal::ThreadPool>(threads);
+  return checker;
+}
+
+CheckerCapabilities LearnedChecker::capabilities() const {
+  CheckerCapabilities c;
+  c.name = "learned";
+  c.exact = false;
+  c.probabilistic = true;
+  c.default_threshold = net_->config().default_threshold;
+  c.volume_M.min = net_->config().volume_lower;
+  c.volume_M.max = net_->config().volume_upper;
+  return c;
+}
+
+const ModelConfig& LearnedChecker::config() const { return net_->config(); }
+int LearnedChecker::threads() const { return pool_->threads(); }
+std::string LearnedChecker::kernel_name() const { return net_->kernels().name; }
+
+absl::StatusOr<std::shared_ptr<const SceneEncoding>> LearnedChecker::DoEncodeScene(
+    const float* cloud_M, int64_t n) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  const ModelConfig& c = net_->config();
+  const auto dims = c.GridDims();
+  const int v = c.NumFineVoxels();
+  const Vec3& lo = c.volume_lower;
+  const Vec3& vs = c.voxel_size;
+  auto fine_voxel = [&](const float* p) {
+    const int a = Cell(p[0], lo.x(), vs.x(), dims[0]);
+    const int b = Cell(p[1], lo.y(), vs.y(), dims[1]);
+    const int d = Cell(p[2], lo.z(), vs.z(), dims[2]);
+    return a < 0 || b < 0 || d < 0 ? -1 : (a * dims[1] + b) * dims[2] + d;
+  };
+  // Pass 1: count in-volume points and points per voxel.
+  thread_local internal::SortedScene sorted;
+  thread_local std::vector<int32_t> counts;
+  counts.assign(v + 1, 0);
+  int64_t total = 0;
+  for (int64_t i = 0; i < n; ++i) total += fine_voxel(cloud_M + 3 * i) >= 0;
+  const int64_t keep = std::min<int64_t>(total, c.scene_points);
+  // Pass 2: select (Knuth's selection sampling when capping: a seeded uniform
+  // subset in input order) and bucket by voxel.
+  thread_local std::vector<int32_t> kept_voxel;
+  thread_local std::vector<int64_t> kept_index;
+  kept_voxel.resize(keep);
+  kept_index.resize(keep);
+  Rng rng(Rng::Mix(options_.sampling_seed, static_cast<uint64_t>(total)));
+  int64_t seen = 0, taken = 0;
+  for (int64_t i = 0; i < n && taken < keep; ++i) {
+    const int x = fine_voxel(cloud_M + 3 * i);
+    if (x < 0) continue;
+    const bool take = keep == total || rng.Uniform() * static_cast<double>(total - seen) <
+                                           static_cast<double>(keep - taken);
+    ++seen;
+    if (!take) continue;
+    kept_voxel[taken] = x;
+    kept_index[taken] = i;
+    ++counts[x + 1];
+    ++taken;
+  }
+  SCN_CHECK(taken == keep);
+  sorted.start.resize(v + 1);
+  sorted.start[0] = 0;
+  for (int x = 0; x < v; ++x) sorted.start[x + 1] = sorted.start[x] + counts[x + 1];
+  sorted.rel.resize(3 * keep);
+  sorted.voxel.resize(keep);
+  std::copy(sorted.start.begin(), sorted.start.end() - 1, counts.begin());
+  for (int64_t j = 0; j < keep; ++j) {
+    const int x = kept_voxel[j];
+    const int pos = counts[x]++;
+    const float* p = cloud_M + 3 * kept_index[j];
+    const int a = x / (dims[1] * dims[2]), b = (x / dims[2]) % dims[1], d = x % dims[2];
+    sorted.rel[3 * pos + 0] = static_cast<float>(p[0] - (lo.x() + (a + 0.5) * vs.x()));
+    sorted.rel[3 * pos + 1] = static_cast<float>(p[1] - (lo.y() + (b + 0.5) * vs.y()));
+    sorted.rel[3 * pos + 2] = static_cast<float>(p[2] - (lo.z() + (d + 0.5) * vs.z()));
+    sorted.voxel[pos] = x;
+  }
+  auto enc = std::make_shared<LearnedSceneEncoding>();
+  enc->fingerprint = fingerprint_;
+  enc->points_in = n;
+  enc->points_kept = keep;
+  enc->points_outside = n - total;
+  enc->vox_term.Resize(static_cast<size_t>(net_->coarse_voxels()) * net_->h1());
+  net_->EncodeScene(sorted, *pool_, enc->vox_term.data());
+  enc->encode_seconds = Seconds(t0);
+  return std::shared_ptr<const SceneEncoding>(std::move(enc));
+}
+
+absl::StatusOr<std::shared_ptr<const ObjectEncoding>> LearnedChecker::DoEncodeObject(
+    const float* cloud_O, int64_t n) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  const ModelConfig& c = net_->config();
+  Vec3 centroid = Vec3::Zero();
+  for (int64_t i = 0; i < n; ++i)
+    centroid += Vec3(cloud_O[3 * i], cloud_O[3 * i + 1], cloud_O[3 * i + 2]);
+  centroid /= static_cast<double>(n);
+  // Metres: a cloud this large is a unit or frame mistake, and its squared
+  // distances would overflow float in the grouping.
+  constexpr double kMaxObjectRadius = 100.0;
+  for (int64_t i = 0; i < n; ++i) {
+    const Vec3 d = Vec3(cloud_O[3 * i], cloud_O[3 * i + 1], cloud_O[3 * i + 2]) - centroid;
+    if (!(d.cwiseAbs().maxCoeff() <= kMaxObjectRadius))
+      return absl::InvalidArgumentError(
+          absl::StrCat("object cloud point ", i, " lies more than ", kMaxObjectRadius,
+                       " m from the cloud's centroid (clouds are in metres)"));
+  }
+  const int64_t m = c.object_points;
+  PointCloud xyz(m, 3);
+  auto put = [&](int64_t s, int64_t i) {
+    for (int k = 0; k < 3; ++k)
+      xyz(s, k) = static_cast<float>(static_cast<double>(cloud_O[3 * i + k]) - centroid[k]);
+  };
+  if (n <= m) {
+    for (int64_t s = 0; s < m; ++s) put(s, s % n);
+  } else {
+    Rng rng(Rng::Mix(options_.sampling_seed ^ 0x0b1ec7ULL, static_cast<uint64_t>(n)));
+    int64_t taken = 0;
+    for (int64_t i = 0; i < n && taken < m; ++i)
+      if (rng.Uniform() * static_cast<double>(n - i) < static_cast<double>(m - taken))
+        put(taken++, i);
+    SCN_CHECK(taken == m);
+  }
+  auto input = PrepareObject(c, xyz);
+  if (!input.ok()) return input.status();
+  auto enc = std::make_shared<LearnedObjectEncoding>();
+  enc->fingerprint = fingerprint_;
+  enc->centroid_O = centroid;
+  enc->points_in = n;
+  enc->obj_term.Resize(net_->h1());
+  net_->EncodeObject(input->g1.data(), input->g2.data(), input->idx2.data(), input->c2.data(),
+                     *pool_, enc->obj_term.data());
+  enc->encode_seconds = Seconds(t0);
+  return std::shared_ptr<const ObjectEncoding>(std::move(enc));
+}
+
+namespace {
+
+template <typename Enc, typename Base>
+absl::StatusOr<const Enc*> Cast(const Base& base, uint32_t fingerprint, const char* what) {
+  const Enc* e = dynamic_cast<const Enc*>(&base);
+  if (e == nullptr)
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, " encoding was not made by a learned checker"));
+  if (e->fingerprint != fingerprint)
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, " encoding was made with a different model"));
+  return e;
+}
+
+}  // namespace
+
+absl::Status LearnedChecker::DoScorePoses(const SceneEncoding& scene_base,
+                                          const ObjectEncoding& object_base, const float* poses,
+                                          int64_t n, float* probabilities,
+                                          uint8_t* out_of_volume) const {
+  SCN_ASSIGN_OR_RETURN(const LearnedSceneEncoding* scene,
+                       (Cast<LearnedSceneEncoding>(scene_base, fingerprint_, "scene")));
+  SCN_ASSIGN_OR_RETURN(const LearnedObjectEncoding* object,
+                       (Cast<LearnedObjectEncoding>(object_base, fingerprint_, "object")));
+  const QueryGeometry g = Geometry(net_->config());
+  const bool bf16 = options_.precision == EnginePrecision::kBf16;
+  const PoseRange r{poses, 1, 0, probabilities, out_of_volume};
+  pool_->ParallelFor(n, kBlock, [&](int64_t b, int64_t e) {
+    ScoreRange(*net_, g, kBlock, bf16, *refine_, *scene, *object, r, b, e);
+  });
+  return absl::OkStatus();
+}
+
+absl::Status LearnedChecker::DoScoreLinks(const SceneEncoding& scene_base,
+                                          const ObjectEncoding* const* links, int num_links,
+                                          const float* poses, int64_t num_configs,
+                                          float* probabilities, uint8_t* out_of_volume) const {
+  SCN_ASSIGN_OR_RETURN(const LearnedSceneEncoding* scene,
+                       (Cast<LearnedSceneEncoding>(scene_base, fingerprint_, "scene")));
+  absl::InlinedVector<const LearnedObjectEncoding*, 16> objs(num_links);
+  for (int l = 0; l < num_links; ++l) {
+    SCN_ASSIGN_OR_RETURN(objs[l], (Cast<LearnedObjectEncoding>(*links[l], fingerprint_, "link")));
+  }
+  if (num_configs == 0) return absl::OkStatus();
+  const QueryGeometry g = Geometry(net_->config());
+  const bool bf16 = options_.precision == EnginePrecision::kBf16;
+  // Work items: (link, block of configurations), so each block shares one
+  // object term and the layer products stay batched.
+  const int64_t blocks = (num_configs + kBlock - 1) / kBlock;
+  pool_->ParallelFor(blocks * num_links, 1, [&](int64_t b, int64_t e) {
+    for (int64_t it = b; it < e; ++it) {
+      const int l = static_cast<int>(it / blocks);
+      const int64_t q0 = (it % blocks) * kBlock, q1 = std::min(num_configs, q0 + kBlock);
+      const PoseRange r{poses, num_links, l, probabilities, out_of_volume};
+      ScoreRange(*net_, g, kBlock, bf16, *refine_, *scene, *objs[l], r, q0, q1);
+    }
+  });
+  return absl::OkStatus();
+}
+
+}  // namespace scn

@@ -1,0 +1,69 @@
+// scn_server: the collision service. Configuration by flags or SCN_*
+// environment variables (scn_server --help lists them); SIGTERM or SIGINT
+// drains and exits 0, a second signal exits at once.
+#include <pthread.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <string>
+#include <thread>
+
+#include "CLI/CLI.hpp"
+#include "server/checker_registry.h"
+#include "server/config.h"
+#include "server/service.h"
+#include "spdlog/spdlog.h"
+
+int main(int argc, char** argv) {
+  scn::service::ServerConfig config;
+  CLI::App app{"scn_server: SceneCollisionNet collision service (gRPC scn.collision.v1)"};
+  scn::service::AddServerFlags(&app, &config);
+  bool list_checkers = false;
+  app.add_flag("--list-checkers", list_checkers, "print the checkers built in and exit");
+  CLI11_PARSE(app, argc, argv);
+
+  scn::service::CheckerRegistry registry;
+  scn::service::RegisterBuiltinCheckers(&registry);
+  if (list_checkers) {
+    for (const auto& name : registry.Names())
+      std::printf("%s\t%s\n", name.c_str(), registry.Description(name).c_str());
+    return 0;
+  }
+
+  spdlog::set_level(spdlog::level::from_str(config.log_level));
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+
+  // Signals are taken by one thread with sigwait; block them everywhere
+  // else before any thread starts.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  auto server = scn::service::CollisionServer::Start(config, registry);
+  if (!server.ok()) {
+    spdlog::critical("cannot start: {}", server.status().ToString());
+    return 1;
+  }
+
+  std::thread signal_thread([&] {
+    int sig = 0;
+    sigwait(&signals, &sig);
+    spdlog::info("signal {}: shutting down", sig);
+    std::thread second([&] {
+      int again = 0;
+      sigwait(&signals, &again);
+      spdlog::warn("second signal {}: exiting now", again);
+      std::_Exit(2);
+    });
+    second.detach();
+    (*server)->Shutdown();
+  });
+  (*server)->Wait();
+  signal_thread.join();
+  server->reset();
+  spdlog::info("exit");
+  return 0;
+}

@@ -1,0 +1,95 @@
+// One query request as the batcher and executor see it: no proto, only
+// pointers into memory that `keepalive` owns, the cache entries it needs
+// (held, so eviction cannot pull them away mid-query) and a completion.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "core/geometry/types.h"
+#include "server/encoding_cache.h"
+#include "server/loaded_checker.h"
+
+namespace scn::service {
+
+using Clock = std::chrono::steady_clock;
+
+// n poses X_WO, n x 12 row-major (see collision_checker.h).
+struct PoseInput {
+  const float* poses_W = nullptr;
+  int64_t n = 0;
+};
+
+// Q Panda configurations. Frames: W the client's world, B the robot base,
+// H the hand; joints Q x 7 radians; openings metres (none: fully open; one
+// for all; or Q).
+struct RobotInput {
+  const double* joints = nullptr;
+  int64_t num_configs = 0;
+  const double* openings = nullptr;
+  int64_t num_openings = 0;
+  Pose X_WB = Pose::Identity();
+  Pose X_HO = Pose::Identity();  // the attached object, when QueryJob::object is set
+  bool self_collision = true;
+  bool return_links = false;
+};
+
+struct QueryOutput {
+  // Poses: n values. Robot: Q values (largest link probability over the
+  // links in the volume), out_of_volume when no link is in it.
+  std::vector<float> probabilities;
+  std::vector<uint8_t> out_of_volume;
+  // Robot only: Q values each; link_* are Q x num_links when asked for.
+  std::vector<uint8_t> self_collision;
+  std::vector<uint8_t> within_limits;
+  int num_links = 0;
+  std::vector<float> link_probabilities;
+  std::vector<uint8_t> link_out_of_volume;
+  // Where the time went.
+  double queue_seconds = 0;
+  double compute_seconds = 0;
+  int64_t batch_rows = 0;
+  int batch_requests = 0;
+};
+
+struct QueryJob {
+  using Done = std::function<void(const absl::Status&, QueryOutput&&)>;
+
+  std::shared_ptr<const LoadedChecker> checker;
+  std::shared_ptr<const CacheEntry> scene;
+  // Pose queries: the posed object. Robot queries: the attached object, or
+  // null for none.
+  std::shared_ptr<const CacheEntry> object;
+  bool robot = false;
+  PoseInput poses;
+  RobotInput robot_input;
+  std::shared_ptr<const void> keepalive;  // owns what poses / robot_input point into
+
+  Clock::time_point enqueued{};
+  Clock::time_point deadline = Clock::time_point::max();
+  std::shared_ptr<const std::atomic<bool>> cancelled;  // may be null
+
+  // Called exactly once, on a worker thread, unless Batcher::Submit refuses
+  // the job (then never).
+  Done done;
+
+  // Jobs with equal keys are merged into one engine call.
+  std::string key;
+  // Pose rows this job adds to an engine call.
+  int64_t rows = 0;
+
+  // Calls and clears `done`.
+  void Complete(const absl::Status& status, QueryOutput&& output) {
+    Done d = std::move(done);
+    done = nullptr;
+    if (d) d(status, std::move(output));
+  }
+};
+
+}  // namespace scn::service

@@ -1,0 +1,31 @@
+# Service tests: units (no network), the in-process service, and an
+# end-to-end run of the real binaries on loopback.
+scn_add_test(scn_service_unit_test
+  SOURCES
+    batcher_test.cc
+    cloud_io_test.cc
+    content_hash_test.cc
+    encoding_cache_test.cc
+    metrics_test.cc
+    point_distance_checker_test.cc
+  LIBS scn_service scn_client scn_engine)
+
+scn_add_test(scn_service_test
+  SOURCES service_test.cc
+  LIBS scn_service scn_client scn_proto scn_robot gRPC::grpc++)
+
+scn_add_test(scn_service_e2e_test
+  SOURCES e2e_test.cc
+  LIBS scn_client scn_proto gRPC::grpc++ nlohmann_json::nlohmann_json)
+target_compile_definitions(scn_service_e2e_test PRIVATE
+  SCN_SERVER_BIN="$<TARGET_FILE:scn_server>"
+  SCN_CLIENT_BIN="$<TARGET_FILE:scn_client_cli>"
+  SCN_LOADTEST_BIN="$<TARGET_FILE:scn_loadtest>"
+  SCN_PYTHON="${SCN_PYTHON3}"
+  SCN_PYTHON_GEN_DIR="${SCN_PYTHON_GEN_DIR}"
+  SCN_PYTHON_EXAMPLE="${PROJECT_SOURCE_DIR}/client/python/scn_client_example.py"
+  SCN_REFLECTION_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/reflection_check.py")
+add_dependencies(scn_service_e2e_test scn_server scn_client_cli scn_loadtest)
+if(TARGET scn_python_stubs)
+  add_dependencies(scn_service_e2e_test scn_python_stubs)
+endif()
