@@ -12,6 +12,7 @@
 // as well.
 #include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -179,6 +180,13 @@ int main(int argc, char** argv) {
   demo->add_option("--scene-points", demo_scene_points)->capture_default_str();
   demo->add_option("--object-points", demo_object_points)->capture_default_str();
   demo->add_option("--checker", checker, "checker (default: the server's)");
+  std::string demo_scene_file, demo_object_file, demo_poses_file, demo_labels_file;
+  demo->add_option("--scene-file", demo_scene_file, "scene cloud (PLY/PCD) instead of a synthetic one");
+  demo->add_option("--object-file", demo_object_file, "object cloud (PLY/PCD) instead of a box");
+  demo->add_option("--poses-file", demo_poses_file, "poses to stream (CSV/JSON) instead of random ones");
+  demo->add_option("--labels-file", demo_labels_file,
+                   "ground-truth labels (one 0/1 per line, same order as --poses-file): "
+                   "prints the served answers' accuracy");
 
   CLI11_PARSE(app, argc, argv);
   if (!opt.tls_ca_file.empty()) opt.tls = true;
@@ -303,8 +311,36 @@ int main(int argc, char** argv) {
       return std::chrono::duration<double, std::milli>(b - a).count();
     };
     const auto t0 = Clock::now();
-    const scn::PointCloud scene_cloud = scn::client::SyntheticTableScene(demo_scene_points);
-    const scn::PointCloud object_cloud = scn::client::SyntheticBoxObject(demo_object_points);
+    scn::PointCloud scene_cloud, object_cloud;
+    if (!demo_scene_file.empty()) {
+      auto c = scn::client::LoadCloudFile(demo_scene_file);
+      if (!c.ok()) return Fail(c.status());
+      scene_cloud = std::move(*c);
+    } else {
+      scene_cloud = scn::client::SyntheticTableScene(demo_scene_points);
+    }
+    if (!demo_object_file.empty()) {
+      auto c = scn::client::LoadCloudFile(demo_object_file);
+      if (!c.ok()) return Fail(c.status());
+      object_cloud = std::move(*c);
+    } else {
+      object_cloud = scn::client::SyntheticBoxObject(demo_object_points);
+    }
+    std::vector<float> file_poses;
+    std::vector<int> labels;
+    if (!demo_poses_file.empty()) {
+      auto p = scn::client::LoadPosesFile(demo_poses_file);
+      if (!p.ok()) return Fail(p.status());
+      file_poses = std::move(*p);
+      if (file_poses.empty()) return Fail(absl::InvalidArgumentError("no poses in " + demo_poses_file));
+    }
+    if (!demo_labels_file.empty()) {
+      std::ifstream in(demo_labels_file);
+      if (!in) return Fail(absl::NotFoundError("cannot open " + demo_labels_file));
+      for (int v; in >> v;) labels.push_back(v != 0);
+      if (labels.size() * 12 != file_poses.size())
+        return Fail(absl::InvalidArgumentError("--labels-file must hold one label per pose"));
+    }
     auto s = client.UploadScene(scene_cloud.data(), scene_cloud.rows(), nullptr, checker);
     if (!s.ok()) return Fail(s.status());
     auto o = client.UploadObject(object_cloud.data(), object_cloud.rows(), checker);
@@ -317,7 +353,10 @@ int main(int argc, char** argv) {
                 (long long)o->points_in, o->encode_seconds * 1e3,
                 o->cache_hit ? "cache hit" : "new");
     const int64_t b = std::max<int64_t>(1, batch);
-    const std::vector<float> poses = scn::client::RandomPoses(b * 8);
+    const std::vector<float> poses = file_poses.empty() ? scn::client::RandomPoses(b * 8) : file_poses;
+    const int64_t pose_count = static_cast<int64_t>(poses.size() / 12);
+    if (!file_poses.empty()) demo_requests = (pose_count + b - 1) / b;
+    int64_t agree = 0, compared = 0, total_poses = 0;
     auto stream_or = client.OpenStream();
     if (!stream_or.ok()) return Fail(stream_or.status());
     auto& st = *stream_or;
@@ -330,8 +369,12 @@ int main(int argc, char** argv) {
     const auto q0 = Clock::now();
     auto send = [&] {
       sent[next] = Clock::now();
-      const float* p = poses.data() + 12 * b * (next % 8);
-      st->SendPoses(next, s->id, o->id, p, b);
+      if (file_poses.empty()) {
+        st->SendPoses(next, s->id, o->id, poses.data() + 12 * b * (next % 8), b);
+      } else {
+        const int64_t first = next * b, count = std::min(b, pose_count - first);
+        st->SendPoses(next, s->id, o->id, poses.data() + 12 * first, count);
+      }
       ++next;
     };
     while (next < demo_requests && next < window) send();
@@ -342,9 +385,15 @@ int main(int argc, char** argv) {
         ++errors;
       } else {
         ++answered;
+        total_poses += static_cast<int64_t>(r.collision.size());
         for (size_t i = 0; i < r.collision.size(); ++i) {
           colliding += r.collision[i];
           outside += r.out_of_volume[i];
+          const size_t k = static_cast<size_t>(r.request_id * b) + i;
+          if (k < labels.size() && !r.out_of_volume[i]) {
+            ++compared;
+            agree += (r.collision[i] != 0) == (labels[k] != 0);
+          }
         }
         queue_us += r.timing.queue_us;
         compute_us += r.timing.compute_us;
@@ -365,15 +414,19 @@ int main(int argc, char** argv) {
     };
     const double secs = ms(q0, q1) / 1e3;
     std::printf("streamed %lld requests x %lld poses in %.3f s: %.0f poses/s, %lld errors\n",
-                (long long)demo_requests, (long long)b, secs, answered * b / secs,
+                (long long)demo_requests, (long long)b, secs,
+                (file_poses.empty() ? answered * b : pose_count) / secs,
                 (long long)errors);
     std::printf("collision %lld, out of volume %lld, free %lld\n", (long long)colliding,
-                (long long)outside, (long long)(answered * b - colliding - outside));
+                (long long)outside, (long long)(total_poses - colliding - outside));
     std::printf(
         "latency ms: p50 %.3f  p90 %.3f  p99 %.3f  max %.3f; server queue %.0f us, "
         "compute %.0f us per request on average\n",
         pct(0.5), pct(0.9), pct(0.99), latency_ms.empty() ? 0 : latency_ms.back(),
         answered ? queue_us / answered : 0, answered ? compute_us / answered : 0);
+    if (compared > 0)
+      std::printf("agreement with ground-truth labels: %.2f%% of %lld scored poses\n",
+                  100.0 * agree / compared, (long long)compared);
     std::printf("upload %.1f ms, total %.1f ms\n", ms(t0, t1), ms(t0, Clock::now()));
     (void)client.Release({s->id, o->id});
     return errors == 0 ? 0 : 1;

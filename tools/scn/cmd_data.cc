@@ -13,7 +13,9 @@
 #include "absl/strings/str_format.h"
 #include "core/common/png_writer.h"
 #include "core/common/progress.h"
+#include "core/geometry/mesh_io.h"
 #include "core/world/dataset.h"
+#include "core/world/queries.h"
 #include "core/world/label_check.h"
 #include "core/world/pictures.h"
 #include "tools/scn/commands.h"
@@ -342,6 +344,39 @@ int RunDemo(const DemoArgs& a) {
     std::printf("%6lld %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f  %s\n", static_cast<long long>(i),
                 p.poses(i, 0), p.poses(i, 1), p.poses(i, 2), p.poses(i, 3), p.poses(i, 4),
                 p.poses(i, 5), p.poses(i, 6), p.labels[i] ? "collision" : "free");
+  }
+  // The pair as files, for the collision service's client demo: clouds as
+  // PLY, poses as CSV rows [R row-major | t] placing the object cloud's
+  // frame, and the FCL labels.
+  const std::string scene_ply = (fs::path(a.out) / "scene_cloud.ply").string();
+  const std::string object_ply = (fs::path(a.out) / "object_cloud.ply").string();
+  if (auto s1 = SavePointCloudPly(scene_ply, p.scene_cloud_M); !s1.ok()) return Fail(s1);
+  if (auto s2 = SavePointCloudPly(object_ply, p.object_cloud_Q); !s2.ok()) return Fail(s2);
+  written.push_back(scene_ply);
+  written.push_back(object_ply);
+  {
+    const std::string poses_csv = (fs::path(a.out) / "poses.csv").string();
+    const std::string labels_txt = (fs::path(a.out) / "labels.txt").string();
+    FILE* fp = std::fopen(poses_csv.c_str(), "w");
+    FILE* fl = std::fopen(labels_txt.c_str(), "w");
+    if (!fp || !fl) {
+      if (fp) std::fclose(fp);
+      if (fl) std::fclose(fl);
+      return Fail(absl::PermissionDeniedError("cannot write into " + a.out));
+    }
+    std::fprintf(fp, "# R00,R01,R02,R10,R11,R12,R20,R21,R22,tx,ty,tz\n");
+    for (int64_t i = 0; i < p.poses.rows(); ++i) {
+      const Pose X = PoseFromRow(p.poses, i);
+      const Mat3 R = X.linear();
+      std::fprintf(fp, "%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.6f,%.6f,%.6f\n", R(0, 0),
+                   R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2),
+                   X.translation().x(), X.translation().y(), X.translation().z());
+      std::fprintf(fl, "%d\n", p.labels[i]);
+    }
+    std::fclose(fp);
+    std::fclose(fl);
+    written.push_back(poses_csv);
+    written.push_back(labels_txt);
   }
   for (const auto& w : written) std::printf("wrote %s\n", w.c_str());
   return kExitOk;
