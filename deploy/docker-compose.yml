@@ -19,8 +19,8 @@ services:
     environment:
       SCN_LISTEN: "0.0.0.0:50051"
       SCN_METRICS_LISTEN: "0.0.0.0:9090"
-      SCN_CHECKERS: "point-distance"
-      # SCN_MODEL: "/models/scenecollisionnet.scnm"
+      SCN_CHECKERS: "learned,point-distance"
+      SCN_MODEL: "/models/compact-v1/model.scnmodel"   # the shipped model
       SCN_WORKERS: "2"
       SCN_CACHE_BYTES: "2147483648"
       SCN_DRAIN_GRACE_MS: "3000"       # NOT_SERVING before streams are closed

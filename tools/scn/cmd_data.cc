@@ -30,6 +30,17 @@ int Fail(const absl::Status& status) {
   return kExitError;
 }
 
+// Prints a result and, with a path, also writes it there.
+int PrintJson(const nlohmann::json& j, const std::string& path) {
+  std::printf("%s\n", j.dump(2).c_str());
+  if (path.empty()) return kExitOk;
+  FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) return Fail(absl::PermissionDeniedError("cannot write " + path));
+  std::fprintf(f, "%s\n", j.dump(2).c_str());
+  std::fclose(f);
+  return kExitOk;
+}
+
 int DefaultThreads() { return std::max(1u, std::thread::hardware_concurrency()); }
 
 // ---- generate ---------------------------------------------------------------
@@ -222,14 +233,7 @@ int RunBenchData(const BenchArgs& a) {
                                {"render_scene", median(stage[1])},
                                {"query_object", median(stage[2])},
                                {"labels", median(stage[3])}};
-  std::printf("%s\n", j.dump(2).c_str());
-  if (!a.json.empty()) {
-    FILE* f = std::fopen(a.json.c_str(), "w");
-    if (!f) return Fail(absl::PermissionDeniedError("cannot write " + a.json));
-    std::fprintf(f, "%s\n", j.dump(2).c_str());
-    std::fclose(f);
-  }
-  return kExitOk;
+  return PrintJson(j, a.json);
 }
 
 // ---- check-labels -----------------------------------------------------------
@@ -296,14 +300,7 @@ int RunCheckLabels(CheckArgs a) {
                        : 0.0;
   j["margin_m"] = a.margin;
   j["point_spacing_m"] = a.spacing;
-  std::printf("%s\n", j.dump(2).c_str());
-  if (!a.json.empty()) {
-    FILE* f = std::fopen(a.json.c_str(), "w");
-    if (!f) return Fail(absl::PermissionDeniedError("cannot write " + a.json));
-    std::fprintf(f, "%s\n", j.dump(2).c_str());
-    std::fclose(f);
-  }
-  return kExitOk;
+  return PrintJson(j, a.json);
 }
 
 // ---- demo -------------------------------------------------------------------
