@@ -99,18 +99,19 @@ std::shared_ptr<const CollisionMesh> CollisionMesh::Create(const TriangleMesh& m
   return out;
 }
 
+double TriangleSolidAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double la = a.norm(), lb = b.norm(), lc = c.norm();
+  const double num = a.dot(b.cross(c));
+  const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+  return 2.0 * std::atan2(num, den);
+}
+
 double CollisionMesh::WindingNumber(const Vec3& p) const {
-  // Sum of signed solid angles of the triangles seen from p (Van Oosterom
-  // and Strackee), over 4 pi.
   double total = 0;
   for (int64_t f = 0; f < mesh_.num_faces(); ++f) {
-    const Vec3 a = mesh_.vertices.row(mesh_.faces(f, 0)).transpose() - p;
-    const Vec3 b = mesh_.vertices.row(mesh_.faces(f, 1)).transpose() - p;
-    const Vec3 c = mesh_.vertices.row(mesh_.faces(f, 2)).transpose() - p;
-    const double la = a.norm(), lb = b.norm(), lc = c.norm();
-    const double num = a.dot(b.cross(c));
-    const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
-    total += 2.0 * std::atan2(num, den);
+    total += TriangleSolidAngle(mesh_.vertices.row(mesh_.faces(f, 0)).transpose() - p,
+                                mesh_.vertices.row(mesh_.faces(f, 1)).transpose() - p,
+                                mesh_.vertices.row(mesh_.faces(f, 2)).transpose() - p);
   }
   return total / (4.0 * M_PI);
 }

@@ -73,6 +73,12 @@ class CollisionScene {
   double table_size_x_ = 0, table_size_y_ = 0, table_thickness_ = 0;
 };
 
+// Signed solid angle of triangle (a, b, c) seen from the origin (Van
+// Oosterom and Strackee); positive when the triangle winds counter-clockwise
+// seen from the origin. Summed over a closed mesh and divided by 4 pi, it is
+// the winding number of the origin.
+double TriangleSolidAngle(const Vec3& a, const Vec3& b, const Vec3& c);
+
 // World-frame bounds of a local box moved by X_WL.
 Aabb TransformBounds(const Pose& X_WL, const Aabb& bounds_L);
 

@@ -60,10 +60,7 @@ double SignedDistance(const Solid& s, const Vec3& p) {
     const Vec3 a = V.row(s.mesh.faces(f, 0)).transpose(), b = V.row(s.mesh.faces(f, 1)).transpose(),
                c = V.row(s.mesh.faces(f, 2)).transpose();
     best = std::min(best, (ClosestOnTriangle(p, a, b, c) - p).squaredNorm());
-    const Vec3 pa = a - p, pb = b - p, pc = c - p;
-    const double la = pa.norm(), lb = pb.norm(), lc = pc.norm();
-    winding += 2.0 * std::atan2(pa.dot(pb.cross(pc)),
-                                la * lb * lc + pa.dot(pb) * lc + pb.dot(pc) * la + pc.dot(pa) * lb);
+    winding += TriangleSolidAngle(a - p, b - p, c - p);
   }
   const double d = std::sqrt(best);
   return winding / (4 * M_PI) > 0.5 ? -d : d;

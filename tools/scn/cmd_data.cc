@@ -151,16 +151,21 @@ absl::Status WritePictures(const GeneratedPair* g, const PairSample& pair, const
 int RunRender(const RenderArgs& a) {
   std::vector<std::string> written;
   if (!a.data.empty()) {
-    auto source = OpenDataset(a.data);
-    if (!source.ok()) return Fail(source.status());
-    for (int64_t i = 0;; ++i) {
-      auto p = (*source)->Next();
-      if (!p.ok()) return Fail(p.status());
-      if (i < a.pair) continue;
-      auto st = WritePictures(nullptr, *p, a.out, &written);
-      if (!st.ok()) return Fail(st);
-      break;
-    }
+    auto info = ScanDataset(a.data);
+    if (!info.ok()) return Fail(info.status());
+    if (a.pair >= info->num_pairs)
+      return Fail(absl::OutOfRangeError(absl::StrFormat("--pair %d: %s holds %d pairs", a.pair,
+                                                        a.data, info->num_pairs)));
+    // Only the shard that holds the pair is decoded.
+    size_t shard = 0;
+    int64_t index = a.pair;
+    while (index >= static_cast<int64_t>(info->shard_sizes[shard])) index -= info->shard_sizes[shard++];
+    auto reader = ShardReader::Open(info->shards[shard]);
+    if (!reader.ok()) return Fail(reader.status());
+    auto p = (*reader)->Read(static_cast<size_t>(index));
+    if (!p.ok()) return Fail(p.status());
+    auto st = WritePictures(nullptr, *p, a.out, &written);
+    if (!st.ok()) return Fail(st);
   } else {
     auto generator = MakeGenerator(a.world, a.seed);
     if (!generator.ok()) return Fail(generator.status());
