@@ -59,6 +59,10 @@ void AddServerFlags(CLI::App* app, ServerConfig* c) {
       ->capture_default_str();
   Opt(app, "--robot-points-per-link", c->robot_points_per_link,
       "points sampled per robot link for its encoding");
+  app->add_option("--robot-meshes", c->robot_meshes,
+                  "directory of Panda link meshes laid out like franka_description "
+                  "(default: the built-in primitive model)")
+      ->envname("SCN_ROBOT_MESHES");
 
   Opt(app, "--workers", c->workers, "query worker threads (engine calls)");
   Opt(app, "--upload-workers", c->upload_workers, "upload (encoding) worker threads");

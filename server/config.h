@@ -39,6 +39,7 @@ struct ServerConfig {
   // Robot queries.
   bool robot = true;
   int robot_points_per_link = 1024;
+  std::string robot_meshes;  // empty: built-in link model
 
   // Batching and queues.
   int workers = 2;

@@ -1,6 +1,5 @@
 // A checker as the server holds it: the engine, what ServerInfo shows about
-// it, and the robot's links encoded once as objects for configuration
-// queries.
+// it, and the robot-query adapter over it (the Panda's links encoded once).
 #pragma once
 
 #include <map>
@@ -9,6 +8,7 @@
 #include <vector>
 
 #include "core/engine/collision_checker.h"
+#include "core/engine/robot_checker.h"
 
 namespace scn::service {
 
@@ -18,11 +18,9 @@ struct LoadedChecker {
   std::map<std::string, std::string> metadata;
   std::shared_ptr<const CollisionChecker> checker;
   CheckerCapabilities caps;
-  // The Panda's learned links (panda::kLearnedLinks order: link1..link7,
-  // hand, leftfinger, rightfinger), each encoded from its link-frame cloud.
-  // Empty: this checker does not answer robot queries.
-  std::vector<std::shared_ptr<const ObjectEncoding>> robot_links;
-  int robot_points_per_link = 0;
+  // Panda configuration queries over `checker`; null: this checker does not
+  // answer robot queries.
+  std::shared_ptr<const RobotCollisionChecker> robot;
 };
 
 }  // namespace scn::service

@@ -25,6 +25,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "core/common/status.h"
+#include "core/robot/link_geometry.h"
 #include "core/robot/panda_model.h"
 #include "google/protobuf/stubs/common.h"
 #include "scn/collision/v1/collision_service.grpc.pb.h"
@@ -387,7 +388,7 @@ class Core {
       case v1::QueryRequest::kRobot: {
         const v1::RobotQuery& q = req.robot();
         info->object_id = q.attached_object_id();
-        if (job.checker->robot_links.empty())
+        if (!job.checker->robot)
           return absl::FailedPreconditionError(absl::StrCat(
               "checker '", job.checker->name,
               "' does not answer robot queries on this server (started with --no-robot?)"));
@@ -494,7 +495,7 @@ class Core {
         ci->add_volume_max_m(static_cast<float>(c->caps.volume_M.max[k]));
       }
       for (const auto& [k, v] : c->metadata) (*ci->mutable_metadata())[k] = v;
-      ci->set_robot_queries(!c->robot_links.empty());
+      ci->set_robot_queries(c->robot != nullptr);
     }
     v1::Limits* l = info->mutable_limits();
     l->set_max_cloud_points(config.max_cloud_points);
@@ -517,7 +518,7 @@ class Core {
     cs->set_releases(s.releases);
     v1::RobotInfo* r = info->mutable_robot();
     r->set_model("franka-panda");
-    for (const auto& n : RobotLinkNames()) r->add_links(n);
+    for (const auto& n : RobotCollisionChecker::LinkNames()) r->add_links(n);
     r->set_points_per_link(config.robot ? config.robot_points_per_link : 0);
     info->set_auth_required(!config.auth_token.empty());
     info->set_tls(tls);
@@ -1186,6 +1187,15 @@ absl::StatusOr<std::unique_ptr<CollisionServer>> CollisionServer::Start(
           absl::StrCat("--checker-param '", kv, "' is not key=value"));
     options.params[kv.substr(0, eq)] = kv.substr(eq + 1);
   }
+  // The Panda's link shapes, shared by every checker's robot adapter.
+  auto robot_links = panda::LinkCollisionModel::BuiltIn();
+  if (config.robot && !config.robot_meshes.empty()) {
+    auto loaded_links = panda::LinkCollisionModel::LoadMeshDirectory(config.robot_meshes);
+    if (!loaded_links.ok())
+      return absl::Status(loaded_links.status().code(),
+                          absl::StrCat("--robot-meshes: ", loaded_links.status().message()));
+    robot_links = *std::move(loaded_links);
+  }
   for (const std::string& name : config.checkers) {
     if (core.checkers.count(name)) continue;
     auto created = registry.Create(name, options);
@@ -1205,13 +1215,17 @@ absl::StatusOr<std::unique_ptr<CollisionServer>> CollisionServer::Start(
     loaded->caps = created->checker->capabilities();
     loaded->checker = std::move(created->checker);
     if (config.robot) {
-      absl::Status st = AttachRobotLinks(loaded.get(), config.robot_points_per_link);
-      if (!st.ok())
-        spdlog::warn("checker {}: robot queries disabled: {}", name, std::string(st.message()));
+      auto robot = RobotCollisionChecker::Create(loaded->checker, robot_links,
+                                                 config.robot_points_per_link);
+      if (robot.ok())
+        loaded->robot = *std::move(robot);
+      else
+        spdlog::warn("checker {}: robot queries disabled: {}", name,
+                     std::string(robot.status().message()));
     }
     spdlog::info("checker {} loaded: exact={} probabilistic={} threshold={} robot={}", name,
                  loaded->caps.exact, loaded->caps.probabilistic, loaded->caps.default_threshold,
-                 !loaded->robot_links.empty());
+                 loaded->robot != nullptr);
     core.checkers[name] = std::move(loaded);
   }
 

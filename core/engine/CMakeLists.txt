@@ -1,10 +1,12 @@
-# The collision-query interface, and (with the model) the learned checker:
+# The collision-query interface, robot-configuration queries over any
+# checker, and (with the model) the learned checker:
 # torch-free inference on packed weights, AVX-512 kernels chosen at run time.
 add_library(scn_engine
   collision_checker.cc
+  robot_checker.cc
 )
 target_link_libraries(scn_engine
-  PUBLIC scn_geometry scn_common absl::status absl::statusor
+  PUBLIC scn_geometry scn_robot scn_common absl::status absl::statusor
   PRIVATE scn_warnings absl::str_format)
 
 if(SCN_BUILD_TORCH)

@@ -10,8 +10,12 @@
 #include <vector>
 
 #include "core/common/random.h"
+#include "core/engine/learned_checker.h"
+#include "core/engine/robot_checker.h"
+#include "core/model/synthetic.h"
 #include "core/robot/ik.h"
 #include "core/robot/kinematics.h"
+#include "core/robot/link_geometry.h"
 #include "core/robot/panda_model.h"
 #include "core/robot/self_collision.h"
 #include "tools/scn/commands.h"
@@ -31,6 +35,8 @@ struct RobotArgs {
   int bench_configs = 100000;
   int bench_ik_poses = 1000;
   uint64_t bench_seed = 1;
+  std::string bench_model;
+  int bench_robot_configs = 4096;
 };
 
 void Print(const json& j) { std::printf("%s\n", j.dump(1).c_str()); }
@@ -163,6 +169,78 @@ json IkStats(std::vector<double> times_ms, int solved, int n) {
               {"max_ms", times_ms.back()}};
 }
 
+// Learned robot checks: configurations whose hands reach into the scene
+// volume (IK on random hand-down targets above the table, then jittered),
+// base at the table's -x edge, a synthetic table scene, an attached object
+// in the hand; one RobotCollisionChecker::Check call per batch.
+json LearnedRobotBench(const RobotArgs& args, Rng& rng) {
+  auto learned = LearnedChecker::Load(args.bench_model);
+  if (!learned.ok()) Fail(kExitError, std::string(learned.status().message()));
+  std::shared_ptr<const CollisionChecker> checker = *std::move(learned);
+  auto robot = RobotCollisionChecker::Create(checker, panda::LinkCollisionModel::BuiltIn());
+  if (!robot.ok()) Fail(kExitError, std::string(robot.status().message()));
+  const PairSample pair = MakeSyntheticPair(args.bench_seed);
+  auto scene = checker->EncodeScene(pair.scene_cloud_M.data(), pair.scene_cloud_M.rows());
+  auto object = checker->EncodeObject(pair.object_cloud_Q.data(), pair.object_cloud_Q.rows());
+  if (!scene.ok() || !object.ok()) Fail(kExitError, "encoding the benchmark scene failed");
+
+  const Pose X_MB(Eigen::Translation3d(-0.55, 0.0, 0.0));
+  const JointVector home = Eigen::Map<const JointVector>(panda::kInitialConfiguration);
+  std::vector<JointVector> reached;
+  while (reached.size() < 256) {
+    Pose X_MT = Pose::Identity();
+    X_MT.linear() = (Eigen::AngleAxisd(rng.Uniform(-M_PI, M_PI), Vec3::UnitZ()) *
+                     Eigen::AngleAxisd(M_PI, Vec3::UnitX()))
+                        .toRotationMatrix();
+    X_MT.translation() = Vec3(rng.Uniform(-0.3, 0.3), rng.Uniform(-0.5, 0.5), rng.Uniform(0.05, 0.25));
+    auto ik = panda::SolveIk(X_MB.inverse() * X_MT, home);
+    if (ik.ok()) reached.push_back(ik->q);
+  }
+  const int Q = args.bench_robot_configs;
+  std::vector<double> q(static_cast<size_t>(Q) * panda::kNumJoints);
+  for (int i = 0; i < Q; ++i)
+    for (int j = 0; j < panda::kNumJoints; ++j)
+      q[i * panda::kNumJoints + j] = std::clamp(reached[i % reached.size()][j] + rng.Uniform(-0.05, 0.05),
+                                                panda::kLowerLimits[j], panda::kUpperLimits[j]);
+
+  json out{{"model", args.bench_model}, {"configs_per_call", Q}, {"threads", "all"}};
+  auto time_checks = [&](bool attached, bool self, const char* key) {
+    RobotQuery query;
+    query.joints = q.data();
+    query.num_configs = Q;
+    query.X_MB = X_MB;
+    query.attached = attached ? object->get() : nullptr;
+    query.X_HO = Pose(Eigen::Translation3d(0, 0, 0.15));
+    query.self_collision = self;
+    query.return_links = true;
+    RobotResult r;
+    if (!(*robot)->Check(**scene, query, &r).ok()) Fail(kExitError, "robot check failed");  // warm
+    std::vector<double> times;
+    const auto start = std::chrono::steady_clock::now();
+    while (times.size() < 5 || Seconds(start) < 2.0) {
+      const auto t0 = std::chrono::steady_clock::now();
+      if (!(*robot)->Check(**scene, query, &r).ok()) Fail(kExitError, "robot check failed");
+      times.push_back(Seconds(t0));
+    }
+    std::sort(times.begin(), times.end());
+    const double med = times[times.size() / 2];
+    int64_t in = 0;
+    for (uint8_t f : r.link_out_of_volume) in += f == 0;
+    int64_t hits = 0;
+    for (int i = 0; i < Q; ++i) hits += r.probabilities[i] > checker->capabilities().default_threshold;
+    out[key] = {{"links", r.num_links},
+                {"self_collision", self},
+                {"configs_per_s", Q / med},
+                {"us_per_config", 1e6 * med / Q},
+                {"link_poses_in_volume_fraction", double(in) / r.link_out_of_volume.size()},
+                {"configs_in_collision_fraction", double(hits) / Q}};
+  };
+  time_checks(true, false, "links_and_attached_object");
+  time_checks(true, true, "links_attached_object_and_self_collision");
+  time_checks(false, false, "links_only");
+  return out;
+}
+
 void RunBench(const RobotArgs& args) {
   if (args.bench_configs < 1000 || args.bench_ik_poses < 10) {
     Fail(kExitUsage, "--configs must be >= 1000 and --ik-poses >= 10");
@@ -265,6 +343,7 @@ void RunBench(const RobotArgs& args) {
     out["self_collision_batch_checks_per_s"] = n / Seconds(t1);
     out["self_collision_pairs"] = checker.pairs().size();
   }
+  if (!args.bench_model.empty()) out["learned"] = LearnedRobotBench(args, rng);
   Print(out);
 }
 
@@ -308,7 +387,7 @@ void RegisterRobotCommand(CLI::App& app) {
   sc->callback([args] { RunSelfCollision(*args); });
 
   CLI::App* bench = robot->add_subcommand(
-      "bench", "Measure FK configs/s, IK success and time, self-collision checks/s");
+      "bench", "Measure FK configs/s, IK success and time, self-collision checks/s, learned robot checks/s");
   bench
       ->add_option("--configs", args->bench_configs,
                    "random configurations for FK and self-collision")
@@ -316,6 +395,13 @@ void RegisterRobotCommand(CLI::App& app) {
   bench->add_option("--ik-poses", args->bench_ik_poses, "random reachable poses for IK")
       ->capture_default_str();
   bench->add_option("--seed", args->bench_seed, "random seed")->capture_default_str();
+  bench->add_option("--model", args->bench_model,
+                    "learned model file: also time learned robot checks (10 links + an attached "
+                    "object) through the query engine");
+  bench->add_option("--robot-configs", args->bench_robot_configs,
+                    "configurations per learned robot-check call")
+      ->check(CLI::Range(1, 1 << 20))
+      ->capture_default_str();
   bench->callback([args] { RunBench(*args); });
 }
 
