@@ -686,6 +686,29 @@ TEST_F(ServiceTest, RobotQueriesNeedRobotSupport) {
              "robot queries");
 }
 
+TEST_F(ServiceTest, RobotMeshDirectoryIsUsedOrRefusedAtStart) {
+  // The shared franka_description meshes stand in for a user's directory.
+  Start([](ServerConfig* c) {
+    c->robot_meshes = SCN_SHARED_DIR "/assets/franka_panda/collision";
+  });
+  const std::string scene = UploadScene();
+  client::RobotQuery rq;
+  rq.joints = {-1.2215, -1.5416, -0.3666, -2.2358, 0.5335, 1.0491, -0.1469};
+  auto r = client_->QueryRobot(scene, rq);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->probabilities.size(), 1u);
+
+  ServerConfig bad;
+  bad.listen = "127.0.0.1:0";
+  bad.metrics_listen = "";
+  bad.checkers = {"sphere"};
+  bad.robot_meshes = "/nonexistent/robot/meshes";
+  auto refused = CollisionServer::Start(bad, registry_);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("--robot-meshes"), std::string::npos)
+      << refused.status();
+}
+
 // ---------------------------------------------------------------- auth, metrics, drain
 
 TEST_F(ServiceTest, BearerTokenGuardsEveryRpc) {
