@@ -30,6 +30,28 @@ double Since(std::chrono::steady_clock::time_point& t) {
 
 }  // namespace
 
+absl::StatusOr<PointCloud> RenderSceneCloud(const Scene& scene, const Camera& camera,
+                                            const PairOptions& options, Rng& rng, DepthImage* depth,
+                                            std::vector<TriangleMesh>* meshes_M) {
+  DepthImage local_depth;
+  DepthImage& image = depth != nullptr ? *depth : local_depth;
+  // The scene as the camera sees it: table and objects, occlusions included.
+  {
+    DepthRenderer renderer;
+    renderer.AddMesh(MakeTableMesh(options.scene.table_size_x, options.scene.table_size_y));
+    for (const SceneObject& o : scene.objects) {
+      TriangleMesh mesh_W = TransformMesh(o.X_WO, o.model->mesh_O);
+      if (meshes_M != nullptr) meshes_M->push_back(mesh_W);
+      renderer.AddMesh(mesh_W);
+    }
+    image = renderer.Render(camera, 1);
+  }
+  if (options.depth_noise) AddDepthNoise(&image, options.noise, rng);
+  const PointCloud scene_W = CropToVolume(Deproject(image, camera), options.scene.volume);
+  if (scene_W.rows() == 0) return absl::InternalError("pair generation: empty scene cloud");
+  return SamplePoints(scene_W, options.scene_points, rng);
+}
+
 PairGenerator::PairGenerator(std::shared_ptr<const ObjectSource> source, PairOptions options,
                              uint64_t seed)
     : source_(std::move(source)), options_(std::move(options)), seed_(seed) {}
@@ -53,22 +75,10 @@ absl::StatusOr<GeneratedPair> PairGenerator::Generate(uint64_t index) const {
   out.camera = SampleCamera(rng, Vec3::Zero(), options_.camera);
   s.X_MC = out.camera.X_WC;
 
-  // The scene as the camera sees it: table and objects, occlusions included.
-  {
-    DepthRenderer renderer;
-    renderer.AddMesh(MakeTableMesh(options_.scene.table_size_x, options_.scene.table_size_y));
-    for (const SceneObject& o : scene.objects) {
-      TriangleMesh mesh_W = TransformMesh(o.X_WO, o.model->mesh_O);
-      if (options_.keep_scene_meshes) s.scene_meshes_M.push_back(mesh_W);
-      renderer.AddMesh(mesh_W);
-    }
-    out.scene_depth = renderer.Render(out.camera, 1);
-  }
-  if (options_.depth_noise) AddDepthNoise(&out.scene_depth, options_.noise, rng);
-  const PointCloud scene_W =
-      CropToVolume(Deproject(out.scene_depth, out.camera), options_.scene.volume);
-  if (scene_W.rows() == 0) return absl::InternalError("pair generation: empty scene cloud");
-  s.scene_cloud_M = SamplePoints(scene_W, options_.scene_points, rng);
+  auto cloud_or = RenderSceneCloud(scene, out.camera, options_, rng, &out.scene_depth,
+                                   options_.keep_scene_meshes ? &s.scene_meshes_M : nullptr);
+  if (!cloud_or.ok()) return cloud_or.status();
+  s.scene_cloud_M = *std::move(cloud_or);
   out.seconds_render = Since(clock);
 
   // The query object, rendered alone at the table centre from the same camera.

@@ -40,6 +40,19 @@ struct GeneratedPair {
   double seconds_scene = 0, seconds_render = 0, seconds_object = 0, seconds_labels = 0;
 };
 
+// The scene cloud exactly as the pair generator makes it: the table
+// (options.scene's size) and every object of `scene` rendered from `camera`
+// (occlusions included), depth noise when options.depth_noise, pixels
+// deprojected into the model frame M, cropped to options.scene.volume and
+// options.scene_points points drawn with `rng` (with replacement when fewer
+// are visible). `depth` (may be null) receives the depth image, `meshes_M`
+// (may be null) the object meshes in M in scene order. InternalError when no
+// point is left. Deterministic in the state of `rng`.
+absl::StatusOr<PointCloud> RenderSceneCloud(const Scene& scene, const Camera& camera,
+                                            const PairOptions& options, Rng& rng,
+                                            DepthImage* depth = nullptr,
+                                            std::vector<TriangleMesh>* meshes_M = nullptr);
+
 class PairGenerator {
  public:
   PairGenerator(std::shared_ptr<const ObjectSource> source, PairOptions options, uint64_t seed);

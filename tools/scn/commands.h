@@ -15,6 +15,8 @@ void RegisterCheckLabelsCommand(CLI::App& app); // FCL labels vs signed distance
 void RegisterRobotCommand(CLI::App& app);     // Franka FK / IK / self-collision as JSON
 void RegisterModelCommands(CLI::App& app);    // train, eval, model info
 void RegisterEngineCommands(CLI::App& app);   // learned checker benchmark
+void RegisterBenchGraspsCommand(CLI::App& app);  // grasp benchmark
+void RegisterBenchTrajectoryCommand(CLI::App& app);  // Table I: every checker side by side
 
 // Exit codes shared by every subcommand.
 constexpr int kExitOk = 0;

@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   scn::tools::RegisterRobotCommand(app);
   scn::tools::RegisterModelCommands(app);
   scn::tools::RegisterEngineCommands(app);
+  scn::tools::RegisterBenchGraspsCommand(app);
+  scn::tools::RegisterBenchTrajectoryCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

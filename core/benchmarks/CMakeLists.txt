@@ -1,0 +1,9 @@
+# The paper's benchmarks over every checker, side by side: the trajectory
+# benchmark (Table I). Needs the model module for its metrics.
+add_library(scn_benchmarks
+  trajectory_benchmark.cc
+  methods.cc
+)
+target_link_libraries(scn_benchmarks
+  PUBLIC scn_baselines scn_engine scn_world scn_geometry scn_common absl::status absl::statusor
+  PRIVATE scn_model scn_warnings nlohmann_json::nlohmann_json absl::str_format absl::strings)

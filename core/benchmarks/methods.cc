@@ -1,0 +1,100 @@
+#include "core/benchmarks/methods.h"
+
+#include <algorithm>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "core/common/status.h"
+
+namespace scn::benchmarks {
+namespace {
+
+class GroundTruthMeshes final : public MeshEncoder {
+ public:
+  GroundTruthMeshes(const baselines::GroundTruthChecker* checker, const BaselineSetOptions& o)
+      : checker_(checker), options_(o) {}
+  absl::StatusOr<std::shared_ptr<const SceneEncoding>> EncodeScene(
+      const PairSample& pair) const override {
+    return checker_->EncodeSceneMeshes(pair.scene_meshes_M, options_.table_size_x,
+                                       options_.table_size_y, options_.table_thickness);
+  }
+  // Dataset meshes are in the centroid frame Q, centred on the cloud mean.
+  absl::StatusOr<std::shared_ptr<const ObjectEncoding>> EncodeObject(
+      const PairSample& pair) const override {
+    return checker_->EncodeObjectMesh(pair.object_mesh_Q, Vec3::Zero());
+  }
+
+ private:
+  const baselines::GroundTruthChecker* checker_;
+  BaselineSetOptions options_;
+};
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<BaselineSet>> MakeBaselineSet(const BaselineSetOptions& options) {
+  auto set = std::make_unique<BaselineSet>();
+  baselines::McFclOptions fill;
+  fill.threads = options.threads;
+  SCN_ASSIGN_OR_RETURN(set->mc_fcl_fill, baselines::McFclChecker::Create(fill));
+  baselines::McFclOptions fcl = fill;
+  fcl.scene_field.fill_below = false;
+  fcl.object_field.fill_below = false;
+  SCN_ASSIGN_OR_RETURN(set->mc_fcl, baselines::McFclChecker::Create(fcl));
+  baselines::McSdfOptions sdf;
+  sdf.threads = options.threads;
+  sdf.scene_field.fill_below = false;
+  sdf.object_field.fill_below = false;
+  SCN_ASSIGN_OR_RETURN(set->mc_sdf_scene, baselines::McSdfSceneChecker::Create(sdf));
+  SCN_ASSIGN_OR_RETURN(set->mc_sdf_object, baselines::McSdfObjectChecker::Create(sdf));
+  baselines::GroundTruthOptions gt;
+  gt.threads = options.threads;
+  SCN_ASSIGN_OR_RETURN(set->ground_truth, baselines::GroundTruthChecker::Create(gt));
+  set->ground_truth_meshes = std::make_unique<GroundTruthMeshes>(set->ground_truth.get(), options);
+  return set;
+}
+
+std::vector<std::string> TrajectoryMethodNames() {
+  return {"learned",       "mc-fcl",      "mc-fcl-full", "mc-sdf-scene",
+          "mc-sdf-object", "mc-fcl-fill", "ground-truth"};
+}
+
+absl::StatusOr<std::vector<TrajectoryMethod>> MakeTrajectoryMethods(
+    const std::vector<std::string>& names, const CollisionChecker* learned,
+    const BaselineSet& baselines) {
+  const std::vector<std::string> all = TrajectoryMethodNames();
+  for (const std::string& n : names)
+    if (std::find(all.begin(), all.end(), n) == all.end())
+      return absl::InvalidArgumentError(
+          absl::StrCat("unknown method '", n, "'; known: ", absl::StrJoin(all, ", ")));
+  std::vector<TrajectoryMethod> methods;
+  for (const std::string& n : all) {
+    if (std::find(names.begin(), names.end(), n) == names.end()) continue;
+    TrajectoryMethod m;
+    m.name = n;
+    if (n == "learned") {
+      if (!learned) return absl::InvalidArgumentError("method 'learned' needs a model");
+      m.checker = learned;
+    } else if (n == "mc-fcl") {
+      m.checker = baselines.mc_fcl.get();
+    } else if (n == "mc-fcl-full") {
+      m.checker = baselines.mc_fcl.get();
+      m.object = ObjectInput::kFullCloud;
+    } else if (n == "mc-sdf-scene") {
+      m.checker = baselines.mc_sdf_scene.get();
+    } else if (n == "mc-sdf-object") {
+      m.checker = baselines.mc_sdf_object.get();
+    } else if (n == "mc-fcl-fill") {
+      m.checker = baselines.mc_fcl_fill.get();
+    } else {
+      m.checker = baselines.ground_truth.get();
+      m.scene = SceneInput::kTrueMeshes;
+      m.object = ObjectInput::kTrueMesh;
+      m.meshes = baselines.ground_truth_meshes.get();
+      m.reference = true;
+    }
+    methods.push_back(m);
+  }
+  return methods;
+}
+
+}  // namespace scn::benchmarks

@@ -1,0 +1,11 @@
+# Grasp planning on the Franka hand: the gripper as one body, an antipodal
+# grasp sampler and the grasp benchmark over any CollisionChecker.
+add_library(scn_planning
+  gripper.cc
+  grasp_sampler.cc
+  grasp_benchmark.cc
+)
+target_link_libraries(scn_planning
+  PUBLIC scn_world scn_robot scn_geometry scn_common scn_engine absl::status absl::statusor
+  PRIVATE scn_warnings absl::str_format spdlog::spdlog nlohmann_json::nlohmann_json
+          Threads::Threads)

@@ -1,0 +1,5 @@
+# Baseline checkers (no libtorch): fields, marching cubes, the four checkers.
+scn_add_test(scn_baselines_test
+  SOURCES point_field_test.cc marching_cubes_test.cc mesh_checker_test.cc sdf_checker_test.cc
+          test_scene.cc
+  LIBS scn_baselines scn_world scn_geometry)

@@ -1,0 +1,94 @@
+#include "core/benchmarks/trajectory_benchmark.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "core/benchmarks/methods.h"
+#include "core/world/pair_generator.h"
+
+namespace scn::benchmarks {
+namespace {
+
+// A few freshly generated pairs held in memory, scene meshes kept.
+class MemorySource : public PairSource {
+ public:
+  explicit MemorySource(int pairs) {
+    ObjectSourceOptions oo;
+    auto objects = ObjectSource::Create(oo);
+    EXPECT_TRUE(objects.ok());
+    PairOptions po;
+    po.scene.min_objects = 4;
+    po.scene.max_objects = 6;
+    po.queries.num_trajectories = 8;
+    po.queries.poses_per_trajectory = 32;
+    po.keep_scene_meshes = true;
+    PairGenerator gen(*objects, po, /*seed=*/77);
+    for (int i = 0; i < pairs; ++i) {
+      auto p = gen.Generate(i);
+      EXPECT_TRUE(p.ok()) << p.status();
+      pairs_.push_back(std::move(p->sample));
+    }
+  }
+  absl::StatusOr<PairSample> Next() override {
+    if (next_ >= pairs_.size()) return absl::OutOfRangeError("end");
+    return pairs_[next_++];
+  }
+  absl::Status Rewind() override {
+    next_ = 0;
+    return absl::OkStatus();
+  }
+  int64_t size() const override { return static_cast<int64_t>(pairs_.size()); }
+
+ private:
+  std::vector<PairSample> pairs_;
+  size_t next_ = 0;
+};
+
+TEST(TrajectoryBenchmarkTest, GroundTruthReproducesLabelsAndBaselinesRun) {
+  auto set = MakeBaselineSet({});
+  ASSERT_TRUE(set.ok()) << set.status();
+  auto methods = MakeTrajectoryMethods({"ground-truth", "mc-sdf-scene", "mc-fcl-full"}, nullptr,
+                                       **set);
+  ASSERT_TRUE(methods.ok()) << methods.status();
+  ASSERT_EQ(methods->size(), 3u);
+  EXPECT_EQ((*methods)[0].name, "mc-fcl-full");  // table order, not request order
+  MemorySource source(2);
+  TrajectoryOptions o;
+  o.progress = false;
+  auto result = RunTrajectoryBenchmark(source, -1, *methods, o);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->pairs, 2);
+  EXPECT_EQ(result->queries + result->excluded_queries, 2 * 8 * 32);
+  EXPECT_GT(result->queries, 400);
+  EXPECT_GT(result->positive_fraction, 0.0);
+  const MethodResult& gt = result->methods.back();
+  EXPECT_EQ(gt.name, "ground-truth");
+  EXPECT_EQ(gt.label_disagreements, 0);
+  EXPECT_DOUBLE_EQ(gt.accuracy, 1.0);
+  for (const MethodResult& m : result->methods) {
+    EXPECT_EQ(m.probabilities.size(), static_cast<size_t>(result->queries));
+    EXPECT_GT(m.us_per_query_mean, 0.0) << m.name;
+    EXPECT_GT(m.accuracy, 0.5) << m.name;
+  }
+  const std::string md = TrajectoryMarkdown(*result, "mc-fcl-full");
+  EXPECT_NE(md.find("| mc-sdf-scene |"), std::string::npos) << md;
+  const auto j = nlohmann::json::parse(TrajectoryJson(*result));
+  EXPECT_EQ(j["methods"].size(), 3u);
+  EXPECT_EQ(j["methods"][2]["label_disagreements"], 0);
+}
+
+TEST(TrajectoryBenchmarkTest, BadMethodsAreRejected) {
+  auto set = MakeBaselineSet({});
+  ASSERT_TRUE(set.ok());
+  EXPECT_EQ(MakeTrajectoryMethods({"bogus"}, nullptr, **set).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(MakeTrajectoryMethods({"learned"}, nullptr, **set).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  MemorySource source(0);
+  EXPECT_EQ(RunTrajectoryBenchmark(source, -1, {}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace scn::benchmarks

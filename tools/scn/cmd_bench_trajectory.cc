@@ -1,0 +1,133 @@
+// bench-trajectory: the paper's Table I on this machine. Every method
+// (learned model, marching-cubes baselines, ground truth) scores the same
+// held-out trajectory queries in one run; markdown, JSON and a PR-curve PNG.
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "core/benchmarks/methods.h"
+#include "core/benchmarks/trajectory_benchmark.h"
+#include "core/engine/learned_checker.h"
+#include "core/model/openmp_env.h"
+#include "core/world/dataset.h"
+#include "tools/scn/commands.h"
+#include "tools/scn/world_flags.h"
+
+namespace scn::tools {
+namespace {
+
+struct TrajectoryArgs {
+  std::string data;
+  int64_t pairs = 200;
+  uint64_t seed = 1000;
+  int generator_threads = 2;
+  std::string model = "models/compact-v1/model.scnmodel";
+  std::string methods = absl::StrJoin(benchmarks::TrajectoryMethodNames(), ",");
+  int threads = 0;
+  std::string json, markdown, pr_png;
+  bool progress = true;
+  WorldFlags world;
+};
+
+int Fail(const absl::Status& status) {
+  std::fprintf(stderr, "error: %s\n", std::string(status.message()).c_str());
+  return kExitError;
+}
+
+absl::Status WriteText(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  return f ? absl::OkStatus() : absl::InternalError("cannot write " + path);
+}
+
+int Run(TrajectoryArgs& a) {
+  std::vector<std::string> names = absl::StrSplit(a.methods, ',', absl::SkipEmpty());
+  std::unique_ptr<LearnedChecker> learned;
+  if (std::find(names.begin(), names.end(), "learned") != names.end()) {
+    LearnedCheckerOptions lo;
+    lo.threads = a.threads;
+    auto loaded = LearnedChecker::Load(a.model, lo);
+    if (!loaded.ok()) return Fail(loaded.status());
+    learned = *std::move(loaded);
+  }
+  benchmarks::BaselineSetOptions bo;
+  bo.threads = a.threads;
+  auto baselines = benchmarks::MakeBaselineSet(bo);
+  if (!baselines.ok()) return Fail(baselines.status());
+  auto methods = benchmarks::MakeTrajectoryMethods(names, learned.get(), **baselines);
+  if (!methods.ok()) return Fail(methods.status());
+
+  std::unique_ptr<PairSource> source;
+  if (!a.data.empty()) {
+    auto opened = OpenDataset(a.data, a.pairs);
+    if (!opened.ok()) return Fail(opened.status());
+    source = *std::move(opened);
+  } else {
+    // Held-out pairs generated here: the scene meshes are kept for the
+    // ground truth.
+    a.world.store_scene_meshes = true;
+    auto gen = MakeGenerator(a.world, a.seed);
+    if (!gen.ok()) return Fail(gen.status());
+    source = std::make_unique<StreamingPairSource>(*gen, a.generator_threads);
+  }
+  benchmarks::TrajectoryOptions to;
+  to.progress = a.progress;
+  to.seed = a.seed;
+  auto result = benchmarks::RunTrajectoryBenchmark(*source, a.pairs, *methods, to);
+  if (!result.ok()) return Fail(result.status());
+
+  const std::string md = benchmarks::TrajectoryMarkdown(*result, "mc-fcl");
+  std::printf("%s", md.c_str());
+  if (!a.markdown.empty()) {
+    if (auto st = WriteText(a.markdown, md); !st.ok()) return Fail(st);
+  }
+  if (!a.json.empty()) {
+    if (auto st = WriteText(a.json, benchmarks::TrajectoryJson(*result)); !st.ok()) return Fail(st);
+  }
+  if (!a.pr_png.empty()) {
+    if (auto st = benchmarks::WriteTrajectoryPrPlot(*result, a.pr_png); !st.ok()) return Fail(st);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void RegisterBenchTrajectoryCommand(CLI::App& app) {
+  auto a = std::make_shared<TrajectoryArgs>();
+  // The paper's protocol: 16 trajectories x 128 poses per pair.
+  a->world.trajectories = 16;
+  a->world.poses_per_trajectory = 128;
+  CLI::App* cmd = app.add_subcommand(
+      "bench-trajectory",
+      "trajectory benchmark (Table I): learned model vs marching-cubes baselines vs ground truth");
+  cmd->add_option("--data", a->data,
+                  "held-out dataset stored with --store-scene-meshes (default: generate pairs)");
+  cmd->add_option("--pairs", a->pairs, "pairs to benchmark")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "generator seed (never one used in training)")
+      ->capture_default_str();
+  cmd->add_option("--generator-threads", a->generator_threads, "threads generating pairs")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_option("--model", a->model, "learned model file")->capture_default_str();
+  cmd->add_option("--methods", a->methods, "comma-separated methods")->capture_default_str();
+  cmd->add_option("--threads", a->threads, "threads per checker call (0 = every core)")
+      ->check(CLI::Range(0, 256))
+      ->capture_default_str();
+  cmd->add_option("--json", a->json, "write the results as JSON");
+  cmd->add_option("--markdown", a->markdown, "write the table as markdown");
+  cmd->add_option("--pr-png", a->pr_png, "write the precision-recall curves (PNG)");
+  cmd->add_flag_function(
+      "--no-progress", [a](int64_t) { a->progress = false; }, "no progress bar");
+  AddWorldFlags(cmd, &a->world);
+  cmd->callback([a]() {
+    EnsurePassiveOpenMpWait();
+    std::exit(Run(*a));
+  });
+}
+
+}  // namespace scn::tools
