@@ -79,6 +79,7 @@ absl::Status ValidateOptions(
     return bad(
         absl::StrFormat("pregrasp_offset must be finite and >= 0, got %g", o.pregrasp_offset));
   }
+  if (std::isnan(o.min_contact_height)) return bad("min_contact_height is NaN");
   if (!(o.max_approach_angle_deg >= 0.0 && o.max_approach_angle_deg <= 180.0)) {
     return bad(absl::StrFormat("max_approach_angle_deg must lie in [0, 180], got %g",
                                o.max_approach_angle_deg));
@@ -255,6 +256,12 @@ absl::StatusOr<GraspBenchmarkResult> RunGraspBenchmark(
           ++summary.dropped_approach;
           continue;
         }
+        const Pose& X_MO = scene.objects[j].X_WO;
+        if (std::min((X_MO * g.contact1_O).z(), (X_MO * g.contact2_O).z()) <
+            options.min_contact_height) {
+          ++summary.dropped_contact;
+          continue;
+        }
         X_MH.push_back(X_MHg);
         X_MH.push_back(PreGraspPose(X_MHg, options.pregrasp_offset));
       }
@@ -263,15 +270,19 @@ absl::StatusOr<GraspBenchmarkResult> RunGraspBenchmark(
     const int64_t num_poses = static_cast<int64_t>(X_MH.size());
     summary.grasps = num_poses / 2;
 
-    // FCL labels: the gripper against table and every object.
+    // FCL labels: the gripper against table and every object (the table
+    // first, as CollisionScene::Collides does, and remembered).
     start = Clock::now();
-    std::vector<uint8_t> labels(num_poses, 0);
+    std::vector<uint8_t> labels(num_poses, 0), table(num_poses, 0);
     ParallelFor(num_poses, threads, [&](int64_t i) {
-      labels[i] = scene.collision.Collides(*gripper.collision(), X_MH[i]) ? 1 : 0;
+      table[i] = scene.collision.CollidesWithTable(*gripper.collision(), X_MH[i]) ? 1 : 0;
+      labels[i] =
+          table[i] || scene.collision.CollidesWithObjects(*gripper.collision(), X_MH[i]) ? 1 : 0;
     });
     summary.seconds_labelling = SecondsSince(start);
     for (int64_t i = 0; i < num_poses; ++i) {
       (i % 2 == 0 ? summary.grasp_collisions : summary.pregrasp_collisions) += labels[i];
+      (i % 2 == 0 ? summary.grasp_table_collisions : summary.pregrasp_table_collisions) += table[i];
     }
 
     // Scores, one checker at a time on this thread (nothing else running).
@@ -327,8 +338,11 @@ absl::StatusOr<GraspBenchmarkResult> RunGraspBenchmark(
     result.objects += summary.objects;
     result.grasps += summary.grasps;
     result.dropped_approach += summary.dropped_approach;
+    result.dropped_contact += summary.dropped_contact;
     result.grasp_collisions += summary.grasp_collisions;
     result.pregrasp_collisions += summary.pregrasp_collisions;
+    result.grasp_table_collisions += summary.grasp_table_collisions;
+    result.pregrasp_table_collisions += summary.pregrasp_table_collisions;
     result.seconds_sampling += summary.seconds_sampling;
     result.seconds_labelling += summary.seconds_labelling;
     for (GraspCategorySummary& t : result.categories) {
@@ -337,8 +351,11 @@ absl::StatusOr<GraspBenchmarkResult> RunGraspBenchmark(
       t.objects += summary.objects;
       t.grasps += summary.grasps;
       t.dropped_approach += summary.dropped_approach;
+      t.dropped_contact += summary.dropped_contact;
       t.grasp_collisions += summary.grasp_collisions;
       t.pregrasp_collisions += summary.pregrasp_collisions;
+      t.grasp_table_collisions += summary.grasp_table_collisions;
+      t.pregrasp_table_collisions += summary.pregrasp_table_collisions;
     }
     spdlog::info(
         "grasp benchmark scene {} ({}): {} objects, {} grasps, {} / {} collide at the grasp / "
@@ -378,10 +395,10 @@ nlohmann::json ConfusionJson(const Confusion& c) {
 
 std::string GraspBenchmarkMarkdown(const GraspBenchmarkResult& r) {
   std::string out = absl::StrFormat(
-      "%d scenes, %d objects, %d grasps (%d more dropped by approach angle); FCL collisions "
-      "%s%% at the grasp, %s%% at the pre-grasp (%.3g m); excluded (out of volume) %d grasp and "
-      "%d pre-grasp poses\n\n",
-      r.scenes.size(), r.objects, r.grasps, r.dropped_approach,
+      "%d scenes, %d objects, %d grasps (%d more dropped by approach angle, %d by a contact on "
+      "the table); FCL collisions %s%% at the grasp, %s%% at the pre-grasp (%.3g m); excluded "
+      "(out of volume) %d grasp and %d pre-grasp poses\n\n",
+      r.scenes.size(), r.objects, r.grasps, r.dropped_approach, r.dropped_contact,
       Percent(Ratio(r.grasp_collisions, r.grasps)), Percent(Ratio(r.pregrasp_collisions, r.grasps)),
       r.options.pregrasp_offset, r.excluded_grasps, r.excluded_pregrasps);
   out +=
@@ -399,13 +416,17 @@ std::string GraspBenchmarkMarkdown(const GraspBenchmarkResult& r) {
         1e3 * m.seconds_per_grasp_std);
   }
   out +=
-      "\n| category | scenes | objects | grasps | dropped by approach | FCL collisions at the "
-      "grasp % | at the pre-grasp % |\n|---|---|---|---|---|---|---|\n";
+      "\n| category | scenes | objects | grasps | dropped by approach / contact | FCL "
+      "collisions at the grasp % (with the table %) | at the pre-grasp % (with the table %) "
+      "|\n|---|---|---|---|---|---|---|\n";
   for (const GraspCategorySummary& t : r.categories) {
-    out += absl::StrFormat("| %s | %d | %d | %d | %d | %s | %s |\n", CategoryName(t.category),
-                           t.scenes, t.objects, t.grasps, t.dropped_approach,
-                           Percent(Ratio(t.grasp_collisions, t.grasps)),
-                           Percent(Ratio(t.pregrasp_collisions, t.grasps)));
+    out +=
+        absl::StrFormat("| %s | %d | %d | %d | %d / %d | %s (%s) | %s (%s) |\n",
+                        CategoryName(t.category), t.scenes, t.objects, t.grasps, t.dropped_approach,
+                        t.dropped_contact, Percent(Ratio(t.grasp_collisions, t.grasps)),
+                        Percent(Ratio(t.grasp_table_collisions, t.grasps)),
+                        Percent(Ratio(t.pregrasp_collisions, t.grasps)),
+                        Percent(Ratio(t.pregrasp_table_collisions, t.grasps)));
   }
   return out;
 }
@@ -423,6 +444,7 @@ std::string GraspBenchmarkJson(const GraspBenchmarkResult& r) {
                   {"grasps_per_object", o.grasps_per_object},
                   {"pregrasp_offset", o.pregrasp_offset},
                   {"max_approach_angle_deg", o.max_approach_angle_deg},
+                  {"min_contact_height", o.min_contact_height},
                   {"threads", o.threads},
                   {"gripper_opening", o.gripper_opening},
                   {"gripper_points", o.gripper_points},
@@ -438,8 +460,11 @@ std::string GraspBenchmarkJson(const GraspBenchmarkResult& r) {
                  {"objects", r.objects},
                  {"grasps", r.grasps},
                  {"dropped_approach", r.dropped_approach},
+                 {"dropped_contact", r.dropped_contact},
                  {"grasp_collisions", r.grasp_collisions},
                  {"pregrasp_collisions", r.pregrasp_collisions},
+                 {"grasp_table_collisions", r.grasp_table_collisions},
+                 {"pregrasp_table_collisions", r.pregrasp_table_collisions},
                  {"excluded_grasps", r.excluded_grasps},
                  {"excluded_pregrasps", r.excluded_pregrasps},
                  {"included_grasps", r.included_grasps},
@@ -461,6 +486,8 @@ std::string GraspBenchmarkJson(const GraspBenchmarkResult& r) {
          {"dropped_approach", t.dropped_approach},
          {"grasp_collisions", t.grasp_collisions},
          {"pregrasp_collisions", t.pregrasp_collisions},
+         {"grasp_table_collisions", t.grasp_table_collisions},
+         {"pregrasp_table_collisions", t.pregrasp_table_collisions},
          {"grasp_collision_fraction", Number(Ratio(t.grasp_collisions, t.grasps))},
          {"pregrasp_collision_fraction", Number(Ratio(t.pregrasp_collisions, t.grasps))}});
   }
@@ -472,8 +499,11 @@ std::string GraspBenchmarkJson(const GraspBenchmarkResult& r) {
                            {"objects", s.objects},
                            {"grasps", s.grasps},
                            {"dropped_approach", s.dropped_approach},
+                           {"dropped_contact", s.dropped_contact},
                            {"grasp_collisions", s.grasp_collisions},
                            {"pregrasp_collisions", s.pregrasp_collisions},
+                           {"grasp_table_collisions", s.grasp_table_collisions},
+                           {"pregrasp_table_collisions", s.pregrasp_table_collisions},
                            {"excluded_poses", s.excluded_poses},
                            {"scene_points", s.scene_points},
                            {"seconds_sampling", s.seconds_sampling},

@@ -1,14 +1,15 @@
 // The grasp benchmark (the paper's Table II protocol): table-top scenes of 7
-// to 10 objects of one category, Franka grasps from the antipodal sampler on
-// each object's true mesh (free of that object alone, as a grasp planner's
-// would be: see grasp_sampler.h; checked with the label gripper), grasps
-// approaching from below the horizontal dropped by default, each labelled by
-// FCL with the gripper mesh against the whole scene (table and every
-// object, the grasped one included), at the grasp and at a pre-grasp backed
-// off along the approach axis. Every checker then scores
-// the same poses from the rendered scene cloud and a gripper cloud, and is
-// measured by accuracy, precision and recall (positive = collision) at its
-// default threshold and by time per grasp.
+// to 10 objects of one category; Franka grasps from the antipodal sampler on
+// each object's true mesh, free of that object alone as a grasp planner's
+// would be (grasp_sampler.h; checked with the label gripper); by default
+// grasps approaching from below the horizontal or with a contact on the
+// face the object rests on are dropped and counted; each grasp is labelled
+// by FCL with the gripper mesh against the whole scene (table and every
+// object, the grasped one included) at the grasp and at a pre-grasp backed
+// off along the approach axis. Every checker then scores the same poses
+// from the rendered scene cloud and a gripper cloud, and is measured by
+// accuracy, precision and recall (positive = collision) at its default
+// threshold and by time per grasp.
 //
 // Frames: the scene's world frame is the checkers' model frame M (table top
 // at z = 0, centred at the origin); the gripper cloud and mesh are in the
@@ -50,6 +51,11 @@ struct GraspBenchmarkOptions {
   // approach from the horizontal or above (a gripper cannot come from under
   // the table); 180 keeps every grasp.
   double max_approach_angle_deg = 90;
+  // Grasps with a contact less than this height (m) above the table top are
+  // dropped and counted: a finger cannot press on the face an object rests
+  // on (the sampler sees the mesh alone, so it offers such pairs). Negative
+  // keeps them.
+  double min_contact_height = 0.001;
   int threads = 1;                              // grasp sampling and FCL labelling; 0 = all cores
   double gripper_opening = panda::kMaxOpening;  // m, for labels and the gripper cloud
   int gripper_points = 1024;                    // points in the gripper cloud given to checkers
@@ -96,8 +102,11 @@ struct GraspSceneSummary {
   int objects = 0;
   int64_t grasps = 0;            // sampled in the scene and kept
   int64_t dropped_approach = 0;  // sampled, dropped by max_approach_angle_deg
+  int64_t dropped_contact = 0;   // sampled, dropped by min_contact_height
   int64_t grasp_collisions = 0;  // FCL labels over all sampled grasps
   int64_t pregrasp_collisions = 0;
+  // Of those, the ones that touch the table (maybe objects too).
+  int64_t grasp_table_collisions = 0, pregrasp_table_collisions = 0;
   int64_t excluded_poses = 0;  // grasp and pre-grasp poses out of volume
   int64_t scene_points = 0;
   double seconds_sampling = 0, seconds_labelling = 0;
@@ -107,8 +116,9 @@ struct GraspSceneSummary {
 struct GraspCategorySummary {
   ShapeCategory category = ShapeCategory::kBox;
   int scenes = 0, objects = 0;
-  int64_t grasps = 0, dropped_approach = 0;
-  int64_t grasp_collisions = 0, pregrasp_collisions = 0;  // FCL, over all kept grasps
+  int64_t grasps = 0, dropped_approach = 0, dropped_contact = 0;
+  int64_t grasp_collisions = 0, pregrasp_collisions = 0;              // FCL, over all kept grasps
+  int64_t grasp_table_collisions = 0, pregrasp_table_collisions = 0;  // of those, the table's
 };
 
 struct GraspBenchmarkResult {
@@ -118,8 +128,10 @@ struct GraspBenchmarkResult {
   int64_t objects = 0;
   int64_t grasps = 0;            // sampled and kept (each gives a grasp and a pre-grasp pose)
   int64_t dropped_approach = 0;  // dropped by max_approach_angle_deg
+  int64_t dropped_contact = 0;   // dropped by min_contact_height
   // FCL collisions over all sampled grasps.
   int64_t grasp_collisions = 0, pregrasp_collisions = 0;
+  int64_t grasp_table_collisions = 0, pregrasp_table_collisions = 0;  // of those, the table's
   // Poses excluded from the metrics (out of some checker's volume), and the
   // poses and collisions that remain.
   int64_t excluded_grasps = 0, excluded_pregrasps = 0;
@@ -137,7 +149,8 @@ struct GraspBenchmarkResult {
 // options apart from timings. InvalidArgument for bad options (scenes < 1,
 // no or non-procedural categories, object counts outside 1 <= min <= max,
 // grasps_per_object < 1, negative or non-finite pre-grasp offset,
-// max_approach_angle_deg outside [0, 180], threads < 0, gripper_points < 1,
+// max_approach_angle_deg outside [0, 180], a NaN min_contact_height,
+// threads < 0, gripper_points < 1,
 // a null checker or an empty name); a checker's or the
 // world's error is returned with the scene and checker named.
 absl::StatusOr<GraspBenchmarkResult> RunGraspBenchmark(

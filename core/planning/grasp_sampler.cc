@@ -16,6 +16,8 @@ constexpr double kRayEpsilon = 1e-7;
 constexpr double kDegenerateArea = 1e-16;
 // Standoffs closer than this to max_standoff count as reaching it.
 constexpr double kStandoffTolerance = 1e-9;
+// More standoffs per approach than this is a mistake (FCL calls per pair).
+constexpr int kMaxStandoffSteps = 1000;
 
 // The mesh flattened for repeated ray casts: per face a corner, two edges
 // and the unit outward normal.
@@ -124,11 +126,12 @@ absl::StatusOr<std::vector<Grasp>> SampleAntipodalGrasps(const TriangleMesh& mes
                         options.min_width, options.max_width));
   }
   if (!(options.standoff_step > 0.0 && std::isfinite(options.standoff_step) &&
-        options.max_standoff >= 0.0 && std::isfinite(options.max_standoff))) {
+        options.max_standoff >= 0.0 && std::isfinite(options.max_standoff) &&
+        options.max_standoff / options.standoff_step <= kMaxStandoffSteps)) {
     return absl::InvalidArgumentError(absl::StrFormat(
-        "SampleAntipodalGrasps: need standoff_step > 0 and max_standoff >= 0, both finite (got "
-        "%g, %g)",
-        options.standoff_step, options.max_standoff));
+        "SampleAntipodalGrasps: need standoff_step > 0 and max_standoff >= 0, both finite, and "
+        "at most %d steps (got %g, %g)",
+        kMaxStandoffSteps, options.standoff_step, options.max_standoff));
   }
   const FaceTable faces = BuildFaceTable(mesh_O);
   if (!(faces.total_area > 0.0)) {

@@ -13,11 +13,14 @@
 // start are tried in turn, and for each the TCP starts at the contacts'
 // midpoint c and backs off along -approach in standoff_step steps up to
 // max_standoff (by default the pads' reach past the TCP, so c stays between
-// the pads); the first standoff at which the gripper, as given (the
-// benchmark passes its label gripper, fully open by default), is free of
-// the object alone (FCL, CollisionScene) gives the grasp. A pair none of
-// whose angles works is rejected. Nothing else (table, other objects) is
-// looked at: that is for the caller.
+// the pads); the first standoff at which the gripper is free of the object
+// alone (FCL, CollisionScene) gives the grasp, and the first
+// approaches_per_contact angles that have one are kept. A pair none of
+// whose angles works is rejected. The gripper is checked at its own
+// opening, not at the grasp width: the benchmark passes the gripper it
+// labels with (fully open by default), so a grasp free here is free of its
+// object in the labels too. Nothing else (table, other objects) is looked
+// at: that is for the caller.
 //
 // Frames: everything is in the mesh frame O; X_OH is the hand pose in O (see
 // gripper.h for H). Units: metres, radians where stated.
@@ -65,9 +68,10 @@ struct AntipodalSamplerOptions {
 // InvalidArgument for an empty mesh or bad options (num_grasps < 0,
 // max_attempts < 0, cone outside [0, 90) degrees, max_width <= min_width,
 // approach_angles < 1, approaches_per_contact outside [1, approach_angles],
-// standoff_step <= 0, max_standoff negative or not finite). O(faces) per
-// attempt plus up to approach_angles * (max_standoff / standoff_step + 2)
-// FCL queries per antipodal pair.
+// standoff_step <= 0, max_standoff negative or not finite, more than 1000
+// standoff steps). O(faces) per attempt plus up to approach_angles *
+// (max_standoff / standoff_step + 2) FCL queries per antipodal pair.
+// Thread-safe: concurrent calls may share the gripper.
 absl::StatusOr<std::vector<Grasp>> SampleAntipodalGrasps(const TriangleMesh& mesh_O,
                                                          const Gripper& gripper,
                                                          const AntipodalSamplerOptions& options,

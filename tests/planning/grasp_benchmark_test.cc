@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <mutex>
+#include <vector>
 
 #include "core/geometry/pose.h"
 
@@ -52,6 +54,39 @@ class NeverCollides final : public CollisionChecker {
     }
     return absl::OkStatus();
   }
+};
+
+// Test-only checker that remembers the poses it was asked about.
+class Recorder final : public CollisionChecker {
+ public:
+  CheckerCapabilities capabilities() const override { return never_.capabilities(); }
+  std::vector<Pose> poses() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return poses_;
+  }
+
+ protected:
+  absl::StatusOr<std::shared_ptr<const SceneEncoding>> DoEncodeScene(const float* cloud,
+                                                                     int64_t n) const override {
+    return never_.EncodeScene(cloud, n);
+  }
+  absl::StatusOr<std::shared_ptr<const ObjectEncoding>> DoEncodeObject(const float* cloud,
+                                                                       int64_t n) const override {
+    return never_.EncodeObject(cloud, n);
+  }
+  absl::Status DoScorePoses(const SceneEncoding& scene, const ObjectEncoding& object,
+                            const float* poses, int64_t n, float* p, uint8_t* oov) const override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      for (int64_t i = 0; i < n; ++i) poses_.push_back(PoseFromRow12(poses + 12 * i));
+    }
+    return never_.ScorePoses(scene, object, poses, n, p, oov);
+  }
+
+ private:
+  NeverCollides never_;
+  mutable std::mutex mu_;
+  mutable std::vector<Pose> poses_;
 };
 
 GraspBenchmarkOptions SmallRun() {
@@ -114,6 +149,58 @@ TEST(GraspBenchmarkTest, LabelsDoNotDependOnThreads) {
   EXPECT_EQ(a->grasp_collisions, b->grasp_collisions);
   EXPECT_EQ(a->pregrasp_collisions, b->pregrasp_collisions);
   EXPECT_EQ(a->excluded_grasps, b->excluded_grasps);
+}
+
+TEST(GraspBenchmarkTest, ApproachesFromBelowAreDroppedByDefault) {
+  GraspBenchmarkOptions o = SmallRun();
+  o.categories = {ShapeCategory::kMug};
+  o.min_contact_height = -1;  // compare the approach filter alone
+  EXPECT_EQ(GraspBenchmarkOptions().max_approach_angle_deg, 90.0);
+  const Recorder below;
+  auto kept = RunGraspBenchmark(o, {{"recorder", &below}});
+  ASSERT_TRUE(kept.ok()) << kept.status();
+  EXPECT_GT(kept->dropped_approach, 0);
+  const std::vector<Pose> poses = below.poses();
+  ASSERT_EQ(static_cast<int64_t>(poses.size()), 2 * kept->grasps);
+  for (size_t i = 0; i < poses.size(); ++i) {
+    // Approach (hand z) never points above the horizontal; the pre-grasp
+    // (odd rows) sits 5 cm back along it.
+    EXPECT_LE(poses[i].linear()(2, 2), 1e-12);
+    if (i % 2 == 1) {
+      EXPECT_TRUE(poses[i].isApprox(PreGraspPose(poses[i - 1], o.pregrasp_offset), 1e-6));
+    }
+  }
+  o.max_approach_angle_deg = 180;
+  const Recorder all;
+  auto every = RunGraspBenchmark(o, {{"recorder", &all}});
+  ASSERT_TRUE(every.ok()) << every.status();
+  EXPECT_EQ(every->dropped_approach, 0);
+  EXPECT_EQ(every->grasps, kept->grasps + kept->dropped_approach);
+  int64_t from_below = 0;
+  for (const Pose& X : all.poses()) from_below += X.linear()(2, 2) > 0.0 ? 1 : 0;
+  EXPECT_GT(from_below, 0);
+}
+
+TEST(GraspBenchmarkTest, ContactsOnTheTableAreDropped) {
+  // Boxes rest on a face: pairs across the box's height have a contact there.
+  const NeverCollides never;
+  GraspBenchmarkOptions o = SmallRun();
+  auto filtered = RunGraspBenchmark(o, {{"never", &never}});
+  o.min_contact_height = -1;
+  auto unfiltered = RunGraspBenchmark(o, {{"never", &never}});
+  ASSERT_TRUE(filtered.ok() && unfiltered.ok());
+  EXPECT_GT(filtered->dropped_contact, 0);
+  EXPECT_EQ(unfiltered->dropped_contact, 0);
+  EXPECT_EQ(unfiltered->grasps, filtered->grasps + filtered->dropped_contact);
+  ASSERT_EQ(filtered->categories.size(), 1u);
+  EXPECT_EQ(filtered->categories[0].grasps, filtered->grasps);
+  EXPECT_EQ(filtered->categories[0].dropped_contact, filtered->dropped_contact);
+  EXPECT_EQ(filtered->categories[0].grasp_collisions, filtered->grasp_collisions);
+  EXPECT_EQ(filtered->categories[0].pregrasp_table_collisions, filtered->pregrasp_table_collisions);
+  EXPECT_LE(filtered->grasp_table_collisions, filtered->grasp_collisions);
+  EXPECT_LE(filtered->pregrasp_table_collisions, filtered->pregrasp_collisions);
+  // Grasps free of their object collide only now and then (table, neighbours).
+  EXPECT_LT(filtered->grasp_collisions, filtered->grasps / 2);
 }
 
 TEST(GraspBenchmarkTest, RejectsBadOptions) {

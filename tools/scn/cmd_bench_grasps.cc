@@ -159,6 +159,10 @@ void RegisterBenchGraspsCommand(CLI::App& app) {
                   "drop grasps approaching more than this many degrees off straight down "
                   "(90: never from below the horizontal; 180: keep all)")
       ->capture_default_str();
+  cmd->add_option("--min-contact-height", o.min_contact_height,
+                  "drop grasps with a contact below this height above the table, m (negative: "
+                  "keep all)")
+      ->capture_default_str();
   cmd->add_option("--friction-cone", o.sampler.friction_cone_deg, "friction cone half-angle, deg")
       ->capture_default_str();
   cmd->add_option("--approach-angles", o.sampler.approach_angles,
