@@ -35,7 +35,7 @@ fi
 "$SCN" bench-trajectory "${DATA_ARGS[@]}" --pairs "$PAIRS" --model "$MODEL" \
   --json "$OUT/trajectory.json" --markdown "$OUT/trajectory.md" \
   --pr-png docs/images/benchmark_trajectory_pr.png
-"$SCN" bench-grasps --scenes "$SCENES" --seed 7 --model "$MODEL" \
+"$SCN" bench-grasps --scenes "$SCENES" --seed 7 --grasps-per-object 200 --model "$MODEL" \
   --json "$OUT/grasps.json" --markdown "$OUT/grasps.md"
 
 CPU=$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')

@@ -152,6 +152,7 @@ absl::StatusOr<TrajectoryResult> RunTrajectoryBenchmark(PairSource& source, int6
     r.name = methods[k].name;
     r.checker = methods[k].checker->capabilities().name;
     r.threshold = methods[k].checker->capabilities().default_threshold;
+    r.probabilistic = methods[k].checker->capabilities().probabilistic;
     r.queries = result.queries;
     const BinaryMetrics bm = ComputeBinaryMetrics(acc[k].probabilities.data(),
                                                   result.labels.data(), result.queries, r.threshold);
@@ -164,6 +165,7 @@ absl::StatusOr<TrajectoryResult> RunTrajectoryBenchmark(PairSource& source, int6
     MeanStd(acc[k].score_us_per_query, &r.score_us_per_query_mean, &r.score_us_per_query_std);
     double unused;
     MeanStd(acc[k].encode_ms, &r.encode_ms_mean, &unused);
+    r.reference = methods[k].reference;
     r.label_disagreements = acc[k].disagreements;
     r.probabilities = std::move(acc[k].probabilities);
     result.methods.push_back(std::move(r));
@@ -214,6 +216,7 @@ std::string TrajectoryJson(const TrajectoryResult& result) {
     nlohmann::json r{{"name", m.name},
                      {"checker", m.checker},
                      {"threshold", m.threshold},
+                     {"probabilistic", m.probabilistic},
                      {"accuracy", m.accuracy},
                      {"average_precision", m.average_precision},
                      {"precision", m.precision},
@@ -224,7 +227,7 @@ std::string TrajectoryJson(const TrajectoryResult& result) {
                      {"score_us_per_query_mean", m.score_us_per_query_mean},
                      {"score_us_per_query_std", m.score_us_per_query_std},
                      {"encode_ms_mean", m.encode_ms_mean}};
-    if (m.label_disagreements > 0 || m.name == "ground-truth")
+    if (m.reference)
       r["label_disagreements"] = m.label_disagreements;
     j["methods"].push_back(r);
   }
@@ -234,10 +237,20 @@ std::string TrajectoryJson(const TrajectoryResult& result) {
 absl::Status WriteTrajectoryPrPlot(const TrajectoryResult& result, const std::string& path) {
   std::vector<PlotSeries> series;
   for (const MethodResult& m : result.methods) {
-    const std::vector<PrPoint> pr =
-        PrecisionRecallCurve(m.probabilities.data(), result.labels.data(), result.queries);
     PlotSeries s;
     s.name = absl::StrFormat("%s (AP %.3f)", m.name, m.average_precision);
+    if (!m.probabilistic) {
+      // 0 / 1 answers have one operating point; a "curve" would only join
+      // it to the trivial end points.
+      s.x.push_back(m.recall);
+      s.y.push_back(m.precision);
+      s.markers = true;
+      s.name = absl::StrFormat("%s (P %.3f, R %.3f)", m.name, m.precision, m.recall);
+      series.push_back(std::move(s));
+      continue;
+    }
+    const std::vector<PrPoint> pr =
+        PrecisionRecallCurve(m.probabilities.data(), result.labels.data(), result.queries);
     // Thin the curve to at most ~2000 points: the PNG cannot show more.
     const size_t step = std::max<size_t>(1, pr.size() / 2000);
     for (size_t i = 0; i < pr.size(); i += step) {
@@ -248,7 +261,6 @@ absl::Status WriteTrajectoryPrPlot(const TrajectoryResult& result, const std::st
       s.x.push_back(pr.back().recall);
       s.y.push_back(pr.back().precision);
     }
-    s.markers = pr.size() <= 3;  // binary checkers: a point, not a curve
     series.push_back(std::move(s));
   }
   PlotOptions o;
@@ -258,8 +270,8 @@ absl::Status WriteTrajectoryPrPlot(const TrajectoryResult& result, const std::st
   o.y_label = "precision";
   o.x_min = 0;
   o.x_max = 1;
-  o.y_min = 0;
-  o.y_max = 1.02;
+  o.y_min = 0.5;
+  o.y_max = 1.01;
   return WriteLinePlot(path, series, o);
 }
 

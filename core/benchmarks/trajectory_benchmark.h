@@ -59,11 +59,13 @@ struct MethodResult {
   int64_t queries = 0;  // scored (in volume for every method)
   double accuracy = 0, precision = 0, recall = 0, f1 = 0, average_precision = 0;
   double threshold = 0.5;
+  bool probabilistic = true;  // graded scores: a curve; else one operating point
   // Microseconds per query over pairs: encode + score, and score only.
   double us_per_query_mean = 0, us_per_query_std = 0;
   double score_us_per_query_mean = 0, score_us_per_query_std = 0;
   double encode_ms_mean = 0;  // scene + object, per pair
   // Reference only: queries whose answer differs from the stored label.
+  bool reference = false;
   int64_t label_disagreements = 0;
   // Every scored query's probability (same order for every method).
   std::vector<float> probabilities;
@@ -92,7 +94,8 @@ absl::StatusOr<TrajectoryResult> RunTrajectoryBenchmark(PairSource& source, int6
 std::string TrajectoryMarkdown(const TrajectoryResult& result, const std::string& speed_reference);
 // JSON document (no per-query probabilities).
 std::string TrajectoryJson(const TrajectoryResult& result);
-// Precision-recall curves of the probabilistic methods into one PNG.
+// Precision-recall curves of the probabilistic methods, and the operating
+// point of the binary ones, into one PNG.
 absl::Status WriteTrajectoryPrPlot(const TrajectoryResult& result, const std::string& path);
 
 }  // namespace scn::benchmarks
