@@ -15,11 +15,12 @@
 #include "core/baselines/marching_cubes.h"
 #include "core/geometry/mesh_properties.h"
 #include "core/world/collision.h"
+#include "core/world/internal/fcl_bvh.h"
 
 namespace scn::baselines {
 namespace {
 
-using Bvh = fcl::BVHModel<fcl::OBBRSSd>;
+using Bvh = internal::ObbrssBvh;
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -30,17 +31,7 @@ constexpr int64_t kMinPosesPerThread = 16;
 
 std::shared_ptr<const Bvh> BuildBvh(const TriangleMesh& mesh) {
   if (mesh.empty()) return nullptr;
-  std::vector<fcl::Vector3d> vertices(mesh.num_vertices());
-  for (int64_t i = 0; i < mesh.num_vertices(); ++i) vertices[i] = mesh.vertices.row(i).transpose();
-  std::vector<fcl::Triangle> triangles(mesh.num_faces());
-  for (int64_t f = 0; f < mesh.num_faces(); ++f)
-    triangles[f] = fcl::Triangle(mesh.faces(f, 0), mesh.faces(f, 1), mesh.faces(f, 2));
-  auto bvh = std::make_shared<Bvh>();
-  bvh->beginModel(static_cast<int>(triangles.size()), static_cast<int>(vertices.size()));
-  bvh->addSubModel(vertices, triangles);
-  bvh->endModel();
-  bvh->computeLocalAABB();
-  return bvh;
+  return internal::BuildObbrssBvh(mesh);
 }
 
 size_t BvhBytes(const Bvh* bvh) {

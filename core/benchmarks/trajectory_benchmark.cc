@@ -11,6 +11,7 @@
 #include "core/common/status.h"
 #include "core/geometry/mesh_properties.h"
 #include "core/model/metrics.h"
+#include "core/world/queries.h"
 
 namespace scn::benchmarks {
 namespace {
@@ -24,13 +25,7 @@ double Since(Clock::time_point t0) {
 // X_MQ rows [t, qw, qx, qy, qz] -> checker rows [R row-major | t].
 std::vector<float> ToRows12(const PoseArray& poses) {
   std::vector<float> rows(12 * poses.rows());
-  for (int64_t i = 0; i < poses.rows(); ++i) {
-    const Eigen::Quaterniond q(poses(i, 3), poses(i, 4), poses(i, 5), poses(i, 6));
-    Pose X = Pose::Identity();
-    X.linear() = q.normalized().toRotationMatrix();
-    X.translation() = Vec3(poses(i, 0), poses(i, 1), poses(i, 2));
-    PoseToRow12(X, rows.data() + 12 * i);
-  }
+  for (int64_t i = 0; i < poses.rows(); ++i) PoseToRow12(PoseFromRow(poses, i), rows.data() + 12 * i);
   return rows;
 }
 

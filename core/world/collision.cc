@@ -9,11 +9,12 @@
 #include <numeric>
 
 #include "core/common/status.h"
+#include "core/world/internal/fcl_bvh.h"
 
 namespace scn {
 namespace {
 
-using Bvh = fcl::BVHModel<fcl::OBBRSSd>;
+using Bvh = internal::ObbrssBvh;
 
 fcl::Transform3d ToFcl(const Pose& X) {
   fcl::Transform3d T = fcl::Transform3d::Identity();
@@ -84,17 +85,7 @@ std::shared_ptr<const CollisionMesh> CollisionMesh::Create(const TriangleMesh& m
     bounds.max = mesh.vertices.colwise().maxCoeff().transpose();
   }
   out->bounds_ = bounds;
-  std::vector<fcl::Vector3d> vertices(mesh.num_vertices());
-  for (int64_t i = 0; i < mesh.num_vertices(); ++i) vertices[i] = mesh.vertices.row(i).transpose();
-  std::vector<fcl::Triangle> triangles(mesh.num_faces());
-  for (int64_t f = 0; f < mesh.num_faces(); ++f)
-    triangles[f] = fcl::Triangle(mesh.faces(f, 0), mesh.faces(f, 1), mesh.faces(f, 2));
-  auto bvh = std::make_shared<Bvh>();
-  bvh->beginModel(static_cast<int>(triangles.size()), static_cast<int>(vertices.size()));
-  bvh->addSubModel(vertices, triangles);
-  bvh->endModel();
-  bvh->computeLocalAABB();
-  out->impl_->bvh = std::move(bvh);
+  out->impl_->bvh = internal::BuildObbrssBvh(mesh);
   out->impl_->shell_representatives = ShellRepresentatives(mesh);
   return out;
 }
@@ -204,4 +195,21 @@ bool CollisionScene::Collides(const CollisionMesh& query, const Pose& X_WQ) cons
   return CollidesWithTable(query, X_WQ) || CollidesWithObjects(query, X_WQ);
 }
 
+namespace internal {
+
+std::shared_ptr<ObbrssBvh> BuildObbrssBvh(const TriangleMesh& mesh) {
+  std::vector<fcl::Vector3d> vertices(mesh.num_vertices());
+  for (int64_t i = 0; i < mesh.num_vertices(); ++i) vertices[i] = mesh.vertices.row(i).transpose();
+  std::vector<fcl::Triangle> triangles(mesh.num_faces());
+  for (int64_t f = 0; f < mesh.num_faces(); ++f)
+    triangles[f] = fcl::Triangle(mesh.faces(f, 0), mesh.faces(f, 1), mesh.faces(f, 2));
+  auto bvh = std::make_shared<ObbrssBvh>();
+  bvh->beginModel(static_cast<int>(triangles.size()), static_cast<int>(vertices.size()));
+  bvh->addSubModel(vertices, triangles);
+  bvh->endModel();
+  bvh->computeLocalAABB();
+  return bvh;
+}
+
+}  // namespace internal
 }  // namespace scn
