@@ -54,7 +54,10 @@ Held-out pairs (${DATA_ARGS[*]}), 16 trajectories x 128 poses each, labels from
 FCL on the true meshes. Time per query = (scene + object encoding + scoring)
 / queries of the pair, mean +- standard deviation over pairs; "score only"
 leaves the per-pair encoding out. The last column is speed relative to
-mc-fcl.
+mc-fcl. mc-fcl and mc-fcl-full are the published reconstruction (1 cm
+occupancy grids, FCL mesh-mesh, no containment check); mc-fcl-tuned and
+mc-fcl-tuned-full are our point-field variant with the containment check,
+and mc-fcl-fill adds the table-top fill to it.
 
 EOF
   cat "$OUT/trajectory.md"

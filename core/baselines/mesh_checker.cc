@@ -142,6 +142,18 @@ class McFclObject final : public ObjectEncoding {
   std::vector<Vec3> shell_points_O;
 };
 
+// The grid whose iso-0 surface is the reconstruction of n points (n x 3):
+// a point field over `bounds`, or the occupancy grid over the points' box.
+absl::StatusOr<ScalarGrid> BuildReconstructionGrid(const float* points, int64_t n,
+                                                   const Aabb& bounds,
+                                                   MeshReconstruction reconstruction,
+                                                   const PointFieldOptions& field,
+                                                   const OccupancyGridOptions& occupancy) {
+  if (reconstruction == MeshReconstruction::kOccupancy)
+    return BuildOccupancyGrid(points, n, occupancy);
+  return BuildPointField(points, n, bounds, field);
+}
+
 absl::Status ValidateThreads(int threads) {
   if (threads < 0) return absl::InvalidArgumentError("threads must be >= 0 (0: hardware threads)");
   return absl::OkStatus();
@@ -169,10 +181,22 @@ absl::Status ValidateMesh(const TriangleMesh& mesh, const std::string& what) {
 // ---------------------------------------------------------------- mc-fcl
 
 absl::StatusOr<std::unique_ptr<McFclChecker>> McFclChecker::Create(const McFclOptions& options) {
-  absl::Status st = ValidatePointFieldOptions(options.scene_field);
-  if (!st.ok()) return absl::InvalidArgumentError(absl::StrCat("scene_field: ", st.message()));
-  st = ValidatePointFieldOptions(options.object_field);
-  if (!st.ok()) return absl::InvalidArgumentError(absl::StrCat("object_field: ", st.message()));
+  absl::Status st;
+  if (options.reconstruction == MeshReconstruction::kOccupancy) {
+    st = ValidateOccupancyGridOptions(options.scene_occupancy);
+    if (!st.ok())
+      return absl::InvalidArgumentError(absl::StrCat("scene_occupancy: ", st.message()));
+    st = ValidateOccupancyGridOptions(options.object_occupancy);
+    if (!st.ok())
+      return absl::InvalidArgumentError(absl::StrCat("object_occupancy: ", st.message()));
+  } else if (options.reconstruction == MeshReconstruction::kPointField) {
+    st = ValidatePointFieldOptions(options.scene_field);
+    if (!st.ok()) return absl::InvalidArgumentError(absl::StrCat("scene_field: ", st.message()));
+    st = ValidatePointFieldOptions(options.object_field);
+    if (!st.ok()) return absl::InvalidArgumentError(absl::StrCat("object_field: ", st.message()));
+  } else {
+    return absl::InvalidArgumentError("mc-fcl: unknown reconstruction");
+  }
   if (st = ValidateVolume(options.volume_M); !st.ok()) return st;
   if (st = ValidateThreads(options.threads); !st.ok()) return st;
   return std::unique_ptr<McFclChecker>(new McFclChecker(options));
@@ -204,12 +228,14 @@ absl::StatusOr<std::shared_ptr<const SceneEncoding>> McFclChecker::DoEncodeScene
   const std::vector<float> kept = CropToVolume(cloud_M, n, options_.volume_M);
   const int64_t m = static_cast<int64_t>(kept.size() / 3);
   if (m == 0) return absl::InvalidArgumentError("mc-fcl: no scene point lies inside the volume");
+  const bool point_field = options_.reconstruction == MeshReconstruction::kPointField;
   Aabb bounds = PointBounds(kept.data(), m);
   // Filled columns reach the bottom of the volume, as a table would.
-  if (options_.scene_field.fill_below)
+  if (point_field && options_.scene_field.fill_below)
     bounds.min.z() = std::min(bounds.min.z(), options_.volume_M.min.z());
   auto enc = std::make_shared<McFclScene>();
-  auto field = BuildPointField(kept.data(), m, bounds, options_.scene_field);
+  auto field = BuildReconstructionGrid(kept.data(), m, bounds, options_.reconstruction,
+                                       options_.scene_field, options_.scene_occupancy);
   if (!field.ok()) return field.status();
   enc->field = *std::move(field);
   enc->mesh = MarchingCubes(enc->field, 0.0f);
@@ -219,7 +245,7 @@ absl::StatusOr<std::shared_ptr<const SceneEncoding>> McFclChecker::DoEncodeScene
     return absl::InternalError(absl::StrCat("mc-fcl: FCL failed on the scene mesh: ", e.what()));
   }
   if (!enc->mesh.empty()) enc->mesh_bounds = ComputeBounds(enc->mesh);
-  enc->shell_points_M = ShellPoints(enc->mesh);
+  if (options_.containment) enc->shell_points_M = ShellPoints(enc->mesh);
   enc->points_in = n;
   enc->points_kept = m;
   enc->points_outside = n - m;
@@ -232,7 +258,8 @@ absl::StatusOr<std::shared_ptr<const ObjectEncoding>> McFclChecker::DoEncodeObje
   const auto t0 = std::chrono::steady_clock::now();
   auto enc = std::make_shared<McFclObject>();
   enc->centroid_O = Centroid(cloud_O, n);
-  auto field = BuildPointField(cloud_O, n, PointBounds(cloud_O, n), options_.object_field);
+  auto field = BuildReconstructionGrid(cloud_O, n, PointBounds(cloud_O, n), options_.reconstruction,
+                                       options_.object_field, options_.object_occupancy);
   if (!field.ok()) return field.status();
   enc->field = *std::move(field);
   enc->mesh = MarchingCubes(enc->field, 0.0f);
@@ -246,7 +273,7 @@ absl::StatusOr<std::shared_ptr<const ObjectEncoding>> McFclChecker::DoEncodeObje
     enc->sphere_center_O = b.center();
     enc->sphere_radius = 0.5 * b.extent().norm();
   }
-  enc->shell_points_O = ShellPoints(enc->mesh);
+  if (options_.containment) enc->shell_points_O = ShellPoints(enc->mesh);
   enc->points_in = n;
   enc->encode_seconds = Seconds(t0);
   return std::shared_ptr<const ObjectEncoding>(std::move(enc));
@@ -269,6 +296,7 @@ absl::Status McFclChecker::DoScorePoses(const SceneEncoding& scene_in,
     fcl::collide(scene->bvh.get(), fcl::Transform3d::Identity(), object->bvh.get(), ToFcl(X_MO),
                  request, result);
     if (result.isCollision()) return true;
+    if (!options_.containment) return false;
     // No crossing triangles: one solid may still contain the other.
     for (const Vec3& p_O : object->shell_points_O)
       if (scene->field.Sample(X_MO * p_O) < 0) return true;

@@ -1,14 +1,21 @@
 // Mesh baselines scored with FCL mesh-mesh collision.
 //
 // "mc-fcl" (McFclChecker): the scene cloud (table points included; there is
-// no true table) and the object cloud each become a point field
-// (point_field.h, fill below seen surfaces on), then a mesh by marching
-// cubes at iso 0, then an FCL BVH (OBBRSS). A pose collides when the meshes
-// touch (FCL) or, with no triangles crossing, one solid contains the other:
-// a vertex of each object shell is looked up in the scene field (< 0:
-// inside) and a vertex of each scene shell near the object in the object
-// field, like CollisionScene's containment rule. Reconstructions are not
-// exact: surfaces are offset outwards by the ball radius of each field.
+// no true table) and the object cloud each become a scalar grid, then a
+// mesh by marching cubes at iso 0, then an FCL BVH (OBBRSS). The grid is,
+// by `reconstruction`:
+//  - kPointField (default): the point field (point_field.h; fill below seen
+//    surfaces on by default); surfaces are offset outwards by the ball
+//    radius of each field.
+//  - kOccupancy: the binary occupancy grid (BuildOccupancyGrid), the
+//    published baseline's reconstruction: the surface lies half a pitch
+//    around the nodes the points round to.
+// A pose collides when the meshes touch (FCL) or, with `containment` on
+// (default) and no triangles crossing, one solid contains the other: a
+// vertex of each object shell is looked up in the scene grid (< 0: inside)
+// and a vertex of each scene shell near the object in the object grid, like
+// CollisionScene's containment rule. With containment off (the published
+// protocol), an object wholly inside a reconstructed shell is free.
 //
 // "ground-truth" (GroundTruthChecker, exact): the true meshes. The scene is
 // a scn::CollisionScene with the table box and the scene meshes, the object
@@ -39,16 +46,29 @@
 
 namespace scn::baselines {
 
+// What the clouds are meshed from (see the top of this file).
+enum class MeshReconstruction { kPointField, kOccupancy };
+
 struct McFclOptions {
+  // Used with MeshReconstruction::kPointField.
   PointFieldOptions scene_field = PointFieldOptions::SceneDefaults();
   PointFieldOptions object_field = PointFieldOptions::ObjectDefaults();
   Aabb volume_M = ModelVolume();  // scene points outside are dropped
   int threads = 0;                // per ScorePoses call; 0 = hardware threads
+  MeshReconstruction reconstruction = MeshReconstruction::kPointField;
+  // Used with MeshReconstruction::kOccupancy: 1 cm for both clouds, as
+  // published.
+  OccupancyGridOptions scene_occupancy;
+  OccupancyGridOptions object_occupancy;
+  // Also collide when, with no triangles crossing, one reconstructed solid
+  // contains the other. Off in the published protocol.
+  bool containment = true;
 };
 
 class McFclChecker final : public CollisionChecker {
  public:
-  // InvalidArgument for bad field options, volume or threads < 0.
+  // InvalidArgument for bad options of the chosen reconstruction, a bad
+  // volume or threads < 0.
   static absl::StatusOr<std::unique_ptr<McFclChecker>> Create(const McFclOptions& options = {});
 
   CheckerCapabilities capabilities() const override;  // "mc-fcl", exact = false

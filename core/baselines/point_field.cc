@@ -167,4 +167,55 @@ absl::StatusOr<ScalarGrid> BuildPointField(const PointCloud& cloud,
   return BuildPointField(cloud, b, options);
 }
 
+absl::Status ValidateOccupancyGridOptions(const OccupancyGridOptions& o) {
+  if (!(std::isfinite(o.pitch) && o.pitch > 0))
+    return absl::InvalidArgumentError(absl::StrFormat("occupancy pitch %g must be > 0", o.pitch));
+  if (o.max_nodes <= 0) return absl::InvalidArgumentError("occupancy max_nodes must be > 0");
+  return absl::OkStatus();
+}
+
+absl::StatusOr<ScalarGrid> BuildOccupancyGrid(const float* points, int64_t n,
+                                              const OccupancyGridOptions& options) {
+  absl::Status st = ValidateOccupancyGridOptions(options);
+  if (!st.ok()) return st;
+  if (n <= 0 || points == nullptr) return absl::InvalidArgumentError("occupancy grid: no points");
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (int64_t s = 0; s < n; ++s) {
+    const Vec3 p(points[3 * s], points[3 * s + 1], points[3 * s + 2]);
+    if (!p.allFinite())
+      return absl::InvalidArgumentError(
+          absl::StrFormat("occupancy grid: point %d is NaN or infinite", s));
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double pitch = options.pitch;
+  ScalarGrid g;
+  g.pitch = pitch;
+  g.origin = lo - Vec3::Constant(pitch);  // one empty layer below the lowest index
+  double nodes = 1;
+  for (int a = 0; a < 3; ++a) {
+    // Highest rounded index, plus the padding layer on each side.
+    const double count = std::round((hi[a] - lo[a]) / pitch) + 3;
+    nodes *= count;
+    if (count > 2e9 || nodes > static_cast<double>(options.max_nodes))
+      return absl::ResourceExhaustedError(absl::StrFormat(
+          "occupancy grid: a %g m grid over %g x %g x %g m needs more than %d nodes", pitch,
+          hi.x() - lo.x(), hi.y() - lo.y(), hi.z() - lo.z(), options.max_nodes));
+    g.dims[a] = static_cast<int>(count);
+  }
+  g.values.assign(g.num_nodes(), kEmpty);
+  for (int64_t s = 0; s < n; ++s) {
+    int idx[3];
+    for (int a = 0; a < 3; ++a)
+      idx[a] = static_cast<int>(std::round((points[3 * s + a] - lo[a]) / pitch)) + 1;
+    g.values[g.Index(idx[0], idx[1], idx[2])] = kOccupied;
+  }
+  return g;
+}
+
+absl::StatusOr<ScalarGrid> BuildOccupancyGrid(const PointCloud& cloud,
+                                              const OccupancyGridOptions& options) {
+  return BuildOccupancyGrid(cloud.data(), cloud.rows(), options);
+}
+
 }  // namespace scn::baselines

@@ -98,4 +98,31 @@ absl::StatusOr<ScalarGrid> BuildPointField(const PointCloud& cloud, const Aabb& 
 absl::StatusOr<ScalarGrid> BuildPointField(const PointCloud& cloud,
                                            const PointFieldOptions& options);
 
+// Binary occupancy grid of a cloud, the published baseline's reconstruction:
+// each point marks the grid node it rounds to, index
+// round((p - p_min) / pitch) with p_min the cloud's per-axis minimum; no
+// ball radius, no filling. Marked nodes hold kOccupied, all others kEmpty,
+// so marching cubes at iso 0 puts every vertex at an edge midpoint, half a
+// pitch from the occupied nodes. One empty layer pads every side: node
+// (i, j, k) lies at p_min + pitch * (i - 1, j - 1, k - 1), the outermost
+// nodes are empty and the iso-surface is closed. Sample() < 0 inside it.
+struct OccupancyGridOptions {
+  double pitch = 0.01;             // grid node spacing, m, > 0
+  int64_t max_nodes = 64'000'000;  // ResourceExhausted beyond this
+};
+inline constexpr float kOccupied = -0.5f;
+inline constexpr float kEmpty = 0.5f;
+
+// InvalidArgument unless pitch is finite and positive and max_nodes > 0.
+absl::Status ValidateOccupancyGridOptions(const OccupancyGridOptions& options);
+
+// The occupancy grid of `points` (n x 3, row-major float, metres), over
+// their bounding box. InvalidArgument for bad options, no points or a
+// non-finite point; ResourceExhausted when the grid would exceed max_nodes.
+// Cost: n + the grid's nodes.
+absl::StatusOr<ScalarGrid> BuildOccupancyGrid(const float* points, int64_t n,
+                                              const OccupancyGridOptions& options);
+absl::StatusOr<ScalarGrid> BuildOccupancyGrid(const PointCloud& cloud,
+                                              const OccupancyGridOptions& options);
+
 }  // namespace scn::baselines

@@ -1,7 +1,8 @@
 // Field-lookup baselines: points of one side looked up in the other side's
 // point field. The "SDF" here is the narrow-band point field of
 // point_field.h (f = min(d, band) - r, with fill below seen surfaces): the
-// same field whose zero level set mc-fcl meshes, sampled trilinearly.
+// same field whose zero level set McFclChecker meshes with its default
+// (point-field) reconstruction, sampled trilinearly.
 //
 // "mc-sdf-scene" (McSdfSceneChecker): the object cloud (subsampled to at
 // most max_object_points, evenly by index) is moved by each pose into M and

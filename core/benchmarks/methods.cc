@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_join.h"
 #include "core/common/status.h"
 
@@ -36,10 +37,17 @@ absl::StatusOr<std::unique_ptr<BaselineSet>> MakeBaselineSet(const BaselineSetOp
   baselines::McFclOptions fill;
   fill.threads = options.threads;
   SCN_ASSIGN_OR_RETURN(set->mc_fcl_fill, baselines::McFclChecker::Create(fill));
-  baselines::McFclOptions fcl = fill;
-  fcl.scene_field.fill_below = false;
-  fcl.object_field.fill_below = false;
-  SCN_ASSIGN_OR_RETURN(set->mc_fcl, baselines::McFclChecker::Create(fcl));
+  baselines::McFclOptions tuned = fill;
+  tuned.scene_field.fill_below = false;
+  tuned.object_field.fill_below = false;
+  SCN_ASSIGN_OR_RETURN(set->mc_fcl_tuned, baselines::McFclChecker::Create(tuned));
+  baselines::McFclOptions reference;
+  reference.threads = options.threads;
+  reference.reconstruction = baselines::MeshReconstruction::kOccupancy;
+  reference.scene_occupancy.pitch = 0.01;
+  reference.object_occupancy.pitch = 0.01;
+  reference.containment = false;
+  SCN_ASSIGN_OR_RETURN(set->mc_fcl, baselines::McFclChecker::Create(reference));
   baselines::McSdfOptions sdf;
   sdf.threads = options.threads;
   sdf.scene_field.fill_below = false;
@@ -54,13 +62,16 @@ absl::StatusOr<std::unique_ptr<BaselineSet>> MakeBaselineSet(const BaselineSetOp
 }
 
 std::vector<std::string> TrajectoryMethodNames() {
-  return {"learned",       "mc-fcl",      "mc-fcl-full", "mc-sdf-scene",
-          "mc-sdf-object", "mc-fcl-fill", "ground-truth"};
+  return {"learned",          "learned-bf16",        "mc-fcl",
+          "mc-fcl-full",      "mc-fcl-tuned",        "mc-fcl-tuned-full",
+          "mc-sdf-scene",     "mc-sdf-object",       "mc-fcl-fill",
+          "mc-fcl-sparse",    "mc-fcl-full-sparse",  "mc-sdf-scene-sparse",
+          "mc-sdf-object-sparse", "ground-truth"};
 }
 
 absl::StatusOr<std::vector<TrajectoryMethod>> MakeTrajectoryMethods(
     const std::vector<std::string>& names, const CollisionChecker* learned,
-    const BaselineSet& baselines) {
+    const BaselineSet& baselines, const CollisionChecker* learned_bf16) {
   const std::vector<std::string> all = TrajectoryMethodNames();
   for (const std::string& n : names)
     if (std::find(all.begin(), all.end(), n) == all.end())
@@ -71,17 +82,32 @@ absl::StatusOr<std::vector<TrajectoryMethod>> MakeTrajectoryMethods(
     if (std::find(names.begin(), names.end(), n) == names.end()) continue;
     TrajectoryMethod m;
     m.name = n;
-    if (n == "learned") {
+    // "-sparse": the reference benchmark's baseline input (4,096 scene points).
+    std::string base = n;
+    if (absl::EndsWith(n, "-sparse")) {
+      base = n.substr(0, n.size() - std::string("-sparse").size());
+      m.scene = SceneInput::kSparseCloud;
+    }
+    if (n == "learned-bf16") {
+      if (!learned_bf16)
+        return absl::InvalidArgumentError("method 'learned-bf16' needs a bf16-full checker");
+      m.checker = learned_bf16;
+    } else if (n == "learned") {
       if (!learned) return absl::InvalidArgumentError("method 'learned' needs a model");
       m.checker = learned;
-    } else if (n == "mc-fcl") {
+    } else if (base == "mc-fcl") {
       m.checker = baselines.mc_fcl.get();
-    } else if (n == "mc-fcl-full") {
+    } else if (base == "mc-fcl-full") {
       m.checker = baselines.mc_fcl.get();
       m.object = ObjectInput::kFullCloud;
-    } else if (n == "mc-sdf-scene") {
+    } else if (n == "mc-fcl-tuned") {
+      m.checker = baselines.mc_fcl_tuned.get();
+    } else if (n == "mc-fcl-tuned-full") {
+      m.checker = baselines.mc_fcl_tuned.get();
+      m.object = ObjectInput::kFullCloud;
+    } else if (base == "mc-sdf-scene") {
       m.checker = baselines.mc_sdf_scene.get();
-    } else if (n == "mc-sdf-object") {
+    } else if (base == "mc-sdf-object") {
       m.checker = baselines.mc_sdf_object.get();
     } else if (n == "mc-fcl-fill") {
       m.checker = baselines.mc_fcl_fill.get();

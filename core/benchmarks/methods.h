@@ -3,11 +3,17 @@
 // fully observed object clouds, mc-sdf-scene, mc-sdf-object and the ground
 // truth (FCL on the true meshes, the reference).
 //
+// "mc-fcl" / "mc-fcl-full" follow the published reference baseline: binary
+// occupancy grids of both clouds at 1 cm, marching cubes, FCL mesh-mesh,
+// no containment check (core/baselines/mesh_checker.h).
+// "mc-fcl-tuned" / "mc-fcl-tuned-full" are this project's tuned variant:
+// point fields (scene 1 cm / 7.5 mm balls, object 5 mm / 4 mm) with
+// fill_below off, plus the containment check.
 // The paper's reconstructions mesh the clouds as they are (a partial view
-// becomes a shell around the seen surfaces), so those rows run the point
-// fields with fill_below off. "mc-fcl-fill" is this project's stronger
-// table-top variant (everything below a seen surface is solid; see
-// core/baselines/point_field.h), reported beside them, not in their place.
+// becomes a shell around the seen surfaces), so the field rows run with
+// fill_below off. "mc-fcl-fill" is the tuned variant with the table-top fill
+// (everything below a seen surface is solid; core/baselines/point_field.h),
+// reported beside them, not in their place.
 #pragma once
 
 #include <memory>
@@ -28,8 +34,9 @@ struct BaselineSetOptions {
 };
 
 struct BaselineSet {
-  std::unique_ptr<baselines::McFclChecker> mc_fcl;       // paper: shells, no fill
-  std::unique_ptr<baselines::McFclChecker> mc_fcl_fill;  // table-top fill below surfaces
+  std::unique_ptr<baselines::McFclChecker> mc_fcl;        // paper: 1 cm occupancy, no containment
+  std::unique_ptr<baselines::McFclChecker> mc_fcl_tuned;  // point fields, no fill, containment
+  std::unique_ptr<baselines::McFclChecker> mc_fcl_fill;   // tuned + table-top fill below surfaces
   std::unique_ptr<baselines::McSdfSceneChecker> mc_sdf_scene;
   std::unique_ptr<baselines::McSdfObjectChecker> mc_sdf_object;
   std::unique_ptr<baselines::GroundTruthChecker> ground_truth;
@@ -39,15 +46,19 @@ struct BaselineSet {
 absl::StatusOr<std::unique_ptr<BaselineSet>> MakeBaselineSet(const BaselineSetOptions& options);
 
 // Every method name RunTrajectoryBenchmark rows can take, in table order:
-// "learned", "mc-fcl", "mc-fcl-full", "mc-sdf-scene", "mc-sdf-object",
-// "mc-fcl-fill", "ground-truth".
+// "learned", "learned-bf16" (the engine's bf16-full precision), "mc-fcl",
+// "mc-fcl-full", "mc-fcl-tuned", "mc-fcl-tuned-full", "mc-sdf-scene",
+// "mc-sdf-object", "mc-fcl-fill", the "-sparse" rows (mc-fcl, mc-fcl-full,
+// mc-sdf-scene, mc-sdf-object on SceneInput::kSparseCloud: 4,096 scene
+// points, as the published benchmark gave its baselines), "ground-truth".
 std::vector<std::string> TrajectoryMethodNames();
 
 // The methods named in `names` (subset of TrajectoryMethodNames(), any
-// order; the table keeps TrajectoryMethodNames() order). `learned` may be
-// null when "learned" is not asked for. InvalidArgument for an unknown name.
+// order; the table keeps TrajectoryMethodNames() order). `learned` /
+// `learned_bf16` may be null when their rows are not asked for.
+// InvalidArgument for an unknown name.
 absl::StatusOr<std::vector<TrajectoryMethod>> MakeTrajectoryMethods(
     const std::vector<std::string>& names, const CollisionChecker* learned,
-    const BaselineSet& baselines);
+    const BaselineSet& baselines, const CollisionChecker* learned_bf16 = nullptr);
 
 }  // namespace scn::benchmarks

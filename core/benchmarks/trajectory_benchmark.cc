@@ -8,6 +8,7 @@
 #include "absl/strings/str_format.h"
 #include "core/common/plot.h"
 #include "core/common/progress.h"
+#include "core/common/random.h"
 #include "core/common/status.h"
 #include "core/geometry/mesh_properties.h"
 #include "core/model/metrics.h"
@@ -27,6 +28,14 @@ std::vector<float> ToRows12(const PoseArray& poses) {
   std::vector<float> rows(12 * poses.rows());
   for (int64_t i = 0; i < poses.rows(); ++i) PoseToRow12(PoseFromRow(poses, i), rows.data() + 12 * i);
   return rows;
+}
+
+// n rows drawn uniformly with replacement (the reference's np.random.choice).
+PointCloud DrawWithReplacement(const PointCloud& cloud, int n, uint64_t seed) {
+  PointCloud out(cloud.rows() == 0 ? 0 : n, 3);
+  Rng rng(seed);
+  for (int64_t i = 0; i < out.rows(); ++i) out.row(i) = cloud.row(rng.UniformInt(0, cloud.rows() - 1));
+  return out;
 }
 
 struct Accumulator {
@@ -75,9 +84,12 @@ absl::StatusOr<TrajectoryResult> RunTrajectoryBenchmark(PairSource& source, int6
     const int64_t n = pair.poses.rows();
     if (n == 0) continue;
     const std::vector<float> rows = ToRows12(pair.poses);
-    PointCloud full_Q;
+    PointCloud full_Q, sparse_M;
     for (size_t k = 0; k < methods.size(); ++k) {
       const TrajectoryMethod& m = methods[k];
+      if (m.scene == SceneInput::kSparseCloud && sparse_M.rows() == 0)
+        sparse_M = DrawWithReplacement(pair.scene_cloud_M, options.sparse_scene_points,
+                                       options.seed + pair.pair_index);
       if (m.object == ObjectInput::kFullCloud && full_Q.rows() == 0)
         full_Q = SampleSurfacePoints(pair.object_mesh_Q, options.full_object_points,
                                      options.seed + pair.pair_index);
@@ -87,10 +99,10 @@ absl::StatusOr<TrajectoryResult> RunTrajectoryBenchmark(PairSource& source, int6
             m.name, " needs the scene meshes: generate the data with --store-scene-meshes"));
 
       const Clock::time_point t0 = Clock::now();
+      const PointCloud& cloud_M = m.scene == SceneInput::kSparseCloud ? sparse_M : pair.scene_cloud_M;
       absl::StatusOr<std::shared_ptr<const SceneEncoding>> scene =
-          m.scene == SceneInput::kTrueMeshes
-              ? m.meshes->EncodeScene(pair)
-              : m.checker->EncodeScene(pair.scene_cloud_M.data(), pair.scene_cloud_M.rows());
+          m.scene == SceneInput::kTrueMeshes ? m.meshes->EncodeScene(pair)
+                                             : m.checker->EncodeScene(cloud_M.data(), cloud_M.rows());
       if (!scene.ok()) return scene.status();
       absl::StatusOr<std::shared_ptr<const ObjectEncoding>> object;
       switch (m.object) {

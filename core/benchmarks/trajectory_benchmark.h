@@ -3,8 +3,9 @@
 // trajectory poses; all methods see the same queries in the same run and
 // are scored against the pair's FCL labels.
 //
-// Inputs per method: the scene is the pair's rendered cloud (or, for a
-// method taking true meshes, the scene meshes plus the table); the object is
+// Inputs per method: the scene is the pair's rendered cloud, a sparse draw
+// from it (below), or, for a method taking true meshes, the scene meshes
+// plus the table; the object is
 // the observed (single-view) cloud, a "fully observed" cloud sampled from
 // the whole object mesh, or the true mesh. Poses are the pair's X_MQ (the
 // object's centroid frame Q), converted to the checker layout once.
@@ -26,7 +27,11 @@
 namespace scn::benchmarks {
 
 enum class ObjectInput { kObservedCloud, kFullCloud, kTrueMesh };
-enum class SceneInput { kCloud, kTrueMeshes };
+// kSparseCloud: TrajectoryOptions::sparse_scene_points drawn with
+// replacement from the pair's cloud (per pair: seed + pair index). The
+// published reference benchmark fed its baselines 4,096 scene points while
+// the network got 32,768; these rows reproduce that protocol.
+enum class SceneInput { kCloud, kSparseCloud, kTrueMeshes };
 
 // Encodes the pair's true meshes; set for methods taking kTrueMeshes or
 // kTrueMesh (the ground-truth checker's extra entry points).
@@ -49,6 +54,7 @@ struct TrajectoryMethod {
 
 struct TrajectoryOptions {
   int full_object_points = 1024;  // points of the fully observed object cloud
+  int sparse_scene_points = 4096;  // points of the kSparseCloud scene
   uint64_t seed = 0;              // its sampling seed (per pair: seed + pair index)
   bool progress = true;
 };

@@ -165,12 +165,20 @@ QueryGeometry Geometry(const ModelConfig& c) {
 absl::StatusOr<EnginePrecision> ParseEnginePrecision(const std::string& name) {
   if (name == "float32" || name == "fp32") return EnginePrecision::kFloat32;
   if (name == "bf16") return EnginePrecision::kBf16;
+  if (name == "bf16-full") return EnginePrecision::kBf16Full;
   return absl::InvalidArgumentError(
-      absl::StrCat("unknown precision '", name, "' (known: float32, bf16)"));
+      absl::StrCat("unknown precision '", name, "' (known: float32, bf16, bf16-full)"));
 }
 
 std::string EnginePrecisionName(EnginePrecision p) {
-  return p == EnginePrecision::kBf16 ? "bf16" : "float32";
+  switch (p) {
+    case EnginePrecision::kBf16:
+      return "bf16";
+    case EnginePrecision::kBf16Full:
+      return "bf16-full";
+    default:
+      return "float32";
+  }
 }
 
 LearnedChecker::~LearnedChecker() = default;
@@ -195,7 +203,7 @@ absl::StatusOr<std::unique_ptr<LearnedChecker>> LearnedChecker::FromModelFile(
   const uint32_t fingerprint = Fingerprint(file);
   auto loaded = LoadModelFromFile(std::move(file), source);
   if (!loaded.ok()) return loaded.status();
-  const bool bf16 = options.precision == EnginePrecision::kBf16;
+  const bool bf16 = options.precision != EnginePrecision::kFloat32;
   const internal::KernelTable* avx2 = internal::Avx2Kernels();
   if (options.kernels == EngineKernels::kAvx2 && avx2 == nullptr)
     return absl::FailedPreconditionError("AVX2 kernels need a CPU with AVX2 and FMA");
@@ -206,7 +214,8 @@ absl::StatusOr<std::unique_ptr<LearnedChecker>> LearnedChecker::FromModelFile(
   if (bf16 && !kernels.native_bf16 && options.kernels != EngineKernels::kGeneric)
     return absl::FailedPreconditionError(
         "bf16 precision needs a CPU with AVX512_BF16 (use float32)");
-  auto net = EngineNet::Create(loaded->config, loaded->file, bf16);
+  auto net = EngineNet::Create(loaded->config, loaded->file, bf16,
+                               options.precision == EnginePrecision::kBf16Full);
   if (!net.ok())
     return absl::InvalidArgumentError(absl::StrCat(source, ": ", net.status().message()));
   std::unique_ptr<LearnedChecker> checker(new LearnedChecker());
@@ -346,8 +355,7 @@ absl::StatusOr<std::shared_ptr<const ObjectEncoding>> LearnedChecker::DoEncodeOb
   enc->centroid_O = centroid;
   enc->points_in = n;
   enc->obj_term.Resize(net_->h1());
-  net_->EncodeObject(input->g1.data(), input->g2.data(), input->idx2.data(), input->c2.data(),
-                     *pool_, enc->obj_term.data());
+  net_->EncodeObject(*input, *pool_, enc->obj_term.data());
   enc->encode_seconds = Seconds(t0);
   return std::shared_ptr<const ObjectEncoding>(std::move(enc));
 }
@@ -377,7 +385,7 @@ absl::Status LearnedChecker::DoScorePoses(const SceneEncoding& scene_base,
   SCN_ASSIGN_OR_RETURN(const LearnedObjectEncoding* object,
                        (Cast<LearnedObjectEncoding>(object_base, fingerprint_, "object")));
   const QueryGeometry g = Geometry(net_->config());
-  const bool bf16 = options_.precision == EnginePrecision::kBf16;
+  const bool bf16 = options_.precision != EnginePrecision::kFloat32;
   const PoseRange r{poses, 1, 0, probabilities, out_of_volume};
   pool_->ParallelFor(n, kBlock, [&](int64_t b, int64_t e) {
     ScoreRange(*net_, g, kBlock, bf16, *refine_, *scene, *object, r, b, e);
@@ -397,7 +405,7 @@ absl::Status LearnedChecker::DoScoreLinks(const SceneEncoding& scene_base,
   }
   if (num_configs == 0) return absl::OkStatus();
   const QueryGeometry g = Geometry(net_->config());
-  const bool bf16 = options_.precision == EnginePrecision::kBf16;
+  const bool bf16 = options_.precision != EnginePrecision::kFloat32;
   // Work items: (link, block of configurations), so each block shares one
   // object term and the layer products stay batched.
   const int64_t blocks = (num_configs + kBlock - 1) / kBlock;

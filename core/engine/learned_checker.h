@@ -28,6 +28,12 @@
 //     bf16 weights and activations (float accumulation), about 1.8x faster;
 //     probabilities move by up to about 0.013, and queries near the refine
 //     thresholds are re-scored in float32 (see LearnedCheckerOptions).
+//     bf16-full (opt-in) also runs the encoders' large products in bf16:
+//     the scene point-MLP layers after the first, both 3D convolutions and
+//     the object's set-abstraction MLP layers after the first (inputs
+//     rounded to bf16, float accumulation). Encodings then differ from
+//     float32 everywhere, so the refinement re-scores only the classifier;
+//     its effect on accuracy is measured by the trajectory benchmark.
 //   - Encodings from another LearnedChecker over the same weights are
 //     accepted (the model fingerprint must match); others are rejected with
 //     InvalidArgument.
@@ -54,6 +60,7 @@ struct Bf16Refine;
 enum class EnginePrecision {
   kFloat32,  // default; equal to the libtorch forward within 1e-4
   kBf16,     // classifier layers 2+ in bf16 (needs AVX512_BF16)
+  kBf16Full,  // and the encoders' large products (see above)
 };
 
 enum class EngineKernels {
@@ -75,7 +82,7 @@ struct LearnedCheckerOptions {
   std::vector<double> bf16_refine_thresholds;  // empty: the model's default threshold
 };
 
-// Parses "float32" / "bf16"; InvalidArgument otherwise.
+// Parses "float32" / "bf16" / "bf16-full"; InvalidArgument otherwise.
 absl::StatusOr<EnginePrecision> ParseEnginePrecision(const std::string& name);
 std::string EnginePrecisionName(EnginePrecision precision);
 

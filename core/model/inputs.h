@@ -21,9 +21,11 @@ std::vector<int32_t> FarthestPointSample(const float* xyz, int64_t n, int64_t m)
 // Ball query: for each of the m centres, the first k indices i (in index
 // order) of `points` with |p_i - c|^2 < radius^2. A ball with fewer hits
 // repeats its first hit; a ball with none takes the nearest point.
-// `out` is m x k, row-major.
+// `out` is m x k, row-major. `hits` (m values, optional) receives how many
+// leading entries of each row are distinct (1 to k): the rest repeat the
+// first, so a max over the row can stop there.
 void BallQuery(const float* points, int64_t n, const float* centres, int64_t m, float radius, int k,
-               int32_t* out);
+               int32_t* out, int32_t* hits = nullptr);
 
 // Scene: in-volume points relative to their fine voxel's centre.
 struct SceneInput {
@@ -44,6 +46,10 @@ struct ObjectInput {
   std::vector<float> g2;      // S2 x K2 x 3, SA1 centroid - SA2 centroid
   std::vector<int32_t> idx2;  // S2 x K2, neighbour index into the S1 centroids
   std::vector<float> c2;      // S2 x 3, SA2 centroids
+  // Distinct leading neighbours per ball (BallQuery's hits): rows past them
+  // repeat the first, so the max-pooled features need only these.
+  std::vector<int32_t> n1;  // S1
+  std::vector<int32_t> n2;  // S2
 };
 // InvalidArgument for an empty cloud or non-finite points.
 absl::StatusOr<ObjectInput> PrepareObject(const ModelConfig& config, const PointCloud& object_Q);

@@ -9,6 +9,7 @@
 #include "core/baselines/point_field.h"
 #include "core/common/random.h"
 #include "core/geometry/mesh_properties.h"
+#include "tests/baselines/test_scene.h"
 
 namespace scn::baselines {
 namespace {
@@ -123,6 +124,54 @@ TEST(MarchingCubesTest, PointFieldOfASphereCloud) {
   EXPECT_TRUE(IsClosedManifold(mesh));
   const double expected = 2.0 / 3.0 * M_PI * a * a * a + M_PI * a * a * a;
   EXPECT_NEAR(ComputeVolume(mesh) / expected, 1.0, 0.06);
+}
+
+TEST(MarchingCubesTest, OccupancyGridsAreClosedAtEdgeMidpoints) {
+  // One point: an octahedron with vertices half a pitch from its node.
+  PointCloud one(1, 3);
+  one << 0.1f, 0.2f, 0.3f;
+  auto g1 = BuildOccupancyGrid(one, OccupancyGridOptions());
+  ASSERT_TRUE(g1.ok()) << g1.status();
+  const TriangleMesh octahedron = MarchingCubes(*g1);
+  EXPECT_EQ(octahedron.num_vertices(), 6);
+  EXPECT_EQ(octahedron.num_faces(), 8);
+  EXPECT_TRUE(IsClosedManifold(octahedron));
+  EXPECT_NEAR(ComputeVolume(octahedron), 0.01 * 0.01 * 0.01 / 6, 1e-12);
+
+  // A solid 10 x 10 x 10 block of nodes: one closed surface, less than the
+  // block's voxels (corners and edges are cut off), more than its node hull.
+  PointCloud block(1000, 3);
+  for (int i = 0; i < 1000; ++i)
+    block.row(i) << 0.01f * (i % 10), 0.01f * ((i / 10) % 10), 0.01f * (i / 100);
+  auto gb = BuildOccupancyGrid(block, OccupancyGridOptions());
+  ASSERT_TRUE(gb.ok()) << gb.status();
+  const TriangleMesh block_mesh = MarchingCubes(*gb);
+  EXPECT_TRUE(IsClosedManifold(block_mesh));
+  EXPECT_TRUE(testing::AtGridEdgeMidpoints(block_mesh, gb->origin, gb->pitch));
+  EXPECT_EQ(block_mesh.num_vertices() - block_mesh.num_faces() * 3 / 2 + block_mesh.num_faces(), 2);
+  const double volume = ComputeVolume(block_mesh);
+  EXPECT_GT(volume, 0.09 * 0.09 * 0.09);
+  EXPECT_LT(volume, 0.1 * 0.1 * 0.1);
+
+  // Scattered points (diagonal neighbours, ambiguous faces) and a sphere
+  // shell: closed, oriented, vertices at edge midpoints.
+  Rng rng(9);
+  PointCloud cloud(3000, 3);
+  for (int i = 0; i < 3000; ++i) {
+    if (i < 1000) {
+      cloud.row(i) << rng.Uniform(0.0, 0.08), rng.Uniform(0.0, 0.08), rng.Uniform(0.0, 0.08);
+    } else {
+      const Vec3 d(rng.Normal(), rng.Normal(), rng.Normal());
+      cloud.row(i) = (Vec3(0.2, 0.0, 0.0) + 0.06 * d.normalized()).cast<float>().transpose();
+    }
+  }
+  auto g = BuildOccupancyGrid(cloud, OccupancyGridOptions());
+  ASSERT_TRUE(g.ok()) << g.status();
+  const TriangleMesh mesh = MarchingCubes(*g);
+  ASSERT_GT(mesh.num_faces(), 1000);
+  EXPECT_TRUE(IsClosedManifold(mesh));
+  EXPECT_TRUE(testing::AtGridEdgeMidpoints(mesh, g->origin, g->pitch));
+  EXPECT_GT(ComputeVolume(mesh), 0);
 }
 
 TEST(MarchingCubesTest, EmptyWhenNothingIsCrossed) {

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+#include <vector>
+
 #include "core/geometry/mesh_properties.h"
 #include "core/world/pair_generator.h"
 #include "core/world/queries.h"
@@ -12,8 +15,7 @@ namespace {
 
 using testing::GetTestScene;
 
-std::unique_ptr<McFclChecker> MakeMcFcl(int threads = 0) {
-  McFclOptions o;
+std::unique_ptr<McFclChecker> MakeMcFcl(int threads = 0, McFclOptions o = {}) {
   o.threads = threads;
   auto c = McFclChecker::Create(o);
   EXPECT_TRUE(c.ok()) << c.status();
@@ -54,6 +56,87 @@ TEST(McFclCheckerTest, TestScene) {
   const std::vector<float> p =
       testing::ExpectThreadsAgree(*checker, *checker3, **scene, **object, 300);
   for (float x : p) EXPECT_TRUE(x == 0.f || x == 1.f);
+}
+
+// The published reference: 1 cm occupancy grids, no containment check.
+McFclOptions ReferenceOptions() {
+  McFclOptions o;
+  o.reconstruction = MeshReconstruction::kOccupancy;
+  o.containment = false;
+  return o;
+}
+
+TEST(McFclCheckerTest, OccupancyReconstructionOnTheTestScene) {
+  const auto& s = GetTestScene();
+  auto checker = MakeMcFcl(1, ReferenceOptions());
+  auto checker3 = MakeMcFcl(3, ReferenceOptions());
+  EXPECT_EQ(checker->options().scene_occupancy.pitch, 0.01);
+  EXPECT_EQ(checker->options().object_occupancy.pitch, 0.01);
+  auto scene = checker->EncodeScene(s.scene_cloud_M.data(), s.scene_cloud_M.rows());
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  auto object = checker->EncodeObject(s.object_cloud_O.data(), s.object_cloud_O.rows());
+  ASSERT_TRUE(object.ok()) << object.status();
+  // Meshes at edge midpoints of the 1 cm grids anchored at each cloud's
+  // minimum point (node 1 is the minimum, node 0 the padding).
+  const TriangleMesh* scene_mesh = McFclChecker::SceneMesh(**scene);
+  const TriangleMesh* object_mesh = McFclChecker::ObjectMesh(**object);
+  ASSERT_NE(scene_mesh, nullptr);
+  ASSERT_NE(object_mesh, nullptr);
+  EXPECT_GT(scene_mesh->num_faces(), 0);
+  EXPECT_GT(object_mesh->num_faces(), 0);
+  const Vec3 scene_min = s.scene_cloud_M.colwise().minCoeff().transpose().cast<double>();
+  const Vec3 object_min = s.object_cloud_O.colwise().minCoeff().transpose().cast<double>();
+  EXPECT_TRUE(testing::AtGridEdgeMidpoints(*scene_mesh, scene_min, 0.01));
+  EXPECT_TRUE(testing::AtGridEdgeMidpoints(*object_mesh, object_min, 0.01));
+  // The surface lies half a pitch around the occupied nodes: the 4 cm cube's
+  // cloud (nodes 0..4 on each axis) spans 5 cm.
+  const Aabb b = ComputeBounds(*object_mesh);
+  EXPECT_NEAR(b.extent().x(), 0.05, 1e-6);
+  EXPECT_NEAR(b.extent().z(), 0.05, 1e-6);
+
+  // The box cloud is a shell and nothing checks containment, so inside the
+  // box is free; straddling its wall collides. The other poses as usual.
+  std::vector<testing::NamedPose> poses = testing::TestPoses();
+  int inside = 0;
+  for (testing::NamedPose& p : poses)
+    if (std::string(p.name) == "inside the box") {
+      p.expect = testing::Expect::kFree;
+      ++inside;
+    }
+  ASSERT_EQ(inside, 1);
+  poses.push_back({"across the box wall", testing::At(0.05, 0, 0.05), testing::Expect::kCollides});
+  testing::ExpectPoses(*checker, **scene, **object, poses);
+  testing::ExpectBadPosesRejected(*checker, **scene, **object);
+  testing::ExpectThreadsAgree(*checker, *checker3, **scene, **object, 300);
+}
+
+// A solid 20 cm cube of points (1 cm apart) and a 4 cm cube deep inside
+// its reconstruction: no triangles cross, so only the containment check
+// can tell, for either reconstruction.
+TEST(McFclCheckerTest, ContainmentFlagDecidesObjectsInsideASolid) {
+  PointCloud solid(21 * 21 * 21, 3);
+  for (int i = 0; i < solid.rows(); ++i)
+    solid.row(i) << -0.1f + 0.01f * (i % 21), -0.1f + 0.01f * ((i / 21) % 21),
+        0.01f * (i / (21 * 21));
+  const auto& s = GetTestScene();
+  const std::vector<testing::NamedPose> inside = {
+      {"deep inside the solid", testing::At(0.003, -0.002, 0.1, 0.3), testing::Expect::kCollides}};
+  for (const MeshReconstruction r :
+       {MeshReconstruction::kOccupancy, MeshReconstruction::kPointField}) {
+    SCOPED_TRACE(r == MeshReconstruction::kOccupancy ? "occupancy" : "point field");
+    for (const bool containment : {true, false}) {
+      McFclOptions o;
+      o.reconstruction = r;
+      o.containment = containment;
+      auto checker = MakeMcFcl(0, o);
+      auto scene = checker->EncodeScene(solid.data(), solid.rows());
+      auto object = checker->EncodeObject(s.object_cloud_O.data(), s.object_cloud_O.rows());
+      ASSERT_TRUE(scene.ok() && object.ok());
+      std::vector<testing::NamedPose> poses = inside;
+      if (!containment) poses[0].expect = testing::Expect::kFree;
+      testing::ExpectPoses(*checker, **scene, **object, poses);
+    }
+  }
 }
 
 TEST(GroundTruthCheckerTest, TestScene) {
@@ -135,6 +218,14 @@ TEST(BaselineCheckersTest, RejectBadOptionsAndForeignEncodings) {
   o = McFclOptions();
   o.scene_field.radius = 0;
   EXPECT_EQ(McFclChecker::Create(o).status().code(), absl::StatusCode::kInvalidArgument);
+  // Only the chosen reconstruction's options are checked.
+  o.reconstruction = MeshReconstruction::kOccupancy;
+  EXPECT_TRUE(McFclChecker::Create(o).ok());
+  o.object_occupancy.pitch = -0.01;
+  EXPECT_EQ(McFclChecker::Create(o).status().code(), absl::StatusCode::kInvalidArgument);
+  o = McFclOptions();
+  o.object_occupancy.pitch = -0.01;
+  EXPECT_TRUE(McFclChecker::Create(o).ok());
   GroundTruthOptions g;
   g.volume_M.max.x() = g.volume_M.min.x();
   EXPECT_EQ(GroundTruthChecker::Create(g).status().code(), absl::StatusCode::kInvalidArgument);

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
+
+#include "core/common/random.h"
 
 namespace scn::baselines {
 namespace {
@@ -91,6 +94,82 @@ TEST(PointFieldTest, RejectsBadOptionsAndHugeGrids) {
   o.max_nodes = 1000;
   EXPECT_EQ(BuildPointField(cloud, o).status().code(), absl::StatusCode::kResourceExhausted);
   EXPECT_EQ(BuildPointField(PointCloud(0, 3), Options(true)).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST(OccupancyGridTest, MarksExactlyTheRoundedNodes) {
+  Rng rng(5);
+  PointCloud cloud(300, 3);
+  for (int s = 0; s < cloud.rows(); ++s)
+    cloud.row(s) << rng.Uniform(-0.1, 0.07), rng.Uniform(0.2, 0.33), rng.Uniform(-0.02, 0.05);
+  OccupancyGridOptions o;
+  o.pitch = 0.01;
+  auto g = BuildOccupancyGrid(cloud, o);
+  ASSERT_TRUE(g.ok()) << g.status();
+  const Vec3 lo = cloud.colwise().minCoeff().transpose().cast<double>();
+  const Vec3 hi = cloud.colwise().maxCoeff().transpose().cast<double>();
+  // One empty layer on every side of the rounded indices.
+  EXPECT_DOUBLE_EQ(g->pitch, 0.01);
+  EXPECT_TRUE(g->origin.isApprox(lo - Vec3::Constant(0.01), 1e-12));
+  for (int a = 0; a < 3; ++a)
+    EXPECT_EQ(g->dims[a], static_cast<int>(std::round((hi[a] - lo[a]) / 0.01)) + 3) << a;
+  std::set<int64_t> marked;
+  for (int s = 0; s < cloud.rows(); ++s) {
+    int idx[3];
+    for (int a = 0; a < 3; ++a) idx[a] = static_cast<int>(std::round((cloud(s, a) - lo[a]) / 0.01));
+    marked.insert(g->Index(idx[0] + 1, idx[1] + 1, idx[2] + 1));
+  }
+  EXPECT_GT(marked.size(), 100u);
+  for (int k = 0; k < g->dims.z(); ++k)
+    for (int j = 0; j < g->dims.y(); ++j)
+      for (int i = 0; i < g->dims.x(); ++i) {
+        const int64_t index = g->Index(i, j, k);
+        EXPECT_EQ(g->values[index], marked.count(index) ? kOccupied : kEmpty)
+            << i << " " << j << " " << k;
+        const bool boundary = i == 0 || j == 0 || k == 0 || i == g->dims.x() - 1 ||
+                              j == g->dims.y() - 1 || k == g->dims.z() - 1;
+        if (boundary) {
+          EXPECT_EQ(g->values[index], kEmpty);
+        }
+      }
+  // A point lies within half a pitch (per axis) of its node, which is inside.
+  for (int s = 0; s < cloud.rows(); ++s) {
+    const Vec3 p = cloud.row(s).cast<double>().transpose();
+    EXPECT_LT(g->Sample(p), 0.5f);
+  }
+}
+
+TEST(OccupancyGridTest, OnePointIsOneNodeInAPaddedGrid) {
+  PointCloud cloud(1, 3);
+  cloud << 0.3f, -0.2f, 0.1f;
+  auto g = BuildOccupancyGrid(cloud, OccupancyGridOptions());
+  ASSERT_TRUE(g.ok()) << g.status();
+  EXPECT_EQ(g->dims, Eigen::Vector3i(3, 3, 3));
+  for (int64_t i = 0; i < g->num_nodes(); ++i)
+    EXPECT_EQ(g->values[i], i == g->Index(1, 1, 1) ? kOccupied : kEmpty);
+  EXPECT_TRUE(g->Node(1, 1, 1).isApprox(cloud.row(0).cast<double>().transpose(), 1e-12));
+}
+
+TEST(OccupancyGridTest, RejectsBadInputAndHugeGrids) {
+  PointCloud cloud(2, 3);
+  cloud << 0, 0, 0, 1, 1, 1;
+  OccupancyGridOptions o;
+  o.pitch = 0;
+  EXPECT_EQ(BuildOccupancyGrid(cloud, o).status().code(), absl::StatusCode::kInvalidArgument);
+  o.pitch = NAN;
+  EXPECT_EQ(BuildOccupancyGrid(cloud, o).status().code(), absl::StatusCode::kInvalidArgument);
+  o = OccupancyGridOptions();
+  o.max_nodes = 0;
+  EXPECT_EQ(BuildOccupancyGrid(cloud, o).status().code(), absl::StatusCode::kInvalidArgument);
+  o.max_nodes = 1000;  // 103^3 nodes needed
+  EXPECT_EQ(BuildOccupancyGrid(cloud, o).status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_EQ(BuildOccupancyGrid(PointCloud(0, 3), OccupancyGridOptions()).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  cloud(1, 2) = INFINITY;
+  EXPECT_EQ(BuildOccupancyGrid(cloud, OccupancyGridOptions()).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  cloud(1, 2) = NAN;
+  EXPECT_EQ(BuildOccupancyGrid(cloud, OccupancyGridOptions()).status().code(),
             absl::StatusCode::kInvalidArgument);
 }
 

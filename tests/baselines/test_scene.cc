@@ -57,15 +57,15 @@ TestScene Make() {
   return s;
 }
 
-Pose At(double x, double y, double z, double yaw = 0, double roll = 0) {
+}  // namespace
+
+Pose At(double x, double y, double z, double yaw, double roll) {
   Pose X = Pose::Identity();
   X.linear() = (Eigen::AngleAxisd(yaw, Vec3::UnitZ()) * Eigen::AngleAxisd(roll, Vec3::UnitX()))
                    .toRotationMatrix();
   X.translation() = Vec3(x, y, z);
   return X;
 }
-
-}  // namespace
 
 const TestScene& GetTestScene() {
   static const TestScene* scene = new TestScene(Make());
@@ -103,7 +103,11 @@ std::vector<float> RandomPoseRows(int n, uint64_t seed) {
 
 std::vector<float> ExpectTestPoses(const CollisionChecker& checker, const SceneEncoding& scene,
                                    const ObjectEncoding& object) {
-  const std::vector<NamedPose> poses = TestPoses();
+  return ExpectPoses(checker, scene, object, TestPoses());
+}
+
+std::vector<float> ExpectPoses(const CollisionChecker& checker, const SceneEncoding& scene,
+                               const ObjectEncoding& object, const std::vector<NamedPose>& poses) {
   const std::vector<float> rows = PoseRows(poses);
   std::vector<float> p(poses.size(), -1.f);
   std::vector<uint8_t> oov(poses.size(), 7);
@@ -161,6 +165,24 @@ std::vector<float> ExpectThreadsAgree(const CollisionChecker& one, const Collisi
   EXPECT_EQ(p1, p3);
   EXPECT_EQ(f1, f3);
   return p1;
+}
+
+::testing::AssertionResult AtGridEdgeMidpoints(const TriangleMesh& mesh, const Vec3& origin,
+                                               double pitch) {
+  for (int64_t v = 0; v < mesh.num_vertices(); ++v) {
+    const Vec3 f = (mesh.vertices.row(v).transpose() - origin) / pitch;
+    int halves = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double frac = f[a] - std::floor(f[a]);
+      if (std::abs(frac - 0.5) < 1e-6) {
+        ++halves;
+      } else if (std::min(frac, 1 - frac) > 1e-6) {
+        return ::testing::AssertionFailure() << "vertex " << v << " is off the grid edges";
+      }
+    }
+    if (halves != 1) return ::testing::AssertionFailure() << "vertex " << v << " not a midpoint";
+  }
+  return ::testing::AssertionSuccess();
 }
 
 }  // namespace scn::baselines::testing

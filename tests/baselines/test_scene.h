@@ -5,6 +5,8 @@
 // surface. Deterministic.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <array>
 #include <vector>
 
@@ -30,6 +32,8 @@ struct NamedPose {
   Expect expect;
 };
 std::vector<NamedPose> TestPoses();
+// X_MO = a translation by (x, y, z) after a yaw about z after a roll about x.
+Pose At(double x, double y, double z, double yaw = 0, double roll = 0);
 
 // Rows of 12 floats for CollisionChecker::ScorePoses.
 std::vector<float> PoseRows(const std::vector<NamedPose>& poses);
@@ -38,9 +42,12 @@ std::vector<float> PoseRows(const std::vector<NamedPose>& poses);
 // tilt up to 30 degrees), seeded; for timing and thread checks.
 std::vector<float> RandomPoseRows(int n, uint64_t seed);
 
-// Scores TestPoses() with `checker` and checks each against its
-// expectation (collides: p > 0.5; free: p <= 0.5; out of volume: flagged,
-// p == 0); returns the probabilities.
+// Scores `poses` with `checker` and checks each against its expectation
+// (collides: p > 0.5; free: p <= 0.5; out of volume: flagged, p == 0);
+// returns the probabilities.
+std::vector<float> ExpectPoses(const CollisionChecker& checker, const SceneEncoding& scene,
+                               const ObjectEncoding& object, const std::vector<NamedPose>& poses);
+// ExpectPoses over TestPoses().
 std::vector<float> ExpectTestPoses(const CollisionChecker& checker, const SceneEncoding& scene,
                                    const ObjectEncoding& object);
 
@@ -53,5 +60,11 @@ void ExpectBadPosesRejected(const CollisionChecker& checker, const SceneEncoding
 std::vector<float> ExpectThreadsAgree(const CollisionChecker& one, const CollisionChecker& three,
                                       const SceneEncoding& scene, const ObjectEncoding& object,
                                       int n);
+
+// Every vertex of `mesh` at the midpoint of an edge of the grid with node 0
+// at `origin` and spacing `pitch`: in pitches from the origin, one
+// coordinate is a half and the other two are whole.
+::testing::AssertionResult AtGridEdgeMidpoints(const TriangleMesh& mesh, const Vec3& origin,
+                                               double pitch);
 
 }  // namespace scn::baselines::testing

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "core/benchmarks/methods.h"
 #include "core/world/pair_generator.h"
@@ -48,8 +51,8 @@ class MemorySource : public PairSource {
 TEST(TrajectoryBenchmarkTest, GroundTruthReproducesLabelsAndBaselinesRun) {
   auto set = MakeBaselineSet({});
   ASSERT_TRUE(set.ok()) << set.status();
-  auto methods = MakeTrajectoryMethods({"ground-truth", "mc-sdf-scene", "mc-fcl-full"}, nullptr,
-                                       **set);
+  auto methods =
+      MakeTrajectoryMethods({"ground-truth", "mc-sdf-scene", "mc-fcl-full"}, nullptr, **set);
   ASSERT_TRUE(methods.ok()) << methods.status();
   ASSERT_EQ(methods->size(), 3u);
   EXPECT_EQ((*methods)[0].name, "mc-fcl-full");  // table order, not request order
@@ -76,6 +79,69 @@ TEST(TrajectoryBenchmarkTest, GroundTruthReproducesLabelsAndBaselinesRun) {
   const auto j = nlohmann::json::parse(TrajectoryJson(*result));
   EXPECT_EQ(j["methods"].size(), 3u);
   EXPECT_EQ(j["methods"][2]["label_disagreements"], 0);
+}
+
+TEST(TrajectoryBenchmarkTest, McFclRowsAreTheReferenceAndTheTunedVariant) {
+  const std::vector<std::string> names = TrajectoryMethodNames();
+  for (const char* n : {"mc-fcl", "mc-fcl-full", "mc-fcl-tuned", "mc-fcl-tuned-full", "mc-fcl-fill",
+                        "mc-sdf-scene", "mc-sdf-object", "ground-truth", "learned"})
+    EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
+  auto set = MakeBaselineSet({});
+  ASSERT_TRUE(set.ok()) << set.status();
+  // mc-fcl: the published reconstruction (1 cm occupancy, no containment).
+  const baselines::McFclOptions& ref = (*set)->mc_fcl->options();
+  EXPECT_EQ(ref.reconstruction, baselines::MeshReconstruction::kOccupancy);
+  EXPECT_EQ(ref.scene_occupancy.pitch, 0.01);
+  EXPECT_EQ(ref.object_occupancy.pitch, 0.01);
+  EXPECT_FALSE(ref.containment);
+  // mc-fcl-tuned: point fields, no fill, containment.
+  const baselines::McFclOptions& tuned = (*set)->mc_fcl_tuned->options();
+  EXPECT_EQ(tuned.reconstruction, baselines::MeshReconstruction::kPointField);
+  EXPECT_FALSE(tuned.scene_field.fill_below);
+  EXPECT_FALSE(tuned.object_field.fill_below);
+  EXPECT_TRUE(tuned.containment);
+  EXPECT_TRUE((*set)->mc_fcl_fill->options().scene_field.fill_below);
+
+  auto methods = MakeTrajectoryMethods(
+      {"mc-fcl-tuned-full", "mc-fcl-tuned", "mc-fcl-full", "mc-fcl"}, nullptr, **set);
+  ASSERT_TRUE(methods.ok()) << methods.status();
+  ASSERT_EQ(methods->size(), 4u);
+  EXPECT_EQ((*methods)[0].name, "mc-fcl");
+  EXPECT_EQ((*methods)[0].checker, (*set)->mc_fcl.get());
+  EXPECT_EQ((*methods)[1].checker, (*set)->mc_fcl.get());
+  EXPECT_EQ((*methods)[1].object, ObjectInput::kFullCloud);
+  EXPECT_EQ((*methods)[2].name, "mc-fcl-tuned");
+  EXPECT_EQ((*methods)[2].checker, (*set)->mc_fcl_tuned.get());
+  EXPECT_EQ((*methods)[3].checker, (*set)->mc_fcl_tuned.get());
+  EXPECT_EQ((*methods)[3].object, ObjectInput::kFullCloud);
+}
+
+// "-sparse" rows reconstruct from a draw of sparse_scene_points scene
+// points, so the same checker answers differently than on the full cloud;
+// "learned-bf16" needs its own checker.
+TEST(TrajectoryBenchmarkTest, SparseRowsUseTheSparseSceneCloud) {
+  auto set = MakeBaselineSet({});
+  ASSERT_TRUE(set.ok()) << set.status();
+  auto methods = MakeTrajectoryMethods({"mc-sdf-scene-sparse", "mc-sdf-scene"}, nullptr, **set);
+  ASSERT_TRUE(methods.ok()) << methods.status();
+  ASSERT_EQ(methods->size(), 2u);
+  EXPECT_EQ((*methods)[0].name, "mc-sdf-scene");
+  EXPECT_EQ((*methods)[0].scene, SceneInput::kCloud);
+  EXPECT_EQ((*methods)[1].scene, SceneInput::kSparseCloud);
+  EXPECT_EQ((*methods)[1].checker, (*set)->mc_sdf_scene.get());
+  MemorySource source(1);
+  TrajectoryOptions o;
+  o.progress = false;
+  o.sparse_scene_points = 500;
+  auto result = RunTrajectoryBenchmark(source, -1, *methods, o);
+  ASSERT_TRUE(result.ok()) << result.status();
+  const MethodResult& dense = result->methods[0];
+  const MethodResult& sparse = result->methods[1];
+  EXPECT_NE(dense.probabilities, sparse.probabilities);
+  // 500 points leave holes: fewer collisions found.
+  EXPECT_LT(sparse.recall, dense.recall);
+  EXPECT_EQ(MakeTrajectoryMethods({"learned-bf16"}, nullptr, **set).status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 TEST(TrajectoryBenchmarkTest, BadMethodsAreRejected) {

@@ -468,6 +468,46 @@ TEST(LearnedCheckerTest, Bf16ChangesFewDecisions) {
   EXPECT_LT(double(refined) / total, 0.1);  // refinement stays cheap
 }
 
+// bf16-full also rounds the encoders' large products: on the shipped model
+// and realistic pairs its decisions at the default threshold stay close to
+// float32 (the trajectory benchmark measures the accuracy it ends with).
+TEST(LearnedCheckerTest, Bf16FullChangesFewDecisions) {
+  LearnedCheckerOptions o;
+  o.precision = EnginePrecision::kBf16Full;
+  auto full = LearnedChecker::Load(CompactModelPath(), o);
+  if (full.status().code() == absl::StatusCode::kFailedPrecondition) GTEST_SKIP() << full.status();
+  ASSERT_TRUE(full.ok()) << full.status();
+  auto f32 = LoadCompact();
+  ASSERT_NE(f32, nullptr);
+  const float threshold = static_cast<float>(f32->capabilities().default_threshold);
+  int64_t total = 0, changed = 0;
+  double sum_dp = 0;
+  for (uint64_t seed : {31, 32, 33}) {
+    const PairSample pair = Pair(seed);
+    auto scene = f32->EncodeScene(pair.scene_cloud_M.data(), pair.scene_cloud_M.rows());
+    auto object = f32->EncodeObject(pair.object_cloud_Q.data(), pair.object_cloud_Q.rows());
+    auto scene16 = (*full)->EncodeScene(pair.scene_cloud_M.data(), pair.scene_cloud_M.rows());
+    auto object16 = (*full)->EncodeObject(pair.object_cloud_Q.data(), pair.object_cloud_Q.rows());
+    ASSERT_TRUE(scene.ok() && object.ok() && scene16.ok() && object16.ok());
+    const std::vector<float> poses = RandomPoses(20000, seed, 0.0);
+    const Scored a = Score(*f32, **scene, **object, poses);
+    const Scored b = Score(**full, **scene16, **object16, poses);
+    for (size_t i = 0; i < a.p.size(); ++i) {
+      ASSERT_EQ(a.oov[i], b.oov[i]);
+      if (a.oov[i]) continue;
+      ++total;
+      changed += (a.p[i] > threshold) != (b.p[i] > threshold);
+      sum_dp += std::abs(double(a.p[i]) - b.p[i]);
+    }
+  }
+  std::printf("bf16-full on %lld queries: %lld decisions changed (%.3f%%), mean |dp| %.2g\n",
+              static_cast<long long>(total), static_cast<long long>(changed),
+              100.0 * changed / total, sum_dp / total);
+  ASSERT_GT(total, 0);
+  EXPECT_LT(double(changed) / total, 0.01);
+  EXPECT_LT(sum_dp / total, 0.01);
+}
+
 TEST(LearnedCheckerTest, BadModelFilesGiveClearErrors) {
   auto missing = LearnedChecker::Load("/nonexistent/model.scnmodel");
   EXPECT_EQ(missing.status().code(), absl::StatusCode::kNotFound) << missing.status();

@@ -66,8 +66,8 @@ TEST(BallQueryTest, EqualsBruteForce) {
   const auto centres = RandomCloud(40, 10, 0.1);
   const float radius = 0.04f;
   const int k = 16;
-  std::vector<int32_t> out(40 * k);
-  BallQuery(pts.data(), 500, centres.data(), 40, radius, k, out.data());
+  std::vector<int32_t> out(40 * k), hits_out(40);
+  BallQuery(pts.data(), 500, centres.data(), 40, radius, k, out.data(), hits_out.data());
   int short_balls = 0;
   for (int c = 0; c < 40; ++c) {
     std::vector<int32_t> hits;
@@ -87,6 +87,8 @@ TEST(BallQueryTest, EqualsBruteForce) {
     }
     short_balls += hits.size() < static_cast<size_t>(k);
     EXPECT_EQ(std::vector<int32_t>(out.begin() + c * k, out.begin() + (c + 1) * k), want) << c;
+    // The distinct leading entries: every hit up to k, or the one nearest.
+    EXPECT_EQ(hits_out[c], std::clamp<int>(static_cast<int>(hits.size()), 1, k)) << c;
   }
   EXPECT_GT(short_balls, 0);  // the padding rule was exercised
 }

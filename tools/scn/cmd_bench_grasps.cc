@@ -37,8 +37,8 @@ struct GraspArgs {
 // The method names this command takes, in table order. The ground truth is
 // not one: it needs the true meshes, and the FCL labels already are it.
 const std::vector<std::string>& GraspMethodNames() {
-  static const std::vector<std::string> names = {"learned", "mc-fcl", "mc-fcl-fill", "mc-sdf-scene",
-                                                 "mc-sdf-object"};
+  static const std::vector<std::string> names = {"learned",     "mc-fcl",       "mc-fcl-tuned",
+                                                 "mc-fcl-fill", "mc-sdf-scene", "mc-sdf-object"};
   return names;
 }
 
@@ -111,6 +111,8 @@ int Run(GraspArgs a) {
       checkers.emplace_back(learned_name, learned.get());
     } else if (n == "mc-fcl") {
       checkers.emplace_back(n, baselines->mc_fcl.get());
+    } else if (n == "mc-fcl-tuned") {
+      checkers.emplace_back(n, baselines->mc_fcl_tuned.get());
     } else if (n == "mc-fcl-fill") {
       checkers.emplace_back(n, baselines->mc_fcl_fill.get());
     } else if (n == "mc-sdf-scene") {

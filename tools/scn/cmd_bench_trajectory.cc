@@ -29,6 +29,8 @@ struct TrajectoryArgs {
   std::string model = "models/compact-v1/model.scnmodel";
   std::string methods = absl::StrJoin(benchmarks::TrajectoryMethodNames(), ",");
   int threads = 0;
+  int sparse_scene_points = 4096;
+  bool methods_given = false;  // --methods on the command line
   std::string json, markdown, pr_png;
   bool progress = true;
   WorldFlags world;
@@ -47,19 +49,32 @@ absl::Status WriteText(const std::string& path, const std::string& text) {
 
 int Run(TrajectoryArgs& a) {
   std::vector<std::string> names = absl::StrSplit(a.methods, ',', absl::SkipEmpty());
-  std::unique_ptr<LearnedChecker> learned;
-  if (std::find(names.begin(), names.end(), "learned") != names.end()) {
+  auto wants = [&](const char* name) {
+    return std::find(names.begin(), names.end(), name) != names.end();
+  };
+  std::unique_ptr<LearnedChecker> learned, learned_bf16;
+  for (bool bf16 : {false, true}) {
+    if (!wants(bf16 ? "learned-bf16" : "learned")) continue;
     LearnedCheckerOptions lo;
     lo.threads = a.threads;
+    if (bf16) lo.precision = EnginePrecision::kBf16Full;
     auto loaded = LearnedChecker::Load(a.model, lo);
+    if (bf16 && !a.methods_given && absl::IsFailedPrecondition(loaded.status())) {
+      // The default method list on a CPU without AVX512_BF16: drop the row.
+      std::fprintf(stderr, "learned-bf16 skipped: %s\n",
+                   std::string(loaded.status().message()).c_str());
+      names.erase(std::find(names.begin(), names.end(), "learned-bf16"));
+      continue;
+    }
     if (!loaded.ok()) return Fail(loaded.status());
-    learned = *std::move(loaded);
+    (bf16 ? learned_bf16 : learned) = *std::move(loaded);
   }
   benchmarks::BaselineSetOptions bo;
   bo.threads = a.threads;
   auto baselines = benchmarks::MakeBaselineSet(bo);
   if (!baselines.ok()) return Fail(baselines.status());
-  auto methods = benchmarks::MakeTrajectoryMethods(names, learned.get(), **baselines);
+  auto methods =
+      benchmarks::MakeTrajectoryMethods(names, learned.get(), **baselines, learned_bf16.get());
   if (!methods.ok()) return Fail(methods.status());
 
   std::unique_ptr<PairSource> source;
@@ -78,6 +93,7 @@ int Run(TrajectoryArgs& a) {
   benchmarks::TrajectoryOptions to;
   to.progress = a.progress;
   to.seed = a.seed;
+  to.sparse_scene_points = a.sparse_scene_points;
   auto result = benchmarks::RunTrajectoryBenchmark(*source, a.pairs, *methods, to);
   if (!result.ok()) return Fail(result.status());
 
@@ -114,7 +130,15 @@ void RegisterBenchTrajectoryCommand(CLI::App& app) {
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   cmd->add_option("--model", a->model, "learned model file")->capture_default_str();
-  cmd->add_option("--methods", a->methods, "comma-separated methods")->capture_default_str();
+  cmd->add_option("--methods", a->methods,
+                  "comma-separated methods (mc-fcl: the published occupancy reconstruction; "
+                  "mc-fcl-tuned: our point fields with containment; -sparse: 4,096 scene "
+                  "points; learned-bf16: bf16-full precision; docs/baselines.md)")
+      ->capture_default_str();
+  cmd->add_option("--sparse-scene-points", a->sparse_scene_points,
+                  "scene points of the -sparse rows (the published baseline protocol)")
+      ->check(CLI::Range(1, 1 << 24))
+      ->capture_default_str();
   cmd->add_option("--threads", a->threads, "threads per checker call (0 = every core)")
       ->check(CLI::Range(0, 256))
       ->capture_default_str();
@@ -124,7 +148,8 @@ void RegisterBenchTrajectoryCommand(CLI::App& app) {
   cmd->add_flag_function(
       "--no-progress", [a](int64_t) { a->progress = false; }, "no progress bar");
   AddWorldFlags(cmd, &a->world);
-  cmd->callback([a]() {
+  cmd->callback([a, cmd]() {
+    a->methods_given = cmd->count("--methods") > 0;
     EnsurePassiveOpenMpWait();
     std::exit(Run(*a));
   });

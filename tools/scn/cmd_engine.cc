@@ -33,7 +33,7 @@ using Json = nlohmann::json;
 struct BenchArgs {
   std::string model;
   std::string config = "compact";
-  std::string precision = "both";
+  std::string precision = "all";
   std::string kernels = "auto";
   std::string json;
   int threads = 0;
@@ -116,8 +116,8 @@ int RunBench(const BenchArgs& a) {
     source = absl::StrCat("random ", a.config, " (calibrated, seed ", a.seed, ")");
   }
   std::vector<EnginePrecision> precisions;
-  if (a.precision == "both") {
-    precisions = {EnginePrecision::kFloat32, EnginePrecision::kBf16};
+  if (a.precision == "all") {
+    precisions = {EnginePrecision::kFloat32, EnginePrecision::kBf16, EnginePrecision::kBf16Full};
   } else {
     auto p = ParseEnginePrecision(a.precision);
     if (!p.ok()) return Fail(p.status());
@@ -138,8 +138,9 @@ int RunBench(const BenchArgs& a) {
                                        : EngineKernels::kAuto;
     auto c = LearnedChecker::FromModelFile(file, o, source);
     if (!c.ok()) {
-      if (p == EnginePrecision::kBf16 && a.precision == "both") {
-        std::fprintf(stderr, "bf16 skipped: %s\n", std::string(c.status().message()).c_str());
+      if (p != EnginePrecision::kFloat32 && a.precision == "all") {
+        std::fprintf(stderr, "%s skipped: %s\n", EnginePrecisionName(p).c_str(),
+                     std::string(c.status().message()).c_str());
         continue;
       }
       return Fail(c.status());
@@ -163,43 +164,48 @@ int RunBench(const BenchArgs& a) {
   so.boxes = 12;
   const PairSample pair = MakeSyntheticPair(a.seed, so);
 
-  // Encoding.
-  Json enc;
+  // Encoding, per precision (bf16-full changes the encoders; the others
+  // share float32 encoders). The float32 encodings are kept for what follows.
   std::shared_ptr<const SceneEncoding> scene;
   std::shared_ptr<const ObjectEncoding> object;
-  for (int points : {8192, 32768}) {
-    const Timing t = TimeMedian(
-        a,
-        [&] {
-          auto e = base.EncodeScene(pair.scene_cloud_M.data(), points);
-          if (!e.ok()) std::abort();
-          scene = *e;
-        },
-        7);
-    enc[absl::StrCat("scene_", points, "_ms")] = 1e3 * t.wall;
-    enc[absl::StrCat("scene_", points, "_cpu_ms")] = 1e3 * t.cpu;
-    std::printf("scene encode, %d points: %.2f ms (median; %.2f CPU ms)\n", points, 1e3 * t.wall,
-                1e3 * t.cpu);
+  for (size_t ci = checkers.size(); ci-- > 0;) {
+    const LearnedChecker& c = *checkers[ci];
+    const std::string prec = EnginePrecisionName(c.options().precision);
+    Json enc;
+    for (int points : {8192, 32768}) {
+      const Timing t = TimeMedian(
+          a,
+          [&] {
+            auto e = c.EncodeScene(pair.scene_cloud_M.data(), points);
+            if (!e.ok()) std::abort();
+            scene = *e;
+          },
+          7);
+      enc[absl::StrCat("scene_", points, "_ms")] = 1e3 * t.wall;
+      enc[absl::StrCat("scene_", points, "_cpu_ms")] = 1e3 * t.cpu;
+      std::printf("%s: scene encode, %d points: %.2f ms (median; %.2f CPU ms)\n", prec.c_str(),
+                  points, 1e3 * t.wall, 1e3 * t.cpu);
+    }
+    {
+      const Timing t = TimeMedian(
+          a,
+          [&] {
+            auto e = c.EncodeObject(pair.object_cloud_Q.data(), pair.object_cloud_Q.rows());
+            if (!e.ok()) std::abort();
+            object = *e;
+          },
+          7);
+      enc["object_ms"] = 1e3 * t.wall;
+      enc["object_cpu_ms"] = 1e3 * t.cpu;
+      std::printf("%s: object encode, %lld points: %.2f ms (median; %.2f CPU ms)\n", prec.c_str(),
+                  static_cast<long long>(pair.object_cloud_Q.rows()), 1e3 * t.wall, 1e3 * t.cpu);
+    }
+    enc["scene_bytes"] = scene->bytes();
+    enc["object_bytes"] = object->bytes();
+    out[ci == 0 ? std::string("encode") : absl::StrCat("encode_", prec)] = enc;
   }
-  {
-    const Timing t = TimeMedian(
-        a,
-        [&] {
-          auto e = base.EncodeObject(pair.object_cloud_Q.data(), pair.object_cloud_Q.rows());
-          if (!e.ok()) std::abort();
-          object = *e;
-        },
-        7);
-    enc["object_ms"] = 1e3 * t.wall;
-    enc["object_cpu_ms"] = 1e3 * t.cpu;
-    std::printf("object encode, %lld points: %.2f ms (median; %.2f CPU ms)\n",
-                static_cast<long long>(pair.object_cloud_Q.rows()), 1e3 * t.wall, 1e3 * t.cpu);
-  }
-  enc["scene_bytes"] = scene->bytes();
-  enc["object_bytes"] = object->bytes();
   std::printf("cached scene: %zu bytes, cached object: %zu bytes\n", scene->bytes(),
               object->bytes());
-  out["encode"] = enc;
 
   // Robot links: 10 objects standing in for link clouds.
   constexpr int kLinks = 10;
@@ -405,7 +411,7 @@ void RegisterEngineCommands(CLI::App& app) {
          "--config", a->config,
          absl::StrCat("preset for random weights: ", absl::StrJoin(ModelConfigPresetNames(), ", ")))
       ->capture_default_str();
-  cmd->add_option("--precision", a->precision, "float32, bf16 or both")->capture_default_str();
+  cmd->add_option("--precision", a->precision, "float32, bf16, bf16-full or all")->capture_default_str();
   cmd->add_option("--kernels", a->kernels, "auto, avx2 or generic")
       ->check(CLI::IsMember({"auto", "avx2", "generic"}))
       ->capture_default_str();

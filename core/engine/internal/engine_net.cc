@@ -1,6 +1,7 @@
 #include "core/engine/internal/engine_net.h"
 
 #include <algorithm>
+#include <type_traits>
 #include <array>
 #include <cstring>
 #include <string>
@@ -60,12 +61,15 @@ absl::StatusOr<PackedLayer> PackLinear(const ModelFile& file, const std::string&
   return l;
 }
 
+// `bf16`: layers after the first also get bf16 weights when their input
+// width is even (the first layer's inputs are coordinates, kept in float).
 absl::StatusOr<std::vector<PackedLayer>> PackMlp(const ModelFile& file, const std::string& prefix,
-                                                 int in, const std::vector<int>& widths) {
+                                                 int in, const std::vector<int>& widths,
+                                                 bool bf16 = false) {
   std::vector<PackedLayer> layers;
   for (size_t i = 0; i < widths.size(); ++i) {
-    SCN_ASSIGN_OR_RETURN(PackedLayer l,
-                         PackLinear(file, absl::StrCat(prefix, i), in, widths[i], false));
+    SCN_ASSIGN_OR_RETURN(PackedLayer l, PackLinear(file, absl::StrCat(prefix, i), in, widths[i],
+                                                   bf16 && i > 0 && in % 2 == 0));
     layers.push_back(std::move(l));
     in = widths[i];
   }
@@ -106,9 +110,11 @@ void ConvTables(const std::array<int, 3>& d, std::vector<int32_t>* rows, std::ve
 // calling thread; workers use their own Scratch).
 struct EncodeBuffers {
   std::vector<float> grid, pooled1, pooled2, deconv, h1, h2, h3, x, y;
+  std::vector<uint16_t> grid16, pooled16;
   std::vector<const float*> ptrs;
+  std::vector<const uint16_t*> ptrs16;
   std::vector<std::array<int, 2>> items;
-  std::vector<int32_t> zeros;
+  std::vector<int32_t> zeros, out_row;
 };
 EncodeBuffers& ThreadEncodeBuffers() {
   thread_local EncodeBuffers b;
@@ -121,12 +127,17 @@ T* Grow(std::vector<T>& v, size_t n) {
   return v.data();
 }
 
-GemmArgs Args(const PackedLayer& l, int m, const GemmSegment<float>* segs, int nseg) {
-  GemmArgs a;
+template <typename T>
+GemmArgsT<T> Args(const PackedLayer& l, int m, const GemmSegment<T>* segs, int nseg) {
+  GemmArgsT<T> a;
   a.m = m;
   a.segs = segs;
   a.nseg = nseg;
-  a.b = l.w.f32.data();
+  if constexpr (std::is_same_v<T, float>) {
+    a.b = l.w.f32.data();
+  } else {
+    a.b = l.w.bf16.data();
+  }
   a.k_total = l.w.k;
   a.n = l.w.n;
   a.panel_begin = 0;
@@ -135,20 +146,60 @@ GemmArgs Args(const PackedLayer& l, int m, const GemmSegment<float>* segs, int n
   return a;
 }
 
+void RunGemm(const KernelTable& k, const GemmArgs& a) { k.gemm(a); }
+void RunGemm(const KernelTable& k, const GemmArgsBf16& a) { k.gemm_bf16(a); }
+
 // Runs `a` over its panels in parallel items of kPanelsPerItem panels.
-void ParallelPanels(ThreadPool& pool, const KernelTable& k, const GemmArgs& a) {
+template <typename T>
+void ParallelPanels(ThreadPool& pool, const KernelTable& k, const GemmArgsT<T>& a) {
   const int panels = a.panel_end - a.panel_begin;
   const int items = (panels + kPanelsPerItem - 1) / kPanelsPerItem;
   pool.ParallelFor(items, 1, [&](int64_t b, int64_t e) {
     Scratch& s = ThreadScratch();
-    GemmArgs x = a;
+    GemmArgsT<T> x = a;
     x.scratch = Grow(s.gemm, GemmScratchFloats(a.m));
     for (int64_t i = b; i < e; ++i) {
       x.panel_begin = a.panel_begin + static_cast<int>(i) * kPanelsPerItem;
       x.panel_end = std::min(a.panel_end, x.panel_begin + kPanelsPerItem);
-      k.gemm(x);
+      RunGemm(k, x);
     }
   });
+}
+
+// A 3x3x3 convolution + ReLU + 2x max pool as one product over the rows of
+// `in` (v_in x c_in): tap t of output row r reads nbr[t * rows + r], rows
+// whose input voxel is absent (or, with `occupied`, empty) are skipped.
+template <typename T>
+void RunConv(ThreadPool& pool, const KernelTable& k, const PackedLayer& conv, const T* in, int c_in,
+             int rows, const int32_t* nbr, const int32_t* occupied_start, const int32_t* out_row,
+             std::vector<const T*>* ptr_buf, float* out, int ldo) {
+  ptr_buf->resize(static_cast<size_t>(27) * rows);
+  const T** ptrs = ptr_buf->data();
+  GemmSegment<T> segs[27];
+  for (int t = 0; t < 27; ++t) {
+    for (int r = 0; r < rows; ++r) {
+      const int x = nbr[static_cast<size_t>(t) * rows + r];
+      const bool present =
+          x >= 0 && (occupied_start == nullptr || occupied_start[x + 1] > occupied_start[x]);
+      ptrs[static_cast<size_t>(t) * rows + r] =
+          present ? in + static_cast<size_t>(x) * c_in : nullptr;
+    }
+    segs[t].rows = ptrs + static_cast<size_t>(t) * rows;
+    segs[t].k = c_in;
+    segs[t].b_offset = t * c_in;
+  }
+  GemmArgsT<T> a = Args(conv, rows, segs, 27);
+  a.relu = true;
+  a.mode = EpilogueMode::kMax;
+  a.out = out;
+  a.ldo = ldo;
+  a.out_row = out_row;
+  ParallelPanels(pool, k, a);
+}
+
+// Distinct leading rows of ball c (all k without counts).
+int Distinct(const int32_t* hits, size_t c, int k) {
+  return hits == nullptr ? k : std::min(std::max(hits[c], 1), k);
 }
 
 }  // namespace
@@ -159,16 +210,19 @@ Scratch& ThreadScratch() {
 }
 
 absl::StatusOr<std::unique_ptr<EngineNet>> EngineNet::Create(const ModelConfig& c,
-                                                             const ModelFile& file, bool bf16) {
+                                                             const ModelFile& file, bool bf16,
+                                                             bool bf16_encoders) {
   std::unique_ptr<EngineNet> net(new EngineNet());
   net->config_ = c;
   net->kernels_ = &Kernels();
-  SCN_ASSIGN_OR_RETURN(net->scene_mlp_, PackMlp(file, "scene.mlp.", 3, c.scene_point_mlp));
+  net->bf16_encoders_ = bf16_encoders;
+  SCN_ASSIGN_OR_RETURN(net->scene_mlp_,
+                       PackMlp(file, "scene.mlp.", 3, c.scene_point_mlp, bf16_encoders));
   const int c0 = c.scene_point_mlp.back(), c1 = c.scene_conv1, c2 = c.scene_conv2;
   {
     SCN_ASSIGN_OR_RETURN(const NamedTensor* w, Get(file, "scene.conv1.weight", {c1, c0, 3, 3, 3}));
     SCN_ASSIGN_OR_RETURN(const NamedTensor* b, Get(file, "scene.conv1.bias", {c1}));
-    net->conv1_.w = Pack(27 * c0, c1, false, [&](int k, int o) {
+    net->conv1_.w = Pack(27 * c0, c1, bf16_encoders && c0 % 2 == 0, [&](int k, int o) {
       return w->data[(static_cast<size_t>(o) * c0 + k % c0) * 27 + k / c0];
     });
     net->conv1_.bias = b->data;
@@ -176,7 +230,7 @@ absl::StatusOr<std::unique_ptr<EngineNet>> EngineNet::Create(const ModelConfig& 
   {
     SCN_ASSIGN_OR_RETURN(const NamedTensor* w, Get(file, "scene.conv2.weight", {c2, c1, 3, 3, 3}));
     SCN_ASSIGN_OR_RETURN(const NamedTensor* b, Get(file, "scene.conv2.bias", {c2}));
-    net->conv2_.w = Pack(27 * c1, c2, false, [&](int k, int o) {
+    net->conv2_.w = Pack(27 * c1, c2, bf16_encoders && c1 % 2 == 0, [&](int k, int o) {
       return w->data[(static_cast<size_t>(o) * c1 + k % c1) * 27 + k / c1];
     });
     net->conv2_.bias = b->data;
@@ -190,9 +244,9 @@ absl::StatusOr<std::unique_ptr<EngineNet>> EngineNet::Create(const ModelConfig& 
     });
     net->deconv_.bias = b->data;
   }
-  SCN_ASSIGN_OR_RETURN(net->sa1_, PackMlp(file, "object.sa1.mlp.", 3, c.sa1.mlp));
-  SCN_ASSIGN_OR_RETURN(net->sa2_,
-                       PackMlp(file, "object.sa2.mlp.", c.sa1.mlp.back() + 3, c.sa2.mlp));
+  SCN_ASSIGN_OR_RETURN(net->sa1_, PackMlp(file, "object.sa1.mlp.", 3, c.sa1.mlp, bf16_encoders));
+  SCN_ASSIGN_OR_RETURN(net->sa2_, PackMlp(file, "object.sa2.mlp.", c.sa1.mlp.back() + 3,
+                                          c.sa2.mlp, bf16_encoders));
   SCN_ASSIGN_OR_RETURN(net->sa3_,
                        PackMlp(file, "object.sa3.mlp.", c.sa2.mlp.back() + 3, c.sa3_mlp));
   SCN_ASSIGN_OR_RETURN(net->fc_, PackMlp(file, "object.fc.", c.sa3_mlp.back(), c.object_fc));
@@ -259,22 +313,39 @@ void EngineNet::RunPointMlp(const std::vector<PackedLayer>& layers, int m,
   std::vector<float>* bufs[2] = {&s.a, &s.b};
   for (size_t l = 0; l < layers.size(); ++l) {
     const bool last = l + 1 == layers.size();
+    // Layers packed in bf16 (bf16_encoders_, layers after the first) take
+    // the previous layer's float output rounded to bf16.
+    const bool bf16 = l > 0 && layers[l].w.bf16.size() > 0;
     GemmArgs a = Args(layers[l], m, segs, nseg);
-    a.relu = true;
-    a.scratch = Grow(s.gemm, GemmScratchFloats(m));
-    float* dst = nullptr;
-    if (last) {
-      a.mode = EpilogueMode::kMax;
-      a.out = out;
-      a.ldo = ldo;
-      a.out_row = out_row;
-    } else {
-      dst = Grow(*bufs[l % 2], static_cast<size_t>(m) * layers[l].w.n);
-      a.mode = EpilogueMode::kStore;
-      a.out = dst;
-      a.ldo = layers[l].w.n;
+    GemmArgsBf16 a16;
+    GemmSegment<uint16_t> seg16;
+    if (bf16) {
+      uint16_t* in16 = Grow(s.a16, static_cast<size_t>(m) * seg.k);
+      kernels_->to_bf16(seg.base, static_cast<int64_t>(m) * seg.k, in16);
+      seg16.base = in16;
+      seg16.stride = seg.k;
+      seg16.k = seg.k;
+      a16 = Args(layers[l], m, &seg16, 1);
     }
-    kernels_->gemm(a);
+    auto finish = [&](auto& x) {
+      x.relu = true;
+      x.scratch = Grow(s.gemm, GemmScratchFloats(m));
+      float* dst = nullptr;
+      if (last) {
+        x.mode = EpilogueMode::kMax;
+        x.out = out;
+        x.ldo = ldo;
+        x.out_row = out_row;
+      } else {
+        dst = Grow(*bufs[l % 2], static_cast<size_t>(m) * layers[l].w.n);
+        x.mode = EpilogueMode::kStore;
+        x.out = dst;
+        x.ldo = layers[l].w.n;
+      }
+      RunGemm(*kernels_, x);
+      return dst;
+    };
+    float* dst = bf16 ? finish(a16) : finish(a);
     if (!last) {
       seg = GemmSegment<float>();
       seg.base = dst;
@@ -321,52 +392,30 @@ void EngineNet::EncodeScene(const SortedScene& scene, ThreadPool& pool, float* v
   });
 
   // 2. conv1 (3x3x3, pad 1) + ReLU + 2x max pool, over occupied input voxels.
-  const float** ptrs = Grow(eb.ptrs, static_cast<size_t>(27) * v);
-  GemmSegment<float> segs[27];
-  for (int t = 0; t < 27; ++t) {
-    for (int r = 0; r < v; ++r) {
-      const int x = conv1_nbr_[static_cast<size_t>(t) * v + r];
-      ptrs[static_cast<size_t>(t) * v + r] = x >= 0 && scene.start[x + 1] > scene.start[x]
-                                                 ? grid + static_cast<size_t>(x) * c0
-                                                 : nullptr;
-    }
-    segs[t].rows = ptrs + static_cast<size_t>(t) * v;
-    segs[t].k = c0;
-    segs[t].b_offset = t * c0;
-  }
   float* pooled1 = Grow(eb.pooled1, static_cast<size_t>(vc) * c1);
   std::fill(pooled1, pooled1 + static_cast<size_t>(vc) * c1, 0.0f);
-  {
-    GemmArgs a = Args(conv1_, v, segs, 27);
-    a.relu = true;
-    a.mode = EpilogueMode::kMax;
-    a.out = pooled1;
-    a.ldo = c1;
-    a.out_row = conv1_out_.data();
-    ParallelPanels(pool, k, a);
+  const bool conv1_bf16 = bf16_encoders_ && conv1_.w.bf16.size() > 0;
+  if (conv1_bf16) {
+    uint16_t* g16 = Grow(eb.grid16, static_cast<size_t>(v) * c0);
+    k.to_bf16(grid, static_cast<int64_t>(v) * c0, g16);
+    RunConv<uint16_t>(pool, k, conv1_, g16, c0, v, conv1_nbr_.data(), scene.start.data(),
+                      conv1_out_.data(), &eb.ptrs16, pooled1, c1);
+  } else {
+    RunConv<float>(pool, k, conv1_, grid, c0, v, conv1_nbr_.data(), scene.start.data(),
+                   conv1_out_.data(), &eb.ptrs, pooled1, c1);
   }
 
   // 3. conv2 + ReLU + 2x max pool on the coarse grid.
-  for (int t = 0; t < 27; ++t) {
-    for (int r = 0; r < vc; ++r) {
-      const int x = conv2_nbr_[static_cast<size_t>(t) * vc + r];
-      ptrs[static_cast<size_t>(t) * vc + r] =
-          x >= 0 ? pooled1 + static_cast<size_t>(x) * c1 : nullptr;
-    }
-    segs[t].rows = ptrs + static_cast<size_t>(t) * vc;
-    segs[t].k = c1;
-    segs[t].b_offset = t * c1;
-  }
   float* pooled2 = Grow(eb.pooled2, static_cast<size_t>(v2) * c2);
   std::fill(pooled2, pooled2 + static_cast<size_t>(v2) * c2, 0.0f);
-  {
-    GemmArgs a = Args(conv2_, vc, segs, 27);
-    a.relu = true;
-    a.mode = EpilogueMode::kMax;
-    a.out = pooled2;
-    a.ldo = c2;
-    a.out_row = conv2_out_.data();
-    ParallelPanels(pool, k, a);
+  if (bf16_encoders_ && conv2_.w.bf16.size() > 0) {
+    uint16_t* p16 = Grow(eb.pooled16, static_cast<size_t>(vc) * c1);
+    k.to_bf16(pooled1, static_cast<int64_t>(vc) * c1, p16);
+    RunConv<uint16_t>(pool, k, conv2_, p16, c1, vc, conv2_nbr_.data(), nullptr, conv2_out_.data(),
+                      &eb.ptrs16, pooled2, c2);
+  } else {
+    RunConv<float>(pool, k, conv2_, pooled1, c1, vc, conv2_nbr_.data(), nullptr, conv2_out_.data(),
+                   &eb.ptrs, pooled2, c2);
   }
 
   // 4. Transposed conv (k2, s2): one product per output offset r.
@@ -425,56 +474,93 @@ void EngineNet::EncodeScene(const SortedScene& scene, ThreadPool& pool, float* v
   }
 }
 
-void EngineNet::EncodeObject(const float* g1, const float* g2, const int32_t* idx2, const float* c2,
-                             ThreadPool& pool, float* obj_term) const {
+void EngineNet::EncodeObject(const ObjectInput& in, ThreadPool& pool, float* obj_term) const {
   const KernelTable& k = *kernels_;
   EncodeBuffers& eb = ThreadEncodeBuffers();
   const int s1 = config_.sa1.centroids, k1 = config_.sa1.neighbours;
   const int s2 = config_.sa2.centroids, k2 = config_.sa2.neighbours;
   const int w1 = sa1_.back().w.n, w2 = sa2_.back().w.n, w3 = sa3_.back().w.n;
 
+  // A ball's rows past its distinct hits repeat its first neighbour, and the
+  // max over neighbours does not change when a row is dropped that equals
+  // another, so only the distinct rows go through the MLPs: for partial
+  // views about half of the SA2 rows and more of SA1's. The rows are packed
+  // back to back; a work item is a run of whole balls (no two threads max
+  // into one output row) of at most kPointChunk rows.
+  // Without hit counts (an input made by hand) every row counts.
+  const int32_t* hits1 = in.n1.size() == static_cast<size_t>(s1) ? in.n1.data() : nullptr;
+  const int32_t* hits2 = in.n2.size() == static_cast<size_t>(s2) ? in.n2.data() : nullptr;
+  auto pack = [&](int balls, int k, const int32_t* hits, std::vector<int32_t>* out_row) {
+    out_row->clear();
+    eb.items.clear();
+    int item_begin = 0;
+    for (int c = 0; c < balls; ++c) {
+      const int h = Distinct(hits, c, k);
+      const int rows = static_cast<int>(out_row->size());
+      if (rows > item_begin && rows + h - item_begin > kPointChunk) {
+        eb.items.push_back({item_begin, rows});
+        item_begin = rows;
+      }
+      out_row->insert(out_row->end(), h, c);
+    }
+    if (static_cast<int>(out_row->size()) > item_begin)
+      eb.items.push_back({item_begin, static_cast<int>(out_row->size())});
+  };
+
   // SA1: MLP over each centroid's neighbours, max over them.
   float* h1 = Grow(eb.h1, static_cast<size_t>(s1) * w1);
   std::fill(h1, h1 + static_cast<size_t>(s1) * w1, 0.0f);
-  const int per1 = std::max(1, kPointChunk / k1);  // centroids per item
-  pool.ParallelFor((s1 + per1 - 1) / per1, 1, [&](int64_t ib, int64_t ie) {
-    Scratch& s = ThreadScratch();
-    for (int64_t it = ib; it < ie; ++it) {
-      const int cb = static_cast<int>(it) * per1, ce = std::min(s1, cb + per1);
-      for (int c = cb; c < ce; ++c) {
-        // One centroid at a time keeps rows <= kPointChunk even when k1 is large.
-        int32_t* rows = Grow(s.rows, static_cast<size_t>(k1));
-        std::fill(rows, rows + k1, c);
+  pack(s1, k1, hits1, &eb.out_row);
+  {
+    const size_t rows = eb.out_row.size();
+    float* g = Grow(eb.x, 3 * rows);
+    for (size_t r = 0, c = 0; r < rows; ++c) {
+      const size_t h = Distinct(hits1, c, k1);
+      std::copy_n(in.g1.data() + c * k1 * 3, 3 * h, g + 3 * r);
+      r += h;
+    }
+    pool.ParallelFor(static_cast<int64_t>(eb.items.size()), 1, [&](int64_t ib, int64_t ie) {
+      Scratch& s = ThreadScratch();
+      for (int64_t it = ib; it < ie; ++it) {
+        const int r0 = eb.items[it][0], r1 = eb.items[it][1];
         GemmSegment<float> seg;
-        seg.base = g1 + static_cast<size_t>(c) * k1 * 3;
+        seg.base = g + static_cast<size_t>(r0) * 3;
         seg.stride = 3;
         seg.k = 3;
-        RunPointMlp(sa1_, k1, &seg, 1, h1, w1, rows, s);
+        RunPointMlp(sa1_, r1 - r0, &seg, 1, h1, w1, eb.out_row.data() + r0, s);
       }
-    }
-  });
+    });
+  }
 
   // SA2: [relative xyz, SA1 features of the neighbour] -> MLP -> max.
   float* h2 = Grow(eb.h2, static_cast<size_t>(s2) * w2);
   std::fill(h2, h2 + static_cast<size_t>(s2) * w2, 0.0f);
-  pool.ParallelFor(s2, 1, [&](int64_t ib, int64_t ie) {
-    Scratch& s = ThreadScratch();
-    for (int64_t c = ib; c < ie; ++c) {
-      int32_t* rows = Grow(s.rows, static_cast<size_t>(k2));
-      std::fill(rows, rows + k2, static_cast<int32_t>(c));
-      std::vector<const float*>& ptrs = s.ptrs;
-      if (ptrs.size() < static_cast<size_t>(k2)) ptrs.resize(k2);
-      for (int j = 0; j < k2; ++j) ptrs[j] = h1 + static_cast<size_t>(idx2[c * k2 + j]) * w1;
-      GemmSegment<float> segs[2];
-      segs[0].base = g2 + static_cast<size_t>(c) * k2 * 3;
-      segs[0].stride = 3;
-      segs[0].k = 3;
-      segs[1].rows = ptrs.data();
-      segs[1].k = w1;
-      segs[1].b_offset = 3;
-      RunPointMlp(sa2_, k2, segs, 2, h2, w2, rows, s);
+  pack(s2, k2, hits2, &eb.out_row);
+  {
+    const size_t rows = eb.out_row.size();
+    float* g = Grow(eb.x, 3 * rows);
+    const float** nb = Grow(eb.ptrs, rows);
+    for (size_t r = 0, c = 0; r < rows; ++c) {
+      const size_t h = Distinct(hits2, c, k2);
+      std::copy_n(in.g2.data() + c * k2 * 3, 3 * h, g + 3 * r);
+      for (size_t j = 0; j < h; ++j) nb[r + j] = h1 + static_cast<size_t>(in.idx2[c * k2 + j]) * w1;
+      r += h;
     }
-  });
+    pool.ParallelFor(static_cast<int64_t>(eb.items.size()), 1, [&](int64_t ib, int64_t ie) {
+      Scratch& s = ThreadScratch();
+      for (int64_t it = ib; it < ie; ++it) {
+        const int r0 = eb.items[it][0], r1 = eb.items[it][1];
+        GemmSegment<float> segs[2];
+        segs[0].base = g + static_cast<size_t>(r0) * 3;
+        segs[0].stride = 3;
+        segs[0].k = 3;
+        segs[1].rows = nb + r0;
+        segs[1].k = w1;
+        segs[1].b_offset = 3;
+        RunPointMlp(sa2_, r1 - r0, segs, 2, h2, w2, eb.out_row.data() + r0, s);
+      }
+    });
+  }
 
   // SA3 (group all): [centroid xyz, features] -> MLP -> max over centroids.
   Scratch& s = ThreadScratch();
@@ -484,7 +570,7 @@ void EngineNet::EncodeObject(const float* g1, const float* g2, const int32_t* id
     int32_t* zeros = Grow(eb.zeros, static_cast<size_t>(s2));
     std::fill(zeros, zeros + s2, 0);
     GemmSegment<float> segs[2];
-    segs[0].base = c2;
+    segs[0].base = in.c2.data();
     segs[0].stride = 3;
     segs[0].k = 3;
     segs[1].base = h2;

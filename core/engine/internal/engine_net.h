@@ -16,6 +16,7 @@
 #include "absl/status/statusor.h"
 #include "core/engine/internal/kernels.h"
 #include "core/engine/internal/thread_pool.h"
+#include "core/model/inputs.h"
 #include "core/model/model_config.h"
 #include "core/model/model_file.h"
 
@@ -108,9 +109,12 @@ struct Bf16Refine {
 class EngineNet {
  public:
   // Packs the weights of `file` (validated against `config` by the caller).
-  // `bf16` also packs the classifier's layers 2+ in bf16.
+  // `bf16` also packs the classifier's layers 2+ in bf16; `bf16_encoders`
+  // runs the encoders' large products in bf16 (point-MLP layers after the
+  // first, both 3D convolutions; layers of odd input width stay float).
   static absl::StatusOr<std::unique_ptr<EngineNet>> Create(const ModelConfig& config,
-                                                           const ModelFile& file, bool bf16);
+                                                           const ModelFile& file, bool bf16,
+                                                           bool bf16_encoders = false);
 
   const ModelConfig& config() const { return config_; }
   int h1() const { return cls_.h1; }
@@ -119,10 +123,10 @@ class EngineNet {
   // vox_term: coarse_voxels() x h1 floats, W_vox f_vox per coarse voxel.
   void EncodeScene(const SortedScene& scene, ThreadPool& pool, float* vox_term) const;
 
-  // Object input as core/model/inputs.h's ObjectInput lays it out (grouped
-  // SA1/SA2 neighbourhoods); obj_term: h1 floats, W_obj f_obj + b1.
-  void EncodeObject(const float* g1, const float* g2, const int32_t* idx2, const float* c2,
-                    ThreadPool& pool, float* obj_term) const;
+  // The grouped SA1/SA2 neighbourhoods of core/model/inputs.h (only the
+  // distinct leading neighbours of each ball, n1 / n2, are used; the rest
+  // repeat the first); obj_term: h1 floats, W_obj f_obj + b1.
+  void EncodeObject(const ObjectInput& input, ThreadPool& pool, float* obj_term) const;
 
   // Logits of p <= kMaxBlock poses (features p x 9, coarse voxel per pose).
   static constexpr int kMaxBlock = 256;
@@ -143,6 +147,7 @@ class EngineNet {
   ModelConfig config_;
   const KernelTable* kernels_ = nullptr;
   bool has_bf16_ = false;
+  bool bf16_encoders_ = false;
   std::vector<PackedLayer> scene_mlp_;
   PackedLayer conv1_, conv2_, deconv_;  // deconv: K = 8 * conv2 (offset-major)
   std::vector<PackedLayer> sa1_, sa2_, sa3_, fc_;

@@ -92,6 +92,8 @@ struct KernelTable {
   void (*gemm_bf16)(const GemmArgsBf16&) = nullptr;
   void (*first_layer)(const FirstLayerArgs&) = nullptr;
   void (*first_layer_bf16)(const FirstLayerArgs&) = nullptr;
+  // out[i] = bf16(in[i]) for i < n (round to nearest even).
+  void (*to_bf16)(const float* in, int64_t n, uint16_t* out) = nullptr;
 };
 
 // The best table for this CPU: "avx512", else "avx2", else "generic".

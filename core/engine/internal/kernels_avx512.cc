@@ -193,6 +193,17 @@ void FirstLayerT(const FirstLayerArgs& a) {
   }
 }
 
+void ToBf16(const float* in, int64_t n, uint16_t* out) {
+  int64_t i = 0;
+  for (; i + kPanel <= n; i += kPanel)
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + i),
+                        (__m256i)_mm512_cvtneps_pbh(_mm512_loadu_ps(in + i)));
+  if (i < n) {
+    const __mmask16 m = static_cast<__mmask16>((1u << (n - i)) - 1u);
+    _mm256_mask_storeu_epi16(out + i, m, (__m256i)_mm512_cvtneps_pbh(_mm512_maskz_loadu_ps(m, in + i)));
+  }
+}
+
 void FirstLayer(const FirstLayerArgs& a) { FirstLayerT<false>(a); }
 void FirstLayerBf16(const FirstLayerArgs& a) { FirstLayerT<true>(a); }
 
@@ -208,6 +219,7 @@ void FillAvx512Table(KernelTable* table, bool native_bf16) {
   if (native_bf16) {
     table->gemm_bf16 = &GemmBf16;
     table->first_layer_bf16 = &FirstLayerBf16;
+    table->to_bf16 = &ToBf16;
   }
 }
 

@@ -106,6 +106,10 @@ void FirstLayerT(const FirstLayerArgs& a) {
   }
 }
 
+void ToBf16(const float* in, int64_t n, uint16_t* out) {
+  for (int64_t i = 0; i < n; ++i) out[i] = FloatToBf16(in[i]);
+}
+
 }  // namespace
 
 void FillPortableTable(KernelTable* t, const char* name) {
@@ -115,4 +119,5 @@ void FillPortableTable(KernelTable* t, const char* name) {
   t->gemm_bf16 = &GemmBf16;
   t->first_layer = &FirstLayerT<false>;
   t->first_layer_bf16 = &FirstLayerT<true>;
+  t->to_bf16 = &ToBf16;
 }
