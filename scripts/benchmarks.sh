@@ -54,10 +54,15 @@ Held-out pairs (${DATA_ARGS[*]}), 16 trajectories x 128 poses each, labels from
 FCL on the true meshes. Time per query = (scene + object encoding + scoring)
 / queries of the pair, mean +- standard deviation over pairs; "score only"
 leaves the per-pair encoding out. The last column is speed relative to
-mc-fcl. mc-fcl and mc-fcl-full are the published reconstruction (1 cm
-occupancy grids, FCL mesh-mesh, no containment check); mc-fcl-tuned and
-mc-fcl-tuned-full are our point-field variant with the containment check,
-and mc-fcl-fill adds the table-top fill to it.
+mc-fcl. learned is the engine in float32 (equal to the libtorch forward
+within 1e-4); learned-bf16 runs the encoders' large products and the
+classifier's hidden layers in bf16 (\`precision=bf16-full\`). mc-fcl and
+mc-fcl-full are the published reconstruction (1 cm occupancy grids, FCL
+mesh-mesh, no containment check); mc-fcl-tuned and mc-fcl-tuned-full are our
+point-field variant with the containment check, and mc-fcl-fill adds the
+table-top fill to it. The -sparse rows give the baselines 4,096 scene points
+drawn from the cloud, as the published benchmark script did (its network
+got 32,768); every other row gets the pair's 32,768 points.
 
 EOF
   cat "$OUT/trajectory.md"
