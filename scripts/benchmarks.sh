@@ -56,7 +56,10 @@ FCL on the true meshes. Time per query = (scene + object encoding + scoring)
 leaves the per-pair encoding out. The last column is speed relative to
 mc-fcl. learned is the engine in float32 (equal to the libtorch forward
 within 1e-4); learned-bf16 runs the encoders' large products and the
-classifier's hidden layers in bf16 (\`precision=bf16-full\`). mc-fcl and
+classifier's hidden layers in bf16 (\`precision=bf16-full\`); learned-fast
+is bf16-full with the scene cloud subsampled to 4,096 points
+(\`max_scene_points\`, the count the published benchmark gave its
+baselines; the model was trained on 32,768). mc-fcl and
 mc-fcl-full are the published reconstruction (1 cm occupancy grids, FCL
 mesh-mesh, no containment check); mc-fcl-tuned and mc-fcl-tuned-full are our
 point-field variant with the containment check, and mc-fcl-fill adds the

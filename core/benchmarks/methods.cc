@@ -62,7 +62,7 @@ absl::StatusOr<std::unique_ptr<BaselineSet>> MakeBaselineSet(const BaselineSetOp
 }
 
 std::vector<std::string> TrajectoryMethodNames() {
-  return {"learned",          "learned-bf16",        "mc-fcl",
+  return {"learned",          "learned-bf16",        "learned-fast",         "mc-fcl",
           "mc-fcl-full",      "mc-fcl-tuned",        "mc-fcl-tuned-full",
           "mc-sdf-scene",     "mc-sdf-object",       "mc-fcl-fill",
           "mc-fcl-sparse",    "mc-fcl-full-sparse",  "mc-sdf-scene-sparse",
@@ -71,7 +71,8 @@ std::vector<std::string> TrajectoryMethodNames() {
 
 absl::StatusOr<std::vector<TrajectoryMethod>> MakeTrajectoryMethods(
     const std::vector<std::string>& names, const CollisionChecker* learned,
-    const BaselineSet& baselines, const CollisionChecker* learned_bf16) {
+    const BaselineSet& baselines, const CollisionChecker* learned_bf16,
+    const CollisionChecker* learned_fast) {
   const std::vector<std::string> all = TrajectoryMethodNames();
   for (const std::string& n : names)
     if (std::find(all.begin(), all.end(), n) == all.end())
@@ -88,7 +89,11 @@ absl::StatusOr<std::vector<TrajectoryMethod>> MakeTrajectoryMethods(
       base = n.substr(0, n.size() - std::string("-sparse").size());
       m.scene = SceneInput::kSparseCloud;
     }
-    if (n == "learned-bf16") {
+    if (n == "learned-fast") {
+      if (!learned_fast)
+        return absl::InvalidArgumentError("method 'learned-fast' needs its checker");
+      m.checker = learned_fast;
+    } else if (n == "learned-bf16") {
       if (!learned_bf16)
         return absl::InvalidArgumentError("method 'learned-bf16' needs a bf16-full checker");
       m.checker = learned_bf16;

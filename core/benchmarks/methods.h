@@ -46,7 +46,8 @@ struct BaselineSet {
 absl::StatusOr<std::unique_ptr<BaselineSet>> MakeBaselineSet(const BaselineSetOptions& options);
 
 // Every method name RunTrajectoryBenchmark rows can take, in table order:
-// "learned", "learned-bf16" (the engine's bf16-full precision), "mc-fcl",
+// "learned", "learned-bf16" (the engine's bf16-full precision),
+// "learned-fast" (bf16-full and a smaller scene point budget), "mc-fcl",
 // "mc-fcl-full", "mc-fcl-tuned", "mc-fcl-tuned-full", "mc-sdf-scene",
 // "mc-sdf-object", "mc-fcl-fill", the "-sparse" rows (mc-fcl, mc-fcl-full,
 // mc-sdf-scene, mc-sdf-object on SceneInput::kSparseCloud: 4,096 scene
@@ -54,11 +55,13 @@ absl::StatusOr<std::unique_ptr<BaselineSet>> MakeBaselineSet(const BaselineSetOp
 std::vector<std::string> TrajectoryMethodNames();
 
 // The methods named in `names` (subset of TrajectoryMethodNames(), any
-// order; the table keeps TrajectoryMethodNames() order). `learned` /
-// `learned_bf16` may be null when their rows are not asked for.
+// order; the table keeps TrajectoryMethodNames() order). `learned`,
+// `learned_bf16` and `learned_fast` may be null when their rows are not
+// asked for.
 // InvalidArgument for an unknown name.
 absl::StatusOr<std::vector<TrajectoryMethod>> MakeTrajectoryMethods(
     const std::vector<std::string>& names, const CollisionChecker* learned,
-    const BaselineSet& baselines, const CollisionChecker* learned_bf16 = nullptr);
+    const BaselineSet& baselines, const CollisionChecker* learned_bf16 = nullptr,
+    const CollisionChecker* learned_fast = nullptr);
 
 }  // namespace scn::benchmarks

@@ -195,6 +195,10 @@ absl::StatusOr<std::unique_ptr<LearnedChecker>> LearnedChecker::FromModelFile(
   if (options.threads < 0 || options.threads > 256)
     return absl::InvalidArgumentError(
         absl::StrCat("threads must be in [0, 256] (0 = all), got ", options.threads));
+  if (options.max_scene_points < 0)
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_scene_points must be >= 0 (0: the model's), got ",
+                     options.max_scene_points));
   if (!(options.bf16_refine_margin >= 0 && options.bf16_refine_margin <= 1))
     return absl::InvalidArgumentError("bf16_refine_margin must lie in [0, 1]");
   for (double t : options.bf16_refine_thresholds)
@@ -265,7 +269,10 @@ absl::StatusOr<std::shared_ptr<const SceneEncoding>> LearnedChecker::DoEncodeSce
   counts.assign(v + 1, 0);
   int64_t total = 0;
   for (int64_t i = 0; i < n; ++i) total += fine_voxel(cloud_M + 3 * i) >= 0;
-  const int64_t keep = std::min<int64_t>(total, c.scene_points);
+  const int64_t budget = options_.max_scene_points > 0
+                             ? std::min<int64_t>(options_.max_scene_points, c.scene_points)
+                             : c.scene_points;
+  const int64_t keep = std::min<int64_t>(total, budget);
   // Pass 2: select (Knuth's selection sampling when capping: a seeded uniform
   // subset in input order) and bucket by voxel.
   thread_local std::vector<int32_t> kept_voxel;

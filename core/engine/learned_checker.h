@@ -11,8 +11,9 @@
 // Frames, layouts, validation and thread safety: see collision_checker.h.
 // Specifically for this checker:
 //   - Scene clouds are in the model frame M; points outside the model volume
-//     [lower, upper) are dropped; if more than config.scene_points remain, a
-//     seeded uniform subset of that size is kept (same cloud, same subset).
+//     [lower, upper) are dropped; if more than the point budget remain
+//     (config.scene_points, or max_scene_points when smaller), a seeded
+//     uniform subset of that size is kept (same cloud, same subset).
 //   - Object clouds are in their frame O and centred on their centroid c
 //     (InvalidArgument if a point lies more than 100 m from it);
 //     resampled to exactly config.object_points: used as given when the
@@ -74,6 +75,12 @@ struct LearnedCheckerOptions {
   EnginePrecision precision = EnginePrecision::kFloat32;
   EngineKernels kernels = EngineKernels::kAuto;
   uint64_t sampling_seed = 0;  // scene/object subsampling
+  // Scene point budget: 0 keeps the model's config.scene_points; a smaller
+  // value subsamples the scene to it. The per-voxel max-pool makes the model
+  // robust to it: the compact model, trained on 32,768 points, scores as
+  // well with 4,096 (docs/benchmarks.md, row learned-fast), and the scene
+  // encode, most of the per-pair cost, shrinks with the point MLP's share.
+  int64_t max_scene_points = 0;
   // bf16 only: a query whose bf16 probability lies within this margin of a
   // refine threshold is scored again in float32, so decisions at those
   // thresholds agree with float32 unless the bf16 error exceeds the margin

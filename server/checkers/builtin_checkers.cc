@@ -1,6 +1,8 @@
 // The checkers compiled into scn_server.
 #include <string>
 
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "server/checker_registry.h"
 #include "server/checkers/point_distance_checker.h"
@@ -38,7 +40,9 @@ absl::StatusOr<CreatedChecker> Finish(absl::StatusOr<std::unique_ptr<LearnedChec
   created.metadata["model"] = source;
   created.metadata["model_preset"] = mc.name;
   created.metadata["fingerprint"] = absl::StrFormat("%08x", (*checker)->fingerprint());
-  created.metadata["scene_points"] = absl::StrFormat("%d", mc.scene_points);
+  const int64_t budget = (*checker)->options().max_scene_points;
+  created.metadata["scene_points"] =
+      absl::StrFormat("%d", budget > 0 ? std::min<int64_t>(budget, mc.scene_points) : mc.scene_points);
   created.metadata["object_points"] = absl::StrFormat("%d", mc.object_points);
   created.metadata["default_threshold"] = absl::StrFormat("%g", mc.default_threshold);
   created.metadata["kernels"] = (*checker)->kernel_name();
@@ -55,6 +59,15 @@ absl::StatusOr<LearnedCheckerOptions> LearnedOptions(const CheckerOptions& optio
     auto p = ParseEnginePrecision(it->second);
     if (!p.ok()) return p.status();
     lo.precision = *p;
+  }
+  it = options.params.find("max_scene_points");
+  if (it != options.params.end()) {
+    int64_t v = 0;
+    if (!absl::SimpleAtoi(it->second, &v) || v < 0)
+      return absl::InvalidArgumentError(absl::StrCat(
+          "max_scene_points must be a non-negative integer (0: the model's), got '", it->second,
+          "'"));
+    lo.max_scene_points = v;
   }
   return lo;
 }

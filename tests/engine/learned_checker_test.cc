@@ -591,6 +591,46 @@ TEST(LearnedCheckerTest, LargeCloudsAreSubsampledDeterministically) {
   EXPECT_TRUE(small.ok());
 }
 
+// A scene point budget below the model's keeps that many points (a
+// seeded subset, so twice the same), changes the answers only a little on
+// the shipped model, and a negative budget is refused.
+TEST(LearnedCheckerTest, ScenePointBudgetSubsamplesTheScene) {
+  auto full = LoadCompact();
+  ASSERT_NE(full, nullptr);
+  LearnedCheckerOptions o;
+  o.max_scene_points = 8192;
+  auto budget = LearnedChecker::Load(CompactModelPath(), o);
+  ASSERT_TRUE(budget.ok()) << budget.status();
+  const PairSample pair = Pair(41);
+  auto s_full = full->EncodeScene(pair.scene_cloud_M.data(), pair.scene_cloud_M.rows());
+  auto s1 = (*budget)->EncodeScene(pair.scene_cloud_M.data(), pair.scene_cloud_M.rows());
+  auto s2 = (*budget)->EncodeScene(pair.scene_cloud_M.data(), pair.scene_cloud_M.rows());
+  auto obj = full->EncodeObject(pair.object_cloud_Q.data(), pair.object_cloud_Q.rows());
+  ASSERT_TRUE(s_full.ok() && s1.ok() && s2.ok() && obj.ok());
+  ASSERT_GT((*s_full)->points_kept, 8192);
+  EXPECT_EQ((*s1)->points_kept, 8192);
+  const std::vector<float> poses = RandomPoses(20000, 3, 0.0);
+  const Scored a = Score(*full, **s_full, **obj, poses);
+  const Scored b = Score(**budget, **s1, **obj, poses);
+  const Scored c = Score(**budget, **s2, **obj, poses);
+  EXPECT_EQ(b.p, c.p);
+  const float t = static_cast<float>(full->capabilities().default_threshold);
+  int64_t total = 0, changed = 0;
+  for (size_t i = 0; i < a.p.size(); ++i) {
+    if (a.oov[i]) continue;
+    ++total;
+    changed += (a.p[i] > t) != (b.p[i] > t);
+  }
+  ASSERT_GT(total, 0);
+  std::printf("8,192 of %lld scene points: %lld of %lld decisions changed\n",
+              static_cast<long long>((*s_full)->points_kept), static_cast<long long>(changed),
+              static_cast<long long>(total));
+  EXPECT_LT(double(changed) / total, 0.05);
+  o.max_scene_points = -1;
+  EXPECT_EQ(LearnedChecker::Load(CompactModelPath(), o).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
 TEST(LearnedCheckerTest, EmptyBatchesAndEmptyScenes) {
   auto checker = LoadCompact();
   ASSERT_NE(checker, nullptr);

@@ -909,5 +909,29 @@ TEST(LearnedService, ServedProbabilitiesEqualTheEngine) {
   }
 }
 
+// Engine parameters from --checker-param: a scene point budget is applied
+// and reported, a bad one is refused with a clear error.
+TEST(LearnedService, ScenePointBudgetParameter) {
+  CheckerRegistry registry;
+  RegisterBuiltinCheckers(&registry);
+  if (!registry.Contains("learned-random")) GTEST_SKIP() << "built without the learned engine";
+  CheckerOptions options;
+  options.workers = 1;
+  options.params["max_scene_points"] = "2048";
+  auto engine = registry.Create("learned-random", options);
+  ASSERT_TRUE(engine.ok()) << engine.status();
+  EXPECT_EQ(engine->metadata["scene_points"], "2048");
+  const PointCloud scene = client::SyntheticTableScene(8192);
+  auto se = engine->checker->EncodeScene(scene.data(), scene.rows());
+  ASSERT_TRUE(se.ok()) << se.status();
+  EXPECT_EQ((*se)->points_kept, 2048);
+  for (const char* bad : {"-5", "many"}) {
+    options.params["max_scene_points"] = bad;
+    auto refused = registry.Create("learned-random", options);
+    EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(std::string(refused.status().message()).find("max_scene_points"), std::string::npos);
+  }
+}
+
 }  // namespace
 }  // namespace scn::service

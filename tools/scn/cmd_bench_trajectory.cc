@@ -30,6 +30,8 @@ struct TrajectoryArgs {
   std::string methods = absl::StrJoin(benchmarks::TrajectoryMethodNames(), ",");
   int threads = 0;
   int sparse_scene_points = 4096;
+  // The scene points the published benchmark gave its baselines.
+  int fast_scene_points = 4096;
   bool methods_given = false;  // --methods on the command line
   std::string json, markdown, pr_png;
   bool progress = true;
@@ -52,29 +54,33 @@ int Run(TrajectoryArgs& a) {
   auto wants = [&](const char* name) {
     return std::find(names.begin(), names.end(), name) != names.end();
   };
-  std::unique_ptr<LearnedChecker> learned, learned_bf16;
-  for (bool bf16 : {false, true}) {
-    if (!wants(bf16 ? "learned-bf16" : "learned")) continue;
+  // learned: float32; learned-bf16: bf16-full; learned-fast: bf16-full
+  // with a scene point budget.
+  std::unique_ptr<LearnedChecker> learned[3];
+  const char* const kRows[3] = {"learned", "learned-bf16", "learned-fast"};
+  for (int r = 0; r < 3; ++r) {
+    if (!wants(kRows[r])) continue;
     LearnedCheckerOptions lo;
     lo.threads = a.threads;
-    if (bf16) lo.precision = EnginePrecision::kBf16Full;
+    if (r > 0) lo.precision = EnginePrecision::kBf16Full;
+    if (r == 2) lo.max_scene_points = a.fast_scene_points;
     auto loaded = LearnedChecker::Load(a.model, lo);
-    if (bf16 && !a.methods_given && absl::IsFailedPrecondition(loaded.status())) {
+    if (r > 0 && !a.methods_given && absl::IsFailedPrecondition(loaded.status())) {
       // The default method list on a CPU without AVX512_BF16: drop the row.
-      std::fprintf(stderr, "learned-bf16 skipped: %s\n",
+      std::fprintf(stderr, "%s skipped: %s\n", kRows[r],
                    std::string(loaded.status().message()).c_str());
-      names.erase(std::find(names.begin(), names.end(), "learned-bf16"));
+      names.erase(std::find(names.begin(), names.end(), kRows[r]));
       continue;
     }
     if (!loaded.ok()) return Fail(loaded.status());
-    (bf16 ? learned_bf16 : learned) = *std::move(loaded);
+    learned[r] = *std::move(loaded);
   }
   benchmarks::BaselineSetOptions bo;
   bo.threads = a.threads;
   auto baselines = benchmarks::MakeBaselineSet(bo);
   if (!baselines.ok()) return Fail(baselines.status());
-  auto methods =
-      benchmarks::MakeTrajectoryMethods(names, learned.get(), **baselines, learned_bf16.get());
+  auto methods = benchmarks::MakeTrajectoryMethods(names, learned[0].get(), **baselines,
+                                                   learned[1].get(), learned[2].get());
   if (!methods.ok()) return Fail(methods.status());
 
   std::unique_ptr<PairSource> source;
@@ -133,10 +139,15 @@ void RegisterBenchTrajectoryCommand(CLI::App& app) {
   cmd->add_option("--methods", a->methods,
                   "comma-separated methods (mc-fcl: the published occupancy reconstruction; "
                   "mc-fcl-tuned: our point fields with containment; -sparse: 4,096 scene "
-                  "points; learned-bf16: bf16-full precision; docs/baselines.md)")
+                  "points; learned-bf16: bf16-full precision; learned-fast: bf16-full with "
+                  "--fast-scene-points; docs/baselines.md)")
       ->capture_default_str();
   cmd->add_option("--sparse-scene-points", a->sparse_scene_points,
                   "scene points of the -sparse rows (the published baseline protocol)")
+      ->check(CLI::Range(1, 1 << 24))
+      ->capture_default_str();
+  cmd->add_option("--fast-scene-points", a->fast_scene_points,
+                  "scene point budget of the learned-fast row")
       ->check(CLI::Range(1, 1 << 24))
       ->capture_default_str();
   cmd->add_option("--threads", a->threads, "threads per checker call (0 = every core)")
