@@ -14,6 +14,7 @@ function(scn_add_test name)
                        PROPERTIES TIMEOUT 600)
 endfunction()
 
+add_subdirectory(common)
 add_subdirectory(geometry)
 add_subdirectory(world)
 add_subdirectory(robot)

@@ -60,7 +60,10 @@ void ProgressBar::Draw(bool force) {
     if (!force && now - last_draw_ < std::chrono::milliseconds(100)) return;
   } else {
     if (!force && percent / 5 == last_percent_logged_ / 5) return;
+    // Finish() after a last Advance() that already logged this count.
+    if (force && done == last_done_logged_) return;
     last_percent_logged_ = percent;
+    last_done_logged_ = done;
   }
   last_draw_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();

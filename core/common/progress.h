@@ -35,6 +35,7 @@ class ProgressBar {
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_draw_;
   int last_percent_logged_ = -1;
+  int64_t last_done_logged_ = -1;  // non-TTY: the count of the last line written
   bool finished_ = false;
 };
 

@@ -328,6 +328,43 @@ absl::StatusOr<PairSample> ShardReader::Read(size_t i) const {
   return DecodePair(raw, where);
 }
 
+namespace {
+
+// Pairs in a shard from its header and footer alone (the same checks as
+// ShardReader::Open makes there; the index entries are checked when the
+// shard is opened to be read), so a scan does not read every shard whole.
+absl::StatusOr<size_t> ShardPairCount(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return absl::NotFoundError("cannot open " + path);
+  f.seekg(0, std::ios::end);
+  const uint64_t size = static_cast<uint64_t>(f.tellg());
+  char head[12], footer[kFooterSize];
+  if (size < kHeaderSize + kFooterSize) f.setstate(std::ios::failbit);
+  f.seekg(0);
+  f.read(head, sizeof(head));
+  f.seekg(static_cast<std::streamoff>(size - kFooterSize));
+  f.read(footer, sizeof(footer));
+  if (!f || std::memcmp(head, kShardMagic, 8) != 0)
+    return absl::InvalidArgumentError(path + ": not a dataset shard (bad magic or too short)");
+  uint32_t version;
+  std::memcpy(&version, head + 8, 4);
+  if (version != kShardFormatVersion)
+    return absl::InvalidArgumentError(
+        absl::StrFormat("%s: shard format version %d, this build reads %d", path, version,
+                        kShardFormatVersion));
+  if (std::memcmp(footer + 16, kFooterMagic, 8) != 0)
+    return absl::InvalidArgumentError(path + ": truncated shard (no footer)");
+  uint64_t index_offset, count;
+  std::memcpy(&index_offset, footer, 8);
+  std::memcpy(&count, footer + 8, 8);
+  if (index_offset < kHeaderSize || index_offset > size - kFooterSize ||
+      count != (size - kFooterSize - index_offset) / 8)
+    return absl::InvalidArgumentError(path + ": corrupt shard index");
+  return static_cast<size_t>(count);
+}
+
+}  // namespace
+
 absl::StatusOr<DatasetInfo> ScanDataset(const std::string& dir) {
   DatasetInfo info;
   info.dir = dir;
@@ -347,10 +384,10 @@ absl::StatusOr<DatasetInfo> ScanDataset(const std::string& dir) {
   std::sort(info.shards.begin(), info.shards.end());
   if (info.shards.empty()) return absl::NotFoundError(dir + " holds no .scnd shards");
   for (const auto& s : info.shards) {
-    auto r = ShardReader::Open(s);
-    if (!r.ok()) return r.status();
-    info.shard_sizes.push_back((*r)->num_pairs());
-    info.num_pairs += (*r)->num_pairs();
+    auto count = ShardPairCount(s);
+    if (!count.ok()) return count.status();
+    info.shard_sizes.push_back(*count);
+    info.num_pairs += *count;
   }
   auto manifest = ReadFile((fs::path(dir) / "dataset.json").string());
   if (manifest.ok()) info.manifest_json = *manifest;

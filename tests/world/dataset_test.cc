@@ -120,6 +120,19 @@ TEST(DatasetTest, CorruptShardsGiveClearErrors) {
   auto truncated = ShardReader::Open(write("t.scnd", good.substr(0, good.size() - 5)));
   EXPECT_EQ(truncated.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(truncated.status().message().find("t.scnd"), std::string::npos);
+  // A scan counts pairs from headers and footers: it finds the good shard's
+  // pair and names the truncated one.
+  auto one = ScanDataset((root / "s.scnd").string());
+  ASSERT_TRUE(one.ok()) << one.status();
+  EXPECT_EQ(one->num_pairs, 1);
+  auto scan = ScanDataset(root.string());
+  EXPECT_EQ(scan.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(scan.status().message().find("t.scnd"), std::string::npos) << scan.status();
+  fs::remove(root / "t.scnd");
+  auto good_dir = ScanDataset(root.string());
+  ASSERT_TRUE(good_dir.ok()) << good_dir.status();
+  EXPECT_EQ(good_dir->num_pairs, 1);
+  EXPECT_EQ(good_dir->shard_sizes, std::vector<size_t>{1});
   EXPECT_EQ(ShardReader::Open(write("g.scnd", "garbage")).status().code(),
             absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(ShardReader::Open((root / "missing.scnd").string()).status().code(),
