@@ -306,24 +306,13 @@ absl::Status McFclChecker::DoScorePoses(const SceneEncoding& scene_in,
       if ((p_M - c_M).squaredNorm() <= r2 && object->field.Sample(X_OM * p_M) < 0) return true;
     return false;
   };
-  return ParallelFor(n, options_.threads, kMinPosesPerThread, [&](int64_t b, int64_t e) {
-    try {
-      for (int64_t i = b; i < e; ++i) {
-        const float* row = poses + 12 * i;
-        if (!CentroidInVolume(row, object->centroid_O, volume)) {
-          probabilities[i] = 0.f;
-          out_of_volume[i] = 1;
-          continue;
-        }
-        out_of_volume[i] = 0;
-        const bool hit = scene->bvh && object->bvh && collides(PoseFromRow12(row));
-        probabilities[i] = hit ? 1.f : 0.f;
-      }
-    } catch (const std::exception& ex) {
-      return absl::InternalError(absl::StrCat("mc-fcl: FCL failed: ", ex.what()));
-    }
-    return absl::OkStatus();
-  });
+  return ScorePosesInVolume(poses, n, object->centroid_O, volume, options_.threads,
+                            kMinPosesPerThread, "mc-fcl: FCL failed", probabilities,
+                            out_of_volume, [&](const float* row) {
+                              const bool hit =
+                                  scene->bvh && object->bvh && collides(PoseFromRow12(row));
+                              return hit ? 1.f : 0.f;
+                            });
 }
 
 // ---------------------------------------------------------------- ground truth
@@ -437,23 +426,13 @@ absl::Status GroundTruthChecker::DoScorePoses(const SceneEncoding& scene_in,
     return absl::InvalidArgumentError(
         "ground-truth: the encodings were not made by EncodeSceneMeshes / EncodeObjectMesh");
   const Aabb& volume = options_.volume_M;
-  return ParallelFor(n, options_.threads, kMinPosesPerThread, [&](int64_t b, int64_t e) {
-    try {
-      for (int64_t i = b; i < e; ++i) {
-        const float* row = poses + 12 * i;
-        if (!CentroidInVolume(row, object->centroid_O, volume)) {
-          probabilities[i] = 0.f;
-          out_of_volume[i] = 1;
-          continue;
-        }
-        out_of_volume[i] = 0;
-        probabilities[i] = scene->scene.Collides(*object->mesh, PoseFromRow12(row)) ? 1.f : 0.f;
-      }
-    } catch (const std::exception& ex) {
-      return absl::InternalError(absl::StrCat("ground-truth: FCL failed: ", ex.what()));
-    }
-    return absl::OkStatus();
-  });
+  return ScorePosesInVolume(poses, n, object->centroid_O, volume, options_.threads,
+                            kMinPosesPerThread, "ground-truth: FCL failed", probabilities,
+                            out_of_volume, [&](const float* row) {
+                              return scene->scene.Collides(*object->mesh, PoseFromRow12(row))
+                                         ? 1.f
+                                         : 0.f;
+                            });
 }
 
 }  // namespace scn::baselines

@@ -262,20 +262,12 @@ absl::Status ScoreSdfPoses(Variant variant, const McSdfOptions& options,
     return std::min(static_cast<double>(m) / object_pitch, contained / scene_pitch);
   };
 
-  return ParallelFor(n, options.threads, kMinPosesPerThread, [&](int64_t b, int64_t e) {
-    for (int64_t i = b; i < e; ++i) {
-      const float* row = poses + 12 * i;
-      if (!CentroidInVolume(row, object->centroid_O, volume)) {
-        probabilities[i] = 0.f;
-        out_of_volume[i] = 1;
-        continue;
-      }
-      out_of_volume[i] = 0;
-      probabilities[i] =
-          Score(variant == Variant::kScene ? scene_variant(row) : object_variant(row));
-    }
-    return absl::OkStatus();
-  });
+  return ScorePosesInVolume(
+      poses, n, object->centroid_O, volume, options.threads, kMinPosesPerThread,
+      variant == Variant::kScene ? "mc-sdf-scene" : "mc-sdf-object", probabilities,
+      out_of_volume, [&](const float* row) {
+        return Score(variant == Variant::kScene ? scene_variant(row) : object_variant(row));
+      });
 }
 
 }  // namespace

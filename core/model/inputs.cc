@@ -83,7 +83,7 @@ inline float Lane(V4 v, int l) { return v.f[l]; }
 // Points as padded x, y, z arrays; lanes past n hold a point so far away
 // that its squared distance to anything is +inf.
 struct Soa {
-  Soa(const float* xyz, int64_t n) : size(n), padded((n + kLanes - 1) / kLanes * kLanes) {
+  Soa(const float* xyz, int64_t n) : padded((n + kLanes - 1) / kLanes * kLanes) {
     constexpr float kFar = 1e30f;
     x.assign(padded, kFar);
     y.assign(padded, kFar);
@@ -94,7 +94,7 @@ struct Soa {
       z[i] = xyz[3 * i + 2];
     }
   }
-  int64_t size, padded;
+  int64_t padded;
   std::vector<float> x, y, z;
 };
 

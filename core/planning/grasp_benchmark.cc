@@ -111,6 +111,20 @@ void MeanStd(const std::vector<double>& values, double* mean, double* stddev) {
   *stddev = std::sqrt(*stddev / static_cast<double>(values.size()));
 }
 
+// Adds a scene's grasp and collision counts to a total (the whole run's
+// GraspBenchmarkResult or its category's GraspCategorySummary: same fields).
+template <typename Totals>
+void AddSceneCounts(const GraspSceneSummary& s, Totals* t) {
+  t->objects += s.objects;
+  t->grasps += s.grasps;
+  t->dropped_approach += s.dropped_approach;
+  t->dropped_contact += s.dropped_contact;
+  t->grasp_collisions += s.grasp_collisions;
+  t->pregrasp_collisions += s.pregrasp_collisions;
+  t->grasp_table_collisions += s.grasp_table_collisions;
+  t->pregrasp_table_collisions += s.pregrasp_table_collisions;
+}
+
 // One checker's answers for the poses of one scene.
 struct CheckerScores {
   std::vector<float> probabilities;
@@ -335,27 +349,13 @@ absl::StatusOr<GraspBenchmarkResult> RunGraspBenchmark(
       }
     }
 
-    result.objects += summary.objects;
-    result.grasps += summary.grasps;
-    result.dropped_approach += summary.dropped_approach;
-    result.dropped_contact += summary.dropped_contact;
-    result.grasp_collisions += summary.grasp_collisions;
-    result.pregrasp_collisions += summary.pregrasp_collisions;
-    result.grasp_table_collisions += summary.grasp_table_collisions;
-    result.pregrasp_table_collisions += summary.pregrasp_table_collisions;
+    AddSceneCounts(summary, &result);
     result.seconds_sampling += summary.seconds_sampling;
     result.seconds_labelling += summary.seconds_labelling;
     for (GraspCategorySummary& t : result.categories) {
       if (t.category != summary.category) continue;
       ++t.scenes;
-      t.objects += summary.objects;
-      t.grasps += summary.grasps;
-      t.dropped_approach += summary.dropped_approach;
-      t.dropped_contact += summary.dropped_contact;
-      t.grasp_collisions += summary.grasp_collisions;
-      t.pregrasp_collisions += summary.pregrasp_collisions;
-      t.grasp_table_collisions += summary.grasp_table_collisions;
-      t.pregrasp_table_collisions += summary.pregrasp_table_collisions;
+      AddSceneCounts(summary, &t);
     }
     spdlog::info(
         "grasp benchmark scene {} ({}): {} objects, {} grasps, {} / {} collide at the grasp / "

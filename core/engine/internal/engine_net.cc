@@ -1,10 +1,10 @@
 #include "core/engine/internal/engine_net.h"
 
 #include <algorithm>
-#include <type_traits>
 #include <array>
 #include <cstring>
 #include <string>
+#include <type_traits>
 
 #include "absl/strings/str_cat.h"
 #include "core/common/status.h"
@@ -215,7 +215,6 @@ absl::StatusOr<std::unique_ptr<EngineNet>> EngineNet::Create(const ModelConfig& 
   std::unique_ptr<EngineNet> net(new EngineNet());
   net->config_ = c;
   net->kernels_ = &Kernels();
-  net->bf16_encoders_ = bf16_encoders;
   SCN_ASSIGN_OR_RETURN(net->scene_mlp_,
                        PackMlp(file, "scene.mlp.", 3, c.scene_point_mlp, bf16_encoders));
   const int c0 = c.scene_point_mlp.back(), c1 = c.scene_conv1, c2 = c.scene_conv2;
@@ -313,7 +312,7 @@ void EngineNet::RunPointMlp(const std::vector<PackedLayer>& layers, int m,
   std::vector<float>* bufs[2] = {&s.a, &s.b};
   for (size_t l = 0; l < layers.size(); ++l) {
     const bool last = l + 1 == layers.size();
-    // Layers packed in bf16 (bf16_encoders_, layers after the first) take
+    // Layers packed in bf16 (bf16_encoders, layers after the first) take
     // the previous layer's float output rounded to bf16.
     const bool bf16 = l > 0 && layers[l].w.bf16.size() > 0;
     GemmArgs a = Args(layers[l], m, segs, nseg);
@@ -394,8 +393,8 @@ void EngineNet::EncodeScene(const SortedScene& scene, ThreadPool& pool, float* v
   // 2. conv1 (3x3x3, pad 1) + ReLU + 2x max pool, over occupied input voxels.
   float* pooled1 = Grow(eb.pooled1, static_cast<size_t>(vc) * c1);
   std::fill(pooled1, pooled1 + static_cast<size_t>(vc) * c1, 0.0f);
-  const bool conv1_bf16 = bf16_encoders_ && conv1_.w.bf16.size() > 0;
-  if (conv1_bf16) {
+  // Convolutions packed in bf16 (bf16_encoders) take their input rounded.
+  if (conv1_.w.bf16.size() > 0) {
     uint16_t* g16 = Grow(eb.grid16, static_cast<size_t>(v) * c0);
     k.to_bf16(grid, static_cast<int64_t>(v) * c0, g16);
     RunConv<uint16_t>(pool, k, conv1_, g16, c0, v, conv1_nbr_.data(), scene.start.data(),
@@ -408,7 +407,7 @@ void EngineNet::EncodeScene(const SortedScene& scene, ThreadPool& pool, float* v
   // 3. conv2 + ReLU + 2x max pool on the coarse grid.
   float* pooled2 = Grow(eb.pooled2, static_cast<size_t>(v2) * c2);
   std::fill(pooled2, pooled2 + static_cast<size_t>(v2) * c2, 0.0f);
-  if (bf16_encoders_ && conv2_.w.bf16.size() > 0) {
+  if (conv2_.w.bf16.size() > 0) {
     uint16_t* p16 = Grow(eb.pooled16, static_cast<size_t>(vc) * c1);
     k.to_bf16(pooled1, static_cast<int64_t>(vc) * c1, p16);
     RunConv<uint16_t>(pool, k, conv2_, p16, c1, vc, conv2_nbr_.data(), nullptr, conv2_out_.data(),

@@ -78,8 +78,6 @@ struct ClassifierWeights {
 struct Scratch {
   std::vector<float> a, b, c, gemm;
   std::vector<uint16_t> a16, b16;
-  std::vector<const float*> ptrs;
-  std::vector<int32_t> rows;
   std::vector<float> features;
   std::vector<int32_t> voxel, index;
   std::vector<float> logits;
@@ -147,7 +145,6 @@ class EngineNet {
   ModelConfig config_;
   const KernelTable* kernels_ = nullptr;
   bool has_bf16_ = false;
-  bool bf16_encoders_ = false;
   std::vector<PackedLayer> scene_mlp_;
   PackedLayer conv1_, conv2_, deconv_;  // deconv: K = 8 * conv2 (offset-major)
   std::vector<PackedLayer> sa1_, sa2_, sa3_, fc_;
