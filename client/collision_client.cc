@@ -3,6 +3,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <algorithm>
+#include <climits>
 #include <cstring>
 #include <fstream>
 #include <random>
@@ -115,8 +116,12 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const ClientOptions& 
   // reconnect waits a second).
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS,
               static_cast<int>(std::max<int64_t>(options.initial_backoff.count(), 10)));
+  // Despite its name, gRPC reads this as the time one connection attempt
+  // (TCP connect and HTTP/2 handshake) may take. Set equal to the 50 ms
+  // backoff, it abandoned handshakes after 100 ms on a loaded machine
+  // ("tcp handshaker shutdown"), so it has its own, generous option.
   args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS,
-              static_cast<int>(std::max<int64_t>(options.initial_backoff.count(), 10)));
+              static_cast<int>(std::clamp<int64_t>(options.connect_timeout.count(), 100, INT_MAX)));
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS,
               static_cast<int>(std::max<int64_t>(options.max_backoff.count(), 10)));
   std::shared_ptr<grpc::ChannelCredentials> creds;

@@ -50,6 +50,8 @@ struct ClientOptions {
   std::chrono::milliseconds initial_backoff{50};
   std::chrono::milliseconds max_backoff{2000};
   double backoff_multiplier = 2.0;
+  // How long one connection attempt may take before it is abandoned.
+  std::chrono::milliseconds connect_timeout{20000};
   // Clouds with more points are uploaded in client-streamed chunks of this
   // many points.
   int64_t stream_chunk_points = 65536;

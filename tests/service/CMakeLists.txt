@@ -11,7 +11,9 @@ scn_add_test(scn_service_unit_test
   LIBS scn_service scn_client scn_engine)
 
 scn_add_test(scn_service_test
-  SOURCES service_test.cc
+  SOURCES
+    client_connection_test.cc
+    service_test.cc
   LIBS scn_service scn_client scn_proto scn_robot gRPC::grpc++)
 
 scn_add_test(scn_service_e2e_test

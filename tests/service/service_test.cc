@@ -802,60 +802,6 @@ TEST_F(ServiceTest, ShutdownAnswersAcceptedStreamRequestsThenCloses) {
 namespace scn::service {
 namespace {
 
-int FreePort() {
-  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
-  socklen_t len = sizeof(addr);
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  ::close(fd);
-  return ntohs(addr.sin_port);
-}
-
-TEST(ClientRetries, UnavailableIsRetriedWithBackoffUntilTheServerIsUp) {
-  const int port = FreePort();
-  client::ClientOptions o;
-  o.target = "127.0.0.1:" + std::to_string(port);
-  o.max_attempts = 30;
-  o.initial_backoff = 50ms;
-  o.max_backoff = 200ms;
-  o.deadline = 20s;
-  auto client = CollisionClient::Connect(o);
-  ASSERT_TRUE(client.ok());
-  // Nobody listens yet: the call keeps retrying until the server appears.
-  CheckerRegistry registry;
-  RegisterBuiltinCheckers(&registry);
-  std::unique_ptr<CollisionServer> server;
-  std::thread starter([&] {
-    std::this_thread::sleep_for(400ms);
-    ServerConfig c;
-    c.listen = o.target;
-    c.metrics_listen = "";
-    c.robot = false;
-    c.log_requests = false;
-    auto s = CollisionServer::Start(c, registry);
-    ASSERT_TRUE(s.ok()) << s.status();
-    server = std::move(*s);
-  });
-  const auto t0 = std::chrono::steady_clock::now();
-  auto info = (*client)->GetServerInfo();
-  const auto waited = std::chrono::steady_clock::now() - t0;
-  starter.join();
-  ASSERT_TRUE(info.ok()) << info.status();
-  EXPECT_GE(waited, 300ms);
-  // With few attempts and no server: UNAVAILABLE after the backoffs.
-  client::ClientOptions few = o;
-  few.target = "127.0.0.1:" + std::to_string(FreePort());
-  few.max_attempts = 3;
-  few.initial_backoff = 100ms;
-  auto none = CollisionClient::Connect(few);
-  const auto t1 = std::chrono::steady_clock::now();
-  EXPECT_EQ((*none)->Health().status().code(), absl::StatusCode::kUnavailable);
-  EXPECT_GE(std::chrono::steady_clock::now() - t1, 140ms);  // >= 0.5 * (100 + 200) ms
-}
-
 // When the learned engine is built in, the served answers must be the
 // engine's own, bit for bit (the batcher merges and splits, nothing else).
 TEST(LearnedService, ServedProbabilitiesEqualTheEngine) {
