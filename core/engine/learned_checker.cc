@@ -247,6 +247,11 @@ CheckerCapabilities LearnedChecker::capabilities() const {
 
 const ModelConfig& LearnedChecker::config() const { return net_->config(); }
 int LearnedChecker::threads() const { return pool_->threads(); }
+int64_t LearnedChecker::scene_point_budget() const {
+  const int64_t model = net_->config().scene_points;
+  return options_.max_scene_points > 0 ? std::min<int64_t>(options_.max_scene_points, model)
+                                       : model;
+}
 std::string LearnedChecker::kernel_name() const { return net_->kernels().name; }
 
 absl::StatusOr<std::shared_ptr<const SceneEncoding>> LearnedChecker::DoEncodeScene(
@@ -269,10 +274,7 @@ absl::StatusOr<std::shared_ptr<const SceneEncoding>> LearnedChecker::DoEncodeSce
   counts.assign(v + 1, 0);
   int64_t total = 0;
   for (int64_t i = 0; i < n; ++i) total += fine_voxel(cloud_M + 3 * i) >= 0;
-  const int64_t budget = options_.max_scene_points > 0
-                             ? std::min<int64_t>(options_.max_scene_points, c.scene_points)
-                             : c.scene_points;
-  const int64_t keep = std::min<int64_t>(total, budget);
+  const int64_t keep = std::min<int64_t>(total, scene_point_budget());
   // Pass 2: select (Knuth's selection sampling when capping: a seeded uniform
   // subset in input order) and bucket by voxel.
   thread_local std::vector<int32_t> kept_voxel;

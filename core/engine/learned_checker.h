@@ -112,6 +112,9 @@ class LearnedChecker : public CollisionChecker {
   const ModelConfig& config() const;
   const LearnedCheckerOptions& options() const { return options_; }
   int threads() const;
+  // Scene points kept at most: config().scene_points, or max_scene_points
+  // when that is set and smaller.
+  int64_t scene_point_budget() const;
   // "avx512", "avx2" or "generic".
   std::string kernel_name() const;
   // CRC-32 over the model's metadata and weights.

@@ -273,6 +273,58 @@ absl::Status ShardWriter::Close() {
   return WriteFileAtomic(path_, out);
 }
 
+namespace {
+
+// Where a shard's index lies, from its first 12 bytes (magic, version) and
+// its last kFooterSize bytes (index offset, count, magic) alone.
+struct ShardFrame {
+  uint64_t index_offset = 0;
+  uint64_t count = 0;
+};
+
+absl::StatusOr<ShardFrame> ParseShardFrame(const std::string& path, const char* head,
+                                           const char* footer, uint64_t size) {
+  if (size < kHeaderSize + kFooterSize || std::memcmp(head, kShardMagic, 8) != 0)
+    return absl::InvalidArgumentError(path + ": not a dataset shard (bad magic or too short)");
+  uint32_t version;
+  std::memcpy(&version, head + 8, 4);
+  if (version != kShardFormatVersion)
+    return absl::InvalidArgumentError(
+        absl::StrFormat("%s: shard format version %d, this build reads %d", path, version,
+                        kShardFormatVersion));
+  if (std::memcmp(footer + 16, kFooterMagic, 8) != 0)
+    return absl::InvalidArgumentError(path + ": truncated shard (no footer)");
+  ShardFrame f;
+  std::memcpy(&f.index_offset, footer, 8);
+  std::memcpy(&f.count, footer + 8, 8);
+  if (f.index_offset < kHeaderSize || f.index_offset > size - kFooterSize ||
+      f.count != (size - kFooterSize - f.index_offset) / 8)
+    return absl::InvalidArgumentError(path + ": corrupt shard index");
+  return f;
+}
+
+// Pairs in a shard from its header and footer alone (the index entries are
+// checked when the shard is opened to be read), so a scan does not read
+// every shard whole.
+absl::StatusOr<size_t> ShardPairCount(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return absl::NotFoundError("cannot open " + path);
+  f.seekg(0, std::ios::end);
+  const uint64_t size = static_cast<uint64_t>(f.tellg());
+  char head[12] = {}, footer[kFooterSize] = {};
+  if (size >= kHeaderSize + kFooterSize) {
+    f.seekg(0);
+    f.read(head, sizeof(head));
+    f.seekg(static_cast<std::streamoff>(size - kFooterSize));
+    f.read(footer, sizeof(footer));
+    if (!f) std::fill(head, head + sizeof(head), 0);  // unreadable: refused as having no magic
+  }
+  SCN_ASSIGN_OR_RETURN(const ShardFrame frame, ParseShardFrame(path, head, footer, size));
+  return static_cast<size_t>(frame.count);
+}
+
+}  // namespace
+
 absl::StatusOr<std::unique_ptr<ShardReader>> ShardReader::Open(const std::string& path) {
   auto data_or = ReadFile(path);
   if (!data_or.ok()) return data_or.status();
@@ -280,26 +332,13 @@ absl::StatusOr<std::unique_ptr<ShardReader>> ShardReader::Open(const std::string
   r->path_ = path;
   r->data_ = std::move(*data_or);
   const std::string& d = r->data_;
-  if (d.size() < kHeaderSize + kFooterSize || std::memcmp(d.data(), kShardMagic, 8) != 0)
-    return absl::InvalidArgumentError(path + ": not a dataset shard (bad magic or too short)");
-  uint32_t version;
-  std::memcpy(&version, d.data() + 8, 4);
-  if (version != kShardFormatVersion)
-    return absl::InvalidArgumentError(
-        absl::StrFormat("%s: shard format version %d, this build reads %d", path, version,
-                        kShardFormatVersion));
-  const char* footer = d.data() + d.size() - kFooterSize;
-  if (std::memcmp(footer + 16, kFooterMagic, 8) != 0)
-    return absl::InvalidArgumentError(path + ": truncated shard (no footer)");
-  uint64_t index_offset, count;
-  std::memcpy(&index_offset, footer, 8);
-  std::memcpy(&count, footer + 8, 8);
-  if (index_offset < kHeaderSize || index_offset > d.size() - kFooterSize ||
-      count != (d.size() - kFooterSize - index_offset) / 8)
-    return absl::InvalidArgumentError(path + ": corrupt shard index");
+  // Too short for a footer: the frame check refuses it before reading one.
+  const char* footer = d.size() >= kFooterSize ? d.data() + d.size() - kFooterSize : d.data();
+  SCN_ASSIGN_OR_RETURN(const ShardFrame frame, ParseShardFrame(path, d.data(), footer, d.size()));
+  const uint64_t count = frame.count;
   r->offsets_.resize(count);
-  std::memcpy(r->offsets_.data(), d.data() + index_offset, count * 8);
-  r->offsets_.push_back(index_offset);
+  std::memcpy(r->offsets_.data(), d.data() + frame.index_offset, count * 8);
+  r->offsets_.push_back(frame.index_offset);
   for (size_t i = 0; i < count; ++i) {
     if (r->offsets_[i] < kHeaderSize || r->offsets_[i] + 8 > r->offsets_[i + 1])
       return absl::InvalidArgumentError(
@@ -327,43 +366,6 @@ absl::StatusOr<PairSample> ShardReader::Read(size_t i) const {
     return absl::InvalidArgumentError(where + ": " + ZSTD_getErrorName(n));
   return DecodePair(raw, where);
 }
-
-namespace {
-
-// Pairs in a shard from its header and footer alone (the same checks as
-// ShardReader::Open makes there; the index entries are checked when the
-// shard is opened to be read), so a scan does not read every shard whole.
-absl::StatusOr<size_t> ShardPairCount(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return absl::NotFoundError("cannot open " + path);
-  f.seekg(0, std::ios::end);
-  const uint64_t size = static_cast<uint64_t>(f.tellg());
-  char head[12], footer[kFooterSize];
-  if (size < kHeaderSize + kFooterSize) f.setstate(std::ios::failbit);
-  f.seekg(0);
-  f.read(head, sizeof(head));
-  f.seekg(static_cast<std::streamoff>(size - kFooterSize));
-  f.read(footer, sizeof(footer));
-  if (!f || std::memcmp(head, kShardMagic, 8) != 0)
-    return absl::InvalidArgumentError(path + ": not a dataset shard (bad magic or too short)");
-  uint32_t version;
-  std::memcpy(&version, head + 8, 4);
-  if (version != kShardFormatVersion)
-    return absl::InvalidArgumentError(
-        absl::StrFormat("%s: shard format version %d, this build reads %d", path, version,
-                        kShardFormatVersion));
-  if (std::memcmp(footer + 16, kFooterMagic, 8) != 0)
-    return absl::InvalidArgumentError(path + ": truncated shard (no footer)");
-  uint64_t index_offset, count;
-  std::memcpy(&index_offset, footer, 8);
-  std::memcpy(&count, footer + 8, 8);
-  if (index_offset < kHeaderSize || index_offset > size - kFooterSize ||
-      count != (size - kFooterSize - index_offset) / 8)
-    return absl::InvalidArgumentError(path + ": corrupt shard index");
-  return static_cast<size_t>(count);
-}
-
-}  // namespace
 
 absl::StatusOr<DatasetInfo> ScanDataset(const std::string& dir) {
   DatasetInfo info;

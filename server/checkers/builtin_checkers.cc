@@ -40,9 +40,7 @@ absl::StatusOr<CreatedChecker> Finish(absl::StatusOr<std::unique_ptr<LearnedChec
   created.metadata["model"] = source;
   created.metadata["model_preset"] = mc.name;
   created.metadata["fingerprint"] = absl::StrFormat("%08x", (*checker)->fingerprint());
-  const int64_t budget = (*checker)->options().max_scene_points;
-  created.metadata["scene_points"] =
-      absl::StrFormat("%d", budget > 0 ? std::min<int64_t>(budget, mc.scene_points) : mc.scene_points);
+  created.metadata["scene_points"] = absl::StrFormat("%d", (*checker)->scene_point_budget());
   created.metadata["object_points"] = absl::StrFormat("%d", mc.object_points);
   created.metadata["default_threshold"] = absl::StrFormat("%g", mc.default_threshold);
   created.metadata["kernels"] = (*checker)->kernel_name();

@@ -17,6 +17,7 @@
 #include "client/collision_client.h"
 #include "server/checker_registry.h"
 #include "server/service.h"
+#include "tests/service/loopback.h"
 
 namespace scn::service {
 namespace {
@@ -34,19 +35,6 @@ int FreePort() {
   ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
   ::close(fd);
   return ntohs(addr.sin_port);
-}
-
-int ConnectLoopback(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(port);
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
 }
 
 // A TCP relay that accepts at once but forwards nothing, either way, for
@@ -93,7 +81,7 @@ class DelayingRelay {
     const auto start = std::chrono::steady_clock::now();
     while (!stop_ && std::chrono::steady_clock::now() - start < delay_)
       std::this_thread::sleep_for(5ms);
-    const int server = stop_ ? -1 : ConnectLoopback(upstream_port_);
+    const int server = stop_ ? -1 : testing::ConnectLoopback(upstream_port_);
     pollfd fds[2] = {{client, POLLIN, 0}, {server, POLLIN, 0}};
     char buf[16384];
     while (server >= 0 && !stop_) {

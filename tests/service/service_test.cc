@@ -3,11 +3,8 @@
 // not send such a request), on an in-process channel.
 #include "server/service.h"
 
-#include <arpa/inet.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -22,6 +19,7 @@
 #include "core/geometry/pose.h"
 #include "core/robot/kinematics.h"
 #include "scn/collision/v1/collision_service.grpc.pb.h"
+#include "tests/service/loopback.h"
 #include "tests/service/test_checkers.h"
 
 namespace scn::service {
@@ -49,15 +47,8 @@ std::vector<float> Poses(const std::vector<Vec3>& translations, const Mat3& R = 
 const std::vector<float> kPoses = Poses({Vec3(0, 0, 0.02), Vec3(0, 0, 0.2), Vec3(2, 0, 0.1)});
 
 std::string HttpGet(int port, const std::string& path) {
-  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(port);
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) {
-    ::close(fd);
-    return "";
-  }
+  const int fd = testing::ConnectLoopback(port);
+  if (fd < 0) return "";
   const std::string req = "GET " + path + " HTTP/1.1\r\nHost: x\r\n\r\n";
   (void)!::write(fd, req.data(), req.size());
   std::string out;
