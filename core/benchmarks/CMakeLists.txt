@@ -1,9 +1,13 @@
 # The paper's benchmarks over every checker, side by side: the trajectory
-# benchmark (Table I). Needs the model module for its metrics.
+# benchmark (Table I) and the robot benchmark (Panda configurations through
+# RobotCollisionChecker). Needs the model module for its metrics.
 add_library(scn_benchmarks
   trajectory_benchmark.cc
   methods.cc
+  robot_configs.cc
+  robot_benchmark.cc
+  robot_report.cc
 )
 target_link_libraries(scn_benchmarks
-  PUBLIC scn_baselines scn_engine scn_world scn_geometry scn_common absl::status absl::statusor
-  PRIVATE scn_model scn_warnings nlohmann_json::nlohmann_json absl::str_format absl::strings)
+  PUBLIC scn_baselines scn_engine scn_world scn_robot scn_geometry scn_common absl::status absl::statusor
+  PRIVATE scn_planning scn_model scn_warnings nlohmann_json::nlohmann_json absl::str_format absl::strings)

@@ -61,6 +61,7 @@ class PairGenerator {
   absl::StatusOr<GeneratedPair> Generate(uint64_t index) const;
   uint64_t PairSeed(uint64_t index) const;
   const PairOptions& options() const { return options_; }
+  const std::shared_ptr<const ObjectSource>& source() const { return source_; }
 
  private:
   std::shared_ptr<const ObjectSource> source_;
