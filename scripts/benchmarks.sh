@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Regenerates docs/benchmarks.md: the paper's trajectory benchmark (Table I)
 # and grasp benchmark (Table II) for every checker on this machine, side by
-# side, next to the paper's figures. Takes tens of minutes on 2 cores.
+# side, next to the paper's figures, and the robot benchmark (Panda
+# configurations; link meshes from ../shared/assets/franka_panda when
+# present, else the built-in link model). Takes tens of minutes on 2 cores.
 #
-#   scripts/benchmarks.sh [--pairs N] [--scenes N] [--model FILE]
+#   scripts/benchmarks.sh [--pairs N] [--scenes N] [--robot-scenes N] [--model FILE]
 #
 # Held-out pairs are generated with seed 1000 (never a training seed) unless
 # data/test exists with scene meshes (scn generate ... --store-scene-meshes).
@@ -12,11 +14,14 @@ cd "$(dirname "$0")/.."
 
 PAIRS=256
 SCENES=40
+ROBOT_SCENES=256
+ROBOT_MESHES=../shared/assets/franka_panda
 MODEL=models/compact-v1/model.scnmodel
 while [ $# -gt 0 ]; do
   case "$1" in
     --pairs) PAIRS="$2"; shift 2 ;;
     --scenes) SCENES="$2"; shift 2 ;;
+    --robot-scenes) ROBOT_SCENES="$2"; shift 2 ;;
     --model) MODEL="$2"; shift 2 ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
@@ -37,6 +42,12 @@ fi
   --pr-png docs/images/benchmark_trajectory_pr.png
 "$SCN" bench-grasps --scenes "$SCENES" --seed 7 --grasps-per-object 200 --model "$MODEL" \
   --json "$OUT/grasps.json" --markdown "$OUT/grasps.md"
+ROBOT_ARGS=()
+[ -d "$ROBOT_MESHES" ] && ROBOT_ARGS=(--robot-meshes "$ROBOT_MESHES")
+ROBOT_CMD=(bench-robot --scenes "$ROBOT_SCENES" --ik-configs 64 --random-configs 64 --seed 2000
+  "${ROBOT_ARGS[@]}" --model "$MODEL")
+"$SCN" "${ROBOT_CMD[@]}" --json "$OUT/robot.json" --markdown "$OUT/robot.md" \
+  --png docs/images/benchmark_robot_pr.png
 
 CPU=$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')
 {
@@ -93,6 +104,44 @@ EOF
 The paper (192,000 grasps), at the grasp / 5 cm pre-grasp: SceneCollisionNet
 accuracy 92.4 / 82.7%, precision 21.2 / 73.0%, recall 19.3 / 71.8%, 0.018 ms
 a grasp; MC+FCL 94.4 / 80.4%, 27.8 / 63.6%, 10.8 / 68.8%, 0.27 ms a grasp.
+
+## Robot benchmark
+
+EOF
+  echo "\`scn ${ROBOT_CMD[*]}\`"
+  echo
+  cat <<'EOF'
+Franka Panda configurations whose links reach into held-out table-top scenes
+(the pair generator's scenes, camera and 32,768-point rendered cloud; seed
+2000, never a training seed), scored by every checker through
+`RobotCollisionChecker`, the path the service's robot queries take
+(`core/benchmarks/robot_benchmark.h`). The base stands at X_MB = (-0.6, 0, 0),
+yaw 0 (`--base-pose x,y,z,yaw_deg`): beside the table's -x edge on the
+camera's side, at the table-top height, facing the table centre. Per scene,
+64 configurations by IK to random TCP poses in the scene (approach within 60
+degrees of straight down) plus 0.1 rad joint noise, and 64 uniform in the
+joint limits; each kept only when some link's cloud centroid lies in the
+model volume and redrawn when the self-collision capsules collide. Half of
+each kind hold an object from the scene's object source at an antipodal
+grasp, fingers closed to the grasp width; checkers see its cloud sampled
+over the whole mesh (1,024 points), and each link as 1,024 points over its
+mesh. Ground truth: FCL of the link meshes and the held object against the
+table and the true object meshes (contact, penetration, containment). A
+configuration collides when any link or the held object does; the checkers'
+configuration probability is the largest over links in their volume (links
+outside count as free, as the service answers). Thresholds: learned 0.4 (the
+spec's robot-link threshold of the reference policy), the baselines their
+defaults (0.5). Time per configuration and per link is the `Check` call
+alone (scene and held-object encodings are per scene, in the last column),
+each checker call on every core of a shared 2-core machine. point-distance
+is not in the table: it lives in the server and is not reachable from
+`core/benchmarks` yet.
+
+EOF
+  cat "$OUT/robot.md"
+  cat <<'EOF'
+
+![robot benchmark precision-recall curves](images/benchmark_robot_pr.png)
 EOF
 } > docs/benchmarks.md
 echo "wrote docs/benchmarks.md"
