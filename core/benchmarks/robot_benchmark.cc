@@ -14,6 +14,7 @@
 #include "core/model/metrics.h"
 #include "core/planning/grasp_sampler.h"
 #include "core/planning/gripper.h"
+#include "core/robot/kinematics.h"
 #include "core/world/scene.h"
 
 namespace scn::benchmarks {
@@ -84,6 +85,28 @@ absl::StatusOr<HeldObject> DrawHeldObject(const ObjectSource& objects,
   }
   return absl::NotFoundError(
       absl::StrCat("no graspable held object in ", kHeldObjectDraws, " draws"));
+}
+
+enum Region : uint8_t { kInside = 0, kBelow, kAbove, kBeside };
+
+// Where each slot's cloud centroid lies relative to `volume_M` (kSlots).
+void SlotRegions(const RobotConfig& c, const Pose& X_MB, const std::vector<Vec3>& centroids_L,
+                 const Pose& X_HO, const Vec3& held_centroid_O, const Aabb& volume_M,
+                 uint8_t* regions) {
+  Pose X_BF[panda::kNumFrames];
+  panda::ForwardKinematics(c.q.data(), c.opening, X_BF);
+  for (int l = 0; l < kSlots; ++l) {
+    Vec3 p_M;
+    if (l < kNumLearnedLinks) {
+      p_M = X_MB * (X_BF[panda::LinkFrameIndex(panda::kLearnedLinks[l])] * centroids_L[l]);
+    } else {
+      p_M = X_MB * (X_BF[static_cast<int>(panda::Frame::kHand)] * (X_HO * held_centroid_O));
+    }
+    regions[l] = volume_M.Contains(p_M)          ? kInside
+                 : p_M.z() < volume_M.min.z()    ? kBelow
+                 : p_M.z() >= volume_M.max.z()   ? kAbove
+                                                 : kBeside;
+  }
 }
 
 // One method's scores of one scene, kSlots per configuration.
@@ -229,7 +252,8 @@ absl::StatusOr<RobotBenchmarkResult> RunRobotBenchmark(const RobotBenchmarkOptio
     result.methods.emplace_back();
   }
   const int threads = baselines::ResolveThreads(options.threads);
-  std::vector<uint8_t> link_labels_all, link_present_all;  // kSlots per configuration
+  // kSlots per configuration.
+  std::vector<uint8_t> link_labels_all, link_present_all, link_region_all;
   std::vector<std::vector<float>> config_p(methods.size()), link_p(methods.size());
   std::vector<uint8_t> link_oov_any;
 
@@ -292,9 +316,15 @@ absl::StatusOr<RobotBenchmarkResult> RunRobotBenchmark(const RobotBenchmarkOptio
       for (int64_t i = 0; i < n * kSlots; ++i) oov_any[i] |= scores.link_oov[i];
       link_p[k].insert(link_p[k].end(), scores.link.begin(), scores.link.end());
     }
+    const Vec3 held_centroid_O =
+        held->cloud_O.cast<double>().colwise().mean().transpose();
     for (int64_t i = 0; i < n; ++i) {
       const RobotConfig& c = configs[i];
       const uint8_t* l = labels.data() + i * kSlots;
+      uint8_t regions[kSlots];
+      SlotRegions(c, so.X_MB, sampler->link_centroids_L(), held->X_HO, held_centroid_O,
+                  so.reach_volume_M, regions);
+      link_region_all.insert(link_region_all.end(), regions, regions + kSlots);
       bool colliding = false, seen = false;
       for (int j = 0; j < kSlots; ++j) {
         const bool present = j < kNumLearnedLinks || c.held;
@@ -322,6 +352,11 @@ absl::StatusOr<RobotBenchmarkResult> RunRobotBenchmark(const RobotBenchmarkOptio
     if (link_oov_any[i]) {
       ++result.links_out_of_volume;
       result.colliding_links_out_of_volume += link_labels_all[i];
+      if (link_labels_all[i]) {
+        if (link_region_all[i] == kBelow) ++result.colliding_below_volume;
+        else if (link_region_all[i] == kAbove) ++result.colliding_above_volume;
+        else ++result.colliding_beside_volume;
+      }
       continue;
     }
     scored.push_back(static_cast<int64_t>(i));

@@ -135,6 +135,9 @@ struct RobotBenchmarkResult {
   int64_t subset_colliding[kNumRobotSubsets] = {};
   int64_t links = 0, colliding_links = 0;  // scored: in every method's volume
   int64_t links_out_of_volume = 0, colliding_links_out_of_volume = 0;
+  // Those colliding links by where their centroid lies: below the volume
+  // (z < min), above it (z >= max), or beside it (x or y outside).
+  int64_t colliding_below_volume = 0, colliding_above_volume = 0, colliding_beside_volume = 0;
   // Colliding configurations none of whose colliding links is in volume:
   // every checker must call them free.
   int64_t unseen_colliding_configs = 0;

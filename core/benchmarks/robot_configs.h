@@ -80,6 +80,9 @@ class RobotConfigSampler {
   // True when some learned link's cloud centroid lies in reach_volume_M.
   bool Reaches(const panda::JointVector& q, double opening) const;
   const ConfigSamplerOptions& options() const { return options_; }
+  // The learned links' cloud centroids in their link frames (kLearnedLinks
+  // order).
+  const std::vector<Vec3>& link_centroids_L() const { return centroids_L_; }
 
  private:
   RobotConfigSampler() = default;

@@ -84,10 +84,13 @@ std::string RobotBenchmarkMarkdown(const RobotBenchmarkResult& r) {
       BasePose(r.options.sampler.X_MB), r.link_model);
   md += absl::StrFormat(
       "%d links scored (inside every checker's volume; %s colliding). %d links lie outside the "
-      "volume, %d of them colliding; %d colliding configurations have no colliding link inside "
-      "the volume, so every checker calls them free.\n\n",
+      "volume, %d of them colliding (centroid below the volume %d, above it %d, beside it %d); "
+      "%d colliding configurations (%s of them) have no colliding link inside the volume, so "
+      "every checker calls them free.\n\n",
       r.links, Percent(Fraction(r.colliding_links, r.links)), r.links_out_of_volume,
-      r.colliding_links_out_of_volume, r.unseen_colliding_configs);
+      r.colliding_links_out_of_volume, r.colliding_below_volume, r.colliding_above_volume,
+      r.colliding_beside_volume, r.unseen_colliding_configs,
+      Percent(Fraction(r.unseen_colliding_configs, r.colliding_configs)));
 
   md += "Configuration level (a configuration collides when any link or the held object does):\n\n";
   md += "| method | threshold | accuracy | precision | recall | AP | colliding called free | "
@@ -154,6 +157,9 @@ std::string RobotBenchmarkJson(const RobotBenchmarkResult& r) {
   j["colliding_links"] = r.colliding_links;
   j["links_out_of_volume"] = r.links_out_of_volume;
   j["colliding_links_out_of_volume"] = r.colliding_links_out_of_volume;
+  j["colliding_links_out_of_volume_by_region"] = {{"below", r.colliding_below_volume},
+                                                   {"above", r.colliding_above_volume},
+                                                   {"beside", r.colliding_beside_volume}};
   j["unseen_colliding_configs"] = r.unseen_colliding_configs;
   j["seconds_labelling"] = r.seconds_labelling;
   j["methods"] = nlohmann::json::array();

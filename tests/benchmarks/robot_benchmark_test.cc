@@ -184,6 +184,8 @@ TEST(RobotBenchmarkTest, TinySeededRunIsConsistentAndDeterministic) {
   EXPECT_GT(r->colliding_configs, 0);
   EXPECT_LT(r->colliding_configs, r->configs);
   EXPECT_LE(r->unseen_colliding_configs, r->colliding_configs);
+  EXPECT_EQ(r->colliding_below_volume + r->colliding_above_volume + r->colliding_beside_volume,
+            r->colliding_links_out_of_volume);
   for (const RobotMethodResult& m : r->methods) {
     EXPECT_TRUE(m.threshold_is_default);
     EXPECT_EQ(m.configs.count, r->configs);
