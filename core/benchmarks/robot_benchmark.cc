@@ -396,6 +396,12 @@ absl::StatusOr<RobotBenchmarkResult> RunRobotBenchmark(const RobotBenchmarkOptio
       r.subsets[sub] = ComputeRobotMetrics(p.data(), l.data(), static_cast<int64_t>(p.size()),
                                            r.threshold);
     }
+    for (int step = 1; step < 20 && r.probabilistic; ++step) {
+      r.sweep_thresholds.push_back(0.05 * step);
+      r.sweep.push_back(ComputeRobotMetrics(r.config_probabilities.data(),
+                                            result.config_labels.data(), result.configs,
+                                            r.sweep_thresholds.back()));
+    }
     r.encode_ms_per_scene = acc[k].encode_ms_total / result.scenes;
     r.us_per_config = result.configs ? 1e6 * acc[k].check_s_total / result.configs : 0;
     r.us_per_link = acc[k].links_placed ? 1e6 * acc[k].check_s_total / acc[k].links_placed : 0;

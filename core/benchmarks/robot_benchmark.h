@@ -118,6 +118,10 @@ struct RobotMethodResult {
   RobotMetrics configs;
   RobotMetrics links;
   RobotMetrics subsets[kNumRobotSubsets];  // configuration level
+  // Configuration level at thresholds 0.05, 0.10, ..., 0.95 (probabilistic
+  // checkers only; empty otherwise).
+  std::vector<double> sweep_thresholds;
+  std::vector<RobotMetrics> sweep;
   double encode_ms_per_scene = 0;          // scene + held object, mean over scenes
   double us_per_config = 0;                // Check wall time / configurations
   double us_per_link = 0;                  // Check wall time / (configurations x links)
@@ -158,7 +162,7 @@ absl::StatusOr<RobotBenchmarkResult> RunRobotBenchmark(const RobotBenchmarkOptio
 
 // Markdown: a line of totals, the configuration-level table (threshold,
 // accuracy, precision, recall, AP, colliding called free, times), the
-// link-level table and the per-subset table.
+// link-level table, the per-subset table and the threshold sweep.
 std::string RobotBenchmarkMarkdown(const RobotBenchmarkResult& result);
 // JSON (options summary, totals, per method; no per-query scores).
 std::string RobotBenchmarkJson(const RobotBenchmarkResult& result);

@@ -126,6 +126,27 @@ std::string RobotBenchmarkMarkdown(const RobotBenchmarkResult& r) {
                             Percent(m.subsets[s].false_free_rate));
     md += "\n";
   }
+
+  // Every other sweep point (0.10, 0.20, ..., 0.90) keeps the table narrow.
+  md += "\nConfiguration level against threshold (accuracy / colliding called free):\n\n";
+  md += "| method |";
+  for (int t = 1; t < 10; ++t) md += absl::StrFormat(" %.1f |", 0.1 * t);
+  md += " best accuracy |\n| --- |";
+  for (int t = 1; t < 10; ++t) md += " --- |";
+  md += " --- |\n";
+  for (const RobotMethodResult& m : r.methods) {
+    if (m.sweep.empty()) continue;
+    md += absl::StrCat("| ", m.name, " |");
+    size_t best = 0;
+    for (size_t i = 0; i < m.sweep.size(); ++i) {
+      if (m.sweep[i].accuracy > m.sweep[best].accuracy) best = i;
+      if (i % 2 == 1)
+        md += absl::StrFormat(" %s / %s |", Percent(m.sweep[i].accuracy),
+                              Percent(m.sweep[i].false_free_rate));
+    }
+    md += absl::StrFormat(" %s at %.2f |\n", Percent(m.sweep[best].accuracy),
+                          m.sweep_thresholds[best]);
+  }
   return md;
 }
 
@@ -176,6 +197,12 @@ std::string RobotBenchmarkJson(const RobotBenchmarkResult& r) {
                      {"us_per_link", m.us_per_link}};
     for (int s = 0; s < kNumRobotSubsets; ++s)
       e["subsets"][RobotSubsetName(s)] = MetricsJson(m.subsets[s]);
+    e["threshold_sweep"] = nlohmann::json::array();
+    for (size_t i = 0; i < m.sweep.size(); ++i) {
+      nlohmann::json point = MetricsJson(m.sweep[i]);
+      point["threshold"] = m.sweep_thresholds[i];
+      e["threshold_sweep"].push_back(point);
+    }
     j["methods"].push_back(e);
   }
   return j.dump(2) + "\n";
