@@ -45,9 +45,9 @@ fi
 ROBOT_ARGS=()
 [ -d "$ROBOT_MESHES" ] && ROBOT_ARGS=(--robot-meshes "$ROBOT_MESHES")
 ROBOT_CMD=(bench-robot --scenes "$ROBOT_SCENES" --ik-configs 64 --random-configs 64 --seed 2000
-  "${ROBOT_ARGS[@]}" --model "$MODEL")
-"$SCN" "${ROBOT_CMD[@]}" --json "$OUT/robot.json" --markdown "$OUT/robot.md" \
-  --png docs/images/benchmark_robot_pr.png
+  "${ROBOT_ARGS[@]}" --model "$MODEL" --json "$OUT/robot.json" --markdown "$OUT/robot.md"
+  --png docs/images/benchmark_robot_pr.png)
+"$SCN" "${ROBOT_CMD[@]}"
 
 CPU=$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')
 {
@@ -135,7 +135,11 @@ defaults (0.5). Time per configuration and per link is the `Check` call
 alone (scene and held-object encodings are per scene, in the last column),
 each checker call on every core of a shared 2-core machine. point-distance
 is not in the table: it lives in the server and is not reachable from
-`core/benchmarks` yet.
+`core/benchmarks` yet. Colliding links whose centroid lies outside the model
+volume (x [-0.5, 0.5], y [-0.8, 0.8], z [-0.06, 0.30]) are invisible to
+every checker; the lines above the tables count them. Targets (issue 13):
+configuration-level accuracy >= 97%, colliding configurations called free
+<= 1%, learned >= mc-sdf-scene.
 
 EOF
   cat "$OUT/robot.md"

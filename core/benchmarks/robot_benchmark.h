@@ -142,8 +142,8 @@ struct RobotBenchmarkResult {
   // Those colliding links by where their centroid lies: below the volume
   // (z < min), above it (z >= max), or beside it (x or y outside).
   int64_t colliding_below_volume = 0, colliding_above_volume = 0, colliding_beside_volume = 0;
-  // Colliding configurations none of whose colliding links is in volume:
-  // every checker must call them free.
+  // Colliding configurations none of whose colliding links is in volume: a
+  // checker calls them colliding only through a false alarm on another link.
   int64_t unseen_colliding_configs = 0;
   double seconds_labelling = 0;
   std::vector<uint8_t> config_labels;

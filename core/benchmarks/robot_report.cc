@@ -85,8 +85,8 @@ std::string RobotBenchmarkMarkdown(const RobotBenchmarkResult& r) {
   md += absl::StrFormat(
       "%d links scored (inside every checker's volume; %s colliding). %d links lie outside the "
       "volume, %d of them colliding (centroid below the volume %d, above it %d, beside it %d); "
-      "%d colliding configurations (%s of them) have no colliding link inside the volume, so "
-      "every checker calls them free.\n\n",
+      "%d colliding configurations (%s of them) have no colliding link inside the volume: a "
+      "checker calls them colliding only through a false alarm on another link.\n\n",
       r.links, Percent(Fraction(r.colliding_links, r.links)), r.links_out_of_volume,
       r.colliding_links_out_of_volume, r.colliding_below_volume, r.colliding_above_volume,
       r.colliding_beside_volume, r.unseen_colliding_configs,

@@ -193,8 +193,6 @@ TEST(RobotBenchmarkTest, TinySeededRunIsConsistentAndDeterministic) {
     EXPECT_EQ(m.configs.tp + m.configs.fp + m.configs.tn + m.configs.fn, r->configs);
     EXPECT_EQ(m.links.count, r->links);
     EXPECT_EQ(m.links.positives, r->colliding_links);
-    // No checker can call an unseen collision a collision.
-    EXPECT_GE(m.configs.fn, r->unseen_colliding_configs);
     int64_t subset_total = 0;
     for (const RobotMetrics& s : m.subsets) subset_total += s.count;
     EXPECT_EQ(subset_total, r->configs);
