@@ -4,12 +4,14 @@
 add_library(scn_client
   collision_client.cc
   cloud_io.cc
+  hash_ring.cc
+  replicated_client.cc
   synthetic.cc
 )
 target_link_libraries(scn_client
   PUBLIC scn_geometry scn_common absl::status absl::statusor
   PRIVATE scn_proto scn_engine gRPC::grpc++ nlohmann_json::nlohmann_json absl::strings
-          scn_warnings)
+          spdlog::spdlog scn_warnings)
 
 add_executable(scn_client_cli main.cc)
 set_target_properties(scn_client_cli PROPERTIES OUTPUT_NAME scn_client)

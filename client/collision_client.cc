@@ -348,6 +348,7 @@ absl::StatusOr<ServerInfo> CollisionClient::GetServerInfo() {
   out.auth_required = r.auth_required();
   out.tls = r.tls();
   out.uptime_seconds = r.uptime_seconds();
+  out.replica_name = r.replica_name();
   return out;
 }
 

@@ -123,6 +123,7 @@ struct ServerInfo {
   int64_t cache_hits = 0, cache_misses = 0, cache_evictions = 0;
   bool auth_required = false, tls = false;
   double uptime_seconds = 0;
+  std::string replica_name;  // the server's --replica-name
 };
 
 class QueryStream;

@@ -18,6 +18,9 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # python example client
   python3 python3-grpcio python3-grpc-tools python3-protobuf
+  # scale-out: the nginx balancer (deploy/nginx, loopback test) and the
+  # Kubernetes manifest check (tests/scaleout/k8s_check.py)
+  nginx-light python3-yaml
 )
 
 missing=()

@@ -1,5 +1,7 @@
 #include "server/config.h"
 
+#include <unistd.h>
+
 #include <fstream>
 #include <sstream>
 
@@ -86,6 +88,8 @@ void AddServerFlags(CLI::App* app, ServerConfig* c) {
   Opt(app, "--max-message-bytes", c->max_message_bytes, "largest gRPC message");
   Opt(app, "--cache-bytes", c->cache_bytes, "encoding cache budget in bytes");
 
+  Opt(app, "--replica-name", c->replica_name,
+      "name reported in ServerInfo (which replica answered); empty: the host name");
   Opt(app, "--log-level", c->log_level, "trace, debug, info, warn, error, off");
   app->add_flag("--log-requests,!--no-log-requests", c->log_requests,
                 "one log line per request at info")
@@ -132,6 +136,10 @@ absl::Status FinalizeConfig(ServerConfig* c) {
     return bad("--max-message-bytes must be in [1 KiB, 2 GiB)");
   if (c->cache_bytes < 0) return bad("--cache-bytes must be >= 0");
   if (c->robot_points_per_link < 1) return bad("--robot-points-per-link must be at least 1");
+  if (c->replica_name.empty()) {
+    char host[256] = {};
+    if (::gethostname(host, sizeof(host) - 1) == 0) c->replica_name = host;
+  }
   if (c->drain_grace_ms < 0 || c->shutdown_timeout_ms < 0)
     return bad("--drain-grace-ms and --shutdown-timeout-ms must be >= 0");
   return absl::OkStatus();

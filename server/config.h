@@ -62,6 +62,7 @@ struct ServerConfig {
   int64_t cache_bytes = int64_t{1} << 30;
 
   // Operations.
+  std::string replica_name;  // in ServerInfo; empty: the host name
   std::string log_level = "info";
   bool log_requests = true;
   int64_t drain_grace_ms = 1000;        // NOT_SERVING but still answering, for load balancers

@@ -483,6 +483,7 @@ class Core {
     info->set_grpc_version(grpc::Version());
     info->set_protobuf_version(google::protobuf::internal::VersionString(GOOGLE_PROTOBUF_VERSION));
     info->set_default_checker(config.default_checker);
+    info->set_replica_name(config.replica_name);
     for (const auto& [name, c] : checkers) {
       v1::CheckerInfo* ci = info->add_checkers();
       ci->set_name(name);

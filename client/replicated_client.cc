@@ -1,0 +1,269 @@
+#include "client/replicated_client.h"
+
+#include <netdb.h>
+#include <sys/socket.h>
+#include <arpa/inet.h>
+
+#include <algorithm>
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "client/hash_ring.h"
+#include "spdlog/spdlog.h"
+
+namespace scn::client {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// What is needed to upload an id again.
+struct HeldCloud {
+  bool scene = true;
+  std::vector<float> cloud;  // n x 3
+  std::optional<Pose> X_WM;
+  std::string checker;
+};
+
+struct Backend {
+  std::string target;
+  std::unique_ptr<CollisionClient> client;
+  Clock::time_point down_until{};
+};
+
+}  // namespace
+
+absl::StatusOr<std::vector<std::string>> ResolveReplicas(const std::string& host_port) {
+  const size_t colon = host_port.rfind(':');
+  if (colon == std::string::npos || colon + 1 == host_port.size())
+    return absl::InvalidArgumentError(absl::StrCat("'", host_port, "' has no :port"));
+  std::string host = host_port.substr(0, colon);
+  const std::string port = host_port.substr(colon + 1);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
+    host = host.substr(1, host.size() - 2);
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo* res = nullptr;
+  const int rc = ::getaddrinfo(host.c_str(), port.c_str(), &hints, &res);
+  if (rc != 0)
+    return absl::NotFoundError(absl::StrCat("cannot resolve ", host, ": ", ::gai_strerror(rc)));
+  std::set<std::string> out;
+  for (addrinfo* a = res; a != nullptr; a = a->ai_next) {
+    char buf[INET6_ADDRSTRLEN] = {};
+    if (a->ai_family == AF_INET) {
+      ::inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(a->ai_addr)->sin_addr, buf, sizeof(buf));
+      out.insert(absl::StrCat(buf, ":", port));
+    } else if (a->ai_family == AF_INET6) {
+      ::inet_ntop(AF_INET6, &reinterpret_cast<sockaddr_in6*>(a->ai_addr)->sin6_addr, buf,
+                  sizeof(buf));
+      out.insert(absl::StrCat("[", buf, "]:", port));
+    }
+  }
+  ::freeaddrinfo(res);
+  if (out.empty()) return absl::NotFoundError(absl::StrCat(host, " has no address"));
+  return std::vector<std::string>(out.begin(), out.end());
+}
+
+struct ReplicatedClient::Impl {
+  ReplicatedClientOptions options;
+  std::vector<Backend> backends;
+  std::unique_ptr<HashRing> ring;  // null: one balancer target
+  mutable std::mutex mu;           // guards backends[].down_until and held
+  std::map<std::string, std::shared_ptr<const HeldCloud>> held;
+  std::atomic<int64_t> reuploads{0}, failovers{0};
+
+  const std::string& key() const { return options.client.route_key; }
+
+  int Pick() const {
+    if (!ring) return 0;
+    std::lock_guard<std::mutex> lock(mu);
+    const auto now = Clock::now();
+    const int i = ring->Lookup(key(), [&](int b) { return backends[b].down_until > now; });
+    // Every replica marked down: try the key's own one rather than fail.
+    return i >= 0 ? i : ring->Lookup(key());
+  }
+
+  // op(client) on the key's replica; in ring mode an UNAVAILABLE replica is
+  // left out for replica_down_for and the call moves to the next one.
+  // A replica going away answers UNAVAILABLE, or CANCELLED for a call it
+  // had accepted when its server shut down (this client never cancels a
+  // unary call itself); both are safe to send again, every call being
+  // idempotent.
+  static bool ReplicaGone(const absl::Status& st) {
+    return st.code() == absl::StatusCode::kUnavailable || st.code() == absl::StatusCode::kCancelled;
+  }
+
+  template <typename T, typename Op>
+  absl::StatusOr<T> OnReplica(Op&& op) {
+    // Balancer: the call is sent again and the balancer picks the replica.
+    const int tries = ring ? static_cast<int>(backends.size()) : 3;
+    absl::StatusOr<T> r = absl::UnavailableError("no replica");
+    for (int t = 0; t < tries; ++t) {
+      const int b = Pick();
+      r = op(*backends[b].client);
+      if (!ReplicaGone(r.status())) return r;
+      if (!ring) {
+        spdlog::warn("route key '{}': {} through {}; sending again", key(),
+                     std::string(r.status().message()), backends[b].target);
+        std::this_thread::sleep_for(options.client.initial_backoff);
+        continue;
+      }
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        backends[b].down_until = Clock::now() + options.replica_down_for;
+      }
+      ++failovers;
+      spdlog::warn("route key '{}': replica {} unavailable ({}); moving to the next on the ring",
+                   key(), backends[b].target, std::string(r.status().message()));
+    }
+    return r;
+  }
+
+  // Uploads `ids` again through `c`, each from its held cloud or the
+  // caller's callback; the status of the first that fails.
+  absl::Status Restore(const std::vector<std::string>& ids, CollisionClient& c,
+                       ReplicatedClient& self) {
+    for (const auto& id : ids) {
+      if (id.empty()) continue;
+      std::shared_ptr<const HeldCloud> h;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        auto it = held.find(id);
+        if (it != held.end()) h = it->second;
+      }
+      absl::Status st;
+      if (h) {
+        const int64_t n = static_cast<int64_t>(h->cloud.size() / 3);
+        auto up = h->scene ? c.UploadScene(h->cloud.data(), n, h->X_WM ? &*h->X_WM : nullptr,
+                                           h->checker)
+                           : c.UploadObject(h->cloud.data(), n, h->checker);
+        st = up.status();
+        if (up.ok() && up->id != id)
+          st = absl::InternalError(absl::StrCat("re-upload of ", id, " returned id ", up->id));
+      } else if (options.reupload) {
+        st = options.reupload(id, self);
+      } else {
+        return absl::NotFoundError(absl::StrCat(id, " is not cached and not held for re-upload"));
+      }
+      if (!st.ok()) return st;
+      ++reuploads;
+    }
+    return absl::OkStatus();
+  }
+
+  // query(client) with re-uploads of `ids` on NOT_FOUND, on the replica the
+  // key goes to (re-upload and retry stay on that replica).
+  template <typename Query>
+  absl::StatusOr<QueryResult> WithReuploads(const std::vector<std::string>& ids, Query&& query,
+                                            ReplicatedClient& self) {
+    return OnReplica<QueryResult>([&](CollisionClient& c) -> absl::StatusOr<QueryResult> {
+      absl::StatusOr<QueryResult> r = query(c);
+      for (int k = 0; k < options.max_reuploads && r.status().code() == absl::StatusCode::kNotFound;
+           ++k) {
+        spdlog::warn("route key '{}': {} on {}; uploading again and retrying", key(),
+                     std::string(r.status().message()), c.options().target);
+        const absl::Status st = Restore(ids, c, self);
+        if (!st.ok()) return st.code() == absl::StatusCode::kNotFound ? r.status() : st;
+        r = query(c);
+      }
+      return r;
+    });
+  }
+
+  void Hold(const std::string& id, bool scene, const float* cloud, int64_t n, const Pose* X_WM,
+            const std::string& checker) {
+    if (!options.keep_clouds) return;
+    auto h = std::make_shared<HeldCloud>();
+    h->scene = scene;
+    h->cloud.assign(cloud, cloud + 3 * n);
+    if (X_WM != nullptr) h->X_WM = *X_WM;
+    h->checker = checker;
+    std::lock_guard<std::mutex> lock(mu);
+    held[id] = std::move(h);
+  }
+};
+
+absl::StatusOr<std::unique_ptr<ReplicatedClient>> ReplicatedClient::Create(
+    const ReplicatedClientOptions& options) {
+  auto impl = std::make_unique<Impl>();
+  impl->options = options;
+  std::vector<std::string> targets = options.replicas;
+  if (targets.empty()) targets.push_back(options.client.target);
+  std::set<std::string> seen;
+  for (const auto& t : targets) {
+    if (!seen.insert(t).second)
+      return absl::InvalidArgumentError(absl::StrCat("replica ", t, " is listed twice"));
+    ClientOptions o = options.client;
+    o.target = t;
+    auto c = CollisionClient::Connect(o);
+    if (!c.ok()) return c.status();
+    impl->backends.push_back(Backend{t, std::move(*c), {}});
+  }
+  if (!options.replicas.empty())
+    impl->ring = std::make_unique<HashRing>(options.replicas, options.ring_points_per_replica);
+  return std::unique_ptr<ReplicatedClient>(new ReplicatedClient(std::move(impl)));
+}
+
+ReplicatedClient::ReplicatedClient(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+ReplicatedClient::~ReplicatedClient() = default;
+
+absl::StatusOr<UploadResult> ReplicatedClient::UploadScene(const float* cloud_W, int64_t n,
+                                                           const Pose* X_WM,
+                                                           const std::string& checker) {
+  auto r = impl_->OnReplica<UploadResult>(
+      [&](CollisionClient& c) { return c.UploadScene(cloud_W, n, X_WM, checker); });
+  if (r.ok()) impl_->Hold(r->id, true, cloud_W, n, X_WM, checker);
+  return r;
+}
+
+absl::StatusOr<UploadResult> ReplicatedClient::UploadObject(const float* cloud_O, int64_t n,
+                                                            const std::string& checker) {
+  auto r = impl_->OnReplica<UploadResult>(
+      [&](CollisionClient& c) { return c.UploadObject(cloud_O, n, checker); });
+  if (r.ok()) impl_->Hold(r->id, false, cloud_O, n, nullptr, checker);
+  return r;
+}
+
+absl::StatusOr<QueryResult> ReplicatedClient::QueryPoses(const std::string& scene_id,
+                                                         const std::string& object_id,
+                                                         const float* poses_W, int64_t n,
+                                                         std::optional<float> threshold) {
+  return impl_->WithReuploads(
+      {scene_id, object_id},
+      [&](CollisionClient& c) { return c.QueryPoses(scene_id, object_id, poses_W, n, threshold); },
+      *this);
+}
+
+absl::StatusOr<QueryResult> ReplicatedClient::QueryRobot(const std::string& scene_id,
+                                                         const RobotQuery& query,
+                                                         std::optional<float> threshold) {
+  return impl_->WithReuploads(
+      {scene_id, query.attached_object_id},
+      [&](CollisionClient& c) { return c.QueryRobot(scene_id, query, threshold); }, *this);
+}
+
+absl::StatusOr<int> ReplicatedClient::Release(const std::vector<std::string>& ids) {
+  {
+    std::lock_guard<std::mutex> lock(impl_->mu);
+    for (const auto& id : ids) impl_->held.erase(id);
+  }
+  return impl_->OnReplica<int>([&](CollisionClient& c) { return c.Release(ids); });
+}
+
+absl::StatusOr<ServerInfo> ReplicatedClient::GetServerInfo() {
+  return impl_->OnReplica<ServerInfo>([](CollisionClient& c) { return c.GetServerInfo(); });
+}
+
+ReplicatedClient::Stats ReplicatedClient::stats() const {
+  return Stats{impl_->reuploads.load(), impl_->failovers.load()};
+}
+
+std::string ReplicatedClient::CurrentTarget() const {
+  return impl_->backends[impl_->Pick()].target;
+}
+
+}  // namespace scn::client

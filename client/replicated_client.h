@@ -1,0 +1,102 @@
+// A collision-service client for several replicas that keeps one route
+// key's scenes on one replica and survives that replica going away.
+//
+// Two ways to reach the replicas:
+//  - through an L7 balancer (deploy/nginx): `replicas` empty, one channel to
+//    client.target; the balancer hashes the x-scn-route-key header;
+//  - without one: `replicas` lists every replica (or ResolveReplicas turns a
+//    DNS name with several addresses, e.g. a Kubernetes headless Service,
+//    into that list); the client keeps one channel per replica and picks one
+//    by a consistent-hash ring on the route key (client/hash_ring.h). A
+//    replica that answers UNAVAILABLE (after CollisionClient's own retries)
+//    or CANCELLED (a call it had accepted when it shut down) is skipped for
+//    `replica_down_for`, and the key moves to the next replica on the ring;
+//    through a balancer such a call is sent again (twice at most).
+//
+// Either way a key that moved finds a replica without its scenes: queries
+// answer NOT_FOUND. The client keeps a copy of every cloud it uploaded (or
+// calls `reupload` for ids it does not hold), uploads again to the
+// replica now serving the key, logs one warning and repeats the query; ids
+// are content hashes, so the re-upload returns the same id and the caller
+// sees only the right answer. Frames, layouts and units are those of
+// client/collision_client.h. Thread-safe: calls may come from any threads.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "client/collision_client.h"
+
+namespace scn::client {
+
+class ReplicatedClient;
+
+struct ReplicatedClientOptions {
+  // Per-channel settings; client.route_key is the key every call routes by.
+  // With `replicas` empty, client.target is the balancer.
+  ClientOptions client;
+  // host:port of every replica: client-side ring instead of a balancer.
+  std::vector<std::string> replicas;
+  int ring_points_per_replica = 160;
+  // How long a replica that answered UNAVAILABLE is left out of the ring.
+  std::chrono::milliseconds replica_down_for{5000};
+  // Re-uploads per call before NOT_FOUND reaches the caller.
+  int max_reuploads = 2;
+  // Keep a copy of each uploaded cloud for re-uploads (memory: 12 bytes a
+  // point). False: only `reupload` can restore a lost id.
+  bool keep_clouds = true;
+  // Called for an id the client holds no cloud for; it should upload that
+  // id again through `client` (returning the upload's status).
+  std::function<absl::Status(const std::string& id, ReplicatedClient& client)> reupload;
+};
+
+// "host:port" -> one "address:port" per address the name resolves to
+// (IPv6 in brackets), sorted and deduplicated; NotFound if it resolves to
+// nothing, InvalidArgument without a port.
+absl::StatusOr<std::vector<std::string>> ResolveReplicas(const std::string& host_port);
+
+class ReplicatedClient {
+ public:
+  static absl::StatusOr<std::unique_ptr<ReplicatedClient>> Create(
+      const ReplicatedClientOptions& options);
+  ~ReplicatedClient();
+
+  // As CollisionClient's; the cloud is remembered under the returned id.
+  absl::StatusOr<UploadResult> UploadScene(const float* cloud_W, int64_t n,
+                                           const Pose* X_WM = nullptr,
+                                           const std::string& checker = "");
+  absl::StatusOr<UploadResult> UploadObject(const float* cloud_O, int64_t n,
+                                            const std::string& checker = "");
+  absl::StatusOr<QueryResult> QueryPoses(const std::string& scene_id, const std::string& object_id,
+                                         const float* poses_W, int64_t n,
+                                         std::optional<float> threshold = std::nullopt);
+  absl::StatusOr<QueryResult> QueryRobot(const std::string& scene_id, const RobotQuery& query,
+                                         std::optional<float> threshold = std::nullopt);
+  // Releases on the replica serving the key and forgets the clouds.
+  absl::StatusOr<int> Release(const std::vector<std::string>& ids);
+  // ServerInfo of the replica now serving the key (replica_name says which).
+  absl::StatusOr<ServerInfo> GetServerInfo();
+
+  struct Stats {
+    int64_t reuploads = 0;  // ids uploaded again after NOT_FOUND
+    int64_t failovers = 0;  // ring mode: calls moved off an UNAVAILABLE replica
+  };
+  Stats stats() const;
+  // Ring mode: the target the key goes to now; balancer mode: client.target.
+  std::string CurrentTarget() const;
+
+  struct Impl;
+
+ private:
+  explicit ReplicatedClient(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace scn::client

@@ -1,0 +1,27 @@
+# Scale-out: the client's hash ring, and three real scn_server replicas on
+# loopback behind nginx (deploy/nginx; skipped when nginx is absent) and
+# behind the client's own ring.
+find_program(SCN_NGINX NAMES nginx PATHS /usr/sbin /usr/local/sbin)
+if(NOT SCN_NGINX)
+  set(SCN_NGINX /usr/sbin/nginx)
+endif()
+
+scn_add_test(scn_scaleout_test
+  SOURCES hash_ring_test.cc scaleout_test.cc
+  LIBS scn_client scn_engine absl::status)
+target_compile_definitions(scn_scaleout_test PRIVATE
+  SCN_SERVER_BIN="$<TARGET_FILE:scn_server>"
+  SCN_NGINX_BIN="${SCN_NGINX}"
+  SCN_NGINX_RENDER="${PROJECT_SOURCE_DIR}/deploy/nginx/render_conf.py"
+  SCN_PYTHON="${SCN_PYTHON3}")
+target_include_directories(scn_scaleout_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(scn_scaleout_test scn_server)
+
+# deploy/k8s against the server's flags and the balancer template.
+add_test(NAME scn_k8s_manifests_check
+  COMMAND ${SCN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/k8s_check.py
+    --k8s ${PROJECT_SOURCE_DIR}/deploy/k8s
+    --server-bin $<TARGET_FILE:scn_server>
+    --render ${PROJECT_SOURCE_DIR}/deploy/nginx/render_conf.py
+    --nginx ${SCN_NGINX})
+set_tests_properties(scn_k8s_manifests_check PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
