@@ -80,9 +80,10 @@ spec:
             initialDelaySeconds: 5
             periodSeconds: 10
             failureThreshold: 3
-          # Sized from scripts/bench_balancer.sh (deploy/README.md): the
-          # point-distance replica's resident memory under load, plus the
-          # --cache-bytes budget (512 MiB); two workers.
+          # Sized from scripts/bench_balancer.sh (deploy/README.md): a
+          # point-distance replica under load reached 182 MB resident with
+          # one scene cached; plus the --cache-bytes budget (512 MiB) the
+          # cache may fill. Two workers, one core each.
           resources:
-            requests: {cpu: "2", memory: 640Mi}
-            limits: {memory: 768Mi}
+            requests: {cpu: "2", memory: 768Mi}
+            limits: {memory: 1Gi}
