@@ -42,6 +42,7 @@ struct BenchArgs {
   int min_repeats = 5;
   int64_t max_batch = 1 << 20;
   bool libtorch = false;
+  std::string libtorch_device = "cpu";  // cpu, cuda, cuda:N
 };
 
 int Fail(const absl::Status& status) {
@@ -346,7 +347,7 @@ int RunBench(const BenchArgs& a) {
     SetModelThreads(base.threads() > 0 ? base.threads() : 2);
     auto loaded = LoadModelFromFile(file, source);
     if (!loaded.ok()) return Fail(loaded.status());
-    auto net = CollisionNet::FromLoaded(*loaded, "cpu");
+    auto net = CollisionNet::FromLoaded(*loaded, a.libtorch_device);
     if (!net.ok()) return Fail(net.status());
     PoseArray one(1, 7);
     one << 0, 0, 0.1f, 1, 0, 0, 0;
@@ -383,13 +384,14 @@ int RunBench(const BenchArgs& a) {
                              3)
                              .wall;
     Json lt;
+    lt["device"] = a.libtorch_device;
     lt["encode_scene_object_and_1_query_ms"] = 1e3 * enc_s;
     lt["us_per_query_16k"] = 1e6 * (all_s - enc_s) / nq;
     out["libtorch"] = lt;
     std::printf(
-        "libtorch (same weights, %d threads): scene %d pts + object encode + 1 query "
+        "libtorch on %s (same weights, %d threads): scene %d pts + object encode + 1 query "
         "%.1f ms; batch %lld: %.3f us/query beyond the encodes\n",
-        base.threads(), 32768, 1e3 * enc_s, static_cast<long long>(nq), 1e6 * (all_s - enc_s) / nq);
+        a.libtorch_device.c_str(), base.threads(), 32768, 1e3 * enc_s, static_cast<long long>(nq), 1e6 * (all_s - enc_s) / nq);
   }
 
   if (!a.json.empty()) {
@@ -429,6 +431,9 @@ void RegisterEngineCommands(CLI::App& app) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_flag("--libtorch", a->libtorch, "also time the plain libtorch model");
+  cmd->add_option("--libtorch-device", a->libtorch_device,
+                  "device of that libtorch model: cpu, cuda or cuda:N (scripts/gpu_bench.sh)")
+      ->capture_default_str();
   cmd->add_option("--json", a->json, "write the figures as JSON");
   cmd->callback([a]() {
     EnsurePassiveOpenMpWait();
