@@ -6,9 +6,11 @@
 // on its own and every query still gets its right answer.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <map>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "client/collision_client.h"
@@ -151,7 +153,8 @@ class ScaleOut : public ::testing::Test {
     EXPECT_EQ(per_replica.size(), 3u) << "route keys did not spread over the three replicas";
   }
 
-  // SIGTERM to the replica serving key 0 while every key keeps querying;
+  // SIGTERM to the replica serving key 0 while every key keeps querying
+  // from its own thread;
   // then checks that only its keys moved, each re-uploaded on its own, and
   // that no query failed or answered wrongly.
   void StopOneReplicaAndQueryThrough() {
@@ -160,27 +163,33 @@ class ScaleOut : public ::testing::Test {
     for (auto& r : replicas_)
       if (r->name() == victim) stopped = r.get();
     ASSERT_NE(stopped, nullptr);
-    stopped->process().Signal(SIGTERM);
-    int rounds_while_stopping = 0, wrong = 0, calls = 0;
-    auto round = [&] {
-      for (int k = 0; k < kKeys; ++k) {
+    // One thread per key keeps querying from before the signal until two
+    // rounds after the replica has exited.
+    std::atomic<int> wrong{0}, calls{0}, calls_while_stopping{0};
+    std::atomic<bool> exited{false};
+    std::vector<std::thread> threads;
+    for (int k = 0; k < kKeys; ++k)
+      threads.emplace_back([&, k] {
         const std::vector<float> poses = Poses(k);
-        auto r = keys_[k].client->QueryPoses(keys_[k].scene_id, keys_[k].object_id, poses.data(),
-                                             kPoses);
-        EXPECT_TRUE(r.ok()) << Key(k) << ": " << r.status();
-        wrong += WrongAnswers(r, k);
-        ++calls;
-      }
-    };
-    const auto deadline = Clock::now() + 20s;
-    while (stopped->process().running() && Clock::now() < deadline) {
-      round();
-      ++rounds_while_stopping;
-    }
-    EXPECT_EQ(stopped->process().Wait(1s), 0) << stopped->log();
-    for (int i = 0; i < 2; ++i) round();
-    EXPECT_EQ(wrong, 0) << "over " << calls << " queries";
-    EXPECT_GE(rounds_while_stopping, 1);
+        const auto deadline = Clock::now() + 30s;
+        int after_exit = 0;
+        while (after_exit < 2 && Clock::now() < deadline) {
+          if (exited) ++after_exit;
+          auto r = keys_[k].client->QueryPoses(keys_[k].scene_id, keys_[k].object_id,
+                                               poses.data(), kPoses);
+          EXPECT_TRUE(r.ok()) << Key(k) << ": " << r.status();
+          wrong += WrongAnswers(r, k);
+          ++calls;
+          if (!exited) ++calls_while_stopping;
+        }
+      });
+    std::this_thread::sleep_for(50ms);
+    stopped->process().Signal(SIGTERM);
+    EXPECT_EQ(stopped->process().Wait(20s), 0) << stopped->log();
+    exited = true;
+    for (auto& t : threads) t.join();
+    EXPECT_EQ(wrong.load(), 0) << "over " << calls.load() << " queries";
+    EXPECT_GE(calls_while_stopping.load(), kKeys);
 
     int moved = 0;
     for (int k = 0; k < kKeys; ++k) {
