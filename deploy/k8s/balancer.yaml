@@ -2,7 +2,9 @@
 # same config as the loopback test and the benchmark: the ConfigMap below is
 # deploy/nginx/scn-balancer.conf.in rendered by deploy/nginx/render_conf.py
 # with the arguments in its annotation (tests/scaleout/k8s_check.py renders
-# it again and requires the same text). Never applied to a cluster here.
+# it again and requires the same text; after editing the template run
+# `deploy/nginx/render_conf.py --refresh deploy/k8s/balancer.yaml
+# deploy/nginx/compose.conf`). Never applied to a cluster here.
 #
 # Upstreams are the replicas' stable names scn-N.scn (the headless Service,
 # resolved in this namespace). Open-source nginx resolves them when it
@@ -23,8 +25,9 @@ data:
     # repeats the line holding scn-0.scn:50051 once per replica. The loopback scale-out
     # repeats the line holding scn-1.scn:50051 once per replica. The loopback scale-out
     # repeats the line holding scn-2.scn:50051 once per replica. The loopback scale-out
-    # test, scripts/bench_balancer.sh and the Kubernetes ConfigMap
-    # (deploy/k8s/balancer.yaml) are all rendered from this one file.
+    # test, scripts/bench_balancer.sh, the Kubernetes ConfigMap
+    # (deploy/k8s/balancer.yaml) and the compose config (compose.conf) are all
+    # rendered from this one file.
     #
     # Routing: `hash $http_x_scn_route_key consistent` (ketama, 160 points per
     # replica) keeps every upload and query of one route key on one replica, so

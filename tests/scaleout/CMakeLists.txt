@@ -17,11 +17,13 @@ target_compile_definitions(scn_scaleout_test PRIVATE
 target_include_directories(scn_scaleout_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(scn_scaleout_test scn_server)
 
-# deploy/k8s against the server's flags and the balancer template.
+# deploy/k8s (and the compose scale-out) against the server's flags and the
+# balancer template.
 add_test(NAME scn_k8s_manifests_check
   COMMAND ${SCN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/k8s_check.py
     --k8s ${PROJECT_SOURCE_DIR}/deploy/k8s
     --server-bin $<TARGET_FILE:scn_server>
     --render ${PROJECT_SOURCE_DIR}/deploy/nginx/render_conf.py
-    --nginx ${SCN_NGINX})
+    --nginx ${SCN_NGINX}
+    --compose ${PROJECT_SOURCE_DIR}/deploy/docker-compose.scaleout.yml)
 set_tests_properties(scn_k8s_manifests_check PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)

@@ -8,7 +8,9 @@ ConfigMap is exactly deploy/nginx/scn-balancer.conf.in rendered with the
 arguments it records, its upstreams are the StatefulSet's pods, and its
 listen port is the Deployment's and Service's port; nginx accepts the
 config (with the upstream names swapped for loopback, which resolve here).
-Exit 77 (skipped) without python3-yaml.
+The same for the docker-compose scale-out: deploy/nginx/compose.conf is the
+template rendered with the arguments on its first line, and its upstreams
+are the compose file's replicas. Exit 77 (skipped) without python3-yaml.
 """
 import argparse
 import os
@@ -56,12 +58,37 @@ def port_of(address):
     return int(address.rsplit(":", 1)[1])
 
 
+def check_compose(a):
+    with open(a.compose) as f:
+        compose = yaml.safe_load(f)
+    conf_path = os.path.join(os.path.dirname(a.compose), "nginx", "compose.conf")
+    with open(conf_path) as f:
+        text = f.read()
+    first, _, _ = text.partition("\n")
+    check(first.startswith("# render_conf.py "), "compose.conf does not record its arguments")
+    args = shlex.split(first[len("# render_conf.py "):])
+    rendered = subprocess.run([sys.executable, a.render] + args, capture_output=True, text=True,
+                              check=True).stdout
+    check(first + "\n" + rendered == text, "compose.conf differs from the rendered template (render_conf.py --refresh)")
+    services = compose["services"]
+    replicas = sorted(n for n, s in services.items()
+                      if str(s.get("entrypoint", [""])[0]).endswith("scn_server"))
+    grpc = {n: port_of(services[n]["environment"]["SCN_LISTEN"]) for n in replicas}
+    servers = re.findall(r"^\s*server\s+(\S+)\s+max_fails=\d+", text, re.M)
+    check(servers == [f"{n}:{grpc[n]}" for n in replicas],
+          f"compose.conf upstreams {servers} are not the compose replicas {replicas}")
+    bal = services.get("balancer", {})
+    check(any(v.startswith("./nginx/compose.conf:") for v in bal.get("volumes", [])),
+          "the compose balancer does not mount nginx/compose.conf")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--k8s", required=True)
     ap.add_argument("--server-bin", required=True)
     ap.add_argument("--render", required=True)
     ap.add_argument("--nginx", default="/usr/sbin/nginx")
+    ap.add_argument("--compose", help="deploy/docker-compose.scaleout.yml")
     a = ap.parse_args()
 
     server_docs = load(os.path.join(a.k8s, "server.yaml"))
@@ -113,7 +140,7 @@ def main():
     args = shlex.split(cm["metadata"]["annotations"]["scn.render-args"])
     rendered = subprocess.run([sys.executable, a.render] + args, capture_output=True, text=True,
                               check=True).stdout
-    check(rendered == conf, "ConfigMap nginx.conf differs from the rendered template")
+    check(rendered == conf, "ConfigMap nginx.conf differs from the rendered template (render_conf.py --refresh)")
     check("hash $http_x_scn_route_key consistent;" in conf, "no consistent hash on the route key")
     check("grpc_pass grpc://" in conf, "no grpc_pass")
     servers = re.findall(r"^\s*server\s+(\S+)\s+max_fails=\d+", conf, re.M)
@@ -150,6 +177,9 @@ def main():
             check(t.returncode == 0, f"nginx -t rejects the config: {t.stderr}")
     else:
         print(f"note: {a.nginx} not found; nginx -t not run")
+
+    if a.compose:
+        check_compose(a)
 
     for f in failures:
         print("FAIL:", f)
