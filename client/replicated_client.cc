@@ -1,8 +1,8 @@
 #include "client/replicated_client.h"
 
+#include <arpa/inet.h>
 #include <netdb.h>
 #include <sys/socket.h>
-#include <arpa/inet.h>
 
 #include <algorithm>
 #include <atomic>
@@ -138,9 +138,9 @@ struct ReplicatedClient::Impl {
       absl::Status st;
       if (h) {
         const int64_t n = static_cast<int64_t>(h->cloud.size() / 3);
-        auto up = h->scene ? c.UploadScene(h->cloud.data(), n, h->X_WM ? &*h->X_WM : nullptr,
-                                           h->checker)
-                           : c.UploadObject(h->cloud.data(), n, h->checker);
+        auto up = h->scene
+                      ? c.UploadScene(h->cloud.data(), n, h->X_WM ? &*h->X_WM : nullptr, h->checker)
+                      : c.UploadObject(h->cloud.data(), n, h->checker);
         st = up.status();
         if (up.ok() && up->id != id)
           st = absl::InternalError(absl::StrCat("re-upload of ", id, " returned id ", up->id));

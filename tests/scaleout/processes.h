@@ -124,11 +124,20 @@ class Replica {
   Replica(const std::string& name, std::vector<std::string> extra = {})
       : name_(name), dir_(MakeTempDir("scn_replica_" + name)) {
     const std::string port_file = dir_ + "/ports";
-    std::vector<std::string> args = {SCN_SERVER_BIN, "--listen",  "127.0.0.1:0",
-                                     "--metrics-listen", "127.0.0.1:0", "--port-file",
-                                     port_file,      "--replica-name", name,
-                                     "--workers",    "1",           "--checkers",
-                                     "point-distance", "--no-robot"};
+    std::vector<std::string> args = {SCN_SERVER_BIN,
+                                     "--listen",
+                                     "127.0.0.1:0",
+                                     "--metrics-listen",
+                                     "127.0.0.1:0",
+                                     "--port-file",
+                                     port_file,
+                                     "--replica-name",
+                                     name,
+                                     "--workers",
+                                     "1",
+                                     "--checkers",
+                                     "point-distance",
+                                     "--no-robot"};
     args.insert(args.end(), extra.begin(), extra.end());
     process_ = std::make_unique<ChildProcess>(args, dir_ + "/server.log");
     const auto deadline = Clock::now() + 30s;
@@ -162,8 +171,9 @@ class Balancer {
 
   explicit Balancer(const std::vector<std::string>& upstreams) : dir_(MakeTempDir("scn_nginx")) {
     port_ = FreeLoopbackPort();
-    std::string cmd = std::string(SCN_PYTHON) + " " + SCN_NGINX_RENDER + " --listen 127.0.0.1:" +
-                      std::to_string(port_) + " --run-dir " + dir_ + " -o " + dir_ + "/nginx.conf";
+    std::string cmd = std::string(SCN_PYTHON) + " " + SCN_NGINX_RENDER +
+                      " --listen 127.0.0.1:" + std::to_string(port_) + " --run-dir " + dir_ +
+                      " -o " + dir_ + "/nginx.conf";
     for (const auto& u : upstreams) cmd += " --server " + u;
     if (std::system(cmd.c_str()) != 0) {
       port_ = 0;

@@ -24,7 +24,7 @@ namespace {
 
 using namespace scaleout_testing;
 
-constexpr int kKeys = 24;     // P(some replica gets no key) ~ 3 (2/3)^24 < 1e-3
+constexpr int kKeys = 24;  // P(some replica gets no key) ~ 3 (2/3)^24 < 1e-3
 constexpr int kPoses = 64;
 
 std::string Key(int k) { return "planner-" + std::to_string(k); }
@@ -135,9 +135,8 @@ class ScaleOut : public ::testing::Test {
       s.object_id = obj->id;
       const std::vector<float> poses = Poses(k);
       for (int q = 0; q < 3; ++q)
-        EXPECT_EQ(WrongAnswers(s.client->QueryPoses(s.scene_id, s.object_id, poses.data(), kPoses),
-                               k),
-                  0)
+        EXPECT_EQ(
+            WrongAnswers(s.client->QueryPoses(s.scene_id, s.object_id, poses.data(), kPoses), k), 0)
             << Key(k);
       const auto after = Lookups();
       for (const auto& [name, n] : after)
@@ -175,8 +174,8 @@ class ScaleOut : public ::testing::Test {
         int after_exit = 0;
         while (after_exit < 2 && Clock::now() < deadline) {
           if (exited) ++after_exit;
-          auto r = keys_[k].client->QueryPoses(keys_[k].scene_id, keys_[k].object_id,
-                                               poses.data(), kPoses);
+          auto r = keys_[k].client->QueryPoses(keys_[k].scene_id, keys_[k].object_id, poses.data(),
+                                               kPoses);
           EXPECT_TRUE(r.ok()) << Key(k) << ": " << r.status();
           wrong += WrongAnswers(r, k);
           ++calls;
