@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdio>
 #include <map>
 #include <set>
 #include <string>
@@ -70,6 +71,21 @@ int WrongAnswers(const absl::StatusOr<QueryResult>& r, int k) {
   int wrong = 0;
   for (int i = 0; i < kPoses; ++i) wrong += (r->collision[i] != 0) != Colliding(k, i);
   return wrong;
+}
+
+// Odd keys hold no clouds in the client: the caller's callback uploads them
+// again (regenerating them), the other way a moved key is restored.
+void ReuploadOddKeysByCallback(int k, ReplicatedClientOptions* o) {
+  if (k % 2 == 0) return;
+  o->keep_clouds = false;
+  o->reupload = [k](const std::string& id, ReplicatedClient& client) -> absl::Status {
+    if (id.rfind("scene-", 0) == 0) {
+      const std::vector<float> scene = PlaneScene(k);
+      return client.UploadScene(scene.data(), scene.size() / 3).status();
+    }
+    const std::vector<float> object = CubeObject();
+    return client.UploadObject(object.data(), object.size() / 3).status();
+  };
 }
 
 struct KeyState {
@@ -205,6 +221,10 @@ class ScaleOut : public ::testing::Test {
       }
     }
     EXPECT_GE(moved, 1);
+    int moved_by_callback = 0;
+    for (int k = 1; k < kKeys; k += 2) moved_by_callback += keys_[k].replica == victim;
+    std::printf("%d of %d keys moved off %s, %d of them restored by the caller's callback\n",
+                moved, kKeys, victim.c_str(), moved_by_callback);
   }
 
   std::vector<std::unique_ptr<Replica>> replicas_;
@@ -223,6 +243,7 @@ TEST_F(ScaleOut, NginxRoutesByKeyAndClientsSurviveAReplicaStopping) {
     o.client.target = nginx.target();
     o.client.route_key = Key(k);
     o.client.deadline = std::chrono::milliseconds(10000);
+    ReuploadOddKeysByCallback(k, &o);
     return o;
   });
   StopOneReplicaAndQueryThrough();
@@ -240,6 +261,7 @@ TEST_F(ScaleOut, ClientRingRoutesByKeyAndFailsOverWithoutABalancer) {
     o.client.max_attempts = 2;
     o.client.initial_backoff = std::chrono::milliseconds(20);
     o.replica_down_for = std::chrono::milliseconds(30000);
+    ReuploadOddKeysByCallback(k, &o);
     return o;
   });
   // The ring's choice is the replica that answered.
