@@ -14,6 +14,7 @@ PACKAGES=(
   # service
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
   libabsl-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libcli11-dev
+  prometheus-cpp-dev libxxhash-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # python example client

@@ -78,6 +78,20 @@ void AddServerFlags(CLI::App* app, ServerConfig* c) {
   Opt(app, "--max-queued-uploads", c->max_queued_uploads, "upload queue capacity");
   Opt(app, "--max-inflight-per-stream", c->max_inflight_per_stream,
       "requests a stream may have in progress before the server stops reading it");
+  Opt(app, "--max-upload-buffer-bytes", c->max_upload_buffer_bytes,
+      "bytes of streamed uploads buffered across all open upload streams");
+  Opt(app, "--max-concurrent-streams", c->max_concurrent_streams,
+      "HTTP/2 streams one client connection may have open at once");
+  Opt(app, "--keepalive-time-ms", c->keepalive_time_ms,
+      "ping a client connection idle this long (ms)");
+  Opt(app, "--keepalive-timeout-ms", c->keepalive_timeout_ms,
+      "drop a connection whose ping goes unanswered this long (ms)");
+  Opt(app, "--min-client-ping-ms", c->min_client_ping_ms,
+      "clients pinging more often than this are disconnected (ms)");
+  Opt(app, "--metrics-max-connections", c->metrics_max_connections,
+      "connections the metrics endpoint holds at once (the oldest is dropped beyond)");
+  Opt(app, "--metrics-request-timeout-ms", c->metrics_request_timeout_ms,
+      "time a metrics client has to send its whole request (ms)");
 
   Opt(app, "--max-cloud-points", c->max_cloud_points, "largest scene or object cloud");
   Opt(app, "--max-poses-per-request", c->max_poses_per_request, "largest pose batch");
@@ -125,6 +139,12 @@ absl::Status FinalizeConfig(ServerConfig* c) {
   if (c->max_queued_poses < 1) return bad("--max-queued-poses must be at least 1");
   if (c->max_queued_uploads < 1) return bad("--max-queued-uploads must be at least 1");
   if (c->max_inflight_per_stream < 1) return bad("--max-inflight-per-stream must be at least 1");
+  if (c->max_upload_buffer_bytes < 1) return bad("--max-upload-buffer-bytes must be at least 1");
+  if (c->max_concurrent_streams < 1) return bad("--max-concurrent-streams must be at least 1");
+  if (c->keepalive_time_ms < 1 || c->keepalive_timeout_ms < 1 || c->min_client_ping_ms < 0)
+    return bad("--keepalive-time-ms and --keepalive-timeout-ms must be > 0, --min-client-ping-ms >= 0");
+  if (c->metrics_max_connections < 1 || c->metrics_request_timeout_ms < 1)
+    return bad("--metrics-max-connections and --metrics-request-timeout-ms must be at least 1");
   if (c->max_cloud_points < 1) return bad("--max-cloud-points must be at least 1");
   if (c->max_poses_per_request < 1) return bad("--max-poses-per-request must be at least 1");
   if (c->max_configs_per_request < 1) return bad("--max-configs-per-request must be at least 1");

@@ -51,12 +51,29 @@ struct ServerConfig {
   int64_t max_queued_poses = int64_t{1} << 23;
   int max_queued_uploads = 64;
   int max_inflight_per_stream = 32;
+  // Bytes of streamed upload chunks buffered across all open upload streams
+  // (RESOURCE_EXHAUSTED beyond): bounds what open streams can hold.
+  int64_t max_upload_buffer_bytes = int64_t{256} << 20;
 
   // Limits.
   int64_t max_cloud_points = 2'000'000;
   int64_t max_poses_per_request = 1'000'000;
   int64_t max_configs_per_request = 100'000;
   int64_t max_message_bytes = 64 << 20;
+
+  // HTTP/2, per client connection: streams open at once, and the keepalive
+  // policy (the server pings idle connections every keepalive_time_ms and
+  // drops them when no answer comes within keepalive_timeout_ms; a client
+  // pinging more often than every min_client_ping_ms is sent GOAWAY).
+  int max_concurrent_streams = 100;
+  int64_t keepalive_time_ms = 60'000;
+  int64_t keepalive_timeout_ms = 20'000;
+  int64_t min_client_ping_ms = 10'000;
+
+  // The /metrics and /healthz endpoint: connections held at once, and how
+  // long a client has to send its whole request (and to read the response).
+  int metrics_max_connections = 256;
+  int metrics_request_timeout_ms = 2000;
 
   // Cache.
   int64_t cache_bytes = int64_t{1} << 30;

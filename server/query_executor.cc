@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
+#include <string>
 
 #include "core/engine/robot_checker.h"
 
@@ -35,6 +37,19 @@ struct Buffers {
 Buffers& ThreadBuffers() {
   thread_local Buffers buffers;
   return buffers;
+}
+
+// One engine call, exceptions turned into a status so that the caller can
+// still isolate the jobs that were merged into it.
+template <typename F>
+absl::Status EngineCall(F&& f) {
+  try {
+    return f();
+  } catch (const std::exception& e) {
+    return absl::InternalError(std::string("query failed: ") + e.what());
+  } catch (...) {
+    return absl::InternalError("query failed with an unknown exception");
+  }
 }
 
 }  // namespace
@@ -102,10 +117,13 @@ void QueryExecutor::RunPoses(std::vector<QueryJob>* jobs) const {
   const Clock::time_point t0 = Clock::now();
   absl::Status st = absl::OkStatus();
   if (rows > 0)
-    st = checker.ScorePoses(*scene.scene, *object.object, poses, rows, buf.probabilities.data(),
-                            buf.out_of_volume.data());
+    st = EngineCall([&] {
+      return checker.ScorePoses(*scene.scene, *object.object, poses, rows,
+                                buf.probabilities.data(), buf.out_of_volume.data());
+    });
   const Clock::time_point t1 = Clock::now();
   if (observer_) observer_(rows, live, Seconds(t0, t1));
+  if (!st.ok() && live > 1) return RunAlone(jobs, offset);
 
   for (size_t j = 0; j < jobs->size(); ++j) {
     QueryJob& job = (*jobs)[j];
@@ -178,9 +196,15 @@ void QueryExecutor::RunRobot(std::vector<QueryJob>* jobs) const {
   const Clock::time_point t0 = Clock::now();
   absl::Status st = absl::OkStatus();
   if (configs > 0)
-    st = robot.checker().ScoreLinks(*scene.scene, links.data(), L, buf.poses.data(), configs,
-                                    buf.probabilities.data(), buf.out_of_volume.data());
+    st = EngineCall([&] {
+      return robot.checker().ScoreLinks(*scene.scene, links.data(), L, buf.poses.data(), configs,
+                                        buf.probabilities.data(), buf.out_of_volume.data());
+    });
   const Clock::time_point t_links = Clock::now();
+  if (!st.ok() && live > 1) {
+    if (observer_) observer_(rows, live, Seconds(t0, t_links));
+    return RunAlone(jobs, offset);
+  }
 
   for (size_t j = 0; j < jobs->size(); ++j) {
     QueryJob& job = (*jobs)[j];
@@ -207,6 +231,18 @@ void QueryExecutor::RunRobot(std::vector<QueryJob>* jobs) const {
     job.Complete(absl::OkStatus(), std::move(out));
   }
   if (observer_) observer_(rows, live, Seconds(t0, t_links));
+}
+
+void QueryExecutor::RunAlone(std::vector<QueryJob>* jobs, const std::vector<int64_t>& offset) const {
+  for (size_t j = 0; j < jobs->size(); ++j) {
+    if (offset[j] < 0) continue;
+    std::vector<QueryJob> one;
+    one.push_back(std::move((*jobs)[j]));
+    (*jobs)[j].done = nullptr;  // answered by the run below
+    Run(&one);
+    // A job the run left unanswered (it threw) fails alone.
+    if (one.front().done) one.front().Complete(absl::InternalError("the query failed"), {});
+  }
 }
 
 }  // namespace scn::service

@@ -8,6 +8,8 @@
 // checker's RobotCollisionChecker (with X_MB = X_MW * X_WB), the group is
 // one ScoreLinks call, and each job is summarised (per-configuration
 // probability, self-collision) by the same adapter.
+// When a merged engine call fails (a status or an exception), its jobs run
+// again one by one: a request never fails for another's input.
 #pragma once
 
 #include <cstdint>
@@ -31,6 +33,9 @@ class QueryExecutor {
  private:
   void RunPoses(std::vector<QueryJob>* jobs) const;
   void RunRobot(std::vector<QueryJob>* jobs) const;
+  // After a merged engine call failed: each job that reached it (offset
+  // >= 0) runs again on its own, so one request's failure stays its own.
+  void RunAlone(std::vector<QueryJob>* jobs, const std::vector<int64_t>& offset) const;
   BatchObserver observer_;
 };
 

@@ -8,11 +8,13 @@ scn_add_test(scn_service_unit_test
     encoding_cache_test.cc
     metrics_test.cc
     point_distance_checker_test.cc
-  LIBS scn_service scn_client scn_engine)
+    proto_codec_test.cc
+  LIBS scn_service scn_client scn_engine scn_proto xxhash)
 
 scn_add_test(scn_service_test
   SOURCES
     client_connection_test.cc
+    service_hardening_test.cc
     service_test.cc
   LIBS scn_service scn_client scn_proto scn_robot gRPC::grpc++)
 

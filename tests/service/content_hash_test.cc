@@ -1,6 +1,7 @@
 #include "server/content_hash.h"
 
 #include <gtest/gtest.h>
+#include <xxhash.h>
 
 #include <string>
 #include <vector>
@@ -53,6 +54,19 @@ TEST(ContentHash, SensitiveToEveryByteAndToLength) {
   longer.push_back(0);
   EXPECT_FALSE(HashOf(longer) == base);
   EXPECT_FALSE(HashOf({}) == HashOf({0}));
+}
+
+TEST(ContentHash, IsXxh3Of128Bits) {
+  // XXH3-128 of nothing, from the xxHash reference (seed 0).
+  Hasher128 empty;
+  EXPECT_EQ(empty.Finish().Hex(), "99aa06d3014798d86001c324468d497f");
+  for (size_t n : {1u, 16u, 17u, 240u, 241u, 5000u}) {
+    const auto b = Bytes(n, 4);
+    const XXH128_hash_t ref = XXH3_128bits(b.data(), b.size());
+    const Hash128 h = HashOf(b);
+    EXPECT_EQ(h.hi, ref.high64) << n;
+    EXPECT_EQ(h.lo, ref.low64) << n;
+  }
 }
 
 TEST(ContentHash, Deterministic) {

@@ -5,7 +5,11 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <unistd.h>
+
+#include <chrono>
+#include <string>
 
 namespace scn::service::testing {
 
@@ -21,6 +25,26 @@ inline int ConnectLoopback(int port) {
     return -1;
   }
   return fd;
+}
+
+// GET `path` over HTTP/1.1; everything the server sent, "" when nothing
+// accepts the connection; reads give up after `timeout` of silence.
+inline std::string HttpGet(int port, const std::string& path,
+                           std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
+  const int fd = ConnectLoopback(port);
+  if (fd < 0) return "";
+  timeval tv{};
+  tv.tv_sec = timeout.count() / 1000;
+  tv.tv_usec = (timeout.count() % 1000) * 1000;
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+  const std::string req = "GET " + path + " HTTP/1.1\r\nHost: x\r\n\r\n";
+  (void)!::write(fd, req.data(), req.size());
+  std::string out;
+  char buf[4096];
+  ssize_t n;
+  while ((n = ::read(fd, buf, sizeof(buf))) > 0) out.append(buf, n);
+  ::close(fd);
+  return out;
 }
 
 }  // namespace scn::service::testing

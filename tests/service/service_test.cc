@@ -46,18 +46,7 @@ std::vector<float> Poses(const std::vector<Vec3>& translations, const Mat3& R = 
 // The three canonical poses: colliding, free, out of volume.
 const std::vector<float> kPoses = Poses({Vec3(0, 0, 0.02), Vec3(0, 0, 0.2), Vec3(2, 0, 0.1)});
 
-std::string HttpGet(int port, const std::string& path) {
-  const int fd = testing::ConnectLoopback(port);
-  if (fd < 0) return "";
-  const std::string req = "GET " + path + " HTTP/1.1\r\nHost: x\r\n\r\n";
-  (void)!::write(fd, req.data(), req.size());
-  std::string out;
-  char buf[4096];
-  ssize_t n;
-  while ((n = ::read(fd, buf, sizeof(buf))) > 0) out.append(buf, n);
-  ::close(fd);
-  return out;
-}
+using testing::HttpGet;
 
 class ServiceTest : public ::testing::Test {
  protected:
@@ -568,6 +557,7 @@ TEST_F(ServiceTest, EvictionKeepsTheBudgetAndNeverBreaksAQueryInFlight) {
   // Sphere scenes of 3 points cost ~1.1 kB with their entry: room for two.
   Start([](ServerConfig* c) {
     c->cache_bytes = 3000;
+    c->checkers = {"sphere"};  // a point-distance scene alone needs ~3 MB: refused at start
     c->checker_params = {"delay_ms=150"};
   });
   const std::string object = UploadObject();
@@ -740,15 +730,16 @@ TEST_F(ServiceTest, MetricsEndpointServesPrometheusText) {
   std::string http;
   for (int i = 0; i < 100; ++i) {
     http = HttpGet(server_->metrics_port(), "/metrics");
-    if (http.find("rpc=\"Query\",code=\"NOT_FOUND\"") != std::string::npos) break;
+    if (http.find("code=\"NOT_FOUND\",rpc=\"Query\"") != std::string::npos) break;
     std::this_thread::sleep_for(10ms);
   }
   EXPECT_NE(http.find("HTTP/1.1 200 OK"), std::string::npos) << http.substr(0, 200);
   EXPECT_NE(http.find("text/plain; version=0.0.4"), std::string::npos);
   for (const char* needle :
-       {"scn_rpc_requests_total{rpc=\"UploadScene\",code=\"OK\"} 1",
-        "scn_rpc_requests_total{rpc=\"Query\",code=\"NOT_FOUND\"} 1",
-        "scn_query_requests_total{kind=\"poses\",code=\"OK\"} 1",
+       {// prometheus-cpp writes labels in name order
+        "scn_rpc_requests_total{code=\"OK\",rpc=\"UploadScene\"} 1",
+        "scn_rpc_requests_total{code=\"NOT_FOUND\",rpc=\"Query\"} 1",
+        "scn_query_requests_total{code=\"OK\",kind=\"poses\"} 1",
         "scn_query_rows_total{kind=\"poses\"} 3", "scn_query_queue_seconds_bucket",
         "scn_query_compute_seconds_bucket", "scn_rpc_latency_seconds_bucket{rpc=\"Query\"",
         "scn_batch_rows_bucket", "scn_cache_hits_total", "scn_cache_misses_total",

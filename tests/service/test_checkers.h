@@ -5,7 +5,9 @@
 // else 0; out of volume when the object's centroid leaves the volume. Brute
 // force, tiny clouds only. Options via CheckerOptions::params:
 //   radius (m, default 0.05), delay_ms (sleep per ScorePoses call),
-//   throw ("1": ScorePoses throws, to test the edge).
+//   throw ("1": ScorePoses throws, to test the edge), throw_beyond_x (m:
+//   ScorePoses throws when any pose's translation has x beyond it, to fail
+//   one request of a merged call).
 // Every instance counts its ScorePoses calls and rows, so tests can see
 // batching and skipped work.
 #pragma once
@@ -30,8 +32,13 @@ struct SphereStats {
 
 class SphereChecker final : public CollisionChecker {
  public:
-  SphereChecker(double radius, int delay_ms, bool throws, std::shared_ptr<SphereStats> stats)
-      : radius_(radius), delay_ms_(delay_ms), throws_(throws), stats_(std::move(stats)) {}
+  SphereChecker(double radius, int delay_ms, bool throws, std::shared_ptr<SphereStats> stats,
+                double throw_beyond_x = 1e30)
+      : radius_(radius),
+        delay_ms_(delay_ms),
+        throws_(throws),
+        throw_beyond_x_(throw_beyond_x),
+        stats_(std::move(stats)) {}
 
   CheckerCapabilities capabilities() const override {
     CheckerCapabilities c;
@@ -79,6 +86,9 @@ class SphereChecker final : public CollisionChecker {
     stats_->calls.fetch_add(1);
     stats_->rows.fetch_add(n);
     if (throws_) throw std::runtime_error("sphere checker told to throw");
+    for (int64_t q = 0; q < n; ++q)
+      if (poses[12 * q + 9] > throw_beyond_x_)
+        throw std::runtime_error("sphere checker: a pose beyond throw_beyond_x");
     if (delay_ms_ > 0) std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms_));
     const auto& s = static_cast<const Scene&>(scene);
     const Aabb vol = capabilities().volume_M;
@@ -104,6 +114,7 @@ class SphereChecker final : public CollisionChecker {
   double radius_;
   int delay_ms_;
   bool throws_;
+  double throw_beyond_x_;
   std::shared_ptr<SphereStats> stats_;
 };
 
@@ -121,7 +132,8 @@ inline void RegisterSphere(CheckerRegistry* registry, std::shared_ptr<SphereStat
         CreatedChecker c;
         c.checker = std::make_unique<SphereChecker>(
             std::stod(get("radius", "0.05")), std::stoi(get("delay_ms", "0")),
-            always_throw || get("throw", "0") == "1", stats);
+            always_throw || get("throw", "0") == "1", stats,
+            std::stod(get("throw_beyond_x", "1e30")));
         c.metadata["kind"] = "test";
         return c;
       });
