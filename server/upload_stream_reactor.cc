@@ -63,7 +63,7 @@ class UploadStreamReactor : public RpcReactor<grpc::ServerReadReactor<grpc::Byte
             "total_points %d is over this server's limit of %d points (--max-cloud-points)",
             chunk_.total_points(), max_points));
       if (chunk_.total_points() > 0)
-        values_.reserve(std::min(3 * chunk_.total_points(), kMaxReserveValues));
+        SCN_RETURN_IF_ERROR(Grow(std::min(3 * chunk_.total_points(), kMaxReserveValues)));
     } else {
       bool header = !chunk_.checker().empty();
       if constexpr (kScene) header = header || chunk_.x_wm_size() != 0;
@@ -76,15 +76,25 @@ class UploadStreamReactor : public RpcReactor<grpc::ServerReadReactor<grpc::Byte
       return absl::ResourceExhaustedError(absl::StrFormat(
           "the streamed cloud passed %d points, this server's limit (--max-cloud-points)",
           max_points));
-    // Charge what the buffer will hold against the server-wide budget.
-    const int64_t need =
-        static_cast<int64_t>(sizeof(float) * (values_.size() + chunk_.points_size()));
-    if (need > reserved_bytes_) {
-      SCN_RETURN_IF_ERROR(core_->ReserveUploadBytes(need - reserved_bytes_));
-      reserved_bytes_ = need;
+    const int64_t size = static_cast<int64_t>(values_.size()) + chunk_.points_size();
+    if (size > static_cast<int64_t>(values_.capacity())) {
+      const int64_t cap = static_cast<int64_t>(values_.capacity());
+      SCN_RETURN_IF_ERROR(Grow(std::min(std::max(size, cap + cap / 2), 3 * max_points)));
     }
     values_.insert(values_.end(), chunk_.points().begin(), chunk_.points().end());
     chunk_.Clear();
+    return absl::OkStatus();
+  }
+
+  // Reserves room for `values` floats, charged to the server-wide budget
+  // first: what is charged is the buffer's capacity, what it really holds.
+  absl::Status Grow(int64_t values) {
+    const int64_t bytes = static_cast<int64_t>(sizeof(float)) * values;
+    if (bytes > reserved_bytes_) {
+      SCN_RETURN_IF_ERROR(core_->ReserveUploadBytes(bytes - reserved_bytes_));
+      reserved_bytes_ = bytes;
+    }
+    values_.reserve(static_cast<size_t>(values));
     return absl::OkStatus();
   }
 
