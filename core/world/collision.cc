@@ -197,6 +197,10 @@ bool CollisionScene::Collides(const CollisionMesh& query, const Pose& X_WQ) cons
 
 namespace internal {
 
+std::vector<int> MeshShellRepresentatives(const TriangleMesh& mesh) {
+  return ShellRepresentatives(mesh);
+}
+
 std::shared_ptr<ObbrssBvh> BuildObbrssBvh(const TriangleMesh& mesh) {
   std::vector<fcl::Vector3d> vertices(mesh.num_vertices());
   for (int64_t i = 0; i < mesh.num_vertices(); ++i) vertices[i] = mesh.vertices.row(i).transpose();

@@ -7,6 +7,7 @@
 #include <fcl/math/bv/OBBRSS.h>
 
 #include <memory>
+#include <vector>
 
 #include "core/geometry/types.h"
 
@@ -17,5 +18,8 @@ using ObbrssBvh = fcl::BVHModel<fcl::OBBRSSd>;
 // The mesh's triangles in its own frame, as an OBBRSS hierarchy with its
 // local AABB computed. An empty mesh gives an empty model.
 std::shared_ptr<ObbrssBvh> BuildObbrssBvh(const TriangleMesh& mesh);
+
+// One vertex index per connected shell (see CollisionScene's containment test).
+std::vector<int> MeshShellRepresentatives(const TriangleMesh& mesh);
 
 }  // namespace scn::internal
