@@ -53,6 +53,7 @@ if(SCN_BUILD_SERVICE)
   add_subdirectory(proto)
   add_subdirectory(server)
   add_subdirectory(client)
+  add_subdirectory(sim_driver)
 endif()
 
 if(SCN_BUILD_TESTS)

@@ -11,6 +11,12 @@ target_link_libraries(scn_client
   PRIVATE scn_proto scn_engine gRPC::grpc++ nlohmann_json::nlohmann_json absl::strings
           scn_warnings)
 
+# The robot driver client (scn.robot.v1), for planners.
+add_library(scn_robot_driver_client robot_driver_client.cc)
+target_link_libraries(scn_robot_driver_client
+  PUBLIC scn_world scn_robot scn_geometry scn_common absl::status absl::statusor
+  PRIVATE scn_proto gRPC::grpc++ absl::strings scn_warnings)
+
 add_executable(scn_client_cli main.cc)
 set_target_properties(scn_client_cli PROPERTIES OUTPUT_NAME scn_client)
 target_link_libraries(scn_client_cli PRIVATE scn_client scn_engine CLI11::CLI11

@@ -3,8 +3,10 @@
 # client/python from the same .proto files with the same protoc.
 #   scn/collision/v1/collision_service.proto  the collision service
 #   scn/health/v1/health.proto                the standard grpc.health.v1 protocol (client side)
+#   scn/robot/v1/robot_driver.proto           the robot driver and the simulation control services
 set(SCN_PROTO_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "proto import root")
 set(SCN_PROTO_STEMS scn/collision/v1/collision_service scn/health/v1/health
+    scn/robot/v1/robot_driver
     CACHE INTERNAL "service .proto files, relative, without .proto")
 
 set(_gen_dir ${CMAKE_CURRENT_BINARY_DIR})

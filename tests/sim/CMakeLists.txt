@@ -6,3 +6,13 @@ scn_add_test(scn_sim_test
     release_test.cc
     workcell_test.cc
   LIBS scn_sim scn_world scn_robot scn_geometry)
+
+if(SCN_BUILD_SERVICE)
+  # The driver process on loopback, through the client library.
+  scn_add_test(scn_sim_driver_test
+    SOURCES driver_service_test.cc
+    LIBS scn_robot_driver_client scn_robot scn_geometry)
+  target_compile_definitions(scn_sim_driver_test PRIVATE
+    SCN_SIM_DRIVER_BIN="$<TARGET_FILE:scn_sim_driver>")
+  add_dependencies(scn_sim_driver_test scn_sim_driver)
+endif()

@@ -1,0 +1,13 @@
+# scn_sim_driver: the robot driver protocol over the simulated workcell.
+add_library(scn_sim_driver_lib
+  convert.cc
+  driver.cc
+  bench.cc
+)
+target_link_libraries(scn_sim_driver_lib
+  PUBLIC scn_sim absl::status absl::statusor
+  PRIVATE scn_proto scn_robot gRPC::grpc++ gRPC::grpc++_reflection spdlog::spdlog absl::strings
+          Threads::Threads scn_warnings)
+
+add_executable(scn_sim_driver main.cc)
+target_link_libraries(scn_sim_driver PRIVATE scn_sim_driver_lib spdlog::spdlog CLI11::CLI11 scn_warnings)

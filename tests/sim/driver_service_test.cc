@@ -1,0 +1,278 @@
+// The real scn_sim_driver process on a loopback port, driven through the
+// gRPC API by the C++ client: reset a seeded scene, read the camera and a
+// depth image, execute, grasp and release, read the metrics; bad requests
+// get INVALID_ARGUMENT and change nothing.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "client/robot_driver_client.h"
+#include "core/geometry/pose.h"
+#include "core/robot/ik.h"
+
+namespace scn::client {
+namespace {
+
+using namespace std::chrono_literals;
+
+// The driver as a child process, listening on a port the OS picks.
+class DriverProcess {
+ public:
+  DriverProcess() {
+    char tmpl[] = "/tmp/scn_sim_driver_test_XXXXXX";
+    dir_ = ::mkdtemp(tmpl);
+    const std::string port_file = dir_ + "/port";
+    std::vector<std::string> args = {SCN_SIM_DRIVER_BIN, "--listen", "127.0.0.1:0", "--port-file",
+                                     port_file, "--real-time-factor", "0", "--num-objects", "3"};
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const int fd = ::open((dir_ + "/driver.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+    const auto deadline = std::chrono::steady_clock::now() + 60s;
+    while (std::chrono::steady_clock::now() < deadline && port_ == 0) {
+      std::ifstream in(port_file);
+      std::string line;
+      if (std::getline(in, line) && line.rfind("grpc=", 0) == 0) port_ = std::stoi(line.substr(5));
+      if (::waitpid(pid_, nullptr, WNOHANG) == pid_) {
+        pid_ = -1;
+        break;
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+  ~DriverProcess() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
+  bool ok() const { return pid_ > 0 && port_ > 0; }
+  std::string log() const {
+    std::ifstream in(dir_ + "/driver.log");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+
+ private:
+  std::string dir_;
+  pid_t pid_ = -1;
+  int port_ = 0;
+};
+
+class DriverServiceTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { driver_ = new DriverProcess(); }
+  static void TearDownTestSuite() { delete driver_; }
+  void SetUp() override {
+    ASSERT_TRUE(driver_->ok()) << driver_->log();
+    RobotDriverClientOptions options;
+    options.target = driver_->target();
+    auto c = RobotDriverClient::Connect(options);
+    ASSERT_TRUE(c.ok()) << c.status();
+    client_ = std::move(*c);
+  }
+  static DriverProcess* driver_;
+  std::unique_ptr<RobotDriverClient> client_;
+};
+DriverProcess* DriverServiceTest::driver_ = nullptr;
+
+// A top-down grasp of the box's narrower horizontal side: the TCP pose in W
+// and the box's width across the fingers.
+struct BoxGrasp {
+  Pose X_WT;
+  double width;
+};
+BoxGrasp TopDownGrasp(const SimObjectTruth& box) {
+  const Mat3 R = box.X_WO.linear();
+  const Vec3 ext = box.bounds_O.extent();
+  int up = 0;
+  for (int i = 1; i < 3; ++i)
+    if (std::abs(R.col(i).z()) > std::abs(R.col(up).z())) up = i;
+  const int a = (up + 1) % 3, b = (up + 2) % 3;
+  const int across = ext[a] < ext[b] ? a : b;
+  Vec3 y = R.col(across);
+  y.z() = 0;
+  y.normalize();
+  const Vec3 z(0, 0, -1);
+  Pose X = Pose::Identity();
+  X.linear().col(0) = y.cross(z);
+  X.linear().col(1) = y;
+  X.linear().col(2) = z;
+  const double top = box.X_WO.translation().z() + 0.5 * ext[up];
+  X.translation() = box.X_WO.translation();
+  X.translation().z() = std::max(top - 0.02, 0.015);
+  return {X, ext[across]};
+}
+
+TEST_F(DriverServiceTest, HealthAndRobotInfo) {
+  EXPECT_TRUE(client_->CheckHealth().ok());
+  auto info = client_->GetRobotInfo();
+  ASSERT_TRUE(info.ok()) << info.status();
+  EXPECT_EQ(info->arm_model, "franka_panda");
+  EXPECT_EQ(info->dof, 7);
+  EXPECT_EQ(info->link_names.size(), 11u);
+  EXPECT_TRUE(info->simulated);
+  EXPECT_NEAR(info->X_FT.translation().z(), panda::kTcpOffset, 1e-12);
+  EXPECT_GT(info->control_rate_hz, 0);
+}
+
+TEST_F(DriverServiceTest, CameraAndDepthWithTheRobotInView) {
+  ASSERT_TRUE(client_->SimReset({"procedural", 5, 4, {}}).ok());
+  auto cam = client_->GetCameraInfo();
+  ASSERT_TRUE(cam.ok()) << cam.status();
+  EXPECT_EQ(cam->intrinsics.width, 640);
+  EXPECT_EQ(cam->depth_encoding, "32FC1");
+  auto info = client_->GetRobotInfo();
+  ASSERT_TRUE(info.ok());
+  EXPECT_TRUE((info->X_WB * cam->X_BC).isApprox(cam->X_WC, 1e-9));
+  auto frame = client_->CaptureDepth(false, 0, /*sim_segments=*/true);
+  ASSERT_TRUE(frame.ok()) << frame.status();
+  ASSERT_EQ(frame->image.depth.size(), 640u * 480u);
+  int robot = 0, valid = 0;
+  for (size_t i = 0; i < frame->image.depth.size(); ++i) {
+    valid += frame->image.depth[i] > 0;
+    const int s = frame->image.segment[i];
+    robot += s >= 0 && frame->sim_label_kinds[s] == "robot";
+  }
+  EXPECT_GT(valid, 100000);
+  EXPECT_GT(robot, 2000);
+  EXPECT_EQ(frame->state.status, RobotMotionStatus::kIdle);
+  // Without segments a real driver's frame: depth only.
+  auto plain = client_->CaptureDepth();
+  ASSERT_TRUE(plain.ok());
+  EXPECT_TRUE(plain->image.segment.empty());
+  EXPECT_EQ(plain->image.depth, frame->image.depth);
+}
+
+TEST_F(DriverServiceTest, ExecuteGraspReleaseAndMetrics) {
+  // A seeded one-box scene whose box fits the open fingers.
+  std::optional<SimObjectTruth> box;
+  for (uint64_t seed = 1; seed < 40 && !box; ++seed) {
+    auto n = client_->SimReset({"procedural", seed, 1, {"box"}});
+    ASSERT_TRUE(n.ok()) << n.status();
+    auto truth = client_->SimGetGroundTruth();
+    ASSERT_TRUE(truth.ok());
+    ASSERT_EQ(truth->size(), 1u);
+    const BoxGrasp g = TopDownGrasp((*truth)[0]);
+    if (g.width < 0.065 && g.width > 0.015 && (*truth)[0].bounds_O.extent().minCoeff() > 0.02) box = (*truth)[0];
+  }
+  ASSERT_TRUE(box.has_value()) << "no seed gave a graspable box";
+  auto info = client_->GetRobotInfo();
+  ASSERT_TRUE(info.ok());
+  auto start = client_->GetJointState();
+  ASSERT_TRUE(start.ok());
+  const BoxGrasp g = TopDownGrasp(*box);
+  Pose X_pre = g.X_WT;
+  X_pre.translation().z() += 0.12;
+  auto pre = panda::SolveIk(info->X_WB.inverse() * X_pre, start->q);
+  ASSERT_TRUE(pre.ok()) << pre.status();
+  auto at = panda::SolveIk(info->X_WB.inverse() * g.X_WT, pre->q);
+  ASSERT_TRUE(at.ok()) << at.status();
+
+  int progress = 0;
+  auto reach = client_->ExecuteTrajectory({{pre->q, 0.02, false}, {at->q, 0.0, true}}, 1.0,
+                                          [&](const RobotJointState&) { ++progress; });
+  ASSERT_TRUE(reach.ok()) << reach.status();
+  EXPECT_EQ(reach->status, RobotMotionStatus::kReached);
+  EXPECT_LT((reach->final_state.q - at->q).norm(), 1e-9);
+  EXPECT_GT(progress, 1);
+  EXPECT_TRUE(reach->contacts.empty()) << reach->contacts[0].link;
+
+  auto grasp = client_->GripperGrasp(g.width, 0.1, 40, 0.01, 0.01);
+  ASSERT_TRUE(grasp.ok()) << grasp.status();
+  EXPECT_TRUE(grasp->grasped) << grasp->sim_reason;
+  EXPECT_NEAR(grasp->width, g.width, 0.002);
+  auto lift = client_->ExecuteTrajectory({{pre->q, 0.0, true}});
+  ASSERT_TRUE(lift.ok());
+  EXPECT_EQ(lift->status, RobotMotionStatus::kReached);
+  EXPECT_TRUE(lift->final_state.gripper_is_grasped);
+  auto truth = client_->SimGetGroundTruth();
+  ASSERT_TRUE(truth.ok());
+  EXPECT_TRUE((*truth)[0].held);
+  EXPECT_GT((*truth)[0].X_WO.translation().z(), box->X_WO.translation().z() + 0.1);
+
+  auto release = client_->GripperMove(0.08, 0.1);
+  ASSERT_TRUE(release.ok());
+  EXPECT_TRUE(release->released);
+  EXPECT_FALSE(release->grasped);
+
+  auto m = client_->SimGetMetrics();
+  ASSERT_TRUE(m.ok()) << m.status();
+  EXPECT_EQ(m->grasps_attempted, 1);
+  EXPECT_EQ(m->grasps_succeeded, 1);
+  EXPECT_EQ(m->placements_attempted, 1);
+  EXPECT_EQ(m->placements_succeeded, release->placement_succeeded ? 1 : 0);
+  EXPECT_GT(m->sim_time_s, 0);
+  EXPECT_GT(m->collision_checks, 10);
+  auto png = client_->SimRenderPicture(320, 240);
+  ASSERT_TRUE(png.ok());
+  EXPECT_EQ(png->substr(1, 3), "PNG");
+}
+
+TEST_F(DriverServiceTest, StreamJointState) {
+  int n = 0;
+  uint64_t last = 0;
+  auto s = client_->StreamJointState(200, 2000ms, [&](const RobotJointState& st) {
+    last = st.sequence;
+    return ++n < 5;
+  });
+  EXPECT_TRUE(s.ok()) << s;
+  EXPECT_EQ(n, 5);
+  (void)last;
+}
+
+TEST_F(DriverServiceTest, BadRequestsAreInvalidArgumentAndChangeNothing) {
+  ASSERT_TRUE(client_->SimReset({"procedural", 9, 3, {}}).ok());
+  auto before = client_->GetJointState();
+  auto truth_before = client_->SimGetGroundTruth();
+  ASSERT_TRUE(before.ok() && truth_before.ok());
+  auto expect_invalid = [](const absl::Status& s) {
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
+    EXPECT_FALSE(s.message().empty());
+  };
+  RobotWaypoint nan{before->q};
+  nan.q[1] = NAN;
+  RobotWaypoint beyond{before->q};
+  beyond.q[0] = 3.5;
+  expect_invalid(client_->ExecuteTrajectory({nan}).status());
+  expect_invalid(client_->ExecuteTrajectory({beyond}).status());
+  expect_invalid(client_->ExecuteTrajectory({}).status());
+  expect_invalid(client_->ExecuteTrajectory({{before->q}}, 2.0).status());
+  expect_invalid(client_->GripperMove(0.5, 0.1).status());
+  expect_invalid(client_->GripperGrasp(0.04, 0.1, -3).status());
+  expect_invalid(client_->SimReset({"moon-base", 1, 3, {}}).status());
+  expect_invalid(client_->SimReset({"procedural", 1, 3, {"spaceship"}}).status());
+  expect_invalid(client_->SimReset({"user", 1, 3, {}}).status());  // started without --objects
+  expect_invalid(client_->SimSetPlacementZone(1, 1, 0, 0));
+  auto after = client_->GetJointState();
+  auto truth_after = client_->SimGetGroundTruth();
+  ASSERT_TRUE(after.ok() && truth_after.ok());
+  EXPECT_EQ(after->q, before->q);
+  EXPECT_EQ(after->finger_width, before->finger_width);
+  ASSERT_EQ(truth_after->size(), truth_before->size());
+  for (size_t i = 0; i < truth_after->size(); ++i)
+    EXPECT_EQ((*truth_after)[i].name, (*truth_before)[i].name);
+  auto m = client_->SimGetMetrics();
+  ASSERT_TRUE(m.ok());
+  EXPECT_EQ(m->grasps_attempted, 0);
+}
+
+}  // namespace
+}  // namespace scn::client
