@@ -16,6 +16,8 @@ add_library(scn_robot_driver_client robot_driver_client.cc)
 target_link_libraries(scn_robot_driver_client
   PUBLIC scn_world scn_robot scn_geometry scn_common absl::status absl::statusor
   PRIVATE scn_proto gRPC::grpc++ absl::strings scn_warnings)
+add_executable(scn_robot_client robot_driver_cli.cc)
+target_link_libraries(scn_robot_client PRIVATE scn_robot_driver_client CLI11::CLI11 scn_warnings)
 
 add_executable(scn_client_cli main.cc)
 set_target_properties(scn_client_cli PROPERTIES OUTPUT_NAME scn_client)
