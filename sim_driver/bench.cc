@@ -1,5 +1,7 @@
 // The control-step benchmark: how long executing and checking one 50 ms
 // control step takes, so that a 20 Hz policy never waits on the simulator.
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -42,7 +44,14 @@ int RunControlStepBenchmark(const DriverConfig& config, int steps) {
     std::fprintf(stderr, "benchmark: no reachable goal\n");
     return 1;
   }
-  std::vector<double> ms;
+  // Wall time, and the thread's CPU time (what the step costs when the
+  // machine is not shared: wall-time tails include preemption by other jobs).
+  auto cpu_ms = [] {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+  };
+  std::vector<double> ms, cpu;
   std::vector<int> checks;
   size_t next = 0;
   const auto start = Clock::now();
@@ -51,7 +60,9 @@ int RunControlStepBenchmark(const DriverConfig& config, int steps) {
       if (!wc.StartTrajectory({{goals[next++ % goals.size()]}}).ok()) break;
     }
     const auto t0 = Clock::now();
+    const double c0 = cpu_ms();
     const sim::MotionProgress p = wc.Advance(0.05);
+    cpu.push_back(cpu_ms() - c0);
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     checks.push_back(p.checks);
   }
@@ -74,7 +85,9 @@ int RunControlStepBenchmark(const DriverConfig& config, int steps) {
               wc.options().control_rate_hz);
   std::printf("| measure | value |\n| --- | --- |\n");
   std::printf("| execute + check one 50 ms step, mean | %.3f ms |\n", mean);
-  std::printf("| p50 / p99 / max | %.3f / %.3f / %.3f ms |\n", pct(ms, 0.5), pct(ms, 0.99), pct(ms, 1.0));
+  std::printf("| wall p50 / p99 / max | %.3f / %.3f / %.3f ms |\n", pct(ms, 0.5), pct(ms, 0.99), pct(ms, 1.0));
+  std::printf("| thread CPU mean / p99 / max | %.3f / %.3f / %.3f ms |\n",
+              std::accumulate(cpu.begin(), cpu.end(), 0.0) / cpu.size(), pct(cpu, 0.99), pct(cpu, 1.0));
   std::printf("| collision checks per step, mean | %.1f |\n", mean_checks);
   std::printf("| real-time factor (robot time / compute time) | %.0fx |\n", steps * 0.05 / total_s);
   std::printf("| contact events during the run | %zu |\n", m.collisions.size());

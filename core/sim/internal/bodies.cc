@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/common/status.h"
 
@@ -85,13 +86,20 @@ double TablePenetration(const Body& a, const Pose& X_Wa, const TableSpec& table)
   if (!Overlap(TransformBounds(X_Wa, a.mesh->bounds()), box)) return 0;
   const auto& V = a.mesh->mesh().vertices;
   double depth = 0;
+  Aabb vertex_bounds;
+  vertex_bounds.min = Vec3::Constant(std::numeric_limits<double>::infinity());
+  vertex_bounds.max = -vertex_bounds.min;
   for (int64_t i = 0; i < V.rows(); ++i) {
     const Vec3 p = X_Wa * Vec3(V.row(i).transpose());
+    vertex_bounds.min = vertex_bounds.min.cwiseMin(p);
+    vertex_bounds.max = vertex_bounds.max.cwiseMax(p);
     if (!box.Contains(p)) continue;
     const Vec3 to_min = p - box.min, to_max = box.max - p;
     depth = std::max(depth, std::min(to_min.minCoeff(), to_max.minCoeff()));
   }
   if (depth > 0) return depth;
+  // Triangles lie inside their vertices' bounds: apart from the box, no touch.
+  if (!Overlap(vertex_bounds, box)) return 0;
   // No vertex inside: triangles may still cross the box's edges.
   fcl::Boxd shape(table.size_x, table.size_y, table.thickness);
   Pose X_WT = Pose::Identity();
