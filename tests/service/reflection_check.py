@@ -10,6 +10,8 @@ import grpc
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--target", required=True)
+ap.add_argument("--service", action="append",
+                help="a service that must be listed (default: the collision service)")
 args = ap.parse_args()
 
 channel = grpc.insecure_channel(args.target)
@@ -18,7 +20,8 @@ call = channel.stream_stream(
     request_serializer=None, response_deserializer=None)
 responses = list(call(iter([b"\x3a\x01*"]), timeout=10))
 body = b"".join(responses)
-wanted = [b"scn.collision.v1.CollisionService", b"grpc.health.v1.Health"]
+services = args.service or ["scn.collision.v1.CollisionService"]
+wanted = [name.encode() for name in services] + [b"grpc.health.v1.Health"]
 missing = [w.decode() for w in wanted if w not in body]
 if missing:
     print("reflection: missing " + ", ".join(missing))

@@ -13,6 +13,8 @@ if(SCN_BUILD_SERVICE)
     SOURCES driver_service_test.cc
     LIBS scn_robot_driver_client scn_robot scn_geometry)
   target_compile_definitions(scn_sim_driver_test PRIVATE
-    SCN_SIM_DRIVER_BIN="$<TARGET_FILE:scn_sim_driver>")
+    SCN_SIM_DRIVER_BIN="$<TARGET_FILE:scn_sim_driver>"
+    SCN_PYTHON="${SCN_PYTHON3}"
+    SCN_REFLECTION_CHECK="${PROJECT_SOURCE_DIR}/tests/service/reflection_check.py")
   add_dependencies(scn_sim_driver_test scn_sim_driver)
 endif()

@@ -26,12 +26,13 @@ using namespace std::chrono_literals;
 // The driver as a child process, listening on a port the OS picks.
 class DriverProcess {
  public:
-  DriverProcess() {
+  explicit DriverProcess(std::vector<std::string> extra = {"--real-time-factor", "0"}) {
     char tmpl[] = "/tmp/scn_sim_driver_test_XXXXXX";
     dir_ = ::mkdtemp(tmpl);
     const std::string port_file = dir_ + "/port";
     std::vector<std::string> args = {SCN_SIM_DRIVER_BIN, "--listen", "127.0.0.1:0", "--port-file",
-                                     port_file, "--real-time-factor", "0", "--num-objects", "3"};
+                                     port_file, "--num-objects", "3"};
+    args.insert(args.end(), extra.begin(), extra.end());
     pid_ = ::fork();
     if (pid_ == 0) {
       const int fd = ::open((dir_ + "/driver.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -272,6 +273,65 @@ TEST_F(DriverServiceTest, BadRequestsAreInvalidArgumentAndChangeNothing) {
   auto m = client_->SimGetMetrics();
   ASSERT_TRUE(m.ok());
   EXPECT_EQ(m->grasps_attempted, 0);
+}
+
+TEST_F(DriverServiceTest, ReflectionListsBothServices) {
+  const std::string cmd = std::string(SCN_PYTHON) + " " + SCN_REFLECTION_CHECK + " --target " +
+                          driver_->target() +
+                          " --service scn.robot.v1.RobotDriver --service scn.robot.v1.SimControl 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char buf[512];
+  std::string out;
+  while (std::fgets(buf, sizeof(buf), p)) out += buf;
+  EXPECT_EQ(::pclose(p), 0) << out;
+}
+
+// Stop and cancellation need a motion that takes robot time: a driver paced
+// to the wall clock.
+TEST(DriverRealTimeTest, StopAndCancelEndTheMotionAtOnce) {
+  DriverProcess driver({"--real-time-factor", "1"});
+  ASSERT_TRUE(driver.ok()) << driver.log();
+  RobotDriverClientOptions options;
+  options.target = driver.target();
+  auto client = RobotDriverClient::Connect(options);
+  ASSERT_TRUE(client.ok()) << client.status();
+  auto start = (*client)->GetJointState();
+  ASSERT_TRUE(start.ok());
+  RobotWaypoint goal{start->q};
+  goal.q[0] += 1.5;  // 0.69 s at joint 1's velocity limit
+
+  absl::StatusOr<TrajectoryResult> result;
+  std::thread mover([&] { result = (*client)->ExecuteTrajectory({goal}); });
+  std::this_thread::sleep_for(200ms);
+  auto stopped = (*client)->Stop();
+  mover.join();
+  ASSERT_TRUE(stopped.ok()) << stopped.status();
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->status, RobotMotionStatus::kStopped);
+  const double moved = result->final_state.q[0] - start->q[0];
+  EXPECT_GT(moved, 0.05);
+  EXPECT_LT(moved, 1.4);
+
+  // A client that gives up (deadline) stops the arm as well.
+  RobotDriverClientOptions impatient = options;
+  impatient.motion_deadline = 150ms;
+  auto quick = RobotDriverClient::Connect(impatient);
+  ASSERT_TRUE(quick.ok());
+  auto from = (*quick)->GetJointState();
+  ASSERT_TRUE(from.ok());
+  RobotWaypoint back{start->q};
+  auto gave_up = (*quick)->ExecuteTrajectory({back});
+  EXPECT_EQ(gave_up.status().code(), absl::StatusCode::kDeadlineExceeded) << gave_up.status();
+  std::this_thread::sleep_for(100ms);
+  auto after = (*quick)->GetJointState();
+  ASSERT_TRUE(after.ok());
+  EXPECT_EQ(after->status, RobotMotionStatus::kStopped);
+  EXPECT_GT(after->q[0], start->q[0] + 0.01);  // it did not reach the goal
+  std::this_thread::sleep_for(300ms);
+  auto later = (*quick)->GetJointState();
+  ASSERT_TRUE(later.ok());
+  EXPECT_EQ(later->q, after->q);  // and it does not move on
 }
 
 }  // namespace

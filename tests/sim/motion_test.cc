@@ -157,6 +157,27 @@ TEST(MotionTest, BadTrajectoriesAreRejectedAndChangeNothing) {
   EXPECT_LT(wc->state().q[0], q0[0] + 0.5);
 }
 
+TEST(MotionTest, HeldObjectAgainstTheSceneIsRecorded) {
+  auto wc = EmptyWorkcell();
+  wc->AddObject(BoxModel(Vec3(0.04, 0.04, 0.04)), wc->TcpPose_W());
+  ASSERT_TRUE(wc->GripperGrasp(0.04, 0.1, 40)->held);
+  // A slab whose top is 1.4 cm below the TCP halfway along the motion: the
+  // held box reaches 2 cm below the TCP, the fingertips 1 cm.
+  Pose X = testing::TcpPose_W(*wc, Joint1Offset(0.6));
+  X.linear().setIdentity();
+  X.translation().z() -= 0.014 + 0.02;
+  wc->AddObject(BoxModel(Vec3(0.12, 0.12, 0.04)), X);
+  auto r = wc->ExecuteTrajectory({{Joint1Offset(1.2)}});
+  ASSERT_TRUE(r.ok());
+  bool held = false;
+  for (const Contact& c : r->new_contacts) {
+    EXPECT_NE(c.type, ContactType::kRobotObject) << c.link;
+    if (c.type == ContactType::kHeldObject && c.object == 1 && c.depth > 0) held = true;
+  }
+  EXPECT_TRUE(held);
+  EXPECT_EQ(wc->metrics().collisions_by_type[static_cast<int>(ContactType::kHeldObject)], 1);
+}
+
 TEST(MotionTest, SelfCollisionIsRecorded) {
   auto wc = EmptyWorkcell();
   // Elbow folded fully with the wrist turned into the upper arm.
