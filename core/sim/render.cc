@@ -30,6 +30,10 @@ void DrawLine(RgbImage* img, double u0, double v0, double u1, double v1, uint8_t
 }  // namespace
 
 DepthCapture Workcell::CaptureDepth(bool noise, uint64_t noise_seed) const {
+  return CaptureFrom(options_.camera, noise, noise_seed);
+}
+
+DepthCapture Workcell::CaptureFrom(const Camera& camera, bool noise, uint64_t noise_seed) const {
   const auto t0 = std::chrono::steady_clock::now();
   DepthCapture out;
   DepthRenderer renderer;
@@ -52,7 +56,7 @@ DepthCapture Workcell::CaptureDepth(bool noise, uint64_t noise_seed) const {
     renderer.AddMesh(TransformMesh(X_WL[l], robot_model_.shape(link).mesh_L));
     out.labels.push_back({SegmentLabel::kRobot, -1, panda::LinkName(link)});
   }
-  renderer.RenderInto(options_.camera, &out.image, /*threads=*/0);
+  renderer.RenderInto(camera, &out.image, /*threads=*/0);
   if (noise) {
     Rng rng(noise_seed);
     AddDepthNoise(&out.image, options_.depth_noise, rng);
@@ -70,11 +74,7 @@ RgbImage Workcell::DrawPicture(int width, int height) const {
   view.intrinsics.fx = view.intrinsics.fy = 0.9 * width;
   view.intrinsics.cx = 0.5 * width;
   view.intrinsics.cy = 0.5 * height;
-  Workcell* self = const_cast<Workcell*>(this);
-  const Camera saved = options_.camera;
-  self->options_.camera = view;
-  DepthCapture cap = CaptureDepth(false, 0);
-  self->options_.camera = saved;
+  const DepthCapture cap = CaptureFrom(view, false, 0);
 
   RgbImage img(width, height, 245);
   const DepthImage& d = cap.image;

@@ -222,6 +222,7 @@ RobotState Workcell::state() const {
   s.dq = dq_;
   s.finger_width = finger_left_ + finger_right_;
   s.status = motion_ ? MotionStatus::kMoving : last_status_;
+  s.waypoint_index = motion_ ? motion_->index : -1;
   s.held_object = held_;
   return s;
 }

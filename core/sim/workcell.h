@@ -168,6 +168,7 @@ class Workcell {
   // -1 nothing.
   double MoveFinger(bool left, double from, double to, int* touched) const;
   ReleaseResult Release();
+  DepthCapture CaptureFrom(const Camera& camera, bool noise, uint64_t noise_seed) const;
   bool Stable(int id, const Pose& X_WO) const;
   Pose DropToRest(int id, const Pose& X_WO, bool* resting) const;
   bool CollidesWithWorld(int id, const Pose& X_WO) const;

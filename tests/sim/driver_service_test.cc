@@ -14,9 +14,12 @@
 #include <sstream>
 #include <thread>
 
+#include <grpcpp/grpcpp.h>
+
 #include "client/robot_driver_client.h"
 #include "core/geometry/pose.h"
 #include "core/robot/ik.h"
+#include "scn/robot/v1/robot_driver.grpc.pb.h"
 
 namespace scn::client {
 namespace {
@@ -273,6 +276,28 @@ TEST_F(DriverServiceTest, BadRequestsAreInvalidArgumentAndChangeNothing) {
   auto m = client_->SimGetMetrics();
   ASSERT_TRUE(m.ok());
   EXPECT_EQ(m->grasps_attempted, 0);
+}
+
+// What the client library cannot send: a waypoint with 6 joint values.
+TEST_F(DriverServiceTest, WrongJointCountIsInvalidArgument) {
+  auto channel = grpc::CreateChannel(driver_->target(), grpc::InsecureChannelCredentials());
+  auto stub = scn::robot::v1::RobotDriver::NewStub(channel);
+  auto before = client_->GetJointState();
+  ASSERT_TRUE(before.ok());
+  scn::robot::v1::ExecuteTrajectoryRequest req;
+  auto* w = req.add_waypoints();
+  for (int j = 0; j < 6; ++j) w->add_q(before->q[j]);
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + 10s);
+  auto reader = stub->ExecuteTrajectory(&ctx, req);
+  scn::robot::v1::TrajectoryProgress msg;
+  EXPECT_FALSE(reader->Read(&msg));
+  const grpc::Status st = reader->Finish();
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(st.error_message().find("7"), std::string::npos) << st.error_message();
+  auto after = client_->GetJointState();
+  ASSERT_TRUE(after.ok());
+  EXPECT_EQ(after->q, before->q);
 }
 
 TEST_F(DriverServiceTest, ReflectionListsBothServices) {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "tests/sim/test_scenes.h"
 
@@ -105,6 +106,36 @@ TEST(WorkcellTest, RealRobotMeshesLoad) {
   auto r = (*wc)->ExecuteTrajectory({{testing::Joint1Offset(1.2)}});
   ASSERT_TRUE(r.ok());
   EXPECT_FALSE(r->new_contacts.empty());
+}
+
+TEST(WorkcellTest, UserMeshScene) {
+  const std::string dir = ::testing::TempDir() + "/scn_sim_user_meshes";
+  std::filesystem::create_directories(dir);
+  {
+    // A 6 x 4 x 8 cm box as an OBJ file.
+    std::ofstream obj(dir + "/block.obj");
+    const TriangleMesh m = MakeBoxMesh(Vec3(0.06, 0.04, 0.08));
+    for (int64_t i = 0; i < m.num_vertices(); ++i)
+      obj << "v " << m.vertices(i, 0) << " " << m.vertices(i, 1) << " " << m.vertices(i, 2) << "\n";
+    for (int64_t f = 0; f < m.num_faces(); ++f)
+      obj << "f " << m.faces(f, 0) + 1 << " " << m.faces(f, 1) + 1 << " " << m.faces(f, 2) + 1 << "\n";
+  }
+  auto wc = Workcell::Create({});
+  ASSERT_TRUE(wc.ok());
+  SceneSpec spec;
+  spec.seed = 4;
+  spec.num_objects = 3;
+  spec.objects_dir = dir;
+  ASSERT_TRUE((*wc)->Reset(spec).ok());
+  const auto objects = (*wc)->Objects();
+  ASSERT_FALSE(objects.empty());
+  for (const ObjectState& o : objects) {
+    EXPECT_EQ(o.category, ShapeCategory::kUser);
+    EXPECT_EQ(o.name, "block");
+  }
+  spec.objects_dir = dir + "/missing";
+  EXPECT_FALSE((*wc)->Reset(spec).ok());
+  EXPECT_EQ((*wc)->Objects().size(), objects.size());
 }
 
 TEST(WorkcellTest, BadOptionsAreRejected) {
