@@ -345,14 +345,16 @@ TEST(DriverRealTimeTest, StopAndCancelEndTheMotionAtOnce) {
   ASSERT_TRUE(quick.ok());
   auto from = (*quick)->GetJointState();
   ASSERT_TRUE(from.ok());
-  RobotWaypoint back{start->q};
-  auto gave_up = (*quick)->ExecuteTrajectory({back});
+  RobotWaypoint further{from->q};
+  further.q[0] += 1.2;  // 0.55 s of motion, the deadline is 0.15 s
+  auto gave_up = (*quick)->ExecuteTrajectory({further});
   EXPECT_EQ(gave_up.status().code(), absl::StatusCode::kDeadlineExceeded) << gave_up.status();
   std::this_thread::sleep_for(100ms);
   auto after = (*quick)->GetJointState();
   ASSERT_TRUE(after.ok());
   EXPECT_EQ(after->status, RobotMotionStatus::kStopped);
-  EXPECT_GT(after->q[0], start->q[0] + 0.01);  // it did not reach the goal
+  EXPECT_GT(after->q[0], from->q[0] + 0.01);     // it moved
+  EXPECT_LT(after->q[0], further.q[0] - 0.01);  // but did not reach the goal
   std::this_thread::sleep_for(300ms);
   auto later = (*quick)->GetJointState();
   ASSERT_TRUE(later.ok());
