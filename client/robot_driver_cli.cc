@@ -1,6 +1,6 @@
 // scn_robot_client: a command-line client of the robot driver protocol.
 //   scn_robot_client --target HOST:PORT info | state | metrics
-//   scn_robot_client depth --out depth.png       (colour-mapped depth image)
+//   scn_robot_client depth --out depth.png [--camera wrist]  (colour-mapped depth)
 //   scn_robot_client picture --out workcell.png  (simulation: ground truth)
 //   scn_robot_client reset --seed 3 --num-objects 8
 //   scn_robot_client move --q "q1 ... q7"
@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
   auto* depth = app.add_subcommand("depth", "capture a depth image as a PNG");
   depth->add_option("--out", out, "PNG path");
   depth->add_flag("--noise", noise, "simulation: apply the depth noise model");
+  std::string camera;
+  depth->add_option("--camera", camera, "external (default) or wrist");
   auto* picture = app.add_subcommand("picture", "simulation: ground-truth picture as a PNG");
   picture->add_option("--out", out, "PNG path");
   scn::client::SimSceneRequest scene;
@@ -82,7 +84,7 @@ int main(int argc, char** argv) {
                 m->wall_time_s, static_cast<long long>(m->collision_checks));
     for (const auto& [type, count] : m->collisions_by_type) std::printf("  %s: %d\n", type.c_str(), count);
   } else if (*depth) {
-    auto f = c.CaptureDepth(noise);
+    auto f = c.CaptureDepth(noise, 0, false, camera);
     if (!f.ok()) return Fail(f.status());
     if (auto s = scn::WritePng(out, scn::DepthToImage(f->image)); !s.ok()) return Fail(s);
     std::printf("wrote %s (%dx%d) at t=%.3f s\n", out.c_str(), f->image.width, f->image.height, f->state.stamp_s);

@@ -253,9 +253,11 @@ absl::StatusOr<GripperOutcome> RobotDriverClient::GripperGrasp(double width, dou
   return FromProto(r);
 }
 
-absl::StatusOr<RobotCameraInfo> RobotDriverClient::GetCameraInfo() {
+absl::StatusOr<RobotCameraInfo> RobotDriverClient::GetCameraInfo(const std::string& camera) {
+  pb::GetCameraInfoRequest req;
+  req.set_camera(camera);
   pb::CameraInfo r;
-  absl::Status s = impl_->Call("GetCameraInfo", pb::GetCameraInfoRequest(), &r,
+  absl::Status s = impl_->Call("GetCameraInfo", req, &r,
                                [&](auto* c, auto& q, auto* p) { return impl_->driver->GetCameraInfo(c, q, p); });
   if (!s.ok()) return s;
   RobotCameraInfo out;
@@ -269,12 +271,15 @@ absl::StatusOr<RobotCameraInfo> RobotDriverClient::GetCameraInfo() {
   out.depth_scale = r.depth_scale();
   out.X_BC = FromProto(r.x_bc());
   out.X_WC = FromProto(r.x_wc());
+  out.attached_to = r.attached_to();
+  out.X_HC = FromProto(r.x_hc());
   return out;
 }
 
 absl::StatusOr<DepthFrame> RobotDriverClient::CaptureDepth(bool sim_noise, uint64_t noise_seed,
-                                                           bool sim_segments) {
+                                                           bool sim_segments, const std::string& camera) {
   pb::CaptureDepthRequest req;
+  req.set_camera(camera);
   req.set_noise(sim_noise);
   req.set_noise_seed(noise_seed);
   req.set_sim_segments(sim_segments);
@@ -296,6 +301,7 @@ absl::StatusOr<DepthFrame> RobotDriverClient::CaptureDepth(bool sim_noise, uint6
   }
   for (const auto& l : r.sim_labels()) out.sim_label_kinds.push_back(l.kind());
   out.state = FromProto(r.state());
+  out.X_BC = FromProto(r.x_bc());
   return out;
 }
 

@@ -98,6 +98,8 @@ struct GripperOutcome {
 
 struct RobotCameraInfo {
   CameraIntrinsics intrinsics;
+  std::string attached_to;      // "world" or "hand"
+  Pose X_HC = Pose::Identity();  // wrist camera: in the hand frame
   std::string depth_encoding;
   double depth_scale = 1;
   Pose X_BC = Pose::Identity();
@@ -107,6 +109,7 @@ struct RobotCameraInfo {
 struct DepthFrame {
   DepthImage image;  // depth in metres; segment filled only when sim segments were asked for
   RobotJointState state;  // at capture
+  Pose X_BC = Pose::Identity();  // the camera in the base frame at capture
   std::vector<std::string> sim_label_kinds;  // per segment id: "table", "object", "robot"
 };
 
@@ -160,9 +163,10 @@ class RobotDriverClient {
   absl::StatusOr<GripperOutcome> GripperGrasp(double width, double speed, double force,
                                               double epsilon_inner = 0.005,
                                               double epsilon_outer = 0.005);
-  absl::StatusOr<RobotCameraInfo> GetCameraInfo();
+  // camera: "" or "external" (the workcell's), "wrist" (on the hand).
+  absl::StatusOr<RobotCameraInfo> GetCameraInfo(const std::string& camera = "");
   absl::StatusOr<DepthFrame> CaptureDepth(bool sim_noise = false, uint64_t noise_seed = 0,
-                                          bool sim_segments = false);
+                                          bool sim_segments = false, const std::string& camera = "");
 
   // SimControl (scn_sim_driver only).
   absl::StatusOr<int> SimReset(const SimSceneRequest& request);

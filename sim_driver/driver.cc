@@ -38,6 +38,12 @@ grpc::Status Invalid(const std::string& message) {
   return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, message);
 }
 
+grpc::Status ParseCamera(const std::string& name, bool* wrist) {
+  *wrist = name == "wrist";
+  if (name.empty() || name == "external" || *wrist) return grpc::Status::OK;
+  return Invalid("unknown camera \"" + name + "\" (external or wrist)");
+}
+
 // The one workcell; every call holds the mutex while it touches it.
 struct Shared {
   DriverConfig config;
@@ -192,10 +198,12 @@ class RobotDriverImpl final : public pb::RobotDriver::Service {
     return grpc::Status::OK;
   }
 
-  grpc::Status GetCameraInfo(grpc::ServerContext*, const pb::GetCameraInfoRequest*,
+  grpc::Status GetCameraInfo(grpc::ServerContext*, const pb::GetCameraInfoRequest* req,
                              pb::CameraInfo* out) override {
+    bool wrist = false;
+    if (auto st = ParseCamera(req->camera(), &wrist); !st.ok()) return st;
     std::lock_guard<std::mutex> lock(s_->mu);
-    const Camera& camera = s_->workcell->camera();
+    const Camera camera = wrist ? s_->workcell->WristCamera() : s_->workcell->camera();
     out->set_width(camera.intrinsics.width);
     out->set_height(camera.intrinsics.height);
     out->set_fx(camera.intrinsics.fx);
@@ -206,17 +214,26 @@ class RobotDriverImpl final : public pb::RobotDriver::Service {
     out->set_depth_scale(1.0);
     ToProto(s_->workcell->X_WB().inverse() * camera.X_WC, out->mutable_x_bc());
     ToProto(camera.X_WC, out->mutable_x_wc());
-    out->set_frame_id("depth_camera");
+    out->set_frame_id(wrist ? "wrist_camera" : "depth_camera");
+    out->set_attached_to(wrist ? "hand" : "world");
+    if (wrist) ToProto(sim::Workcell::X_HC(), out->mutable_x_hc());
     return grpc::Status::OK;
   }
 
   grpc::Status CaptureDepth(grpc::ServerContext*, const pb::CaptureDepthRequest* req,
                             pb::DepthFrame* out) override {
+    bool wrist = false;
+    if (auto st = ParseCamera(req->camera(), &wrist); !st.ok()) return st;
     sim::DepthCapture cap;
+    Pose X_WB;
     {
       std::lock_guard<std::mutex> lock(s_->mu);
-      cap = s_->workcell->CaptureDepth(req->noise(), req->noise_seed());
+      cap = wrist ? s_->workcell->CaptureWristDepth(req->noise(), req->noise_seed())
+                  : s_->workcell->CaptureDepth(req->noise(), req->noise_seed());
+      X_WB = s_->workcell->X_WB();
     }
+    ToProto(X_WB.inverse() * cap.camera.X_WC, out->mutable_x_bc());
+    out->set_camera(wrist ? "wrist" : "external");
     out->set_width(cap.image.width);
     out->set_height(cap.image.height);
     out->set_depth(std::string(reinterpret_cast<const char*>(cap.image.depth.data()),

@@ -33,6 +33,35 @@ DepthCapture Workcell::CaptureDepth(bool noise, uint64_t noise_seed) const {
   return CaptureFrom(options_.camera, noise, noise_seed);
 }
 
+Pose Workcell::X_HC() {
+  // Camera axes = hand axes (z along the approach), clear of the hand body
+  // so the fingers and the scene below are in view.
+  Pose X = Pose::Identity();
+  X.translation() = Vec3(0.07, 0.0, 0.05);
+  return X;
+}
+
+CameraIntrinsics Workcell::WristIntrinsics() {
+  CameraIntrinsics k;  // a D435-like depth stream at 424 x 240
+  k.width = 424;
+  k.height = 240;
+  k.fx = k.fy = 212.0;
+  k.cx = 211.5;
+  k.cy = 119.5;
+  return k;
+}
+
+Camera Workcell::WristCamera() const {
+  Camera camera;
+  camera.intrinsics = WristIntrinsics();
+  camera.X_WC = LinkPoses()[static_cast<int>(panda::Link::kHand)] * X_HC();
+  return camera;
+}
+
+DepthCapture Workcell::CaptureWristDepth(bool noise, uint64_t noise_seed) const {
+  return CaptureFrom(WristCamera(), noise, noise_seed);
+}
+
 DepthCapture Workcell::CaptureFrom(const Camera& camera, bool noise, uint64_t noise_seed) const {
   const auto t0 = std::chrono::steady_clock::now();
   DepthCapture out;
@@ -61,6 +90,7 @@ DepthCapture Workcell::CaptureFrom(const Camera& camera, bool noise, uint64_t no
     Rng rng(noise_seed);
     AddDepthNoise(&out.image, options_.depth_noise, rng);
   }
+  out.camera = camera;
   out.state = state();
   metrics_.compute_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

@@ -177,6 +177,7 @@ struct SegmentLabel {
 };
 struct DepthCapture {
   DepthImage image;
+  Camera camera;     // the camera that took it (its pose at capture)
   RobotState state;  // the joint state at capture
   std::vector<SegmentLabel> labels;
 };

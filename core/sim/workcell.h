@@ -123,6 +123,13 @@ class Workcell {
   // object. segment ids index `labels` (a simulation extra). Noise from
   // options().depth_noise when `noise` is true, seeded by `noise_seed`.
   DepthCapture CaptureDepth(bool noise = false, uint64_t noise_seed = 0) const;
+  // The same from the wrist camera, mounted on the hand at X_HC().
+  DepthCapture CaptureWristDepth(bool noise = false, uint64_t noise_seed = 0) const;
+  // The wrist camera: on the hand's +x side, 7 cm from its axis, looking
+  // along the approach direction (hand z), 424 x 240 pixels.
+  static Pose X_HC();
+  static CameraIntrinsics WristIntrinsics();
+  Camera WristCamera() const;
   // Ground-truth picture: the scene and robot from an overview camera, the
   // depth camera's frustum drawn in.
   RgbImage DrawPicture(int width = 800, int height = 600) const;

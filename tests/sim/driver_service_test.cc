@@ -19,6 +19,7 @@
 #include "client/robot_driver_client.h"
 #include "core/geometry/pose.h"
 #include "core/robot/ik.h"
+#include "core/robot/kinematics.h"
 #include "scn/robot/v1/robot_driver.grpc.pb.h"
 
 namespace scn::client {
@@ -158,6 +159,25 @@ TEST_F(DriverServiceTest, CameraAndDepthWithTheRobotInView) {
   EXPECT_GT(valid, 100000);
   EXPECT_GT(robot, 2000);
   EXPECT_EQ(frame->state.status, RobotMotionStatus::kIdle);
+  EXPECT_TRUE(frame->X_BC.isApprox(cam->X_BC, 1e-9));
+  // The wrist camera rides on the hand: its pose at capture is the hand's
+  // (forward kinematics of the stamped joint state) times X_HC.
+  auto wrist_info = client_->GetCameraInfo("wrist");
+  ASSERT_TRUE(wrist_info.ok()) << wrist_info.status();
+  EXPECT_EQ(wrist_info->attached_to, "hand");
+  auto wrist = client_->CaptureDepth(false, 0, true, "wrist");
+  ASSERT_TRUE(wrist.ok()) << wrist.status();
+  EXPECT_EQ(wrist->image.width, wrist_info->intrinsics.width);
+  const Pose X_BH = panda::ForwardKinematics(wrist->state.q)[static_cast<int>(panda::Frame::kHand)];
+  EXPECT_TRUE((X_BH * wrist_info->X_HC).isApprox(wrist->X_BC, 1e-9));
+  int table = 0;
+  for (size_t i = 0; i < wrist->image.segment.size(); ++i) {
+    const int s = wrist->image.segment[i];
+    table += s >= 0 && wrist->sim_label_kinds[s] == "table";
+  }
+  EXPECT_GT(table, 1000);  // looking down at the table
+  EXPECT_EQ(client_->CaptureDepth(false, 0, false, "ceiling").status().code(),
+            absl::StatusCode::kInvalidArgument);
   // Without segments a real driver's frame: depth only.
   auto plain = client_->CaptureDepth();
   ASSERT_TRUE(plain.ok());
