@@ -78,16 +78,20 @@ int main(int argc, char** argv) {
   } else if (*metrics) {
     auto m = c.SimGetMetrics();
     if (!m.ok()) return Fail(m.status());
-    std::printf("grasps %d/%d placements %d/%d (in zone %d) toppled %d drops %d sim %.2f s wall %.2f s checks %lld\n",
-                m->grasps_succeeded, m->grasps_attempted, m->placements_succeeded,
-                m->placements_attempted, m->placements_in_zone, m->toppled, m->drops, m->sim_time_s,
-                m->wall_time_s, static_cast<long long>(m->collision_checks));
-    for (const auto& [type, count] : m->collisions_by_type) std::printf("  %s: %d\n", type.c_str(), count);
+    std::printf(
+        "grasps %d/%d placements %d/%d (in zone %d) toppled %d drops %d sim %.2f s wall %.2f s "
+        "checks %lld\n",
+        m->grasps_succeeded, m->grasps_attempted, m->placements_succeeded, m->placements_attempted,
+        m->placements_in_zone, m->toppled, m->drops, m->sim_time_s, m->wall_time_s,
+        static_cast<long long>(m->collision_checks));
+    for (const auto& [type, count] : m->collisions_by_type)
+      std::printf("  %s: %d\n", type.c_str(), count);
   } else if (*depth) {
     auto f = c.CaptureDepth(noise, 0, false, camera);
     if (!f.ok()) return Fail(f.status());
     if (auto s = scn::WritePng(out, scn::DepthToImage(f->image)); !s.ok()) return Fail(s);
-    std::printf("wrote %s (%dx%d) at t=%.3f s\n", out.c_str(), f->image.width, f->image.height, f->state.stamp_s);
+    std::printf("wrote %s (%dx%d) at t=%.3f s\n", out.c_str(), f->image.width, f->image.height,
+                f->state.stamp_s);
   } else if (*picture) {
     auto png = c.SimRenderPicture();
     if (!png.ok()) return Fail(png.status());
@@ -106,8 +110,8 @@ int main(int argc, char** argv) {
     if (!r.ok()) return Fail(r.status());
     PrintState(r->final_state);
     for (const auto& contact : r->contacts)
-      std::printf("  contact %s %s object %d depth %.4f m\n", contact.type.c_str(), contact.link.c_str(),
-                  contact.object_id, contact.depth_m);
+      std::printf("  contact %s %s object %d depth %.4f m\n", contact.type.c_str(),
+                  contact.link.c_str(), contact.object_id, contact.depth_m);
   }
   return 0;
 }

@@ -22,23 +22,31 @@ absl::Status FromGrpc(const grpc::Status& s, const char* call) {
 
 Pose FromProto(const pb::Pose& p) {
   Pose X = Pose::Identity();
-  if (p.translation_size() == 3) X.translation() = Vec3(p.translation(0), p.translation(1), p.translation(2));
+  if (p.translation_size() == 3)
+    X.translation() = Vec3(p.translation(0), p.translation(1), p.translation(2));
   if (p.quaternion_size() == 4) {
-    X.linear() = Eigen::Quaterniond(p.quaternion(0), p.quaternion(1), p.quaternion(2), p.quaternion(3))
-                     .normalized()
-                     .toRotationMatrix();
+    X.linear() =
+        Eigen::Quaterniond(p.quaternion(0), p.quaternion(1), p.quaternion(2), p.quaternion(3))
+            .normalized()
+            .toRotationMatrix();
   }
   return X;
 }
 
 RobotMotionStatus FromProto(pb::MotionStatus s) {
   switch (s) {
-    case pb::IDLE: return RobotMotionStatus::kIdle;
-    case pb::MOVING: return RobotMotionStatus::kMoving;
-    case pb::REACHED: return RobotMotionStatus::kReached;
-    case pb::STOPPED: return RobotMotionStatus::kStopped;
-    case pb::COLLIDED: return RobotMotionStatus::kCollided;
-    default: return RobotMotionStatus::kUnknown;
+    case pb::IDLE:
+      return RobotMotionStatus::kIdle;
+    case pb::MOVING:
+      return RobotMotionStatus::kMoving;
+    case pb::REACHED:
+      return RobotMotionStatus::kReached;
+    case pb::STOPPED:
+      return RobotMotionStatus::kStopped;
+    case pb::COLLIDED:
+      return RobotMotionStatus::kCollided;
+    default:
+      return RobotMotionStatus::kUnknown;
   }
 }
 
@@ -63,7 +71,12 @@ RobotJointState FromProto(const pb::JointState& s) {
 }
 
 SimContact FromProto(const pb::Contact& c) {
-  return {pb::ContactType_Name(c.type()), c.link(), c.other_link(), c.object_id(), c.depth_m(), c.time_s()};
+  return {pb::ContactType_Name(c.type()),
+          c.link(),
+          c.other_link(),
+          c.object_id(),
+          c.depth_m(),
+          c.time_s()};
 }
 
 GripperOutcome FromProto(const pb::GripperResponse& r) {
@@ -112,8 +125,10 @@ absl::StatusOr<std::unique_ptr<RobotDriverClient>> RobotDriverClient::Connect(
   args.SetInt(GRPC_ARG_MAX_RECEIVE_MESSAGE_LENGTH, 64 << 20);
   args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 100);
   args.SetInt("grpc.initial_reconnect_backoff_ms", 100);
-  impl->channel = grpc::CreateCustomChannel(options.target, grpc::InsecureChannelCredentials(), args);
-  if (!impl->channel->WaitForConnected(std::chrono::system_clock::now() + options.connect_timeout)) {
+  impl->channel =
+      grpc::CreateCustomChannel(options.target, grpc::InsecureChannelCredentials(), args);
+  if (!impl->channel->WaitForConnected(std::chrono::system_clock::now() +
+                                       options.connect_timeout)) {
     return absl::UnavailableError(
         absl::StrCat("RobotDriverClient: cannot reach the driver at ", options.target));
   }
@@ -138,8 +153,9 @@ absl::Status RobotDriverClient::CheckHealth() {
 
 absl::StatusOr<RobotInfo> RobotDriverClient::GetRobotInfo() {
   pb::RobotInfo r;
-  absl::Status s = impl_->Call("GetRobotInfo", pb::GetRobotInfoRequest(), &r,
-                               [&](auto* c, auto& q, auto* p) { return impl_->driver->GetRobotInfo(c, q, p); });
+  absl::Status s =
+      impl_->Call("GetRobotInfo", pb::GetRobotInfoRequest(), &r,
+                  [&](auto* c, auto& q, auto* p) { return impl_->driver->GetRobotInfo(c, q, p); });
   if (!s.ok()) return s;
   RobotInfo out;
   out.arm_model = r.arm_model();
@@ -162,8 +178,9 @@ absl::StatusOr<RobotInfo> RobotDriverClient::GetRobotInfo() {
 
 absl::StatusOr<RobotJointState> RobotDriverClient::GetJointState() {
   pb::JointState r;
-  absl::Status s = impl_->Call("GetJointState", pb::GetJointStateRequest(), &r,
-                               [&](auto* c, auto& q, auto* p) { return impl_->driver->GetJointState(c, q, p); });
+  absl::Status s =
+      impl_->Call("GetJointState", pb::GetJointStateRequest(), &r,
+                  [&](auto* c, auto& q, auto* p) { return impl_->driver->GetJointState(c, q, p); });
   if (!s.ok()) return s;
   return FromProto(r);
 }
@@ -221,8 +238,9 @@ absl::StatusOr<TrajectoryResult> RobotDriverClient::ExecuteTrajectory(
 
 absl::StatusOr<RobotJointState> RobotDriverClient::Stop() {
   pb::StopResponse r;
-  absl::Status s = impl_->Call("Stop", pb::StopRequest(), &r,
-                               [&](auto* c, auto& q, auto* p) { return impl_->driver->Stop(c, q, p); });
+  absl::Status s = impl_->Call("Stop", pb::StopRequest(), &r, [&](auto* c, auto& q, auto* p) {
+    return impl_->driver->Stop(c, q, p);
+  });
   if (!s.ok()) return s;
   return FromProto(r.state());
 }
@@ -232,14 +250,16 @@ absl::StatusOr<GripperOutcome> RobotDriverClient::GripperMove(double width, doub
   req.set_width(width);
   req.set_speed(speed);
   pb::GripperResponse r;
-  absl::Status s = impl_->Call("GripperMove", req, &r,
-                               [&](auto* c, auto& q, auto* p) { return impl_->driver->GripperMove(c, q, p); });
+  absl::Status s = impl_->Call("GripperMove", req, &r, [&](auto* c, auto& q, auto* p) {
+    return impl_->driver->GripperMove(c, q, p);
+  });
   if (!s.ok()) return s;
   return FromProto(r);
 }
 
-absl::StatusOr<GripperOutcome> RobotDriverClient::GripperGrasp(double width, double speed, double force,
-                                                               double epsilon_inner, double epsilon_outer) {
+absl::StatusOr<GripperOutcome> RobotDriverClient::GripperGrasp(double width, double speed,
+                                                               double force, double epsilon_inner,
+                                                               double epsilon_outer) {
   pb::GripperGraspRequest req;
   req.set_width(width);
   req.set_speed(speed);
@@ -247,8 +267,9 @@ absl::StatusOr<GripperOutcome> RobotDriverClient::GripperGrasp(double width, dou
   req.set_epsilon_inner(epsilon_inner);
   req.set_epsilon_outer(epsilon_outer);
   pb::GripperResponse r;
-  absl::Status s = impl_->Call("GripperGrasp", req, &r,
-                               [&](auto* c, auto& q, auto* p) { return impl_->driver->GripperGrasp(c, q, p); });
+  absl::Status s = impl_->Call("GripperGrasp", req, &r, [&](auto* c, auto& q, auto* p) {
+    return impl_->driver->GripperGrasp(c, q, p);
+  });
   if (!s.ok()) return s;
   return FromProto(r);
 }
@@ -257,8 +278,9 @@ absl::StatusOr<RobotCameraInfo> RobotDriverClient::GetCameraInfo(const std::stri
   pb::GetCameraInfoRequest req;
   req.set_camera(camera);
   pb::CameraInfo r;
-  absl::Status s = impl_->Call("GetCameraInfo", req, &r,
-                               [&](auto* c, auto& q, auto* p) { return impl_->driver->GetCameraInfo(c, q, p); });
+  absl::Status s = impl_->Call("GetCameraInfo", req, &r, [&](auto* c, auto& q, auto* p) {
+    return impl_->driver->GetCameraInfo(c, q, p);
+  });
   if (!s.ok()) return s;
   RobotCameraInfo out;
   out.intrinsics.width = r.width();
@@ -277,15 +299,17 @@ absl::StatusOr<RobotCameraInfo> RobotDriverClient::GetCameraInfo(const std::stri
 }
 
 absl::StatusOr<DepthFrame> RobotDriverClient::CaptureDepth(bool sim_noise, uint64_t noise_seed,
-                                                           bool sim_segments, const std::string& camera) {
+                                                           bool sim_segments,
+                                                           const std::string& camera) {
   pb::CaptureDepthRequest req;
   req.set_camera(camera);
   req.set_noise(sim_noise);
   req.set_noise_seed(noise_seed);
   req.set_sim_segments(sim_segments);
   pb::DepthFrame r;
-  absl::Status s = impl_->Call("CaptureDepth", req, &r,
-                               [&](auto* c, auto& q, auto* p) { return impl_->driver->CaptureDepth(c, q, p); });
+  absl::Status s = impl_->Call("CaptureDepth", req, &r, [&](auto* c, auto& q, auto* p) {
+    return impl_->driver->CaptureDepth(c, q, p);
+  });
   if (!s.ok()) return s;
   const size_t n = size_t(r.width()) * r.height();
   if (r.depth().size() != n * sizeof(float))
@@ -312,27 +336,30 @@ absl::StatusOr<int> RobotDriverClient::SimReset(const SimSceneRequest& request) 
   req.set_num_objects(request.num_objects);
   for (const std::string& c : request.categories) req.add_categories(c);
   pb::ResetResponse r;
-  absl::Status s = impl_->Call("Reset", req, &r,
-                               [&](auto* c, auto& q, auto* p) { return impl_->control->Reset(c, q, p); });
+  absl::Status s = impl_->Call(
+      "Reset", req, &r, [&](auto* c, auto& q, auto* p) { return impl_->control->Reset(c, q, p); });
   if (!s.ok()) return s;
   return r.num_objects();
 }
 
-absl::Status RobotDriverClient::SimSetPlacementZone(double min_x, double min_y, double max_x, double max_y) {
+absl::Status RobotDriverClient::SimSetPlacementZone(double min_x, double min_y, double max_x,
+                                                    double max_y) {
   pb::SetPlacementZoneRequest req;
   req.set_min_x(min_x);
   req.set_min_y(min_y);
   req.set_max_x(max_x);
   req.set_max_y(max_y);
   pb::SetPlacementZoneResponse r;
-  return impl_->Call("SetPlacementZone", req, &r,
-                     [&](auto* c, auto& q, auto* p) { return impl_->control->SetPlacementZone(c, q, p); });
+  return impl_->Call("SetPlacementZone", req, &r, [&](auto* c, auto& q, auto* p) {
+    return impl_->control->SetPlacementZone(c, q, p);
+  });
 }
 
 absl::StatusOr<SimMetrics> RobotDriverClient::SimGetMetrics() {
   pb::EpisodeMetrics r;
-  absl::Status s = impl_->Call("GetEpisodeMetrics", pb::GetEpisodeMetricsRequest(), &r,
-                               [&](auto* c, auto& q, auto* p) { return impl_->control->GetEpisodeMetrics(c, q, p); });
+  absl::Status s = impl_->Call(
+      "GetEpisodeMetrics", pb::GetEpisodeMetricsRequest(), &r,
+      [&](auto* c, auto& q, auto* p) { return impl_->control->GetEpisodeMetrics(c, q, p); });
   if (!s.ok()) return s;
   SimMetrics out;
   out.grasps_attempted = r.grasps_attempted();
@@ -354,8 +381,9 @@ absl::StatusOr<SimMetrics> RobotDriverClient::SimGetMetrics() {
 
 absl::StatusOr<std::vector<SimObjectTruth>> RobotDriverClient::SimGetGroundTruth() {
   pb::GroundTruth r;
-  absl::Status s = impl_->Call("GetGroundTruth", pb::GetGroundTruthRequest(), &r,
-                               [&](auto* c, auto& q, auto* p) { return impl_->control->GetGroundTruth(c, q, p); });
+  absl::Status s = impl_->Call(
+      "GetGroundTruth", pb::GetGroundTruthRequest(), &r,
+      [&](auto* c, auto& q, auto* p) { return impl_->control->GetGroundTruth(c, q, p); });
   if (!s.ok()) return s;
   std::vector<SimObjectTruth> out;
   for (const auto& o : r.objects()) {
@@ -380,8 +408,9 @@ absl::StatusOr<std::string> RobotDriverClient::SimRenderPicture(int width, int h
   req.set_width(width);
   req.set_height(height);
   pb::Picture r;
-  absl::Status s = impl_->Call("RenderPicture", req, &r,
-                               [&](auto* c, auto& q, auto* p) { return impl_->control->RenderPicture(c, q, p); });
+  absl::Status s = impl_->Call("RenderPicture", req, &r, [&](auto* c, auto& q, auto* p) {
+    return impl_->control->RenderPicture(c, q, p);
+  });
   if (!s.ok()) return s;
   return r.png();
 }

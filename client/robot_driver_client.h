@@ -98,7 +98,7 @@ struct GripperOutcome {
 
 struct RobotCameraInfo {
   CameraIntrinsics intrinsics;
-  std::string attached_to;      // "world" or "hand"
+  std::string attached_to;       // "world" or "hand"
   Pose X_HC = Pose::Identity();  // wrist camera: in the hand frame
   std::string depth_encoding;
   double depth_scale = 1;
@@ -107,9 +107,9 @@ struct RobotCameraInfo {
 };
 
 struct DepthFrame {
-  DepthImage image;  // depth in metres; segment filled only when sim segments were asked for
+  DepthImage image;       // depth in metres; segment filled only when sim segments were asked for
   RobotJointState state;  // at capture
-  Pose X_BC = Pose::Identity();  // the camera in the base frame at capture
+  Pose X_BC = Pose::Identity();              // the camera in the base frame at capture
   std::vector<std::string> sim_label_kinds;  // per segment id: "table", "object", "robot"
 };
 
@@ -166,7 +166,8 @@ class RobotDriverClient {
   // camera: "" or "external" (the workcell's), "wrist" (on the hand).
   absl::StatusOr<RobotCameraInfo> GetCameraInfo(const std::string& camera = "");
   absl::StatusOr<DepthFrame> CaptureDepth(bool sim_noise = false, uint64_t noise_seed = 0,
-                                          bool sim_segments = false, const std::string& camera = "");
+                                          bool sim_segments = false,
+                                          const std::string& camera = "");
 
   // SimControl (scn_sim_driver only).
   absl::StatusOr<int> SimReset(const SimSceneRequest& request);

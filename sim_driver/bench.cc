@@ -80,19 +80,23 @@ int RunControlStepBenchmark(const DriverConfig& config, int steps) {
   const double mean = std::accumulate(ms.begin(), ms.end(), 0.0) / ms.size();
   const double mean_checks = std::accumulate(checks.begin(), checks.end(), 0.0) / checks.size();
   const sim::EpisodeMetrics& m = wc.metrics();
-  std::printf("# scn_sim_driver --bench: %d control steps of 50 ms, %zu objects, robot %s, %.0f Hz control\n",
-              steps, wc.Objects().size(), wc.robot_model().from_meshes() ? "meshes" : "built-in",
-              wc.options().control_rate_hz);
+  std::printf(
+      "# scn_sim_driver --bench: %d control steps of 50 ms, %zu objects, robot %s, %.0f Hz "
+      "control\n",
+      steps, wc.Objects().size(), wc.robot_model().from_meshes() ? "meshes" : "built-in",
+      wc.options().control_rate_hz);
   std::printf("| measure | value |\n| --- | --- |\n");
   std::printf("| execute + check one 50 ms step, mean | %.3f ms |\n", mean);
-  std::printf("| wall p50 / p99 / max | %.3f / %.3f / %.3f ms |\n", pct(ms, 0.5), pct(ms, 0.99), pct(ms, 1.0));
+  std::printf("| wall p50 / p99 / max | %.3f / %.3f / %.3f ms |\n", pct(ms, 0.5), pct(ms, 0.99),
+              pct(ms, 1.0));
   std::printf("| thread CPU mean / p99 / max | %.3f / %.3f / %.3f ms |\n",
-              std::accumulate(cpu.begin(), cpu.end(), 0.0) / cpu.size(), pct(cpu, 0.99), pct(cpu, 1.0));
+              std::accumulate(cpu.begin(), cpu.end(), 0.0) / cpu.size(), pct(cpu, 0.99),
+              pct(cpu, 1.0));
   std::printf("| collision checks per step, mean | %.1f |\n", mean_checks);
   std::printf("| real-time factor (robot time / compute time) | %.0fx |\n", steps * 0.05 / total_s);
   std::printf("| contact events during the run | %zu |\n", m.collisions.size());
-  std::printf("| CaptureDepth %dx%d with the robot, mean | %.2f ms |\n", wc.camera().intrinsics.width,
-              wc.camera().intrinsics.height,
+  std::printf("| CaptureDepth %dx%d with the robot, mean | %.2f ms |\n",
+              wc.camera().intrinsics.width, wc.camera().intrinsics.height,
               std::accumulate(depth_ms.begin(), depth_ms.end(), 0.0) / depth_ms.size());
   return 0;
 }

@@ -20,11 +20,16 @@ void ToProto(const Pose& X, pb::Pose* out) {
 
 pb::MotionStatus ToProto(sim::MotionStatus s) {
   switch (s) {
-    case sim::MotionStatus::kIdle: return pb::IDLE;
-    case sim::MotionStatus::kMoving: return pb::MOVING;
-    case sim::MotionStatus::kReached: return pb::REACHED;
-    case sim::MotionStatus::kStopped: return pb::STOPPED;
-    case sim::MotionStatus::kCollided: return pb::COLLIDED;
+    case sim::MotionStatus::kIdle:
+      return pb::IDLE;
+    case sim::MotionStatus::kMoving:
+      return pb::MOVING;
+    case sim::MotionStatus::kReached:
+      return pb::REACHED;
+    case sim::MotionStatus::kStopped:
+      return pb::STOPPED;
+    case sim::MotionStatus::kCollided:
+      return pb::COLLIDED;
   }
   return pb::MOTION_STATUS_UNSPECIFIED;
 }
@@ -106,13 +111,14 @@ absl::Status FromProto(const pb::ExecuteTrajectoryRequest& request,
   for (int i = 0; i < request.waypoints_size(); ++i) {
     const pb::Waypoint& w = request.waypoints(i);
     if (w.q_size() != panda::kNumJoints) {
-      return absl::InvalidArgumentError(absl::StrCat("waypoint ", i, " has ", w.q_size(),
-                                                     " joint values; the Panda has 7"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("waypoint ", i, " has ", w.q_size(), " joint values; the Panda has 7"));
     }
     sim::Waypoint out;
     for (int j = 0; j < panda::kNumJoints; ++j) {
       if (!std::isfinite(w.q(j))) {
-        return absl::InvalidArgumentError(absl::StrCat("waypoint ", i, " joint ", j + 1, " is not finite"));
+        return absl::InvalidArgumentError(
+            absl::StrCat("waypoint ", i, " joint ", j + 1, " is not finite"));
       }
       out.q[j] = w.q(j);
     }

@@ -3,13 +3,12 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
-
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <mutex>
@@ -54,10 +53,12 @@ struct Shared {
   // Sleeps until `simulated_s` of robot time is due at the real-time factor.
   void Pace(Clock::time_point start, double simulated_s, grpc::ServerContext* ctx) const {
     if (config.real_time_factor <= 0) return;
-    const auto due = start + std::chrono::duration_cast<Clock::duration>(
-                                 std::chrono::duration<double>(simulated_s / config.real_time_factor));
+    const auto due =
+        start + std::chrono::duration_cast<Clock::duration>(
+                    std::chrono::duration<double>(simulated_s / config.real_time_factor));
     while (Clock::now() < due && !ctx->IsCancelled() && !shutting_down)
-      std::this_thread::sleep_for(std::min<Clock::duration>(due - Clock::now(), std::chrono::milliseconds(5)));
+      std::this_thread::sleep_for(
+          std::min<Clock::duration>(due - Clock::now(), std::chrono::milliseconds(5)));
   }
 };
 
@@ -103,8 +104,10 @@ class RobotDriverImpl final : public pb::RobotDriver::Service {
   grpc::Status StreamJointState(grpc::ServerContext* ctx, const pb::StreamJointStateRequest* req,
                                 grpc::ServerWriter<pb::JointState>* writer) override {
     const double rate = req->rate_hz() == 0 ? 100.0 : req->rate_hz();
-    if (!(rate > 0 && rate <= 1000)) return Invalid("StreamJointState: rate_hz must be in (0, 1000]");
-    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate));
+    if (!(rate > 0 && rate <= 1000))
+      return Invalid("StreamJointState: rate_hz must be in (0, 1000]");
+    const auto period =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate));
     auto next = Clock::now();
     while (!ctx->IsCancelled() && !s_->shutting_down) {
       pb::JointState msg;
@@ -125,7 +128,8 @@ class RobotDriverImpl final : public pb::RobotDriver::Service {
     if (auto st = FromProto(*req, &waypoints); !st.ok()) return ToGrpc(st);
     const double scale = req->velocity_scale() == 0 ? 1.0 : req->velocity_scale();
     const double period = req->progress_period_s() == 0 ? 0.05 : req->progress_period_s();
-    if (!(period > 0 && period <= 10)) return Invalid("ExecuteTrajectory: progress_period_s must be in (0, 10]");
+    if (!(period > 0 && period <= 10))
+      return Invalid("ExecuteTrajectory: progress_period_s must be in (0, 10]");
     {
       std::lock_guard<std::mutex> lock(s_->mu);
       if (auto st = s_->workcell->StartTrajectory(waypoints, scale); !st.ok()) return ToGrpc(st);
@@ -137,7 +141,8 @@ class RobotDriverImpl final : public pb::RobotDriver::Service {
       if (ctx->IsCancelled() || s_->shutting_down) {
         std::lock_guard<std::mutex> lock(s_->mu);
         s_->workcell->Stop();
-        return grpc::Status(grpc::StatusCode::CANCELLED, "ExecuteTrajectory: cancelled; the arm stopped");
+        return grpc::Status(grpc::StatusCode::CANCELLED,
+                            "ExecuteTrajectory: cancelled; the arm stopped");
       }
       pb::TrajectoryProgress msg;
       {
@@ -261,7 +266,8 @@ class SimControlImpl final : public pb::SimControl::Service {
  public:
   explicit SimControlImpl(Shared* shared) : s_(shared) {}
 
-  grpc::Status Reset(grpc::ServerContext*, const pb::ResetRequest* req, pb::ResetResponse* out) override {
+  grpc::Status Reset(grpc::ServerContext*, const pb::ResetRequest* req,
+                     pb::ResetResponse* out) override {
     sim::SceneSpec spec;
     spec.seed = req->seed();
     spec.num_objects = req->num_objects();
@@ -272,8 +278,8 @@ class SimControlImpl final : public pb::SimControl::Service {
         return Invalid("Reset: scene \"user\" needs the driver started with --objects DIR");
       spec.objects_dir = s_->config.objects_dir;
     } else if (scene != "" && scene != "procedural" && scene != "empty") {
-      return Invalid(absl::StrCat("Reset: unknown scene \"", scene,
-                                  "\" (procedural, user or empty)"));
+      return Invalid(
+          absl::StrCat("Reset: unknown scene \"", scene, "\" (procedural, user or empty)"));
     }
     std::lock_guard<std::mutex> lock(s_->mu);
     sim::Workcell& wc = *s_->workcell;
@@ -372,7 +378,8 @@ struct SimDriverServer::Impl {
   int port = 0;
 };
 
-absl::StatusOr<std::unique_ptr<SimDriverServer>> SimDriverServer::Start(const DriverConfig& config) {
+absl::StatusOr<std::unique_ptr<SimDriverServer>> SimDriverServer::Start(
+    const DriverConfig& config) {
   auto impl = std::make_unique<Impl>();
   impl->shared.config = config;
   SCN_ASSIGN_OR_RETURN(impl->shared.workcell, sim::Workcell::Create(config.workcell));
@@ -407,9 +414,10 @@ absl::StatusOr<std::unique_ptr<SimDriverServer>> SimDriverServer::Start(const Dr
     }
     std::rename(tmp.c_str(), config.port_file.c_str());
   }
-  spdlog::info("listening: {} port={} robot={} objects={} real_time_factor={}", config.listen,
-               impl->port, config.workcell.robot_meshes_dir.empty() ? "built-in" : config.workcell.robot_meshes_dir,
-               impl->shared.workcell->Objects().size(), config.real_time_factor);
+  spdlog::info(
+      "listening: {} port={} robot={} objects={} real_time_factor={}", config.listen, impl->port,
+      config.workcell.robot_meshes_dir.empty() ? "built-in" : config.workcell.robot_meshes_dir,
+      impl->shared.workcell->Objects().size(), config.real_time_factor);
   return std::unique_ptr<SimDriverServer>(new SimDriverServer(std::move(impl)));
 }
 

@@ -10,9 +10,9 @@
 namespace scn::sim {
 namespace {
 
-constexpr double kFingerStep = 0.00025;     // m of one finger's travel per contact test
-constexpr double kMaxFingerSpeed = 0.2;     // m/s, total width
-constexpr double kMaxGraspForce = 140.0;    // N, the Franka Hand's peak force
+constexpr double kFingerStep = 0.00025;       // m of one finger's travel per contact test
+constexpr double kMaxFingerSpeed = 0.2;       // m/s, total width
+constexpr double kMaxGraspForce = 140.0;      // N, the Franka Hand's peak force
 constexpr double kSupportTolerance = 0.0015;  // m: vertices this close to a support carry it
 constexpr double kRestResolution = 0.0005;  // m: how close a dropped object ends above its support
 
@@ -97,7 +97,8 @@ double Workcell::MoveFinger(bool left, double from, double to, int* touched) con
   const auto X_WL = LinkPosesAt(q_, 0.0, 0.0);
   const int l = static_cast<int>(left ? panda::Link::kLeftFinger : panda::Link::kRightFinger);
   const Pose X_W0 = X_WL[l];  // the finger at zero travel
-  const Vec3 out_W = (left ? 1.0 : -1.0) * X_WL[static_cast<int>(panda::Link::kHand)].linear().col(1);
+  const Vec3 out_W =
+      (left ? 1.0 : -1.0) * X_WL[static_cast<int>(panda::Link::kHand)].linear().col(1);
   const internal::Body& finger = bodies_->link(l);
   const int steps = static_cast<int>(std::ceil(std::abs(to - from) / kFingerStep));
   double at = from;
@@ -162,8 +163,9 @@ absl::StatusOr<GripperResult> Workcell::GripperGrasp(double width, double speed,
   if (held_ >= 0) return absl::FailedPreconditionError("GripperGrasp: already holding an object");
   const double before = finger_left_ + finger_right_;
   if (before < width - epsilon_inner) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "GripperGrasp: the fingers (", before, " m) are narrower than the grasp width; open them first"));
+    return absl::FailedPreconditionError(
+        absl::StrCat("GripperGrasp: the fingers (", before,
+                     " m) are narrower than the grasp width; open them first"));
   }
   ++metrics_.grasps_attempted;
   GripperResult r;
@@ -193,12 +195,12 @@ absl::StatusOr<GripperResult> Workcell::GripperGrasp(double width, double speed,
     // them, carries the force.
     const auto X_WL = LinkPoses();
     const SimObject& obj = objects_[tl];
-    const auto nl = internal::NearestPoints(bodies_->link(static_cast<int>(panda::Link::kLeftFinger)),
-                                            X_WL[static_cast<int>(panda::Link::kLeftFinger)],
-                                            *obj.body, obj.X_WO);
-    const auto nr = internal::NearestPoints(bodies_->link(static_cast<int>(panda::Link::kRightFinger)),
-                                            X_WL[static_cast<int>(panda::Link::kRightFinger)],
-                                            *obj.body, obj.X_WO);
+    const auto nl = internal::NearestPoints(
+        bodies_->link(static_cast<int>(panda::Link::kLeftFinger)),
+        X_WL[static_cast<int>(panda::Link::kLeftFinger)], *obj.body, obj.X_WO);
+    const auto nr = internal::NearestPoints(
+        bodies_->link(static_cast<int>(panda::Link::kRightFinger)),
+        X_WL[static_cast<int>(panda::Link::kRightFinger)], *obj.body, obj.X_WO);
     const Vec3 n_left = internal::FaceNormal_W(*obj.body, obj.X_WO, nl.triangle_b);
     const Vec3 n_right = internal::FaceNormal_W(*obj.body, obj.X_WO, nr.triangle_b);
     // From the left finger toward the right one: the hand's -y axis.
@@ -265,14 +267,16 @@ bool Workcell::Stable(int id, const Pose& X_WO) const {
   Aabb table_box;
   table_box.min = Vec3(table_.center_x - 0.5 * table_.size_x, table_.center_y - 0.5 * table_.size_y,
                        -table_.thickness);
-  table_box.max = Vec3(table_.center_x + 0.5 * table_.size_x, table_.center_y + 0.5 * table_.size_y, 0);
+  table_box.max =
+      Vec3(table_.center_x + 0.5 * table_.size_x, table_.center_y + 0.5 * table_.size_y, 0);
   const Aabb bounds_W = TransformBounds(X_WO, obj.model->bounds_O);
   std::vector<Eigen::Vector2d> support, on_table;
   // Its own vertices just above the table plane or another object...
   for (int64_t v = 0; v < V.rows(); ++v) {
     const Vec3 p = X_WO * Vec3(V.row(v).transpose());
     const Vec3 q = p - Vec3(0, 0, kSupportTolerance);
-    if (table_.present && q.z() <= 0 && p.z() >= -kSupportTolerance) on_table.emplace_back(p.x(), p.y());
+    if (table_.present && q.z() <= 0 && p.z() >= -kSupportTolerance)
+      on_table.emplace_back(p.x(), p.y());
     bool supported = false;
     for (int j = 0; j < static_cast<int>(objects_.size()) && !supported; ++j) {
       if (j == id || j == held_ || objects_[j].on_floor) continue;
@@ -300,7 +304,8 @@ bool Workcell::Stable(int id, const Pose& X_WO) const {
       const Vec3 p = objects_[j].X_WO * Vec3(U.row(u).transpose());
       const Vec3 q = p + Vec3(0, 0, kSupportTolerance);
       if (!bounds_W.Contains(q)) continue;
-      if (obj.body->mesh->WindingNumber(X_WO.inverse() * q) > 0.5) support.emplace_back(p.x(), p.y());
+      if (obj.body->mesh->WindingNumber(X_WO.inverse() * q) > 0.5)
+        support.emplace_back(p.x(), p.y());
     }
   }
   // Statically stable: the centre of mass (the origin of O) projects inside
@@ -327,7 +332,8 @@ ReleaseResult Workcell::Release() {
   r.resting = resting;
   r.stable = resting && Stable(id, X_rest);
   const Vec3 com = X_rest.translation();
-  const bool over_table = table_.present && std::abs(com.x() - table_.center_x) <= 0.5 * table_.size_x &&
+  const bool over_table = table_.present &&
+                          std::abs(com.x() - table_.center_x) <= 0.5 * table_.size_x &&
                           std::abs(com.y() - table_.center_y) <= 0.5 * table_.size_y;
   if (resting && !r.stable) {
     r.toppled = true;

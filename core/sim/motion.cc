@@ -12,7 +12,6 @@
 
 namespace scn::sim {
 
-
 absl::Status Workcell::StartTrajectory(const std::vector<Waypoint>& waypoints,
                                        double velocity_scale) {
   if (motion_) return absl::FailedPreconditionError("ExecuteTrajectory: a motion is running");
@@ -26,7 +25,8 @@ absl::Status Workcell::StartTrajectory(const std::vector<Waypoint>& waypoints,
   for (size_t i = 0; i < waypoints.size(); ++i) {
     const Waypoint& w = waypoints[i];
     if (!w.q.allFinite()) {
-      return absl::InvalidArgumentError(absl::StrCat("ExecuteTrajectory: waypoint ", i, " is not finite"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("ExecuteTrajectory: waypoint ", i, " is not finite"));
     }
     for (int j = 0; j < panda::kNumJoints; ++j) {
       if (w.q[j] < panda::kLowerLimits[j] || w.q[j] > panda::kUpperLimits[j]) {
@@ -80,8 +80,10 @@ MotionProgress Workcell::Advance(double duration_s) {
     const panda::JointVector delta = wp.q - q_;
     double need_s = 0;  // time the slowest joint needs at its limit
     for (int j = 0; j < panda::kNumJoints; ++j)
-      need_s = std::max(need_s, std::abs(delta[j]) / (panda::kVelocityLimits[j] * m.velocity_scale));
-    const panda::JointVector q_next = need_s <= dt ? wp.q : panda::JointVector(q_ + delta * (dt / need_s));
+      need_s =
+          std::max(need_s, std::abs(delta[j]) / (panda::kVelocityLimits[j] * m.velocity_scale));
+    const panda::JointVector q_next =
+        need_s <= dt ? wp.q : panda::JointVector(q_ + delta * (dt / need_s));
     const panda::JointVector step_abs = (q_next - q_).cwiseAbs();
 
     panda::JointVector q_stop = q_next;
@@ -151,7 +153,8 @@ absl::StatusOr<MotionProgress> Workcell::ExecuteTrajectory(const std::vector<Way
   while (true) {
     MotionProgress p = Advance(0.1);
     total.checks += p.checks;
-    total.new_contacts.insert(total.new_contacts.end(), p.new_contacts.begin(), p.new_contacts.end());
+    total.new_contacts.insert(total.new_contacts.end(), p.new_contacts.begin(),
+                              p.new_contacts.end());
     total.waypoint_index = p.waypoint_index;
     total.status = p.status;
     if (p.status != MotionStatus::kMoving) break;

@@ -92,13 +92,15 @@ DepthCapture Workcell::CaptureFrom(const Camera& camera, bool noise, uint64_t no
   }
   out.camera = camera;
   out.state = state();
-  metrics_.compute_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  metrics_.compute_time_s +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
 
 RgbImage Workcell::DrawPicture(int width, int height) const {
   // An overview camera further back and to the side than the depth camera.
-  Camera view = MakeCamera(/*azimuth=*/-0.7, /*elevation=*/0.65, /*distance=*/2.6, Vec3(0.2, 0, 0.2));
+  Camera view =
+      MakeCamera(/*azimuth=*/-0.7, /*elevation=*/0.65, /*distance=*/2.6, Vec3(0.2, 0, 0.2));
   view.intrinsics.width = width;
   view.intrinsics.height = height;
   view.intrinsics.fx = view.intrinsics.fy = 0.9 * width;

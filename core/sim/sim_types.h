@@ -59,7 +59,7 @@ struct TableSpec {
 };
 
 enum class MotionStatus : int {
-  kIdle = 0,      // no motion has run, or the last one was reported
+  kIdle = 0,  // no motion has run, or the last one was reported
   kMoving = 1,
   kReached = 2,   // the last waypoint was reached
   kStopped = 3,   // Stop() ended it
@@ -112,20 +112,20 @@ struct MotionProgress {
   MotionStatus status = MotionStatus::kIdle;
   int waypoint_index = -1;
   int num_waypoints = 0;
-  int checks = 0;                    // collision checks made by this call
+  int checks = 0;                     // collision checks made by this call
   std::vector<Contact> new_contacts;  // contact events begun in this call
 };
 
 struct ReleaseResult {
   bool released = false;  // an object was held and is now free
   int object = -1;
-  bool resting = false;     // came to rest on the table or another object
-  bool stable = false;      // statically stable where it landed
-  bool toppled = false;     // not stable: moved to a stable pose nearby
+  bool resting = false;  // came to rest on the table or another object
+  bool stable = false;   // statically stable where it landed
+  bool toppled = false;  // not stable: moved to a stable pose nearby
   bool fell_off_table = false;
-  bool in_zone = false;     // rest position inside the placement zone
+  bool in_zone = false;                // rest position inside the placement zone
   bool collision_free_release = true;  // no overlap with the scene when let go
-  double fall_height = 0;   // m
+  double fall_height = 0;              // m
   Pose X_WO = Pose::Identity();
   bool placement_succeeded() const {
     return released && resting && stable && !toppled && in_zone && collision_free_release;

@@ -24,22 +24,32 @@ std::string ContactKey(const Contact& c) {
 
 const char* MotionStatusName(MotionStatus status) {
   switch (status) {
-    case MotionStatus::kIdle: return "idle";
-    case MotionStatus::kMoving: return "moving";
-    case MotionStatus::kReached: return "reached";
-    case MotionStatus::kStopped: return "stopped";
-    case MotionStatus::kCollided: return "collided";
+    case MotionStatus::kIdle:
+      return "idle";
+    case MotionStatus::kMoving:
+      return "moving";
+    case MotionStatus::kReached:
+      return "reached";
+    case MotionStatus::kStopped:
+      return "stopped";
+    case MotionStatus::kCollided:
+      return "collided";
   }
   return "unknown";
 }
 
 const char* ContactTypeName(ContactType type) {
   switch (type) {
-    case ContactType::kRobotObject: return "robot-object";
-    case ContactType::kRobotTable: return "robot-table";
-    case ContactType::kSelf: return "self";
-    case ContactType::kHeldObject: return "held-object";
-    case ContactType::kHeldTable: return "held-table";
+    case ContactType::kRobotObject:
+      return "robot-object";
+    case ContactType::kRobotTable:
+      return "robot-table";
+    case ContactType::kSelf:
+      return "self";
+    case ContactType::kHeldObject:
+      return "held-object";
+    case ContactType::kHeldTable:
+      return "held-table";
   }
   return "unknown";
 }
@@ -82,7 +92,8 @@ absl::StatusOr<std::unique_ptr<Workcell>> Workcell::Create(const WorkcellOptions
   }
   panda::LinkCollisionModel model = panda::LinkCollisionModel::BuiltIn();
   if (!options.robot_meshes_dir.empty()) {
-    SCN_ASSIGN_OR_RETURN(model, panda::LinkCollisionModel::LoadMeshDirectory(options.robot_meshes_dir));
+    SCN_ASSIGN_OR_RETURN(model,
+                         panda::LinkCollisionModel::LoadMeshDirectory(options.robot_meshes_dir));
   }
   return std::unique_ptr<Workcell>(new Workcell(options, std::move(model)));
 }
@@ -147,7 +158,8 @@ absl::Status Workcell::Reset(const SceneSpec& spec) {
   scene_options.table_size_x = 1.0;
   scene_options.table_size_y = 1.6;
   scene_options.volume = ReachableRegion();
-  if (spec.num_objects > 0) scene_options.min_objects = scene_options.max_objects = spec.num_objects;
+  if (spec.num_objects > 0)
+    scene_options.min_objects = scene_options.max_objects = spec.num_objects;
   Rng rng(spec.seed);
   std::vector<SimObject> objects;
   SCN_ASSIGN_OR_RETURN(Scene scene, GenerateScene(*source, rng, scene_options));

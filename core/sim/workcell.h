@@ -200,8 +200,8 @@ class Workcell {
   MotionStatus last_status_ = MotionStatus::kIdle;
   std::unique_ptr<Motion> motion_;
   std::array<double, panda::kNumJoints> reach_{};  // DisplacementBound radii (m)
-  std::map<std::string, double> active_pairs_;  // contact key -> depth at the last check
-  std::map<std::string, int> active_events_;    // contact key -> index into collisions
+  std::map<std::string, double> active_pairs_;     // contact key -> depth at the last check
+  std::map<std::string, int> active_events_;       // contact key -> index into collisions
   mutable EpisodeMetrics metrics_;
   std::chrono::steady_clock::time_point episode_start_;
 };

@@ -3,6 +3,7 @@
 // depth image, execute, grasp and release, read the metrics; bad requests
 // get INVALID_ARGUMENT and change nothing.
 #include <fcntl.h>
+#include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -13,8 +14,6 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
-
-#include <grpcpp/grpcpp.h>
 
 #include "client/robot_driver_client.h"
 #include "core/geometry/pose.h"
@@ -34,8 +33,9 @@ class DriverProcess {
     char tmpl[] = "/tmp/scn_sim_driver_test_XXXXXX";
     dir_ = ::mkdtemp(tmpl);
     const std::string port_file = dir_ + "/port";
-    std::vector<std::string> args = {SCN_SIM_DRIVER_BIN, "--listen", "127.0.0.1:0", "--port-file",
-                                     port_file, "--num-objects", "3"};
+    std::vector<std::string> args = {
+        SCN_SIM_DRIVER_BIN, "--listen", "127.0.0.1:0", "--port-file", port_file,
+        "--num-objects",    "3"};
     args.insert(args.end(), extra.begin(), extra.end());
     pid_ = ::fork();
     if (pid_ == 0) {
@@ -195,7 +195,8 @@ TEST_F(DriverServiceTest, ExecuteGraspReleaseAndMetrics) {
     ASSERT_TRUE(truth.ok());
     ASSERT_EQ(truth->size(), 1u);
     const BoxGrasp g = TopDownGrasp((*truth)[0]);
-    if (g.width < 0.065 && g.width > 0.015 && (*truth)[0].bounds_O.extent().minCoeff() > 0.02) box = (*truth)[0];
+    if (g.width < 0.065 && g.width > 0.015 && (*truth)[0].bounds_O.extent().minCoeff() > 0.02)
+      box = (*truth)[0];
   }
   ASSERT_TRUE(box.has_value()) << "no seed gave a graspable box";
   auto info = client_->GetRobotInfo();
@@ -321,9 +322,9 @@ TEST_F(DriverServiceTest, WrongJointCountIsInvalidArgument) {
 }
 
 TEST_F(DriverServiceTest, ReflectionListsBothServices) {
-  const std::string cmd = std::string(SCN_PYTHON) + " " + SCN_REFLECTION_CHECK + " --target " +
-                          driver_->target() +
-                          " --service scn.robot.v1.RobotDriver --service scn.robot.v1.SimControl 2>&1";
+  const std::string cmd =
+      std::string(SCN_PYTHON) + " " + SCN_REFLECTION_CHECK + " --target " + driver_->target() +
+      " --service scn.robot.v1.RobotDriver --service scn.robot.v1.SimControl 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");
   ASSERT_NE(p, nullptr);
   char buf[512];
@@ -373,7 +374,7 @@ TEST(DriverRealTimeTest, StopAndCancelEndTheMotionAtOnce) {
   auto after = (*quick)->GetJointState();
   ASSERT_TRUE(after.ok());
   EXPECT_EQ(after->status, RobotMotionStatus::kStopped);
-  EXPECT_GT(after->q[0], from->q[0] + 0.01);     // it moved
+  EXPECT_GT(after->q[0], from->q[0] + 0.01);    // it moved
   EXPECT_LT(after->q[0], further.q[0] - 0.01);  // but did not reach the goal
   std::this_thread::sleep_for(300ms);
   auto later = (*quick)->GetJointState();

@@ -83,7 +83,8 @@ TEST(GraspTest, SlantedFacesOutsideTheFrictionConeSlip) {
   auto wc = EmptyWorkcell();
   const Pose X_WH = wc->LinkPoses()[static_cast<int>(panda::Link::kHand)];
   Pose X = wc->TcpPose_W();
-  X.linear() = X_WH.linear() * AxisAngle(Vec3::UnitZ(), M_PI / 4);  // box rotated in the closing plane
+  X.linear() =
+      X_WH.linear() * AxisAngle(Vec3::UnitZ(), M_PI / 4);  // box rotated in the closing plane
   wc->AddObject(BoxModel(Vec3(0.03, 0.03, 0.04)), X);
   auto r = wc->GripperGrasp(0.042, 0.1, 40.0, 0.01, 0.01);
   ASSERT_TRUE(r.ok());

@@ -85,7 +85,8 @@ TEST(MotionTest, StopOnCollisionEndsTheMotionAtTheContact) {
 // apart: neither waypoint touches it, the dense check of the segment does.
 Pose PlateAcrossThePath(const Workcell& wc) {
   const Pose X_mid = HandPose_W(wc, Joint1Offset(0.6));
-  const Vec3 dir = (HandPose_W(wc, Joint1Offset(0.601)).translation() - X_mid.translation()).normalized();
+  const Vec3 dir =
+      (HandPose_W(wc, Joint1Offset(0.601)).translation() - X_mid.translation()).normalized();
   Vec3 b = dir.cross(Vec3::UnitZ()).normalized();
   Mat3 R;
   R.col(0) = dir;

@@ -118,7 +118,8 @@ TEST(WorkcellTest, UserMeshScene) {
     for (int64_t i = 0; i < m.num_vertices(); ++i)
       obj << "v " << m.vertices(i, 0) << " " << m.vertices(i, 1) << " " << m.vertices(i, 2) << "\n";
     for (int64_t f = 0; f < m.num_faces(); ++f)
-      obj << "f " << m.faces(f, 0) + 1 << " " << m.faces(f, 1) + 1 << " " << m.faces(f, 2) + 1 << "\n";
+      obj << "f " << m.faces(f, 0) + 1 << " " << m.faces(f, 1) + 1 << " " << m.faces(f, 2) + 1
+          << "\n";
   }
   auto wc = Workcell::Create({});
   ASSERT_TRUE(wc.ok());
