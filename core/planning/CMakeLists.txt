@@ -1,9 +1,17 @@
-# Grasp planning on the Franka hand: the gripper as one body, an antipodal
-# grasp sampler and the grasp benchmark over any CollisionChecker.
+# Grasp planning on the Franka hand (the gripper as one body, antipodal
+# grasp samplers, the grasp benchmark over any CollisionChecker) and the
+# rearrangement planning algorithms (configuration scoring, grasp and
+# placement selection, MPPI, the rearrangement policy).
 add_library(scn_planning
   gripper.cc
   grasp_sampler.cc
   grasp_benchmark.cc
+  configuration_scorer.cc
+  cloud_grasps.cc
+  grasp_selection.cc
+  placement.cc
+  mppi.cc
+  rearrangement_policy.cc
 )
 target_link_libraries(scn_planning
   PUBLIC scn_world scn_robot scn_geometry scn_common scn_engine absl::status absl::statusor

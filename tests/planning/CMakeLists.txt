@@ -4,3 +4,9 @@ scn_add_test(scn_planning_test
     grasp_sampler_test.cc
     grasp_benchmark_test.cc
   LIBS scn_planning)
+# The rearrangement planning algorithms against fake scorers (planning_fakes.h).
+scn_add_test(scn_planning_algorithms_test
+  SOURCES
+    mppi_test.cc
+  LIBS scn_planning)
+target_include_directories(scn_planning_algorithms_test PRIVATE ${PROJECT_SOURCE_DIR})

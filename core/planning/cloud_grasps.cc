@@ -1,0 +1,197 @@
+#include "core/planning/cloud_grasps.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "core/common/random.h"
+
+namespace scn::planning {
+namespace {
+
+// Points of the cloud bucketed by voxel, for neighbour queries within one
+// cell size.
+class VoxelHash {
+ public:
+  VoxelHash(const float* p, int64_t n, double cell) : p_(p), cell_(cell) {
+    for (int64_t i = 0; i < n; ++i) cells_[Key(Cell(i, 0), Cell(i, 1), Cell(i, 2))].push_back(i);
+  }
+  // Indices within `radius` (<= cell) of point i, into `out`.
+  void Near(int64_t i, double radius, std::vector<int64_t>* out) const {
+    out->clear();
+    const Vec3 pi = P(i);
+    const int64_t cx = Cell(i, 0), cy = Cell(i, 1), cz = Cell(i, 2);
+    for (int64_t dx = -1; dx <= 1; ++dx)
+      for (int64_t dy = -1; dy <= 1; ++dy)
+        for (int64_t dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(Key(cx + dx, cy + dy, cz + dz));
+          if (it == cells_.end()) continue;
+          for (int64_t j : it->second)
+            if (j != i && (P(j) - pi).squaredNorm() <= radius * radius) out->push_back(j);
+        }
+  }
+  Vec3 P(int64_t i) const { return Vec3(p_[3 * i], p_[3 * i + 1], p_[3 * i + 2]); }
+
+ private:
+  int64_t Cell(int64_t i, int k) const { return static_cast<int64_t>(std::floor(p_[3 * i + k] / cell_)); }
+  static int64_t Key(int64_t x, int64_t y, int64_t z) {
+    return (x & 0x1FFFFF) | ((y & 0x1FFFFF) << 21) | ((z & 0x1FFFFF) << 42);
+  }
+  const float* p_;
+  double cell_;
+  std::unordered_map<int64_t, std::vector<int64_t>> cells_;
+};
+
+// The gripper's solid parts as boxes in H (palm, left finger, right finger),
+// bounding the surface cloud's points of each part.
+struct GripperBoxes {
+  Aabb box[3];
+  explicit GripperBoxes(const PointCloud& cloud_H) {
+    for (auto& b : box) {
+      b.min = Vec3::Constant(1e9);
+      b.max = Vec3::Constant(-1e9);
+    }
+    for (Eigen::Index i = 0; i < cloud_H.rows(); ++i) {
+      const Vec3 p = cloud_H.row(i).cast<double>().transpose();
+      const int part = p.z() < panda::kFingerOriginZ ? 0 : (p.y() > 0 ? 1 : 2);
+      box[part].min = box[part].min.cwiseMin(p);
+      box[part].max = box[part].max.cwiseMax(p);
+    }
+  }
+  bool Contains(const Vec3& p_H) const {
+    for (const auto& b : box)
+      if ((p_H.array() > b.min.array()).all() && (p_H.array() < b.max.array()).all()) return true;
+    return false;
+  }
+};
+
+double Angle(const Vec3& a, const Vec3& b) {
+  return std::acos(std::clamp(a.dot(b) / (a.norm() * b.norm()), -1.0, 1.0));
+}
+
+bool AboveTable(const PointCloud& cloud_H, const Pose& X_BH, double z_min) {
+  const Mat3 R = X_BH.linear();
+  const Vec3 t = X_BH.translation();
+  for (Eigen::Index i = 0; i < cloud_H.rows(); ++i) {
+    const double z = R.row(2).dot(cloud_H.row(i).cast<double>()) + t.z();
+    if (z < z_min) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
+                                                          const float* normals_B, int64_t n,
+                                                          const PointCloud& gripper_cloud_H,
+                                                          const CloudGraspOptions& o,
+                                                          uint64_t seed) {
+  if (points_B == nullptr || normals_B == nullptr || n < 2) {
+    return absl::InvalidArgumentError("SampleCloudGrasps: need at least 2 points with normals");
+  }
+  if (gripper_cloud_H.rows() == 0) {
+    return absl::InvalidArgumentError("SampleCloudGrasps: empty gripper cloud");
+  }
+  if (o.num_candidates < 0 || o.max_attempts < 0 || o.approach_angles < 1 ||
+      o.approaches_per_pair < 1 || !(o.friction_cone_deg >= 0 && o.friction_cone_deg < 90) ||
+      !(o.min_width >= 0 && o.max_width > o.min_width && o.max_width <= o.opening) ||
+      !(o.opening > 0 && o.opening <= panda::kMaxOpening) || !(o.pregrasp_offset >= 0) ||
+      !(o.standoff_step > 0) || !(o.max_standoff >= 0 && o.max_standoff < 1.0) ||
+      !std::isfinite(o.table_z) || !std::isfinite(o.max_approach_elevation_deg)) {
+    return absl::InvalidArgumentError(
+        "SampleCloudGrasps: bad options (counts >= 0 and approach counts >= 1, cone in [0, 90) "
+        "degrees, 0 <= min_width < max_width <= opening <= 0.08 m, positive standoff step)");
+  }
+  for (int64_t i = 0; i < 3 * n; ++i) {
+    if (!std::isfinite(points_B[i]) || !std::isfinite(normals_B[i])) {
+      return absl::InvalidArgumentError("SampleCloudGrasps: non-finite value in row " +
+                                        std::to_string(i / 3));
+    }
+  }
+  std::vector<Vec3> normals(n);
+  for (int64_t i = 0; i < n; ++i) {
+    normals[i] = Vec3(normals_B[3 * i], normals_B[3 * i + 1], normals_B[3 * i + 2]);
+    if (normals[i].norm() < 1e-9) {
+      return absl::InvalidArgumentError("SampleCloudGrasps: zero normal in row " + std::to_string(i));
+    }
+    normals[i].normalize();
+  }
+  const VoxelHash hash(points_B, n, o.max_width);
+  const GripperBoxes boxes(gripper_cloud_H);
+  const double cone = o.friction_cone_deg * M_PI / 180;
+  const double max_up = std::sin(o.max_approach_elevation_deg * M_PI / 180);
+  const double z_min = o.table_z + o.table_clearance;
+  const int attempts = o.max_attempts > 0 ? o.max_attempts : 20 * o.num_candidates;
+  Rng rng(seed);
+  std::vector<CloudGrasp> out;
+  std::vector<int64_t> near, good;
+  std::vector<double> good_angle;
+
+  // True when no target point lies in the palm or a finger at X_BH.
+  auto free_of_target = [&](const Pose& X_BH) {
+    const Pose X_HB = X_BH.inverse();
+    for (int64_t i = 0; i < n; ++i)
+      if (boxes.Contains(X_HB * hash.P(i))) return false;
+    return true;
+  };
+
+  for (int a = 0; a < attempts && static_cast<int>(out.size()) < o.num_candidates; ++a) {
+    const int64_t i = rng.UniformInt(0, n - 1);
+    const Vec3 p1 = hash.P(i);
+    hash.Near(i, o.max_width, &near);
+    good.clear();
+    good_angle.clear();
+    for (int64_t j : near) {
+      const Vec3 axis = hash.P(j) - p1;
+      const double w = axis.norm();
+      if (w <= o.min_width || w >= o.max_width) continue;
+      double a1 = Angle(axis, -normals[i]), a2 = Angle(-axis, -normals[j]);
+      if (!o.oriented_normals) {
+        a1 = std::min(a1, M_PI - a1);
+        a2 = std::min(a2, M_PI - a2);
+      }
+      if (a1 <= cone && a2 <= cone) {
+        good.push_back(j);
+        good_angle.push_back(std::max(a1, a2));
+      }
+    }
+    if (good.empty()) continue;
+    const size_t pick = static_cast<size_t>(rng.UniformInt(0, static_cast<int64_t>(good.size()) - 1));
+    const Vec3 p2 = hash.P(good[pick]);
+    const Vec3 y = (p2 - p1).normalized();
+    const Vec3 c = 0.5 * (p1 + p2);
+    // Two unit vectors orthogonal to the axis span the approach circle.
+    const Vec3 u = (std::abs(y.z()) < 0.9 ? Vec3::UnitZ() : Vec3::UnitX()).cross(y).normalized();
+    const Vec3 v = y.cross(u);
+    const double start = rng.Uniform(0, 2 * M_PI);
+    int kept = 0;
+    for (int k = 0; k < o.approach_angles && kept < o.approaches_per_pair; ++k) {
+      const double phi = start + 2 * M_PI * k / o.approach_angles;
+      const Vec3 approach = std::cos(phi) * u + std::sin(phi) * v;
+      if (approach.z() > max_up) continue;  // from below
+      for (double s = 0; s <= o.max_standoff + 1e-12; s += o.standoff_step) {
+        const Pose X_BH = GraspPose(c - s * approach, y, approach);
+        const Pose X_BP = PreGraspPose(X_BH, o.pregrasp_offset);
+        if (!AboveTable(gripper_cloud_H, X_BH, z_min) || !AboveTable(gripper_cloud_H, X_BP, z_min)) {
+          continue;
+        }
+        if (!free_of_target(X_BH)) continue;
+        CloudGrasp g;
+        g.X_BH = X_BH;
+        g.X_BH_pregrasp = X_BP;
+        g.width = (p2 - p1).norm();
+        g.standoff = s;
+        g.antipodal_angle = good_angle[pick];
+        g.contact1_B = p1;
+        g.contact2_B = p2;
+        out.push_back(g);
+        ++kept;
+        break;
+      }
+      if (static_cast<int>(out.size()) >= o.num_candidates) break;
+    }
+  }
+  return out;
+}
+
+}  // namespace scn::planning

@@ -1,0 +1,76 @@
+// Antipodal grasp candidates for the Franka gripper on an observed point
+// cloud (points and normals, e.g. a segmented object from a depth image),
+// before any collision model is asked.
+//
+// A point p1 is drawn at random; among the points within the gripper's
+// width range of it (a voxel hash, cell = max_width) one p2 is drawn whose
+// pair is antipodal: with the contact axis a = (p2 - p1) / |p2 - p1|, the
+// closing force at p1 (+a) lies within the friction cone about -n1 and the
+// one at p2 (-a) within the cone about -n2 (outward normals; with
+// oriented_normals = false either sign of a normal is accepted). The hand's
+// y axis goes along a; approach_angles approach axes (hand z) evenly spaced
+// about a from a random start are tried. An approach is dropped when it
+// points upward by more than max_approach_elevation_deg (a hand coming from
+// below), when the gripper (its surface cloud, at `opening`) at the grasp or
+// at the pre-grasp (pregrasp_offset back along the approach) reaches below
+// the table plane z = table_z + table_clearance, or when the target's own
+// points fall inside the hand's or a finger's box at every standoff tried
+// (the TCP at the contacts' midpoint, then backed off in standoff_step steps
+// up to max_standoff: the points between the pads are the grasp, those in
+// the palm or the fingers a collision with the target).
+//
+// Frames: everything in the robot base frame B; X_BH is the hand pose (see
+// gripper.h: approach along hand +z, fingers closing along hand y, TCP
+// kTcpOffset ahead of H). Units: metres, degrees where named.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/geometry/types.h"
+#include "core/planning/grasp_sampler.h"
+#include "core/robot/panda_model.h"
+
+namespace scn::planning {
+
+struct CloudGraspOptions {
+  int num_candidates = 200;       // candidates wanted
+  int max_attempts = 0;           // points p1 tried; 0: 20 * num_candidates
+  double friction_cone_deg = 20;  // half-angle; wider than the mesh sampler's 15 for noisy normals
+  double min_width = 0.005;       // m
+  double max_width = 0.075;       // m: the opening less a 5 mm clearance
+  bool oriented_normals = true;   // normals point out of the object (PCL's toward the camera)
+  int approach_angles = 8;        // approaches tried per contact pair
+  int approaches_per_pair = 2;    // kept per pair, at most
+  double max_approach_elevation_deg = 0;  // 0: horizontal or downward approaches only
+  double opening = panda::kMaxOpening;    // the fingers' opening while approaching (m)
+  double pregrasp_offset = 0.1;   // m back along the approach
+  double table_z = 0;             // table plane height in B (m)
+  double table_clearance = 0.005;  // m the gripper must stay above it
+  double standoff_step = 0.005;   // m
+  double max_standoff = kPadReach;  // m
+};
+
+struct CloudGrasp {
+  Pose X_BH = Pose::Identity();        // the grasp
+  Pose X_BH_pregrasp = Pose::Identity();
+  double width = 0;                    // |p2 - p1|, m
+  double standoff = 0;                 // m the contacts' midpoint lies ahead of the TCP
+  double antipodal_angle = 0;          // rad, the larger of the two cone angles
+  Vec3 contact1_B = Vec3::Zero(), contact2_B = Vec3::Zero();
+};
+
+// Up to options.num_candidates candidates on the cloud (points_B and
+// normals_B: n x 3 row-major float; normals need not be unit).
+// `gripper_cloud_H`: the gripper's surface points in H at `opening` (m x 3,
+// SampleGripperCloud), used for the table test. InvalidArgument for n < 2,
+// non-finite values, a zero normal, an empty gripper cloud or bad options.
+// Deterministic in its inputs and seed.
+absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
+                                                          const float* normals_B, int64_t n,
+                                                          const PointCloud& gripper_cloud_H,
+                                                          const CloudGraspOptions& options,
+                                                          uint64_t seed);
+
+}  // namespace scn::planning

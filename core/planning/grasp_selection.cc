@@ -1,0 +1,127 @@
+#include "core/planning/grasp_selection.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/common/status.h"
+#include "core/engine/collision_checker.h"
+#include "core/planning/gripper.h"
+
+namespace scn::planning {
+
+absl::StatusOr<GraspSelector> GraspSelector::Create(ConfigurationScorer& scorer,
+                                                    const GraspSelectionOptions& options) {
+  if (options.max_ik < 1 || options.max_results < 1 || !(options.max_joint_delta > 0) ||
+      options.gripper_points < 16) {
+    return absl::InvalidArgumentError(
+        "GraspSelector: max_ik and max_results >= 1, max_joint_delta > 0, gripper_points >= 16");
+  }
+  SCN_ASSIGN_OR_RETURN(Gripper gripper,
+                       Gripper::Create(panda::LinkCollisionModel::BuiltIn(), options.sampler.opening));
+  GraspSelector s;
+  s.options_ = options;
+  s.gripper_cloud_H_ = SampleGripperCloud(gripper, options.gripper_points, /*seed=*/1);
+  SCN_ASSIGN_OR_RETURN(s.gripper_,
+                       scorer.AddObject(s.gripper_cloud_H_.data(), s.gripper_cloud_H_.rows()));
+  return s;
+}
+
+absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
+    const ConfigurationScorer& scorer, const panda::JointVector& q_now, const float* points_B,
+    const float* normals_B, int64_t n, uint64_t seed, GraspSelectionStats* stats_out) const {
+  if (!q_now.allFinite()) return absl::InvalidArgumentError("GraspSelector: q_now not finite");
+  GraspSelectionStats stats;
+  SCN_ASSIGN_OR_RETURN(std::vector<CloudGrasp> candidates,
+                       SampleCloudGrasps(points_B, normals_B, n, gripper_cloud_H_,
+                                         options_.sampler, seed));
+  stats.candidates = static_cast<int>(candidates.size());
+  const double thr = scorer.threshold();
+  const double cone = std::max(options_.sampler.friction_cone_deg * M_PI / 180, 1e-9);
+  auto shape_score = [&](const CloudGrasp& g) {
+    return options_.antipodal_weight * g.antipodal_angle / cone +
+           options_.approach_weight * (1 + g.X_BH.linear()(2, 2)) / 2;
+  };
+
+  // 1. Gripper poses, grasp and pre-grasp of every candidate, one batch.
+  const int64_t N = static_cast<int64_t>(candidates.size());
+  std::vector<float> poses(static_cast<size_t>(24 * N));
+  std::vector<float> p(2 * N);
+  std::vector<uint8_t> oov(2 * N);
+  for (int64_t i = 0; i < N; ++i) {
+    PoseToRow12(candidates[i].X_BH, &poses[24 * i]);
+    PoseToRow12(candidates[i].X_BH_pregrasp, &poses[24 * i + 12]);
+  }
+  if (N > 0) SCN_RETURN_IF_ERROR(scorer.ScoreObjectPoses(gripper_, poses.data(), 2 * N, p.data(), oov.data()));
+  stats.poses_scored = 2 * N;
+  std::vector<int64_t> order;
+  std::vector<double> pre(N);
+  for (int64_t i = 0; i < N; ++i) {
+    if (p[2 * i] > thr || p[2 * i + 1] > thr) continue;
+    pre[i] = std::max(p[2 * i], p[2 * i + 1]) + shape_score(candidates[i]);
+    order.push_back(i);
+  }
+  stats.gripper_free = static_cast<int>(order.size());
+  std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return pre[a] < pre[b]; });
+  if (static_cast<int>(order.size()) > options_.max_ik) order.resize(options_.max_ik);
+
+  // 2. IK: pre-grasp from q_now, grasp from the pre-grasp solution.
+  std::vector<GraspPlan> plans;
+  const Pose X_HT = Gripper::X_HT();
+  for (int64_t i : order) {
+    const CloudGrasp& g = candidates[i];
+    auto pre_ik = panda::SolveIk(g.X_BH_pregrasp * X_HT, q_now, options_.ik);
+    if (!pre_ik.ok()) continue;
+    auto grasp_ik = panda::SolveIk(g.X_BH * X_HT, pre_ik->q, options_.ik);
+    if (!grasp_ik.ok()) continue;
+    if ((grasp_ik->q - pre_ik->q).cwiseAbs().maxCoeff() >= options_.max_joint_delta) continue;
+    GraspPlan plan;
+    plan.grasp = g;
+    plan.q_pregrasp = pre_ik->q;
+    plan.q_grasp = grasp_ik->q;
+    plan.max_probability = std::max(p[2 * i], p[2 * i + 1]);
+    plans.push_back(plan);
+  }
+  stats.ik_pairs = static_cast<int>(plans.size());
+
+  // 3. The arm at both solutions, one batch.
+  std::vector<GraspPlan> kept;
+  if (!plans.empty()) {
+    std::vector<double> q(plans.size() * 2 * panda::kNumJoints);
+    for (size_t k = 0; k < plans.size(); ++k) {
+      std::copy(plans[k].q_grasp.data(), plans[k].q_grasp.data() + 7, &q[14 * k]);
+      std::copy(plans[k].q_pregrasp.data(), plans[k].q_pregrasp.data() + 7, &q[14 * k + 7]);
+    }
+    ConfigurationQuery query;
+    query.joints = q.data();
+    query.num_configs = static_cast<int64_t>(2 * plans.size());
+    query.openings = &options_.sampler.opening;
+    query.num_openings = 1;
+    query.self_collision = true;
+    RobotResult r;
+    SCN_RETURN_IF_ERROR(scorer.ScoreConfigurations(query, &r));
+    stats.configurations_scored = query.num_configs;
+    for (size_t k = 0; k < plans.size(); ++k) {
+      bool ok = true;
+      for (size_t c = 2 * k; c < 2 * k + 2; ++c) {
+        ok = ok && r.probabilities[c] <= thr && r.within_limits[c] != 0 &&
+             (r.self_collision.empty() || r.self_collision[c] == 0);
+      }
+      if (!ok) continue;
+      GraspPlan plan = plans[k];
+      plan.max_probability = std::max<double>(
+          {plan.max_probability, r.probabilities[2 * k], r.probabilities[2 * k + 1]});
+      plan.score = plan.max_probability + shape_score(plan.grasp) +
+                   options_.joint_weight * (plan.q_pregrasp - q_now).norm() / M_PI;
+      kept.push_back(plan);
+    }
+  }
+  stats.arm_free = static_cast<int>(kept.size());
+  std::stable_sort(kept.begin(), kept.end(),
+                   [](const GraspPlan& a, const GraspPlan& b) { return a.score < b.score; });
+  if (static_cast<int>(kept.size()) > options_.max_results) kept.resize(options_.max_results);
+  if (stats_out != nullptr) *stats_out = stats;
+  return kept;
+}
+
+}  // namespace scn::planning

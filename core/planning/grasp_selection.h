@@ -1,0 +1,97 @@
+// Grasp selection on a target's observed cloud: antipodal candidates
+// (cloud_grasps.h), then, in order,
+//  1. the gripper (hand and fingers at the approach opening, one object
+//     known to the scorer) at every grasp and pre-grasp, 2N poses in ONE
+//     ScoreObjectPoses call; both must score <= the scorer's threshold;
+//  2. the max_ik best survivors by the pre-score below get IK: the
+//     pre-grasp's TCP from the current configuration, the grasp's from the
+//     pre-grasp solution (so the approach is a short joint-space line); the
+//     pair is kept when every joint differs by less than max_joint_delta;
+//  3. both solutions of every pair, 2K configurations in ONE
+//     ScoreConfigurations call (arm, hand and fingers, self-collision on):
+//     both must be free, self-collision-free and within the limits.
+// We check the gripper as an object pose rather than as hand-only robot
+// configurations because a pose query needs no IK: the cheap pose batch
+// prunes the candidates before the costly IK, and the arm batch then checks
+// what the pose batch could not (the arm, self-collision).
+//
+// Score (lower is better), documented and weighted by the options:
+//   p_max                                   the largest of the 4 probabilities
+// + antipodal_weight * angle / cone         antipodal quality (0 ideal)
+// + approach_weight * (1 + approach_z) / 2  0 for a top-down approach
+// + joint_weight * |q_pregrasp - q_now| / pi
+// (the pre-score is the same without the arm's probabilities and the
+// joint term).
+//
+// Frames: B the robot base, H the hand (gripper.h). Units: metres, radians.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/planning/cloud_grasps.h"
+#include "core/planning/configuration_scorer.h"
+#include "core/robot/ik.h"
+
+namespace scn::planning {
+
+struct GraspSelectionOptions {
+  CloudGraspOptions sampler;
+  int max_ik = 50;                 // candidates given to IK
+  double max_joint_delta = 0.25;   // rad, grasp vs pre-grasp, every joint
+  int max_results = 10;            // plans returned at most
+  double antipodal_weight = 0.5;
+  double approach_weight = 0.5;
+  double joint_weight = 0.2;
+  int gripper_points = 1024;       // gripper cloud size for the scorer and the table test
+  panda::IkOptions ik = [] {
+    panda::IkOptions o;
+    o.max_restarts = 20;  // a pose the seed cannot reach is usually not worth 200 restarts here
+    return o;
+  }();
+};
+
+struct GraspPlan {
+  CloudGrasp grasp;
+  panda::JointVector q_grasp = panda::JointVector::Zero();
+  panda::JointVector q_pregrasp = panda::JointVector::Zero();
+  double max_probability = 0;
+  double score = 0;
+};
+
+struct GraspSelectionStats {
+  int candidates = 0;           // from the sampler
+  int gripper_free = 0;         // after the pose batch
+  int ik_pairs = 0;             // pairs with close IK solutions
+  int arm_free = 0;             // after the configuration batch
+  int64_t poses_scored = 0;
+  int64_t configurations_scored = 0;
+};
+
+class GraspSelector {
+ public:
+  // Registers the gripper at options.sampler.opening with `scorer`.
+  // InvalidArgument for bad options; the scorer's status.
+  static absl::StatusOr<GraspSelector> Create(ConfigurationScorer& scorer,
+                                              const GraspSelectionOptions& options = {});
+
+  // Plans sorted by score (best first), at most max_results; empty when
+  // none survives. The scene must be set on the scorer (without the target).
+  absl::StatusOr<std::vector<GraspPlan>> Select(const ConfigurationScorer& scorer,
+                                                const panda::JointVector& q_now,
+                                                const float* points_B, const float* normals_B,
+                                                int64_t n, uint64_t seed,
+                                                GraspSelectionStats* stats = nullptr) const;
+
+  const ObjectHandle& gripper() const { return gripper_; }
+  const GraspSelectionOptions& options() const { return options_; }
+
+ private:
+  GraspSelector() = default;
+  GraspSelectionOptions options_;
+  PointCloud gripper_cloud_H_;
+  ObjectHandle gripper_;
+};
+
+}  // namespace scn::planning

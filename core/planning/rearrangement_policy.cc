@@ -1,0 +1,368 @@
+#include "core/planning/rearrangement_policy.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/common/random.h"
+#include "core/common/status.h"
+#include "core/planning/gripper.h"
+#include "core/robot/ik.h"
+#include "core/robot/kinematics.h"
+
+namespace scn::planning {
+namespace {
+
+PolicyCommand None() { return PolicyCommand{}; }
+
+Pose HandPose(const panda::JointVector& q, double opening) {
+  return panda::ForwardKinematics(q, opening)[static_cast<int>(panda::Frame::kHand)];
+}
+
+}  // namespace
+
+const char* PolicyStateName(PolicyState state) {
+  switch (state) {
+    case PolicyState::kReach: return "reach";
+    case PolicyState::kGrasp: return "grasp";
+    case PolicyState::kLift: return "lift";
+    case PolicyState::kPlace: return "place";
+    case PolicyState::kRelease: return "release";
+    case PolicyState::kDone: return "done";
+  }
+  return "?";
+}
+
+Vec3 ObservedObject::Centroid() const {
+  Vec3 c = Vec3::Zero();
+  const size_t n = points_B.size() / 3;
+  for (size_t i = 0; i < n; ++i) c += Vec3(points_B[3 * i], points_B[3 * i + 1], points_B[3 * i + 2]);
+  return n > 0 ? Vec3(c / static_cast<double>(n)) : c;
+}
+
+absl::StatusOr<RearrangementPolicy> RearrangementPolicy::Create(ConfigurationScorer* scorer,
+                                                                const PolicyOptions& o) {
+  if (scorer == nullptr) return absl::InvalidArgumentError("RearrangementPolicy: no scorer");
+  if (!(o.reach_tolerance > 0) || o.approach_waypoints < 1 || o.straight_waypoints < 1 ||
+      o.max_no_progress < 1 || o.max_grasp_attempts < 1 || !(o.empty_width >= 0) ||
+      !(o.open_width > 0 && o.open_width <= panda::kMaxOpening) || o.max_objects < 0 ||
+      !(o.lift_height >= 0) || !(o.retreat_distance >= 0)) {
+    return absl::InvalidArgumentError(
+        "RearrangementPolicy: reach_tolerance > 0; waypoint counts, max_no_progress and "
+        "max_grasp_attempts >= 1; open_width in (0, 0.08]; lift, retreat, max_objects >= 0");
+  }
+  SCN_ASSIGN_OR_RETURN(MppiPlanner mppi, MppiPlanner::Create(o.mppi));
+  SCN_ASSIGN_OR_RETURN(GraspSelector grasps, GraspSelector::Create(*scorer, o.grasp));
+  return RearrangementPolicy(scorer, o, std::move(mppi), std::move(grasps));
+}
+
+RearrangementPolicy::RearrangementPolicy(ConfigurationScorer* scorer, const PolicyOptions& options,
+                                         MppiPlanner mppi, GraspSelector grasps)
+    : scorer_(scorer), options_(options), mppi_(std::move(mppi)), grasps_(std::move(grasps)) {}
+
+void RearrangementPolicy::Transition(PolicyState to, const std::string& reason, double time_s) {
+  transitions_.push_back({state_, to, reason, time_s, object_index_});
+  spdlog::info("policy: object {} {} -> {} at {:.3f} s: {}", object_index_, PolicyStateName(state_),
+               PolicyStateName(to), time_s, reason);
+  state_ = to;
+  phase_ = 0;
+  no_progress_ = 0;
+  mppi_.Reset();
+}
+
+void RearrangementPolicy::NextObject(const std::string& reason, double time_s) {
+  if (target_) done_places_B_.push_back(target_->Centroid());
+  target_.reset();
+  grasp_plans_.clear();
+  grasp_.reset();
+  held_ = {};
+  placements_.clear();
+  grasp_attempts_ = 0;
+  ++object_index_;
+  Transition(PolicyState::kReach, reason, time_s);
+}
+
+PolicyCommand RearrangementPolicy::Discrete(PolicyCommand command) {
+  command.id = next_id_++;
+  pending_ = command.id;
+  return command;
+}
+
+absl::StatusOr<PolicyCommand> RearrangementPolicy::Step(const PolicyObservation& obs) {
+  if (!obs.q.allFinite() || !std::isfinite(obs.finger_width) || !std::isfinite(obs.time_s)) {
+    return absl::InvalidArgumentError("RearrangementPolicy::Step: non-finite observation");
+  }
+  switch (state_) {
+    case PolicyState::kReach: return StepReach(obs);
+    case PolicyState::kGrasp: return StepGrasp(obs);
+    case PolicyState::kLift: return StepLift(obs);
+    case PolicyState::kPlace: return StepPlace(obs);
+    case PolicyState::kRelease: return StepRelease(obs);
+    case PolicyState::kDone: break;
+  }
+  PolicyCommand done;
+  done.type = PolicyCommand::Type::kDone;
+  return done;
+}
+
+absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, double time_s,
+                                               bool* found) {
+  (void)time_s;
+  *found = false;
+  if (options_.max_objects > 0 && object_index_ >= options_.max_objects) return absl::OkStatus();
+  int pick = -1;
+  for (size_t i = 0; i < perception.objects.size() && pick < 0; ++i) {
+    const ObservedObject& o = perception.objects[i];
+    if (o.points_B.size() < 6 || o.normals_B.size() != o.points_B.size()) continue;
+    const Vec3 c = o.Centroid();
+    bool done = false;
+    for (const Vec3& p : done_places_B_) done = done || (p - c).norm() < options_.object_match_distance;
+    if (!done) pick = static_cast<int>(i);
+  }
+  if (pick < 0) return absl::OkStatus();
+  // The scene: the background and every object but the target.
+  std::vector<float> scene = perception.background_B;
+  for (size_t i = 0; i < perception.objects.size(); ++i) {
+    if (static_cast<int>(i) == pick) continue;
+    const auto& pts = perception.objects[i].points_B;
+    scene.insert(scene.end(), pts.begin(), pts.end());
+  }
+  SCN_RETURN_IF_ERROR(scorer_->SetScene(scene.data(), static_cast<int64_t>(scene.size() / 3)));
+  target_ = perception.objects[pick];
+  *found = true;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<PolicyCommand> RearrangementPolicy::MppiStep(
+    const PolicyObservation& obs, const std::vector<panda::JointVector>& goals, double opening,
+    bool* reached, int* goal) {
+  *reached = false;
+  for (size_t g = 0; g < goals.size(); ++g) {
+    if ((goals[g] - obs.q).cwiseAbs().maxCoeff() < options_.reach_tolerance) {
+      *reached = true;
+      *goal = static_cast<int>(g);
+      return None();
+    }
+  }
+  SCN_ASSIGN_OR_RETURN(MppiResult plan, mppi_.Plan(*scorer_, obs.q, goals, opening, held_, X_HO_));
+  no_progress_ = plan.trajectory.empty() ? no_progress_ + 1 : 0;
+  PolicyCommand cmd;
+  cmd.type = PolicyCommand::Type::kTrajectory;
+  for (const auto& q : plan.trajectory) cmd.trajectory.push_back({q, false});
+  last_mppi_ = std::move(plan);
+  return cmd;
+}
+
+absl::StatusOr<std::vector<TrajectoryWaypoint>> RearrangementPolicy::StraightTcpMove(
+    const panda::JointVector& q, const Vec3& delta_B, int n) const {
+  Pose X_BT = panda::TcpPose(q);
+  X_BT.translation() += delta_B;
+  panda::IkOptions ik;
+  ik.max_restarts = 0;  // a straight move must stay near q: no far-away solutions
+  SCN_ASSIGN_OR_RETURN(panda::IkSolution sol, panda::SolveIk(X_BT, q, ik));
+  std::vector<TrajectoryWaypoint> out;
+  for (int k = 1; k <= n; ++k) out.push_back({q + (sol.q - q) * (static_cast<double>(k) / n), false});
+  return out;
+}
+
+absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObservation& obs) {
+  if (!target_) {
+    if (obs.perception == nullptr) return None();  // wait for perception
+    bool found = false;
+    SCN_RETURN_IF_ERROR(SelectTarget(*obs.perception, obs.time_s, &found));
+    if (!found) {
+      Transition(PolicyState::kDone,
+                 absl::StrCat("no objects left (", objects_done_, " moved, ", object_index_,
+                              " attempted)"),
+                 obs.time_s);
+      PolicyCommand done;
+      done.type = PolicyCommand::Type::kDone;
+      return done;
+    }
+  }
+  if (grasp_plans_.empty()) {
+    const int64_t n = static_cast<int64_t>(target_->points_B.size() / 3);
+    SCN_ASSIGN_OR_RETURN(
+        grasp_plans_,
+        grasps_.Select(*scorer_, obs.q, target_->points_B.data(), target_->normals_B.data(), n,
+                       Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_)));
+    if (grasp_plans_.empty()) {
+      NextObject("no grasp found", obs.time_s);
+      return None();
+    }
+    mppi_.Reset();
+  }
+  if (phase_ == 0) {
+    phase_ = 1;
+    if (obs.finger_width < options_.open_width - 0.005) {
+      PolicyCommand open;
+      open.type = PolicyCommand::Type::kGripperMove;
+      open.width = options_.open_width;
+      open.speed = options_.gripper_speed;
+      return Discrete(open);
+    }
+  }
+  if (Waiting(obs)) return None();
+  std::vector<panda::JointVector> goals;
+  for (const auto& p : grasp_plans_) goals.push_back(p.q_pregrasp);
+  bool reached = false;
+  int goal = -1;
+  SCN_ASSIGN_OR_RETURN(PolicyCommand cmd, MppiStep(obs, goals, options_.open_width, &reached, &goal));
+  if (reached) {
+    grasp_ = grasp_plans_[goal];
+    Transition(PolicyState::kGrasp, absl::StrCat("pre-grasp ", goal, " reached"), obs.time_s);
+    return StepGrasp(obs);
+  }
+  if (no_progress_ >= options_.max_no_progress) {
+    NextObject(absl::StrCat("no progress for ", no_progress_, " MPPI calls toward the pre-grasp"),
+               obs.time_s);
+    return None();
+  }
+  return cmd;
+}
+
+absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObservation& obs) {
+  if (phase_ == 0) {  // the straight approach, its second half precise
+    PolicyCommand cmd;
+    cmd.type = PolicyCommand::Type::kTrajectory;
+    const int n = options_.approach_waypoints;
+    for (int k = 1; k <= n; ++k) {
+      cmd.trajectory.push_back(
+          {obs.q + (grasp_->q_grasp - obs.q) * (static_cast<double>(k) / n), 2 * k > n});
+    }
+    phase_ = 1;
+    return Discrete(std::move(cmd));
+  }
+  if (Waiting(obs)) return None();
+  if (phase_ == 1) {
+    PolicyCommand close;
+    close.type = PolicyCommand::Type::kGripperGrasp;
+    close.width = grasp_->grasp.width;
+    close.speed = options_.gripper_speed;
+    close.force = options_.grasp_force;
+    phase_ = 2;
+    return Discrete(close);
+  }
+  const bool held = obs.grasp_succeeded.value_or(true) && obs.finger_width >= options_.empty_width;
+  if (!held) {
+    ++grasp_attempts_;
+    if (grasp_attempts_ >= options_.max_grasp_attempts) {
+      NextObject(absl::StrFormat("fingers closed on nothing (width %.4f m), %d attempts used",
+                                 obs.finger_width, grasp_attempts_),
+                 obs.time_s);
+    } else {
+      grasp_plans_.clear();  // select again from the same observation
+      grasp_.reset();
+      Transition(PolicyState::kReach,
+                 absl::StrFormat("fingers closed on nothing (width %.4f m)", obs.finger_width),
+                 obs.time_s);
+    }
+    return None();
+  }
+  // The object rides in the hand from now on: its cloud in its own frame O
+  // (B's axes at the centroid), X_HO from the hand pose at the grasp.
+  const Vec3 c = target_->Centroid();
+  std::vector<float> cloud_O = target_->points_B;
+  for (size_t i = 0; i < cloud_O.size(); ++i) cloud_O[i] -= static_cast<float>(c[i % 3]);
+  SCN_ASSIGN_OR_RETURN(held_, scorer_->AddObject(cloud_O.data(), static_cast<int64_t>(cloud_O.size() / 3)));
+  X_BO_rest_ = Pose(Eigen::Translation3d(c));
+  X_HO_ = HandPose(obs.q, obs.finger_width).inverse() * X_BO_rest_;
+  Transition(PolicyState::kLift, absl::StrFormat("grasped at width %.4f m", obs.finger_width),
+             obs.time_s);
+  return StepLift(obs);
+}
+
+absl::StatusOr<PolicyCommand> RearrangementPolicy::StepLift(const PolicyObservation& obs) {
+  if (phase_ == 0) {
+    phase_ = 1;
+    auto lift = StraightTcpMove(obs.q, Vec3(0, 0, options_.lift_height), options_.straight_waypoints);
+    if (lift.ok()) {
+      PolicyCommand cmd;
+      cmd.type = PolicyCommand::Type::kTrajectory;
+      cmd.trajectory = *std::move(lift);
+      return Discrete(std::move(cmd));
+    }
+    spdlog::warn("policy: no IK for the lift ({}); placing from here", std::string(lift.status().message()));
+  }
+  if (Waiting(obs)) return None();
+  PlacementStats stats;
+  SCN_ASSIGN_OR_RETURN(placements_,
+                       SelectPlacements(*scorer_, obs.q, held_, X_HO_, X_BO_rest_, obs.finger_width,
+                                        options_.placement,
+                                        Rng::Mix(options_.seed, 1000 + object_index_), &stats));
+  if (placements_.empty()) {
+    Transition(PolicyState::kRelease,
+               absl::StrCat("no placement found (", stats.samples, " samples, ", stats.object_free,
+                            " free, ", stats.ik_solutions, " IK solutions)"),
+               obs.time_s);
+    return StepRelease(obs);
+  }
+  Transition(PolicyState::kPlace, absl::StrCat("lifted; ", placements_.size(), " placements"),
+             obs.time_s);
+  return StepPlace(obs);
+}
+
+absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObservation& obs) {
+  if (obs.finger_width < options_.empty_width) {
+    target_.reset();  // its cloud is stale: select it again from the next perception
+    grasp_plans_.clear();
+    grasp_.reset();
+    held_ = {};
+    placements_.clear();
+    Transition(PolicyState::kReach,
+               absl::StrFormat("object dropped (fingers at %.4f m)", obs.finger_width), obs.time_s);
+    return None();
+  }
+  std::vector<panda::JointVector> goals;
+  for (const auto& p : placements_) goals.push_back(p.q);
+  bool reached = false;
+  int goal = -1;
+  SCN_ASSIGN_OR_RETURN(PolicyCommand cmd, MppiStep(obs, goals, obs.finger_width, &reached, &goal));
+  if (reached) {
+    done_places_B_.push_back(placements_[goal].X_BO.translation());
+    ++objects_done_;
+    Transition(PolicyState::kRelease, absl::StrCat("placement ", goal, " reached"), obs.time_s);
+    return StepRelease(obs);
+  }
+  if (no_progress_ >= options_.max_no_progress) {
+    Transition(PolicyState::kRelease,
+               absl::StrCat("no progress for ", no_progress_, " MPPI calls toward a placement"),
+               obs.time_s);
+    return StepRelease(obs);
+  }
+  return cmd;
+}
+
+absl::StatusOr<PolicyCommand> RearrangementPolicy::StepRelease(const PolicyObservation& obs) {
+  if (phase_ == 0) {
+    PolicyCommand open;
+    open.type = PolicyCommand::Type::kGripperMove;
+    open.width = options_.open_width;
+    open.speed = options_.gripper_speed;
+    phase_ = 1;
+    return Discrete(open);
+  }
+  if (Waiting(obs)) return None();
+  if (phase_ == 1) {
+    phase_ = 2;
+    const Vec3 approach_B = HandPose(obs.q, obs.finger_width).linear().col(2);
+    auto retreat = StraightTcpMove(obs.q, -options_.retreat_distance * approach_B,
+                                   options_.straight_waypoints);
+    if (retreat.ok()) {
+      PolicyCommand cmd;
+      cmd.type = PolicyCommand::Type::kTrajectory;
+      cmd.trajectory = *std::move(retreat);
+      return Discrete(std::move(cmd));
+    }
+    spdlog::warn("policy: no IK for the retreat ({})", std::string(retreat.status().message()));
+  }
+  if (Waiting(obs)) return None();
+  NextObject("released", obs.time_s);
+  return None();
+}
+
+}  // namespace scn::planning

@@ -1,0 +1,177 @@
+// The rearrangement policy as a pure state machine: observations in,
+// commands out, no driver inside (a process wires it to a robot driver and a
+// collision service; tests drive it with a fake environment).
+//
+// States (the paper's five): kReach (MPPI to the pre-grasp configurations of
+// the selected grasps) -> kGrasp (a straight joint-space approach to the
+// grasp configuration, its second half precise, then a gripper grasp) ->
+// kLift (a preset straight lift of the TCP) -> kPlace (MPPI with the object
+// attached to the configurations of the selected placements) -> kRelease
+// (open, then retreat back along the approach) -> kReach on the next object,
+// or kDone. Recovery: fingers closed on nothing after a grasp -> kReach
+// (the same object, a new grasp selection, at most max_grasp_attempts);
+// fingers closed during kPlace (the object was dropped) -> kReach; MPPI
+// without progress for max_no_progress consecutive calls -> the next
+// object (from kReach) or kRelease (from kPlace, as the reference gives up);
+// no grasp or no placement found -> the next object / kRelease. Every
+// transition is recorded with its reason and the observation's time.
+//
+// Commands: MPPI states emit a trajectory every call (it replaces the last
+// one; execute it until the next call). Discrete steps (gripper moves, the
+// approach, the lift, the retreat) carry increasing ids; the policy waits
+// (kNone) until an observation reports that id completed.
+//
+// Objects are identified across observations by their centroid: an object
+// whose centroid lies within object_match_distance of a place an object was
+// taken from or put at is considered done.
+//
+// Frames: B the robot base; clouds n x 3 float in B. Units: metres, radians,
+// seconds, newtons.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/planning/configuration_scorer.h"
+#include "core/planning/grasp_selection.h"
+#include "core/planning/mppi.h"
+#include "core/planning/placement.h"
+
+namespace scn::planning {
+
+enum class PolicyState { kReach, kGrasp, kLift, kPlace, kRelease, kDone };
+const char* PolicyStateName(PolicyState state);
+
+// One segmented object: points and outward normals in B (n x 3 each).
+struct ObservedObject {
+  std::vector<float> points_B;
+  std::vector<float> normals_B;
+  Vec3 Centroid() const;
+};
+
+// What perception supplies: the table and everything that is not an object
+// or the robot (n x 3 in B), and the objects.
+struct Perception {
+  std::vector<float> background_B;
+  std::vector<ObservedObject> objects;
+};
+
+struct PolicyObservation {
+  double time_s = 0;
+  panda::JointVector q = panda::JointVector::Zero();
+  double finger_width = 0;              // m, total opening measured
+  uint64_t completed_command_id = 0;    // the last discrete command finished
+  std::optional<bool> grasp_succeeded;  // the gripper's verdict on that command, if a grasp
+  const Perception* perception = nullptr;  // fresh perception, when there is one
+};
+
+struct TrajectoryWaypoint {
+  panda::JointVector q = panda::JointVector::Zero();
+  bool precise = false;  // follow tightly (0.001 rad) rather than 0.01 rad
+};
+
+struct PolicyCommand {
+  enum class Type { kNone, kTrajectory, kGripperMove, kGripperGrasp, kDone };
+  Type type = Type::kNone;
+  uint64_t id = 0;  // discrete commands: wait for completed_command_id >= id; MPPI trajectories: 0
+  std::vector<TrajectoryWaypoint> trajectory;
+  double width = 0;  // m: move target or grasp width
+  double speed = 0;  // m/s
+  double force = 0;  // N (grasp)
+};
+
+struct PolicyTransition {
+  PolicyState from;
+  PolicyState to;
+  std::string reason;
+  double time_s = 0;
+  int object = 0;  // index of the object being worked on (0, 1, ...)
+};
+
+struct PolicyOptions {
+  MppiOptions mppi;
+  GraspSelectionOptions grasp;
+  PlacementOptions placement;
+  double reach_tolerance = 0.05;  // rad, max joint error to the MPPI goal
+  int approach_waypoints = 10;    // the second half precise
+  double lift_height = 0.2;       // m, TCP straight up
+  double retreat_distance = 0.1;  // m back along the approach
+  int straight_waypoints = 10;    // waypoints of the lift and the retreat
+  int max_no_progress = 10;       // MPPI calls without progress
+  int max_grasp_attempts = 2;     // per object
+  double empty_width = 0.002;     // m: both fingers < 1 mm, nothing held
+  double open_width = panda::kMaxOpening;
+  double gripper_speed = 0.1;     // m/s
+  double grasp_force = 40;        // N
+  int max_objects = 0;            // objects to move; 0: all observed
+  double object_match_distance = 0.05;  // m
+  uint64_t seed = 0;
+};
+
+class RearrangementPolicy {
+ public:
+  // The scorer must outlive the policy. InvalidArgument for bad options.
+  static absl::StatusOr<RearrangementPolicy> Create(ConfigurationScorer* scorer,
+                                                    const PolicyOptions& options = {});
+
+  // One policy call. Errors: InvalidArgument for a non-finite observation;
+  // the scorer's status (the state is unchanged then, so a retry is safe).
+  absl::StatusOr<PolicyCommand> Step(const PolicyObservation& observation);
+
+  PolicyState state() const { return state_; }
+  const std::vector<PolicyTransition>& transitions() const { return transitions_; }
+  int objects_done() const { return objects_done_; }
+  // The last MPPI call's result (for pictures and logs), if any.
+  const std::optional<MppiResult>& last_mppi() const { return last_mppi_; }
+  const std::optional<GraspPlan>& grasp() const { return grasp_; }
+
+ private:
+  RearrangementPolicy(ConfigurationScorer* scorer, const PolicyOptions& options, MppiPlanner mppi,
+                      GraspSelector grasps);
+  void Transition(PolicyState to, const std::string& reason, double time_s);
+  void NextObject(const std::string& reason, double time_s);
+  PolicyCommand Discrete(PolicyCommand command);
+  bool Waiting(const PolicyObservation& obs) const { return obs.completed_command_id < pending_; }
+  absl::StatusOr<PolicyCommand> StepReach(const PolicyObservation& obs);
+  absl::StatusOr<PolicyCommand> StepGrasp(const PolicyObservation& obs);
+  absl::StatusOr<PolicyCommand> StepLift(const PolicyObservation& obs);
+  absl::StatusOr<PolicyCommand> StepPlace(const PolicyObservation& obs);
+  absl::StatusOr<PolicyCommand> StepRelease(const PolicyObservation& obs);
+  // An MPPI step toward goals; sets *reached when q is within tolerance.
+  absl::StatusOr<PolicyCommand> MppiStep(const PolicyObservation& obs,
+                                         const std::vector<panda::JointVector>& goals,
+                                         double opening, bool* reached, int* goal);
+  // A straight joint-space line from q to the IK of the TCP moved by
+  // delta_B (m), n waypoints.
+  absl::StatusOr<std::vector<TrajectoryWaypoint>> StraightTcpMove(const panda::JointVector& q,
+                                                                  const Vec3& delta_B,
+                                                                  int n) const;
+  // Picks the target among perception's objects and sets the scene.
+  absl::Status SelectTarget(const Perception& perception, double time_s, bool* found);
+
+  ConfigurationScorer* scorer_;
+  PolicyOptions options_;
+  MppiPlanner mppi_;
+  GraspSelector grasps_;
+  PolicyState state_ = PolicyState::kReach;
+  int phase_ = 0;  // step within the state
+  uint64_t next_id_ = 1, pending_ = 0;
+  int no_progress_ = 0;
+  int grasp_attempts_ = 0;
+  int objects_done_ = 0, object_index_ = 0;
+  std::vector<PolicyTransition> transitions_;
+  std::vector<Vec3> done_places_B_;
+  // The current target and what was planned for it.
+  std::optional<ObservedObject> target_;
+  std::vector<GraspPlan> grasp_plans_;
+  std::optional<GraspPlan> grasp_;
+  ObjectHandle held_;
+  Pose X_HO_ = Pose::Identity(), X_BO_rest_ = Pose::Identity();
+  std::vector<Placement> placements_;
+  std::optional<MppiResult> last_mppi_;
+};
+
+}  // namespace scn::planning
