@@ -42,26 +42,46 @@ class VoxelHash {
   std::unordered_map<int64_t, std::vector<int64_t>> cells_;
 };
 
-// The gripper's solid parts as boxes in H (palm, left finger, right finger),
-// bounding the surface cloud's points of each part.
+// The gripper's solid parts as boxes in H: each finger the bounding box of
+// its published collision boxes (panda::kFingerBoxes) at the opening, the
+// palm the bounding box of the surface cloud's points outside the fingers.
 struct GripperBoxes {
-  Aabb box[3];
-  explicit GripperBoxes(const PointCloud& cloud_H) {
+  Aabb box[3];  // palm, left finger, right finger
+  GripperBoxes(const PointCloud& cloud_H, double opening) {
     for (auto& b : box) {
       b.min = Vec3::Constant(1e9);
       b.max = Vec3::Constant(-1e9);
     }
+    for (const panda::BoxSpec& spec : panda::kFingerBoxes) {
+      const Mat3 R = (Eigen::AngleAxisd(spec.rpy[2], Vec3::UnitZ()) *
+                      Eigen::AngleAxisd(spec.rpy[1], Vec3::UnitY()) *
+                      Eigen::AngleAxisd(spec.rpy[0], Vec3::UnitX()))
+                         .toRotationMatrix();
+      for (int corner = 0; corner < 8; ++corner) {
+        Vec3 d;
+        for (int k = 0; k < 3; ++k) d[k] = ((corner >> k) & 1 ? 0.5 : -0.5) * spec.size[k];
+        const Vec3 p_F = Vec3(spec.center[0], spec.center[1], spec.center[2]) + R * d;
+        // Left finger frame at (0, opening/2, z0); the right one turned by pi about z.
+        const Vec3 left(p_F.x(), p_F.y() + opening / 2, p_F.z() + panda::kFingerOriginZ);
+        const Vec3 right(-p_F.x(), -p_F.y() - opening / 2, p_F.z() + panda::kFingerOriginZ);
+        Grow(1, left);
+        Grow(2, right);
+      }
+    }
     for (Eigen::Index i = 0; i < cloud_H.rows(); ++i) {
       const Vec3 p = cloud_H.row(i).cast<double>().transpose();
-      const int part = p.z() < panda::kFingerOriginZ ? 0 : (p.y() > 0 ? 1 : 2);
-      box[part].min = box[part].min.cwiseMin(p);
-      box[part].max = box[part].max.cwiseMax(p);
+      if (!In(box[1], p, 1e-3) && !In(box[2], p, 1e-3)) Grow(0, p);
     }
   }
-  bool Contains(const Vec3& p_H) const {
-    for (const auto& b : box)
-      if ((p_H.array() > b.min.array()).all() && (p_H.array() < b.max.array()).all()) return true;
-    return false;
+  bool Contains(const Vec3& p_H) const { return In(box[0], p_H) || In(box[1], p_H) || In(box[2], p_H); }
+
+ private:
+  void Grow(int k, const Vec3& p) {
+    box[k].min = box[k].min.cwiseMin(p);
+    box[k].max = box[k].max.cwiseMax(p);
+  }
+  static bool In(const Aabb& b, const Vec3& p, double margin = 0) {
+    return (p.array() > b.min.array() - margin).all() && (p.array() < b.max.array() + margin).all();
   }
 };
 
@@ -117,7 +137,7 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
     normals[i].normalize();
   }
   const VoxelHash hash(points_B, n, o.max_width);
-  const GripperBoxes boxes(gripper_cloud_H);
+  const GripperBoxes boxes(gripper_cloud_H, o.opening);
   const double cone = o.friction_cone_deg * M_PI / 180;
   const double max_up = std::sin(o.max_approach_elevation_deg * M_PI / 180);
   const double z_min = o.table_z + o.table_clearance;

@@ -8,5 +8,8 @@ scn_add_test(scn_planning_test
 scn_add_test(scn_planning_algorithms_test
   SOURCES
     mppi_test.cc
+    cloud_grasps_test.cc
+    grasp_selection_test.cc
+    placement_test.cc
   LIBS scn_planning)
 target_include_directories(scn_planning_algorithms_test PRIVATE ${PROJECT_SOURCE_DIR})

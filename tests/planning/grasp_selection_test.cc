@@ -1,0 +1,74 @@
+#include "core/planning/grasp_selection.h"
+
+#include <gtest/gtest.h>
+
+#include "core/planning/gripper.h"
+#include "core/robot/kinematics.h"
+#include "tests/planning/planning_fakes.h"
+
+namespace scn::planning {
+namespace {
+
+using panda::JointVector;
+
+JointVector Home() { return Eigen::Map<const JointVector>(panda::kInitialConfiguration); }
+
+TEST(GraspSelectionTest, RankedReachablePairsInTwoBatches) {
+  std::vector<float> pts, nrm;
+  testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.08), 200, 5, &pts, &nrm);
+  testing::FakeScorer scorer;
+  GraspSelectionOptions o;
+  o.sampler.num_candidates = 60;
+  auto selector = GraspSelector::Create(scorer, o);
+  ASSERT_TRUE(selector.ok()) << selector.status();
+  EXPECT_EQ(scorer.objects.at(selector->gripper().id), 1024);
+  GraspSelectionStats stats;
+  auto plans = selector->Select(scorer, Home(), pts.data(), nrm.data(), pts.size() / 3, 3, &stats);
+  ASSERT_TRUE(plans.ok()) << plans.status();
+  ASSERT_FALSE(plans->empty());
+  EXPECT_EQ(scorer.pose_calls, 1);
+  EXPECT_EQ(scorer.config_calls, 1);
+  EXPECT_EQ(stats.poses_scored, 2 * stats.candidates);
+  EXPECT_EQ(stats.configurations_scored, 2 * stats.ik_pairs);
+  EXPECT_LE(static_cast<int>(plans->size()), o.max_results);
+  for (size_t i = 0; i < plans->size(); ++i) {
+    const GraspPlan& p = (*plans)[i];
+    if (i > 0) EXPECT_GE(p.score, (*plans)[i - 1].score);
+    EXPECT_LT((p.q_grasp - p.q_pregrasp).cwiseAbs().maxCoeff(), 0.25);
+    const Pose X_BT = panda::TcpPose(p.q_grasp);
+    EXPECT_LT((X_BT.translation() - (p.grasp.X_BH * Gripper::X_HT()).translation()).norm(), 1e-4);
+    EXPECT_LT((panda::TcpPose(p.q_pregrasp).translation() -
+               (p.grasp.X_BH_pregrasp * Gripper::X_HT()).translation()).norm(), 1e-4);
+  }
+  // With the arm free everywhere, the best grasps come from above.
+  EXPECT_LT(plans->front().grasp.X_BH.linear()(2, 2), -0.5);
+}
+
+TEST(GraspSelectionTest, CollidingGripperPosesAndArmsAreDropped) {
+  std::vector<float> pts, nrm;
+  testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.08), 200, 5, &pts, &nrm);
+  testing::FakeScorer scorer;
+  // Something tall stands on the -y side: gripper poses whose hand origin is
+  // there collide; the arm collides whenever joint 1 is above -1.
+  scorer.pose_probability = [](const Pose& X, const ObjectHandle&) {
+    return X.translation().y() < -0.03 ? 0.9f : 0.1f;
+  };
+  GraspSelectionOptions o;
+  o.sampler.num_candidates = 60;
+  auto selector = GraspSelector::Create(scorer, o);
+  auto all = selector->Select(scorer, Home(), pts.data(), nrm.data(), pts.size() / 3, 3);
+  ASSERT_TRUE(all.ok());
+  ASSERT_FALSE(all->empty());
+  for (const GraspPlan& p : *all) {
+    EXPECT_GE(p.grasp.X_BH.translation().y(), -0.03);
+    EXPECT_GE(p.grasp.X_BH_pregrasp.translation().y(), -0.03);
+    EXPECT_NEAR(p.max_probability, 0.1, 1e-6);
+  }
+  scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.8f; };
+  auto blocked = selector->Select(scorer, Home(), pts.data(), nrm.data(), pts.size() / 3, 3);
+  ASSERT_TRUE(blocked.ok());
+  EXPECT_TRUE(blocked->empty());
+}
+
+}  // namespace
+}  // namespace scn::planning

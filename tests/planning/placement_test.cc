@@ -1,0 +1,78 @@
+#include "core/planning/placement.h"
+
+#include <gtest/gtest.h>
+
+#include "core/planning/gripper.h"
+#include "core/robot/kinematics.h"
+#include "tests/planning/planning_fakes.h"
+
+namespace scn::planning {
+namespace {
+
+using panda::JointVector;
+
+TEST(PlacementTest, LowestFreePlacesAwayFromTheCurrentOne) {
+  testing::FakeScorer scorer;
+  auto held = scorer.AddObject(nullptr, 100);
+  // Holding an object from above: hand pointing down over (0.5, 0, 0.3).
+  const JointVector home = Eigen::Map<const JointVector>(panda::kInitialConfiguration);
+  Pose X_BT = Pose::Identity();
+  X_BT.linear() = Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix();
+  X_BT.translation() = Vec3(0.5, 0.0, 0.3);
+  auto ik = panda::SolveIk(X_BT, home);
+  ASSERT_TRUE(ik.ok());
+  const Pose X_BH = panda::ForwardKinematics(ik->q)[static_cast<int>(panda::Frame::kHand)];
+  const Pose X_BO_rest(Eigen::Translation3d(0.5, 0.0, 0.03));
+  const Pose X_HO = X_BH.inverse() * Pose(Eigen::Translation3d(0.5, 0.0, 0.3 - 0.04));
+  // The object collides on the table's +y half and below 3 cm of lift.
+  scorer.pose_probability = [](const Pose& X, const ObjectHandle&) {
+    return X.translation().y() > 0 || X.translation().z() < 0.06 ? 0.9f : 0.f;
+  };
+  PlacementOptions o;
+  o.num_samples = 2000;
+  o.max_candidates = 30;
+  PlacementStats stats;
+  auto places = SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5, &stats);
+  ASSERT_TRUE(places.ok()) << places.status();
+  ASSERT_FALSE(places->empty());
+  EXPECT_EQ(scorer.pose_calls, 1);
+  EXPECT_EQ(scorer.config_calls, 1);
+  EXPECT_EQ(scorer.last_held.id, held->id);
+  double last_z = -1;
+  for (const Placement& p : *places) {
+    const Vec3 t = p.X_BO.translation();
+    EXPECT_LE(t.y(), 0);
+    EXPECT_GE(t.z(), 0.06);
+    EXPECT_GT((t.head<2>() - X_BO_rest.translation().head<2>()).norm(), 0.25);
+    EXPECT_GE(t.z(), last_z);
+    last_z = t.z();
+    // The arm at q holds the object exactly there.
+    const Pose X_BH_q = panda::ForwardKinematics(p.q)[static_cast<int>(panda::Frame::kHand)];
+    EXPECT_LT(((X_BH_q * X_HO).translation() - t).norm(), 1e-4);
+    EXPECT_TRUE(panda::WithinLimits(p.q));
+  }
+  // The lowest free heights are near the collision boundary.
+  EXPECT_LT(places->front().X_BO.translation().z(), 0.06 + 0.03);
+  // Arms that collide are dropped.
+  scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.7f; };
+  auto none = SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5);
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none->empty());
+}
+
+TEST(PlacementTest, RejectsBadInput) {
+  testing::FakeScorer scorer;
+  const JointVector q = Eigen::Map<const JointVector>(panda::kInitialConfiguration);
+  EXPECT_EQ(SelectPlacements(scorer, q, {}, Pose::Identity(), Pose::Identity(), 0.04, {}, 0).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  auto held = scorer.AddObject(nullptr, 1);
+  PlacementOptions o;
+  o.num_samples = 0;
+  EXPECT_FALSE(SelectPlacements(scorer, q, *held, Pose::Identity(), Pose::Identity(), 0.04, o, 0).ok());
+  EXPECT_EQ(SelectPlacements(scorer, q, ObjectHandle{"x"}, Pose::Identity(), Pose::Identity(), 0.04,
+                             {}, 0).status().code(),
+            absl::StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace scn::planning
