@@ -82,8 +82,8 @@ void RearrangementPolicy::NextObject(const std::string& reason, double time_s) {
   held_ = {};
   placements_.clear();
   grasp_attempts_ = 0;
+  Transition(PolicyState::kReach, reason, time_s);  // recorded for the object left
   ++object_index_;
-  Transition(PolicyState::kReach, reason, time_s);
 }
 
 PolicyCommand RearrangementPolicy::Discrete(PolicyCommand command) {
@@ -308,13 +308,18 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepLift(const PolicyObservat
 
 absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObservation& obs) {
   if (obs.finger_width < options_.empty_width) {
+    const std::string reason =
+        absl::StrFormat("object dropped (fingers at %.4f m)", obs.finger_width);
+    if (++grasp_attempts_ >= options_.max_grasp_attempts) {
+      NextObject(absl::StrCat(reason, ", ", grasp_attempts_, " attempts used"), obs.time_s);
+      return None();
+    }
     target_.reset();  // its cloud is stale: select it again from the next perception
     grasp_plans_.clear();
     grasp_.reset();
     held_ = {};
     placements_.clear();
-    Transition(PolicyState::kReach,
-               absl::StrFormat("object dropped (fingers at %.4f m)", obs.finger_width), obs.time_s);
+    Transition(PolicyState::kReach, reason, obs.time_s);
     return None();
   }
   std::vector<panda::JointVector> goals;

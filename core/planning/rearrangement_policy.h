@@ -9,8 +9,10 @@
 // attached to the configurations of the selected placements) -> kRelease
 // (open, then retreat back along the approach) -> kReach on the next object,
 // or kDone. Recovery: fingers closed on nothing after a grasp -> kReach
-// (the same object, a new grasp selection, at most max_grasp_attempts);
-// fingers closed during kPlace (the object was dropped) -> kReach; MPPI
+// (the same object, a new grasp selection); fingers closed during kPlace
+// (the object was dropped) -> kReach (the object selected again from the
+// next perception); either counts as one of max_grasp_attempts per object,
+// after which the policy moves on to the next object; MPPI
 // without progress for max_no_progress consecutive calls -> the next
 // object (from kReach) or kRelease (from kPlace, as the reference gives up);
 // no grasp or no placement found -> the next object / kRelease. Every

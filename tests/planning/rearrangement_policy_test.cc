@@ -1,0 +1,246 @@
+#include "core/planning/rearrangement_policy.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "core/robot/kinematics.h"
+#include "tests/planning/planning_fakes.h"
+
+namespace scn::planning {
+namespace {
+
+using panda::JointVector;
+using Type = PolicyCommand::Type;
+
+constexpr double kGraspMargin = 0.01;  // m: a grasp closes on the box when the TCP is this near it
+
+Pose Hand(const JointVector& q, double w) {
+  return panda::ForwardKinematics(q, w)[static_cast<int>(panda::Frame::kHand)];
+}
+
+// A robot that executes every command at once, a gripper, and one box on
+// the table that rides in the hand once grasped.
+struct FakeWorkcell {
+  JointVector q = Eigen::Map<const JointVector>(panda::kInitialConfiguration);
+  double width = 0;
+  uint64_t completed = 0;
+  std::optional<bool> grasp_result;
+  Vec3 box_center{0.5, 0.0, 0.04};  // resting on z = 0
+  Vec3 box_size{0.05, 0.05, 0.08};
+  bool held = false;
+  Pose X_HO = Pose::Identity();
+  int fail_grasps = 0;       // the next grasps close on nothing
+  bool drop_on_place = false;  // lose the object at the first placing motion
+  double time = 0;
+  Perception perception;
+  std::vector<PolicyCommand> log;
+
+  PolicyObservation Observe() {
+    perception.background_B.clear();
+    for (int i = 0; i < 20; ++i)
+      for (int j = 0; j < 20; ++j) {
+        perception.background_B.insert(perception.background_B.end(),
+                                       {0.1f + 0.05f * i, -0.5f + 0.05f * j, 0.f});
+      }
+    perception.objects.clear();
+    if (!held) {
+      ObservedObject o;
+      testing::BoxCloud(box_center.x(), box_center.y(), 0.0, box_size, 100, 2, &o.points_B,
+                        &o.normals_B);
+      perception.objects.push_back(std::move(o));
+    }
+    PolicyObservation obs;
+    obs.time_s = time;
+    obs.q = q;
+    obs.finger_width = width;
+    obs.completed_command_id = completed;
+    obs.grasp_succeeded = grasp_result;
+    obs.perception = &perception;
+    time += 0.05;
+    return obs;
+  }
+
+  void Execute(const PolicyCommand& c, PolicyState state) {
+    log.push_back(c);
+    switch (c.type) {
+      case Type::kTrajectory:
+        if (!c.trajectory.empty()) q = c.trajectory.back().q;
+        if (held && drop_on_place && state == PolicyState::kPlace) {
+          held = false;
+          width = 0;
+          box_center.z() = box_size.z() / 2;
+        }
+        break;
+      case Type::kGripperMove:
+        width = c.width;
+        if (held) {  // released: the box drops onto the table below the hand
+          held = false;
+          box_center = (Hand(q, width) * X_HO).translation();
+          box_center.z() = box_size.z() / 2;
+        }
+        break;
+      case Type::kGripperGrasp: {
+        const Vec3 tcp = panda::TcpPose(q).translation();
+        const bool on_box =
+            ((tcp - box_center).cwiseAbs() - box_size / 2).maxCoeff() < kGraspMargin;
+        if (fail_grasps == 0 && on_box) {
+          held = true;
+          width = c.width;
+          X_HO = Hand(q, width).inverse() * Pose(Eigen::Translation3d(box_center));
+          grasp_result = true;
+        } else {
+          fail_grasps = std::max(0, fail_grasps - 1);
+          width = 0;
+          grasp_result = false;
+        }
+        break;
+      }
+      default:
+        break;
+    }
+    if (c.id > 0) completed = c.id;
+    if (held) box_center = (Hand(q, width) * X_HO).translation();
+  }
+};
+
+PolicyOptions TestOptions() {
+  PolicyOptions o;
+  o.mppi.rollouts = 50;  // the fake scorer is free everywhere: few rollouts suffice
+  o.grasp.sampler.num_candidates = 60;
+  o.placement.num_samples = 2000;
+  o.placement.max_candidates = 20;
+  o.seed = 3;
+  return o;
+}
+
+// Runs the policy until it is done or `steps` run out.
+void RunPolicy(RearrangementPolicy& policy, FakeWorkcell& cell, int steps) {
+  for (int i = 0; i < steps && policy.state() != PolicyState::kDone; ++i) {
+    auto cmd = policy.Step(cell.Observe());
+    ASSERT_TRUE(cmd.ok()) << cmd.status();
+    cell.Execute(*cmd, policy.state());
+  }
+}
+
+std::vector<std::string> States(const RearrangementPolicy& policy) {
+  std::vector<std::string> s;
+  for (const auto& t : policy.transitions())
+    s.push_back(std::string(PolicyStateName(t.from)) + ">" + PolicyStateName(t.to));
+  return s;
+}
+
+TEST(RearrangementPolicyTest, MovesOneObjectThroughAllStates) {
+  testing::FakeScorer scorer;
+  auto policy = RearrangementPolicy::Create(&scorer, TestOptions());
+  ASSERT_TRUE(policy.ok()) << policy.status();
+  FakeWorkcell cell;
+  const Vec3 start = cell.box_center;
+  RunPolicy(*policy, cell, 400);
+  ASSERT_EQ(policy->state(), PolicyState::kDone);
+  EXPECT_EQ(policy->objects_done(), 1);
+  const std::vector<std::string> expected = {"reach>grasp", "grasp>lift",   "lift>place",
+                                             "place>release", "release>reach", "reach>done"};
+  EXPECT_EQ(States(*policy), expected);
+  double t = -1;
+  for (const auto& tr : policy->transitions()) {
+    EXPECT_FALSE(tr.reason.empty());
+    EXPECT_GE(tr.time_s, t);
+    t = tr.time_s;
+  }
+  EXPECT_GT((cell.box_center.head<2>() - start.head<2>()).norm(), 0.25);
+  EXPECT_FALSE(cell.held);
+  // The approach: one straight trajectory whose second half is precise.
+  bool saw_approach = false;
+  for (const auto& c : cell.log) {
+    if (c.type != Type::kTrajectory || c.id == 0 || c.trajectory.size() != 10) continue;
+    if (!c.trajectory.back().precise) continue;
+    saw_approach = true;
+    for (size_t k = 0; k < 10; ++k) EXPECT_EQ(c.trajectory[k].precise, k >= 5);
+    break;
+  }
+  EXPECT_TRUE(saw_approach);
+  // The scene was set without the target (the background's 400 points only).
+  EXPECT_EQ(scorer.scene_points, 400);
+}
+
+TEST(RearrangementPolicyTest, ClosedOnNothingGoesBackToReach) {
+  testing::FakeScorer scorer;
+  auto policy = RearrangementPolicy::Create(&scorer, TestOptions());
+  FakeWorkcell cell;
+  cell.fail_grasps = 1;
+  RunPolicy(*policy, cell, 600);
+  const auto s = States(*policy);
+  ASSERT_GE(s.size(), 3u);
+  EXPECT_EQ(s[0], "reach>grasp");
+  EXPECT_EQ(s[1], "grasp>reach");
+  EXPECT_NE(policy->transitions()[1].reason.find("closed on nothing"), std::string::npos);
+  EXPECT_EQ(policy->objects_done(), 1);  // the second attempt succeeds
+  EXPECT_EQ(policy->state(), PolicyState::kDone);
+}
+
+TEST(RearrangementPolicyTest, DroppedWhilePlacingGoesBackToReach) {
+  testing::FakeScorer scorer;
+  auto policy = RearrangementPolicy::Create(&scorer, TestOptions());
+  FakeWorkcell cell;
+  cell.drop_on_place = true;
+  RunPolicy(*policy, cell, 60);
+  const auto s = States(*policy);
+  // Dropped twice (max_grasp_attempts = 2): back to reach, then the next object.
+  std::vector<size_t> drops;
+  for (size_t i = 0; i < s.size(); ++i)
+    if (s[i] == "place>reach") drops.push_back(i);
+  ASSERT_GE(drops.size(), 2u);
+  const auto& first = policy->transitions()[drops[0]];
+  const auto& second = policy->transitions()[drops[1]];
+  EXPECT_NE(first.reason.find("dropped"), std::string::npos);
+  EXPECT_EQ(first.reason.find("attempts used"), std::string::npos);
+  EXPECT_NE(second.reason.find("2 attempts used"), std::string::npos);
+  EXPECT_EQ(first.object, 0);
+  EXPECT_EQ(second.object, 0);
+  EXPECT_EQ(s[drops[0] + 1], "reach>grasp");
+}
+
+TEST(RearrangementPolicyTest, NoProgressMovesToTheNextObject) {
+  testing::FakeScorer scorer;
+  // Grasp checks (small batches) pass; every MPPI batch collides.
+  scorer.config_probability = [](const double*, const ConfigurationQuery& q) {
+    return q.num_configs >= 1000 ? 1.f : 0.f;
+  };
+  PolicyOptions o = TestOptions();
+  o.max_no_progress = 5;
+  auto policy = RearrangementPolicy::Create(&scorer, o);
+  FakeWorkcell cell;
+  RunPolicy(*policy, cell, 100);
+  const auto s = States(*policy);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s[0], "reach>reach");
+  EXPECT_NE(policy->transitions()[0].reason.find("no progress for 5"), std::string::npos);
+  EXPECT_EQ(s[1], "reach>done");
+  EXPECT_EQ(policy->objects_done(), 0);
+  ASSERT_TRUE(policy->last_mppi().has_value());
+  EXPECT_TRUE(policy->last_mppi()->trajectory.empty());
+}
+
+TEST(RearrangementPolicyTest, RejectsBadInput) {
+  testing::FakeScorer scorer;
+  EXPECT_FALSE(RearrangementPolicy::Create(nullptr).ok());
+  PolicyOptions o;
+  o.max_no_progress = 0;
+  EXPECT_EQ(RearrangementPolicy::Create(&scorer, o).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  auto policy = RearrangementPolicy::Create(&scorer, TestOptions());
+  PolicyObservation obs;
+  obs.q[0] = std::nan("");
+  EXPECT_FALSE(policy->Step(obs).ok());
+  EXPECT_EQ(policy->state(), PolicyState::kReach);
+  // No perception yet: wait.
+  PolicyObservation wait;
+  wait.q = Eigen::Map<const JointVector>(panda::kInitialConfiguration);
+  auto cmd = policy->Step(wait);
+  ASSERT_TRUE(cmd.ok());
+  EXPECT_EQ(cmd->type, Type::kNone);
+}
+
+}  // namespace
+}  // namespace scn::planning
