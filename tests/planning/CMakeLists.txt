@@ -7,6 +7,7 @@ scn_add_test(scn_planning_test
 # The rearrangement planning algorithms against fake scorers (planning_fakes.h).
 scn_add_test(scn_planning_algorithms_test
   SOURCES
+    configuration_scorer_test.cc
     mppi_test.cc
     cloud_grasps_test.cc
     grasp_selection_test.cc
