@@ -84,6 +84,25 @@ TEST(CloudGraspsTest, DropsTableHitsAndOneSidedClouds) {
   EXPECT_FALSE(unoriented->empty());
 }
 
+TEST(CloudGraspsTest, PalmNeverInsideTheTarget) {
+  // A tall, thin box: a top-down grasp low on its sides would put the palm
+  // (from 4.5 cm behind the TCP) inside it.
+  std::vector<float> pts, nrm;
+  testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.04, 0.04, 0.25), 300, 4, &pts, &nrm);
+  CloudGraspOptions o;
+  o.num_candidates = 80;
+  auto grasps = SampleCloudGrasps(pts.data(), nrm.data(), pts.size() / 3, GripperCloud(), o, 2);
+  ASSERT_TRUE(grasps.ok());
+  ASSERT_FALSE(grasps->empty());
+  int top_down = 0;
+  for (const CloudGrasp& g : *grasps) {
+    if (g.X_BH.linear()(2, 2) > -0.9) continue;
+    ++top_down;
+    EXPECT_GT(0.5 * (g.contact1_B + g.contact2_B).z(), 0.25 - 0.06);
+  }
+  EXPECT_LT(top_down, static_cast<int>(grasps->size()));
+}
+
 TEST(CloudGraspsTest, RejectsBadInput) {
   std::vector<float> pts{0, 0, 0, 0.05f, 0, 0}, nrm{-1, 0, 0, 1, 0, 0};
   const PointCloud gripper = GripperCloud();

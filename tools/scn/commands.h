@@ -16,6 +16,7 @@ void RegisterRobotCommand(CLI::App& app);     // Franka FK / IK / self-collision
 void RegisterModelCommands(CLI::App& app);    // train, eval, model info
 void RegisterEngineCommands(CLI::App& app);   // learned checker benchmark
 void RegisterBenchGraspsCommand(CLI::App& app);  // grasp benchmark
+void RegisterBenchMppiCommand(CLI::App& app);    // MPPI policy-call time
 void RegisterBenchTrajectoryCommand(CLI::App& app);  // Table I: every checker side by side
 
 // Exit codes shared by every subcommand.

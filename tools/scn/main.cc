@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   scn::tools::RegisterModelCommands(app);
   scn::tools::RegisterEngineCommands(app);
   scn::tools::RegisterBenchGraspsCommand(app);
+  scn::tools::RegisterBenchMppiCommand(app);
   scn::tools::RegisterBenchTrajectoryCommand(app);
   try {
     app.parse(argc, argv);
