@@ -38,6 +38,7 @@ MppiPlanner::MppiPlanner(const MppiOptions& o) : options_(o), rng_(o.seed) {
   waypoints_.resize((T + 1) * (H + 1) * kJ);
   checks_.resize((T + 1) * H * C * kJ);
   free_steps_.resize(T + 1);
+  check_steps_.assign(T + 1, static_cast<int>(H));
   mean_.resize(H * kJ);
   eps_.resize(T * H * kJ);
   costs_.resize(T);
@@ -62,10 +63,13 @@ absl::Status MppiPlanner::CheckRollouts(const ConfigurationScorer& scorer, int f
                                         MppiResult* result) {
   const int H = options_.horizon, C = options_.checks_per_segment;
   const int end = first + count;
+  // Rollouts' checks packed one after another: rollout i's segments
+  // [0, check_steps_[i]).
+  double* const c0 = &checks_[static_cast<size_t>(first) * H * C * kJ];
+  double* c = c0;
   for (int i = first; i < end; ++i) {
     const double* w = &waypoints_[static_cast<size_t>(i) * (H + 1) * kJ];
-    double* c = &checks_[static_cast<size_t>(i) * H * C * kJ];
-    for (int k = 0; k < H; ++k) {
+    for (int k = 0; k < check_steps_[i]; ++k) {
       const double* a = w + k * kJ;
       const double* b = a + kJ;
       for (int s = 1; s <= C; ++s, c += kJ) {
@@ -75,8 +79,8 @@ absl::Status MppiPlanner::CheckRollouts(const ConfigurationScorer& scorer, int f
     }
   }
   ConfigurationQuery query;
-  query.joints = &checks_[static_cast<size_t>(first) * H * C * kJ];
-  query.num_configs = static_cast<int64_t>(count) * H * C;
+  query.joints = c0;
+  query.num_configs = (c - c0) / kJ;
   query.openings = &opening;
   query.num_openings = 1;
   query.held = held;
@@ -86,19 +90,22 @@ absl::Status MppiPlanner::CheckRollouts(const ConfigurationScorer& scorer, int f
   result->configurations_checked += query.num_configs;
   ++result->scorer_calls;
   const float thr = static_cast<float>(options_.collision_threshold);
+  size_t r = 0;  // the rollout's first check in the packed results
   for (int i = first; i < end; ++i) {
-    int free = H;
-    for (int k = 0; k < H && free == H; ++k) {
+    const int n = check_steps_[i];
+    int free = n;
+    for (int k = 0; k < n && free == n; ++k) {
       for (int s = 0; s < C; ++s) {
-        const size_t r = (static_cast<size_t>(i - first) * H + k) * C + s;
-        const bool self = !scores_.self_collision.empty() && scores_.self_collision[r] != 0;
-        if (scores_.probabilities[r] > thr || self || scores_.within_limits[r] == 0) {
+        const size_t row = r + static_cast<size_t>(k) * C + s;
+        const bool self = !scores_.self_collision.empty() && scores_.self_collision[row] != 0;
+        if (scores_.probabilities[row] > thr || self || scores_.within_limits[row] == 0) {
           free = k;
           break;
         }
       }
     }
     free_steps_[i] = free;
+    r += static_cast<size_t>(n) * C;
   }
   return absl::OkStatus();
 }
@@ -177,6 +184,19 @@ absl::Status MppiPlanner::PlanBestOfN(const ConfigurationScorer& scorer,
     for (int j = 0; j < kJ; ++j) w[j] = q0[j];
     for (int k = 1; k <= H; ++k) {
       for (int j = 0; j < kJ; ++j) w[k * kJ + j] = Clip(w[(k - 1) * kJ + j] + options_.step * di[j], j);
+    }
+    check_steps_[i] = H;
+    if (options_.skip_beyond_best) {  // the unconstrained lowest-cost waypoint
+      double best = GoalDistance(w, goals, nullptr);
+      int best_k = 0;
+      for (int k = 1; k <= H; ++k) {
+        const double c = GoalDistance(w + k * kJ, goals, nullptr);
+        if (c < best) {
+          best = c;
+          best_k = k;
+        }
+      }
+      check_steps_[i] = best_k;
     }
   }
   SCN_RETURN_IF_ERROR(CheckRollouts(scorer, 0, T, opening, held, X_HO, result));

@@ -50,6 +50,12 @@ struct MppiOptions {
   double noise = 0.08;          // best-of-N: std-dev of the direction perturbation
   int checks_per_segment = 10;  // C interpolated checks per segment
   double collision_threshold = 0.45;  // probability above which a check collides
+  // Best-of-N only: check each rollout only up to its lowest-cost waypoint
+  // (ignoring collisions). Exact: a rollout is cut at its lowest-cost free
+  // waypoint, and nothing beyond the unconstrained lowest-cost one can be
+  // that, so the plan is the same as with every segment checked, from fewer
+  // configurations (about half when the goal is one horizon away or less).
+  bool skip_beyond_best = true;
   // Weighted MPPI only.
   double lambda = 1.0;          // temperature
   double control_noise = 0.02;  // rad, std-dev of a per-step perturbation
@@ -68,7 +74,8 @@ struct MppiResult {
   int goal_index = -1;    // the goal nearest the plan's end
   int64_t configurations_checked = 0;
   int scorer_calls = 0;
-  // Per rollout: waypoints before the first colliding segment (T values).
+  // Per rollout: waypoints before the first colliding segment among those
+  // checked (T values; with skip_beyond_best at most the checked ones).
   std::vector<int> collision_free_steps;
 };
 
@@ -124,6 +131,7 @@ class MppiPlanner {
   std::vector<double> waypoints_;  // (T + 1) x (H + 1) x 7
   std::vector<double> checks_;     // (T + 1) x H x C x 7
   std::vector<int> free_steps_;    // T + 1
+  std::vector<int> check_steps_;   // T + 1: segments checked per rollout (H unless skipped)
   RobotResult scores_;             // reused across calls
   // Weighted method state: mean H x 7, perturbations T x H x 7, costs T.
   std::vector<double> mean_, eps_, costs_;

@@ -139,6 +139,7 @@ TEST(MppiTest, OneBatchedCallWithHeldObjectAndLimits) {
   ASSERT_TRUE(held.ok());
   MppiOptions o;
   o.noise = 0.3;
+  o.skip_beyond_best = false;  // every segment of every rollout
   auto mppi = MppiPlanner::Create(o);
   auto plan = mppi->Plan(scorer, q0, {goal}, 0.03, *held, Pose::Identity());
   ASSERT_TRUE(plan.ok()) << plan.status();
@@ -152,6 +153,41 @@ TEST(MppiTest, OneBatchedCallWithHeldObjectAndLimits) {
   // An unknown held object is the scorer's error.
   EXPECT_EQ(mppi->Plan(scorer, q0, {goal}, 0.03, ObjectHandle{"nope"}).status().code(),
             absl::StatusCode::kNotFound);
+}
+
+TEST(MppiTest, SkippingBeyondTheBestWaypointChangesNothing) {
+  const JointVector q0 = Home();
+  JointVector goal = q0;
+  goal[0] += 0.9;
+  goal[2] -= 0.3;
+  const JointBox box{q0[0] + 0.4, q0[1], 0.1, 0.04};
+  FakeScorer full_scorer, skip_scorer;
+  for (FakeScorer* s : {&full_scorer, &skip_scorer}) {
+    s->config_probability = [&](const double* q, const ConfigurationQuery&) {
+      return box.Inside(q) ? 1.f : 0.f;
+    };
+  }
+  MppiOptions o;
+  o.seed = 4;
+  o.skip_beyond_best = false;
+  auto full = MppiPlanner::Create(o);
+  o.skip_beyond_best = true;
+  auto skip = MppiPlanner::Create(o);
+  JointVector q = q0;
+  for (int call = 0; call < 5; ++call) {
+    auto a = full->Plan(full_scorer, q, {goal}, 0.08);
+    auto b = skip->Plan(skip_scorer, q, {goal}, 0.08);
+    ASSERT_TRUE(a.ok() && b.ok());
+    ASSERT_EQ(a->trajectory.size(), b->trajectory.size()) << "call " << call;
+    for (size_t k = 0; k < a->trajectory.size(); ++k) EXPECT_EQ(a->trajectory[k], b->trajectory[k]);
+    EXPECT_EQ(a->best_rollout, b->best_rollout);
+    EXPECT_EQ(a->cost, b->cost);
+    EXPECT_LT(b->configurations_checked, a->configurations_checked);
+    EXPECT_EQ(b->scorer_calls, 1);
+    if (!a->trajectory.empty()) q = a->trajectory.back();
+  }
+  // The goal about 1 rad away, 2 rad of horizon: about half the checks.
+  EXPECT_LT(skip_scorer.configs_scored, 0.7 * full_scorer.configs_scored);
 }
 
 TEST(MppiTest, DeterministicBySeed) {

@@ -119,13 +119,14 @@ int RunBenchMppi(const BenchMppiArgs& a) {
   const Pose X_HO(Eigen::Translation3d(0, 0, 0.15));
 
   // One row: the median and best of `repeats` calls after one warm-up call.
-  auto time_call = [&](int T, int H, bool with_object) -> json {
+  auto time_call = [&](int T, int H, bool with_object, bool skip) -> json {
     planning::MppiOptions o;
     o.method = a.weighted ? planning::MppiMethod::kWeighted : planning::MppiMethod::kBestOfN;
     o.rollouts = T;
     o.horizon = H;
     o.checks_per_segment = a.checks;
     o.seed = a.seed;
+    o.skip_beyond_best = skip;
     auto mppi = planning::MppiPlanner::Create(o);
     if (!mppi.ok()) return json{{"error", std::string(mppi.status().message())}};
     const planning::ObjectHandle object = with_object ? *held : planning::ObjectHandle{};
@@ -149,6 +150,7 @@ int RunBenchMppi(const BenchMppiArgs& a) {
              {"horizon", H},
              {"checks_per_segment", a.checks},
              {"held_object", with_object},
+             {"skip_beyond_best", skip},
              {"configurations", configs},
              {"median_s", total[total.size() / 2]},
              {"best_s", total.front()},
@@ -156,8 +158,9 @@ int RunBenchMppi(const BenchMppiArgs& a) {
              {"us_per_configuration", 1e6 * total[total.size() / 2] / std::max<int64_t>(configs, 1)},
              {"plan_waypoints", last.trajectory.size()},
              {"plan_cost", last.cost}};
-    std::printf("| %4d | %3d | %2d | %-4s | %8lld | %8.3f | %8.3f | %8.3f | %6.2f |\n", T, H,
-                a.checks, with_object ? "yes" : "no", static_cast<long long>(configs),
+    std::printf("| %4d | %3d | %2d | %-4s | %-4s | %8lld | %8.3f | %8.3f | %8.3f | %6.2f |\n", T,
+                H, a.checks, with_object ? "yes" : "no", skip ? "yes" : "no",
+                static_cast<long long>(configs),
                 row["median_s"].get<double>(), row["best_s"].get<double>(),
                 row["median_scoring_s"].get<double>(), row["us_per_configuration"].get<double>());
     std::fflush(stdout);
@@ -171,15 +174,20 @@ int RunBenchMppi(const BenchMppiArgs& a) {
            {"method", a.weighted ? "weighted" : "best-of-n"},
            {"repeats", a.repeats},
            {"scene_points", scene_B.rows()}};
-  std::printf("| T | H | C | held object | configurations | median s | best s | scoring s | us/config |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
-  out["headline"] = time_call(a.rollouts, a.horizon, false);
-  out["headline_held_object"] = time_call(a.rollouts, a.horizon, true);
-  out["reference_200x40"] = time_call(200, 40, false);
+  std::printf(
+      "| T | H | C | held object | skip beyond best | configurations | median s | best s | "
+      "scoring s | us/config |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  // Every segment checked (the fixed workload), then the default.
+  out["headline"] = time_call(a.rollouts, a.horizon, false, false);
+  out["headline_held_object"] = time_call(a.rollouts, a.horizon, true, false);
+  out["headline_skip_beyond_best"] = time_call(a.rollouts, a.horizon, false, true);
+  out["reference_200x40"] = time_call(200, 40, false, false);
+  out["reference_200x40_skip_beyond_best"] = time_call(200, 40, false, true);
   if (a.scaling) {
     json rows = json::array();
-    for (int T : {50, 100, 200, 300, 400}) rows.push_back(time_call(T, 40, false));
-    for (int H : {10, 20, 30}) rows.push_back(time_call(300, H, false));
+    for (int T : {50, 100, 200, 400}) rows.push_back(time_call(T, a.horizon, false, false));
+    for (int H : {10, 20, 30}) rows.push_back(time_call(a.rollouts, H, false, false));
     out["scaling"] = rows;
   }
   if (!a.json_path.empty()) {
