@@ -115,7 +115,10 @@ int RunBenchMppi(const BenchMppiArgs& a) {
   X_MT.translation() = Vec3(0.1, 0.3, 0.12);
   auto goal = panda::SolveIk(X_MB.inverse() * X_MT, q0);
   if (!goal.ok()) return Fail("no IK for the benchmark goal");
-  const std::vector<panda::JointVector> goals = {goal->q};
+  // The same direction 1 rad away (half the horizon), where checking only up
+  // to each rollout's lowest-cost waypoint saves about half the checks.
+  const panda::JointVector q_near = q0 + (goal->q - q0) / (goal->q - q0).norm();
+  std::vector<panda::JointVector> goals = {goal->q};
   const Pose X_HO(Eigen::Translation3d(0, 0, 0.15));
 
   // One row: the median and best of `repeats` calls after one warm-up call.
@@ -156,6 +159,7 @@ int RunBenchMppi(const BenchMppiArgs& a) {
              {"best_s", total.front()},
              {"median_scoring_s", scoring[scoring.size() / 2]},
              {"us_per_configuration", 1e6 * total[total.size() / 2] / std::max<int64_t>(configs, 1)},
+             {"goal_distance_rad", (goals[0] - q0).norm()},
              {"plan_waypoints", last.trajectory.size()},
              {"plan_cost", last.cost}};
     std::printf("| %4d | %3d | %2d | %-4s | %-4s | %8lld | %8.3f | %8.3f | %8.3f | %6.2f |\n", T,
@@ -173,7 +177,8 @@ int RunBenchMppi(const BenchMppiArgs& a) {
            {"points_per_link", a.points_per_link},
            {"method", a.weighted ? "weighted" : "best-of-n"},
            {"repeats", a.repeats},
-           {"scene_points", scene_B.rows()}};
+           {"scene_points", scene_B.rows()},
+           {"goal_distance_rad", (goal->q - q0).norm()}};
   std::printf(
       "| T | H | C | held object | skip beyond best | configurations | median s | best s | "
       "scoring s | us/config |\n");
@@ -184,6 +189,10 @@ int RunBenchMppi(const BenchMppiArgs& a) {
   out["headline_skip_beyond_best"] = time_call(a.rollouts, a.horizon, false, true);
   out["reference_200x40"] = time_call(200, 40, false, false);
   out["reference_200x40_skip_beyond_best"] = time_call(200, 40, false, true);
+  goals = {q_near};
+  out["near_goal"] = time_call(a.rollouts, a.horizon, false, false);
+  out["near_goal_skip_beyond_best"] = time_call(a.rollouts, a.horizon, false, true);
+  goals = {goal->q};
   if (a.scaling) {
     json rows = json::array();
     for (int T : {50, 100, 200, 400}) rows.push_back(time_call(T, a.horizon, false, false));
