@@ -35,6 +35,13 @@ absl::StatusOr<ObjectHandle> InProcessScorer::AddObject(const float* cloud_O, in
   return handle;
 }
 
+absl::Status InProcessScorer::ReleaseObject(const ObjectHandle& object) {
+  if (objects_.erase(object.id) == 0) {
+    return absl::NotFoundError(absl::StrCat("InProcessScorer: unknown object '", object.id, "'"));
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<const ObjectEncoding*> InProcessScorer::Find(const ObjectHandle& handle) const {
   const auto it = objects_.find(handle.id);
   if (it == objects_.end()) {

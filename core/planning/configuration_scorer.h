@@ -60,6 +60,9 @@ class ConfigurationScorer {
   // Makes an object (n x 3 float in its frame O) known; the same cloud may
   // return the same handle.
   virtual absl::StatusOr<ObjectHandle> AddObject(const float* cloud_O, int64_t n) = 0;
+  // Forgets an object (a held object once it is put down); NotFound for an
+  // unknown handle. A service may keep it cached for other clients.
+  virtual absl::Status ReleaseObject(const ObjectHandle& object) = 0;
 
   // Scores Q configurations into `result` (resized to Q; reuse it across
   // calls to avoid allocations). FailedPrecondition without a scene,
@@ -85,6 +88,7 @@ class InProcessScorer : public ConfigurationScorer {
 
   absl::Status SetScene(const float* cloud_B, int64_t n) override;
   absl::StatusOr<ObjectHandle> AddObject(const float* cloud_O, int64_t n) override;
+  absl::Status ReleaseObject(const ObjectHandle& object) override;
   absl::Status ScoreConfigurations(const ConfigurationQuery& query,
                                    RobotResult* result) const override;
   absl::Status ScoreObjectPoses(const ObjectHandle& object, const float* poses_B, int64_t n,

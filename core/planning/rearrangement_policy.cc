@@ -366,6 +366,10 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepRelease(const PolicyObser
     spdlog::warn("policy: no IK for the retreat ({})", std::string(retreat.status().message()));
   }
   if (Waiting(obs)) return None();
+  if (held_.valid()) {  // out of the hand: the scorer need not keep it
+    const absl::Status st = scorer_->ReleaseObject(held_);
+    if (!st.ok()) spdlog::warn("policy: releasing the held object: {}", std::string(st.message()));
+  }
   NextObject("released", obs.time_s);
   return None();
 }

@@ -23,6 +23,11 @@
 // approach, the lift, the retreat) carry increasing ids; the policy waits
 // (kNone) until an observation reports that id completed.
 //
+// The scene given to the scorer is set when a target is selected: the
+// background and every other object (the target is left out, as the
+// reference does, or every grasp would collide with it). The held object is
+// made known to the scorer at the grasp and released after the release.
+//
 // Objects are identified across observations by their centroid: an object
 // whose centroid lies within object_match_distance of a place an object was
 // taken from or put at is considered done.

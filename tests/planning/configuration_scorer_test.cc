@@ -117,6 +117,10 @@ TEST(InProcessScorerTest, FramesAndBatches) {
   EXPECT_EQ(scorer.ScoreConfigurations(query, &result).code(), absl::StatusCode::kNotFound);
   EXPECT_EQ(result.probabilities.size(), 1u);  // unchanged on error
   EXPECT_FALSE(scorer.SetScene(nullptr, 0).ok());
+  EXPECT_TRUE(scorer.ReleaseObject(*object).ok());
+  EXPECT_EQ(scorer.ReleaseObject(*object).code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(scorer.ScoreObjectPoses(*object, poses.data(), 2, p, oov).code(),
+            absl::StatusCode::kNotFound);
 }
 
 }  // namespace

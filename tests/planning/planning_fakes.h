@@ -33,6 +33,11 @@ class FakeScorer : public ConfigurationScorer {
     objects[h.id] = n;
     return h;
   }
+  absl::Status ReleaseObject(const ObjectHandle& object) override {
+    if (objects.erase(object.id) == 0) return absl::NotFoundError("fake: unknown object");
+    ++released;
+    return absl::OkStatus();
+  }
   absl::Status ScoreConfigurations(const ConfigurationQuery& query,
                                    RobotResult* result) const override {
     if (query.held.valid() && objects.count(query.held.id) == 0) {
@@ -68,6 +73,7 @@ class FakeScorer : public ConfigurationScorer {
 
   std::map<std::string, int64_t> objects;
   int scene_calls = 0;
+  int released = 0;
   int64_t scene_points = 0;
   mutable int config_calls = 0, pose_calls = 0;
   mutable int64_t configs_scored = 0, poses_scored = 0;

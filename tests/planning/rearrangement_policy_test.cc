@@ -162,6 +162,10 @@ TEST(RearrangementPolicyTest, MovesOneObjectThroughAllStates) {
   EXPECT_TRUE(saw_approach);
   // The scene was set without the target (the background's 400 points only).
   EXPECT_EQ(scorer.scene_points, 400);
+  // The held object was made known at the grasp and forgotten at the release;
+  // the gripper stays.
+  EXPECT_EQ(scorer.released, 1);
+  EXPECT_EQ(scorer.objects.size(), 1u);
 }
 
 TEST(RearrangementPolicyTest, ClosedOnNothingGoesBackToReach) {

@@ -55,6 +55,9 @@ class TimedScorer : public planning::ConfigurationScorer {
   absl::StatusOr<planning::ObjectHandle> AddObject(const float* c, int64_t n) override {
     return inner_->AddObject(c, n);
   }
+  absl::Status ReleaseObject(const planning::ObjectHandle& o) override {
+    return inner_->ReleaseObject(o);
+  }
   absl::Status ScoreConfigurations(const planning::ConfigurationQuery& q,
                                    RobotResult* r) const override {
     const auto t0 = Clock::now();
