@@ -33,7 +33,9 @@ class VoxelHash {
   Vec3 P(int64_t i) const { return Vec3(p_[3 * i], p_[3 * i + 1], p_[3 * i + 2]); }
 
  private:
-  int64_t Cell(int64_t i, int k) const { return static_cast<int64_t>(std::floor(p_[3 * i + k] / cell_)); }
+  int64_t Cell(int64_t i, int k) const {
+    return static_cast<int64_t>(std::floor(p_[3 * i + k] / cell_));
+  }
   static int64_t Key(int64_t x, int64_t y, int64_t z) {
     return (x & 0x1FFFFF) | ((y & 0x1FFFFF) << 21) | ((z & 0x1FFFFF) << 42);
   }
@@ -73,7 +75,9 @@ struct GripperBoxes {
       if (!In(box[1], p, 1e-3) && !In(box[2], p, 1e-3)) Grow(0, p);
     }
   }
-  bool Contains(const Vec3& p_H) const { return In(box[0], p_H) || In(box[1], p_H) || In(box[2], p_H); }
+  bool Contains(const Vec3& p_H) const {
+    return In(box[0], p_H) || In(box[1], p_H) || In(box[2], p_H);
+  }
 
  private:
   void Grow(int k, const Vec3& p) {
@@ -132,7 +136,8 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
   for (int64_t i = 0; i < n; ++i) {
     normals[i] = Vec3(normals_B[3 * i], normals_B[3 * i + 1], normals_B[3 * i + 2]);
     if (normals[i].norm() < 1e-9) {
-      return absl::InvalidArgumentError("SampleCloudGrasps: zero normal in row " + std::to_string(i));
+      return absl::InvalidArgumentError("SampleCloudGrasps: zero normal in row " +
+                                        std::to_string(i));
     }
     normals[i].normalize();
   }
@@ -176,7 +181,8 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
       }
     }
     if (good.empty()) continue;
-    const size_t pick = static_cast<size_t>(rng.UniformInt(0, static_cast<int64_t>(good.size()) - 1));
+    const size_t pick =
+        static_cast<size_t>(rng.UniformInt(0, static_cast<int64_t>(good.size()) - 1));
     const Vec3 p2 = hash.P(good[pick]);
     const Vec3 y = (p2 - p1).normalized();
     const Vec3 c = 0.5 * (p1 + p2);
@@ -192,7 +198,8 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
       for (double s = 0; s <= o.max_standoff + 1e-12; s += o.standoff_step) {
         const Pose X_BH = GraspPose(c - s * approach, y, approach);
         const Pose X_BP = PreGraspPose(X_BH, o.pregrasp_offset);
-        if (!AboveTable(gripper_cloud_H, X_BH, z_min) || !AboveTable(gripper_cloud_H, X_BP, z_min)) {
+        if (!AboveTable(gripper_cloud_H, X_BH, z_min) ||
+            !AboveTable(gripper_cloud_H, X_BP, z_min)) {
           continue;
         }
         if (!free_of_target(X_BH)) continue;

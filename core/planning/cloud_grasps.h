@@ -45,19 +45,19 @@ struct CloudGraspOptions {
   int approaches_per_pair = 2;    // kept per pair, at most
   double max_approach_elevation_deg = 0;  // 0: horizontal or downward approaches only
   double opening = panda::kMaxOpening;    // the fingers' opening while approaching (m)
-  double pregrasp_offset = 0.1;   // m back along the approach
-  double table_z = 0;             // table plane height in B (m)
-  double table_clearance = 0.005;  // m the gripper must stay above it
-  double standoff_step = 0.005;   // m
-  double max_standoff = kPadReach;  // m
+  double pregrasp_offset = 0.1;           // m back along the approach
+  double table_z = 0;                     // table plane height in B (m)
+  double table_clearance = 0.005;         // m the gripper must stay above it
+  double standoff_step = 0.005;           // m
+  double max_standoff = kPadReach;        // m
 };
 
 struct CloudGrasp {
-  Pose X_BH = Pose::Identity();        // the grasp
+  Pose X_BH = Pose::Identity();  // the grasp
   Pose X_BH_pregrasp = Pose::Identity();
-  double width = 0;                    // |p2 - p1|, m
-  double standoff = 0;                 // m the contacts' midpoint lies ahead of the TCP
-  double antipodal_angle = 0;          // rad, the larger of the two cone angles
+  double width = 0;            // |p2 - p1|, m
+  double standoff = 0;         // m the contacts' midpoint lies ahead of the TCP
+  double antipodal_angle = 0;  // rad, the larger of the two cone angles
   Vec3 contact1_B = Vec3::Zero(), contact2_B = Vec3::Zero();
 };
 

@@ -72,9 +72,8 @@ class ConfigurationScorer {
                                            RobotResult* result) const = 0;
   // Scores n poses X_BO of `object` alone: probabilities and out_of_volume
   // (caller-owned, n each; out of volume scores 0).
-  virtual absl::Status ScoreObjectPoses(const ObjectHandle& object, const float* poses_B,
-                                        int64_t n, float* probabilities,
-                                        uint8_t* out_of_volume) const = 0;
+  virtual absl::Status ScoreObjectPoses(const ObjectHandle& object, const float* poses_B, int64_t n,
+                                        float* probabilities, uint8_t* out_of_volume) const = 0;
 
   // Collision iff probability > threshold (the checker's default).
   virtual double threshold() const = 0;

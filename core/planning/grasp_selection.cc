@@ -17,8 +17,8 @@ absl::StatusOr<GraspSelector> GraspSelector::Create(ConfigurationScorer& scorer,
     return absl::InvalidArgumentError(
         "GraspSelector: max_ik and max_results >= 1, max_joint_delta > 0, gripper_points >= 16");
   }
-  SCN_ASSIGN_OR_RETURN(Gripper gripper,
-                       Gripper::Create(panda::LinkCollisionModel::BuiltIn(), options.sampler.opening));
+  SCN_ASSIGN_OR_RETURN(Gripper gripper, Gripper::Create(panda::LinkCollisionModel::BuiltIn(),
+                                                        options.sampler.opening));
   GraspSelector s;
   s.options_ = options;
   s.gripper_cloud_H_ = SampleGripperCloud(gripper, options.gripper_points, /*seed=*/1);
@@ -32,9 +32,9 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     const float* normals_B, int64_t n, uint64_t seed, GraspSelectionStats* stats_out) const {
   if (!q_now.allFinite()) return absl::InvalidArgumentError("GraspSelector: q_now not finite");
   GraspSelectionStats stats;
-  SCN_ASSIGN_OR_RETURN(std::vector<CloudGrasp> candidates,
-                       SampleCloudGrasps(points_B, normals_B, n, gripper_cloud_H_,
-                                         options_.sampler, seed));
+  SCN_ASSIGN_OR_RETURN(
+      std::vector<CloudGrasp> candidates,
+      SampleCloudGrasps(points_B, normals_B, n, gripper_cloud_H_, options_.sampler, seed));
   stats.candidates = static_cast<int>(candidates.size());
   const double thr = scorer.threshold();
   const double cone = std::max(options_.sampler.friction_cone_deg * M_PI / 180, 1e-9);
@@ -52,7 +52,9 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     PoseToRow12(candidates[i].X_BH, &poses[24 * i]);
     PoseToRow12(candidates[i].X_BH_pregrasp, &poses[24 * i + 12]);
   }
-  if (N > 0) SCN_RETURN_IF_ERROR(scorer.ScoreObjectPoses(gripper_, poses.data(), 2 * N, p.data(), oov.data()));
+  if (N > 0)
+    SCN_RETURN_IF_ERROR(
+        scorer.ScoreObjectPoses(gripper_, poses.data(), 2 * N, p.data(), oov.data()));
   stats.poses_scored = 2 * N;
   std::vector<int64_t> order;
   std::vector<double> pre(N);
@@ -62,7 +64,8 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     order.push_back(i);
   }
   stats.gripper_free = static_cast<int>(order.size());
-  std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return pre[a] < pre[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int64_t a, int64_t b) { return pre[a] < pre[b]; });
   if (static_cast<int>(order.size()) > options_.max_ik) order.resize(options_.max_ik);
 
   // 2. IK: pre-grasp from q_now, grasp from the pre-grasp solution.

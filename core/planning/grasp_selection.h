@@ -38,13 +38,13 @@ namespace scn::planning {
 
 struct GraspSelectionOptions {
   CloudGraspOptions sampler;
-  int max_ik = 50;                 // candidates given to IK
-  double max_joint_delta = 0.25;   // rad, grasp vs pre-grasp, every joint
-  int max_results = 10;            // plans returned at most
+  int max_ik = 50;                // candidates given to IK
+  double max_joint_delta = 0.25;  // rad, grasp vs pre-grasp, every joint
+  int max_results = 10;           // plans returned at most
   double antipodal_weight = 0.5;
   double approach_weight = 0.5;
   double joint_weight = 0.2;
-  int gripper_points = 1024;       // gripper cloud size for the scorer and the table test
+  int gripper_points = 1024;  // gripper cloud size for the scorer and the table test
   panda::IkOptions ik = [] {
     panda::IkOptions o;
     o.max_restarts = 20;  // a pose the seed cannot reach is usually not worth 200 restarts here
@@ -61,10 +61,10 @@ struct GraspPlan {
 };
 
 struct GraspSelectionStats {
-  int candidates = 0;           // from the sampler
-  int gripper_free = 0;         // after the pose batch
-  int ik_pairs = 0;             // pairs with close IK solutions
-  int arm_free = 0;             // after the configuration batch
+  int candidates = 0;    // from the sampler
+  int gripper_free = 0;  // after the pose batch
+  int ik_pairs = 0;      // pairs with close IK solutions
+  int arm_free = 0;      // after the configuration batch
   int64_t poses_scored = 0;
   int64_t configurations_scored = 0;
 };

@@ -11,7 +11,9 @@ namespace {
 
 constexpr int kJ = panda::kNumJoints;
 
-double Clip(double v, int j) { return std::clamp(v, panda::kLowerLimits[j], panda::kUpperLimits[j]); }
+double Clip(double v, int j) {
+  return std::clamp(v, panda::kLowerLimits[j], panda::kUpperLimits[j]);
+}
 
 bool Finite(const panda::JointVector& q) { return q.allFinite(); }
 
@@ -131,7 +133,8 @@ void MppiPlanner::Emit(int rollout, int end, const std::vector<panda::JointVecto
   const int H = options_.horizon;
   const double* w = &waypoints_[static_cast<size_t>(rollout) * (H + 1) * kJ];
   result->trajectory.reserve(end);
-  for (int k = 1; k <= end; ++k) result->trajectory.push_back(Eigen::Map<const panda::JointVector>(w + k * kJ));
+  for (int k = 1; k <= end; ++k)
+    result->trajectory.push_back(Eigen::Map<const panda::JointVector>(w + k * kJ));
   result->cost = GoalDistance(w + end * kJ, goals, &result->goal_index);
   result->collision_free_steps.assign(free_steps_.begin(), free_steps_.begin() + options_.rollouts);
 }
@@ -183,7 +186,8 @@ absl::Status MppiPlanner::PlanBestOfN(const ConfigurationScorer& scorer,
     double* w = &waypoints_[static_cast<size_t>(i) * (H + 1) * kJ];
     for (int j = 0; j < kJ; ++j) w[j] = q0[j];
     for (int k = 1; k <= H; ++k) {
-      for (int j = 0; j < kJ; ++j) w[k * kJ + j] = Clip(w[(k - 1) * kJ + j] + options_.step * di[j], j);
+      for (int j = 0; j < kJ; ++j)
+        w[k * kJ + j] = Clip(w[(k - 1) * kJ + j] + options_.step * di[j], j);
     }
     check_steps_[i] = H;
     if (options_.skip_beyond_best) {  // the unconstrained lowest-cost waypoint
@@ -218,8 +222,8 @@ absl::Status MppiPlanner::PlanBestOfN(const ConfigurationScorer& scorer,
 
 absl::Status MppiPlanner::PlanWeighted(const ConfigurationScorer& scorer,
                                        const panda::JointVector& q0,
-                                       const std::vector<panda::JointVector>& goals,
-                                       double opening, const ObjectHandle& held, const Pose& X_HO,
+                                       const std::vector<panda::JointVector>& goals, double opening,
+                                       const ObjectHandle& held, const Pose& X_HO,
                                        MppiResult* result) {
   const int T = options_.rollouts, H = options_.horizon;
   if (!mean_valid_) {  // start from the straight line to the nearest goal
@@ -257,8 +261,8 @@ absl::Status MppiPlanner::PlanWeighted(const ConfigurationScorer& scorer,
     for (int k = 1; k <= H; ++k) s += GoalDistance(w + k * kJ, goals, nullptr);
     for (int k = 1; k < H; ++k) {
       for (int j = 0; j < kJ; ++j) {
-        const double du = (mean_[k * kJ + j] + e[k * kJ + j]) -
-                          (mean_[(k - 1) * kJ + j] + e[(k - 1) * kJ + j]);
+        const double du =
+            (mean_[k * kJ + j] + e[k * kJ + j]) - (mean_[(k - 1) * kJ + j] + e[(k - 1) * kJ + j]);
         s += options_.smoothness * du * du;
       }
     }

@@ -44,11 +44,11 @@ enum class MppiMethod { kBestOfN, kWeighted };
 
 struct MppiOptions {
   MppiMethod method = MppiMethod::kBestOfN;
-  int rollouts = 200;           // T
-  int horizon = 40;             // H waypoints per rollout
-  double step = 0.05;           // rad between waypoints (joint-space L2)
-  double noise = 0.08;          // best-of-N: std-dev of the direction perturbation
-  int checks_per_segment = 10;  // C interpolated checks per segment
+  int rollouts = 200;                 // T
+  int horizon = 40;                   // H waypoints per rollout
+  double step = 0.05;                 // rad between waypoints (joint-space L2)
+  double noise = 0.08;                // best-of-N: std-dev of the direction perturbation
+  int checks_per_segment = 10;        // C interpolated checks per segment
   double collision_threshold = 0.45;  // probability above which a check collides
   // Best-of-N only: check each rollout only up to its lowest-cost waypoint
   // (ignoring collisions). Exact: a rollout is cut at its lowest-cost free
@@ -57,10 +57,10 @@ struct MppiOptions {
   // configurations (about half when the goal is one horizon away or less).
   bool skip_beyond_best = true;
   // Weighted MPPI only.
-  double lambda = 1.0;          // temperature
-  double control_noise = 0.02;  // rad, std-dev of a per-step perturbation
+  double lambda = 1.0;           // temperature
+  double control_noise = 0.02;   // rad, std-dev of a per-step perturbation
   double collision_cost = 10.0;  // per step from the first collision on
-  double smoothness = 1.0;      // weight of sum |u_k - u_(k-1)|^2
+  double smoothness = 1.0;       // weight of sum |u_k - u_(k-1)|^2
   uint64_t seed = 0;
 };
 
@@ -108,8 +108,8 @@ class MppiPlanner {
   // them in one call and sets their free_steps_ (leading collision-free
   // segments).
   absl::Status CheckRollouts(const ConfigurationScorer& scorer, int first, int count,
-                             double opening,
-                             const ObjectHandle& held, const Pose& X_HO, MppiResult* result);
+                             double opening, const ObjectHandle& held, const Pose& X_HO,
+                             MppiResult* result);
   // The nearest goal's distance and index.
   double GoalDistance(const double* q, const std::vector<panda::JointVector>& goals,
                       int* index) const;

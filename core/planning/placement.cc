@@ -11,10 +11,12 @@
 
 namespace scn::planning {
 
-absl::StatusOr<std::vector<Placement>> SelectPlacements(
-    const ConfigurationScorer& scorer, const panda::JointVector& q_now, const ObjectHandle& held,
-    const Pose& X_HO, const Pose& X_BO_rest, double opening, const PlacementOptions& o,
-    uint64_t seed, PlacementStats* stats_out) {
+absl::StatusOr<std::vector<Placement>> SelectPlacements(const ConfigurationScorer& scorer,
+                                                        const panda::JointVector& q_now,
+                                                        const ObjectHandle& held, const Pose& X_HO,
+                                                        const Pose& X_BO_rest, double opening,
+                                                        const PlacementOptions& o, uint64_t seed,
+                                                        PlacementStats* stats_out) {
   if (o.num_samples < 1 || o.max_candidates < 1 || o.num_random_seeds < 0 || o.max_results < 1 ||
       !(o.max_lift >= 0) || !(o.min_distance >= 0) || !(o.edge_margin >= 0)) {
     return absl::InvalidArgumentError(
@@ -54,7 +56,8 @@ absl::StatusOr<std::vector<Placement>> SelectPlacements(
     X_BO.translation() = positions[i];
     PoseToRow12(X_BO, &poses[12 * i]);
   }
-  if (N > 0) SCN_RETURN_IF_ERROR(scorer.ScoreObjectPoses(held, poses.data(), N, p.data(), oov.data()));
+  if (N > 0)
+    SCN_RETURN_IF_ERROR(scorer.ScoreObjectPoses(held, poses.data(), N, p.data(), oov.data()));
   const double thr = scorer.threshold();
 
   // IK for the lowest free samples, several seeds each.

@@ -38,14 +38,14 @@ struct PlacementOptions {
   // The zone, x-y in B; when lower >= upper in either axis the table less
   // edge_margin is used.
   double zone_x_min = 0, zone_x_max = 0, zone_y_min = 0, zone_y_max = 0;
-  double edge_margin = 0.05;      // m
+  double edge_margin = 0.05;  // m
   int num_samples = 10000;
-  double min_distance = 0.25;     // m from the current place (x-y)
-  double max_lift = 0.3;          // m above the resting height
-  int max_candidates = 100;       // lowest free samples given to IK
-  int num_random_seeds = 4;       // IK seeds besides the current configuration
+  double min_distance = 0.25;  // m from the current place (x-y)
+  double max_lift = 0.3;       // m above the resting height
+  int max_candidates = 100;    // lowest free samples given to IK
+  int num_random_seeds = 4;    // IK seeds besides the current configuration
   int max_results = 20;
-  double same_solution = 1e-3;    // rad: IK solutions closer than this are one
+  double same_solution = 1e-3;  // rad: IK solutions closer than this are one
   panda::IkOptions ik = [] {
     panda::IkOptions o;
     o.max_restarts = 0;  // the random seeds are the restarts
@@ -56,7 +56,7 @@ struct PlacementOptions {
 struct Placement {
   Pose X_BO = Pose::Identity();  // where the object goes
   panda::JointVector q = panda::JointVector::Zero();
-  double probability = 0;        // the arm-and-object check's
+  double probability = 0;  // the arm-and-object check's
 };
 
 struct PlacementStats {

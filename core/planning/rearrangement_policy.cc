@@ -27,12 +27,18 @@ Pose HandPose(const panda::JointVector& q, double opening) {
 
 const char* PolicyStateName(PolicyState state) {
   switch (state) {
-    case PolicyState::kReach: return "reach";
-    case PolicyState::kGrasp: return "grasp";
-    case PolicyState::kLift: return "lift";
-    case PolicyState::kPlace: return "place";
-    case PolicyState::kRelease: return "release";
-    case PolicyState::kDone: return "done";
+    case PolicyState::kReach:
+      return "reach";
+    case PolicyState::kGrasp:
+      return "grasp";
+    case PolicyState::kLift:
+      return "lift";
+    case PolicyState::kPlace:
+      return "place";
+    case PolicyState::kRelease:
+      return "release";
+    case PolicyState::kDone:
+      return "done";
   }
   return "?";
 }
@@ -40,7 +46,8 @@ const char* PolicyStateName(PolicyState state) {
 Vec3 ObservedObject::Centroid() const {
   Vec3 c = Vec3::Zero();
   const size_t n = points_B.size() / 3;
-  for (size_t i = 0; i < n; ++i) c += Vec3(points_B[3 * i], points_B[3 * i + 1], points_B[3 * i + 2]);
+  for (size_t i = 0; i < n; ++i)
+    c += Vec3(points_B[3 * i], points_B[3 * i + 1], points_B[3 * i + 2]);
   return n > 0 ? Vec3(c / static_cast<double>(n)) : c;
 }
 
@@ -97,12 +104,18 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::Step(const PolicyObservation&
     return absl::InvalidArgumentError("RearrangementPolicy::Step: non-finite observation");
   }
   switch (state_) {
-    case PolicyState::kReach: return StepReach(obs);
-    case PolicyState::kGrasp: return StepGrasp(obs);
-    case PolicyState::kLift: return StepLift(obs);
-    case PolicyState::kPlace: return StepPlace(obs);
-    case PolicyState::kRelease: return StepRelease(obs);
-    case PolicyState::kDone: break;
+    case PolicyState::kReach:
+      return StepReach(obs);
+    case PolicyState::kGrasp:
+      return StepGrasp(obs);
+    case PolicyState::kLift:
+      return StepLift(obs);
+    case PolicyState::kPlace:
+      return StepPlace(obs);
+    case PolicyState::kRelease:
+      return StepRelease(obs);
+    case PolicyState::kDone:
+      break;
   }
   PolicyCommand done;
   done.type = PolicyCommand::Type::kDone;
@@ -120,7 +133,8 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
     if (o.points_B.size() < 6 || o.normals_B.size() != o.points_B.size()) continue;
     const Vec3 c = o.Centroid();
     bool done = false;
-    for (const Vec3& p : done_places_B_) done = done || (p - c).norm() < options_.object_match_distance;
+    for (const Vec3& p : done_places_B_)
+      done = done || (p - c).norm() < options_.object_match_distance;
     if (!done) pick = static_cast<int>(i);
   }
   if (pick < 0) return absl::OkStatus();
@@ -165,7 +179,8 @@ absl::StatusOr<std::vector<TrajectoryWaypoint>> RearrangementPolicy::StraightTcp
   ik.max_restarts = 0;  // a straight move must stay near q: no far-away solutions
   SCN_ASSIGN_OR_RETURN(panda::IkSolution sol, panda::SolveIk(X_BT, q, ik));
   std::vector<TrajectoryWaypoint> out;
-  for (int k = 1; k <= n; ++k) out.push_back({q + (sol.q - q) * (static_cast<double>(k) / n), false});
+  for (int k = 1; k <= n; ++k)
+    out.push_back({q + (sol.q - q) * (static_cast<double>(k) / n), false});
   return out;
 }
 
@@ -211,7 +226,8 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
   for (const auto& p : grasp_plans_) goals.push_back(p.q_pregrasp);
   bool reached = false;
   int goal = -1;
-  SCN_ASSIGN_OR_RETURN(PolicyCommand cmd, MppiStep(obs, goals, options_.open_width, &reached, &goal));
+  SCN_ASSIGN_OR_RETURN(PolicyCommand cmd,
+                       MppiStep(obs, goals, options_.open_width, &reached, &goal));
   if (reached) {
     grasp_ = grasp_plans_[goal];
     Transition(PolicyState::kGrasp, absl::StrCat("pre-grasp ", goal, " reached"), obs.time_s);
@@ -268,7 +284,8 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObserva
   const Vec3 c = target_->Centroid();
   std::vector<float> cloud_O = target_->points_B;
   for (size_t i = 0; i < cloud_O.size(); ++i) cloud_O[i] -= static_cast<float>(c[i % 3]);
-  SCN_ASSIGN_OR_RETURN(held_, scorer_->AddObject(cloud_O.data(), static_cast<int64_t>(cloud_O.size() / 3)));
+  SCN_ASSIGN_OR_RETURN(
+      held_, scorer_->AddObject(cloud_O.data(), static_cast<int64_t>(cloud_O.size() / 3)));
   X_BO_rest_ = Pose(Eigen::Translation3d(c));
   X_HO_ = HandPose(obs.q, obs.finger_width).inverse() * X_BO_rest_;
   Transition(PolicyState::kLift, absl::StrFormat("grasped at width %.4f m", obs.finger_width),
@@ -279,21 +296,23 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObserva
 absl::StatusOr<PolicyCommand> RearrangementPolicy::StepLift(const PolicyObservation& obs) {
   if (phase_ == 0) {
     phase_ = 1;
-    auto lift = StraightTcpMove(obs.q, Vec3(0, 0, options_.lift_height), options_.straight_waypoints);
+    auto lift =
+        StraightTcpMove(obs.q, Vec3(0, 0, options_.lift_height), options_.straight_waypoints);
     if (lift.ok()) {
       PolicyCommand cmd;
       cmd.type = PolicyCommand::Type::kTrajectory;
       cmd.trajectory = *std::move(lift);
       return Discrete(std::move(cmd));
     }
-    spdlog::warn("policy: no IK for the lift ({}); placing from here", std::string(lift.status().message()));
+    spdlog::warn("policy: no IK for the lift ({}); placing from here",
+                 std::string(lift.status().message()));
   }
   if (Waiting(obs)) return None();
   PlacementStats stats;
-  SCN_ASSIGN_OR_RETURN(placements_,
-                       SelectPlacements(*scorer_, obs.q, held_, X_HO_, X_BO_rest_, obs.finger_width,
-                                        options_.placement,
-                                        Rng::Mix(options_.seed, 1000 + object_index_), &stats));
+  SCN_ASSIGN_OR_RETURN(
+      placements_,
+      SelectPlacements(*scorer_, obs.q, held_, X_HO_, X_BO_rest_, obs.finger_width,
+                       options_.placement, Rng::Mix(options_.seed, 1000 + object_index_), &stats));
   if (placements_.empty()) {
     Transition(PolicyState::kRelease,
                absl::StrCat("no placement found (", stats.samples, " samples, ", stats.object_free,

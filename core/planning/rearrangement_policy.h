@@ -69,9 +69,9 @@ struct Perception {
 struct PolicyObservation {
   double time_s = 0;
   panda::JointVector q = panda::JointVector::Zero();
-  double finger_width = 0;              // m, total opening measured
-  uint64_t completed_command_id = 0;    // the last discrete command finished
-  std::optional<bool> grasp_succeeded;  // the gripper's verdict on that command, if a grasp
+  double finger_width = 0;                 // m, total opening measured
+  uint64_t completed_command_id = 0;       // the last discrete command finished
+  std::optional<bool> grasp_succeeded;     // the gripper's verdict on that command, if a grasp
   const Perception* perception = nullptr;  // fresh perception, when there is one
 };
 
@@ -111,9 +111,9 @@ struct PolicyOptions {
   int max_grasp_attempts = 2;     // per object
   double empty_width = 0.002;     // m: both fingers < 1 mm, nothing held
   double open_width = panda::kMaxOpening;
-  double gripper_speed = 0.1;     // m/s
-  double grasp_force = 40;        // N
-  int max_objects = 0;            // objects to move; 0: all observed
+  double gripper_speed = 0.1;           // m/s
+  double grasp_force = 40;              // N
+  int max_objects = 0;                  // objects to move; 0: all observed
   double object_match_distance = 0.05;  // m
   uint64_t seed = 0;
 };
@@ -154,8 +154,7 @@ class RearrangementPolicy {
   // A straight joint-space line from q to the IK of the TCP moved by
   // delta_B (m), n waypoints.
   absl::StatusOr<std::vector<TrajectoryWaypoint>> StraightTcpMove(const panda::JointVector& q,
-                                                                  const Vec3& delta_B,
-                                                                  int n) const;
+                                                                  const Vec3& delta_B, int n) const;
   // Picks the target among perception's objects and sets the scene.
   absl::Status SelectTarget(const Perception& perception, double time_s, bool* found);
 

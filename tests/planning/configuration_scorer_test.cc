@@ -28,12 +28,12 @@ class HalfSpaceChecker : public CollisionChecker {
     size_t bytes() const override { return 1; }
   };
   absl::StatusOr<std::shared_ptr<const SceneEncoding>> DoEncodeScene(const float* cloud,
-                                                                      int64_t n) const override {
+                                                                     int64_t n) const override {
     last_scene_M.assign(cloud, cloud + 3 * n);
     return std::make_shared<Enc>();
   }
   absl::StatusOr<std::shared_ptr<const ObjectEncoding>> DoEncodeObject(const float*,
-                                                                        int64_t) const override {
+                                                                       int64_t) const override {
     return std::make_shared<Enc>();
   }
   absl::Status DoScorePoses(const SceneEncoding&, const ObjectEncoding&, const float* poses,
@@ -104,8 +104,8 @@ TEST(InProcessScorerTest, FramesAndBatches) {
 
   // A held object rides along in the hand: put at x_B = 1.0 it collides,
   // at x_B = 0.3 it does not.
-  const Pose X_BH = panda::ForwardKinematics(Eigen::Map<const panda::JointVector>(home.data()))
-      [static_cast<int>(panda::Frame::kHand)];
+  const Pose X_BH = panda::ForwardKinematics(
+      Eigen::Map<const panda::JointVector>(home.data()))[static_cast<int>(panda::Frame::kHand)];
   query.held = *object;
   query.X_HO = X_BH.inverse() * Pose(Eigen::Translation3d(1.0, 0, 0.3));
   ASSERT_TRUE(scorer.ScoreConfigurations(query, &result).ok());

@@ -33,12 +33,16 @@ TEST(GraspSelectionTest, RankedReachablePairsInTwoBatches) {
   EXPECT_LE(static_cast<int>(plans->size()), o.max_results);
   for (size_t i = 0; i < plans->size(); ++i) {
     const GraspPlan& p = (*plans)[i];
-    if (i > 0) EXPECT_GE(p.score, (*plans)[i - 1].score);
+    if (i > 0) {
+      EXPECT_GE(p.score, (*plans)[i - 1].score);
+    }
     EXPECT_LT((p.q_grasp - p.q_pregrasp).cwiseAbs().maxCoeff(), 0.25);
     const Pose X_BT = panda::TcpPose(p.q_grasp);
     EXPECT_LT((X_BT.translation() - (p.grasp.X_BH * Gripper::X_HT()).translation()).norm(), 1e-4);
     EXPECT_LT((panda::TcpPose(p.q_pregrasp).translation() -
-               (p.grasp.X_BH_pregrasp * Gripper::X_HT()).translation()).norm(), 1e-4);
+               (p.grasp.X_BH_pregrasp * Gripper::X_HT()).translation())
+                  .norm(),
+              1e-4);
   }
   // With the arm free everywhere, the best grasps come from above.
   EXPECT_LT(plans->front().grasp.X_BH.linear()(2, 2), -0.5);

@@ -237,7 +237,8 @@ TEST(MppiTest, WeightedReachesGoalAndAvoidsCollisions) {
     EXPECT_EQ(plan->scorer_calls, 2);  // the samples, then the updated mean
     EXPECT_FALSE(Crosses(box, q, plan->trajectory));
     // Execute a few waypoints, as a 20 Hz loop would between calls.
-    if (!plan->trajectory.empty()) q = plan->trajectory[std::min<size_t>(4, plan->trajectory.size() - 1)];
+    if (!plan->trajectory.empty())
+      q = plan->trajectory[std::min<size_t>(4, plan->trajectory.size() - 1)];
     cost = (goal - q).norm();
   }
   EXPECT_LT(cost, 0.03);
@@ -252,10 +253,12 @@ TEST(MppiTest, RejectsBadInput) {
   EXPECT_FALSE(MppiPlanner::Create(o).ok());
   auto mppi = MppiPlanner::Create(MppiOptions{});
   FakeScorer scorer;
-  EXPECT_EQ(mppi->Plan(scorer, Home(), {}, 0.08).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(mppi->Plan(scorer, Home(), {}, 0.08).status().code(),
+            absl::StatusCode::kInvalidArgument);
   JointVector bad = Home();
   bad[3] = 1.0;  // joint 4 must be negative
-  EXPECT_EQ(mppi->Plan(scorer, Home(), {bad}, 0.08).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(mppi->Plan(scorer, Home(), {bad}, 0.08).status().code(),
+            absl::StatusCode::kInvalidArgument);
   JointVector nan = Home();
   nan[0] = std::nan("");
   EXPECT_FALSE(mppi->Plan(scorer, nan, {Home()}, 0.08).ok());

@@ -63,14 +63,19 @@ TEST(PlacementTest, LowestFreePlacesAwayFromTheCurrentOne) {
 TEST(PlacementTest, RejectsBadInput) {
   testing::FakeScorer scorer;
   const JointVector q = Eigen::Map<const JointVector>(panda::kInitialConfiguration);
-  EXPECT_EQ(SelectPlacements(scorer, q, {}, Pose::Identity(), Pose::Identity(), 0.04, {}, 0).status().code(),
+  EXPECT_EQ(SelectPlacements(scorer, q, {}, Pose::Identity(), Pose::Identity(), 0.04, {}, 0)
+                .status()
+                .code(),
             absl::StatusCode::kInvalidArgument);
   auto held = scorer.AddObject(nullptr, 1);
   PlacementOptions o;
   o.num_samples = 0;
-  EXPECT_FALSE(SelectPlacements(scorer, q, *held, Pose::Identity(), Pose::Identity(), 0.04, o, 0).ok());
+  EXPECT_FALSE(
+      SelectPlacements(scorer, q, *held, Pose::Identity(), Pose::Identity(), 0.04, o, 0).ok());
   EXPECT_EQ(SelectPlacements(scorer, q, ObjectHandle{"x"}, Pose::Identity(), Pose::Identity(), 0.04,
-                             {}, 0).status().code(),
+                             {}, 0)
+                .status()
+                .code(),
             absl::StatusCode::kNotFound);
 }
 

@@ -90,7 +90,7 @@ inline void BoxCloud(double x, double y, double table_z, const Vec3& size, int n
   points->clear();
   normals->clear();
   for (int face = 0; face < 5; ++face) {
-    const int axis = face / 2;            // 0: x, 1: y, 2: z (top only)
+    const int axis = face / 2;  // 0: x, 1: y, 2: z (top only)
     const double sign = (face % 2 == 0) ? 1.0 : -1.0;
     for (int i = 0; i < n; ++i) {
       Vec3 p(rng.Uniform(-h.x(), h.x()), rng.Uniform(-h.y(), h.y()), rng.Uniform(-h.z(), h.z()));

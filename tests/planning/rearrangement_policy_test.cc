@@ -30,7 +30,7 @@ struct FakeWorkcell {
   Vec3 box_size{0.05, 0.05, 0.08};
   bool held = false;
   Pose X_HO = Pose::Identity();
-  int fail_grasps = 0;       // the next grasps close on nothing
+  int fail_grasps = 0;         // the next grasps close on nothing
   bool drop_on_place = false;  // lose the object at the first placing motion
   double time = 0;
   Perception perception;
@@ -139,7 +139,7 @@ TEST(RearrangementPolicyTest, MovesOneObjectThroughAllStates) {
   RunPolicy(*policy, cell, 400);
   ASSERT_EQ(policy->state(), PolicyState::kDone);
   EXPECT_EQ(policy->objects_done(), 1);
-  const std::vector<std::string> expected = {"reach>grasp", "grasp>lift",   "lift>place",
+  const std::vector<std::string> expected = {"reach>grasp",   "grasp>lift",    "lift>place",
                                              "place>release", "release>reach", "reach>done"};
   EXPECT_EQ(States(*policy), expected);
   double t = -1;

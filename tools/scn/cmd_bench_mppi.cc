@@ -152,24 +152,25 @@ int RunBenchMppi(const BenchMppiArgs& a) {
     std::sort(total.begin(), total.end());
     std::sort(scoring.begin(), scoring.end());
     const int64_t configs = last.configurations_checked;
-    json row{{"rollouts", T},
-             {"horizon", H},
-             {"checks_per_segment", a.checks},
-             {"held_object", with_object},
-             {"skip_beyond_best", skip},
-             {"configurations", configs},
-             {"median_s", total[total.size() / 2]},
-             {"best_s", total.front()},
-             {"median_scoring_s", scoring[scoring.size() / 2]},
-             {"us_per_configuration", 1e6 * total[total.size() / 2] / std::max<int64_t>(configs, 1)},
-             {"goal_distance_rad", (goals[0] - q0).norm()},
-             {"plan_waypoints", last.trajectory.size()},
-             {"plan_cost", last.cost}};
-    std::printf("| %4d | %3d | %2d | %-4s | %-4s | %8lld | %8.3f | %8.3f | %8.3f | %6.2f |\n", T,
-                H, a.checks, with_object ? "yes" : "no", skip ? "yes" : "no",
-                static_cast<long long>(configs),
-                row["median_s"].get<double>(), row["best_s"].get<double>(),
-                row["median_scoring_s"].get<double>(), row["us_per_configuration"].get<double>());
+    json row{
+        {"rollouts", T},
+        {"horizon", H},
+        {"checks_per_segment", a.checks},
+        {"held_object", with_object},
+        {"skip_beyond_best", skip},
+        {"configurations", configs},
+        {"median_s", total[total.size() / 2]},
+        {"best_s", total.front()},
+        {"median_scoring_s", scoring[scoring.size() / 2]},
+        {"us_per_configuration", 1e6 * total[total.size() / 2] / std::max<int64_t>(configs, 1)},
+        {"goal_distance_rad", (goals[0] - q0).norm()},
+        {"plan_waypoints", last.trajectory.size()},
+        {"plan_cost", last.cost}};
+    std::printf("| %4d | %3d | %2d | %-4s | %-4s | %8lld | %8.3f | %8.3f | %8.3f | %6.2f |\n", T, H,
+                a.checks, with_object ? "yes" : "no", skip ? "yes" : "no",
+                static_cast<long long>(configs), row["median_s"].get<double>(),
+                row["best_s"].get<double>(), row["median_scoring_s"].get<double>(),
+                row["us_per_configuration"].get<double>());
     std::fflush(stdout);
     return row;
   };
@@ -215,16 +216,23 @@ int RunBenchMppi(const BenchMppiArgs& a) {
 void RegisterBenchMppiCommand(CLI::App& app) {
   auto a = std::make_shared<BenchMppiArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "bench-mppi", "time one MPPI policy call with the in-process learned scorer, and its scaling");
+      "bench-mppi",
+      "time one MPPI policy call with the in-process learned scorer, and its scaling");
   cmd->add_option("--model", a->model, "learned model file")->capture_default_str();
   cmd->add_option("--precision", a->precision, "float32, bf16 or bf16-full")->capture_default_str();
   cmd->add_option("--threads", a->threads, "checker threads (0 = all)")->capture_default_str();
   cmd->add_option("--points-per-link", a->points_per_link, "points sampled per robot link")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_option("--rollouts", a->rollouts, "T of the headline row")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--horizon", a->horizon, "H of the headline row")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--checks", a->checks, "interpolated checks per segment")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--rollouts", a->rollouts, "T of the headline row")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--horizon", a->horizon, "H of the headline row")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--checks", a->checks, "interpolated checks per segment")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--repeats", a->repeats, "timed calls per row (after one warm-up)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
