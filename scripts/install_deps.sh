@@ -14,6 +14,8 @@ PACKAGES=(
   # service
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
   libabsl-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libcli11-dev
+  # perception (RANSAC plane, clustering, normals)
+  libpcl-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # python example client

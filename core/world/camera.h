@@ -61,7 +61,8 @@ struct DepthNoiseOptions {
 void AddDepthNoise(DepthImage* image, const DepthNoiseOptions& options, Rng& rng);
 
 // Every valid pixel as a point in the world frame (pixel centres at
-// integer u, v). With `segment_id` >= 0 only pixels of that mesh are kept.
+// integer u, v), rows in row-major pixel order. With `segment_id` >= 0 only
+// pixels of that mesh are kept.
 PointCloud Deproject(const DepthImage& image, const Camera& camera, int segment_id = -1);
 // Projects world points into the image (u, v, depth); depth <= 0 if behind
 // (then u, v are NaN). Row i of the result is row i of cloud_W.

@@ -17,6 +17,7 @@ void RegisterModelCommands(CLI::App& app);    // train, eval, model info
 void RegisterEngineCommands(CLI::App& app);   // learned checker benchmark
 void RegisterBenchGraspsCommand(CLI::App& app);  // grasp benchmark
 void RegisterBenchTrajectoryCommand(CLI::App& app);  // Table I: every checker side by side
+void RegisterBenchPerceptionCommand(CLI::App& app);  // perception time per frame
 
 // Exit codes shared by every subcommand.
 constexpr int kExitOk = 0;

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   scn::tools::RegisterEngineCommands(app);
   scn::tools::RegisterBenchGraspsCommand(app);
   scn::tools::RegisterBenchTrajectoryCommand(app);
+  scn::tools::RegisterBenchPerceptionCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
