@@ -45,7 +45,8 @@ absl::StatusOr<RgbImage> DrawPixelLabels(const std::vector<int32_t>& pixel_label
     const std::pair<int32_t, const char*> entries[] = {
         {0, "clusters (colours)"}, {kLabelTable, "table"},
         {kLabelRobot, "robot (removed)"}, {kLabelOutsideWorkspace, "outside workspace"},
-        {kLabelUnclustered, "unclustered"}, {kLabelNoReturn, "no return"}};
+        {kLabelBelowTable, "below table"}, {kLabelUnclustered, "unclustered"},
+        {kLabelNoReturn, "no return"}};
     const int line = TextHeight(1) + 3;
     int y = 4;
     for (const auto& [label, text] : entries) {

@@ -19,12 +19,13 @@ namespace scn::perception {
 absl::StatusOr<TablePlaneResult> FindTablePlane(const PointCloud& cloud_B, const Vec3& viewpoint_B,
                                                 const TablePlaneOptions& options) {
   const double band = options.distance_threshold_m;
-  if (!std::isfinite(band) || band <= 0 || options.max_iterations < 1 ||
+  if (!std::isfinite(band) || band <= 0 || options.max_iterations < 1 || options.max_fit_points < 0 ||
       !(options.probability > 0 && options.probability < 1) ||
       !std::isfinite(options.object_min_height_m) || !std::isfinite(options.max_tilt_rad) ||
       !options.expected_normal_B.allFinite() || options.expected_normal_B.norm() < 1e-9) {
     return absl::InvalidArgumentError(
-        "FindTablePlane: distance_threshold_m > 0, max_iterations >= 1, probability in (0, 1), "
+        "FindTablePlane: distance_threshold_m > 0, max_iterations >= 1, max_fit_points >= 0, "
+        "probability in (0, 1), "
         "finite heights and tilt, and a non-zero expected normal are required");
   }
   if (!cloud_B.allFinite() || !viewpoint_B.allFinite()) {
@@ -35,11 +36,19 @@ absl::StatusOr<TablePlaneResult> FindTablePlane(const PointCloud& cloud_B, const
         absl::StrFormat("FindTablePlane: %d points, a plane needs 3", cloud_B.rows()));
   }
 
+  int64_t num_fit = cloud_B.rows();
   pcl::ModelCoefficients coefficients;
   pcl::PointIndices inliers;
   try {
     pcl::SACSegmentation<pcl::PointXYZ> sac;
     sac.setInputCloud(internal::ToPcl(cloud_B));
+    if (options.max_fit_points > 0 && cloud_B.rows() > options.max_fit_points) {
+      const int64_t stride = (cloud_B.rows() + options.max_fit_points - 1) / options.max_fit_points;
+      auto subset = pcl::make_shared<pcl::Indices>();
+      for (int64_t i = 0; i < cloud_B.rows(); i += stride) subset->push_back(int(i));
+      sac.setIndices(subset);
+      num_fit = int64_t(subset->size());
+    }
     if (options.max_tilt_rad > 0) {
       // PERPENDICULAR_PLANE: a plane perpendicular to the axis, i.e. with its
       // normal within eps of it.
@@ -68,6 +77,7 @@ absl::StatusOr<TablePlaneResult> FindTablePlane(const PointCloud& cloud_B, const
 
   TablePlaneResult result;
   result.num_input = cloud_B.rows();
+  result.num_fit_points = num_fit;
   result.num_ransac_inliers = int64_t(inliers.indices.size());
   Vec3 n(coefficients.values[0], coefficients.values[1], coefficients.values[2]);
   double d = coefficients.values[3];

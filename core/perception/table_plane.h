@@ -37,6 +37,10 @@ struct TablePlaneOptions {
   double max_tilt_rad = 0.26;  // 15 degrees
   // Refit the plane by least squares on the RANSAC inliers.
   bool refine = true;
+  // RANSAC (and the refit) run on at most this many points, every k-th row
+  // of the input (deterministic); the split then classifies every point.
+  // A table of 150k points is over-determined many times; 0: use all.
+  int max_fit_points = 20000;
 };
 
 struct TablePlaneResult {
@@ -46,7 +50,8 @@ struct TablePlaneResult {
   std::vector<int32_t> above_index;  // higher than object_min_height_m: the objects
   PointCloud above_B;                // rows above_index of the input
   int64_t num_input = 0;
-  int64_t num_ransac_inliers = 0;
+  int64_t num_fit_points = 0;      // points RANSAC saw
+  int64_t num_ransac_inliers = 0;  // among them
 };
 
 // cloud_B: n x 3 in B; viewpoint_B: the camera's position (orients the

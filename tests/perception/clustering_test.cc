@@ -31,30 +31,30 @@ PointCloud ToCloud(const std::vector<Vec3>& p) {
 TEST(ClusteringTest, SeparatesBlobsAndDropsSmallOnes) {
   Rng rng(5);
   std::vector<Vec3> p;
-  AddBlob(Vec3(0.5, 0.0, 0.05), 0.05, 3000, rng, &p);
-  AddBlob(Vec3(0.5, 0.1, 0.05), 0.04, 2000, rng, &p);  // 5.5 cm gap
+  AddBlob(Vec3(0.5, 0.0, 0.05), 0.05, 1500, rng, &p);
+  AddBlob(Vec3(0.5, 0.1, 0.05), 0.04, 1000, rng, &p);  // 5.5 cm gap
   AddBlob(Vec3(0.8, 0.3, 0.02), 0.01, 20, rng, &p);    // below min_points
   absl::StatusOr<ClusterResult> r = ExtractClusters(ToCloud(p));
   ASSERT_TRUE(r.ok()) << r.status();
   ASSERT_EQ(r->clusters.size(), 2u);
-  EXPECT_EQ(r->clusters[0].index.size(), 3000u);  // largest first
-  EXPECT_EQ(r->clusters[1].index.size(), 2000u);
+  EXPECT_EQ(r->clusters[0].index.size(), 1500u);  // largest first
+  EXPECT_EQ(r->clusters[1].index.size(), 1000u);
   EXPECT_LT((r->clusters[0].centroid_B - Vec3(0.5, 0.0, 0.05)).norm(), 0.003);
   EXPECT_LT((r->clusters[1].centroid_B - Vec3(0.5, 0.1, 0.05)).norm(), 0.003);
   EXPECT_EQ(r->unclustered_index.size(), 20u);
   EXPECT_TRUE(r->clusters[1].bounds_B.Contains(Vec3(0.5, 0.1, 0.05)));
 
   ClusterOptions coarse;
-  coarse.tolerance_m = 0.08;  // wider than the gap: one object
+  coarse.tolerance_m = 0.06;  // wider than the gap: one object
   r = ExtractClusters(ToCloud(p), coarse);
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r->clusters.size(), 1u);
   ClusterOptions capped;
-  capped.max_points = 2500;  // the large blob is too large to be an object
+  capped.max_points = 1200;  // the large blob is too large to be an object
   r = ExtractClusters(ToCloud(p), capped);
   ASSERT_TRUE(r.ok());
   ASSERT_EQ(r->clusters.size(), 1u);
-  EXPECT_EQ(r->clusters[0].index.size(), 2000u);
+  EXPECT_EQ(r->clusters[0].index.size(), 1000u);
 }
 
 // On the rendered frame: one cluster per object, centred on that object's

@@ -21,13 +21,18 @@ TEST(DepthToCloudTest, TablePixelsLandOnTheTrueTableInB) {
   EXPECT_EQ(r->num_points() + r->num_no_return + r->num_out_of_range, r->num_pixels);
   ASSERT_EQ(int64_t(r->pixel_index.size()), r->num_points());
   const std::vector<int32_t> seg = testing::SegmentsOf(f, r->pixel_index);
-  int64_t table = 0;
+  // The table is a 5 cm thick box: its top at distance 0, its front side below.
+  int64_t table = 0, top = 0;
   for (int64_t i = 0; i < r->num_points(); ++i) {
     if (seg[i] != f.table_segment) continue;
     ++table;
-    ASSERT_NEAR(f.table_B.SignedDistance(r->cloud_B.row(i).transpose().cast<double>()), 0.0, 1e-4);
+    const double d = f.table_B.SignedDistance(r->cloud_B.row(i).transpose().cast<double>());
+    ASSERT_LE(d, 1e-4);
+    ASSERT_GE(d, -0.05 - 1e-4);
+    top += std::abs(d) <= 1e-4 ? 1 : 0;
   }
-  EXPECT_GT(table, 50000);
+  EXPECT_GT(top, 50000);
+  EXPECT_GT(double(top), 0.95 * double(table));
 }
 
 TEST(DepthToCloudTest, RowsProjectBackToTheirPixels) {

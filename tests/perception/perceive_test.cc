@@ -32,7 +32,9 @@ TEST(PerceiveTest, CountsAddUpAndLabelsCoverThePixels) {
   EXPECT_GT(outside, 10000);  // the floor
   // The floor is outside the workspace; the robot's pixels are robot.
   for (size_t p = 0; p < r->pixel_label.size(); ++p) {
-    if (f.rendered.segment[p] == f.floor_segment) ASSERT_EQ(r->pixel_label[p], kLabelOutsideWorkspace);
+    if (f.rendered.segment[p] == f.floor_segment) {
+      ASSERT_EQ(r->pixel_label[p], kLabelOutsideWorkspace);
+    }
   }
   EXPECT_TRUE(r->has_target);
   EXPECT_GE(r->times.total_ms, r->times.cloud_ms + r->times.robot_ms + r->times.table_ms);

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <string>
 
 #include "core/perception/depth_to_cloud.h"
 #include "core/perception/tabletop_frame.h"
@@ -56,19 +57,55 @@ RemovalCounts RunRemoval(const TabletopFrame& f, const panda::LinkCollisionModel
   return c;
 }
 
+void Print(const char* what, const RemovalCounts& c) {
+  std::printf("%s: %lld robot points, %lld removed, %lld robot points left, %lld points left "
+              "within 1 cm of a link, %lld other points removed\n",
+              what, (long long)c.robot_pixels, (long long)c.removed, (long long)c.robot_left,
+              (long long)c.near_links_left, (long long)c.other_removed);
+}
+
 // The built-in capsule model renders and removes the same shapes: every robot
 // point goes and nothing is left within 1 cm of a link.
 TEST(RobotFilterTest, RobotPointsGoneFromRenderedFrame) {
   const RemovalCounts c = RunRemoval(CleanFrame(), BuiltInLinks());
-  std::printf("built-in links: %lld robot points, %lld removed, %lld robot points left, "
-              "%lld points left within 1 cm of a link, %lld other points removed\n",
-              (long long)c.robot_pixels, (long long)c.removed, (long long)c.robot_left,
-              (long long)c.near_links_left, (long long)c.other_removed);
+  Print("built-in links", c);
   EXPECT_GT(c.robot_pixels, 2000);  // the arm is in the picture
   EXPECT_EQ(c.robot_left, 0);
   EXPECT_LE(c.near_links_left, 5);
   // The hand is well above the table and the objects: almost nothing else goes.
   EXPECT_LE(c.other_removed, c.robot_pixels / 100);
+}
+
+// Depth noise (sigma about 5 mm at 1.7 m) pushes a few link points beyond
+// the margin; they are counted, and none is left within 1 cm of a link.
+TEST(RobotFilterTest, NoisyFrameLeavesFewRobotPoints) {
+  for (const double margin : {0.005, 0.01, 0.015, 0.02}) {
+    RobotFilterOptions o;
+    o.margin_m = margin;
+    const RemovalCounts c = RunRemoval(testing::NoisyFrame(), BuiltInLinks(), o);
+    Print(("noisy, margin " + std::to_string(margin) + " m").c_str(), c);
+    if (margin == RobotFilterOptions().margin_m) {
+      EXPECT_LE(c.near_links_left, 5);
+      EXPECT_LE(c.robot_left, c.robot_pixels / 100);
+    }
+  }
+}
+
+// The fingertips 1 cm above the table, beside an object: the robot still
+// goes, and only table points within the margin of the fingers go with it.
+TEST(RobotFilterTest, GripperJustAboveTheTable) {
+  absl::StatusOr<std::shared_ptr<ObjectSource>> source = ObjectSource::Create({});
+  ASSERT_TRUE(source.ok());
+  TabletopFrameOptions o;
+  o.tcp_target_W = Vec3(0.15, 0.0, 0.02);
+  absl::StatusOr<TabletopFrame> f = RenderTabletopFrame(**source, BuiltInLinks(), o);
+  ASSERT_TRUE(f.ok()) << f.status();
+  const RemovalCounts c = RunRemoval(*f, BuiltInLinks());
+  Print("fingertips 1 cm above the table", c);
+  EXPECT_EQ(c.robot_left, 0);
+  EXPECT_LE(c.near_links_left, 5);
+  EXPECT_GT(c.other_removed, 0);     // the table under the fingertips
+  EXPECT_LT(c.other_removed, 2000);  // and no more than that
 }
 
 // With no robot in the picture, the filter at the same q removes nothing.
@@ -106,13 +143,16 @@ TEST(RobotFilterTest, MeshLinkModelRemovesItsRenderedLinks) {
   absl::StatusOr<TabletopFrame> f = RenderTabletopFrame(**source, *links, o);
   ASSERT_TRUE(f.ok()) << f.status();
   const RemovalCounts c = RunRemoval(*f, *links);
-  std::printf("mesh links: %lld robot points, %lld removed, %lld robot points left, "
-              "%lld points left within 1 cm of a link, %lld other points removed\n",
-              (long long)c.robot_pixels, (long long)c.removed, (long long)c.robot_left,
-              (long long)c.near_links_left, (long long)c.other_removed);
+  Print("mesh links", c);
   EXPECT_GT(c.robot_pixels, 2000);
   EXPECT_EQ(c.robot_left, 0);
   EXPECT_LE(c.near_links_left, 5);
+  // The product default, the built-in capsules, on the robot as its meshes
+  // render it: the capsules were fitted around these meshes.
+  const RemovalCounts b = RunRemoval(*f, BuiltInLinks());
+  Print("mesh-rendered robot, built-in capsules removing", b);
+  EXPECT_LE(b.robot_left, 5);
+  EXPECT_LE(b.near_links_left, 5);
 }
 
 TEST(RobotFilterTest, BadArgumentsAreInvalidArgument) {

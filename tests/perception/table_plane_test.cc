@@ -45,8 +45,10 @@ void ExpectTableFound(const TabletopFrame& f, const TablePlaneOptions& options, 
                           Vec3(-0.5, 0.8, 0), Vec3(0.5, -0.8, 0)}) {
     gap = std::max(gap, testing::PlaneGap(f.table_B, r->table_B, X_BW * p_W));
   }
-  std::printf("%s: normal off by %.4f deg, plane off by %.2f mm over the table, %lld inliers\n",
-              name, angle, 1000 * gap, (long long)r->num_ransac_inliers);
+  std::printf("%s: normal off by %.4f deg, plane off by %.2f mm over the table, %lld of %lld "
+              "fitted points inliers\n",
+              name, angle, 1000 * gap, (long long)r->num_ransac_inliers,
+              (long long)r->num_fit_points);
   EXPECT_LT(angle, 1.0) << name;
   EXPECT_LT(gap, 0.005) << name;
   EXPECT_GT(r->table_B.normal_B.z(), 0.99) << name;  // up, towards the camera

@@ -22,7 +22,7 @@ const ObjectSource& Source() {
   return *source;
 }
 
-TabletopFrame Render(TabletopFrameOptions options) {
+TabletopFrame Render(const TabletopFrameOptions& options) {
   absl::StatusOr<TabletopFrame> f = RenderTabletopFrame(Source(), BuiltInLinks(), options);
   if (!f.ok()) {
     ADD_FAILURE() << f.status();
@@ -87,15 +87,21 @@ Vec3 SegmentCentroid_B(const TabletopFrame& f, int segment, double min_height_m)
 }
 
 int64_t CountNearLinks(const TabletopFrame& f, const PointCloud& cloud_B, double distance_m) {
+  // Each link's bounds, grown by the distance, cull the exact triangle test.
+  std::vector<Aabb> grown(f.link_mesh_B.size());
+  for (size_t l = 0; l < f.link_mesh_B.size(); ++l) {
+    const TriangleMesh& mesh = f.link_mesh_B[l];
+    if (mesh.num_vertices() == 0) continue;
+    grown[l].min = mesh.vertices.colwise().minCoeff().transpose().array() - distance_m;
+    grown[l].max = mesh.vertices.colwise().maxCoeff().transpose().array() + distance_m;
+  }
   int64_t count = 0;
   for (int64_t i = 0; i < cloud_B.rows(); ++i) {
     const Vec3 p = cloud_B.row(i).transpose().cast<double>();
     bool near = false;
-    for (const TriangleMesh& mesh : f.link_mesh_B) {
-      if (mesh.num_vertices() == 0) continue;
-      const Vec3 lo = mesh.vertices.colwise().minCoeff().transpose().array() - distance_m;
-      const Vec3 hi = mesh.vertices.colwise().maxCoeff().transpose().array() + distance_m;
-      if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
+    for (size_t l = 0; l < f.link_mesh_B.size(); ++l) {
+      const TriangleMesh& mesh = f.link_mesh_B[l];
+      if (mesh.num_vertices() == 0 || !grown[l].Contains(p)) continue;
       for (int64_t t = 0; t < mesh.num_faces() && !near; ++t) {
         near = PointTriangleDistance(p, mesh.vertices.row(mesh.faces(t, 0)).transpose(),
                                      mesh.vertices.row(mesh.faces(t, 1)).transpose(),

@@ -28,6 +28,7 @@ struct BenchPerceptionArgs {
   bool mesh_links = false;
   std::string links_dir = "../shared/assets/franka_panda";
   std::string png, json;
+  perception::PerceptionOptions options;
 };
 
 double Median(std::vector<double> v) {
@@ -49,10 +50,10 @@ int Run(const BenchPerceptionArgs& a) {
   if (a.mesh_links) links = panda::LinkCollisionModel::LoadMeshDirectory(a.links_dir);
   if (!links.ok()) return Fail(links.status());
 
-  perception::PerceptionOptions options;
+  perception::PerceptionOptions options = a.options;
   if (a.noise) {  // about 3 sigma of the default noise at 1.7 m
-    options.table.distance_threshold_m = 0.02;
-    options.clusters.min_points = 150;
+    options.table.distance_threshold_m = std::max(options.table.distance_threshold_m, 0.02);
+    options.clusters.min_points = std::max(options.clusters.min_points, 150);
   }
   const char* names[] = {"depth->cloud", "robot removal", "workspace crop", "table RANSAC",
                          "clustering",   "target+normals", "total"};
@@ -134,6 +135,17 @@ void RegisterBenchPerceptionCommand(CLI::App& app) {
   cmd->add_flag("--noise", a->noise, "add the project's default depth noise");
   cmd->add_flag("--mesh-links", a->mesh_links, "render and remove the link meshes of --links-dir");
   cmd->add_option("--links-dir", a->links_dir, "franka_description-style collision meshes")
+      ->capture_default_str();
+  perception::PerceptionOptions& o = a->options;
+  cmd->add_option("--robot-margin", o.robot.margin_m, "robot removal margin, m")
+      ->capture_default_str();
+  cmd->add_option("--table-threshold", o.table.distance_threshold_m,
+                  "RANSAC inlier band, m (at least 0.02 with --noise)")
+      ->capture_default_str();
+  cmd->add_option("--cluster-tolerance", o.clusters.tolerance_m, "cluster neighbour distance, m")
+      ->capture_default_str();
+  cmd->add_option("--min-cluster", o.clusters.min_points,
+                  "smallest cluster, points (at least 150 with --noise)")
       ->capture_default_str();
   cmd->add_option("--png", a->png, "write the first frame's labelled pixels as PNG");
   cmd->add_option("--json", a->json, "write the medians as JSON");
