@@ -24,7 +24,7 @@ Rgb ColorOf(int32_t label) {
     case kLabelOutsideWorkspace: return {70, 70, 70};
     case kLabelTable: return {190, 190, 190};
     case kLabelBelowTable: return {120, 120, 150};
-    case kLabelUnclustered: return {255, 240, 120};
+    case kLabelUnclustered: return {255, 255, 255};
     default: return {0, 0, 0};  // no return
   }
 }

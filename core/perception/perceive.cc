@@ -1,45 +1,68 @@
 #include "core/perception/perceive.h"
 
+#include <time.h>
+
 #include <chrono>
 
 namespace scn::perception {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+// Wall clock and this thread's CPU clock together.
+class StageTimer {
+ public:
+  StageTimer() { Restart(); }
+  void Restart() {
+    wall_ = std::chrono::steady_clock::now();
+    cpu_ = ThreadCpuMs();
+  }
+  // Writes the time since the last Restart and restarts.
+  void Lap(double* wall_ms, double* cpu_ms) {
+    *wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall_)
+                   .count();
+    *cpu_ms = ThreadCpuMs() - cpu_;
+    Restart();
+  }
 
-double MsSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+ private:
+  static double ThreadCpuMs() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return 1e3 * double(t.tv_sec) + 1e-6 * double(t.tv_nsec);
+  }
+  std::chrono::steady_clock::time_point wall_;
+  double cpu_ = 0;
+};
 
 }  // namespace
 
 absl::StatusOr<PerceptionResult> Perceive(const DepthFrame& frame,
                                           const panda::LinkCollisionModel& model,
                                           const PerceptionOptions& options) {
-  const Clock::time_point start = Clock::now();
+  StageTimer total, t;
   PerceptionResult out;
+  StageTimes& wall = out.times;
+  StageTimes& cpu = out.cpu_times;
   const Vec3 viewpoint_B = frame.X_BC.translation();
 
-  Clock::time_point t = Clock::now();
   absl::StatusOr<DepthToCloudResult> cloud = DepthToCloud(frame, options.cloud);
   if (!cloud.ok()) return cloud.status();
-  out.times.cloud_ms = MsSince(t);
+  t.Lap(&wall.cloud_ms, &cpu.cloud_ms);
   out.num_pixels = cloud->num_pixels;
   out.num_points = cloud->num_points();
   out.pixel_label.assign(size_t(out.num_pixels), kLabelNoReturn);
 
-  t = Clock::now();
+  t.Restart();
   absl::StatusOr<RobotFilterResult> robot = RemoveRobot(
       cloud->cloud_B, frame.q, frame.finger_opening_m, model, options.robot);
   if (!robot.ok()) return robot.status();
-  out.times.robot_ms = MsSince(t);
+  t.Lap(&wall.robot_ms, &cpu.robot_ms);
   out.num_robot_points = robot->num_removed();
   out.robot_points_per_link = robot->removed_per_link;
 
-  t = Clock::now();
+  t.Restart();
   absl::StatusOr<WorkspaceCropResult> crop = CropToWorkspace(robot->kept_B, options.workspace);
   if (!crop.ok()) return crop.status();
-  out.times.crop_ms = MsSince(t);
+  t.Lap(&wall.crop_ms, &cpu.crop_ms);
   out.num_outside_workspace = crop->num_removed();
 
   // Pixels of each stage's rows: stage k's row i came from pixel
@@ -56,10 +79,10 @@ absl::StatusOr<PerceptionResult> Perceive(const DepthFrame& frame,
     pixel_of_crop[i] = pixel_of_robot_kept[crop->kept_index[i]];
   }
 
-  t = Clock::now();
+  t.Restart();
   absl::StatusOr<TablePlaneResult> table = FindTablePlane(crop->kept_B, viewpoint_B, options.table);
   if (!table.ok()) return table.status();
-  out.times.table_ms = MsSince(t);
+  t.Lap(&wall.table_ms, &cpu.table_ms);
   out.table_B = table->table_B;
   out.num_table_points = int64_t(table->table_index.size());
   out.num_below_table = int64_t(table->below_index.size());
@@ -71,10 +94,10 @@ absl::StatusOr<PerceptionResult> Perceive(const DepthFrame& frame,
     pixel_of_object[i] = pixel_of_crop[table->above_index[i]];
   }
 
-  t = Clock::now();
+  t.Restart();
   absl::StatusOr<ClusterResult> clusters = ExtractClusters(table->above_B, options.clusters);
   if (!clusters.ok()) return clusters.status();
-  out.times.cluster_ms = MsSince(t);
+  t.Lap(&wall.cluster_ms, &cpu.cluster_ms);
   out.num_unclustered = int64_t(clusters->unclustered_index.size());
   for (int32_t i : clusters->unclustered_index) {
     out.pixel_label[pixel_of_object[i]] = kLabelUnclustered;
@@ -84,18 +107,18 @@ absl::StatusOr<PerceptionResult> Perceive(const DepthFrame& frame,
   }
 
   if (options.select_target) {
-    t = Clock::now();
+    t.Restart();
     const PointCloud table_points_B = SelectRows(crop->kept_B, table->table_index);
     absl::StatusOr<TargetResult> target =
         SelectTarget(table->above_B, *clusters, table_points_B, viewpoint_B, options.target);
     if (!target.ok()) return target.status();
-    out.times.target_ms = MsSince(t);
+    t.Lap(&wall.target_ms, &cpu.target_ms);
     out.target = *std::move(target);
     out.has_target = true;
   }
   out.objects_B = std::move(table->above_B);
   out.clusters = std::move(clusters->clusters);
-  out.times.total_ms = MsSince(start);
+  total.Lap(&wall.total_ms, &cpu.total_ms);
   return out;
 }
 

@@ -5,6 +5,7 @@
 // are safe (no shared state).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -40,7 +41,7 @@ enum PixelLabel : int32_t {
   kLabelUnclustered = -6,    // above the table, in no kept cluster
 };
 
-// Wall-clock milliseconds per stage.
+// Milliseconds per stage.
 struct StageTimes {
   double cloud_ms = 0, robot_ms = 0, crop_ms = 0, table_ms = 0, cluster_ms = 0, target_ms = 0;
   double total_ms = 0;
@@ -64,7 +65,10 @@ struct PerceptionResult {
   bool has_target = false;
   TargetResult target;            // when has_target
   std::vector<int32_t> pixel_label;  // width * height, row-major: PixelLabel or cluster index
-  StageTimes times;
+  StageTimes times;      // wall clock
+  // CPU time of the calling thread, which runs every stage: the cost apart
+  // from waiting for a core on a loaded machine.
+  StageTimes cpu_times;
 };
 
 // Runs every stage on `frame` with the links of `model`. Errors: each

@@ -58,6 +58,8 @@ int Run(const BenchPerceptionArgs& a) {
   const char* names[] = {"depth->cloud", "robot removal", "workspace crop", "table RANSAC",
                          "clustering",   "target+normals", "total"};
   std::vector<std::vector<double>> ms(7);
+  std::vector<std::vector<double>> cpu(7);
+  int frames_matched = 0;  // one cluster per object (the frame's ground-truth count)
   double points = 0, robot = 0, table = 0, objects = 0, clusters = 0, target = 0;
   ProgressBar bar(int64_t(a.frames) * a.repeats, "perception");
   for (int f = 0; f < a.frames; ++f) {
@@ -72,10 +74,11 @@ int Run(const BenchPerceptionArgs& a) {
       absl::StatusOr<perception::PerceptionResult> res =
           perception::Perceive(frame->frame, *links, options);
       if (!res.ok()) return Fail(res.status());
-      const perception::StageTimes& t = res->times;
-      const double row[] = {t.cloud_ms,   t.robot_ms,  t.crop_ms, t.table_ms,
-                            t.cluster_ms, t.target_ms, t.total_ms};
-      for (int s = 0; s < 7; ++s) ms[s].push_back(row[s]);
+      for (auto [t, out] : {std::pair{&res->times, &ms}, std::pair{&res->cpu_times, &cpu}}) {
+        const double row[] = {t->cloud_ms,   t->robot_ms,  t->crop_ms, t->table_ms,
+                              t->cluster_ms, t->target_ms, t->total_ms};
+        for (int s = 0; s < 7; ++s) (*out)[s].push_back(row[s]);
+      }
       if (r == 0) {
         points += double(res->num_points) / a.frames;
         robot += double(res->num_robot_points) / a.frames;
@@ -83,6 +86,7 @@ int Run(const BenchPerceptionArgs& a) {
         objects += double(res->num_object_points) / a.frames;
         clusters += double(res->clusters.size()) / a.frames;
         target += double(res->target.object_cloud_B.rows()) / a.frames;
+        frames_matched += res->clusters.size() == frame->objects.size() ? 1 : 0;
       }
       if (f == 0 && r == 0 && !a.png.empty()) {
         absl::StatusOr<RgbImage> image = perception::DrawPixelLabels(
@@ -100,18 +104,23 @@ int Run(const BenchPerceptionArgs& a) {
   std::printf("mean per frame: %.0f points, %.0f robot points removed, %.0f table points, "
               "%.0f object points, %.1f clusters, %.0f target points\n",
               points, robot, table, objects, clusters, target);
-  std::printf("%-16s %10s\n", "stage", "median ms");
-  nlohmann::json stages = nlohmann::json::object();
+  std::printf("frames with one cluster per object: %d of %d\n", frames_matched, a.frames);
+  // Wall clock, and the CPU time of the thread that runs every stage (the
+  // cost apart from waiting for a core on a loaded machine).
+  std::printf("%-16s %14s %14s\n", "stage", "median wall ms", "median CPU ms");
+  nlohmann::json stages = nlohmann::json::object(), stages_cpu = nlohmann::json::object();
   for (int s = 0; s < 7; ++s) {
-    const double m = Median(ms[s]);
-    std::printf("%-16s %10.2f\n", names[s], m);
+    const double m = Median(ms[s]), c = Median(cpu[s]);
+    std::printf("%-16s %14.2f %14.2f\n", names[s], m, c);
     stages[names[s]] = m;
+    stages_cpu[names[s]] = c;
   }
   if (!a.json.empty()) {
     nlohmann::json j = {{"frames", a.frames},         {"repeats", a.repeats},
                         {"noise", a.noise},           {"mesh_links", a.mesh_links},
                         {"median_ms", stages},        {"mean_points", points},
-                        {"mean_robot_points", robot}, {"mean_clusters", clusters}};
+                        {"mean_robot_points", robot}, {"mean_clusters", clusters},
+                        {"frames_matched", frames_matched}, {"median_cpu_ms", stages_cpu}};
     std::ofstream(a.json) << j.dump(2) << "\n";
   }
   return kExitOk;
@@ -141,6 +150,9 @@ void RegisterBenchPerceptionCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--table-threshold", o.table.distance_threshold_m,
                   "RANSAC inlier band, m (at least 0.02 with --noise)")
+      ->capture_default_str();
+  cmd->add_option("--table-fit-points", o.table.max_fit_points,
+                  "points RANSAC fits the table on (0: all)")
       ->capture_default_str();
   cmd->add_option("--cluster-tolerance", o.clusters.tolerance_m, "cluster neighbour distance, m")
       ->capture_default_str();
