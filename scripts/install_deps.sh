@@ -15,6 +15,8 @@ PACKAGES=(
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
   libabsl-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libcli11-dev
   prometheus-cpp-dev libxxhash-dev
+  # perception (RANSAC plane, clustering, normals)
+  libpcl-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # python example client

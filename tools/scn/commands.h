@@ -19,6 +19,7 @@ void RegisterBenchGraspsCommand(CLI::App& app);  // grasp benchmark
 void RegisterBenchMppiCommand(CLI::App& app);    // MPPI policy-call time
 void RegisterBenchTrajectoryCommand(CLI::App& app);  // Table I: every checker side by side
 void RegisterBenchRobotCommand(CLI::App& app);  // Panda configurations: every checker
+void RegisterBenchPerceptionCommand(CLI::App& app);  // perception time per frame
 
 // Exit codes shared by every subcommand.
 constexpr int kExitOk = 0;

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   scn::tools::RegisterBenchMppiCommand(app);
   scn::tools::RegisterBenchTrajectoryCommand(app);
   scn::tools::RegisterBenchRobotCommand(app);
+  scn::tools::RegisterBenchPerceptionCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
