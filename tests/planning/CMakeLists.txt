@@ -4,3 +4,15 @@ scn_add_test(scn_planning_test
     grasp_sampler_test.cc
     grasp_benchmark_test.cc
   LIBS scn_planning)
+# The rearrangement planning algorithms against fake scorers (planning_fakes.h).
+scn_add_test(scn_planning_algorithms_test
+  SOURCES
+    configuration_scorer_test.cc
+    mppi_test.cc
+    cloud_grasps_test.cc
+    grasp_selection_test.cc
+    placement_test.cc
+    rearrangement_policy_test.cc
+    learned_planning_test.cc
+  LIBS scn_planning)
+target_include_directories(scn_planning_algorithms_test PRIVATE ${PROJECT_SOURCE_DIR})

@@ -17,8 +17,10 @@ int main(int argc, char** argv) {
   scn::tools::RegisterModelCommands(app);
   scn::tools::RegisterEngineCommands(app);
   scn::tools::RegisterBenchGraspsCommand(app);
+  scn::tools::RegisterBenchMppiCommand(app);
   scn::tools::RegisterBenchTrajectoryCommand(app);
   scn::tools::RegisterBenchRobotCommand(app);
+  scn::tools::RegisterBenchPerceptionCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
