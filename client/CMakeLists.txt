@@ -8,12 +8,12 @@ add_library(scn_client
 )
 target_link_libraries(scn_client
   PUBLIC scn_geometry scn_common absl::status absl::statusor
-  PRIVATE scn_proto scn_engine gRPC::grpc++ nlohmann_json::nlohmann_json absl::strings
+  PRIVATE scn_proto gRPC::grpc++ nlohmann_json::nlohmann_json absl::strings
           scn_warnings)
 
 add_executable(scn_client_cli main.cc)
 set_target_properties(scn_client_cli PROPERTIES OUTPUT_NAME scn_client)
-target_link_libraries(scn_client_cli PRIVATE scn_client scn_engine CLI11::CLI11
+target_link_libraries(scn_client_cli PRIVATE scn_client scn_geometry CLI11::CLI11
                       nlohmann_json::nlohmann_json scn_warnings)
 
 add_executable(scn_loadtest loadtest.cc)

@@ -10,7 +10,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
-#include "core/engine/collision_checker.h"
+#include "core/geometry/pose_rows.h"
 #include "core/geometry/mesh_io.h"
 #include "nlohmann/json.hpp"
 

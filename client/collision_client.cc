@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
-#include "core/engine/collision_checker.h"
+#include "core/geometry/pose_rows.h"
 #include "scn/collision/v1/collision_service.grpc.pb.h"
 #include "scn/health/v1/health.grpc.pb.h"
 

@@ -23,7 +23,7 @@
 #include "client/cloud_io.h"
 #include "client/collision_client.h"
 #include "client/synthetic.h"
-#include "core/engine/collision_checker.h"
+#include "core/geometry/pose_rows.h"
 #include "nlohmann/json.hpp"
 
 namespace {

@@ -1,7 +1,7 @@
 #include "client/synthetic.h"
 
 #include "core/common/random.h"
-#include "core/engine/collision_checker.h"
+#include "core/geometry/pose_rows.h"
 #include "core/geometry/pose.h"
 
 namespace scn::client {

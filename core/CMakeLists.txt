@@ -1,12 +1,12 @@
-# The core library: no gRPC, no proto. One target per module.
+# The core library: no gRPC, no proto. One target per module. Everything
+# builds without libtorch except scn_model (network, trainer, evaluation).
 add_subdirectory(common)
 add_subdirectory(geometry)
 add_subdirectory(world)
 add_subdirectory(robot)
+add_subdirectory(model)
 add_subdirectory(engine)
 add_subdirectory(planning)
 add_subdirectory(baselines)
-if(SCN_BUILD_TORCH)
-  add_subdirectory(model)
-  add_subdirectory(benchmarks)
-endif()
+add_subdirectory(checkers)
+add_subdirectory(benchmarks)

@@ -1,9 +1,7 @@
 # The collision service: scn_service (everything but main) and scn_server.
 add_library(scn_service
   batcher.cc
-  checker_registry.cc
-  checkers/builtin_checkers.cc
-  checkers/point_distance_checker.cc
+  checker_params.cc
   config.cc
   content_hash.cc
   encoding_cache.cc
@@ -14,16 +12,10 @@ add_library(scn_service
   task_pool.cc
 )
 target_link_libraries(scn_service
-  PUBLIC scn_engine scn_geometry scn_common absl::status absl::statusor
+  PUBLIC scn_checkers scn_engine scn_geometry scn_common absl::status absl::statusor
   PRIVATE scn_proto scn_robot gRPC::grpc++ gRPC::grpc++_reflection spdlog::spdlog
           CLI11::CLI11 absl::strings absl::str_format Threads::Threads scn_warnings)
 target_compile_definitions(scn_service PRIVATE SCN_VERSION="${PROJECT_VERSION}")
-
-# The learned checker is part of scn_engine when the model is built.
-if(SCN_BUILD_TORCH)
-  set_source_files_properties(checkers/builtin_checkers.cc PROPERTIES
-    COMPILE_DEFINITIONS SCN_HAVE_LEARNED_CHECKER=1)
-endif()
 
 add_executable(scn_server main.cc)
 target_link_libraries(scn_server PRIVATE scn_service spdlog::spdlog CLI11::CLI11 scn_warnings)

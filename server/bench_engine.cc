@@ -11,7 +11,7 @@
 
 #include "CLI/CLI.hpp"
 #include "client/synthetic.h"
-#include "server/checker_registry.h"
+#include "server/checker_params.h"
 
 int main(int argc, char** argv) {
   std::string checker_name = "point-distance", model;
@@ -35,13 +35,19 @@ int main(int argc, char** argv) {
   app.add_option("--pd-clearance", clearance)->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
-  scn::service::CheckerRegistry registry;
-  scn::service::RegisterBuiltinCheckers(&registry);
-  scn::service::CheckerOptions options;
-  options.model_path = model;
-  options.clearance = clearance;
-  options.workers = threads;
-  auto created = registry.Create(checker_name, options);
+  scn::service::ServerConfig config;
+  config.checkers = {checker_name};
+  config.model_path = model;
+  config.pd_clearance = clearance;
+  config.workers = threads;
+  const scn::checkers::CheckerCatalogue& catalogue = scn::checkers::BuiltinCheckers();
+  auto requests = scn::service::ResolveCheckerParams(config, catalogue);
+  if (!requests.ok()) {
+    std::fprintf(stderr, "error: %s\n", requests.status().ToString().c_str());
+    return 2;
+  }
+  auto created =
+      catalogue.Create(checker_name, requests->params.at(checker_name), requests->env);
   if (!created.ok()) {
     std::fprintf(stderr, "error: %s\n", created.status().ToString().c_str());
     return 1;

@@ -1,16 +1,19 @@
 // scn_server: the collision service. Configuration by flags or SCN_*
-// environment variables (scn_server --help lists them); SIGTERM or SIGINT
-// drains and exits 0, a second signal exits at once.
+// environment variables (scn_server --help lists them and the checkers with
+// their parameters); SIGTERM or SIGINT drains and exits 0, a second signal
+// exits at once. Exit codes: 0 done, 1 cannot start (address taken, model
+// unreadable, ...), 2 bad usage (unknown checker, bad parameter value).
 #include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <cstdio>
+#include <exception>
 #include <string>
 #include <thread>
 
 #include "CLI/CLI.hpp"
-#include "server/checker_registry.h"
+#include "core/checkers/catalogue.h"
 #include "server/config.h"
 #include "server/service.h"
 #include "spdlog/spdlog.h"
@@ -21,10 +24,10 @@ int main(int argc, char** argv) {
   scn::service::AddServerFlags(&app, &config);
   bool list_checkers = false;
   app.add_flag("--list-checkers", list_checkers, "print the checkers built in and exit");
+  const scn::checkers::CheckerCatalogue& registry = scn::checkers::BuiltinCheckers();
+  app.footer(registry.Help());
   CLI11_PARSE(app, argc, argv);
 
-  scn::service::CheckerRegistry registry;
-  scn::service::RegisterBuiltinCheckers(&registry);
   if (list_checkers) {
     for (const auto& name : registry.Names())
       std::printf("%s\t%s\n", name.c_str(), registry.Description(name).c_str());
@@ -42,10 +45,19 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  auto server = scn::service::CollisionServer::Start(config, registry);
+  absl::StatusOr<std::unique_ptr<scn::service::CollisionServer>> server =
+      absl::InternalError("not started");
+  try {
+    server = scn::service::CollisionServer::Start(config, registry);
+  } catch (const std::exception& e) {  // a bug: every caller error is a Status
+    spdlog::critical("cannot start: unexpected exception: {}", e.what());
+    return 1;
+  }
   if (!server.ok()) {
     spdlog::critical("cannot start: {}", server.status().ToString());
-    return 1;
+    const absl::StatusCode code = server.status().code();
+    return code == absl::StatusCode::kInvalidArgument || code == absl::StatusCode::kNotFound ? 2
+                                                                                             : 1;
   }
 
   std::thread signal_thread([&] {

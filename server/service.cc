@@ -30,6 +30,7 @@
 #include "google/protobuf/stubs/common.h"
 #include "scn/collision/v1/collision_service.grpc.pb.h"
 #include "server/batcher.h"
+#include "server/checker_params.h"
 #include "server/content_hash.h"
 #include "server/http_server.h"
 #include "server/metrics.h"
@@ -1167,26 +1168,14 @@ CollisionServer::~CollisionServer() {
 }
 
 absl::StatusOr<std::unique_ptr<CollisionServer>> CollisionServer::Start(
-    ServerConfig config, const CheckerRegistry& registry) {
+    ServerConfig config, const checkers::CheckerCatalogue& registry) {
   SCN_RETURN_IF_ERROR(FinalizeConfig(&config));
   auto impl = std::make_unique<Impl>();
   impl->core = std::make_unique<Core>(config);
   Core& core = *impl->core;
 
   // Checkers.
-  CheckerOptions options;
-  options.model_path = config.model_path;
-  options.clearance = config.pd_clearance;
-  options.max_object_points = config.pd_max_object_points;
-  options.threads = config.checker_threads;
-  options.workers = config.workers;
-  for (const std::string& kv : config.checker_params) {
-    const size_t eq = kv.find('=');
-    if (eq == std::string::npos)
-      return absl::InvalidArgumentError(
-          absl::StrCat("--checker-param '", kv, "' is not key=value"));
-    options.params[kv.substr(0, eq)] = kv.substr(eq + 1);
-  }
+  SCN_ASSIGN_OR_RETURN(const CheckerRequests requests, ResolveCheckerParams(config, registry));
   // The Panda's link shapes, shared by every checker's robot adapter.
   auto robot_links = panda::LinkCollisionModel::BuiltIn();
   if (config.robot && !config.robot_meshes.empty()) {
@@ -1198,7 +1187,7 @@ absl::StatusOr<std::unique_ptr<CollisionServer>> CollisionServer::Start(
   }
   for (const std::string& name : config.checkers) {
     if (core.checkers.count(name)) continue;
-    auto created = registry.Create(name, options);
+    auto created = registry.Create(name, requests.params.at(name), requests.env);
     if (!created.ok())
       return absl::Status(created.status().code(), absl::StrCat("loading checker '", name,
                                                                 "': ", created.status().message()));

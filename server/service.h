@@ -13,7 +13,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
-#include "server/checker_registry.h"
+#include "core/checkers/catalogue.h"
 #include "server/config.h"
 #include "server/encoding_cache.h"
 
@@ -25,11 +25,12 @@ namespace scn::service {
 
 class CollisionServer {
  public:
-  // Loads the configured checkers from `registry`, then listens.
+  // Loads the configured checkers from `registry` (server/checker_params.h
+  // maps the flags to their parameters), then listens.
   // InvalidArgument for a bad configuration, the factory's status for a
   // checker that fails to load, Unavailable when the address is taken.
-  static absl::StatusOr<std::unique_ptr<CollisionServer>> Start(ServerConfig config,
-                                                                const CheckerRegistry& registry);
+  static absl::StatusOr<std::unique_ptr<CollisionServer>> Start(
+      ServerConfig config, const checkers::CheckerCatalogue& registry);
   ~CollisionServer();  // Shutdown with no grace if still running
 
   int port() const;          // the bound gRPC port

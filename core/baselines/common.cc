@@ -8,24 +8,11 @@
 
 namespace scn::baselines {
 
-Aabb ModelVolume() { return Aabb{Vec3(-0.5, -0.8, -0.06), Vec3(0.5, 0.8, 0.30)}; }
-
 absl::Status ValidateVolume(const Aabb& volume_M) {
   if (!volume_M.min.allFinite() || !volume_M.max.allFinite() ||
       !(volume_M.min.array() < volume_M.max.array()).all())
     return absl::InvalidArgumentError("volume_M must be finite with min < max on every axis");
   return absl::OkStatus();
-}
-
-bool CentroidInVolume(const float* p, const Vec3& c, const Aabb& volume_M) {
-  for (int r = 0; r < 3; ++r) {
-    const double tr = static_cast<double>(p[9 + r]) + static_cast<double>(p[3 * r]) * c.x() +
-                      static_cast<double>(p[3 * r + 1]) * c.y() +
-                      static_cast<double>(p[3 * r + 2]) * c.z();
-    const double t = static_cast<double>(static_cast<float>(tr));
-    if (!(t >= volume_M.min[r] && t < volume_M.max[r])) return false;
-  }
-  return true;
 }
 
 int ResolveThreads(int threads) {

@@ -1,5 +1,6 @@
-// What the baselines share: the default scene volume, the out-of-volume rule,
-// the split of a pose range over threads and the pose loop built on them.
+// What the baselines share: volume validation, the split of a pose range over
+// threads and the pose loop built on them (the volume rule is in
+// core/geometry/pose_rows.h).
 #pragma once
 
 #include <cstdint>
@@ -8,22 +9,13 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "core/geometry/pose_rows.h"  // ModelVolume, CentroidInVolume
 #include "core/geometry/types.h"
 
 namespace scn::baselines {
 
-// The learned model's scene volume in M (x [-0.5, 0.5], y [-0.8, 0.8],
-// z [-0.06, 0.30]), the default of every baseline so all methods answer
-// the same queries.
-Aabb ModelVolume();
-
 // InvalidArgument unless `volume_M` is finite with min < max on every axis.
 absl::Status ValidateVolume(const Aabb& volume_M);
-
-// The learned checker's out-of-volume rule: the object centroid c (in O)
-// placed by the pose row X_MO (12 floats), t = R c + t computed in double
-// and rounded to float, is in the volume iff min <= t < max on every axis.
-bool CentroidInVolume(const float* pose_row, const Vec3& centroid_O, const Aabb& volume_M);
 
 // 0 means std::thread::hardware_concurrency() (at least 1).
 int ResolveThreads(int threads);

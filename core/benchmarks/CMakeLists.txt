@@ -1,9 +1,10 @@
 # The paper's benchmarks over every checker, side by side: the trajectory
-# benchmark (Table I). Needs the model module for its metrics.
+# benchmark (Table I). Checkers come from the catalogue; metrics from the
+# (torch-free) model format target.
 add_library(scn_benchmarks
   trajectory_benchmark.cc
   methods.cc
 )
 target_link_libraries(scn_benchmarks
-  PUBLIC scn_baselines scn_engine scn_world scn_geometry scn_common absl::status absl::statusor
-  PRIVATE scn_model scn_warnings nlohmann_json::nlohmann_json absl::str_format absl::strings)
+  PUBLIC scn_baselines scn_checkers scn_engine scn_world scn_geometry scn_common absl::status absl::statusor
+  PRIVATE scn_model_format scn_warnings nlohmann_json::nlohmann_json absl::str_format absl::strings)

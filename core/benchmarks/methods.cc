@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_join.h"
+#include "core/checkers/catalogue.h"
 #include "core/common/status.h"
 
 namespace scn::benchmarks {
@@ -33,30 +34,23 @@ class GroundTruthMeshes final : public MeshEncoder {
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<BaselineSet>> MakeBaselineSet(const BaselineSetOptions& options) {
+  const checkers::CheckerCatalogue& catalogue = checkers::BuiltinCheckers();
+  checkers::CheckerEnvironment env;
+  env.threads = options.threads;
+  auto make = [&](const char* name) -> absl::StatusOr<std::unique_ptr<CollisionChecker>> {
+    SCN_ASSIGN_OR_RETURN(checkers::CreatedChecker created, catalogue.Create(name, {}, env));
+    return std::move(created.checker);
+  };
   auto set = std::make_unique<BaselineSet>();
-  baselines::McFclOptions fill;
-  fill.threads = options.threads;
-  SCN_ASSIGN_OR_RETURN(set->mc_fcl_fill, baselines::McFclChecker::Create(fill));
-  baselines::McFclOptions tuned = fill;
-  tuned.scene_field.fill_below = false;
-  tuned.object_field.fill_below = false;
-  SCN_ASSIGN_OR_RETURN(set->mc_fcl_tuned, baselines::McFclChecker::Create(tuned));
-  baselines::McFclOptions reference;
-  reference.threads = options.threads;
-  reference.reconstruction = baselines::MeshReconstruction::kOccupancy;
-  reference.scene_occupancy.pitch = 0.01;
-  reference.object_occupancy.pitch = 0.01;
-  reference.containment = false;
-  SCN_ASSIGN_OR_RETURN(set->mc_fcl, baselines::McFclChecker::Create(reference));
-  baselines::McSdfOptions sdf;
-  sdf.threads = options.threads;
-  sdf.scene_field.fill_below = false;
-  sdf.object_field.fill_below = false;
-  SCN_ASSIGN_OR_RETURN(set->mc_sdf_scene, baselines::McSdfSceneChecker::Create(sdf));
-  SCN_ASSIGN_OR_RETURN(set->mc_sdf_object, baselines::McSdfObjectChecker::Create(sdf));
-  baselines::GroundTruthOptions gt;
-  gt.threads = options.threads;
-  SCN_ASSIGN_OR_RETURN(set->ground_truth, baselines::GroundTruthChecker::Create(gt));
+  SCN_ASSIGN_OR_RETURN(set->mc_fcl_fill, make("mc-fcl-fill"));
+  SCN_ASSIGN_OR_RETURN(set->mc_fcl_tuned, make("mc-fcl-tuned"));
+  SCN_ASSIGN_OR_RETURN(set->mc_fcl, make("mc-fcl"));
+  SCN_ASSIGN_OR_RETURN(set->mc_sdf_scene, make("mc-sdf-scene"));
+  SCN_ASSIGN_OR_RETURN(set->mc_sdf_object, make("mc-sdf-object"));
+  SCN_ASSIGN_OR_RETURN(std::unique_ptr<CollisionChecker> gt, make("ground-truth"));
+  // The ground truth also encodes meshes, which only its own type offers.
+  set->ground_truth.reset(dynamic_cast<baselines::GroundTruthChecker*>(gt.release()));
+  SCN_CHECK(set->ground_truth != nullptr);
   set->ground_truth_meshes = std::make_unique<GroundTruthMeshes>(set->ground_truth.get(), options);
   return set;
 }

@@ -22,7 +22,6 @@
 
 #include "absl/status/statusor.h"
 #include "core/baselines/mesh_checker.h"
-#include "core/baselines/sdf_checker.h"
 #include "core/benchmarks/trajectory_benchmark.h"
 
 namespace scn::benchmarks {
@@ -33,12 +32,14 @@ struct BaselineSetOptions {
   double table_size_x = 1.0, table_size_y = 1.6, table_thickness = 0.1;
 };
 
+// The baselines by their catalogue names (core/checkers/catalogue.h), on
+// the catalogue's default parameters.
 struct BaselineSet {
-  std::unique_ptr<baselines::McFclChecker> mc_fcl;        // paper: 1 cm occupancy, no containment
-  std::unique_ptr<baselines::McFclChecker> mc_fcl_tuned;  // point fields, no fill, containment
-  std::unique_ptr<baselines::McFclChecker> mc_fcl_fill;   // tuned + table-top fill below surfaces
-  std::unique_ptr<baselines::McSdfSceneChecker> mc_sdf_scene;
-  std::unique_ptr<baselines::McSdfObjectChecker> mc_sdf_object;
+  std::unique_ptr<CollisionChecker> mc_fcl;        // paper: 1 cm occupancy, no containment
+  std::unique_ptr<CollisionChecker> mc_fcl_tuned;  // point fields, no fill, containment
+  std::unique_ptr<CollisionChecker> mc_fcl_fill;   // tuned + table-top fill below surfaces
+  std::unique_ptr<CollisionChecker> mc_sdf_scene;
+  std::unique_ptr<CollisionChecker> mc_sdf_object;
   std::unique_ptr<baselines::GroundTruthChecker> ground_truth;
   std::unique_ptr<MeshEncoder> ground_truth_meshes;  // encodes a pair's true meshes
 };

@@ -35,6 +35,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/geometry/pose_rows.h"  // pose rows, validation, the volume rule
 #include "core/geometry/types.h"
 
 namespace scn {
@@ -119,12 +120,5 @@ class CollisionChecker {
  private:
   CheckerLimits limits_;
 };
-
-// Validation helpers, shared with the service edge.
-absl::Status ValidateCloud(const float* cloud, int64_t n, int64_t max_points, const char* what);
-absl::Status ValidatePoses(const float* poses, int64_t n, int64_t max_poses);
-// Row of the pose array as an Isometry (no validation).
-Pose PoseFromRow12(const float* row);
-void PoseToRow12(const Pose& X, float* row);
 
 }  // namespace scn

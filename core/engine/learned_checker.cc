@@ -61,23 +61,24 @@ uint32_t Fingerprint(const ModelFile& file) {
 }
 
 struct QueryGeometry {
+  Aabb volume;  // the model volume [lower, upper)
   Vec3 lower, coarse;
   std::array<int, 3> dims;
 };
 
 // The 9 network features of pose X_MO (row of 12) for an object with
-// centroid c, and its coarse voxel; false when out of volume.
+// centroid c, and its coarse voxel; false when out of volume (the shared
+// rule of core/geometry/pose_rows.h). Inside the volume the voxel index is
+// clamped to the grid, so float rounding at the upper faces cannot make a
+// pose that rule keeps fall out of the grid.
 inline bool PoseFeatures(const QueryGeometry& g, const float* p, const Vec3& c, float* f,
                          int32_t* voxel) {
   double t[3];
+  if (!CentroidInVolume(p, c, g.volume, t)) return false;
   int cell[3];
   for (int r = 0; r < 3; ++r) {
-    const double tr = static_cast<double>(p[9 + r]) + static_cast<double>(p[3 * r]) * c.x() +
-                      static_cast<double>(p[3 * r + 1]) * c.y() +
-                      static_cast<double>(p[3 * r + 2]) * c.z();
-    t[r] = static_cast<double>(static_cast<float>(tr));
-    cell[r] = Cell(t[r], g.lower[r], g.coarse[r], g.dims[r]);
-    if (cell[r] < 0) return false;
+    const double u = std::floor((t[r] - g.lower[r]) / g.coarse[r]);
+    cell[r] = static_cast<int>(std::clamp(u, 0.0, static_cast<double>(g.dims[r] - 1)));
   }
   for (int r = 0; r < 3; ++r)
     f[r] = static_cast<float>(t[r] - (g.lower[r] + (cell[r] + 0.5) * g.coarse[r]));
@@ -157,7 +158,8 @@ internal::Bf16Refine MakeRefine(const LearnedCheckerOptions& o, const ModelConfi
 }
 
 QueryGeometry Geometry(const ModelConfig& c) {
-  return QueryGeometry{c.volume_lower, 2.0 * c.voxel_size, c.CoarseGridDims()};
+  return QueryGeometry{Aabb{c.volume_lower, c.volume_upper}, c.volume_lower, 2.0 * c.voxel_size,
+                       c.CoarseGridDims()};
 }
 
 }  // namespace

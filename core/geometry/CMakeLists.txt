@@ -1,9 +1,10 @@
 add_library(scn_geometry
   pose.cc
+  pose_rows.cc
   mesh_io.cc
   mesh_properties.cc
 )
 target_include_directories(scn_geometry PRIVATE ${QHULL_INCLUDE_DIR})
 target_link_libraries(scn_geometry
   PUBLIC scn_common Eigen3::Eigen
-  PRIVATE scn_warnings ${QHULL_R_LIB})
+  PRIVATE scn_warnings absl::str_format ${QHULL_R_LIB})

@@ -1,18 +1,29 @@
-# The learned model: torch-free model file / config / metrics / input code,
-# and the libtorch network, trainer and evaluation (torch only in .cc files).
-add_library(scn_model
+# The learned model in two targets, so that serving never links libtorch:
+# scn_model_format: the model-file format, config, metrics, input grouping
+#   and synthetic pairs (plain C++; the engine and the benchmarks use it);
+# scn_model: the libtorch network, trainer and evaluation (torch only in
+#   .cc files), built with SCN_BUILD_TORCH.
+add_library(scn_model_format
   model_config.cc
   model_file.cc
   metrics.cc
   inputs.cc
-  evaluate.cc
   synthetic.cc
   openmp_env.cc
-  cpu_allocator.cc
-  net.cc
-  trainer.cc
 )
-target_link_libraries(scn_model
+target_link_libraries(scn_model_format
   PUBLIC scn_world scn_geometry scn_common
-  PRIVATE torch ${TORCH_LIBRARIES} scn_warnings nlohmann_json::nlohmann_json spdlog::spdlog
-          OpenMP::OpenMP_CXX)
+  PRIVATE scn_warnings nlohmann_json::nlohmann_json spdlog::spdlog)
+
+if(SCN_BUILD_TORCH)
+  add_library(scn_model
+    evaluate.cc
+    cpu_allocator.cc
+    net.cc
+    trainer.cc
+  )
+  target_link_libraries(scn_model
+    PUBLIC scn_model_format scn_world scn_geometry scn_common
+    PRIVATE torch ${TORCH_LIBRARIES} scn_warnings nlohmann_json::nlohmann_json spdlog::spdlog
+            OpenMP::OpenMP_CXX)
+endif()

@@ -13,6 +13,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/geometry/pose_rows.h"
 #include "core/geometry/types.h"
 
 namespace scn {
@@ -28,8 +29,8 @@ struct SetAbstractionConfig {
 struct ModelConfig {
   std::string name = "paper";  // preset name, informational
   // Scene volume in M (metres) and fine voxel size; see GridDims().
-  Vec3 volume_lower{-0.5, -0.8, -0.06};
-  Vec3 volume_upper{0.5, 0.8, 0.30};
+  Vec3 volume_lower{kModelVolumeMin_M[0], kModelVolumeMin_M[1], kModelVolumeMin_M[2]};
+  Vec3 volume_upper{kModelVolumeMax_M[0], kModelVolumeMax_M[1], kModelVolumeMax_M[2]};
   Vec3 voxel_size{0.125, 0.1, 0.09};
   Pose X_MW = Pose::Identity();
 

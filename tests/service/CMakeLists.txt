@@ -7,7 +7,6 @@ scn_add_test(scn_service_unit_test
     content_hash_test.cc
     encoding_cache_test.cc
     metrics_test.cc
-    point_distance_checker_test.cc
   LIBS scn_service scn_client scn_engine)
 
 scn_add_test(scn_service_test

@@ -1,14 +1,18 @@
-add_executable(scn main.cc world_flags.cc cmd_data.cc cmd_robot.cc cmd_model.cc cmd_engine.cc
-  cmd_bench_trajectory.cc)
+add_executable(scn main.cc world_flags.cc cmd_data.cc cmd_robot.cc cmd_bench_trajectory.cc)
 target_include_directories(scn PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(scn PRIVATE scn_world CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json scn_warnings)
 # Module targets that exist are linked in below by their CMakeLists.
 if(TARGET scn_robot)
   target_link_libraries(scn PRIVATE scn_robot)
 endif()
+# train, eval, model info and the engine benchmark (which times libtorch
+# beside the engine) need libtorch; the rest of the tool does not.
 if(TARGET scn_model)
+  target_sources(scn PRIVATE cmd_model.cc cmd_engine.cc)
   target_link_libraries(scn PRIVATE scn_model)
+  target_compile_definitions(scn PRIVATE SCN_HAVE_TORCH=1)
 endif()
+target_link_libraries(scn PRIVATE scn_model_format scn_checkers)
 if(TARGET scn_engine)
   target_link_libraries(scn PRIVATE scn_engine)
 endif()

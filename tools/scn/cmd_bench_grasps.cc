@@ -11,7 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
-#include "core/benchmarks/methods.h"
+#include "core/checkers/catalogue.h"
 #include "core/engine/learned_checker.h"
 #include "core/engine/random_model.h"
 #include "core/model/openmp_env.h"
@@ -96,30 +96,21 @@ int Run(GraspArgs a) {
     if (!checker.ok()) return Fail(checker.status());
     learned = *std::move(checker);
   }
-  std::unique_ptr<benchmarks::BaselineSet> baselines;
-  if (asked.size() > (learned ? 1u : 0u)) {
-    benchmarks::BaselineSetOptions bo;
-    bo.threads = a.checker_threads;
-    auto set = benchmarks::MakeBaselineSet(bo);
-    if (!set.ok()) return Fail(set.status());
-    baselines = *std::move(set);
-  }
+  // The baselines by name from the catalogue, on its default parameters.
+  checkers::CheckerEnvironment env;
+  env.threads = a.checker_threads;
+  std::vector<std::unique_ptr<CollisionChecker>> owned;
   // Rows in the order asked for.
   std::vector<std::pair<std::string, const CollisionChecker*>> checkers;
   for (const std::string& n : asked) {
     if (n == "learned") {
       checkers.emplace_back(learned_name, learned.get());
-    } else if (n == "mc-fcl") {
-      checkers.emplace_back(n, baselines->mc_fcl.get());
-    } else if (n == "mc-fcl-tuned") {
-      checkers.emplace_back(n, baselines->mc_fcl_tuned.get());
-    } else if (n == "mc-fcl-fill") {
-      checkers.emplace_back(n, baselines->mc_fcl_fill.get());
-    } else if (n == "mc-sdf-scene") {
-      checkers.emplace_back(n, baselines->mc_sdf_scene.get());
-    } else {
-      checkers.emplace_back(n, baselines->mc_sdf_object.get());
+      continue;
     }
+    auto created = checkers::BuiltinCheckers().Create(n, {}, env);
+    if (!created.ok()) return Fail(created.status());
+    owned.push_back(std::move(created->checker));
+    checkers.emplace_back(n, owned.back().get());
   }
 
   auto result = planning::RunGraspBenchmark(a.options, checkers);

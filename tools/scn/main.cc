@@ -14,8 +14,10 @@ int main(int argc, char** argv) {
   scn::tools::RegisterBenchDataCommand(app);
   scn::tools::RegisterCheckLabelsCommand(app);
   scn::tools::RegisterRobotCommand(app);
+#ifdef SCN_HAVE_TORCH
   scn::tools::RegisterModelCommands(app);
   scn::tools::RegisterEngineCommands(app);
+#endif
   scn::tools::RegisterBenchGraspsCommand(app);
   scn::tools::RegisterBenchTrajectoryCommand(app);
   try {

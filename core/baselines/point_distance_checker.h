@@ -8,7 +8,9 @@
 //
 // Frames and layouts as CollisionChecker. Scene points outside the scene
 // volume are dropped (like the learned model); a pose whose object centroid
-// leaves the volume is out of volume.
+// leaves the volume is out of volume (CentroidInVolume, the rule every
+// checker shares). Object points far outside the grid (any distance, up to
+// float's range) are simply far from every scene point.
 //
 // Cost: the scene is binned into a dense grid of cubic cells of side
 // (about) `clearance` over the volume, plus blocks of 4^3 cells that know
@@ -24,14 +26,14 @@
 #include <memory>
 
 #include "core/engine/collision_checker.h"
+#include "core/geometry/pose_rows.h"
 
-namespace scn::service {
+namespace scn::baselines {
 
 struct PointDistanceOptions {
   double clearance = 0.01;  // m, in [0.002, 0.1]
-  // The default is the learned model's table volume (spec): x in
-  // [-0.5, 0.5], y in [-0.8, 0.8], z in [-0.06, 0.30].
-  Aabb volume_M{Vec3(-0.5, -0.8, -0.06), Vec3(0.5, 0.8, 0.30)};
+  // The default is the learned model's table volume (core/geometry/pose_rows.h).
+  Aabb volume_M = ModelVolume();
   // Object clouds are subsampled to at most this many points (evenly by
   // index; 0 keeps all).
   int64_t max_object_points = 1024;
@@ -64,4 +66,4 @@ class PointDistanceChecker final : public CollisionChecker {
   Vec3 origin_M_ = Vec3::Zero();  // lower corner of cell (0, 0, 0)
 };
 
-}  // namespace scn::service
+}  // namespace scn::baselines

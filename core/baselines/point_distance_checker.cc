@@ -1,4 +1,4 @@
-#include "server/checkers/point_distance_checker.h"
+#include "core/baselines/point_distance_checker.h"
 
 #include <algorithm>
 #include <chrono>
@@ -7,7 +7,7 @@
 
 #include "absl/strings/str_format.h"
 
-namespace scn::service {
+namespace scn::baselines {
 namespace {
 
 // Cells of side `cell` over the volume plus one cell of margin on every
@@ -19,13 +19,15 @@ struct Grid {
   int dims[3];
   int64_t num_cells() const { return int64_t{dims[0]} * dims[1] * dims[2]; }
   int64_t Flat(int i, int j, int k) const { return (int64_t{i} * dims[1] + j) * dims[2] + k; }
-  // False when p lies outside the grid.
+  // False when p lies outside the grid (or is not finite). The bound is
+  // tested in float before the conversion: a float beyond int's range
+  // converted to int is undefined behaviour.
   bool Cell(const float* p, int* ijk) const {
     for (int a = 0; a < 3; ++a) {
       const float u = (p[a] - origin[a]) * inv_cell;
-      if (!(u >= 0.f)) return false;
+      if (!(u >= 0.f && u < static_cast<float>(dims[a]))) return false;
       const int i = static_cast<int>(u);
-      if (i >= dims[a]) return false;
+      if (i >= dims[a]) return false;  // u rounded up to dims[a] in float
       ijk[a] = i;
     }
     return true;
@@ -253,11 +255,8 @@ absl::Status PointDistanceChecker::DoScorePoses(const SceneEncoding& scene_base,
 
   for (int64_t q = 0; q < n; ++q) {
     const float* X = poses + 12 * q;
-    // Centroid test in double: it decides the out-of-volume flag.
-    Vec3 c_M;
-    for (int r = 0; r < 3; ++r)
-      c_M[r] = X[3 * r] * c.x() + X[3 * r + 1] * c.y() + X[3 * r + 2] * c.z() + X[9 + r];
-    if (!vol.Contains(c_M)) {
+    double c_M[3];
+    if (!CentroidInVolume(X, c, vol, c_M)) {
       probabilities[q] = 0.f;
       out_of_volume[q] = 1;
       continue;
@@ -266,8 +265,8 @@ absl::Status PointDistanceChecker::DoScorePoses(const SceneEncoding& scene_base,
     // Whole-pose cull: every scene point is at least (D - 1) blocks from
     // the centroid's block when the nearest occupied block is D away.
     {
-      float cf[3] = {static_cast<float>(c_M.x()), static_cast<float>(c_M.y()),
-                     static_cast<float>(c_M.z())};
+      const float cf[3] = {static_cast<float>(c_M[0]), static_cast<float>(c_M[1]),
+                           static_cast<float>(c_M[2])};
       int ijk[3];
       if (g.Cell(cf, ijk)) {
         const int D =
@@ -310,4 +309,4 @@ absl::Status PointDistanceChecker::DoScorePoses(const SceneEncoding& scene_base,
   return absl::OkStatus();
 }
 
-}  // namespace scn::service
+}  // namespace scn::baselines

@@ -1,0 +1,237 @@
+// The project's checkers in the catalogue. The options each factory builds
+// are the ones the paper's benchmarks use (docs/baselines.md), so a name
+// means the same checker in the service, the benchmarks and the tools.
+#include <algorithm>
+#include <limits>
+#include <thread>
+
+#include "absl/strings/str_format.h"
+#include "core/baselines/mesh_checker.h"
+#include "core/baselines/point_distance_checker.h"
+#include "core/baselines/sdf_checker.h"
+#include "core/checkers/catalogue.h"
+#include "core/common/status.h"
+#include "core/engine/learned_checker.h"
+#include "core/engine/random_model.h"
+
+namespace scn::checkers {
+namespace {
+
+// Learned engine threads per call: the environment's, else the cores shared
+// among the workers that may call at once (oversubscribing 2 cores costs
+// more than it gives).
+int LearnedThreads(const CheckerEnvironment& env) {
+  const int hw = std::max(1u, std::thread::hardware_concurrency());
+  return env.threads > 0 ? env.threads : std::max(1, hw / std::max(1, env.workers));
+}
+
+const std::vector<CheckerParam> kLearnedParams = {
+    {"precision", "float32",
+     "float32 | bf16 (classifier in bf16) | bf16-full (encoders too); bf16 needs AVX512_BF16"},
+    {"max_scene_points", "0", "scene point budget (0: the model's)"},
+};
+
+absl::StatusOr<LearnedCheckerOptions> LearnedOptions(const CheckerParams& p,
+                                                     const CheckerEnvironment& env) {
+  LearnedCheckerOptions lo;
+  lo.threads = LearnedThreads(env);
+  auto precision = ParseEnginePrecision(p.String("precision"));
+  if (!precision.ok())
+    return absl::InvalidArgumentError(
+        absl::StrCat("checker parameter precision: ", precision.status().message()));
+  lo.precision = *precision;
+  SCN_ASSIGN_OR_RETURN(lo.max_scene_points,
+                       p.Int("max_scene_points", 0, std::numeric_limits<int32_t>::max()));
+  return lo;
+}
+
+absl::StatusOr<CreatedChecker> LearnedCreated(
+    absl::StatusOr<std::unique_ptr<LearnedChecker>> checker, const std::string& source,
+    const std::string& kind) {
+  if (!checker.ok()) return checker.status();
+  const ModelConfig& mc = (*checker)->config();
+  CreatedChecker created;
+  created.metadata["kind"] = kind;
+  created.metadata["model"] = source;
+  created.metadata["model_preset"] = mc.name;
+  created.metadata["fingerprint"] = absl::StrFormat("%08x", (*checker)->fingerprint());
+  created.metadata["scene_points"] = absl::StrFormat("%d", (*checker)->scene_point_budget());
+  created.metadata["object_points"] = absl::StrFormat("%d", mc.object_points);
+  created.metadata["default_threshold"] = absl::StrFormat("%g", mc.default_threshold);
+  created.metadata["kernels"] = (*checker)->kernel_name();
+  created.metadata["threads"] = absl::StrFormat("%d", (*checker)->threads());
+  created.metadata["precision"] = EnginePrecisionName((*checker)->options().precision);
+  created.checker = std::move(*checker);
+  return created;
+}
+
+template <typename T>
+absl::StatusOr<CreatedChecker> Baseline(absl::StatusOr<std::unique_ptr<T>> checker) {
+  if (!checker.ok()) return checker.status();
+  CreatedChecker created;
+  created.metadata["kind"] = "baseline";
+  created.checker = std::move(*checker);
+  return created;
+}
+
+CheckerParam ContainmentParam(bool on) {
+  return {"containment", on ? "true" : "false",
+          "also collide when one reconstructed solid contains the other"};
+}
+
+// mc-fcl-tuned and mc-fcl-fill: point fields (scene 1 cm / 7.5 mm balls,
+// object 5 mm / 4 mm), fill below seen surfaces on or off.
+absl::StatusOr<CreatedChecker> TunedMcFcl(const CheckerParams& p, const CheckerEnvironment& env,
+                                          bool fill_below) {
+  baselines::McFclOptions o;
+  o.threads = env.threads;
+  o.scene_field.fill_below = fill_below;
+  o.object_field.fill_below = fill_below;
+  SCN_ASSIGN_OR_RETURN(o.containment, p.Bool("containment"));
+  return Baseline(baselines::McFclChecker::Create(o));
+}
+
+// mc-sdf-*: point fields without the table-top fill (the paper's protocol).
+absl::StatusOr<baselines::McSdfOptions> SdfOptions(const CheckerEnvironment& env) {
+  baselines::McSdfOptions o;
+  o.threads = env.threads;
+  o.scene_field.fill_below = false;
+  o.object_field.fill_below = false;
+  return o;
+}
+
+void RegisterLearned(CheckerCatalogue* c) {
+  CheckerInfo learned{"learned",
+                      "the SceneCollisionNet network (scene voxel encoder, object PointNet++, "
+                      "MLP), torch-free inference",
+                      /*exact=*/false, /*probabilistic=*/true};
+  learned.precisions = {"float32", "bf16", "bf16-full"};
+  learned.params = kLearnedParams;
+  learned.params.insert(learned.params.begin(), {"model", "", "model file (required)"});
+  c->Register(learned, [](const CheckerParams& p, const CheckerEnvironment& env)
+                           -> absl::StatusOr<CreatedChecker> {
+    const std::string& model = p.String("model");
+    if (model.empty())
+      return absl::InvalidArgumentError("checker 'learned' needs its model file (parameter model)");
+    SCN_ASSIGN_OR_RETURN(LearnedCheckerOptions lo, LearnedOptions(p, env));
+    return LearnedCreated(LearnedChecker::Load(model, lo), model, "learned");
+  });
+
+  // The same engine on calibrated random weights: answers are meaningless,
+  // costs are real. For load tests and benchmarks without a trained model.
+  CheckerInfo random{"learned-random",
+                     "the learned engine on random calibrated weights (load tests only: answers "
+                     "are noise)",
+                     /*exact=*/false, /*probabilistic=*/true};
+  random.precisions = learned.precisions;
+  random.params = kLearnedParams;
+  random.params.push_back({"seed", "1", "seed of the random weights"});
+  c->Register(random, [](const CheckerParams& p, const CheckerEnvironment& env)
+                          -> absl::StatusOr<CreatedChecker> {
+    SCN_ASSIGN_OR_RETURN(LearnedCheckerOptions lo, LearnedOptions(p, env));
+    SCN_ASSIGN_OR_RETURN(const uint64_t seed, p.Uint64("seed"));
+    SCN_ASSIGN_OR_RETURN(ModelFile file, CalibratedRandomModel(ModelConfig{}, seed));
+    return LearnedCreated(LearnedChecker::FromModelFile(std::move(file), lo, "random"),
+                          absl::StrFormat("random weights, seed %d", seed), "random");
+  });
+}
+
+void RegisterBaselines(CheckerCatalogue* c) {
+  CheckerInfo pd{"point-distance",
+                 "exact nearest-point distance between the posed object cloud and the scene "
+                 "cloud; collision when closer than the clearance (non-learned baseline)",
+                 /*exact=*/true, /*probabilistic=*/false};
+  pd.params = {{"clearance", "0.01", "collision when a point pair is closer than this (m)"},
+               {"max_object_points", "1024", "object clouds subsampled to this many (0: all)"}};
+  c->Register(pd, [](const CheckerParams& p,
+                     const CheckerEnvironment&) -> absl::StatusOr<CreatedChecker> {
+    baselines::PointDistanceOptions o;
+    SCN_ASSIGN_OR_RETURN(o.clearance, p.Double("clearance", 0.002, 0.1));
+    SCN_ASSIGN_OR_RETURN(o.max_object_points,
+                         p.Int("max_object_points", 0, std::numeric_limits<int32_t>::max()));
+    SCN_ASSIGN_OR_RETURN(CreatedChecker created,
+                         Baseline(baselines::PointDistanceChecker::Create(o)));
+    created.metadata["clearance_m"] = absl::StrFormat("%g", o.clearance);
+    created.metadata["max_object_points"] = absl::StrFormat("%d", o.max_object_points);
+    return created;
+  });
+
+  CheckerInfo mc{"mc-fcl",
+                 "the published reconstruction baseline: 1 cm occupancy grids of both clouds, "
+                 "marching cubes, FCL mesh-mesh",
+                 /*exact=*/false, /*probabilistic=*/false};
+  mc.params = {{"pitch", "0.01", "occupancy grid pitch of both clouds (m)"},
+               ContainmentParam(false)};
+  c->Register(mc, [](const CheckerParams& p,
+                     const CheckerEnvironment& env) -> absl::StatusOr<CreatedChecker> {
+    baselines::McFclOptions o;
+    o.threads = env.threads;
+    o.reconstruction = baselines::MeshReconstruction::kOccupancy;
+    SCN_ASSIGN_OR_RETURN(o.scene_occupancy.pitch, p.Double("pitch", 0.002, 0.1));
+    o.object_occupancy.pitch = o.scene_occupancy.pitch;
+    SCN_ASSIGN_OR_RETURN(o.containment, p.Bool("containment"));
+    return Baseline(baselines::McFclChecker::Create(o));
+  });
+
+  CheckerInfo tuned{"mc-fcl-tuned",
+                    "marching cubes on point fields (scene 1 cm / 7.5 mm balls, object 5 mm / "
+                    "4 mm), FCL mesh-mesh, containment check",
+                    /*exact=*/false, /*probabilistic=*/false};
+  tuned.params = {ContainmentParam(true)};
+  c->Register(tuned, [](const CheckerParams& p, const CheckerEnvironment& env) {
+    return TunedMcFcl(p, env, /*fill_below=*/false);
+  });
+  CheckerInfo fill{"mc-fcl-fill",
+                   "mc-fcl-tuned with the table-top fill (space below seen surfaces is solid)",
+                   /*exact=*/false, /*probabilistic=*/false};
+  fill.params = {ContainmentParam(true)};
+  c->Register(fill, [](const CheckerParams& p, const CheckerEnvironment& env) {
+    return TunedMcFcl(p, env, /*fill_below=*/true);
+  });
+
+  CheckerInfo sdf_scene{"mc-sdf-scene",
+                        "object cloud points looked up in the scene's point field (trilinear)",
+                        /*exact=*/false, /*probabilistic=*/true};
+  sdf_scene.params = {{"max_object_points", "1024", "object query points (>= 1)"}};
+  c->Register(sdf_scene, [](const CheckerParams& p, const CheckerEnvironment& env)
+                             -> absl::StatusOr<CreatedChecker> {
+    SCN_ASSIGN_OR_RETURN(baselines::McSdfOptions o, SdfOptions(env));
+    SCN_ASSIGN_OR_RETURN(o.max_object_points,
+                         p.Int("max_object_points", 1, std::numeric_limits<int32_t>::max()));
+    return Baseline(baselines::McSdfSceneChecker::Create(o));
+  });
+  CheckerInfo sdf_object{"mc-sdf-object",
+                         "scene points near the object looked up in the object's point field, "
+                         "plus containment",
+                         /*exact=*/false, /*probabilistic=*/true};
+  c->Register(sdf_object, [](const CheckerParams&, const CheckerEnvironment& env)
+                              -> absl::StatusOr<CreatedChecker> {
+    SCN_ASSIGN_OR_RETURN(baselines::McSdfOptions o, SdfOptions(env));
+    return Baseline(baselines::McSdfObjectChecker::Create(o));
+  });
+
+  CheckerInfo gt{"ground-truth",
+                 "FCL on the true meshes with the dataset labeller's rule (the reference; "
+                 "needs meshes, so benchmarks only)",
+                 /*exact=*/true, /*probabilistic=*/false};
+  gt.robot_links = false;
+  gt.input = CheckerInput::kMeshes;
+  c->Register(gt, [](const CheckerParams&,
+                     const CheckerEnvironment& env) -> absl::StatusOr<CreatedChecker> {
+    baselines::GroundTruthOptions o;
+    o.threads = env.threads;
+    SCN_ASSIGN_OR_RETURN(CreatedChecker created,
+                         Baseline(baselines::GroundTruthChecker::Create(o)));
+    created.metadata["kind"] = "reference";
+    return created;
+  });
+}
+
+}  // namespace
+
+void RegisterBuiltinCheckers(CheckerCatalogue* catalogue) {
+  RegisterLearned(catalogue);
+  RegisterBaselines(catalogue);
+}
+
+}  // namespace scn::checkers
