@@ -17,6 +17,15 @@
 namespace scn::checkers {
 namespace {
 
+CheckerInfo MakeInfo(std::string name, std::string description, bool exact, bool probabilistic) {
+  CheckerInfo info;
+  info.name = std::move(name);
+  info.description = std::move(description);
+  info.exact = exact;
+  info.probabilistic = probabilistic;
+  return info;
+}
+
 // Learned engine threads per call: the environment's, else the cores shared
 // among the workers that may call at once (oversubscribing 2 cores costs
 // more than it gives).
@@ -101,10 +110,10 @@ absl::StatusOr<baselines::McSdfOptions> SdfOptions(const CheckerEnvironment& env
 }
 
 void RegisterLearned(CheckerCatalogue* c) {
-  CheckerInfo learned{"learned",
+  CheckerInfo learned = MakeInfo("learned",
                       "the SceneCollisionNet network (scene voxel encoder, object PointNet++, "
                       "MLP), torch-free inference",
-                      /*exact=*/false, /*probabilistic=*/true};
+                      /*exact=*/false, /*probabilistic=*/true);
   learned.precisions = {"float32", "bf16", "bf16-full"};
   learned.params = kLearnedParams;
   learned.params.insert(learned.params.begin(), {"model", "", "model file (required)"});
@@ -119,10 +128,10 @@ void RegisterLearned(CheckerCatalogue* c) {
 
   // The same engine on calibrated random weights: answers are meaningless,
   // costs are real. For load tests and benchmarks without a trained model.
-  CheckerInfo random{"learned-random",
+  CheckerInfo random = MakeInfo("learned-random",
                      "the learned engine on random calibrated weights (load tests only: answers "
                      "are noise)",
-                     /*exact=*/false, /*probabilistic=*/true};
+                     /*exact=*/false, /*probabilistic=*/true);
   random.precisions = learned.precisions;
   random.params = kLearnedParams;
   random.params.push_back({"seed", "1", "seed of the random weights"});
@@ -137,10 +146,10 @@ void RegisterLearned(CheckerCatalogue* c) {
 }
 
 void RegisterBaselines(CheckerCatalogue* c) {
-  CheckerInfo pd{"point-distance",
+  CheckerInfo pd = MakeInfo("point-distance",
                  "exact nearest-point distance between the posed object cloud and the scene "
                  "cloud; collision when closer than the clearance (non-learned baseline)",
-                 /*exact=*/true, /*probabilistic=*/false};
+                 /*exact=*/true, /*probabilistic=*/false);
   pd.params = {{"clearance", "0.01", "collision when a point pair is closer than this (m)"},
                {"max_object_points", "1024", "object clouds subsampled to this many (0: all)"}};
   c->Register(pd, [](const CheckerParams& p,
@@ -156,10 +165,10 @@ void RegisterBaselines(CheckerCatalogue* c) {
     return created;
   });
 
-  CheckerInfo mc{"mc-fcl",
+  CheckerInfo mc = MakeInfo("mc-fcl",
                  "the published reconstruction baseline: 1 cm occupancy grids of both clouds, "
                  "marching cubes, FCL mesh-mesh",
-                 /*exact=*/false, /*probabilistic=*/false};
+                 /*exact=*/false, /*probabilistic=*/false);
   mc.params = {{"pitch", "0.01", "occupancy grid pitch of both clouds (m)"},
                ContainmentParam(false)};
   c->Register(mc, [](const CheckerParams& p,
@@ -173,25 +182,25 @@ void RegisterBaselines(CheckerCatalogue* c) {
     return Baseline(baselines::McFclChecker::Create(o));
   });
 
-  CheckerInfo tuned{"mc-fcl-tuned",
+  CheckerInfo tuned = MakeInfo("mc-fcl-tuned",
                     "marching cubes on point fields (scene 1 cm / 7.5 mm balls, object 5 mm / "
                     "4 mm), FCL mesh-mesh, containment check",
-                    /*exact=*/false, /*probabilistic=*/false};
+                    /*exact=*/false, /*probabilistic=*/false);
   tuned.params = {ContainmentParam(true)};
   c->Register(tuned, [](const CheckerParams& p, const CheckerEnvironment& env) {
     return TunedMcFcl(p, env, /*fill_below=*/false);
   });
-  CheckerInfo fill{"mc-fcl-fill",
+  CheckerInfo fill = MakeInfo("mc-fcl-fill",
                    "mc-fcl-tuned with the table-top fill (space below seen surfaces is solid)",
-                   /*exact=*/false, /*probabilistic=*/false};
+                   /*exact=*/false, /*probabilistic=*/false);
   fill.params = {ContainmentParam(true)};
   c->Register(fill, [](const CheckerParams& p, const CheckerEnvironment& env) {
     return TunedMcFcl(p, env, /*fill_below=*/true);
   });
 
-  CheckerInfo sdf_scene{"mc-sdf-scene",
+  CheckerInfo sdf_scene = MakeInfo("mc-sdf-scene",
                         "object cloud points looked up in the scene's point field (trilinear)",
-                        /*exact=*/false, /*probabilistic=*/true};
+                        /*exact=*/false, /*probabilistic=*/true);
   sdf_scene.params = {{"max_object_points", "1024", "object query points (>= 1)"}};
   c->Register(sdf_scene, [](const CheckerParams& p, const CheckerEnvironment& env)
                              -> absl::StatusOr<CreatedChecker> {
@@ -200,20 +209,20 @@ void RegisterBaselines(CheckerCatalogue* c) {
                          p.Int("max_object_points", 1, std::numeric_limits<int32_t>::max()));
     return Baseline(baselines::McSdfSceneChecker::Create(o));
   });
-  CheckerInfo sdf_object{"mc-sdf-object",
+  CheckerInfo sdf_object = MakeInfo("mc-sdf-object",
                          "scene points near the object looked up in the object's point field, "
                          "plus containment",
-                         /*exact=*/false, /*probabilistic=*/true};
+                         /*exact=*/false, /*probabilistic=*/true);
   c->Register(sdf_object, [](const CheckerParams&, const CheckerEnvironment& env)
                               -> absl::StatusOr<CreatedChecker> {
     SCN_ASSIGN_OR_RETURN(baselines::McSdfOptions o, SdfOptions(env));
     return Baseline(baselines::McSdfObjectChecker::Create(o));
   });
 
-  CheckerInfo gt{"ground-truth",
+  CheckerInfo gt = MakeInfo("ground-truth",
                  "FCL on the true meshes with the dataset labeller's rule (the reference; "
                  "needs meshes, so benchmarks only)",
-                 /*exact=*/true, /*probabilistic=*/false};
+                 /*exact=*/true, /*probabilistic=*/false);
   gt.robot_links = false;
   gt.input = CheckerInput::kMeshes;
   c->Register(gt, [](const CheckerParams&,

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "client/collision_client.h"
-#include "server/checker_registry.h"
+#include "core/checkers/catalogue.h"
 #include "server/service.h"
 #include "tests/service/loopback.h"
 
@@ -109,8 +109,7 @@ class DelayingRelay {
 };
 
 std::unique_ptr<CollisionServer> StartServer(const std::string& listen) {
-  CheckerRegistry registry;
-  RegisterBuiltinCheckers(&registry);
+  const checkers::CheckerCatalogue& registry = checkers::BuiltinCheckers();
   ServerConfig c;
   c.listen = listen;
   c.metrics_listen = "";

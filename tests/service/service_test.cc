@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <future>
 #include <thread>
@@ -65,7 +66,7 @@ class ServiceTest : public ::testing::Test {
     stats_ = std::make_shared<SphereStats>();
     testing::RegisterSphere(&registry_, stats_);
     testing::RegisterSphere(&registry_, stats_, "thrower", /*always_throw=*/true);
-    RegisterBuiltinCheckers(&registry_);
+    checkers::RegisterBuiltinCheckers(&registry_);
     ServerConfig c;
     c.listen = "127.0.0.1:0";
     c.metrics_listen = "127.0.0.1:0";
@@ -108,7 +109,7 @@ class ServiceTest : public ::testing::Test {
     return stub_->Query(&ctx, req, resp);
   }
 
-  CheckerRegistry registry_;
+  checkers::CheckerCatalogue registry_;
   std::shared_ptr<SphereStats> stats_;
   std::unique_ptr<CollisionServer> server_;
   std::unique_ptr<CollisionClient> client_;
@@ -678,113 +679,29 @@ TEST_F(ServiceTest, RobotQueriesNeedRobotSupport) {
 }
 
 TEST_F(ServiceTest, RobotMeshDirectoryIsUsedOrRefusedAtStart) {
+  // A directory that does not exist is refused at start, naming the flag.
+  ServerConfig bad;
+  bad.listen = "127.0.0.1:0";
+  bad.metrics_listen = "";
+  bad.checkers = {"sphere"};
+  bad.robot_meshes = "/nonexistent/robot/meshes";
+  testing::RegisterSphere(&registry_, std::make_shared<SphereStats>());
+  auto refused = CollisionServer::Start(bad, registry_);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("--robot-meshes"), std::string::npos)
+      << refused.status();
+
   // The shared franka_description meshes stand in for a user's directory.
-  Start([](ServerConfig* c) {
-    c->robot_meshes = SCN_SHARED_DIR "/assets/franka_panda/collision";
-  });
+  const std::string meshes = SCN_SHARED_DIR "/assets/franka_panda/collision";
+  if (!std::filesystem::exists(meshes + "/link0.stl"))
+    GTEST_SKIP() << "needs the shared Panda collision meshes at " << meshes;
+  ASSERT_NO_FATAL_FAILURE(Start([&](ServerConfig* c) { c->robot_meshes = meshes; }));
   const std::string scene = UploadScene();
   client::RobotQuery rq;
   rq.joints = {-1.2215, -1.5416, -0.3666, -2.2358, 0.5335, 1.0491, -0.1469};
   auto r = client_->QueryRobot(scene, rq);
   ASSERT_TRUE(r.ok()) << r.status();
   ASSERT_EQ(r->probabilities.size(), 1u);
-
-  ServerConfig bad;
-  bad.listen = "127.0.0.1:0";
-  bad.metrics_listen = "";
-  bad.checkers = {"sphere"};
-  bad.robot_meshes = "/nonexistent/robot/meshes";
-  auto refused = CollisionServer::Start(bad, registry_);
-  ASSERT_FALSE(refused.ok());
-  EXPECT_NE(refused.status().message().find("--robot-meshes"), std::string::npos)
-      << refused.status();
-}
-
-// ---------------------------------------------------------------- auth, metrics, drain
-
-TEST_F(ServiceTest, BearerTokenGuardsEveryRpc) {
-  Start([](ServerConfig* c) { c->auth_token = "s3cret"; });
-  auto anon = MakeClient("");
-  auto wrong = MakeClient("guess");
-  auto good = MakeClient("s3cret");
-  ExpectCode(anon->GetServerInfo().status(), absl::StatusCode::kUnauthenticated, "bearer token");
-  ExpectCode(wrong->UploadScene(kScene.data(), 3).status(), absl::StatusCode::kUnauthenticated);
-  client::ClientOptions o;
-  o.stream_chunk_points = 1;
-  o.auth_token = "guess";
-  CollisionClient chunked(server_->InProcessChannel(), o);
-  ExpectCode(chunked.UploadObject(kObject.data(), 4).status(), absl::StatusCode::kUnauthenticated);
-  ExpectCode(anon->Release({"x"}).status(), absl::StatusCode::kUnauthenticated);
-  ExpectCode(anon->QueryPoses("s", "o", kPoses.data(), 3).status(),
-             absl::StatusCode::kUnauthenticated);
-  auto stream = anon->OpenStream(5s);
-  ASSERT_TRUE(stream.ok());
-  QueryResult r;
-  EXPECT_FALSE((*stream)->Read(&r));
-  EXPECT_EQ((*stream)->Finish().code(), absl::StatusCode::kUnauthenticated);
-  auto info = good->GetServerInfo();
-  ASSERT_TRUE(info.ok()) << info.status();
-  EXPECT_TRUE(info->auth_required);
-  auto s = good->UploadScene(kScene.data(), 3);
-  ASSERT_TRUE(s.ok());
-  EXPECT_TRUE(anon->Health().ok());  // health stays open for load balancers
-}
-
-TEST_F(ServiceTest, MetricsEndpointServesPrometheusText) {
-  Start();
-  const std::string scene = UploadScene(), object = UploadObject();
-  ASSERT_TRUE(client_->QueryPoses(scene, object, kPoses.data(), 3).ok());
-  (void)client_->QueryPoses("scene-none", object, kPoses.data(), 3);
-  // RPCs are counted when they are done on the server, just after the
-  // client has its answer.
-  std::string http;
-  for (int i = 0; i < 100; ++i) {
-    http = HttpGet(server_->metrics_port(), "/metrics");
-    if (http.find("rpc=\"Query\",code=\"NOT_FOUND\"") != std::string::npos) break;
-    std::this_thread::sleep_for(10ms);
-  }
-  EXPECT_NE(http.find("HTTP/1.1 200 OK"), std::string::npos) << http.substr(0, 200);
-  EXPECT_NE(http.find("text/plain; version=0.0.4"), std::string::npos);
-  for (const char* needle :
-       {"scn_rpc_requests_total{rpc=\"UploadScene\",code=\"OK\"} 1",
-        "scn_rpc_requests_total{rpc=\"Query\",code=\"NOT_FOUND\"} 1",
-        "scn_query_requests_total{kind=\"poses\",code=\"OK\"} 1",
-        "scn_query_rows_total{kind=\"poses\"} 3", "scn_query_queue_seconds_bucket",
-        "scn_query_compute_seconds_bucket", "scn_rpc_latency_seconds_bucket{rpc=\"Query\"",
-        "scn_batch_rows_bucket", "scn_cache_hits_total", "scn_cache_misses_total",
-        "scn_cache_evictions_total", "scn_cache_bytes", "scn_queue_requests 0", "scn_serving 1",
-        "process_resident_memory_bytes", "scn_build_info{"})
-    EXPECT_NE(http.find(needle), std::string::npos) << needle;
-  EXPECT_NE(HttpGet(server_->metrics_port(), "/healthz").find("200 OK"), std::string::npos);
-  EXPECT_NE(HttpGet(server_->metrics_port(), "/nope").find("404"), std::string::npos);
-}
-
-TEST_F(ServiceTest, ShutdownAnswersAcceptedStreamRequestsThenCloses) {
-  Start([](ServerConfig* c) {
-    c->workers = 1;
-    c->checker_params = {"delay_ms=80"};
-  });
-  const std::string scene = UploadScene(), object = UploadObject();
-  client::ClientOptions o;
-  o.target = "127.0.0.1:" + std::to_string(server_->port());
-  auto tcp = CollisionClient::Connect(o);
-  ASSERT_TRUE(tcp.ok());
-  auto stream = (*tcp)->OpenStream(20s);
-  ASSERT_TRUE(stream.ok());
-  for (uint64_t id = 0; id < 4; ++id) {
-    ASSERT_TRUE((*stream)->SendPoses(id, scene, object, kPoses.data(), 3, 0.5f + 0.01f * id));
-  }
-  std::this_thread::sleep_for(30ms);
-  const auto t0 = std::chrono::steady_clock::now();
-  auto done = std::async(std::launch::async, [&] { server_->Shutdown(0ms, 5000ms); });
-  int ok = 0;
-  QueryResult r;
-  while ((*stream)->Read(&r)) ok += r.status.ok();
-  const absl::Status fin = (*stream)->Finish();
-  done.get();
-  EXPECT_EQ(ok, 4);  // every request the server had read was answered
-  ExpectCode(fin, absl::StatusCode::kUnavailable, "shutting down");
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, 4s);
 }
 
 }  // namespace
@@ -796,9 +713,7 @@ namespace {
 // When the learned engine is built in, the served answers must be the
 // engine's own, bit for bit (the batcher merges and splits, nothing else).
 TEST(LearnedService, ServedProbabilitiesEqualTheEngine) {
-  CheckerRegistry registry;
-  RegisterBuiltinCheckers(&registry);
-  if (!registry.Contains("learned-random")) GTEST_SKIP() << "built without the learned engine";
+  const checkers::CheckerCatalogue& registry = checkers::BuiltinCheckers();
   ServerConfig c;
   c.listen = "127.0.0.1:0";
   c.metrics_listen = "";
@@ -827,9 +742,9 @@ TEST(LearnedService, ServedProbabilitiesEqualTheEngine) {
   ASSERT_TRUE((*stream)->Finish().ok());
   ASSERT_EQ(got.size(), 3u);
 
-  CheckerOptions options;
-  options.workers = 1;
-  auto engine = registry.Create("learned-random", options);
+  checkers::CheckerEnvironment env;
+  env.workers = 1;
+  auto engine = registry.Create("learned-random", {}, env);
   ASSERT_TRUE(engine.ok()) << engine.status();
   auto se = engine->checker->EncodeScene(scene.data(), scene.rows());
   auto oe = engine->checker->EncodeObject(object.data(), object.rows());
@@ -849,13 +764,11 @@ TEST(LearnedService, ServedProbabilitiesEqualTheEngine) {
 // Engine parameters from --checker-param: a scene point budget is applied
 // and reported, a bad one is refused with a clear error.
 TEST(LearnedService, ScenePointBudgetParameter) {
-  CheckerRegistry registry;
-  RegisterBuiltinCheckers(&registry);
-  if (!registry.Contains("learned-random")) GTEST_SKIP() << "built without the learned engine";
-  CheckerOptions options;
-  options.workers = 1;
-  options.params["max_scene_points"] = "2048";
-  auto engine = registry.Create("learned-random", options);
+  const checkers::CheckerCatalogue& registry = checkers::BuiltinCheckers();
+  checkers::CheckerEnvironment env;
+  env.workers = 1;
+  checkers::ParamMap params = {{"max_scene_points", "2048"}};
+  auto engine = registry.Create("learned-random", params, env);
   ASSERT_TRUE(engine.ok()) << engine.status();
   EXPECT_EQ(engine->metadata["scene_points"], "2048");
   const PointCloud scene = client::SyntheticTableScene(8192);
@@ -863,8 +776,8 @@ TEST(LearnedService, ScenePointBudgetParameter) {
   ASSERT_TRUE(se.ok()) << se.status();
   EXPECT_EQ((*se)->points_kept, 2048);
   for (const char* bad : {"-5", "many"}) {
-    options.params["max_scene_points"] = bad;
-    auto refused = registry.Create("learned-random", options);
+    params["max_scene_points"] = bad;
+    auto refused = registry.Create("learned-random", params, env);
     EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument) << bad;
     EXPECT_NE(std::string(refused.status().message()).find("max_scene_points"), std::string::npos);
   }

@@ -3,7 +3,7 @@
 // "sphere": probability 1 when the pose's translation (the origin of the
 // object frame O placed in M) lies within `radius` of some scene point,
 // else 0; out of volume when the object's centroid leaves the volume. Brute
-// force, tiny clouds only. Options via CheckerOptions::params:
+// force, tiny clouds only. Parameters (catalogue key=value):
 //   radius (m, default 0.05), delay_ms (sleep per ScorePoses call),
 //   throw ("1": ScorePoses throws, to test the edge).
 // Every instance counts its ScorePoses calls and rows, so tests can see
@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "core/engine/collision_checker.h"
-#include "server/checker_registry.h"
+#include "core/checkers/catalogue.h"
 
 namespace scn::service::testing {
 
@@ -107,24 +107,33 @@ class SphereChecker final : public CollisionChecker {
   std::shared_ptr<SphereStats> stats_;
 };
 
-// Registers "sphere" (stats shared through `stats`) into `registry`.
+// Registers "sphere" (stats shared through `stats`) into `catalogue`.
 // `always_throw`: this entry's ScorePoses always throws.
-inline void RegisterSphere(CheckerRegistry* registry, std::shared_ptr<SphereStats> stats,
-                           const std::string& name = "sphere", bool always_throw = false) {
-  registry->Register(
-      name, "test-only sphere checker",
-      [stats, always_throw](const CheckerOptions& o) -> absl::StatusOr<CreatedChecker> {
-        auto get = [&](const char* k, const char* d) {
-          auto it = o.params.find(k);
-          return it == o.params.end() ? std::string(d) : it->second;
-        };
-        CreatedChecker c;
-        c.checker = std::make_unique<SphereChecker>(
-            std::stod(get("radius", "0.05")), std::stoi(get("delay_ms", "0")),
-            always_throw || get("throw", "0") == "1", stats);
-        c.metadata["kind"] = "test";
-        return c;
-      });
+inline void RegisterSphere(checkers::CheckerCatalogue* catalogue,
+                           std::shared_ptr<SphereStats> stats, const std::string& name = "sphere",
+                           bool always_throw = false) {
+  checkers::CheckerInfo info;
+  info.name = name;
+  info.description = "test-only sphere checker";
+  info.exact = true;
+  info.params = {{"radius", "0.05", "m"},
+                 {"delay_ms", "0", "sleep per ScorePoses call"},
+                 {"throw", "false", "ScorePoses throws"}};
+  catalogue->Register(info, [stats, always_throw](const checkers::CheckerParams& p,
+                                                  const checkers::CheckerEnvironment&)
+                                -> absl::StatusOr<checkers::CreatedChecker> {
+    auto radius = p.Double("radius", 0, 1);
+    auto delay_ms = p.Int("delay_ms", 0, 60000);
+    auto throws = p.Bool("throw");
+    if (!radius.ok()) return radius.status();
+    if (!delay_ms.ok()) return delay_ms.status();
+    if (!throws.ok()) return throws.status();
+    checkers::CreatedChecker c;
+    c.checker = std::make_unique<SphereChecker>(*radius, static_cast<int>(*delay_ms),
+                                                always_throw || *throws, stats);
+    c.metadata["kind"] = "test";
+    return c;
+  });
 }
 
 }  // namespace scn::service::testing
