@@ -15,6 +15,11 @@ scn_add_test(scn_service_test
     service_test.cc
   LIBS scn_service scn_client scn_proto scn_robot gRPC::grpc++)
 
+# Every cloud checker served by one server on the hand-made box scene.
+scn_add_test(scn_served_checkers_test
+  SOURCES served_checkers_test.cc ../baselines/test_scene.cc
+  LIBS scn_service scn_client scn_checkers scn_robot scn_world)
+
 scn_add_test(scn_service_e2e_test
   SOURCES e2e_test.cc
   LIBS scn_client scn_proto gRPC::grpc++ nlohmann_json::nlohmann_json)
