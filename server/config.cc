@@ -50,7 +50,8 @@ void AddServerFlags(CLI::App* app, ServerConfig* c) {
   Opt(app, "--pd-max-object-points", c->pd_max_object_points,
       "point-distance: subsample object clouds to this many points (0: all)");
   Opt(app, "--checker-threads", c->checker_threads, "threads per engine call (0: default)");
-  app->add_option("--checker-param", c->checker_params, "extra checker parameter key=value")
+  app->add_option("--checker-param", c->checker_params,
+                  "checker parameter [CHECKER.]KEY=VALUE (the checkers' parameters are below)")
       ->envname("SCN_CHECKER_PARAM")
       ->delimiter(',');
 

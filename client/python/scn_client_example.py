@@ -13,6 +13,13 @@ scores three poses with the unary Query (resting on the table, high above
 it, and outside the volume), streams a few requests over StreamQuery, shows
 an error, and releases what it uploaded. With --check it exits non-zero when
 an answer is not what that scene implies.
+
+With --checker NAME[,NAME...] (or --checker all: every checker the server
+lists) it also uploads the same scene and object encoded by each named
+checker and asks each the same poses and one robot configuration:
+
+    scn_server --checkers learned,mc-sdf-scene,mc-fcl,point-distance --model M
+    ... scn_client_example.py --checker all --check
 """
 
 import argparse
@@ -59,6 +66,8 @@ def main():
     ap.add_argument("--target", default="localhost:50051")
     ap.add_argument("--token", default="", help="bearer token, if the server needs one")
     ap.add_argument("--check", action="store_true", help="exit 1 on unexpected answers")
+    ap.add_argument("--checker", default="",
+                    help="also query these checkers (comma separated, or 'all')")
     args = ap.parse_args()
 
     metadata = [("authorization", "Bearer " + args.token)] if args.token else []
@@ -137,6 +146,35 @@ def main():
 
     rel = stub.Release(pb.ReleaseRequest(ids=[scene.id, obj.id]), metadata=metadata, timeout=10)
     expect(rel.released == 2, "released scene and object")
+
+    served = [c.name for c in info.checkers]
+    names = served if args.checker == "all" else [n for n in args.checker.split(",") if n]
+    for name in names:
+        expect(name in served, "checker %s is served" % name)
+        if name not in served:
+            continue
+        # The same clouds, encoded by this checker: ids name the encoding.
+        s = stub.UploadScene(pb.UploadSceneRequest(points=scene_points, checker=name),
+                             metadata=metadata, timeout=60)
+        o = stub.UploadObject(pb.UploadObjectRequest(points=box_object(512), checker=name),
+                              metadata=metadata, timeout=60)
+        r = stub.Query(pb.QueryRequest(scene_id=s.id,
+                                       poses=pb.PoseQuery(object_id=o.id, poses=poses)),
+                       metadata=metadata, timeout=60)
+        print("  %-15s poses: probabilities %s" %
+              (name, " ".join("%.3f" % p for p in r.probabilities)))
+        expect(list(r.collision) == [True, False, False] and
+               list(r.out_of_volume) == [False, False, True],
+               "%s: resting collides, 20 cm above is free, outside is out of volume" % name)
+        # The Panda at its base (W = B) in the ready configuration, well
+        # above this flat table: answered, and free.
+        robot = stub.Query(pb.QueryRequest(scene_id=s.id, robot=pb.RobotQuery(
+            joints=[0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])), metadata=metadata,
+            timeout=60)
+        print("  %-15s robot: probability %.3f collision %s" %
+              (name, robot.probabilities[0], robot.collision[0]))
+        expect(len(robot.collision) == 1, "%s answers a robot configuration" % name)
+        stub.Release(pb.ReleaseRequest(ids=[s.id, o.id]), metadata=metadata, timeout=10)
 
     if failures:
         print("%d check(s) failed" % len(failures))

@@ -283,6 +283,53 @@ TEST(EndToEnd, PythonClientAndReflection) {
   EXPECT_EQ(RunShell(py + SCN_REFLECTION_CHECK + " --target " + server.target(), &out), 0) << out;
 }
 
+// A bad checker name or parameter value is a usage error: a clear message
+// and exit code 2, never an exception escaping main.
+TEST(EndToEnd, BadCheckerParametersExitWithUsageError) {
+  const std::string server = std::string(SCN_SERVER_BIN) +
+                             " --listen 127.0.0.1:0 --metrics-listen '' --no-robot ";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--checkers learned-random --checker-param seed=abc", "seed='abc'"},
+      {"--checkers learned-random --checker-param seed=99999999999999999999999", "seed="},
+      {"--checkers point-distance --checker-param clearance=abc", "clearance='abc'"},
+      {"--checkers point-distance --checker-param clearence=0.02", "clearance"},
+      {"--checkers point-distance --checker-param mc-fcl.pitch=0.02", "not served"},
+      {"--checkers mc-fcll", "known: "},
+      {"--checkers ground-truth", "true meshes"},
+  };
+  for (const auto& [args, message] : cases) {
+    std::string out;
+    EXPECT_EQ(RunShell(server + args, &out), 2) << args << "\n" << out;
+    EXPECT_NE(out.find(message), std::string::npos) << args << "\n" << out;
+    EXPECT_EQ(out.find("terminate called"), std::string::npos) << out;
+  }
+}
+
+TEST(EndToEnd, HelpListsCheckersAndTheirParameters) {
+  std::string out;
+  ASSERT_EQ(RunShell(std::string(SCN_SERVER_BIN) + " --help", &out), 0) << out;
+  for (const char* text : {"learned  [probabilistic", "mc-sdf-scene", "mc-fcl-tuned",
+                           "clearance (default '0.01')", "precision (default 'float32')"})
+    EXPECT_NE(out.find(text), std::string::npos) << text << "\n" << out;
+}
+
+// The example client against a server with four checkers: one scene and
+// one object per checker, pose and robot answers from each.
+TEST(EndToEnd, PythonClientQueriesEveryServedChecker) {
+  const std::string model = SCN_SOURCE_DIR "/models/compact-v1/model.scnmodel";
+  ServerProcess server({"--checkers", "learned,mc-sdf-scene,mc-fcl,point-distance", "--model",
+                        model, "--no-log-requests"});
+  ASSERT_TRUE(server.ok()) << server.log();
+  const std::string py = std::string("PYTHONPATH=") + SCN_PYTHON_GEN_DIR + " " + SCN_PYTHON + " ";
+  std::string out;
+  EXPECT_EQ(RunShell(py + SCN_PYTHON_EXAMPLE + " --check --checker all --target " +
+                         server.target(), &out), 0)
+      << out;
+  for (const char* name : {"learned", "mc-sdf-scene", "mc-fcl", "point-distance"})
+    EXPECT_NE(out.find(std::string("ok    ") + name + " answers a robot configuration"),
+              std::string::npos) << name << "\n" << out;
+}
+
 TEST(EndToEnd, LoadTesterReportsRatesPercentilesAndMemory) {
   ServerProcess server({"--no-log-requests"});
   ASSERT_TRUE(server.ok()) << server.log();

@@ -113,5 +113,31 @@ TEST(ServedCheckers, EveryCheckerAnswersPoseAndRobotQueriesOnTheBoxScene) {
   (*server)->Shutdown(0ms, 0ms);
 }
 
+// Issue 17 finding 1, as a client sent it: a default server (point-distance)
+// with an object whose points lie 1e30 m from their centroid. Before the
+// fix, Grid::Cell converted the far coordinates to int and the server died.
+TEST(ServedCheckers, FarObjectPointsDoNotCrashPointDistance) {
+  ServerConfig c;
+  c.listen = "127.0.0.1:0";
+  c.metrics_listen = "";
+  c.log_requests = false;
+  c.drain_grace_ms = 0;
+  c.robot = false;
+  auto server = CollisionServer::Start(c, checkers::BuiltinCheckers());
+  ASSERT_TRUE(server.ok()) << server.status();
+  client::CollisionClient client((*server)->InProcessChannel(), client::ClientOptions{});
+  const float scene_points[3] = {0, 0, 0};
+  const float object_points[6] = {1e30f, 0, 0, -1e30f, 0, 0};
+  auto scene = client.UploadScene(scene_points, 1);
+  auto object = client.UploadObject(object_points, 2);
+  ASSERT_TRUE(scene.ok() && object.ok()) << scene.status() << object.status();
+  const float pose[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0.1f};
+  auto r = client.QueryPoses(scene->id, object->id, pose, 1);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->out_of_volume[0], 0);
+  EXPECT_EQ(r->collision[0], 0);  // both points are 1e30 m from the scene point
+  (*server)->Shutdown(0ms, 0ms);
+}
+
 }  // namespace
 }  // namespace scn::service
