@@ -35,3 +35,9 @@ add_dependencies(scn_service_e2e_test scn_server scn_client_cli scn_loadtest)
 if(TARGET scn_python_stubs)
   add_dependencies(scn_service_e2e_test scn_python_stubs)
 endif()
+
+# scn_server, scn_client and scn_loadtest link no libtorch, with or without
+# SCN_BUILD_TORCH.
+add_test(NAME ServingBinariesDoNotLinkLibtorch
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/no_libtorch_test.sh
+          $<TARGET_FILE:scn_server> $<TARGET_FILE:scn_client_cli> $<TARGET_FILE:scn_loadtest>)
