@@ -1,7 +1,10 @@
 # The SceneCollisionNet service and tools on Debian 12. Installs with the
 # same script as README and CI, and builds the same way, so the three stay
 # in lockstep by construction.
-FROM debian:12
+#
+#   docker build -t scenecollisionnet .                         # tools + service (default)
+#   docker build --target service -t scenecollisionnet-service .  # the service alone
+FROM debian:12 AS build
 
 WORKDIR /src
 COPY scripts/install_deps.sh scripts/install_deps.sh
@@ -11,8 +14,29 @@ RUN bash scripts/build.sh -DSCN_BUILD_TESTS=OFF \
  && install -m 755 build/tools/scn/scn build/server/scn_server build/client/scn_client \
       build/client/scn_loadtest /usr/local/bin/
 
+# The service alone. scn_server, scn_client and scn_loadtest link no
+# libtorch (checked by ctest), so this stage carries only their run-time
+# libraries: 20 packages, 54 MB installed, against 408 packages and 1,197 MB
+# with libtorch (scripts/package_closure_size.sh; docs/service.md).
+FROM debian:12 AS service
+RUN apt-get update -qq \
+ && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+      libabsl20220623 libfcl0.7 libfmt9 libgomp1 libgrpc++1.51 libgrpc29 libprotobuf32 \
+      libqhull-r8.0 libspdlog1.10 \
+ && rm -rf /var/lib/apt/lists/*
+COPY --from=build /usr/local/bin/scn_server /usr/local/bin/scn_client /usr/local/bin/scn_loadtest \
+     /usr/local/bin/
+COPY models /models
+ENV OMP_NUM_THREADS=2
+EXPOSE 50051 9090
+ENTRYPOINT ["scn_server"]
+CMD ["--checkers", "learned,point-distance", "--model", "/models/compact-v1/model.scnmodel"]
+
+# The default image: the offline tool, the service and every dependency
+# (training needs libtorch).
+FROM build AS tools
 ENV OMP_NUM_THREADS=2
 ENTRYPOINT ["scn"]
 CMD ["demo", "--out", "/tmp/demo"]
-# The service: docker run -p 50051:50051 -p 9090:9090 --entrypoint scn_server IMAGE \
-#   --checkers learned --model /src/models/compact-v1/model.scnmodel
+# The service from this image: docker run -p 50051:50051 -p 9090:9090 --entrypoint scn_server \
+#   IMAGE --checkers learned --model /src/models/compact-v1/model.scnmodel
