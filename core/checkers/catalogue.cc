@@ -101,6 +101,8 @@ absl::StatusOr<CreatedChecker> CheckerCatalogue::Create(const std::string& name,
   if (created->checker == nullptr)
     return absl::InternalError(absl::StrCat("checker factory '", name, "' returned nothing"));
   for (const auto& [key, value] : values) created->metadata["param." + key] = value;
+  if (!info->precisions.empty())
+    created->metadata["precisions"] = absl::StrJoin(info->precisions, ",");
   return created;
 }
 

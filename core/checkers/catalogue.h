@@ -87,7 +87,8 @@ class CheckerParams {
 struct CreatedChecker {
   std::unique_ptr<CollisionChecker> checker;
   // What a user should see about it (ServerInfo, logs): model file, kernels,
-  // and "param.<name>" = the value used for every parameter.
+  // "param.<name>" = the value used for every parameter, and "precisions"
+  // (comma separated) for checkers with precision options.
   std::map<std::string, std::string> metadata;
 };
 

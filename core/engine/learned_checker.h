@@ -22,7 +22,7 @@
 //   - A pose X_MO scores the network query X_MQ = X_MO * Translation(c). The
 //     query position t_MQ = R c + t is rounded to float (as the model's pose
 //     input is); it is out of volume unless lower <= t_MQ < upper on every
-//     axis. Out-of-volume poses are flagged and get probability 0; they are
+//     axis (CentroidInVolume, core/geometry/pose_rows.h: every checker's rule). Out-of-volume poses are flagged and get probability 0; they are
 //     never run through the network.
 //   - Probabilities equal core/model's libtorch forward (CollisionNet) within
 //     1e-4 in float32. bf16 (opt-in) runs the classifier's layers 2+ with

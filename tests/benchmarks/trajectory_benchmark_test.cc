@@ -88,19 +88,26 @@ TEST(TrajectoryBenchmarkTest, McFclRowsAreTheReferenceAndTheTunedVariant) {
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
   auto set = MakeBaselineSet({});
   ASSERT_TRUE(set.ok()) << set.status();
+  // The catalogue's checkers, with the options the tables name.
+  auto options = [](const std::unique_ptr<CollisionChecker>& c) {
+    const auto* mc = dynamic_cast<const baselines::McFclChecker*>(c.get());
+    EXPECT_NE(mc, nullptr);
+    return mc ? mc->options() : baselines::McFclOptions{};
+  };
   // mc-fcl: the published reconstruction (1 cm occupancy, no containment).
-  const baselines::McFclOptions& ref = (*set)->mc_fcl->options();
+  const baselines::McFclOptions ref = options((*set)->mc_fcl);
   EXPECT_EQ(ref.reconstruction, baselines::MeshReconstruction::kOccupancy);
   EXPECT_EQ(ref.scene_occupancy.pitch, 0.01);
   EXPECT_EQ(ref.object_occupancy.pitch, 0.01);
   EXPECT_FALSE(ref.containment);
   // mc-fcl-tuned: point fields, no fill, containment.
-  const baselines::McFclOptions& tuned = (*set)->mc_fcl_tuned->options();
+  const baselines::McFclOptions tuned = options((*set)->mc_fcl_tuned);
   EXPECT_EQ(tuned.reconstruction, baselines::MeshReconstruction::kPointField);
   EXPECT_FALSE(tuned.scene_field.fill_below);
   EXPECT_FALSE(tuned.object_field.fill_below);
   EXPECT_TRUE(tuned.containment);
-  EXPECT_TRUE((*set)->mc_fcl_fill->options().scene_field.fill_below);
+  EXPECT_TRUE(options((*set)->mc_fcl_fill).scene_field.fill_below);
+  EXPECT_TRUE(options((*set)->mc_fcl_fill).containment);
 
   auto methods = MakeTrajectoryMethods(
       {"mc-fcl-tuned-full", "mc-fcl-tuned", "mc-fcl-full", "mc-fcl"}, nullptr, **set);

@@ -69,6 +69,12 @@ TEST(ServedCheckers, EveryCheckerAnswersPoseAndRobotQueriesOnTheBoxScene) {
     // The catalogue's parameters, with the values used, reach ServerInfo.
     for (const auto& p : (**checkers::BuiltinCheckers().Info(ci.name)).params)
       EXPECT_EQ(ci.metadata.count("param." + p.name), 1u) << ci.name << " " << p.name;
+    if (ci.name == "learned") {
+      EXPECT_TRUE(ci.probabilistic);
+      auto it = ci.metadata.find("precisions");
+      ASSERT_NE(it, ci.metadata.end());
+      EXPECT_EQ(it->second, "float32,bf16,bf16-full");
+    }
   }
 
   const auto& ts = GetTestScene();

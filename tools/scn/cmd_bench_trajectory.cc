@@ -8,11 +8,12 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "core/benchmarks/methods.h"
 #include "core/benchmarks/trajectory_benchmark.h"
-#include "core/engine/learned_checker.h"
+#include "core/checkers/catalogue.h"
 #include "core/model/openmp_env.h"
 #include "core/world/dataset.h"
 #include "tools/scn/commands.h"
@@ -56,15 +57,16 @@ int Run(TrajectoryArgs& a) {
   };
   // learned: float32; learned-bf16: bf16-full; learned-fast: bf16-full
   // with a scene point budget.
-  std::unique_ptr<LearnedChecker> learned[3];
+  std::unique_ptr<CollisionChecker> learned[3];
   const char* const kRows[3] = {"learned", "learned-bf16", "learned-fast"};
+  checkers::CheckerEnvironment env;
+  env.threads = a.threads;
   for (int r = 0; r < 3; ++r) {
     if (!wants(kRows[r])) continue;
-    LearnedCheckerOptions lo;
-    lo.threads = a.threads;
-    if (r > 0) lo.precision = EnginePrecision::kBf16Full;
-    if (r == 2) lo.max_scene_points = a.fast_scene_points;
-    auto loaded = LearnedChecker::Load(a.model, lo);
+    checkers::ParamMap params = {{"model", a.model}};
+    if (r > 0) params["precision"] = "bf16-full";
+    if (r == 2) params["max_scene_points"] = absl::StrCat(a.fast_scene_points);
+    auto loaded = checkers::BuiltinCheckers().Create("learned", params, env);
     if (r > 0 && !a.methods_given && absl::IsFailedPrecondition(loaded.status())) {
       // The default method list on a CPU without AVX512_BF16: drop the row.
       std::fprintf(stderr, "%s skipped: %s\n", kRows[r],
@@ -73,7 +75,7 @@ int Run(TrajectoryArgs& a) {
       continue;
     }
     if (!loaded.ok()) return Fail(loaded.status());
-    learned[r] = *std::move(loaded);
+    learned[r] = std::move(loaded->checker);
   }
   benchmarks::BaselineSetOptions bo;
   bo.threads = a.threads;
