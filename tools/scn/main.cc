@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
 #endif
   scn::tools::RegisterBenchGraspsCommand(app);
   scn::tools::RegisterBenchTrajectoryCommand(app);
+  scn::tools::RegisterBenchRobotCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
