@@ -20,7 +20,7 @@ endif()
 
 option(SCN_BUILD_TESTS "Build the test suite" ON)
 option(SCN_BUILD_SERVICE "Build the gRPC server and clients" ON)
-option(SCN_BUILD_TORCH "Build the learned model (needs libtorch)" ON)
+option(SCN_BUILD_TORCH "Build the libtorch network, trainer and evaluation (serving needs none)" ON)
 
 # Project-wide warning flags, applied through an interface target so that
 # third-party headers (imported targets, SYSTEM) stay quiet.
