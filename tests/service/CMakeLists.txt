@@ -7,7 +7,6 @@ scn_add_test(scn_service_unit_test
     content_hash_test.cc
     encoding_cache_test.cc
     metrics_test.cc
-    point_distance_checker_test.cc
     proto_codec_test.cc
   LIBS scn_service scn_client scn_engine scn_proto xxhash)
 
@@ -17,6 +16,11 @@ scn_add_test(scn_service_test
     service_hardening_test.cc
     service_test.cc
   LIBS scn_service scn_client scn_proto scn_robot gRPC::grpc++)
+
+# Every cloud checker served by one server on the hand-made box scene.
+scn_add_test(scn_served_checkers_test
+  SOURCES served_checkers_test.cc ../baselines/test_scene.cc
+  LIBS scn_service scn_client scn_checkers scn_robot scn_world)
 
 scn_add_test(scn_service_e2e_test
   SOURCES e2e_test.cc
@@ -33,3 +37,9 @@ add_dependencies(scn_service_e2e_test scn_server scn_client_cli scn_loadtest)
 if(TARGET scn_python_stubs)
   add_dependencies(scn_service_e2e_test scn_python_stubs)
 endif()
+
+# scn_server, scn_client and scn_loadtest link no libtorch, with or without
+# SCN_BUILD_TORCH.
+add_test(NAME ServingBinariesDoNotLinkLibtorch
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/no_libtorch_test.sh
+          $<TARGET_FILE:scn_server> $<TARGET_FILE:scn_client_cli> $<TARGET_FILE:scn_loadtest>)

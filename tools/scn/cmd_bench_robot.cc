@@ -14,7 +14,7 @@
 #include "absl/strings/str_split.h"
 #include "core/benchmarks/methods.h"
 #include "core/benchmarks/robot_benchmark.h"
-#include "core/engine/learned_checker.h"
+#include "core/checkers/catalogue.h"
 #include "core/model/openmp_env.h"
 #include "tools/scn/commands.h"
 #include "tools/scn/world_flags.h"
@@ -68,13 +68,13 @@ absl::StatusOr<Pose> ParseBasePose(const std::string& text) {
 
 int Run(RobotArgs& a) {
   const std::vector<std::string> names = absl::StrSplit(a.methods, ',', absl::SkipEmpty());
-  std::unique_ptr<LearnedChecker> learned;
+  std::unique_ptr<CollisionChecker> learned;
   if (std::find(names.begin(), names.end(), "learned") != names.end()) {
-    LearnedCheckerOptions lo;
-    lo.threads = a.threads;
-    auto loaded = LearnedChecker::Load(a.model, lo);
+    checkers::CheckerEnvironment env;
+    env.threads = a.threads;
+    auto loaded = checkers::BuiltinCheckers().Create("learned", {{"model", a.model}}, env);
     if (!loaded.ok()) return Fail(loaded.status());
-    learned = *std::move(loaded);
+    learned = std::move(loaded->checker);
   }
   benchmarks::BaselineSetOptions bo;
   bo.threads = a.threads;
