@@ -8,7 +8,7 @@ endif()
 
 scn_add_test(scn_scaleout_test
   SOURCES hash_ring_test.cc scaleout_test.cc
-  LIBS scn_client scn_engine absl::status)
+  LIBS scn_client scn_geometry absl::status)
 target_compile_definitions(scn_scaleout_test PRIVATE
   SCN_SERVER_BIN="$<TARGET_FILE:scn_server>"
   SCN_NGINX_BIN="${SCN_NGINX}"

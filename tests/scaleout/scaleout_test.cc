@@ -16,7 +16,7 @@
 
 #include "client/collision_client.h"
 #include "client/replicated_client.h"
-#include "core/engine/collision_checker.h"
+#include "core/geometry/pose_rows.h"
 #include "core/geometry/pose.h"
 #include "tests/scaleout/processes.h"
 

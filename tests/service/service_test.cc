@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <future>
 #include <thread>
@@ -54,7 +55,7 @@ class ServiceTest : public ::testing::Test {
     stats_ = std::make_shared<SphereStats>();
     testing::RegisterSphere(&registry_, stats_);
     testing::RegisterSphere(&registry_, stats_, "thrower", /*always_throw=*/true);
-    RegisterBuiltinCheckers(&registry_);
+    checkers::RegisterBuiltinCheckers(&registry_);
     ServerConfig c;
     c.listen = "127.0.0.1:0";
     c.metrics_listen = "127.0.0.1:0";
@@ -97,7 +98,7 @@ class ServiceTest : public ::testing::Test {
     return stub_->Query(&ctx, req, resp);
   }
 
-  CheckerRegistry registry_;
+  checkers::CheckerCatalogue registry_;
   std::shared_ptr<SphereStats> stats_;
   std::unique_ptr<CollisionServer> server_;
   std::unique_ptr<CollisionClient> client_;
@@ -668,26 +669,29 @@ TEST_F(ServiceTest, RobotQueriesNeedRobotSupport) {
 }
 
 TEST_F(ServiceTest, RobotMeshDirectoryIsUsedOrRefusedAtStart) {
+  // A directory that does not exist is refused at start, naming the flag.
+  ServerConfig bad;
+  bad.listen = "127.0.0.1:0";
+  bad.metrics_listen = "";
+  bad.checkers = {"sphere"};
+  bad.robot_meshes = "/nonexistent/robot/meshes";
+  testing::RegisterSphere(&registry_, std::make_shared<SphereStats>());
+  auto refused = CollisionServer::Start(bad, registry_);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("--robot-meshes"), std::string::npos)
+      << refused.status();
+
   // The shared franka_description meshes stand in for a user's directory.
-  Start([](ServerConfig* c) {
-    c->robot_meshes = SCN_SHARED_DIR "/assets/franka_panda/collision";
-  });
+  const std::string meshes = SCN_SHARED_DIR "/assets/franka_panda/collision";
+  if (!std::filesystem::exists(meshes + "/link0.stl"))
+    GTEST_SKIP() << "needs the shared Panda collision meshes at " << meshes;
+  ASSERT_NO_FATAL_FAILURE(Start([&](ServerConfig* c) { c->robot_meshes = meshes; }));
   const std::string scene = UploadScene();
   client::RobotQuery rq;
   rq.joints = {-1.2215, -1.5416, -0.3666, -2.2358, 0.5335, 1.0491, -0.1469};
   auto r = client_->QueryRobot(scene, rq);
   ASSERT_TRUE(r.ok()) << r.status();
   ASSERT_EQ(r->probabilities.size(), 1u);
-
-  ServerConfig bad;
-  bad.listen = "127.0.0.1:0";
-  bad.metrics_listen = "";
-  bad.checkers = {"sphere"};
-  bad.robot_meshes = "/nonexistent/robot/meshes";
-  auto refused = CollisionServer::Start(bad, registry_);
-  ASSERT_FALSE(refused.ok());
-  EXPECT_NE(refused.status().message().find("--robot-meshes"), std::string::npos)
-      << refused.status();
 }
 
 // ---------------------------------------------------------------- auth, metrics, drain
@@ -787,9 +791,7 @@ namespace {
 // When the learned engine is built in, the served answers must be the
 // engine's own, bit for bit (the batcher merges and splits, nothing else).
 TEST(LearnedService, ServedProbabilitiesEqualTheEngine) {
-  CheckerRegistry registry;
-  RegisterBuiltinCheckers(&registry);
-  if (!registry.Contains("learned-random")) GTEST_SKIP() << "built without the learned engine";
+  const checkers::CheckerCatalogue& registry = checkers::BuiltinCheckers();
   ServerConfig c;
   c.listen = "127.0.0.1:0";
   c.metrics_listen = "";
@@ -818,9 +820,9 @@ TEST(LearnedService, ServedProbabilitiesEqualTheEngine) {
   ASSERT_TRUE((*stream)->Finish().ok());
   ASSERT_EQ(got.size(), 3u);
 
-  CheckerOptions options;
-  options.workers = 1;
-  auto engine = registry.Create("learned-random", options);
+  checkers::CheckerEnvironment env;
+  env.workers = 1;
+  auto engine = registry.Create("learned-random", {}, env);
   ASSERT_TRUE(engine.ok()) << engine.status();
   auto se = engine->checker->EncodeScene(scene.data(), scene.rows());
   auto oe = engine->checker->EncodeObject(object.data(), object.rows());
@@ -840,13 +842,11 @@ TEST(LearnedService, ServedProbabilitiesEqualTheEngine) {
 // Engine parameters from --checker-param: a scene point budget is applied
 // and reported, a bad one is refused with a clear error.
 TEST(LearnedService, ScenePointBudgetParameter) {
-  CheckerRegistry registry;
-  RegisterBuiltinCheckers(&registry);
-  if (!registry.Contains("learned-random")) GTEST_SKIP() << "built without the learned engine";
-  CheckerOptions options;
-  options.workers = 1;
-  options.params["max_scene_points"] = "2048";
-  auto engine = registry.Create("learned-random", options);
+  const checkers::CheckerCatalogue& registry = checkers::BuiltinCheckers();
+  checkers::CheckerEnvironment env;
+  env.workers = 1;
+  checkers::ParamMap params = {{"max_scene_points", "2048"}};
+  auto engine = registry.Create("learned-random", params, env);
   ASSERT_TRUE(engine.ok()) << engine.status();
   EXPECT_EQ(engine->metadata["scene_points"], "2048");
   const PointCloud scene = client::SyntheticTableScene(8192);
@@ -854,8 +854,8 @@ TEST(LearnedService, ScenePointBudgetParameter) {
   ASSERT_TRUE(se.ok()) << se.status();
   EXPECT_EQ((*se)->points_kept, 2048);
   for (const char* bad : {"-5", "many"}) {
-    options.params["max_scene_points"] = bad;
-    auto refused = registry.Create("learned-random", options);
+    params["max_scene_points"] = bad;
+    auto refused = registry.Create("learned-random", params, env);
     EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument) << bad;
     EXPECT_NE(std::string(refused.status().message()).find("max_scene_points"), std::string::npos);
   }
