@@ -16,8 +16,8 @@
 
 #include "client/collision_client.h"
 #include "client/replicated_client.h"
-#include "core/geometry/pose_rows.h"
 #include "core/geometry/pose.h"
+#include "core/geometry/pose_rows.h"
 #include "tests/scaleout/processes.h"
 
 namespace scn::client {
@@ -223,8 +223,8 @@ class ScaleOut : public ::testing::Test {
     EXPECT_GE(moved, 1);
     int moved_by_callback = 0;
     for (int k = 1; k < kKeys; k += 2) moved_by_callback += keys_[k].replica == victim;
-    std::printf("%d of %d keys moved off %s, %d of them restored by the caller's callback\n",
-                moved, kKeys, victim.c_str(), moved_by_callback);
+    std::printf("%d of %d keys moved off %s, %d of them restored by the caller's callback\n", moved,
+                kKeys, victim.c_str(), moved_by_callback);
   }
 
   std::vector<std::unique_ptr<Replica>> replicas_;
