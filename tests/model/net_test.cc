@@ -77,6 +77,15 @@ TEST(NetTest, PaperShapesAtEveryStage) {
 }
 
 TEST(NetTest, FactorizedFirstLayerEqualsConcatenation) {
+  // In double precision: both paths are the same algebra, but in float32 a
+  // ReLU whose input lies within rounding of 0 can switch between them and
+  // move a weight gradient by far more than the tolerance (CPU-dependent).
+  const caffe2::TypeMeta previous = c10::get_default_dtype();
+  c10::set_default_dtype(caffe2::TypeMeta::Make<double>());
+  struct Restore {
+    caffe2::TypeMeta dtype;
+    ~Restore() { c10::set_default_dtype(dtype); }
+  } restore{previous};
   const ModelConfig config = *ModelConfigPreset("paper");
   torch::manual_seed(3);
   internal::Classifier cls(config);
