@@ -60,7 +60,6 @@ void ExpectSameTensors(const std::string& a, const std::string& b) {
 }
 
 TEST(TrainerTest, OverfitsAHandfulOfSyntheticPairs) {
-  const auto start = std::chrono::steady_clock::now();
   const auto pairs = testing::SyntheticPairs(4, 100, 8192, 256, 512);
   TrainOptions o = TinyOptions(FreshDir("overfit"));
   o.batch_pairs = 4;
@@ -75,9 +74,8 @@ TEST(TrainerTest, OverfitsAHandfulOfSyntheticPairs) {
   EXPECT_GE(last.val_accuracy, 0.95) << "train loss " << last.train_loss;
   EXPECT_GT(last.val_ap, 0.95);
   EXPECT_LT(last.train_loss, result->history.front().train_loss);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(seconds, 60.0);
+  // No time limit here: how long it takes is the trainer benchmark's business
+  // (TrainerTest.BenchmarkPaperAndCompact, scn train --profile), not a test's.
   // The run directory has everything.
   for (const char* f :
        {"checkpoint.scnckpt", "best.scnmodel", "last.scnmodel", "log.csv", "curves.png"}) {
