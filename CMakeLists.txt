@@ -21,6 +21,7 @@ endif()
 option(SCN_BUILD_TESTS "Build the test suite" ON)
 option(SCN_BUILD_SERVICE "Build the gRPC server and clients" ON)
 option(SCN_BUILD_TORCH "Build the learned model (needs libtorch)" ON)
+option(SCN_BUILD_FUZZ "Build only the libFuzzer targets in fuzz/ (clang; scripts/fuzz.sh)" OFF)
 
 # Project-wide warning flags, applied through an interface target so that
 # third-party headers (imported targets, SYSTEM) stay quiet.
@@ -41,6 +42,11 @@ pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
 find_library(QHULL_R_LIB NAMES qhull_r REQUIRED)
 find_path(QHULL_INCLUDE_DIR libqhull_r/libqhull_r.h REQUIRED)
 find_package(OpenMP REQUIRED)
+# The fuzz build is a separate clang build of the parsers and their targets.
+if(SCN_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
 if(SCN_BUILD_TORCH)
   find_package(Torch REQUIRED)
 endif()

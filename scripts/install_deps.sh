@@ -16,6 +16,8 @@ PACKAGES=(
   libabsl-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libcli11-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # fuzzing (scripts/fuzz.sh): clang with libFuzzer
+  clang libfuzzer-14-dev
   # python example client
   python3 python3-grpcio python3-grpc-tools python3-protobuf
 )

@@ -78,6 +78,11 @@ class ByteReader {
     if (item_size != 0 && count > (data_.size() - pos_) / item_size) return Fail(count * item_size);
     return true;
   }
+  // Records a content error (as opposed to truncation); returns false.
+  bool Invalid(const std::string& why) {
+    if (error_.empty()) error_ = absl::StrFormat("%s: %s at byte offset %d", where_, why, pos_);
+    return false;
+  }
   size_t pos() const { return pos_; }
   const std::string& error() const { return error_; }
 
@@ -118,12 +123,14 @@ void PutCloud(ByteWriter& w, const PointCloud& cloud) {
 bool GetCloud(ByteReader& r, PointCloud* cloud) {
   uint32_t n;
   if (!r.Get(&n)) return false;
+  float lo[3] = {}, step[3] = {};
+  for (int k = 0; k < 3 && n > 0; ++k)
+    if (!r.Get(&lo[k]) || !r.Get(&step[k])) return false;
+  // Sized only once the record is known to hold the points: a corrupt count
+  // must not allocate up to 48 GB.
+  if (!r.CanHold(uint64_t(n) * 3, sizeof(uint16_t))) return false;
   cloud->resize(n, 3);
   if (n == 0) return true;
-  float lo[3], step[3];
-  for (int k = 0; k < 3; ++k)
-    if (!r.Get(&lo[k]) || !r.Get(&step[k])) return false;
-  if (!r.CanHold(uint64_t(n) * 3, sizeof(uint16_t))) return false;
   std::vector<uint16_t> codes(size_t(n) * 3);
   if (!r.GetBytes(codes.data(), codes.size() * sizeof(uint16_t))) return false;
   for (uint32_t i = 0; i < n; ++i)
@@ -152,6 +159,11 @@ bool GetMesh(ByteReader& r, TriangleMesh* m) {
     for (int k = 0; k < 3; ++k) m->vertices(i, k) = v[i * 3 + k];
   m->faces.resize(nf, 3);
   if (!r.GetBytes(m->faces.data(), size_t(nf) * 3 * sizeof(int32_t))) return false;
+  // Readers index vertices with these unchecked (FCL, label checks).
+  for (int64_t i = 0; i < m->faces.size(); ++i)
+    if (m->faces.data()[i] < 0 || uint32_t(m->faces.data()[i]) >= nv)
+      return r.Invalid(absl::StrFormat("face %d names vertex %d of %d", i / 3,
+                                       m->faces.data()[i], nv));
   return true;
 }
 
@@ -357,8 +369,13 @@ absl::StatusOr<PairSample> ShardReader::Read(size_t i) const {
   if (start + 8 + len != offsets_[i + 1]) return absl::InvalidArgumentError(where + ": bad length");
   const char* src = data_.data() + start + 8;
   const unsigned long long raw_size = ZSTD_getFrameContentSize(src, len);
+  // The declared size is allocated before decompressing, so it is held to
+  // what `len` bytes can expand to: a zstd block of at most 128 KiB costs at
+  // least 4 bytes (an RLE block), so a corrupt 12-byte record cannot make the
+  // reader allocate and zero 4 GiB.
+  const unsigned long long max_raw = (len / 4 + 1) * (128ull << 10);
   if (raw_size == ZSTD_CONTENTSIZE_ERROR || raw_size == ZSTD_CONTENTSIZE_UNKNOWN ||
-      raw_size > (1ull << 32))
+      raw_size > (1ull << 32) || raw_size > max_raw)
     return absl::InvalidArgumentError(where + ": corrupt compressed record");
   std::string raw(raw_size, '\0');
   const size_t n = ZSTD_decompress(raw.data(), raw.size(), src, len);
