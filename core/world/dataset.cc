@@ -60,6 +60,7 @@ class ByteReader {
     return true;
   }
   bool GetBytes(void* p, size_t n) {
+    if (n == 0) return true;  // `p` may be null then (an empty vector's data())
     if (n > data_.size() - std::min(pos_, data_.size())) return Fail(n);
     std::memcpy(p, data_.data() + pos_, n);
     pos_ += n;

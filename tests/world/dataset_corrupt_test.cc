@@ -67,6 +67,19 @@ TEST(DatasetCorruptTest, FaceIndexOutsideTheMeshIsRefused) {
   EXPECT_FALSE(DecodePair(record, "rec").ok());
 }
 
+// Zero-length reads into empty buffers (null data()) passed null to memcpy,
+// which UBSan reports; this test catches it under scripts/sanitize.sh.
+TEST(DatasetCorruptTest, EmptyMeshesAndCloudsDecode) {
+  PairSample p;
+  p.scene_meshes_M.resize(2);
+  auto back = DecodePair(EncodePair(p), "empty");
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->scene_cloud_M.rows(), 0);
+  EXPECT_EQ(back->object_mesh_Q.num_vertices(), 0);
+  EXPECT_EQ(back->poses.rows(), 0);
+  EXPECT_EQ(back->scene_meshes_M.size(), 2u);
+}
+
 TEST(DatasetCorruptTest, FrameClaimingGigabytesIsRefused) {
   // A shard with one 12-byte zstd frame that declares 4 GiB - 1 of content
   // (single-segment header, 4-byte content size) and holds one empty raw
