@@ -284,7 +284,7 @@ absl::StatusOr<ModelFile> ParseModelFile(const std::string& bytes, const std::st
     }
     auto& data = file.tensors[i].data;
     data.resize(e.nbytes / sizeof(float));
-    std::memcpy(data.data(), p, e.nbytes);
+    if (e.nbytes > 0) std::memcpy(data.data(), p, e.nbytes);  // data() may be null when empty
   }
   return file;
 }

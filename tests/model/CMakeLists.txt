@@ -4,3 +4,4 @@ scn_add_test(scn_model_test
   SOURCES model_file_test.cc metrics_test.cc inputs_test.cc plot_test.cc net_test.cc
           trainer_test.cc test_util.cc
   LIBS scn_model torch ${TORCH_LIBRARIES})
+scn_add_test(scn_model_file_corrupt_test SOURCES model_file_corrupt_test.cc LIBS scn_model)
