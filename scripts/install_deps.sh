@@ -19,6 +19,8 @@ PACKAGES=(
   libpcl-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # fuzzing (scripts/fuzz.sh): clang with libFuzzer
+  clang libfuzzer-14-dev
   # python example client
   python3 python3-grpcio python3-grpc-tools python3-protobuf
   # scale-out: the nginx balancer (deploy/nginx, loopback test) and the

@@ -10,3 +10,4 @@ if(SCN_BUILD_TORCH)
     SOURCES net_test.cc trainer_test.cc test_util.cc
     LIBS scn_model torch ${TORCH_LIBRARIES})
 endif()
+scn_add_test(scn_model_file_corrupt_test SOURCES model_file_corrupt_test.cc LIBS scn_model_format)
