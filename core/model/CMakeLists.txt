@@ -6,13 +6,16 @@ add_library(scn_model
   metrics.cc
   inputs.cc
   evaluate.cc
+  calibrate.cc
   synthetic.cc
   openmp_env.cc
   cpu_allocator.cc
   net.cc
   trainer.cc
 )
+# zlib: the model file's CRC-32.
+find_package(ZLIB REQUIRED)
 target_link_libraries(scn_model
   PUBLIC scn_world scn_geometry scn_common
-  PRIVATE torch ${TORCH_LIBRARIES} scn_warnings nlohmann_json::nlohmann_json spdlog::spdlog
+  PRIVATE ZLIB::ZLIB torch ${TORCH_LIBRARIES} scn_warnings nlohmann_json::nlohmann_json spdlog::spdlog
           OpenMP::OpenMP_CXX)

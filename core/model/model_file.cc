@@ -12,6 +12,8 @@
 #include <set>
 #include <unordered_map>
 
+#include <zlib.h>
+
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/common/random.h"
@@ -28,27 +30,9 @@ constexpr size_t kHeaderBytes = 40;
 constexpr size_t kTrailerBytes = 8;
 constexpr size_t kDataAlignment = 64;
 constexpr uint32_t kDtypeFloat32 = 1;
+constexpr uint32_t kDtypeFloat16 = 2;
 constexpr size_t kMaxRank = 8;
 constexpr size_t kMaxNameBytes = 1024;
-
-struct CrcTable {
-  uint32_t t[8][256];
-  CrcTable() {
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[0][i] = c;
-    }
-    for (uint32_t i = 0; i < 256; ++i) {
-      for (int s = 1; s < 8; ++s) t[s][i] = (t[s - 1][i] >> 8) ^ t[0][t[s - 1][i] & 0xFF];
-    }
-  }
-};
-
-const CrcTable& Table() {
-  static const CrcTable table;
-  return table;
-}
 
 // Little-endian appends and reads.
 template <typename T>
@@ -111,21 +95,67 @@ const NamedTensor* ModelFile::Find(const std::string& name) const {
 }
 
 uint32_t Crc32(const void* data, size_t size, uint32_t crc) {
-  const auto& t = Table().t;
-  const auto* p = static_cast<const uint8_t*>(data);
-  crc = ~crc;
-  while (size >= 8) {
-    uint32_t lo, hi;
-    std::memcpy(&lo, p, 4);
-    std::memcpy(&hi, p + 4, 4);
-    lo ^= crc;
-    crc = t[7][lo & 0xFF] ^ t[6][(lo >> 8) & 0xFF] ^ t[5][(lo >> 16) & 0xFF] ^ t[4][lo >> 24] ^
-          t[3][hi & 0xFF] ^ t[2][(hi >> 8) & 0xFF] ^ t[1][(hi >> 16) & 0xFF] ^ t[0][hi >> 24];
-    p += 8;
-    size -= 8;
+  return static_cast<uint32_t>(
+      crc32_z(crc, static_cast<const Bytef*>(data), static_cast<z_size_t>(size)));
+}
+
+absl::StatusOr<TensorStorage> TensorStorageFromName(const std::string& name) {
+  if (name == "float32") return TensorStorage::kFloat32;
+  if (name == "float16") return TensorStorage::kFloat16;
+  return absl::InvalidArgumentError(
+      absl::StrCat("unknown tensor storage '", name, "' (expected float32 or float16)"));
+}
+
+uint16_t FloatToHalf(float value) {
+  uint32_t f;
+  std::memcpy(&f, &value, 4);
+  const uint32_t sign = (f >> 16) & 0x8000u;
+  const uint32_t abs = f & 0x7FFFFFFFu;
+  if (abs >= 0x7F800000u) {  // inf or NaN (NaN keeps a quiet payload bit)
+    return static_cast<uint16_t>(sign | 0x7C00u | (abs > 0x7F800000u ? 0x200u : 0u));
   }
-  while (size-- > 0) crc = t[0][(crc ^ *p++) & 0xFF] ^ (crc >> 8);
-  return ~crc;
+  if (abs >= 0x477FF000u) return static_cast<uint16_t>(sign | 0x7C00u);  // rounds past 65504
+  if (abs < 0x38800000u) {  // float16 subnormal or zero: scale by 2^24, round half even
+    if (abs < 0x33000000u) return static_cast<uint16_t>(sign);  // below half the least subnormal
+    const uint32_t mantissa = (abs & 0x7FFFFFu) | 0x800000u;
+    const int shift = 126 - static_cast<int>(abs >> 23);  // 14 + (113 - exponent) - 1
+    uint32_t h = mantissa >> shift;
+    const uint32_t rest = mantissa & ((1u << shift) - 1);
+    const uint32_t halfway = 1u << (shift - 1);
+    if (rest > halfway || (rest == halfway && (h & 1u))) ++h;
+    return static_cast<uint16_t>(sign | h);
+  }
+  // Normal: rebias the exponent (127 -> 15) and round the 13 dropped bits.
+  uint32_t h = ((abs >> 13) - (112u << 10));
+  const uint32_t rest = abs & 0x1FFFu;
+  if (rest > 0x1000u || (rest == 0x1000u && (h & 1u))) ++h;
+  return static_cast<uint16_t>(sign | h);
+}
+
+float HalfToFloat(uint16_t half) {
+  const uint32_t sign = static_cast<uint32_t>(half & 0x8000u) << 16;
+  const uint32_t exponent = (half >> 10) & 0x1Fu;
+  uint32_t mantissa = half & 0x3FFu;
+  uint32_t f;
+  if (exponent == 0) {
+    if (mantissa == 0) {
+      f = sign;
+    } else {  // subnormal: normalise
+      int e = -1;
+      do {
+        ++e;
+        mantissa <<= 1;
+      } while ((mantissa & 0x400u) == 0);
+      f = sign | ((112u - e) << 23) | ((mantissa & 0x3FFu) << 13);
+    }
+  } else if (exponent == 0x1F) {
+    f = sign | 0x7F800000u | (mantissa << 13);
+  } else {
+    f = sign | ((exponent + 112u) << 23) | (mantissa << 13);
+  }
+  float out;
+  std::memcpy(&out, &f, 4);
+  return out;
 }
 
 std::string SerializeModelFile(const ModelFile& file) {
@@ -135,21 +165,40 @@ std::string SerializeModelFile(const ModelFile& file) {
   for (const auto& t : file.tensors) {
     dir_bytes += 4 + t.name.size() + 4 + 4 + 8 * t.shape.size() + 8 + 8 + 4;
   }
+  const bool half = file.storage == TensorStorage::kFloat16;
+  const size_t value_bytes = half ? 2 : sizeof(float);
+  // Each tensor's bytes as stored (float16 converted once, reused for the CRC).
+  std::vector<std::string> halves(half ? file.tensors.size() : 0);
+  for (size_t i = 0; i < halves.size(); ++i) {
+    const auto& d = file.tensors[i].data;
+    halves[i].resize(d.size() * 2);
+    for (size_t k = 0; k < d.size(); ++k) {
+      const uint16_t h = FloatToHalf(d[k]);
+      std::memcpy(&halves[i][2 * k], &h, 2);
+    }
+  }
+  auto blob = [&](size_t i) -> std::pair<const char*, size_t> {
+    if (half) return {halves[i].data(), halves[i].size()};
+    const auto& d = file.tensors[i].data;
+    return {reinterpret_cast<const char*>(d.data()), d.size() * sizeof(float)};
+  };
   size_t offset = AlignUp(meta_end + dir_bytes + 4);
   std::string dir;
   dir.reserve(dir_bytes);
   std::vector<size_t> offsets;
-  for (const auto& t : file.tensors) {
+  for (size_t i = 0; i < file.tensors.size(); ++i) {
+    const NamedTensor& t = file.tensors[i];
     SCN_CHECK(static_cast<int64_t>(t.data.size()) == t.numel());
     Put<uint32_t>(&dir, static_cast<uint32_t>(t.name.size()));
     dir.append(t.name);
-    Put<uint32_t>(&dir, kDtypeFloat32);
+    Put<uint32_t>(&dir, half ? kDtypeFloat16 : kDtypeFloat32);
     Put<uint32_t>(&dir, static_cast<uint32_t>(t.shape.size()));
     for (int64_t d : t.shape) Put<uint64_t>(&dir, static_cast<uint64_t>(d));
-    const size_t nbytes = t.data.size() * sizeof(float);
+    const auto [bytes, nbytes] = blob(i);
+    SCN_CHECK(nbytes == t.data.size() * value_bytes);
     Put<uint64_t>(&dir, offset);
     Put<uint64_t>(&dir, nbytes);
-    Put<uint32_t>(&dir, Crc32(t.data.data(), nbytes));
+    Put<uint32_t>(&dir, Crc32(bytes, nbytes));
     offsets.push_back(offset);
     offset = AlignUp(offset + nbytes);
   }
@@ -171,8 +220,8 @@ std::string SerializeModelFile(const ModelFile& file) {
   Put<uint32_t>(&out, Crc32(dir.data(), dir.size()));
   for (size_t i = 0; i < file.tensors.size(); ++i) {
     out.resize(offsets[i], '\0');
-    const auto& d = file.tensors[i].data;
-    out.append(reinterpret_cast<const char*>(d.data()), d.size() * sizeof(float));
+    const auto [bytes, nbytes] = blob(i);
+    out.append(bytes, nbytes);
   }
   out.resize(total - kTrailerBytes, '\0');
   out.append(kModelFileEndMagic, 8);
@@ -224,7 +273,7 @@ absl::StatusOr<ModelFile> ParseModelFile(const std::string& bytes, const std::st
 
   struct Entry {
     uint64_t offset, nbytes;
-    uint32_t crc;
+    uint32_t crc, dtype;
   };
   std::vector<Entry> entries;
   std::set<std::string> names;
@@ -238,7 +287,7 @@ absl::StatusOr<ModelFile> ParseModelFile(const std::string& bytes, const std::st
     SCN_ASSIGN_OR_RETURN(t.name, r.GetBytes(&pos, name_len, "the tensor directory"));
     SCN_ASSIGN_OR_RETURN(const uint32_t dtype, r.Get<uint32_t>(&pos, "the tensor directory"));
     SCN_ASSIGN_OR_RETURN(const uint32_t rank, r.Get<uint32_t>(&pos, "the tensor directory"));
-    if (dtype != kDtypeFloat32) {
+    if (dtype != kDtypeFloat32 && dtype != kDtypeFloat16) {
       return r.Corrupt(absl::StrCat("tensor '", t.name, "' has unknown dtype ", dtype));
     }
     if (rank > kMaxRank) {
@@ -253,10 +302,11 @@ absl::StatusOr<ModelFile> ParseModelFile(const std::string& bytes, const std::st
       t.shape.push_back(static_cast<int64_t>(d));
     }
     Entry e;
+    e.dtype = dtype;
     SCN_ASSIGN_OR_RETURN(e.offset, r.Get<uint64_t>(&pos, "the tensor directory"));
     SCN_ASSIGN_OR_RETURN(e.nbytes, r.Get<uint64_t>(&pos, "the tensor directory"));
     SCN_ASSIGN_OR_RETURN(e.crc, r.Get<uint32_t>(&pos, "the tensor directory"));
-    if (e.nbytes != numel * sizeof(float)) {
+    if (e.nbytes != numel * (dtype == kDtypeFloat16 ? 2 : sizeof(float))) {
       return r.Corrupt(absl::StrCat("tensor '", t.name, "' byte count ", e.nbytes,
                                     " does not match its shape ", ShapeString(t.shape)));
     }
@@ -283,14 +333,33 @@ absl::StatusOr<ModelFile> ParseModelFile(const std::string& bytes, const std::st
       return r.Corrupt(absl::StrCat("CRC mismatch in tensor '", file.tensors[i].name, "'"));
     }
     auto& data = file.tensors[i].data;
-    data.resize(e.nbytes / sizeof(float));
-    std::memcpy(data.data(), p, e.nbytes);
+    if (e.dtype == kDtypeFloat16) {
+      file.storage = TensorStorage::kFloat16;
+      data.resize(e.nbytes / 2);
+      for (size_t k = 0; k < data.size(); ++k) {
+        uint16_t h;
+        std::memcpy(&h, p + 2 * k, 2);
+        data[k] = HalfToFloat(h);
+      }
+    } else {
+      data.resize(e.nbytes / sizeof(float));
+      std::memcpy(data.data(), p, e.nbytes);
+    }
   }
   return file;
 }
 
 absl::Status WriteModelFile(const std::string& path, const ModelFile& file) {
   namespace fs = std::filesystem;
+  if (file.storage == TensorStorage::kFloat16) {
+    for (const auto& t : file.tensors) {
+      for (float v : t.data) {
+        if (!(std::abs(v) <= 65504.0f))
+          return absl::InvalidArgumentError(absl::StrCat(
+              path, ": tensor '", t.name, "' holds ", v, ", outside the float16 range"));
+      }
+    }
+  }
   const std::string bytes = SerializeModelFile(file);
   const fs::path target(path);
   std::error_code ec;

@@ -20,6 +20,13 @@ constexpr char kModelFileMagic[9] = "SCNMODEL";
 constexpr char kModelFileEndMagic[9] = "SCNMEND1";
 constexpr uint32_t kModelFormatVersion = 1;
 
+// How tensors are stored on disk; in memory they are always float32.
+// kFloat16: IEEE binary16, rounded to nearest even (half the size; the
+// compute stays float32). Checkpoints keep kFloat32 for exact resume.
+enum class TensorStorage { kFloat32, kFloat16 };
+// "float32" / "float16"; InvalidArgument for anything else.
+absl::StatusOr<TensorStorage> TensorStorageFromName(const std::string& name);
+
 // A dense float32 tensor, row-major (C order) in `shape`.
 struct NamedTensor {
   std::string name;
@@ -32,11 +39,15 @@ struct NamedTensor {
 struct ModelFile {
   std::string metadata_json;  // a JSON object (see docs/model_format.md)
   std::vector<NamedTensor> tensors;
+  // On-disk storage: set by ParseModelFile from the file (float16 when any
+  // tensor is), used by SerializeModelFile.
+  TensorStorage storage = TensorStorage::kFloat32;
 
   const NamedTensor* Find(const std::string& name) const;  // nullptr if absent
 };
 
-// CRC-32 (IEEE 802.3, the zlib / PNG polynomial); `crc` chains calls.
+// CRC-32 (IEEE 802.3, the zlib / PNG polynomial; zlib's crc32()); `crc`
+// chains calls.
 uint32_t Crc32(const void* data, size_t size, uint32_t crc = 0);
 
 // Encodes / decodes the container. Decode errors are InvalidArgument and say
@@ -46,7 +57,14 @@ std::string SerializeModelFile(const ModelFile& file);
 absl::StatusOr<ModelFile> ParseModelFile(const std::string& bytes,
                                          const std::string& source = "model file");
 
+// IEEE binary16 conversions (round to nearest even; values beyond the
+// float16 range become infinity).
+uint16_t FloatToHalf(float value);
+float HalfToFloat(uint16_t half);
+
 // Writes atomically (temporary file in the same directory, fsync, rename).
+// With kFloat16 storage, InvalidArgument when a value is not finite in
+// float16 (|v| > 65504).
 absl::Status WriteModelFile(const std::string& path, const ModelFile& file);
 // NotFound if the file does not exist; InvalidArgument if it is not a valid
 // model file.

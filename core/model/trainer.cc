@@ -425,6 +425,7 @@ class Trainer {
  private:
   absl::Status SaveCheckpoint();
   absl::Status LoadCheckpoint();
+  absl::Status InitFrom(const std::string& model_path);
   absl::Status LoadValidation();
   absl::Status EndEpoch();
   std::string ProvenanceJson(const EpochRecord* last) const;
@@ -532,6 +533,19 @@ absl::Status Trainer::LoadCheckpoint() {
   return absl::OkStatus();
 }
 
+absl::Status Trainer::InitFrom(const std::string& model_path) {
+  SCN_ASSIGN_OR_RETURN(const LoadedModel init, LoadModel(model_path));
+  // The architecture must match; the threshold and name may differ.
+  absl::Status st = ValidateModelTensors(init.file, o_.config);
+  if (!st.ok()) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "--init-from ", model_path, " does not fit --config ", o_.config.name, ": ", st.message()));
+  }
+  SCN_RETURN_IF_ERROR(internal::ImportParameters(init.file, "", sgd_.params));
+  spdlog::info("initialised the weights from {}", model_path);
+  return absl::OkStatus();
+}
+
 absl::Status Trainer::LoadValidation() {
   if (val_source_ == nullptr) return absl::OkStatus();
   SCN_RETURN_IF_ERROR(val_source_->Rewind());
@@ -558,6 +572,7 @@ std::string Trainer::ProvenanceJson(const EpochRecord* last) const {
     j["data_info"] = o_.data_info_json;
   }
   j["first_pair_seed"] = state_.first_pair_seed;
+  if (!o_.init_from.empty()) j["init_from"] = o_.init_from;
   j["seed"] = o_.seed;
   j["pairs_seen"] = state_.global_step * o_.batch_pairs;
   j["queries_seen"] = state_.queries_seen;
@@ -655,7 +670,11 @@ absl::StatusOr<TrainResult> Trainer::Run(const TrainSourceFactory& factory) {
   sgd_.lr = o_.learning_rate;
   sgd_.beta = o_.momentum;
   sgd_.Init();
-  if (o_.resume) SCN_RETURN_IF_ERROR(LoadCheckpoint());
+  if (o_.resume) {
+    SCN_RETURN_IF_ERROR(LoadCheckpoint());
+  } else if (!o_.init_from.empty()) {
+    SCN_RETURN_IF_ERROR(InitFrom(o_.init_from));
+  }
   SCN_RETURN_IF_ERROR(LoadValidation());
   spdlog::info("training {} ({} parameters) on {} with {} threads: {} epochs x {} steps x {} pairs",
                o_.config.name, model_->num_parameters(), device_.str(), o_.threads, o_.epochs,

@@ -30,6 +30,10 @@ struct TrainOptions {
   int batch_pairs = 4;
   int threads = 2;             // at::set_num_threads
   bool resume = false;         // continue from out_dir/checkpoint.scnckpt
+  // Warm start: a model file whose weights (same config architecture)
+  // replace the fresh initialisation of a new run; momentum starts at zero.
+  // Ignored on --resume (the checkpoint holds the weights).
+  std::string init_from;
   std::string device = "cpu";  // "cpu", "cuda", "cuda:N"
   uint64_t seed = 0;           // init and hard-negative sampling
   double learning_rate = 1e-3;

@@ -4,6 +4,7 @@ add_library(scn_planning
   gripper.cc
   grasp_sampler.cc
   grasp_benchmark.cc
+  robot_query_objects.cc
 )
 target_link_libraries(scn_planning
   PUBLIC scn_world scn_robot scn_geometry scn_common scn_engine absl::status absl::statusor

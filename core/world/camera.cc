@@ -28,16 +28,49 @@ Camera SampleCamera(Rng& rng, const Vec3& target_W, const CameraPoseRange& range
   return MakeCamera(azimuth, elevation, distance, target_W);
 }
 
+namespace {
+
+// Edge pixels of the clean image: valid, with an empty 4-neighbour or one
+// whose depth differs by more than `jump` * z (the image border is no edge).
+std::vector<uint8_t> DepthEdges(const DepthImage& image, double jump) {
+  const int w = image.width, h = image.height;
+  std::vector<uint8_t> edge(image.depth.size(), 0);
+  if (w <= 0 || h <= 0 || image.depth.size() < size_t(w) * h) return edge;
+  auto valid = [&](float z) { return z > 0.0f && std::isfinite(z); };
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const size_t i = size_t(v) * w + u;
+      const float z = image.depth[i];
+      if (!valid(z)) continue;
+      const double limit = jump * z;
+      auto differs = [&](int uu, int vv) {
+        if (uu < 0 || vv < 0 || uu >= w || vv >= h) return false;
+        const float zn = image.depth[size_t(vv) * w + uu];
+        return !valid(zn) || std::abs(double(zn) - z) > limit;
+      };
+      edge[i] = differs(u - 1, v) || differs(u + 1, v) || differs(u, v - 1) || differs(u, v + 1);
+    }
+  }
+  return edge;
+}
+
+}  // namespace
+
 void AddDepthNoise(DepthImage* image, const DepthNoiseOptions& options, Rng& rng) {
   if (image == nullptr) return;
   const double dropout = std::clamp(options.dropout, 0.0, 1.0);
+  const double edge_dropout = std::clamp(options.edge_dropout, 0.0, 1.0);
   const bool has_segments = image->segment.size() == image->depth.size();
-  // Row-major over valid pixels: one uniform for dropout, then (if kept) one
-  // normal. Invalid pixels consume nothing, so the stream depends on the image.
+  std::vector<uint8_t> edge;
+  if (edge_dropout > 0.0) edge = DepthEdges(*image, options.edge_jump);
+  // Row-major over valid pixels: one uniform for dropout, one for an edge
+  // pixel's dropout, then (if kept) one normal. Invalid pixels consume
+  // nothing, so the stream depends on the image.
   for (size_t i = 0; i < image->depth.size(); ++i) {
     float& z = image->depth[i];
     if (!(z > 0.0f) || !std::isfinite(z)) continue;
     bool drop = rng.Uniform() < dropout;
+    if (!drop && !edge.empty() && edge[i]) drop = rng.Uniform() < edge_dropout;
     if (!drop) {
       const double zd = z;
       const double sigma = std::max(0.0, options.sigma_base + options.sigma_quadratic * zd * zd);

@@ -48,15 +48,22 @@ struct DepthImage {
   float at(int u, int v) const { return depth[size_t(v) * width + u]; }
 };
 
-// Optional sensor noise: per-pixel Gaussian noise growing with depth
-// squared (sigma = sigma_base + sigma_quadratic * z^2) and random dropout.
-// Valid pixels in row-major order each draw one uniform (dropped with
-// probability `dropout`) and, if kept, one normal; a dropped pixel (or one
-// pushed to depth <= 0) becomes depth 0, segment -1. Same rng state, same image.
+// Optional sensor noise, after structured-light / stereo depth cameras:
+// per-pixel Gaussian noise growing with depth squared (sigma = sigma_base +
+// sigma_quadratic * z^2), random dropout, and dropout at depth edges (a
+// pixel whose 4-neighbour is empty or differs by more than edge_jump * z in
+// the clean image (the image border is no edge) is dropped with probability edge_dropout; such sensors
+// lose most pixels along silhouettes). Valid pixels in row-major order each
+// draw one uniform (dropped with probability `dropout`), then, if an edge
+// pixel and edge_dropout > 0, one uniform for the edge dropout, then, if
+// kept, one normal; a dropped pixel (or one pushed to depth <= 0) becomes
+// depth 0, segment -1. Same rng state, same image.
 struct DepthNoiseOptions {
   double sigma_base = 0.001;
   double sigma_quadratic = 0.0015;
   double dropout = 0.01;
+  double edge_dropout = 0.5;
+  double edge_jump = 0.02;  // relative depth step that makes an edge
 };
 void AddDepthNoise(DepthImage* image, const DepthNoiseOptions& options, Rng& rng);
 

@@ -212,7 +212,7 @@ absl::StatusOr<PairSample> DecodePair(const std::string& record, const std::stri
   if (!r.Get(&p.pair_index) || !r.Get(&p.seed) || !r.Get(&cat) || !r.GetString(&p.object_name) ||
       !r.Get(&p.num_scene_objects))
     return fail();
-  if (cat > static_cast<uint8_t>(ShapeCategory::kUser))
+  if (cat > static_cast<uint8_t>(ShapeCategory::kRobot))
     return absl::InvalidArgumentError(absl::StrCat(where, ": bad category ", int(cat)));
   p.object_category = static_cast<ShapeCategory>(cat);
   Eigen::Matrix4d M = Eigen::Matrix4d::Identity();

@@ -2,6 +2,8 @@
 
 #include <chrono>
 
+#include "absl/strings/str_cat.h"
+#include "core/geometry/mesh_properties.h"
 #include "core/geometry/pose.h"
 #include "core/world/renderer.h"
 
@@ -20,6 +22,30 @@ PointCloud CropToVolume(const PointCloud& cloud, const SceneVolume& volume) {
 }
 
 constexpr int kMaxObjectRetries = 8;
+// Stream tags of the mix draws and of sampled query objects.
+constexpr uint64_t kMixStream = 0x6d69782d76320001ull;
+constexpr uint64_t kQueryObjectStream = 0x6d69782d76320002ull;
+
+// One pair's kinds, drawn from its own stream.
+struct PairKind {
+  bool robot = false, full_cloud = false, noise = false, robot_camera = false;
+};
+
+PairKind DrawPairKind(const PairOptions& options, uint64_t pair_seed, Rng* mix_rng) {
+  PairKind kind;
+  if (!options.mix.any()) {
+    kind.noise = options.depth_noise;
+    return kind;
+  }
+  *mix_rng = Rng(Rng::Mix(pair_seed, kMixStream));
+  const double u_robot = mix_rng->Uniform(), u_full = mix_rng->Uniform();
+  const double u_noise = mix_rng->Uniform(), u_camera = mix_rng->Uniform();
+  kind.robot = u_robot < options.mix.robot_share;
+  kind.full_cloud = !kind.robot && u_full < options.mix.full_cloud_share;
+  kind.noise = options.depth_noise || u_noise < options.mix.noise_share;
+  kind.robot_camera = u_camera < options.mix.robot_camera_share;
+  return kind;
+}
 
 double Since(std::chrono::steady_clock::time_point& t) {
   const auto now = std::chrono::steady_clock::now();
@@ -56,6 +82,17 @@ PairGenerator::PairGenerator(std::shared_ptr<const ObjectSource> source, PairOpt
                              uint64_t seed)
     : source_(std::move(source)), options_(std::move(options)), seed_(seed) {}
 
+absl::Status PairGenerator::ValidateOptions(const PairOptions& options) {
+  const PairMix& m = options.mix;
+  for (double share : {m.robot_share, m.full_cloud_share, m.noise_share, m.robot_camera_share}) {
+    if (!(share >= 0.0 && share <= 1.0))
+      return absl::InvalidArgumentError(absl::StrCat("pair mix: share ", share, " outside [0, 1]"));
+  }
+  if (m.robot_share > 0 && !m.robot_queries)
+    return absl::InvalidArgumentError("pair mix: robot_share > 0 needs a robot query sampler");
+  return absl::OkStatus();
+}
+
 uint64_t PairGenerator::PairSeed(uint64_t index) const { return Rng::Mix(seed_, index); }
 
 absl::StatusOr<GeneratedPair> PairGenerator::Generate(uint64_t index) const {
@@ -72,39 +109,76 @@ absl::StatusOr<GeneratedPair> PairGenerator::Generate(uint64_t index) const {
   s.num_scene_objects = static_cast<int>(scene.objects.size());
   out.seconds_scene = Since(clock);
 
-  out.camera = SampleCamera(rng, Vec3::Zero(), options_.camera);
+  Rng mix_rng;
+  const PairKind kind = DrawPairKind(options_, s.seed, &mix_rng);
+  if (kind.robot_camera) {
+    const RobotCameraRange& range = options_.mix.robot_camera;
+    const Vec3 target_W(mix_rng.Uniform(-range.target_jitter_x, range.target_jitter_x),
+                        mix_rng.Uniform(-range.target_jitter_y, range.target_jitter_y), 0.0);
+    out.camera = SampleCamera(mix_rng, target_W, range.pose);
+  } else {
+    out.camera = SampleCamera(rng, Vec3::Zero(), options_.camera);
+  }
   s.X_MC = out.camera.X_WC;
 
-  auto cloud_or = RenderSceneCloud(scene, out.camera, options_, rng, &out.scene_depth,
+  PairOptions render_options = options_;
+  render_options.depth_noise = kind.noise;
+  auto cloud_or = RenderSceneCloud(scene, out.camera, render_options, rng, &out.scene_depth,
                                    options_.keep_scene_meshes ? &s.scene_meshes_M : nullptr);
   if (!cloud_or.ok()) return cloud_or.status();
   s.scene_cloud_M = *std::move(cloud_or);
   out.seconds_render = Since(clock);
 
-  // The query object, rendered alone at the table centre from the same camera.
-  PointCloud object_W;
-  TriangleMesh object_mesh_W;
-  for (int attempt = 0; attempt < kMaxObjectRetries && object_W.rows() < 16; ++attempt) {
+  if (kind.robot) {
+    // A robot link or the gripper, its cloud sampled over the whole mesh.
+    auto q = options_.mix.robot_queries->Sample(Rng::Mix(s.seed, kQueryObjectStream),
+                                                options_.object_points);
+    if (!q.ok()) return q.status();
+    s.object_cloud_Q = std::move(q->cloud_Q);
+    s.object_mesh_Q = std::move(q->mesh_Q);
+    s.object_category = q->category;
+    s.object_name = std::move(q->name);
+  } else if (kind.full_cloud) {
+    // An object the robot knows whole (e.g. from its grasp): surface samples.
     auto model_or = source_->Sample(rng);
     if (!model_or.ok()) return model_or.status();
     const ObjectModel& model = **model_or;
     const Pose X_WO = SampleRestingPose(model, 0.0, 0.0, rng);
-    object_mesh_W = TransformMesh(X_WO, model.mesh_O);
-    DepthRenderer renderer;
-    renderer.AddMesh(object_mesh_W);
-    out.object_depth = renderer.Render(out.camera, 1);
-    if (options_.depth_noise) AddDepthNoise(&out.object_depth, options_.noise, rng);
-    object_W = Deproject(out.object_depth, out.camera, 0);
-    s.object_category = model.category;
-    s.object_name = model.name;
+    const TriangleMesh mesh_W = TransformMesh(X_WO, model.mesh_O);
+    const PointCloud cloud_W = SampleSurfacePoints(
+        mesh_W, options_.object_points, Rng::Mix(s.seed, kQueryObjectStream));
+    if (cloud_W.rows() == 0) return absl::InternalError("pair generation: empty query mesh");
+    QueryObject q = CentreOnCloud(cloud_W, mesh_W, model.category, model.name);
+    s.object_cloud_Q = std::move(q.cloud_Q);
+    s.object_mesh_Q = std::move(q.mesh_Q);
+    s.object_category = q.category;
+    s.object_name = std::move(q.name);
+  } else {
+    // The query object, rendered alone at the table centre from the same camera.
+    PointCloud object_W;
+    TriangleMesh object_mesh_W;
+    for (int attempt = 0; attempt < kMaxObjectRetries && object_W.rows() < 16; ++attempt) {
+      auto model_or = source_->Sample(rng);
+      if (!model_or.ok()) return model_or.status();
+      const ObjectModel& model = **model_or;
+      const Pose X_WO = SampleRestingPose(model, 0.0, 0.0, rng);
+      object_mesh_W = TransformMesh(X_WO, model.mesh_O);
+      DepthRenderer renderer;
+      renderer.AddMesh(object_mesh_W);
+      out.object_depth = renderer.Render(out.camera, 1);
+      if (kind.noise) AddDepthNoise(&out.object_depth, options_.noise, rng);
+      object_W = Deproject(out.object_depth, out.camera, 0);
+      s.object_category = model.category;
+      s.object_name = model.name;
+    }
+    if (object_W.rows() < 16) return absl::InternalError("pair generation: query object unseen");
+    const Eigen::RowVector3f c = object_W.colwise().mean();
+    PointCloud object_Q = object_W.rowwise() - c;
+    s.object_cloud_Q = SamplePoints(object_Q, options_.object_points, rng);
+    Pose X_QW = Pose::Identity();
+    X_QW.translation() = -c.transpose().cast<double>();
+    s.object_mesh_Q = TransformMesh(X_QW, object_mesh_W);
   }
-  if (object_W.rows() < 16) return absl::InternalError("pair generation: query object unseen");
-  const Eigen::RowVector3f c = object_W.colwise().mean();
-  PointCloud object_Q = object_W.rowwise() - c;
-  s.object_cloud_Q = SamplePoints(object_Q, options_.object_points, rng);
-  Pose X_QW = Pose::Identity();
-  X_QW.translation() = -c.transpose().cast<double>();
-  s.object_mesh_Q = TransformMesh(X_QW, object_mesh_W);
   out.seconds_object = Since(clock);
 
   // Queries and their ground-truth labels.

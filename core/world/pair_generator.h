@@ -14,9 +14,43 @@
 #include "core/world/camera.h"
 #include "core/world/pair.h"
 #include "core/world/queries.h"
+#include "core/world/query_object.h"
 #include "core/world/scene.h"
 
 namespace scn {
+
+// The camera range of a robot's own sensors: a head camera (far, wide
+// azimuth) down to a wrist camera close above the table, looking at a point
+// jittered over the table instead of its centre.
+struct RobotCameraRange {
+  CameraPoseRange pose{-0.8, 0.8, 0.5, 1.4, 0.8, 2.2};
+  double target_jitter_x = 0.2;  // m, target uniform in +-jitter about the table centre
+  double target_jitter_y = 0.3;
+};
+
+// Kinds of pair beyond the method's protocol (all shares 0: exactly the
+// method's pairs, byte for byte). Each pair draws its kinds from a stream of
+// its own seed (Rng::Mix(pair seed, kMixStream)), four uniforms, so the
+// shares are independent and deterministic.
+struct PairMix {
+  // Query objects from `robot_queries` (robot links, the gripper), with
+  // clouds sampled over the whole mesh. Needs robot_queries.
+  double robot_share = 0;
+  // Of the other queries: a cloud sampled over the object's whole surface
+  // (SampleSurfacePoints) instead of one rendered view.
+  double full_cloud_share = 0;
+  // Scenes (and rendered query objects) with depth noise; PairOptions::
+  // depth_noise forces it for every pair.
+  double noise_share = 0;
+  // Camera drawn from `robot_camera` instead of PairOptions::camera.
+  double robot_camera_share = 0;
+  RobotCameraRange robot_camera;
+  std::shared_ptr<const QueryObjectSampler> robot_queries;
+
+  bool any() const {
+    return robot_share > 0 || full_cloud_share > 0 || noise_share > 0 || robot_camera_share > 0;
+  }
+};
 
 struct PairOptions {
   SceneOptions scene;
@@ -27,6 +61,7 @@ struct PairOptions {
   bool depth_noise = false;
   DepthNoiseOptions noise;
   bool keep_scene_meshes = false;  // fill PairSample::scene_meshes_M
+  PairMix mix;
 };
 
 // Everything produced for one pair, including the intermediate images
@@ -57,6 +92,9 @@ class PairGenerator {
  public:
   PairGenerator(std::shared_ptr<const ObjectSource> source, PairOptions options, uint64_t seed);
 
+  // InvalidArgument for shares outside [0, 1] or robot_share > 0 without a
+  // sampler; call before generating.
+  static absl::Status ValidateOptions(const PairOptions& options);
   // Pair number `index` of this generator's seed; thread-safe.
   absl::StatusOr<GeneratedPair> Generate(uint64_t index) const;
   uint64_t PairSeed(uint64_t index) const;

@@ -553,7 +553,8 @@ TriangleMesh GenerateShapeMesh(ShapeCategory category, Rng& rng) {
       mesh = GenerateConvexHull(rng);
       break;
     case ShapeCategory::kUser:
-      SCN_CHECK(false && "GenerateShapeMesh: kUser is not procedural");
+    case ShapeCategory::kRobot:
+      SCN_CHECK(false && "GenerateShapeMesh: user and robot shapes are not procedural");
   }
   FitToTable(&mesh);
   return mesh;
@@ -579,6 +580,8 @@ const char* CategoryName(ShapeCategory category) {
       return "convex_hull";
     case ShapeCategory::kUser:
       return "user";
+    case ShapeCategory::kRobot:
+      return "robot";
   }
   return "unknown";
 }

@@ -25,7 +25,8 @@ enum class ShapeCategory : uint8_t {
   kSuperquadric = 5,
   kUnion = 6,
   kConvexHull = 7,
-  kUser = 8,  // loaded from a user mesh file
+  kUser = 8,   // loaded from a user mesh file
+  kRobot = 9,  // a robot link or the gripper (query objects only)
 };
 constexpr int kNumProceduralCategories = 8;
 
@@ -47,7 +48,7 @@ struct ObjectModel {
 
 // Generates the raw mesh of one category (frame: base centre at origin,
 // z up). Sizes are drawn for tabletop objects; the longest side lies in
-// [0.02, 0.30] m. Deterministic in the state of `rng`. Aborts for kUser.
+// [0.02, 0.30] m. Deterministic in the state of `rng`. Aborts for kUser and kRobot.
 TriangleMesh GenerateShapeMesh(ShapeCategory category, Rng& rng);
 
 // Building blocks of the library; each returns one closed, outward-facing

@@ -93,6 +93,72 @@ TEST(ModelFileTest, RoundTripIsExact) {
   EXPECT_EQ(bytes.substr(bytes.size() - 8), "SCNMEND1");
 }
 
+TEST(Float16Test, ConversionRoundsToNearestEven) {
+  EXPECT_EQ(FloatToHalf(1.0f), 0x3C00);
+  EXPECT_EQ(FloatToHalf(-2.0f), 0xC000);
+  EXPECT_EQ(FloatToHalf(0.0f), 0x0000);
+  EXPECT_EQ(FloatToHalf(-0.0f), 0x8000);
+  EXPECT_EQ(FloatToHalf(0.1f), 0x2E66);
+  EXPECT_EQ(FloatToHalf(65504.0f), 0x7BFF);
+  EXPECT_EQ(FloatToHalf(65519.0f), 0x7BFF);
+  EXPECT_EQ(FloatToHalf(65520.0f), 0x7C00);  // halfway to 65536: rounds to infinity
+  EXPECT_EQ(FloatToHalf(std::ldexp(1.0f, -24)), 0x0001);  // least subnormal
+  EXPECT_EQ(FloatToHalf(std::ldexp(1.0f, -25)), 0x0000);  // halfway to 0: even
+  EXPECT_EQ(FloatToHalf(std::ldexp(3.0f, -25)), 0x0002);  // 1.5 ulp: even (2)
+  EXPECT_EQ(FloatToHalf(1.0f + std::ldexp(1.0f, -11)), 0x3C00);      // tie: even
+  EXPECT_EQ(FloatToHalf(1.0f + std::ldexp(3.0f, -11)), 0x3C02);      // tie: even
+  EXPECT_EQ(FloatToHalf(std::ldexp(1023.0f, -24) + std::ldexp(1.0f, -25)), 0x0400);  // to normal
+  // Every finite half survives float and back.
+  for (uint32_t h = 0; h < 0x10000; ++h) {
+    if ((h & 0x7C00u) == 0x7C00u) continue;
+    ASSERT_EQ(FloatToHalf(HalfToFloat(static_cast<uint16_t>(h))), h) << h;
+  }
+  EXPECT_TRUE(std::isinf(HalfToFloat(0x7C00)));
+  EXPECT_TRUE(std::isnan(HalfToFloat(FloatToHalf(std::nanf("")))));
+}
+
+TEST(ModelFileTest, Float16StorageHalvesTheWeightsAndReadsBackRounded) {
+  const ModelConfig config = testing::TinyConfig();
+  ModelFile file = RandomModelFile(config, 8);
+  const std::string f32 = TempPath("f32.scnmodel"), f16 = TempPath("f16.scnmodel");
+  ASSERT_TRUE(WriteModelFile(f32, file).ok());
+  file.storage = TensorStorage::kFloat16;
+  ASSERT_TRUE(WriteModelFile(f16, file).ok());
+  auto a = ReadModelFile(f32);
+  auto b = ReadModelFile(f16);
+  ASSERT_TRUE(a.ok() && b.ok()) << b.status();
+  EXPECT_EQ(a->storage, TensorStorage::kFloat32);
+  EXPECT_EQ(b->storage, TensorStorage::kFloat16);
+  size_t values = 0;
+  for (size_t i = 0; i < file.tensors.size(); ++i) {
+    const auto& src = file.tensors[i].data;
+    values += src.size();
+    ASSERT_EQ(b->tensors[i].data.size(), src.size());
+    for (size_t k = 0; k < src.size(); ++k) {
+      EXPECT_EQ(b->tensors[i].data[k], HalfToFloat(FloatToHalf(src[k])));
+      EXPECT_NEAR(b->tensors[i].data[k], src[k], std::abs(src[k]) * 0x1p-11 + 0x1p-25);
+    }
+  }
+  // Weights take two bytes each instead of four (directory and padding aside).
+  const double saved = double(fs::file_size(f32)) - double(fs::file_size(f16));
+  EXPECT_GT(saved, 1.9 * values);
+  EXPECT_TRUE(LoadModel(f16).ok());
+  // A rewrite of a float16 file stays float16 and is byte-identical.
+  EXPECT_EQ(SerializeModelFile(*b), SerializeModelFile(file));
+  // Values beyond the float16 range are refused, not turned into infinity.
+  file.tensors[0].data[0] = 1e5f;
+  EXPECT_TRUE(absl::IsInvalidArgument(WriteModelFile(TempPath("big.scnmodel"), file)));
+  EXPECT_TRUE(absl::IsInvalidArgument(TensorStorageFromName("bf16").status()));
+}
+
+TEST(ModelFileTest, ShippedFloat32ModelStillReads) {
+  // compact-v1 was written with float32 storage and the table CRC-32 this
+  // reader replaced with zlib's: same polynomial, so it must read unchanged.
+  auto m = LoadModel(SCN_SOURCE_DIR "/models/compact-v1/model.scnmodel");
+  ASSERT_TRUE(m.ok()) << m.status();
+  EXPECT_GT(m->file.tensors.size(), 10u);
+}
+
 TEST(ModelFileTest, MissingFileIsNotFound) {
   auto r = ReadModelFile(TempPath("does_not_exist.scnmodel"));
   EXPECT_TRUE(absl::IsNotFound(r.status())) << r.status();

@@ -132,6 +132,41 @@ TEST(CameraTest, AddDepthNoiseIsDeterministicWithRightDropout) {
   for (float z : empty.depth) EXPECT_EQ(z, 0.0f);
 }
 
+TEST(CameraTest, EdgeDropoutTakesDepthStepsAndHoleRims) {
+  // Left half 1 m, right half 2 m, a hole of no-hit pixels in the left half.
+  DepthImage clean = ConstantImage(40, 30, 1.0f);
+  for (int v = 0; v < 30; ++v)
+    for (int u = 20; u < 40; ++u) clean.depth[size_t(v) * 40 + u] = 2.0f;
+  for (int v = 10; v < 15; ++v)
+    for (int u = 5; u < 10; ++u) clean.depth[size_t(v) * 40 + u] = 0.0f;
+  DepthNoiseOptions options;
+  options.sigma_base = options.sigma_quadratic = 0.0;
+  options.dropout = 0.0;
+  options.edge_dropout = 1.0;
+  DepthImage noisy = clean;
+  Rng rng(3);
+  AddDepthNoise(&noisy, options, rng);
+  for (int v = 0; v < 30; ++v) {
+    for (int u = 0; u < 40; ++u) {
+      const size_t i = size_t(v) * 40 + u;
+      const bool hole = v >= 10 && v < 15 && u >= 5 && u < 10;
+      const bool step = u == 19 || u == 20;
+      const bool rim = !hole && ((v >= 9 && v <= 15 && u >= 5 && u < 10 && (v == 9 || v == 15)) ||
+                                 (v >= 10 && v < 15 && (u == 4 || u == 10)));
+      if (hole || step || rim) {
+        EXPECT_EQ(noisy.depth[i], 0.0f) << u << "," << v;
+      } else {
+        EXPECT_EQ(noisy.depth[i], clean.depth[i]) << u << "," << v;
+      }
+    }
+  }
+  // Off, nothing is dropped.
+  options.edge_dropout = 0.0;
+  DepthImage kept = clean;
+  AddDepthNoise(&kept, options, rng);
+  EXPECT_EQ(kept.depth, clean.depth);
+}
+
 TEST(CameraTest, DeprojectProjectRoundTrip) {
   const Camera camera = MakeCamera(0.1, 0.7, 1.8);
   DepthImage image = ConstantImage(640, 480, 0.0f);

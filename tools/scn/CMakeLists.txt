@@ -1,7 +1,8 @@
 add_executable(scn main.cc world_flags.cc cmd_data.cc cmd_robot.cc cmd_model.cc cmd_engine.cc
   cmd_bench_trajectory.cc)
 target_include_directories(scn PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(scn PRIVATE scn_world CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json scn_warnings)
+# world_flags.cc builds robot query objects (scn_planning) for the v2 pair mix.
+target_link_libraries(scn PRIVATE scn_world scn_planning scn_robot CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json scn_warnings)
 # Module targets that exist are linked in below by their CMakeLists.
 if(TARGET scn_robot)
   target_link_libraries(scn PRIVATE scn_robot)

@@ -138,9 +138,12 @@ absl::Status WritePictures(const GeneratedPair* g, const PairSample& pair, const
     auto st = WritePng(out + "_depth.png", DepthToImage(g->scene_depth));
     if (!st.ok()) return st;
     written->push_back(out + "_depth.png");
-    st = WritePng(out + "_object_depth.png", DepthToImage(g->object_depth));
-    if (!st.ok()) return st;
-    written->push_back(out + "_object_depth.png");
+    // Sampled query objects (robot links, full clouds) have no render.
+    if (g->object_depth.width > 0) {
+      st = WritePng(out + "_object_depth.png", DepthToImage(g->object_depth));
+      if (!st.ok()) return st;
+      written->push_back(out + "_object_depth.png");
+    }
   }
   auto st = WritePng(out + "_queries.png", DrawPairPicture(pair, camera));
   if (!st.ok()) return st;

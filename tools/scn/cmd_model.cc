@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "core/model/calibrate.h"
 #include "core/model/collision_net.h"
 #include "core/model/evaluate.h"
 #include "core/model/model_config.h"
@@ -142,6 +143,37 @@ int RunTrain(TrainArgs& a) {
 }
 
 // ---- eval -------------------------------------------------------------------
+// How a model is run over a dataset (eval and calibrate).
+struct EvalRun {
+  int64_t max_pairs = -1;
+  std::string device = "cpu";
+  int threads = 2;
+  bool quiet = false;
+};
+
+void AddEvalRunFlags(CLI::App* cmd, EvalRun* r) {
+  cmd->add_option("--max-pairs", r->max_pairs, "use at most this many pairs");
+  cmd->add_option("--device", r->device, "cpu, cuda or cuda:N")->capture_default_str();
+  cmd->add_option("--threads", r->threads, "intra-op threads")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->add_flag("--quiet", r->quiet, "no progress bar");
+}
+
+absl::StatusOr<EvalReport> RunModelOnData(const LoadedModel& loaded, const std::string& data,
+                                          const EvalRun& r, double threshold) {
+  auto model = CollisionNet::FromLoaded(loaded, r.device);
+  if (!model.ok()) return model.status();
+  auto source = OpenPairs(data, r.max_pairs);
+  if (!source.ok()) return source.status();
+  SetModelThreads(r.threads);
+  EvalOptions eo;
+  eo.threshold = threshold;
+  eo.max_pairs = r.max_pairs;
+  eo.progress = !r.quiet;
+  return EvaluateModel(**model, **source, eo);
+}
+
 struct EvalArgs {
   std::string model;
   std::string data;
@@ -149,23 +181,13 @@ struct EvalArgs {
   std::string json;
   std::string pr_png;
   double threshold = -1;
-  int64_t max_pairs = -1;
-  std::string device = "cpu";
-  int threads = 2;
-  bool quiet = false;
+  EvalRun run;
 };
 
 int RunEval(const EvalArgs& a) {
-  auto model = CollisionNet::Load(a.model, a.device);
-  if (!model.ok()) return Fail(model.status());
-  auto source = OpenPairs(a.data, a.max_pairs);
-  if (!source.ok()) return Fail(source.status());
-  SetModelThreads(a.threads);
-  EvalOptions eo;
-  eo.threshold = a.threshold;
-  eo.max_pairs = a.max_pairs;
-  eo.progress = !a.quiet;
-  auto report = EvaluateModel(**model, **source, eo);
+  auto loaded = LoadModel(a.model);
+  if (!loaded.ok()) return Fail(loaded.status());
+  auto report = RunModelOnData(*loaded, a.data, a.run, a.threshold);
   if (!report.ok()) return Fail(report.status());
   report->model = a.model;
   const std::string json = EvalReportJson(*report);
@@ -192,12 +214,86 @@ int RunEval(const EvalArgs& a) {
   return kExitOk;
 }
 
+// ---- calibrate --------------------------------------------------------------
+struct CalibrateArgs {
+  std::string model;
+  std::string data;
+  std::string out;
+  std::string png;
+  std::string json;
+  std::string storage;  // empty: as the input
+  EvalRun run;
+};
+
+int RunCalibrate(const CalibrateArgs& a) {
+  auto loaded = LoadModel(a.model);
+  if (!loaded.ok()) return Fail(loaded.status());
+  auto report = RunModelOnData(*loaded, a.data, a.run, -1);
+  if (!report.ok()) return Fail(report.status());
+  auto c = CalibrateThreshold(*report);
+  if (!c.ok()) return Fail(c.status());
+  nlohmann::json j{{"data", a.data},
+                   {"pairs", report->pairs},
+                   {"queries_in_volume", c->at_threshold.count},
+                   {"threshold", c->threshold},
+                   {"accuracy", c->at_threshold.accuracy},
+                   {"precision", c->at_threshold.precision},
+                   {"recall", c->at_threshold.recall},
+                   {"average_precision", c->at_threshold.average_precision},
+                   {"previous_threshold", report->threshold},
+                   {"previous_accuracy", c->at_previous.accuracy},
+                   {"grid", "0.01 .. 0.99 step 0.01; best accuracy, middle of ties"}};
+  nlohmann::json curve = nlohmann::json::array();
+  for (const auto& m : c->curve) curve.push_back({m.threshold, m.accuracy});
+  ModelFile file = loaded->file;
+  if (!a.storage.empty()) {
+    auto storage = TensorStorageFromName(a.storage);
+    if (!storage.ok()) return Fail(storage.status());
+    file.storage = *storage;
+  }
+  if (auto st = SetModelThreshold(&file, c->threshold, j.dump()); !st.ok()) return Fail(st);
+  if (auto st = WriteModelFile(a.out, file); !st.ok()) return Fail(st);
+  if (!a.png.empty()) {
+    auto st = WriteThresholdCurvePng(a.png, *c, "Accuracy against threshold (validation)");
+    if (!st.ok()) return Fail(st);
+  }
+  j["out"] = a.out;
+  j["accuracy_by_threshold"] = curve;
+  if (!a.json.empty()) {
+    std::ofstream out(a.json);
+    out << j.dump(2) << "\n";
+    if (!out) return Fail(absl::PermissionDeniedError(absl::StrCat("cannot write ", a.json)));
+  }
+  std::printf(
+      "%lld pairs, %lld in-volume queries: threshold %.2f gives accuracy %.4f (was %.4f at "
+      "%.2f); wrote %s\n",
+      static_cast<long long>(report->pairs), static_cast<long long>(c->at_threshold.count),
+      c->threshold, c->at_threshold.accuracy, c->at_previous.accuracy, report->threshold,
+      a.out.c_str());
+  return kExitOk;
+}
+
+// ---- store-model ------------------------------------------------------------
+int RunStoreModel(const std::string& in, const std::string& out, const std::string& storage_name) {
+  auto model = LoadModel(in);
+  if (!model.ok()) return Fail(model.status());
+  auto storage = TensorStorageFromName(storage_name);
+  if (!storage.ok()) return Fail(storage.status());
+  model->file.storage = *storage;
+  if (auto st = WriteModelFile(out, model->file); !st.ok()) return Fail(st);
+  std::error_code ec;
+  std::printf("wrote %s (%s, %lld bytes)\n", out.c_str(), storage_name.c_str(),
+              static_cast<long long>(std::filesystem::file_size(out, ec)));
+  return kExitOk;
+}
+
 // ---- model-info -------------------------------------------------------------
 int RunModelInfo(const std::string& path, bool tensors) {
   auto model = LoadModel(path);
   if (!model.ok()) return Fail(model.status());
   auto meta = nlohmann::json::parse(model->file.metadata_json);
   meta["parameters"] = NumParameters(model->config);
+  meta["storage"] = model->file.storage == TensorStorage::kFloat16 ? "float16" : "float32";
   if (tensors) {
     nlohmann::json t = nlohmann::json::array();
     for (const auto& x : model->file.tensors) t.push_back({{"name", x.name}, {"shape", x.shape}});
@@ -239,6 +335,9 @@ void RegisterModelCommands(CLI::App& app) {
         ->check(CLI::Range(1, 256))
         ->capture_default_str();
     cmd->add_flag("--resume", o.resume, "continue from the run directory's checkpoint");
+    cmd->add_option("--init-from", o.init_from,
+                    "warm start: initial weights from this model file (same architecture); "
+                    "ignored with --resume");
     cmd->add_option("--device", o.device, "cpu, cuda or cuda:N")->capture_default_str();
     cmd->add_option("--seed", o.seed, "initialisation and sampling seed")->capture_default_str();
     cmd->add_option("--lr", o.learning_rate, "SGD learning rate")->capture_default_str();
@@ -278,16 +377,42 @@ void RegisterModelCommands(CLI::App& app) {
     cmd->add_option("--json", a->json, "write the metrics JSON");
     cmd->add_option("--pr-png", a->pr_png, "write the precision-recall curve PNG");
     cmd->add_option("--threshold", a->threshold, "decision threshold (default: model's)");
-    cmd->add_option("--max-pairs", a->max_pairs, "evaluate at most this many pairs");
-    cmd->add_option("--device", a->device, "cpu, cuda or cuda:N")->capture_default_str();
-    cmd->add_option("--threads", a->threads, "intra-op threads")
-        ->check(CLI::Range(1, 256))
-        ->capture_default_str();
-    cmd->add_flag("--quiet", a->quiet, "no progress bar");
+    AddEvalRunFlags(cmd, &a->run);
     cmd->callback([a]() {
       EnsurePassiveOpenMpWait();
       std::exit(RunEval(*a));
     });
+  }
+  {
+    auto a = std::make_shared<CalibrateArgs>();
+    CLI::App* cmd = app.add_subcommand(
+        "calibrate",
+        "pick the accuracy-maximising threshold on a validation set and store it in a model file");
+    cmd->add_option("--model", a->model, "model file (.scnmodel)")->required();
+    cmd->add_option("--data", a->data, "validation dataset (never the test set)")->required();
+    cmd->add_option("--out", a->out, "calibrated model file to write")->required();
+    cmd->add_option("--png", a->png, "write accuracy against threshold as PNG");
+    cmd->add_option("--json", a->json, "write the calibration JSON");
+    cmd->add_option("--storage", a->storage, "float32 or float16 (default: as the input)")
+        ->check(CLI::IsMember({"float32", "float16"}));
+    AddEvalRunFlags(cmd, &a->run);
+    cmd->callback([a]() {
+      EnsurePassiveOpenMpWait();
+      std::exit(RunCalibrate(*a));
+    });
+  }
+  {
+    auto in = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    auto storage = std::make_shared<std::string>("float16");
+    CLI::App* cmd = app.add_subcommand(
+        "store-model", "rewrite a model file with float16 (or float32) weight storage");
+    cmd->add_option("--model", *in, "model file to read")->required();
+    cmd->add_option("--out", *out, "model file to write")->required();
+    cmd->add_option("--storage", *storage, "float16 or float32")
+        ->check(CLI::IsMember({"float32", "float16"}))
+        ->capture_default_str();
+    cmd->callback([in, out, storage]() { std::exit(RunStoreModel(*in, *out, *storage)); });
   }
   {
     auto path = std::make_shared<std::string>();

@@ -3,6 +3,8 @@
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_split.h"
+#include "core/planning/robot_query_objects.h"
+#include "core/robot/link_geometry.h"
 
 namespace scn::tools {
 
@@ -27,6 +29,44 @@ void AddWorldFlags(CLI::App* cmd, WorldFlags* f) {
   cmd->add_flag("--noise", f->noise, "add depth sensor noise to renders");
   cmd->add_flag("--store-scene-meshes", f->store_scene_meshes,
                 "keep the true scene meshes in each pair (for baselines and label checks)");
+  cmd->add_option("--mix", f->mix,
+                  "pair mix: v1 (the method's pairs) or v2 (robot links and gripper 25%, "
+                  "fully sampled object clouds 25% of object queries, depth noise 30%, robot "
+                  "head/wrist cameras 30%)")
+      ->check(CLI::IsMember({"v1", "v2"}));
+  auto share = [&](const char* name, double* value, const char* what) {
+    cmd->add_option(name, *value, std::string(what) + " (overrides --mix)")
+        ->check(CLI::Range(0.0, 1.0));
+  };
+  share("--robot-share", &f->robot_share,
+        "share of pairs whose query is a Panda link or the gripper, cloud over the whole mesh");
+  share("--hand-share", &f->hand_share,
+        "of robot queries: share that is the hand with fingers at a random opening");
+  share("--full-cloud-share", &f->full_cloud_share,
+        "of object queries: share with a cloud sampled over the whole surface");
+  share("--noise-share", &f->noise_share, "share of pairs rendered with depth noise");
+  share("--robot-camera-share", &f->robot_camera_share,
+        "share of pairs seen from a robot head/wrist camera pose");
+  cmd->add_option("--robot-meshes", f->robot_meshes,
+                  "robot link meshes laid out like franka_description (default: built-in model)");
+}
+
+absl::StatusOr<MixShares> ResolveMix(const WorldFlags& f) {
+  MixShares m;
+  if (f.mix == "v2") {
+    m.robot = 0.25;
+    m.full_cloud = 0.25;
+    m.noise = 0.3;
+    m.robot_camera = 0.3;
+  } else if (f.mix != "v1") {
+    return absl::InvalidArgumentError("--mix must be v1 or v2, got " + f.mix);
+  }
+  if (f.robot_share >= 0) m.robot = f.robot_share;
+  if (f.hand_share >= 0) m.hand = f.hand_share;
+  if (f.full_cloud_share >= 0) m.full_cloud = f.full_cloud_share;
+  if (f.noise_share >= 0) m.noise = f.noise_share;
+  if (f.robot_camera_share >= 0) m.robot_camera = f.robot_camera_share;
+  return m;
 }
 
 absl::StatusOr<std::shared_ptr<PairGenerator>> MakeGenerator(const WorldFlags& f, uint64_t seed) {
@@ -53,6 +93,24 @@ absl::StatusOr<std::shared_ptr<PairGenerator>> MakeGenerator(const WorldFlags& f
   po.object_points = f.object_points;
   po.depth_noise = f.noise;
   po.keep_scene_meshes = f.store_scene_meshes;
+  auto mix = ResolveMix(f);
+  if (!mix.ok()) return mix.status();
+  po.mix.robot_share = mix->robot;
+  po.mix.full_cloud_share = mix->full_cloud;
+  po.mix.noise_share = mix->noise;
+  po.mix.robot_camera_share = mix->robot_camera;
+  if (mix->robot > 0) {
+    panda::LinkCollisionModel links = panda::LinkCollisionModel::BuiltIn();
+    if (!f.robot_meshes.empty()) {
+      auto loaded = panda::LinkCollisionModel::LoadMeshDirectory(f.robot_meshes);
+      if (!loaded.ok()) return loaded.status();
+      links = *std::move(loaded);
+    }
+    auto robot = planning::RobotQueryObjects::Create(std::move(links), mix->hand);
+    if (!robot.ok()) return robot.status();
+    po.mix.robot_queries = *std::move(robot);
+  }
+  if (auto st = PairGenerator::ValidateOptions(po); !st.ok()) return st;
   return std::make_shared<PairGenerator>(std::shared_ptr<const ObjectSource>(*source), po, seed);
 }
 
@@ -69,6 +127,18 @@ std::string WorldFlagsJson(const WorldFlags& f) {
   j["object_points"] = f.object_points;
   j["noise"] = f.noise;
   j["store_scene_meshes"] = f.store_scene_meshes;
+  // Only a non-v1 mix is recorded, so v1 manifests (and growing them) are
+  // unchanged.
+  auto mix = ResolveMix(f);
+  if (mix.ok() && (mix->robot > 0 || mix->full_cloud > 0 || mix->noise > 0 ||
+                   mix->robot_camera > 0)) {
+    j["mix"] = {{"robot_share", mix->robot},
+                {"hand_share", mix->hand},
+                {"full_cloud_share", mix->full_cloud},
+                {"noise_share", mix->noise},
+                {"robot_camera_share", mix->robot_camera},
+                {"robot_meshes", f.robot_meshes}};
+  }
   return j.dump();
 }
 

@@ -20,7 +20,19 @@ struct WorldFlags {
   int scene_points = 32768, object_points = 1024;
   bool noise = false;
   bool store_scene_meshes = false;
+  // The pair mix (PairMix): --mix v1 (the method's pairs) or v2 (the
+  // planner's queries too); a share given explicitly (>= 0) overrides it.
+  std::string mix = "v1";
+  double robot_share = -1, hand_share = -1, full_cloud_share = -1, noise_share = -1,
+         robot_camera_share = -1;
+  std::string robot_meshes;  // robot link meshes (default the built-in model)
 };
+
+// The shares --mix NAME stands for (before explicit overrides).
+struct MixShares {
+  double robot = 0, hand = 0.3, full_cloud = 0, noise = 0, robot_camera = 0;
+};
+absl::StatusOr<MixShares> ResolveMix(const WorldFlags& flags);
 
 void AddWorldFlags(CLI::App* cmd, WorldFlags* flags);
 absl::StatusOr<std::shared_ptr<PairGenerator>> MakeGenerator(const WorldFlags& flags,

@@ -1,0 +1,42 @@
+// Decision-threshold calibration on a validation set (never the test set):
+// the threshold that maximises accuracy over a fine grid, written into a
+// model file's config and metadata. Torch-free (works on an EvalReport).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "core/model/evaluate.h"
+#include "core/model/model_file.h"
+
+namespace scn {
+
+struct ThresholdCalibration {
+  double threshold = 0.5;         // the accuracy-maximising threshold
+  BinaryMetrics at_threshold;     // metrics there
+  BinaryMetrics at_previous;      // metrics at the report's threshold
+  std::vector<BinaryMetrics> curve;  // one per grid threshold
+};
+
+// 0.01, 0.02, ..., 0.99.
+std::vector<double> CalibrationGrid();
+
+// Accuracy at every grid threshold over the report's in-volume queries; the
+// best accuracy wins, and among equal accuracies the middle threshold of the
+// tied ones. InvalidArgument when the report has no in-volume query.
+absl::StatusOr<ThresholdCalibration> CalibrateThreshold(const EvalReport& report);
+
+// Sets config.default_threshold and the metadata's "default_threshold" of a
+// model file to `threshold` and records `calibration_json` (a JSON object)
+// under metadata["calibration"]. InvalidArgument for a threshold outside
+// (0, 1) or metadata without a config.
+absl::Status SetModelThreshold(ModelFile* file, double threshold,
+                               const std::string& calibration_json);
+
+// Accuracy (and precision, recall) against threshold, the chosen threshold
+// marked.
+absl::Status WriteThresholdCurvePng(const std::string& path, const ThresholdCalibration& c,
+                                    const std::string& title);
+
+}  // namespace scn

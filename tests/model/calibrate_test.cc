@@ -1,0 +1,67 @@
+#include "core/model/calibrate.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "tests/model/test_util.h"
+
+namespace scn {
+namespace {
+
+EvalReport ReportOf(const std::vector<float>& p, const std::vector<uint8_t>& labels) {
+  EvalReport r;
+  r.threshold = 0.45;
+  for (size_t i = 0; i < p.size(); ++i) {
+    QueryPrediction q;
+    q.query = static_cast<int32_t>(i);
+    q.probability = p[i];
+    q.label = labels[i];
+    r.predictions.push_back(q);
+  }
+  // An out-of-volume query is ignored.
+  QueryPrediction out;
+  out.probability = std::nanf("");
+  out.label = 1;
+  out.in_volume = 0;
+  r.predictions.push_back(out);
+  return r;
+}
+
+TEST(CalibrateTest, PicksTheMiddleOfTheBestAccuracyRun) {
+  // Negatives up to 0.58, positives from 0.70: every threshold in
+  // [0.58, 0.69] is perfect; the middle of the run is chosen.
+  const EvalReport r = ReportOf({0.1f, 0.3f, 0.58f, 0.7f, 0.8f, 0.95f}, {0, 0, 0, 1, 1, 1});
+  auto c = CalibrateThreshold(r);
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->at_threshold.count, 6);
+  EXPECT_DOUBLE_EQ(c->at_threshold.accuracy, 1.0);
+  EXPECT_NEAR(c->threshold, 0.64, 0.011);
+  EXPECT_NEAR(c->at_previous.accuracy, 5.0 / 6.0, 1e-12);  // 0.58 > 0.45 is a false positive
+  EXPECT_EQ(c->curve.size(), 99u);
+  EXPECT_TRUE(absl::IsInvalidArgument(CalibrateThreshold(EvalReport()).status()));
+}
+
+TEST(CalibrateTest, ThresholdIsStoredInTheModelFile) {
+  const ModelConfig config = testing::TinyConfig();
+  ModelFile file = RandomModelFile(config, 3);
+  ASSERT_TRUE(SetModelThreshold(&file, 0.62, R"({"data": "val"})").ok());
+  auto loaded = LoadModelFromFile(file, "test");
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_DOUBLE_EQ(loaded->config.default_threshold, 0.62);
+  const auto meta = nlohmann::json::parse(file.metadata_json);
+  EXPECT_DOUBLE_EQ(meta["default_threshold"].get<double>(), 0.62);
+  EXPECT_EQ(meta["calibration"]["data"], "val");
+  EXPECT_TRUE(absl::IsInvalidArgument(SetModelThreshold(&file, 1.0, "{}")));
+
+  const EvalReport r = ReportOf({0.2f, 0.9f}, {0, 1});
+  auto c = CalibrateThreshold(r);
+  ASSERT_TRUE(c.ok());
+  const std::string png = (std::filesystem::temp_directory_path() / "scn_calibrate_test.png").string();
+  ASSERT_TRUE(WriteThresholdCurvePng(png, *c, "test").ok());
+  EXPECT_GT(std::filesystem::file_size(png), 1000u);
+}
+
+}  // namespace
+}  // namespace scn

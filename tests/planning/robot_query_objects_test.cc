@@ -1,0 +1,243 @@
+#include "core/planning/robot_query_objects.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/world/collision.h"
+#include "core/world/dataset.h"
+#include "core/world/pair_generator.h"
+#include "core/world/queries.h"
+#include "core/world/scene.h"
+
+namespace scn::planning {
+namespace {
+namespace fs = std::filesystem;
+
+std::string Slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::shared_ptr<const RobotQueryObjects> BuiltInRobot(double hand_share = 0.3) {
+  auto robot = RobotQueryObjects::Create(panda::LinkCollisionModel::BuiltIn(), hand_share);
+  EXPECT_TRUE(robot.ok()) << robot.status();
+  return *robot;
+}
+
+PairOptions SmallOptions() {
+  PairOptions opt;
+  opt.queries.num_trajectories = 4;
+  opt.queries.poses_per_trajectory = 16;
+  opt.scene.min_objects = 3;
+  opt.scene.max_objects = 5;
+  opt.scene_points = 2048;
+  opt.object_points = 256;
+  opt.keep_scene_meshes = true;
+  return opt;
+}
+
+std::shared_ptr<PairGenerator> Generator(const PairOptions& opt, uint64_t seed) {
+  auto source = ObjectSource::Create(ObjectSourceOptions());
+  EXPECT_TRUE(source.ok());
+  EXPECT_TRUE(PairGenerator::ValidateOptions(opt).ok());
+  return std::make_shared<PairGenerator>(*source, opt, seed);
+}
+
+// The labels a pair carries equal FCL on its stored query mesh against the
+// stored scene meshes and the table.
+void ExpectLabelsFromMesh(const PairSample& s, const PairOptions& opt) {
+  CollisionScene scene;
+  scene.SetTable(opt.scene.table_size_x, opt.scene.table_size_y);
+  for (const TriangleMesh& m : s.scene_meshes_M) scene.AddObject(CollisionMesh::Create(m), Pose::Identity());
+  const auto query = CollisionMesh::Create(s.object_mesh_Q);
+  int64_t collisions = 0;
+  for (int64_t i = 0; i < s.poses.rows(); ++i) {
+    const uint8_t label = scene.Collides(*query, PoseFromRow(s.poses, i)) ? 1 : 0;
+    EXPECT_EQ(label, s.labels[i]) << s.object_name << " query " << i;
+    collisions += label;
+  }
+  EXPECT_GT(collisions, 0) << s.object_name;
+}
+
+TEST(RobotQueryObjectsTest, LinkCloudIsTheEngineSampleInTheCentroidFrame) {
+  const auto robot = BuiltInRobot(/*hand_share=*/0.0);
+  const panda::LinkCollisionModel links = panda::LinkCollisionModel::BuiltIn();
+  for (uint64_t seed = 0; seed < 6; ++seed) {
+    auto q = robot->Sample(seed, 300);
+    ASSERT_TRUE(q.ok()) << q.status();
+    EXPECT_EQ(q->category, ShapeCategory::kRobot);
+    ASSERT_EQ(q->cloud_Q.rows(), 300);
+    EXPECT_LT(q->cloud_Q.cast<double>().colwise().mean().norm(), 1e-5);
+    // Find the link by name and undo the centring: every point lies on the
+    // link's outer surface, as the engine's link clouds do.
+    const panda::LinkShape* shape = nullptr;
+    for (int l = 0; l < panda::kNumLinks; ++l) {
+      if (q->name == std::string("panda-") + panda::LinkName(static_cast<panda::Link>(l)))
+        shape = &links.shape(static_cast<panda::Link>(l));
+    }
+    ASSERT_NE(shape, nullptr) << q->name;
+    ASSERT_EQ(q->mesh_Q.num_vertices(), shape->mesh_L.num_vertices());
+    const Vec3 offset_L = (shape->mesh_L.vertices.row(0) - q->mesh_Q.vertices.row(0)).transpose();
+    for (int64_t i = 0; i < q->cloud_Q.rows(); ++i) {
+      const Vec3 p_L = q->cloud_Q.row(i).transpose().cast<double>() + offset_L;
+      const double d = shape->PrimitiveSignedDistance(p_L);
+      EXPECT_GT(d, -2e-3) << q->name;
+      EXPECT_LT(d, 1e-4) << q->name;
+    }
+    // Deterministic in the seed.
+    auto again = robot->Sample(seed, 300);
+    ASSERT_TRUE(again.ok());
+    EXPECT_EQ(again->name, q->name);
+    EXPECT_TRUE(again->cloud_Q == q->cloud_Q);
+  }
+}
+
+TEST(RobotQueryObjectsTest, GripperAtARandomOpening) {
+  const auto robot = BuiltInRobot(/*hand_share=*/1.0);
+  auto a = robot->Sample(3, 256);
+  auto b = robot->Sample(4, 256);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->name.rfind("panda-gripper-", 0), 0u) << a->name;
+  EXPECT_NE(a->name, b->name);  // openings differ
+  EXPECT_EQ(a->cloud_Q.rows(), 256);
+  EXPECT_EQ(RobotQueryObjects::Create(panda::LinkCollisionModel::BuiltIn(), 1.5).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(robot->Sample(1, 0).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(PairMixTest, RobotPairsAreLabelledOnTheLinkMesh) {
+  PairOptions opt = SmallOptions();
+  opt.mix.robot_share = 1.0;
+  opt.mix.robot_queries = BuiltInRobot(0.5);
+  auto gen = Generator(opt, 1001);
+  for (uint64_t i = 0; i < 3; ++i) {
+    auto g = gen->Generate(i);
+    ASSERT_TRUE(g.ok()) << g.status();
+    const PairSample& s = g->sample;
+    EXPECT_EQ(s.object_category, ShapeCategory::kRobot);
+    EXPECT_EQ(s.object_cloud_Q.rows(), opt.object_points);
+    EXPECT_EQ(g->object_depth.width, 0);  // sampled, not rendered
+    ExpectLabelsFromMesh(s, opt);
+  }
+}
+
+TEST(PairMixTest, FullCloudsCoverTheWholeObject) {
+  PairOptions opt = SmallOptions();
+  opt.mix.full_cloud_share = 1.0;
+  auto gen = Generator(opt, 1002);
+  for (uint64_t i = 0; i < 3; ++i) {
+    auto g = gen->Generate(i);
+    ASSERT_TRUE(g.ok()) << g.status();
+    const PairSample& s = g->sample;
+    EXPECT_NE(s.object_category, ShapeCategory::kRobot);
+    ASSERT_EQ(s.object_cloud_Q.rows(), opt.object_points);
+    EXPECT_LT(s.object_cloud_Q.cast<double>().colwise().mean().norm(), 1e-5);
+    // Points below the object's middle (hidden from a camera above) exist:
+    // the cloud covers the underside too.
+    const Aabb box = ComputeBounds(s.object_mesh_Q);
+    int64_t bottom = 0;
+    for (int64_t k = 0; k < s.object_cloud_Q.rows(); ++k)
+      bottom += s.object_cloud_Q(k, 2) < box.min.z() + 1e-3 ? 1 : 0;
+    EXPECT_GT(bottom, 0);
+    ExpectLabelsFromMesh(s, opt);
+  }
+}
+
+TEST(PairMixTest, RobotCameraAndNoiseFollowTheirShares) {
+  PairOptions opt = SmallOptions();
+  opt.mix.robot_camera_share = 1.0;
+  opt.mix.noise_share = 1.0;
+  auto gen = Generator(opt, 1003);
+  PairOptions plain = SmallOptions();
+  auto plain_gen = Generator(plain, 1003);
+  for (uint64_t i = 0; i < 3; ++i) {
+    auto g = gen->Generate(i);
+    auto p = plain_gen->Generate(i);
+    ASSERT_TRUE(g.ok() && p.ok());
+    const Vec3 eye = g->sample.X_MC.translation();
+    const auto& r = opt.mix.robot_camera;
+    EXPECT_GE(eye.z(), r.pose.distance_min * std::sin(r.pose.elevation_min) - 1e-9);
+    EXPECT_LE(eye.norm(), r.pose.distance_max + std::hypot(r.target_jitter_x, r.target_jitter_y));
+    EXPECT_FALSE(g->sample.X_MC.isApprox(p->sample.X_MC));
+  }
+  // Noise drops edge pixels: fewer valid pixels than the clean render of
+  // the same scene and camera.
+  auto g = gen->Generate(0);
+  ASSERT_TRUE(g.ok());
+  PairOptions clean = SmallOptions();
+  clean.mix.robot_camera_share = 1.0;
+  auto clean_gen = Generator(clean, 1003);
+  auto c = clean_gen->Generate(0);
+  ASSERT_TRUE(c.ok());
+  EXPECT_TRUE(g->sample.X_MC.isApprox(c->sample.X_MC));
+  auto valid = [](const DepthImage& d) {
+    int64_t n = 0;
+    for (float z : d.depth) n += z > 0 ? 1 : 0;
+    return n;
+  };
+  EXPECT_LT(valid(g->scene_depth), valid(c->scene_depth));
+}
+
+TEST(PairMixTest, ZeroSharesAreTheMethodsPairsAndBadSharesAreRefused) {
+  PairOptions with_sampler = SmallOptions();
+  with_sampler.mix.robot_queries = BuiltInRobot();
+  auto a = Generator(SmallOptions(), 1004)->Generate(2);
+  auto b = Generator(with_sampler, 1004)->Generate(2);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(EncodePair(a->sample), EncodePair(b->sample));
+  PairOptions bad = SmallOptions();
+  bad.mix.robot_share = 0.5;  // no sampler
+  EXPECT_EQ(PairGenerator::ValidateOptions(bad).code(), absl::StatusCode::kInvalidArgument);
+  bad.mix.robot_share = 1.5;
+  bad.mix.robot_queries = BuiltInRobot();
+  EXPECT_EQ(PairGenerator::ValidateOptions(bad).code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(PairMixTest, MixedDatasetIsByteIdenticalWhateverTheThreads) {
+  PairOptions opt = SmallOptions();
+  opt.keep_scene_meshes = false;
+  opt.mix.robot_share = 0.3;
+  opt.mix.full_cloud_share = 0.3;
+  opt.mix.noise_share = 0.3;
+  opt.mix.robot_camera_share = 0.3;
+  opt.mix.robot_queries = BuiltInRobot();
+  auto gen = Generator(opt, 1005);
+  const fs::path root = fs::path(::testing::TempDir()) / "scn_pair_mix_test";
+  fs::remove_all(root);
+  GenerateOptions o;
+  o.num_pairs = 8;
+  o.pairs_per_shard = 4;
+  o.progress = false;
+  o.seed = 1005;
+  o.out_dir = (root / "a").string();
+  o.threads = 1;
+  ASSERT_TRUE(GenerateDataset(*gen, o, "{}").ok());
+  o.out_dir = (root / "b").string();
+  o.threads = 2;
+  ASSERT_TRUE(GenerateDataset(*gen, o, "{}").ok());
+  for (const char* f : {"shard-00000.scnd", "shard-00001.scnd"}) {
+    const std::string x = Slurp((root / "a" / f).string()), y = Slurp((root / "b" / f).string());
+    ASSERT_FALSE(x.empty()) << f;
+    EXPECT_EQ(x, y) << f;
+  }
+  // Robot pairs read back with their category.
+  auto src = OpenDataset((root / "a").string());
+  ASSERT_TRUE(src.ok());
+  int robot = 0;
+  for (int i = 0; i < 8; ++i) {
+    auto p = (*src)->Next();
+    ASSERT_TRUE(p.ok()) << p.status();
+    robot += p->object_category == ShapeCategory::kRobot ? 1 : 0;
+  }
+  EXPECT_GT(robot, 0);
+  EXPECT_LT(robot, 8);
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace scn::planning
