@@ -151,12 +151,19 @@ TEST(ModelFileTest, Float16StorageHalvesTheWeightsAndReadsBackRounded) {
   EXPECT_TRUE(absl::IsInvalidArgument(TensorStorageFromName("bf16").status()));
 }
 
-TEST(ModelFileTest, ShippedFloat32ModelStillReads) {
-  // compact-v1 was written with float32 storage and the table CRC-32 this
-  // reader replaced with zlib's: same polynomial, so it must read unchanged.
-  auto m = LoadModel(SCN_SOURCE_DIR "/models/compact-v1/model.scnmodel");
-  ASSERT_TRUE(m.ok()) << m.status();
-  EXPECT_GT(m->file.tensors.size(), 10u);
+TEST(ModelFileTest, ShippedModelsRead) {
+  // Shipped models (compact-v1 was written with float32 storage and the
+  // table CRC-32 that zlib's crc32() replaced: same polynomial) must read.
+  int read = 0;
+  for (const auto& entry : fs::directory_iterator(SCN_SOURCE_DIR "/models")) {
+    const fs::path path = entry.path() / "model.scnmodel";
+    if (!fs::exists(path)) continue;
+    auto m = LoadModel(path.string());
+    ASSERT_TRUE(m.ok()) << m.status();
+    EXPECT_GT(m->file.tensors.size(), 10u);
+    ++read;
+  }
+  if (read == 0) GTEST_SKIP() << "no models/*/model.scnmodel in this checkout";
 }
 
 TEST(ModelFileTest, MissingFileIsNotFound) {

@@ -156,6 +156,36 @@ TEST(TrainerTest, ResumeContinuesExactly) {
   EXPECT_TRUE(absl::IsFailedPrecondition(Train(other, FactoryOver(pairs), nullptr).status()));
 }
 
+TEST(TrainerTest, InitFromStartsAtTheModelsWeights) {
+  const auto pairs = testing::SyntheticPairs(2, 300, 4096, 256, 256);
+  auto net = CollisionNet::Create(testing::TinyConfig(), 99);
+  ASSERT_TRUE(net.ok());
+  const std::string init = FreshDir("init") + "/init.scnmodel";
+  ASSERT_TRUE((*net)->Save(init).ok());
+  TrainOptions o = TinyOptions(FreshDir("warm"));
+  o.init_from = init;
+  o.learning_rate = 0;  // the weights then stay those of the model file
+  o.batch_pairs = 2;
+  o.pairs_per_epoch = 2;
+  o.epochs = 1;
+  auto r = Train(o, FactoryOver(pairs), nullptr);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ExpectSameTensors(init, o.out_dir + "/last.scnmodel");
+  // Without it the run starts elsewhere (seed 5, not 99).
+  TrainOptions fresh = o;
+  fresh.out_dir = FreshDir("fresh");
+  fresh.init_from.clear();
+  ASSERT_TRUE(Train(fresh, FactoryOver(pairs), nullptr).ok());
+  auto a = ReadModelFile(init), b = ReadModelFile(fresh.out_dir + "/last.scnmodel");
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_NE(a->tensors[0].data, b->tensors[0].data);
+  // Another architecture is refused before training starts.
+  TrainOptions bad = TinyOptions(FreshDir("bad"));
+  bad.init_from = init;
+  bad.config = *ModelConfigPreset("compact");
+  EXPECT_TRUE(absl::IsFailedPrecondition(Train(bad, FactoryOver(pairs), nullptr).status()));
+}
+
 TEST(TrainerTest, ProfileStepReportsTimes) {
   SyntheticPairOptions so;
   so.scene_points = 4096;

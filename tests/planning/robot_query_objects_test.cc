@@ -41,8 +41,9 @@ PairOptions SmallOptions() {
   return opt;
 }
 
-std::shared_ptr<PairGenerator> Generator(const PairOptions& opt, uint64_t seed) {
-  auto source = ObjectSource::Create(ObjectSourceOptions());
+std::shared_ptr<PairGenerator> Generator(const PairOptions& opt, uint64_t seed,
+                                         ObjectSourceOptions objects = ObjectSourceOptions()) {
+  auto source = ObjectSource::Create(objects);
   EXPECT_TRUE(source.ok());
   EXPECT_TRUE(PairGenerator::ValidateOptions(opt).ok());
   return std::make_shared<PairGenerator>(*source, opt, seed);
@@ -127,23 +128,33 @@ TEST(PairMixTest, RobotPairsAreLabelledOnTheLinkMesh) {
 }
 
 TEST(PairMixTest, FullCloudsCoverTheWholeObject) {
+  // Boxes resting on a face: the face on the table is never seen by the
+  // camera, but a cloud over the whole surface has about a sixth of its
+  // points there.
   PairOptions opt = SmallOptions();
   opt.mix.full_cloud_share = 1.0;
-  auto gen = Generator(opt, 1002);
+  ObjectSourceOptions boxes;
+  boxes.categories = {ShapeCategory::kBox};
+  auto gen = Generator(opt, 1002, boxes);
+  auto single_view = Generator(SmallOptions(), 1002, boxes);
+  auto bottom_points = [](const PairSample& s) {
+    const Aabb box = ComputeBounds(s.object_mesh_Q);
+    int64_t n = 0;
+    for (int64_t k = 0; k < s.object_cloud_Q.rows(); ++k)
+      n += s.object_cloud_Q(k, 2) < box.min.z() + 1e-4 ? 1 : 0;
+    return n;
+  };
   for (uint64_t i = 0; i < 3; ++i) {
     auto g = gen->Generate(i);
-    ASSERT_TRUE(g.ok()) << g.status();
+    auto v = single_view->Generate(i);
+    ASSERT_TRUE(g.ok() && v.ok()) << g.status();
     const PairSample& s = g->sample;
-    EXPECT_NE(s.object_category, ShapeCategory::kRobot);
+    EXPECT_EQ(s.object_category, ShapeCategory::kBox);
     ASSERT_EQ(s.object_cloud_Q.rows(), opt.object_points);
     EXPECT_LT(s.object_cloud_Q.cast<double>().colwise().mean().norm(), 1e-5);
-    // Points below the object's middle (hidden from a camera above) exist:
-    // the cloud covers the underside too.
-    const Aabb box = ComputeBounds(s.object_mesh_Q);
-    int64_t bottom = 0;
-    for (int64_t k = 0; k < s.object_cloud_Q.rows(); ++k)
-      bottom += s.object_cloud_Q(k, 2) < box.min.z() + 1e-3 ? 1 : 0;
-    EXPECT_GT(bottom, 0);
+    EXPECT_EQ(g->object_depth.width, 0);  // sampled, not rendered
+    EXPECT_GT(bottom_points(s), opt.object_points / 20);
+    EXPECT_LT(4 * bottom_points(v->sample), bottom_points(s));
     ExpectLabelsFromMesh(s, opt);
   }
 }
