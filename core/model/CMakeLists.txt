@@ -11,13 +11,16 @@ add_library(scn_model_format
   synthetic.cc
   openmp_env.cc
 )
+# zlib: the model file's CRC-32.
+find_package(ZLIB REQUIRED)
 target_link_libraries(scn_model_format
   PUBLIC scn_world scn_geometry scn_common
-  PRIVATE scn_warnings nlohmann_json::nlohmann_json spdlog::spdlog)
+  PRIVATE ZLIB::ZLIB scn_warnings nlohmann_json::nlohmann_json spdlog::spdlog)
 
 if(SCN_BUILD_TORCH)
   add_library(scn_model
     evaluate.cc
+    calibrate.cc
     cpu_allocator.cc
     net.cc
     trainer.cc

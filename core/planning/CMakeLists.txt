@@ -12,6 +12,7 @@ add_library(scn_planning
   placement.cc
   mppi.cc
   rearrangement_policy.cc
+  robot_query_objects.cc
 )
 target_link_libraries(scn_planning
   PUBLIC scn_world scn_robot scn_geometry scn_common scn_engine absl::status absl::statusor

@@ -7,7 +7,7 @@ scn_add_test(scn_model_format_test
   LIBS scn_model_format)
 if(SCN_BUILD_TORCH)
   scn_add_test(scn_model_test
-    SOURCES net_test.cc trainer_test.cc test_util.cc
+    SOURCES net_test.cc trainer_test.cc calibrate_test.cc test_util.cc
     LIBS scn_model torch ${TORCH_LIBRARIES})
 endif()
 scn_add_test(scn_model_file_corrupt_test SOURCES model_file_corrupt_test.cc LIBS scn_model_format)
