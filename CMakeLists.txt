@@ -54,6 +54,7 @@ if(SCN_BUILD_SERVICE)
   add_subdirectory(server)
   add_subdirectory(client)
   add_subdirectory(sim_driver)
+  add_subdirectory(planner)
 endif()
 
 if(SCN_BUILD_TESTS)

@@ -16,6 +16,12 @@ add_library(scn_robot_driver_client robot_driver_client.cc)
 target_link_libraries(scn_robot_driver_client
   PUBLIC scn_world scn_robot scn_geometry scn_common absl::status absl::statusor
   PRIVATE scn_proto gRPC::grpc++ absl::strings scn_warnings)
+
+# core/planning's ConfigurationScorer over the collision service.
+add_library(scn_service_scorer service_scorer.cc)
+target_link_libraries(scn_service_scorer
+  PUBLIC scn_client scn_planning absl::status absl::statusor
+  PRIVATE absl::strings scn_warnings)
 add_executable(scn_robot_client robot_driver_cli.cc)
 target_link_libraries(scn_robot_client PRIVATE scn_robot_driver_client CLI11::CLI11 scn_warnings)
 

@@ -1,0 +1,207 @@
+#include "client/service_scorer.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "core/common/status.h"
+
+namespace scn::client {
+namespace {
+
+absl::Status Named(const absl::Status& s, const char* call) {
+  if (s.ok()) return s;
+  return absl::Status(s.code(), absl::StrCat("ServiceScorer::", call, ": ", s.message()));
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
+    CollisionClient* client, const ServiceScorerOptions& options) {
+  if (client == nullptr) return absl::InvalidArgumentError("ServiceScorer: no client");
+  absl::StatusOr<ServerInfo> info = client->GetServerInfo();
+  if (!info.ok()) return Named(info.status(), "Create (GetServerInfo)");
+  const std::string name = options.checker.empty() ? info->default_checker : options.checker;
+  for (const CheckerSummary& c : info->checkers) {
+    if (c.name != name) continue;
+    if (!c.robot_queries) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          "ServiceScorer: checker '", name, "' answers no robot queries (start the server with --robot)"));
+    }
+    return std::unique_ptr<ServiceScorer>(
+        new ServiceScorer(client, options, name, c.default_threshold));
+  }
+  std::string names;
+  for (const CheckerSummary& c : info->checkers) absl::StrAppend(&names, names.empty() ? "" : ", ", c.name);
+  return absl::NotFoundError(
+      absl::StrCat("ServiceScorer: the server has no checker '", name, "' (loaded: ", names, ")"));
+}
+
+ServiceScorer::ServiceScorer(CollisionClient* client, const ServiceScorerOptions& options,
+                             std::string checker, double threshold)
+    : client_(client), options_(options), checker_(std::move(checker)), threshold_(threshold) {}
+
+absl::Status ServiceScorer::SetScene(const float* cloud_B, int64_t n) {
+  if (cloud_B == nullptr || n <= 0) {
+    return absl::InvalidArgumentError("ServiceScorer::SetScene: empty scene cloud");
+  }
+  absl::StatusOr<UploadResult> r = client_->UploadScene(cloud_B, n, &options_.X_BM, checker_);
+  if (!r.ok()) return Named(r.status(), "SetScene (UploadScene)");
+  std::lock_guard<std::mutex> lock(mu_);
+  scene_B_.assign(cloud_B, cloud_B + 3 * n);
+  scene_id_ = r->id;
+  ++stats_.scene_uploads;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<planning::ObjectHandle> ServiceScorer::AddObject(const float* cloud_O, int64_t n) {
+  if (cloud_O == nullptr || n <= 0) {
+    return absl::InvalidArgumentError("ServiceScorer::AddObject: empty object cloud");
+  }
+  absl::StatusOr<UploadResult> r = client_->UploadObject(cloud_O, n, checker_);
+  if (!r.ok()) return Named(r.status(), "AddObject (UploadObject)");
+  std::lock_guard<std::mutex> lock(mu_);
+  objects_O_[r->id].assign(cloud_O, cloud_O + 3 * n);
+  ++stats_.object_uploads;
+  return planning::ObjectHandle{r->id};
+}
+
+absl::Status ServiceScorer::ReleaseObject(const planning::ObjectHandle& object) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (objects_O_.erase(object.id) == 0) {
+      return absl::NotFoundError(
+          absl::StrCat("ServiceScorer::ReleaseObject: unknown object '", object.id, "'"));
+    }
+  }
+  // The service may have dropped it already (a restart): not an error here.
+  absl::StatusOr<int> r = client_->Release({object.id});
+  return r.ok() ? absl::OkStatus() : Named(r.status(), "ReleaseObject (Release)");
+}
+
+std::string ServiceScorer::SceneId() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return scene_id_;
+}
+
+absl::Status ServiceScorer::ReuploadSceneLocked() const {
+  absl::StatusOr<UploadResult> r =
+      client_->UploadScene(scene_B_.data(), static_cast<int64_t>(scene_B_.size() / 3),
+                           &options_.X_BM, checker_);
+  if (!r.ok()) return Named(r.status(), "re-upload of the scene");
+  scene_id_ = r->id;
+  ++stats_.reuploads;
+  return absl::OkStatus();
+}
+
+absl::Status ServiceScorer::ReuploadObjectLocked(const std::string& id) const {
+  const auto it = objects_O_.find(id);
+  if (it == objects_O_.end()) return absl::OkStatus();
+  absl::StatusOr<UploadResult> r = client_->UploadObject(
+      it->second.data(), static_cast<int64_t>(it->second.size() / 3), checker_);
+  if (!r.ok()) return Named(r.status(), "re-upload of an object");
+  if (r->id != id) {
+    return absl::InternalError(absl::StrCat("ServiceScorer: object re-upload gave id '", r->id,
+                                            "' instead of '", id, "'"));
+  }
+  ++stats_.reuploads;
+  return absl::OkStatus();
+}
+
+absl::Status ServiceScorer::ScoreConfigurations(const planning::ConfigurationQuery& query,
+                                                RobotResult* result) const {
+  if (query.num_configs <= 0 || query.joints == nullptr) {
+    return absl::InvalidArgumentError("ServiceScorer::ScoreConfigurations: no configurations");
+  }
+  if (query.held.valid()) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (objects_O_.count(query.held.id) == 0) {
+      return absl::NotFoundError(absl::StrCat(
+          "ServiceScorer::ScoreConfigurations: unknown held object '", query.held.id, "'"));
+    }
+  }
+  std::string scene = SceneId();
+  if (scene.empty()) {
+    return absl::FailedPreconditionError(
+        "ServiceScorer::ScoreConfigurations: no scene (call SetScene first)");
+  }
+  RobotQuery rq;
+  rq.joints.assign(query.joints, query.joints + 7 * query.num_configs);
+  if (query.openings != nullptr && query.num_openings > 0) {
+    rq.openings.assign(query.openings, query.openings + query.num_openings);
+  }
+  rq.attached_object_id = query.held.id;
+  rq.X_HO = query.X_HO;
+  rq.self_collision = query.self_collision;
+  absl::StatusOr<QueryResult> r = client_->QueryRobot(scene, rq);
+  if (!r.ok() && absl::IsNotFound(r.status())) {
+    // The service lost the scene or the object (a restart, an eviction).
+    std::lock_guard<std::mutex> lock(mu_);
+    SCN_RETURN_IF_ERROR(ReuploadSceneLocked());
+    if (query.held.valid()) SCN_RETURN_IF_ERROR(ReuploadObjectLocked(query.held.id));
+    scene = scene_id_;
+    r = client_->QueryRobot(scene, rq);
+  }
+  if (!r.ok()) return Named(r.status(), "ScoreConfigurations (QueryRobot)");
+  if (r->probabilities.size() != static_cast<size_t>(query.num_configs)) {
+    return absl::InternalError(absl::StrCat("ServiceScorer: the service answered ",
+                                            r->probabilities.size(), " configurations for ",
+                                            query.num_configs));
+  }
+  result->probabilities = std::move(r->probabilities);
+  result->out_of_volume = std::move(r->out_of_volume);
+  result->self_collision = std::move(r->self_collision);
+  result->within_limits = std::move(r->within_limits);
+  result->num_links = r->num_links;
+  result->link_probabilities = std::move(r->link_probabilities);
+  result->link_out_of_volume = std::move(r->link_out_of_volume);
+  std::lock_guard<std::mutex> lock(mu_);
+  ++stats_.queries;
+  stats_.configurations += query.num_configs;
+  return absl::OkStatus();
+}
+
+absl::Status ServiceScorer::ScoreObjectPoses(const planning::ObjectHandle& object,
+                                             const float* poses_B, int64_t n, float* probabilities,
+                                             uint8_t* out_of_volume) const {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (objects_O_.count(object.id) == 0) {
+      return absl::NotFoundError(
+          absl::StrCat("ServiceScorer::ScoreObjectPoses: unknown object '", object.id, "'"));
+    }
+  }
+  std::string scene = SceneId();
+  if (scene.empty()) {
+    return absl::FailedPreconditionError(
+        "ServiceScorer::ScoreObjectPoses: no scene (call SetScene first)");
+  }
+  absl::StatusOr<QueryResult> r = client_->QueryPoses(scene, object.id, poses_B, n);
+  if (!r.ok() && absl::IsNotFound(r.status())) {
+    std::lock_guard<std::mutex> lock(mu_);
+    SCN_RETURN_IF_ERROR(ReuploadSceneLocked());
+    SCN_RETURN_IF_ERROR(ReuploadObjectLocked(object.id));
+    scene = scene_id_;
+    r = client_->QueryPoses(scene, object.id, poses_B, n);
+  }
+  if (!r.ok()) return Named(r.status(), "ScoreObjectPoses (QueryPoses)");
+  if (r->probabilities.size() != static_cast<size_t>(n) ||
+      r->out_of_volume.size() != static_cast<size_t>(n)) {
+    return absl::InternalError(
+        absl::StrCat("ServiceScorer: the service answered ", r->probabilities.size(),
+                     " poses for ", n));
+  }
+  std::copy(r->probabilities.begin(), r->probabilities.end(), probabilities);
+  std::copy(r->out_of_volume.begin(), r->out_of_volume.end(), out_of_volume);
+  std::lock_guard<std::mutex> lock(mu_);
+  ++stats_.queries;
+  stats_.poses += n;
+  return absl::OkStatus();
+}
+
+ServiceScorerStats ServiceScorer::stats() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return stats_;
+}
+
+}  // namespace scn::client

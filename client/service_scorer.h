@@ -1,0 +1,82 @@
+// The collision service behind core/planning's ConfigurationScorer: the
+// planner's algorithms run unchanged whether they score in process
+// (InProcessScorer) or through scn_server (this adapter).
+//
+// Frames: W = B, the robot base. The scene is uploaded with X_BM, the pose
+// of the checker's scene volume in B (InProcessScorer takes its inverse,
+// X_MB); robot queries put the base at the identity; object poses are X_BO.
+//
+// Faults: every call goes through CollisionClient, which has a deadline per
+// call and retries UNAVAILABLE with backoff. A NOT_FOUND for the scene or a
+// held object (the service restarted, or evicted it from its cache) makes
+// this adapter upload the clouds it keeps again and repeat the query once;
+// every other error comes back with the call named.
+//
+// Thread safety: Score* calls may run concurrently (the ids are guarded);
+// SetScene, AddObject and ReleaseObject must not run concurrently with
+// anything, as the interface says.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "client/collision_client.h"
+#include "core/planning/configuration_scorer.h"
+
+namespace scn::client {
+
+struct ServiceScorerOptions {
+  std::string checker;            // "" : the server's default checker
+  Pose X_BM = Pose::Identity();   // the checker's scene volume in the base frame
+};
+
+struct ServiceScorerStats {
+  int scene_uploads = 0, object_uploads = 0, reuploads = 0;
+  int64_t queries = 0, configurations = 0, poses = 0;
+};
+
+class ServiceScorer : public planning::ConfigurationScorer {
+ public:
+  // Asks the server which checker answers (and its threshold) and that it
+  // answers robot queries. `client` must outlive the scorer. Errors:
+  // the server's (UNAVAILABLE when it cannot be reached), NotFound for an
+  // unknown checker, FailedPrecondition when it has no robot queries.
+  static absl::StatusOr<std::unique_ptr<ServiceScorer>> Create(
+      CollisionClient* client, const ServiceScorerOptions& options = {});
+
+  absl::Status SetScene(const float* cloud_B, int64_t n) override;
+  absl::StatusOr<planning::ObjectHandle> AddObject(const float* cloud_O, int64_t n) override;
+  absl::Status ReleaseObject(const planning::ObjectHandle& object) override;
+  absl::Status ScoreConfigurations(const planning::ConfigurationQuery& query,
+                                   RobotResult* result) const override;
+  absl::Status ScoreObjectPoses(const planning::ObjectHandle& object, const float* poses_B,
+                                int64_t n, float* probabilities,
+                                uint8_t* out_of_volume) const override;
+  double threshold() const override { return threshold_; }
+
+  const std::string& checker() const { return checker_; }
+  ServiceScorerStats stats() const;
+
+ private:
+  ServiceScorer(CollisionClient* client, const ServiceScorerOptions& options, std::string checker,
+                double threshold);
+  // Uploads the kept scene cloud again; the caller holds mu_.
+  absl::Status ReuploadSceneLocked() const;
+  absl::Status ReuploadObjectLocked(const std::string& id) const;
+  std::string SceneId() const;
+
+  CollisionClient* client_;
+  ServiceScorerOptions options_;
+  std::string checker_;
+  double threshold_;
+  mutable std::mutex mu_;
+  std::vector<float> scene_B_;  // kept for re-uploads
+  mutable std::string scene_id_;
+  std::map<std::string, std::vector<float>> objects_O_;  // content id -> cloud
+  mutable ServiceScorerStats stats_;
+};
+
+}  // namespace scn::client

@@ -1,0 +1,11 @@
+# scn_planner: a thin process over core/perception and core/planning, wired
+# to a robot driver and the collision service through client/.
+add_library(scn_planner_episode observe.cc episode.cc)
+target_link_libraries(scn_planner_episode
+  PUBLIC scn_robot_driver_client scn_perception scn_planning absl::status absl::statusor
+  PRIVATE scn_common absl::strings absl::str_format nlohmann_json::nlohmann_json spdlog::spdlog
+          scn_warnings)
+add_executable(scn_planner main.cc)
+target_link_libraries(scn_planner PRIVATE scn_planner_episode scn_service_scorer scn_client
+                      scn_robot_driver_client CLI11::CLI11 spdlog::spdlog Threads::Threads
+                      scn_warnings)

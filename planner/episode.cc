@@ -1,0 +1,257 @@
+#include "planner/episode.h"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/common/png_writer.h"
+#include "core/common/status.h"
+#include "core/perception/label_image.h"
+#include "nlohmann/json.hpp"
+#include "planner/observe.h"
+#include "spdlog/spdlog.h"
+
+namespace scn::planner {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+const char* CommandName(planning::PolicyCommand::Type type) {
+  using T = planning::PolicyCommand::Type;
+  switch (type) {
+    case T::kNone: return "none";
+    case T::kTrajectory: return "trajectory";
+    case T::kGripperMove: return "gripper-move";
+    case T::kGripperGrasp: return "gripper-grasp";
+    case T::kDone: return "done";
+  }
+  return "?";
+}
+
+}  // namespace
+
+Episode::Episode(client::RobotDriverClient* driver, planning::RearrangementPolicy* policy,
+                 const EpisodeOptions& options, const std::atomic<bool>* stop)
+    : driver_(driver),
+      policy_(policy),
+      options_(options),
+      stop_(stop),
+      links_(panda::LinkCollisionModel::BuiltIn()) {}
+
+absl::Status Episode::Run(EpisodeReport* report) {
+  const Clock::time_point t0 = Clock::now();
+  absl::Status status = Loop(report);
+  report->wall_s = Since(t0);
+  report->transitions = policy_->transitions();
+  report->objects_moved = policy_->objects_done();
+  if (!status.ok()) {
+    report->outcome = absl::StrCat("error: ", status.ToString());
+    // Leave the arm still: an error must not leave a motion running.
+    (void)driver_->Stop();
+  }
+  return status;
+}
+
+absl::Status Episode::Loop(EpisodeReport* report) {
+  SCN_ASSIGN_OR_RETURN(client::RobotCameraInfo camera, driver_->GetCameraInfo(options_.camera));
+  intrinsics_ = camera.intrinsics;
+  const Clock::time_point t0 = Clock::now();
+  size_t perceived_at_transitions = static_cast<size_t>(-1);
+  int idle_calls = 0;
+  for (int call = 0; call < options_.max_policy_calls; ++call) {
+    if (stop_ != nullptr && stop_->load()) {
+      report->outcome = "stopped";
+      return absl::OkStatus();
+    }
+    const double now_s = Since(t0);
+    if (now_s > options_.time_limit_s) {
+      report->outcome = "time limit";
+      spdlog::warn("planner: time limit of {:.0f} s reached in {}", options_.time_limit_s,
+                   planning::PolicyStateName(policy_->state()));
+      return absl::OkStatus();
+    }
+    SCN_ASSIGN_OR_RETURN(client::RobotJointState state, driver_->GetJointState());
+    planning::PolicyObservation obs;
+    obs.time_s = now_s;
+    obs.q = state.q;
+    obs.finger_width = state.finger_width;
+    obs.completed_command_id = completed_id_;
+    obs.grasp_succeeded = grasp_verdict_;
+
+    // Perception when the policy picks a target: on entering reach, or when
+    // it keeps waiting there.
+    planning::Perception perception;
+    const size_t transitions = policy_->transitions().size();
+    if (policy_->state() == planning::PolicyState::kReach &&
+        (transitions != perceived_at_transitions || idle_calls >= 2)) {
+      SCN_RETURN_IF_ERROR(Perceive(&perception, report));
+      obs.perception = &perception;
+      perceived_at_transitions = transitions;
+      idle_calls = 0;
+    }
+
+    const std::string state_name = planning::PolicyStateName(policy_->state());
+    const Clock::time_point tc = Clock::now();
+    absl::StatusOr<planning::PolicyCommand> command = policy_->Step(obs);
+    PolicyCallRecord rec;
+    rec.index = call;
+    rec.state = state_name;
+    rec.time_s = now_s;
+    rec.seconds = Since(tc);
+    if (!command.ok()) {
+      return absl::Status(command.status().code(),
+                          absl::StrCat("policy call ", call, " in ", state_name, ": ",
+                                       command.status().message()));
+    }
+    rec.command = CommandName(command->type);
+    rec.waypoints = static_cast<int>(command->trajectory.size());
+    report->calls.push_back(rec);
+    spdlog::info("planner: call {} in {} took {:.3f} s -> {}{}", call, state_name, rec.seconds,
+                 rec.command,
+                 rec.waypoints > 0 ? absl::StrCat(" (", rec.waypoints, " waypoints)") : "");
+    if (command->type == planning::PolicyCommand::Type::kDone) {
+      report->outcome = "done";
+      return absl::OkStatus();
+    }
+    idle_calls = command->type == planning::PolicyCommand::Type::kNone ? idle_calls + 1 : 0;
+    const Clock::time_point te = Clock::now();
+    SCN_RETURN_IF_ERROR(Execute(*command, report));
+    const double exec_s = Since(te);
+    report->execution_s += exec_s;
+    report->state_seconds[state_name] += rec.seconds + exec_s;
+  }
+  report->outcome = "policy call limit";
+  return absl::OkStatus();
+}
+
+absl::Status Episode::Perceive(planning::Perception* perception, EpisodeReport* report) {
+  const Clock::time_point t0 = Clock::now();
+  SCN_ASSIGN_OR_RETURN(client::DepthFrame frame,
+                       driver_->CaptureDepth(false, 0, false, options_.camera));
+  SCN_ASSIGN_OR_RETURN(Observation obs,
+                       Observe(frame, intrinsics_, links_, options_.perception));
+  const double seconds = Since(t0);
+  report->perception_s += seconds;
+  const int index = report->perceptions++;
+  report->objects_seen.push_back(static_cast<int>(obs.perception.objects.size()));
+  spdlog::info(
+      "planner: perception {} in {:.3f} s: {} points, {} robot points removed, {} table, "
+      "{} objects, {} background points",
+      index, seconds, obs.result.num_points, obs.result.num_robot_points,
+      obs.result.num_table_points, obs.perception.objects.size(),
+      obs.perception.background_B.size() / 3);
+  if (options_.pictures && !options_.output_dir.empty()) {
+    absl::StatusOr<RgbImage> img = perception::DrawPixelLabels(
+        obs.result.pixel_label, obs.frame.intrinsics.width, obs.frame.intrinsics.height);
+    if (img.ok()) {
+      const std::string path =
+          absl::StrFormat("%s/perception_%03d.png", options_.output_dir, index);
+      absl::Status w = WritePng(path, *img);
+      if (!w.ok()) spdlog::warn("planner: cannot write {}: {}", path, w.ToString());
+    }
+  }
+  *perception = std::move(obs.perception);
+  return absl::OkStatus();
+}
+
+absl::Status Episode::Execute(const planning::PolicyCommand& command, EpisodeReport* report) {
+  using T = planning::PolicyCommand::Type;
+  switch (command.type) {
+    case T::kNone:
+    case T::kDone:
+      return absl::OkStatus();
+    case T::kTrajectory: {
+      if (command.trajectory.empty()) break;
+      std::vector<client::RobotWaypoint> waypoints;
+      for (const planning::TrajectoryWaypoint& w : command.trajectory) {
+        client::RobotWaypoint rw;
+        rw.q = w.q;
+        rw.precise = w.precise;
+        rw.tolerance_rad = w.precise ? 0.001 : 0.01;
+        waypoints.push_back(rw);
+      }
+      SCN_ASSIGN_OR_RETURN(client::TrajectoryResult r,
+                           driver_->ExecuteTrajectory(waypoints, options_.velocity_scale));
+      ++report->trajectories;
+      if (r.status == client::RobotMotionStatus::kCollided) {
+        ++report->collided_motions;
+        spdlog::warn("planner: the driver reported a collision at waypoint {} ({} contacts)",
+                     r.waypoint_index, r.contacts.size());
+      } else if (r.status == client::RobotMotionStatus::kStopped) {
+        if (stop_ != nullptr && stop_->load()) return absl::OkStatus();
+        spdlog::warn("planner: the motion was stopped at waypoint {}", r.waypoint_index);
+      }
+      break;
+    }
+    case T::kGripperMove: {
+      SCN_ASSIGN_OR_RETURN(client::GripperOutcome g,
+                           driver_->GripperMove(command.width, command.speed));
+      if (command.width > 0.01) ++report->releases;
+      spdlog::info("planner: gripper to {:.3f} m -> {:.3f} m", command.width, g.width);
+      grasp_verdict_.reset();
+      break;
+    }
+    case T::kGripperGrasp: {
+      SCN_ASSIGN_OR_RETURN(client::GripperOutcome g,
+                           driver_->GripperGrasp(command.width, command.speed, command.force));
+      ++report->grasps_attempted;
+      if (g.grasped) ++report->grasps_succeeded;
+      grasp_verdict_ = g.grasped;
+      spdlog::info("planner: grasp at {:.3f} m: {} (width {:.3f} m)", command.width,
+                   g.grasped ? "held" : "missed", g.width);
+      break;
+    }
+  }
+  if (command.id > 0) completed_id_ = command.id;
+  return absl::OkStatus();
+}
+
+absl::Status WriteReport(const std::string& path, const EpisodeReport& r) {
+  nlohmann::json j;
+  j["outcome"] = r.outcome;
+  j["objects_moved"] = r.objects_moved;
+  j["grasps_attempted"] = r.grasps_attempted;
+  j["grasps_succeeded"] = r.grasps_succeeded;
+  j["gripper_opens"] = r.releases;
+  j["perceptions"] = r.perceptions;
+  j["objects_seen"] = r.objects_seen;
+  j["trajectories"] = r.trajectories;
+  j["collided_motions"] = r.collided_motions;
+  j["wall_s"] = r.wall_s;
+  j["perception_s"] = r.perception_s;
+  j["execution_s"] = r.execution_s;
+  j["state_seconds"] = r.state_seconds;
+  std::vector<double> mppi;
+  for (const PolicyCallRecord& c : r.calls) {
+    j["policy_calls"].push_back({{"index", c.index}, {"state", c.state}, {"time_s", c.time_s},
+                                 {"seconds", c.seconds}, {"command", c.command},
+                                 {"waypoints", c.waypoints}});
+    if (c.state == "reach" || c.state == "place") mppi.push_back(c.seconds);
+  }
+  if (!mppi.empty()) {
+    std::sort(mppi.begin(), mppi.end());
+    j["mppi_call_seconds"] = {{"count", mppi.size()},
+                              {"median", mppi[mppi.size() / 2]},
+                              {"max", mppi.back()}};
+  }
+  for (const planning::PolicyTransition& t : r.transitions) {
+    j["transitions"].push_back({{"from", planning::PolicyStateName(t.from)},
+                                {"to", planning::PolicyStateName(t.to)},
+                                {"reason", t.reason},
+                                {"time_s", t.time_s},
+                                {"object", t.object}});
+  }
+  std::ofstream out(path);
+  if (!out) return absl::InternalError(absl::StrCat("cannot write ", path));
+  out << j.dump(2) << "\n";
+  return out ? absl::OkStatus() : absl::InternalError(absl::StrCat("cannot write ", path));
+}
+
+}  // namespace scn::planner

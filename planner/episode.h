@@ -1,0 +1,85 @@
+// One rearrangement episode: the loop that ties the robot driver, the
+// perception pipeline, the collision service (through a ConfigurationScorer)
+// and the rearrangement policy:
+//   joint state (+ a depth frame when the policy needs perception)
+//   -> RearrangementPolicy::Step -> the command executed on the driver
+//   -> repeat, until the policy is done, the time limit, a stop request, or
+//   an error.
+// MPPI trajectories are executed to their end before the next policy call
+// (each plan is collision-checked over its whole length); discrete commands
+// (approach, lift, retreat, gripper) complete before the next call too.
+//
+// Every driver call has the client's deadline; a driver or service that
+// goes away ends the episode with its error (UNAVAILABLE, DEADLINE_EXCEEDED)
+// after the clients' own retries, never a hang.
+#pragma once
+
+#include <atomic>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "client/robot_driver_client.h"
+#include "core/perception/perceive.h"
+#include "core/planning/rearrangement_policy.h"
+
+namespace scn::planner {
+
+struct EpisodeOptions {
+  double time_limit_s = 600;
+  int max_policy_calls = 2000;
+  double velocity_scale = 1.0;
+  std::string camera;      // "" : the driver's default (external) camera
+  std::string output_dir;  // "" : no report, no pictures
+  bool pictures = true;    // a PNG of perception's pixel labels per perception
+  perception::PerceptionOptions perception;
+};
+
+struct PolicyCallRecord {
+  int index = 0;
+  std::string state;  // before the call
+  double time_s = 0;  // episode time at the call
+  double seconds = 0; // the call itself
+  std::string command;
+  int waypoints = 0;
+};
+
+struct EpisodeReport {
+  std::string outcome;  // "done", "time limit", "stopped", "error: ..."
+  int objects_moved = 0, grasps_attempted = 0, grasps_succeeded = 0, releases = 0;
+  int perceptions = 0, trajectories = 0, collided_motions = 0;
+  double wall_s = 0, perception_s = 0, execution_s = 0;
+  std::vector<PolicyCallRecord> calls;
+  std::map<std::string, double> state_seconds;  // wall time per policy state
+  std::vector<planning::PolicyTransition> transitions;
+  std::vector<int> objects_seen;  // clusters per perception
+};
+
+class Episode {
+ public:
+  Episode(client::RobotDriverClient* driver, planning::RearrangementPolicy* policy,
+          const EpisodeOptions& options, const std::atomic<bool>* stop);
+  // Runs to the end; the report is filled either way. The status is the
+  // first error (the report's outcome names it too).
+  absl::Status Run(EpisodeReport* report);
+
+ private:
+  absl::Status Loop(EpisodeReport* report);
+  absl::Status Perceive(planning::Perception* perception, EpisodeReport* report);
+  absl::Status Execute(const planning::PolicyCommand& command, EpisodeReport* report);
+
+  client::RobotDriverClient* driver_;
+  planning::RearrangementPolicy* policy_;
+  EpisodeOptions options_;
+  const std::atomic<bool>* stop_;
+  CameraIntrinsics intrinsics_;
+  panda::LinkCollisionModel links_;
+  uint64_t completed_id_ = 0;
+  std::optional<bool> grasp_verdict_;
+};
+
+// The report as JSON (report.json in the output folder).
+absl::Status WriteReport(const std::string& path, const EpisodeReport& report);
+
+}  // namespace scn::planner

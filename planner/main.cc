@@ -1,0 +1,188 @@
+// scn_planner: rearranges the objects on a table with a Franka Panda. It
+// talks to a robot driver (scn.robot.v1: joint state, depth, trajectories,
+// gripper) and to the collision service (scn.collision.v1, through
+// ServiceScorer), and runs core/perception and core/planning's
+// RearrangementPolicy between them (planner/episode.h). SIGINT or SIGTERM
+// stops the arm and ends the episode; the report is written either way.
+#include <pthread.h>
+#include <signal.h>
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "CLI/CLI.hpp"
+#include "client/collision_client.h"
+#include "client/robot_driver_client.h"
+#include "client/service_scorer.h"
+#include "planner/episode.h"
+#include "spdlog/spdlog.h"
+
+namespace {
+
+// "a b c ..." -> n doubles, or false.
+bool ParseDoubles(const std::string& text, int n, double* out) {
+  std::istringstream in(text);
+  for (int i = 0; i < n; ++i)
+    if (!(in >> out[i])) return false;
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace scn;
+  CLI::App app{"scn_planner: tabletop rearrangement over a robot driver and the collision service"};
+  std::string service = "localhost:50051", driver_target = "localhost:50061", checker;
+  std::string zone, volume, output, log_level = "info", camera;
+  double table_center_x = 0.62, time_limit_s = 600, velocity_scale = 1.0;
+  int rpc_deadline_ms = 10000, targets = 0, max_calls = 2000;
+  uint64_t seed = 0;
+  bool weighted = false, pictures = true;
+  planning::PolicyOptions policy_options;
+  planning::MppiOptions& mppi = policy_options.mppi;
+  app.add_option("--service", service, "collision service HOST:PORT")->capture_default_str();
+  app.add_option("--driver", driver_target, "robot driver HOST:PORT")->capture_default_str();
+  app.add_option("--checker", checker, "the service's checker (default: the server's default)");
+  app.add_option("--targets", targets, "objects to move (0: all)")->capture_default_str();
+  app.add_option("--zone", zone, "placement zone in the base frame: 'xmin xmax ymin ymax' (m)");
+  app.add_option("--table-center-x", table_center_x, "table centre along base x (m)")
+      ->capture_default_str();
+  app.add_option("--volume", volume,
+                 "the checker's scene volume centre in the base frame 'x y z' (default: the "
+                 "table centre)");
+  app.add_option("--rollouts", mppi.rollouts, "MPPI rollouts T")->capture_default_str();
+  app.add_option("--horizon", mppi.horizon, "MPPI horizon H")->capture_default_str();
+  app.add_option("--step", mppi.step, "MPPI step (rad)")->capture_default_str();
+  app.add_option("--noise", mppi.noise, "MPPI direction noise")->capture_default_str();
+  app.add_option("--checks-per-segment", mppi.checks_per_segment, "MPPI checks per segment")
+      ->capture_default_str();
+  app.add_flag("--weighted", weighted, "weighted MPPI (Williams et al.) instead of best-of-N");
+  app.add_option("--max-no-progress", policy_options.max_no_progress,
+                 "MPPI calls without progress before giving up")
+      ->capture_default_str();
+  app.add_option("--seed", seed, "seed of every sampler")->capture_default_str();
+  app.add_option("--output", output, "folder for report.json and pictures");
+  app.add_flag("--pictures,!--no-pictures", pictures, "PNG of perception per perception")
+      ->capture_default_str();
+  app.add_option("--camera", camera, "driver camera ('' external, 'wrist')");
+  app.add_option("--time-limit", time_limit_s, "episode time limit (s)")->capture_default_str();
+  app.add_option("--max-policy-calls", max_calls, "policy call limit")->capture_default_str();
+  app.add_option("--velocity-scale", velocity_scale, "trajectory velocity scale")
+      ->capture_default_str();
+  app.add_option("--rpc-deadline-ms", rpc_deadline_ms, "deadline of every RPC (ms)")
+      ->capture_default_str();
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+
+  mppi.method = weighted ? planning::MppiMethod::kWeighted : planning::MppiMethod::kBestOfN;
+  mppi.seed = seed;
+  policy_options.seed = seed;
+  policy_options.max_objects = targets;
+  policy_options.placement.table.center_B.x() = table_center_x;
+  if (!zone.empty()) {
+    double z[4];
+    if (!ParseDoubles(zone, 4, z)) {
+      std::fprintf(stderr, "--zone wants 'xmin xmax ymin ymax'\n");
+      return 2;
+    }
+    policy_options.placement.zone_x_min = z[0];
+    policy_options.placement.zone_x_max = z[1];
+    policy_options.placement.zone_y_min = z[2];
+    policy_options.placement.zone_y_max = z[3];
+  }
+  double v[3] = {table_center_x, 0, 0};
+  if (!volume.empty() && !ParseDoubles(volume, 3, v)) {
+    std::fprintf(stderr, "--volume wants 'x y z'\n");
+    return 2;
+  }
+  if (!output.empty()) std::filesystem::create_directories(output);
+
+  // Signals are taken by one thread; block them before any thread starts.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  client::ClientOptions service_options;
+  service_options.target = service;
+  service_options.deadline = std::chrono::milliseconds(rpc_deadline_ms);
+  service_options.connect_timeout = std::chrono::milliseconds(rpc_deadline_ms);
+  auto collision = client::CollisionClient::Connect(service_options);
+  if (!collision.ok()) {
+    spdlog::critical("planner: collision service {}: {}", service, collision.status().ToString());
+    return 1;
+  }
+  client::RobotDriverClientOptions driver_options;
+  driver_options.target = driver_target;
+  driver_options.deadline = std::chrono::milliseconds(rpc_deadline_ms);
+  driver_options.connect_timeout = std::chrono::milliseconds(rpc_deadline_ms);
+  auto driver = client::RobotDriverClient::Connect(driver_options);
+  if (!driver.ok()) {
+    spdlog::critical("planner: robot driver {}: {}", driver_target, driver.status().ToString());
+    return 1;
+  }
+  client::ServiceScorerOptions scorer_options;
+  scorer_options.checker = checker;
+  scorer_options.X_BM = Pose(Eigen::Translation3d(v[0], v[1], v[2]));
+  auto scorer = client::ServiceScorer::Create(collision->get(), scorer_options);
+  if (!scorer.ok()) {
+    spdlog::critical("planner: {}", scorer.status().ToString());
+    return 1;
+  }
+  auto policy = planning::RearrangementPolicy::Create(scorer->get(), policy_options);
+  if (!policy.ok()) {
+    spdlog::critical("planner: {}", policy.status().ToString());
+    return 1;
+  }
+  spdlog::info("planner: service {} (checker {}, threshold {}), driver {}, MPPI {} x {} x {}",
+               service, (*scorer)->checker(), (*scorer)->threshold(), driver_target,
+               mppi.rollouts, mppi.horizon, mppi.checks_per_segment);
+
+  std::atomic<bool> stop{false};
+  client::RobotDriverClient* driver_ptr = driver->get();
+  std::thread signal_thread([&] {
+    int sig = 0;
+    sigwait(&signals, &sig);
+    spdlog::warn("planner: signal {}: stopping the arm", sig);
+    stop = true;
+    auto s = driver_ptr->Stop();
+    if (!s.ok()) spdlog::error("planner: Stop failed: {}", s.status().ToString());
+  });
+  signal_thread.detach();
+
+  planner::EpisodeOptions episode_options;
+  episode_options.time_limit_s = time_limit_s;
+  episode_options.max_policy_calls = max_calls;
+  episode_options.velocity_scale = velocity_scale;
+  episode_options.camera = camera;
+  episode_options.output_dir = output;
+  episode_options.pictures = pictures;
+  planner::Episode episode(driver_ptr, &*policy, episode_options, &stop);
+  planner::EpisodeReport report;
+  const absl::Status status = episode.Run(&report);
+  const client::ServiceScorerStats st = (*scorer)->stats();
+  spdlog::info(
+      "planner: {} after {:.1f} s: {} objects moved, {} of {} grasps held, {} policy calls, "
+      "{} service queries ({} configurations), {} re-uploads",
+      report.outcome, report.wall_s, report.objects_moved, report.grasps_succeeded,
+      report.grasps_attempted, report.calls.size(), st.queries, st.configurations, st.reuploads);
+  for (const auto& [state, seconds] : report.state_seconds)
+    spdlog::info("planner: {:8s} {:.2f} s", state, seconds);
+  if (!output.empty()) {
+    const absl::Status w = planner::WriteReport(output + "/report.json", report);
+    if (!w.ok()) spdlog::error("planner: {}", w.ToString());
+  }
+  if (!status.ok()) {
+    spdlog::error("planner: {}", status.ToString());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,16 @@
+# The planner process end to end: the real scn_server, scn_sim_driver and
+# scn_planner on loopback.
+if(SCN_BUILD_SERVICE)
+  scn_add_test(scn_planner_e2e_test
+    SOURCES planner_e2e_test.cc
+    LIBS scn_robot_driver_client nlohmann_json::nlohmann_json)
+  target_compile_definitions(scn_planner_e2e_test PRIVATE
+    SCN_SERVER_BIN="$<TARGET_FILE:scn_server>"
+    SCN_SIM_DRIVER_BIN="$<TARGET_FILE:scn_sim_driver>"
+    SCN_PLANNER_BIN="$<TARGET_FILE:scn_planner>")
+  add_dependencies(scn_planner_e2e_test scn_server scn_sim_driver scn_planner)
+
+  scn_add_test(scn_service_scorer_test
+    SOURCES service_scorer_test.cc
+    LIBS scn_service_scorer scn_service scn_client scn_planning scn_engine scn_robot)
+endif()

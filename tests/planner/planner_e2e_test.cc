@@ -1,0 +1,169 @@
+// The planner end to end: the real scn_server (point-distance checker), the
+// real scn_sim_driver (a seeded scene, collisions counted, not stopped on)
+// and scn_planner as processes on loopback. The verdict comes from the
+// driver's own episode metrics (ground truth the planner never sees).
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "client/robot_driver_client.h"
+#include "nlohmann/json.hpp"
+
+namespace scn::client {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A child process with its output in dir/name.log; the port from a port
+// file ("grpc=PORT" on the first line) when asked.
+class Process {
+ public:
+  Process(const std::string& dir, const std::string& name, std::vector<std::string> args,
+          const std::string& port_file = "")
+      : log_(dir + "/" + name + ".log") {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+    if (port_file.empty()) return;
+    const auto deadline = Clock::now() + 60s;
+    while (Clock::now() < deadline && port_ == 0) {
+      std::ifstream in(port_file);
+      std::string line;
+      if (std::getline(in, line) && line.rfind("grpc=", 0) == 0) port_ = std::stoi(line.substr(5));
+      if (Exited()) break;
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+  ~Process() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  bool Exited() {
+    if (pid_ <= 0) return true;
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      return true;
+    }
+    return false;
+  }
+  // Waits for the exit; -1 (and a kill) after `timeout`.
+  int Wait(std::chrono::seconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (Clock::now() < deadline) {
+      if (Exited()) return code_;
+      std::this_thread::sleep_for(50ms);
+    }
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+    return -1;
+  }
+  std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
+  bool listening() const { return pid_ > 0 && port_ > 0; }
+  std::string log() const { return ReadAll(log_); }
+
+ private:
+  std::string log_;
+  pid_t pid_ = -1;
+  int port_ = 0;
+  int code_ = -1;
+};
+
+std::string MakeTempDir() {
+  std::string tmpl = ::testing::TempDir() + "/scn_planner_e2e_XXXXXX";
+  std::vector<char> buf(tmpl.begin(), tmpl.end());
+  buf.push_back('\0');
+  const char* d = ::mkdtemp(buf.data());
+  return d ? std::string(d) : ::testing::TempDir();
+}
+
+TEST(PlannerEndToEnd, MovesOneObjectWithoutCollisions) {
+  const std::string dir = MakeTempDir();
+  // The point-distance checker: exact on the observed clouds (no false
+  // negatives from a network), so a zero-collision verdict tests the
+  // planner and perception, not the model's accuracy; 64 points a link
+  // keep its robot queries cheap enough for a 2-core machine.
+  Process server(dir, "server",
+                 {SCN_SERVER_BIN, "--listen", "127.0.0.1:0", "--metrics-listen", "",
+                  "--port-file", dir + "/server.port", "--checkers", "point-distance",
+                  "--pd-clearance", "0.01", "--pd-max-object-points", "256",
+                  "--robot-points-per-link", "64", "--workers", "2", "--no-log-requests"},
+                 dir + "/server.port");
+  ASSERT_TRUE(server.listening()) << server.log();
+  Process driver(dir, "driver",
+                 {SCN_SIM_DRIVER_BIN, "--listen", "127.0.0.1:0", "--port-file",
+                  dir + "/driver.port", "--real-time-factor", "0", "--seed", "3",
+                  "--num-objects", "1"},
+                 dir + "/driver.port");
+  ASSERT_TRUE(driver.listening()) << driver.log();
+
+  const std::string out = dir + "/planner";
+  Process planner(dir, "planner",
+                  {SCN_PLANNER_BIN, "--service", server.target(), "--driver", driver.target(),
+                   "--targets", "1", "--rollouts", "40", "--horizon", "20",
+                   "--checks-per-segment", "3", "--seed", "1", "--time-limit", "150",
+                   "--output", out, "--no-pictures"});
+  const int code = planner.Wait(170s);
+  const std::string log = planner.log();
+  EXPECT_EQ(code, 0) << log;
+
+  RobotDriverClientOptions options;
+  options.target = driver.target();
+  auto client = RobotDriverClient::Connect(options);
+  ASSERT_TRUE(client.ok()) << client.status();
+  auto metrics = (*client)->SimGetMetrics();
+  ASSERT_TRUE(metrics.ok()) << metrics.status();
+  std::string collisions;
+  for (const SimContact& c : metrics->collisions)
+    collisions += c.type + " " + c.link + " depth " + std::to_string(c.depth_m) + "\n";
+  const std::string summary =
+      "grasps " + std::to_string(metrics->grasps_succeeded) + "/" +
+      std::to_string(metrics->grasps_attempted) + ", placements " +
+      std::to_string(metrics->placements_succeeded) + "/" +
+      std::to_string(metrics->placements_attempted) + ", collisions " +
+      std::to_string(metrics->collisions.size()) + "\n" + collisions;
+  std::cout << summary;
+  EXPECT_TRUE(metrics->collisions.empty()) << summary << log;
+  EXPECT_GE(metrics->grasps_succeeded, 1) << summary << log;
+  EXPECT_GE(metrics->placements_succeeded, 1) << summary << log;
+
+  const std::string report_text = ReadAll(out + "/report.json");
+  ASSERT_FALSE(report_text.empty()) << log;
+  const nlohmann::json report = nlohmann::json::parse(report_text);
+  EXPECT_EQ(report["outcome"], "done") << report_text;
+  EXPECT_EQ(report["objects_moved"], 1) << report_text;
+  EXPECT_GE(report["perceptions"].get<int>(), 1);
+  EXPECT_EQ(report["objects_seen"][0], 1) << report_text;
+}
+
+}  // namespace
+}  // namespace scn::client

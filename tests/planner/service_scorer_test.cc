@@ -1,0 +1,207 @@
+// ServiceScorer against an in-process scn_server: the same clouds give the
+// same answers as InProcessScorer over the same checker (point-distance,
+// exact and deterministic), and a lost scene or object is uploaded again.
+#include "client/service_scorer.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "client/collision_client.h"
+#include "core/robot/link_geometry.h"
+#include "core/robot/panda_model.h"
+#include "server/checker_registry.h"
+#include "server/checkers/point_distance_checker.h"
+#include "server/service.h"
+
+namespace scn::client {
+namespace {
+
+using namespace std::chrono_literals;
+
+constexpr int kPointsPerLink = 64;
+
+// A table top (z = 0) over x in [0.2, 1.0], y in [-0.4, 0.4] in B, with a
+// 10 cm cube standing at (0.5, 0.1).
+std::vector<float> SceneCloud_B() {
+  std::vector<float> c;
+  for (double x = 0.2; x <= 1.0; x += 0.02)
+    for (double y = -0.4; y <= 0.4; y += 0.02) c.insert(c.end(), {float(x), float(y), 0.f});
+  for (double x = 0.45; x <= 0.55; x += 0.01)
+    for (double y = 0.05; y <= 0.15; y += 0.01)
+      for (double z = 0.0; z <= 0.10; z += 0.05) c.insert(c.end(), {float(x), float(y), float(z)});
+  return c;
+}
+
+// A 4 cm cube about its centre.
+std::vector<float> ObjectCloud_O() {
+  std::vector<float> c;
+  for (double x = -0.02; x <= 0.02; x += 0.01)
+    for (double y = -0.02; y <= 0.02; y += 0.01)
+      for (double z = -0.02; z <= 0.02; z += 0.01) c.insert(c.end(), {float(x), float(y), float(z)});
+  return c;
+}
+
+class ServiceScorerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    service::RegisterBuiltinCheckers(&registry_);
+    service::ServerConfig c;
+    c.listen = "127.0.0.1:0";
+    c.metrics_listen = "";
+    c.checkers = {"point-distance"};
+    c.log_requests = false;
+    c.drain_grace_ms = 0;
+    c.robot_points_per_link = kPointsPerLink;
+    c.workers = 2;
+    auto s = service::CollisionServer::Start(c, registry_);
+    ASSERT_TRUE(s.ok()) << s.status();
+    server_ = std::move(*s);
+    ClientOptions o;
+    o.deadline = 20s;
+    client_ = std::make_unique<CollisionClient>(server_->InProcessChannel(), o);
+
+    // The same checker in process, with the server's defaults.
+    service::PointDistanceOptions pd;
+    pd.clearance = c.pd_clearance;
+    pd.max_object_points = c.pd_max_object_points;
+    auto checker = service::PointDistanceChecker::Create(pd);
+    ASSERT_TRUE(checker.ok()) << checker.status();
+    auto robot = RobotCollisionChecker::Create(std::shared_ptr<const CollisionChecker>(
+                                                   std::move(*checker)),
+                                               panda::LinkCollisionModel::BuiltIn(),
+                                               kPointsPerLink);
+    ASSERT_TRUE(robot.ok()) << robot.status();
+    local_ = std::make_unique<planning::InProcessScorer>(std::move(*robot), X_BM_.inverse());
+  }
+
+  // Configurations about the ready pose, some reaching down to the table.
+  std::vector<double> Configurations(int n) const {
+    std::mt19937 rng(7);
+    std::normal_distribution<double> noise(0.0, 0.4);
+    panda::JointVector ready;
+    ready << 0, -0.785, 0, -2.356, 0, 1.571, 0.785;
+    std::vector<double> q;
+    std::uniform_real_distribution<double> lean(0.0, 1.4);  // shoulder forward, down to the table
+    for (int i = 0; i < n; ++i) {
+      const double forward = lean(rng);
+      for (int j = 0; j < 7; ++j) q.push_back(ready[j] + noise(rng) + (j == 1 ? forward : 0.0));
+    }
+    return q;
+  }
+
+  const Pose X_BM_ = Pose(Eigen::Translation3d(0.55, 0.0, 0.0));
+  service::CheckerRegistry registry_;
+  std::unique_ptr<service::CollisionServer> server_;
+  std::unique_ptr<CollisionClient> client_;
+  std::unique_ptr<planning::InProcessScorer> local_;
+};
+
+TEST_F(ServiceScorerTest, AnswersAsInProcess) {
+  ServiceScorerOptions o;
+  o.X_BM = X_BM_;
+  auto remote = ServiceScorer::Create(client_.get(), o);
+  ASSERT_TRUE(remote.ok()) << remote.status();
+  EXPECT_EQ((*remote)->checker(), "point-distance");
+  EXPECT_DOUBLE_EQ((*remote)->threshold(), local_->threshold());
+
+  const std::vector<float> scene = SceneCloud_B();
+  const std::vector<float> object = ObjectCloud_O();
+  ASSERT_TRUE((*remote)->SetScene(scene.data(), scene.size() / 3).ok());
+  ASSERT_TRUE(local_->SetScene(scene.data(), scene.size() / 3).ok());
+  auto remote_object = (*remote)->AddObject(object.data(), object.size() / 3);
+  auto local_object = local_->AddObject(object.data(), object.size() / 3);
+  ASSERT_TRUE(remote_object.ok()) << remote_object.status();
+  ASSERT_TRUE(local_object.ok());
+
+  const int n = 200;
+  const std::vector<double> q = Configurations(n);
+  for (bool held : {false, true}) {
+    planning::ConfigurationQuery query;
+    query.joints = q.data();
+    query.num_configs = n;
+    const double opening = 0.04;
+    query.openings = &opening;
+    query.num_openings = 1;
+    query.X_HO = Pose(Eigen::Translation3d(0, 0, 0.12));
+    RobotResult a, b;
+    if (held) query.held = *remote_object;
+    ASSERT_TRUE((*remote)->ScoreConfigurations(query, &a).ok());
+    if (held) query.held = *local_object;
+    ASSERT_TRUE(local_->ScoreConfigurations(query, &b).ok());
+    ASSERT_EQ(a.probabilities.size(), static_cast<size_t>(n));
+    int colliding = 0;
+    for (int i = 0; i < n; ++i) {
+      EXPECT_FLOAT_EQ(a.probabilities[i], b.probabilities[i]) << "config " << i << " held " << held;
+      EXPECT_EQ(a.out_of_volume[i], b.out_of_volume[i]) << i;
+      EXPECT_EQ(a.self_collision[i], b.self_collision[i]) << i;
+      EXPECT_EQ(a.within_limits[i], b.within_limits[i]) << i;
+      colliding += a.probabilities[i] > local_->threshold();
+    }
+    // Both answers are informative: some configurations collide, some not.
+    EXPECT_GT(colliding, 0);
+    EXPECT_LT(colliding, n);
+  }
+
+  // Object poses X_BO: on the cube, beside it, above the table.
+  std::vector<float> poses;
+  for (const Vec3& p : {Vec3(0.5, 0.1, 0.05), Vec3(0.5, -0.2, 0.05), Vec3(0.3, 0.0, 0.2)}) {
+    float row[12];
+    PoseToRow12(Pose(Eigen::Translation3d(p)), row);
+    poses.insert(poses.end(), row, row + 12);
+  }
+  std::vector<float> pa(3), pb(3);
+  std::vector<uint8_t> oa(3), ob(3);
+  ASSERT_TRUE((*remote)->ScoreObjectPoses(*remote_object, poses.data(), 3, pa.data(), oa.data()).ok());
+  ASSERT_TRUE(local_->ScoreObjectPoses(*local_object, poses.data(), 3, pb.data(), ob.data()).ok());
+  EXPECT_EQ(pa, pb);
+  EXPECT_EQ(oa, ob);
+  EXPECT_GT(pa[0], 0.5f);
+  EXPECT_LT(pa[1], 0.5f);
+
+  ASSERT_TRUE((*remote)->ReleaseObject(*remote_object).ok());
+  EXPECT_TRUE(absl::IsNotFound((*remote)->ReleaseObject(*remote_object)));
+}
+
+TEST_F(ServiceScorerTest, UploadsAgainWhatTheServiceLost) {
+  auto remote = ServiceScorer::Create(client_.get(), {});
+  ASSERT_TRUE(remote.ok()) << remote.status();
+  const std::vector<float> scene = SceneCloud_B();
+  const std::vector<float> object = ObjectCloud_O();
+  RobotResult r;
+  planning::ConfigurationQuery query;
+  const std::vector<double> q = Configurations(4);
+  query.joints = q.data();
+  query.num_configs = 4;
+  EXPECT_TRUE(absl::IsFailedPrecondition((*remote)->ScoreConfigurations(query, &r)));
+
+  ASSERT_TRUE((*remote)->SetScene(scene.data(), scene.size() / 3).ok());
+  auto handle = (*remote)->AddObject(object.data(), object.size() / 3);
+  ASSERT_TRUE(handle.ok());
+  query.held = *handle;
+  ASSERT_TRUE((*remote)->ScoreConfigurations(query, &r).ok());
+  const std::vector<float> before = r.probabilities;
+
+  // The service forgets both (as after a restart): the scorer uploads the
+  // clouds it kept and answers the same.
+  const Pose identity = Pose::Identity();
+  auto up = client_->UploadScene(scene.data(), scene.size() / 3, &identity, "point-distance");
+  ASSERT_TRUE(up.ok());
+  ASSERT_TRUE(client_->Release({up->id, handle->id}).ok());
+  ASSERT_TRUE((*remote)->ScoreConfigurations(query, &r).ok());
+  EXPECT_EQ(r.probabilities, before);
+  EXPECT_GE((*remote)->stats().reuploads, 1);
+
+  // An unknown held handle and an unknown checker are clear errors.
+  query.held = planning::ObjectHandle{"no-such-object"};
+  EXPECT_TRUE(absl::IsNotFound((*remote)->ScoreConfigurations(query, &r)));
+  ServiceScorerOptions bad;
+  bad.checker = "no-such-checker";
+  auto missing = ServiceScorer::Create(client_.get(), bad);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_TRUE(absl::IsNotFound(missing.status())) << missing.status();
+}
+
+}  // namespace
+}  // namespace scn::client
