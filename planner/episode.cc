@@ -139,13 +139,16 @@ absl::Status Episode::Perceive(planning::Perception* perception, EpisodeReport* 
                        Observe(frame, intrinsics_, links_, options_.perception));
   const double seconds = Since(t0);
   report->perception_s += seconds;
+  std::string sizes;
+  for (const perception::Cluster& c : obs.result.clusters)
+    absl::StrAppend(&sizes, sizes.empty() ? "" : " ", c.index.size());
   const int index = report->perceptions++;
   report->objects_seen.push_back(static_cast<int>(obs.perception.objects.size()));
   spdlog::info(
       "planner: perception {} in {:.3f} s: {} points, {} robot points removed, {} table, "
-      "{} objects, {} background points",
+      "{} objects ({} points), {} background points",
       index, seconds, obs.result.num_points, obs.result.num_robot_points,
-      obs.result.num_table_points, obs.perception.objects.size(),
+      obs.result.num_table_points, obs.perception.objects.size(), sizes,
       obs.perception.background_B.size() / 3);
   if (options_.pictures && !options_.output_dir.empty()) {
     absl::StatusOr<RgbImage> img = perception::DrawPixelLabels(
@@ -200,12 +203,15 @@ absl::Status Episode::Execute(const planning::PolicyCommand& command, EpisodeRep
     }
     case T::kGripperGrasp: {
       SCN_ASSIGN_OR_RETURN(client::GripperOutcome g,
-                           driver_->GripperGrasp(command.width, command.speed, command.force));
+                           driver_->GripperGrasp(command.width, command.speed, command.force,
+                                                options_.grasp_epsilon_inner,
+                                                options_.grasp_epsilon_outer));
       ++report->grasps_attempted;
       if (g.grasped) ++report->grasps_succeeded;
       grasp_verdict_ = g.grasped;
-      spdlog::info("planner: grasp at {:.3f} m: {} (width {:.3f} m)", command.width,
-                   g.grasped ? "held" : "missed", g.width);
+      spdlog::info("planner: grasp at {:.3f} m: {} (width {:.3f} m){}", command.width,
+                   g.grasped ? "held" : "missed", g.width,
+                   g.sim_reason.empty() ? "" : absl::StrCat(" [simulator: ", g.sim_reason, "]"));
       break;
     }
   }

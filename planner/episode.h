@@ -30,6 +30,11 @@ struct EpisodeOptions {
   double time_limit_s = 600;
   int max_policy_calls = 2000;
   double velocity_scale = 1.0;
+  // A grasp holds when the fingers stop within [width - inner, width +
+  // outer] (libfranka's rule). The width comes from the observed cloud,
+  // which sees part of the object and so tends to be narrower than the
+  // object: the outer tolerance is the wider one.
+  double grasp_epsilon_inner = 0.01, grasp_epsilon_outer = 0.03;  // m
   std::string camera;      // "" : the driver's default (external) camera
   std::string output_dir;  // "" : no report, no pictures
   bool pictures = true;    // a PNG of perception's pixel labels per perception

@@ -64,9 +64,19 @@ int main(int argc, char** argv) {
   app.add_option("--max-no-progress", policy_options.max_no_progress,
                  "MPPI calls without progress before giving up")
       ->capture_default_str();
+  app.add_option("--friction-cone-deg", policy_options.grasp.sampler.friction_cone_deg,
+                 "grasp sampler: friction cone half-angle about the observed normals")
+      ->capture_default_str();
   app.add_option("--seed", seed, "seed of every sampler")->capture_default_str();
   app.add_option("--output", output, "folder for report.json and pictures");
   app.add_flag("--pictures,!--no-pictures", pictures, "PNG of perception per perception")
+      ->capture_default_str();
+  planner::EpisodeOptions episode_options;
+  app.add_option("--grasp-epsilon-inner", episode_options.grasp_epsilon_inner,
+                 "grasp holds down to width - this (m)")
+      ->capture_default_str();
+  app.add_option("--grasp-epsilon-outer", episode_options.grasp_epsilon_outer,
+                 "grasp holds up to width + this (m)")
       ->capture_default_str();
   app.add_option("--camera", camera, "driver camera ('' external, 'wrist')");
   app.add_option("--time-limit", time_limit_s, "episode time limit (s)")->capture_default_str();
@@ -158,7 +168,6 @@ int main(int argc, char** argv) {
   });
   signal_thread.detach();
 
-  planner::EpisodeOptions episode_options;
   episode_options.time_limit_s = time_limit_s;
   episode_options.max_policy_calls = max_calls;
   episode_options.velocity_scale = velocity_scale;

@@ -201,12 +201,17 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
   }
   if (grasp_plans_.empty()) {
     const int64_t n = static_cast<int64_t>(target_->points_B.size() / 3);
+    GraspSelectionStats stats;
     SCN_ASSIGN_OR_RETURN(
         grasp_plans_,
         grasps_.Select(*scorer_, obs.q, target_->points_B.data(), target_->normals_B.data(), n,
-                       Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_)));
+                       Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_), &stats));
     if (grasp_plans_.empty()) {
-      NextObject("no grasp found", obs.time_s);
+      // The counts per stage say which check removed every candidate.
+      NextObject(absl::StrCat("no grasp found (", n, " object points: ", stats.candidates,
+                              " candidates, ", stats.gripper_free, " gripper-free, ",
+                              stats.ik_pairs, " IK pairs, ", stats.arm_free, " arm-free)"),
+                 obs.time_s);
       return None();
     }
     mppi_.Reset();
