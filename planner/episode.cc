@@ -239,7 +239,10 @@ absl::Status WriteReport(const std::string& path, const EpisodeReport& r) {
     j["policy_calls"].push_back({{"index", c.index}, {"state", c.state}, {"time_s", c.time_s},
                                  {"seconds", c.seconds}, {"command", c.command},
                                  {"waypoints", c.waypoints}});
-    if (c.state == "reach" || c.state == "place") mppi.push_back(c.seconds);
+    // MPPI calls: the trajectories planned in reach and place.
+    if ((c.state == "reach" || c.state == "place") && c.command == "trajectory" &&
+        c.waypoints > 0)
+      mppi.push_back(c.seconds);
   }
   if (!mppi.empty()) {
     std::sort(mppi.begin(), mppi.end());

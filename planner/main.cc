@@ -4,7 +4,6 @@
 // ServiceScorer), and runs core/perception and core/planning's
 // RearrangementPolicy between them (planner/episode.h). SIGINT or SIGTERM
 // stops the arm and ends the episode; the report is written either way.
-#include <pthread.h>
 #include <signal.h>
 
 #include <atomic>
@@ -22,6 +21,8 @@
 #include "spdlog/spdlog.h"
 
 namespace {
+
+std::atomic<bool> g_stop{false};
 
 // "a b c ..." -> n doubles, or false.
 bool ParseDoubles(const std::string& text, int n, double* out) {
@@ -114,12 +115,14 @@ int main(int argc, char** argv) {
   }
   if (!output.empty()) std::filesystem::create_directories(output);
 
-  // Signals are taken by one thread; block them before any thread starts.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  // SIGINT / SIGTERM set a flag (a handler, not sigwait: libraries may have
+  // started threads before main that would take a blocked signal's default
+  // action); a watcher thread stops the arm when it sees the flag.
+  struct sigaction action {};
+  action.sa_handler = [](int) { g_stop.store(true); };
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
 
   client::ClientOptions service_options;
   service_options.target = service;
@@ -156,27 +159,25 @@ int main(int argc, char** argv) {
                service, (*scorer)->checker(), (*scorer)->threshold(), driver_target,
                mppi.rollouts, mppi.horizon, mppi.checks_per_segment);
 
-  std::atomic<bool> stop{false};
   client::RobotDriverClient* driver_ptr = driver->get();
-  std::thread signal_thread([&] {
-    int sig = 0;
-    sigwait(&signals, &sig);
-    spdlog::warn("planner: signal {}: stopping the arm", sig);
-    stop = true;
-    auto s = driver_ptr->Stop();
-    if (!s.ok()) spdlog::error("planner: Stop failed: {}", s.status().ToString());
+  std::atomic<bool> finished{false};
+  std::thread watcher([&] {
+    while (!finished.load()) {
+      if (g_stop.load()) {
+        spdlog::warn("planner: signal: stopping the arm");
+        auto s = driver_ptr->Stop();
+        if (!s.ok()) spdlog::error("planner: Stop failed: {}", s.status().ToString());
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
   });
-  signal_thread.detach();
 
-  episode_options.time_limit_s = time_limit_s;
-  episode_options.max_policy_calls = max_calls;
-  episode_options.velocity_scale = velocity_scale;
-  episode_options.camera = camera;
-  episode_options.output_dir = output;
-  episode_options.pictures = pictures;
-  planner::Episode episode(driver_ptr, &*policy, episode_options, &stop);
+  planner::Episode episode(driver_ptr, &*policy, episode_options, &g_stop);
   planner::EpisodeReport report;
   const absl::Status status = episode.Run(&report);
+  finished = true;
+  watcher.join();
   const client::ServiceScorerStats st = (*scorer)->stats();
   spdlog::info(
       "planner: {} after {:.1f} s: {} objects moved, {} of {} grasps held, {} policy calls, "
