@@ -112,6 +112,15 @@ absl::Status Episode::Loop(EpisodeReport* report) {
     }
     rec.command = CommandName(command->type);
     rec.waypoints = static_cast<int>(command->trajectory.size());
+    const std::optional<planning::MppiResult>& mppi = policy_->last_mppi();
+    // An MPPI plan: the call ends in reach or place (a call may enter place
+    // from lift) with the last plan's trajectory.
+    const planning::PolicyState after = policy_->state();
+    if ((after == planning::PolicyState::kReach || after == planning::PolicyState::kPlace) &&
+        mppi &&
+        command->type == planning::PolicyCommand::Type::kTrajectory &&
+        mppi->trajectory.size() == command->trajectory.size())
+      rec.mppi_configurations = mppi->configurations_checked;
     report->calls.push_back(rec);
     spdlog::info("planner: call {} in {} took {:.3f} s -> {}{}", call, state_name, rec.seconds,
                  rec.command,
@@ -238,11 +247,11 @@ absl::Status WriteReport(const std::string& path, const EpisodeReport& r) {
   for (const PolicyCallRecord& c : r.calls) {
     j["policy_calls"].push_back({{"index", c.index}, {"state", c.state}, {"time_s", c.time_s},
                                  {"seconds", c.seconds}, {"command", c.command},
-                                 {"waypoints", c.waypoints}});
-    // MPPI calls: the trajectories planned in reach and place.
-    if ((c.state == "reach" || c.state == "place") && c.command == "trajectory" &&
-        c.waypoints > 0)
-      mppi.push_back(c.seconds);
+                                 {"waypoints", c.waypoints},
+                                 {"mppi_configurations", c.mppi_configurations}});
+    // MPPI calls (their time includes a grasp or placement selection made
+    // in the same call).
+    if (c.mppi_configurations > 0) mppi.push_back(c.seconds);
   }
   if (!mppi.empty()) {
     std::sort(mppi.begin(), mppi.end());

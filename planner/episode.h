@@ -48,6 +48,7 @@ struct PolicyCallRecord {
   double seconds = 0; // the call itself
   std::string command;
   int waypoints = 0;
+  int64_t mppi_configurations = 0;  // checked by the MPPI plan this call returned
 };
 
 struct EpisodeReport {
