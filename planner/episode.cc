@@ -162,6 +162,7 @@ absl::Status Episode::Perceive(planning::Perception* perception, EpisodeReport* 
   if (options_.pictures && !options_.output_dir.empty()) {
     absl::StatusOr<RgbImage> img = perception::DrawPixelLabels(
         obs.result.pixel_label, obs.frame.intrinsics.width, obs.frame.intrinsics.height);
+    if (!img.ok()) spdlog::warn("planner: no perception picture: {}", img.status().ToString());
     if (img.ok()) {
       const std::string path =
           absl::StrFormat("%s/perception_%03d.png", options_.output_dir, index);

@@ -173,6 +173,12 @@ int main(int argc, char** argv) {
     }
   });
 
+  episode_options.time_limit_s = time_limit_s;
+  episode_options.max_policy_calls = max_calls;
+  episode_options.velocity_scale = velocity_scale;
+  episode_options.camera = camera;
+  episode_options.output_dir = output;
+  episode_options.pictures = pictures;
   planner::Episode episode(driver_ptr, &*policy, episode_options, &g_stop);
   planner::EpisodeReport report;
   const absl::Status status = episode.Run(&report);
