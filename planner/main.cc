@@ -38,12 +38,13 @@ int main(int argc, char** argv) {
   using namespace scn;
   CLI::App app{"scn_planner: tabletop rearrangement over a robot driver and the collision service"};
   std::string service = "localhost:50051", driver_target = "localhost:50061", checker;
-  std::string zone, volume, output, log_level = "info", camera;
-  double table_center_x = 0.62, time_limit_s = 600, velocity_scale = 1.0;
-  int rpc_deadline_ms = 10000, targets = 0, max_calls = 2000;
+  std::string zone, volume, log_level = "info";
+  double table_center_x = 0.62;
+  int rpc_deadline_ms = 10000, targets = 0;
   uint64_t seed = 0;
-  bool weighted = false, pictures = true;
+  bool weighted = false;
   planning::PolicyOptions policy_options;
+  planner::EpisodeOptions episode_options;
   planning::MppiOptions& mppi = policy_options.mppi;
   app.add_option("--service", service, "collision service HOST:PORT")->capture_default_str();
   app.add_option("--driver", driver_target, "robot driver HOST:PORT")->capture_default_str();
@@ -69,20 +70,19 @@ int main(int argc, char** argv) {
                  "grasp sampler: friction cone half-angle about the observed normals")
       ->capture_default_str();
   app.add_option("--seed", seed, "seed of every sampler")->capture_default_str();
-  app.add_option("--output", output, "folder for report.json and pictures");
-  app.add_flag("--pictures,!--no-pictures", pictures, "PNG of perception per perception")
+  app.add_option("--output", episode_options.output_dir, "folder for report.json and pictures");
+  app.add_flag("--pictures,!--no-pictures", episode_options.pictures, "PNG of perception per perception")
       ->capture_default_str();
-  planner::EpisodeOptions episode_options;
   app.add_option("--grasp-epsilon-inner", episode_options.grasp_epsilon_inner,
                  "grasp holds down to width - this (m)")
       ->capture_default_str();
   app.add_option("--grasp-epsilon-outer", episode_options.grasp_epsilon_outer,
                  "grasp holds up to width + this (m)")
       ->capture_default_str();
-  app.add_option("--camera", camera, "driver camera ('' external, 'wrist')");
-  app.add_option("--time-limit", time_limit_s, "episode time limit (s)")->capture_default_str();
-  app.add_option("--max-policy-calls", max_calls, "policy call limit")->capture_default_str();
-  app.add_option("--velocity-scale", velocity_scale, "trajectory velocity scale")
+  app.add_option("--camera", episode_options.camera, "driver camera ('' external, 'wrist')");
+  app.add_option("--time-limit", episode_options.time_limit_s, "episode time limit (s)")->capture_default_str();
+  app.add_option("--max-policy-calls", episode_options.max_policy_calls, "policy call limit")->capture_default_str();
+  app.add_option("--velocity-scale", episode_options.velocity_scale, "trajectory velocity scale")
       ->capture_default_str();
   app.add_option("--rpc-deadline-ms", rpc_deadline_ms, "deadline of every RPC (ms)")
       ->capture_default_str();
@@ -113,6 +113,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "--volume wants 'x y z'\n");
     return 2;
   }
+  const std::string& output = episode_options.output_dir;
   if (!output.empty()) std::filesystem::create_directories(output);
 
   // SIGINT / SIGTERM set a flag (a handler, not sigwait: libraries may have
@@ -137,6 +138,9 @@ int main(int argc, char** argv) {
   driver_options.target = driver_target;
   driver_options.deadline = std::chrono::milliseconds(rpc_deadline_ms);
   driver_options.connect_timeout = std::chrono::milliseconds(rpc_deadline_ms);
+  // One motion may not outlast the episode.
+  driver_options.motion_deadline =
+      std::chrono::milliseconds(static_cast<int64_t>(1000 * (episode_options.time_limit_s + 30)));
   auto driver = client::RobotDriverClient::Connect(driver_options);
   if (!driver.ok()) {
     spdlog::critical("planner: robot driver {}: {}", driver_target, driver.status().ToString());
@@ -173,12 +177,6 @@ int main(int argc, char** argv) {
     }
   });
 
-  episode_options.time_limit_s = time_limit_s;
-  episode_options.max_policy_calls = max_calls;
-  episode_options.velocity_scale = velocity_scale;
-  episode_options.camera = camera;
-  episode_options.output_dir = output;
-  episode_options.pictures = pictures;
   planner::Episode episode(driver_ptr, &*policy, episode_options, &g_stop);
   planner::EpisodeReport report;
   const absl::Status status = episode.Run(&report);
