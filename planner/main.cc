@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   std::string service = "localhost:50051", driver_target = "localhost:50061", checker;
   std::string zone, volume, log_level = "info";
   double table_center_x = 0.62;
-  int rpc_deadline_ms = 10000, targets = 0;
+  int rpc_deadline_ms = 10000, targets = 0, service_attempts = 8;
   uint64_t seed = 0;
   bool weighted = false;
   planning::PolicyOptions policy_options;
@@ -86,6 +86,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--rpc-deadline-ms", rpc_deadline_ms, "deadline of every RPC (ms)")
       ->capture_default_str();
+  app.add_option("--service-attempts", service_attempts,
+                 "attempts per service call on UNAVAILABLE (backoff 50 ms doubling to 2 s, "
+                 "within the deadline): enough to ride out a service restart")
+      ->capture_default_str();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -129,6 +133,7 @@ int main(int argc, char** argv) {
   service_options.target = service;
   service_options.deadline = std::chrono::milliseconds(rpc_deadline_ms);
   service_options.connect_timeout = std::chrono::milliseconds(rpc_deadline_ms);
+  service_options.max_attempts = service_attempts;
   auto collision = client::CollisionClient::Connect(service_options);
   if (!collision.ok()) {
     spdlog::critical("planner: collision service {}: {}", service, collision.status().ToString());
