@@ -59,6 +59,8 @@ class Process {
       std::this_thread::sleep_for(20ms);
     }
   }
+  Process(const Process&) = delete;  // one owner kills the child
+  Process& operator=(const Process&) = delete;
   ~Process() {
     if (pid_ > 0) {
       ::kill(pid_, SIGKILL);
@@ -87,6 +89,9 @@ class Process {
     pid_ = -1;
     return -1;
   }
+  void Signal(int sig) {
+    if (pid_ > 0) ::kill(pid_, sig);
+  }
   std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
   bool listening() const { return pid_ > 0 && port_ > 0; }
   std::string log() const { return ReadAll(log_); }
@@ -106,24 +111,38 @@ std::string MakeTempDir() {
   return d ? std::string(d) : ::testing::TempDir();
 }
 
+// The point-distance checker: exact on the observed clouds (no false
+// negatives from a network), so a zero-collision verdict tests the planner
+// and perception, not a model's accuracy. 3 mm clearance: at 1 cm every
+// gripper pose of this scene touches the table or the object's edge
+// points. 64 points a link keep robot queries cheap on 2 cores.
+Process StartServer(const std::string& dir) {
+  return Process(dir, "server",
+                 {SCN_SERVER_BIN, "--listen", "127.0.0.1:0", "--metrics-listen", "",
+                  "--port-file", dir + "/server.port", "--checkers", "point-distance",
+                  "--pd-clearance", "0.003", "--pd-max-object-points", "256",
+                  "--robot-points-per-link", "64", "--workers", "2", "--no-log-requests"},
+                 dir + "/server.port");
+}
+
+// Scene seed 4: one object (a bottle) the arm can reach.
+Process StartDriver(const std::string& dir, const std::string& real_time_factor) {
+  return Process(dir, "driver",
+                 {SCN_SIM_DRIVER_BIN, "--listen", "127.0.0.1:0", "--port-file",
+                  dir + "/driver.port", "--real-time-factor", real_time_factor, "--seed", "4",
+                  "--num-objects", "1"},
+                 dir + "/driver.port");
+}
+
 TEST(PlannerEndToEnd, MovesOneObjectWithoutCollisions) {
   const std::string dir = MakeTempDir();
   // The point-distance checker: exact on the observed clouds (no false
   // negatives from a network), so a zero-collision verdict tests the
   // planner and perception, not the model's accuracy; 64 points a link
   // keep its robot queries cheap enough for a 2-core machine.
-  Process server(dir, "server",
-                 {SCN_SERVER_BIN, "--listen", "127.0.0.1:0", "--metrics-listen", "",
-                  "--port-file", dir + "/server.port", "--checkers", "point-distance",
-                  "--pd-clearance", "0.003", "--pd-max-object-points", "256",
-                  "--robot-points-per-link", "64", "--workers", "2", "--no-log-requests"},
-                 dir + "/server.port");
+  Process server = StartServer(dir);
   ASSERT_TRUE(server.listening()) << server.log();
-  Process driver(dir, "driver",
-                 {SCN_SIM_DRIVER_BIN, "--listen", "127.0.0.1:0", "--port-file",
-                  dir + "/driver.port", "--real-time-factor", "0", "--seed", "4",
-                  "--num-objects", "1"},
-                 dir + "/driver.port");
+  Process driver = StartDriver(dir, "0");
   ASSERT_TRUE(driver.listening()) << driver.log();
 
   const std::string out = dir + "/planner";
@@ -166,6 +185,43 @@ TEST(PlannerEndToEnd, MovesOneObjectWithoutCollisions) {
   // planner moves the largest first and stops after --targets 1).
   EXPECT_GE(report["objects_seen"][0].get<int>(), 1) << report_text;
   std::cout << "planner report: " << report_text.substr(0, 600) << "\n";
+}
+
+// SIGTERM mid-episode: the planner stops the arm, writes its report with
+// outcome "stopped" and exits 0. The driver runs in real time at a low
+// velocity scale so that the episode is still moving when the signal comes.
+TEST(PlannerEndToEnd, SigtermStopsTheArmAndWritesTheReport) {
+  const std::string dir = MakeTempDir();
+  Process server = StartServer(dir);
+  ASSERT_TRUE(server.listening()) << server.log();
+  Process driver = StartDriver(dir, "1");
+  ASSERT_TRUE(driver.listening()) << driver.log();
+  const std::string out = dir + "/planner";
+  Process planner(dir, "planner",
+                  {SCN_PLANNER_BIN, "--service", server.target(), "--driver", driver.target(),
+                   "--rollouts", "40", "--horizon", "20", "--checks-per-segment", "3",
+                   "--seed", "1", "--velocity-scale", "0.05", "--output", out,
+                   "--no-pictures"});
+  // Wait for the first trajectory to start.
+  const auto deadline = Clock::now() + 120s;
+  while (Clock::now() < deadline && planner.log().find("-> trajectory") == std::string::npos &&
+         !planner.Exited())
+    std::this_thread::sleep_for(50ms);
+  ASSERT_NE(planner.log().find("-> trajectory"), std::string::npos) << planner.log();
+  std::this_thread::sleep_for(300ms);
+  planner.Signal(SIGTERM);
+  EXPECT_EQ(planner.Wait(30s), 0) << planner.log();
+  const std::string report_text = ReadAll(out + "/report.json");
+  ASSERT_FALSE(report_text.empty()) << planner.log();
+  EXPECT_EQ(nlohmann::json::parse(report_text)["outcome"], "stopped") << report_text;
+
+  RobotDriverClientOptions options;
+  options.target = driver.target();
+  auto client = RobotDriverClient::Connect(options);
+  ASSERT_TRUE(client.ok()) << client.status();
+  auto state = (*client)->GetJointState();
+  ASSERT_TRUE(state.ok()) << state.status();
+  EXPECT_NE(state->status, RobotMotionStatus::kMoving);
 }
 
 }  // namespace
