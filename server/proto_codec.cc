@@ -302,6 +302,7 @@ void EncodeServerInfo(const ServerFacts& facts, v1::ServerInfo* info) {
   info->set_auth_required(!config.auth_token.empty());
   info->set_tls(facts.tls);
   info->set_uptime_seconds(facts.uptime_seconds);
+  info->set_replica_name(config.replica_name);
 }
 
 absl::Status ParseError(const google::protobuf::MessageLite& message, absl::string_view what) {

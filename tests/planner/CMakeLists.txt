@@ -12,5 +12,6 @@ if(SCN_BUILD_SERVICE)
 
   scn_add_test(scn_service_scorer_test
     SOURCES service_scorer_test.cc
-    LIBS scn_service_scorer scn_service scn_client scn_planning scn_engine scn_robot)
+    LIBS scn_service_scorer scn_service scn_client scn_checkers scn_baselines scn_planning scn_engine
+         scn_robot)
 endif()

@@ -11,8 +11,8 @@
 #include "client/collision_client.h"
 #include "core/robot/link_geometry.h"
 #include "core/robot/panda_model.h"
-#include "server/checker_registry.h"
-#include "server/checkers/point_distance_checker.h"
+#include "core/baselines/point_distance_checker.h"
+#include "core/checkers/catalogue.h"
 #include "server/service.h"
 
 namespace scn::client {
@@ -46,7 +46,7 @@ std::vector<float> ObjectCloud_O() {
 class ServiceScorerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    service::RegisterBuiltinCheckers(&registry_);
+    checkers::RegisterBuiltinCheckers(&registry_);
     service::ServerConfig c;
     c.listen = "127.0.0.1:0";
     c.metrics_listen = "";
@@ -63,10 +63,10 @@ class ServiceScorerTest : public ::testing::Test {
     client_ = std::make_unique<CollisionClient>(server_->InProcessChannel(), o);
 
     // The same checker in process, with the server's defaults.
-    service::PointDistanceOptions pd;
+    baselines::PointDistanceOptions pd;
     pd.clearance = c.pd_clearance;
     pd.max_object_points = c.pd_max_object_points;
-    auto checker = service::PointDistanceChecker::Create(pd);
+    auto checker = baselines::PointDistanceChecker::Create(pd);
     ASSERT_TRUE(checker.ok()) << checker.status();
     auto robot = RobotCollisionChecker::Create(std::shared_ptr<const CollisionChecker>(
                                                    std::move(*checker)),
@@ -92,7 +92,7 @@ class ServiceScorerTest : public ::testing::Test {
   }
 
   const Pose X_BM_ = Pose(Eigen::Translation3d(0.55, 0.0, 0.0));
-  service::CheckerRegistry registry_;
+  checkers::CheckerCatalogue registry_;
   std::unique_ptr<service::CollisionServer> server_;
   std::unique_ptr<CollisionClient> client_;
   std::unique_ptr<planning::InProcessScorer> local_;
