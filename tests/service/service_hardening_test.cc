@@ -161,7 +161,7 @@ class HardeningTest : public ::testing::Test {
     return req;
   }
 
-  CheckerRegistry registry_;
+  checkers::CheckerCatalogue registry_;
   std::shared_ptr<testing::SphereStats> stats_;
   std::unique_ptr<CollisionServer> server_;
   std::shared_ptr<grpc::Channel> channel_;
@@ -345,7 +345,7 @@ TEST_F(HardeningTest, UnaryCallArrivingWhileDrainingGetsUnavailable) {
 }
 
 TEST(HardeningStart, CacheBudgetBelowOneSceneAndObjectIsRefused) {
-  CheckerRegistry registry;
+  checkers::CheckerCatalogue registry;
   testing::RegisterSphere(&registry, std::make_shared<testing::SphereStats>());
   ServerConfig c;
   c.listen = "127.0.0.1:0";
