@@ -122,6 +122,9 @@ TEST(ServedCheckers, EveryCheckerAnswersPoseAndRobotQueriesOnTheBoxScene) {
 // Issue 17 finding 1, as a client sent it: a default server (point-distance)
 // with an object whose points lie 1e30 m from their centroid. Before the
 // fix, Grid::Cell converted the far coordinates to int and the server died.
+// The service edge now refuses coordinates beyond 1e6 m naming the field
+// (finding 6); the checker itself handles them too
+// (PointDistanceChecker.FarObjectPointsAreHandled). The server carries on.
 TEST(ServedCheckers, FarObjectPointsDoNotCrashPointDistance) {
   ServerConfig c;
   c.listen = "127.0.0.1:0";
@@ -133,15 +136,22 @@ TEST(ServedCheckers, FarObjectPointsDoNotCrashPointDistance) {
   ASSERT_TRUE(server.ok()) << server.status();
   client::CollisionClient client((*server)->InProcessChannel(), client::ClientOptions{});
   const float scene_points[3] = {0, 0, 0};
-  const float object_points[6] = {1e30f, 0, 0, -1e30f, 0, 0};
+  const float far_points[6] = {1e30f, 0, 0, -1e30f, 0, 0};
   auto scene = client.UploadScene(scene_points, 1);
-  auto object = client.UploadObject(object_points, 2);
-  ASSERT_TRUE(scene.ok() && object.ok()) << scene.status() << object.status();
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  auto far = client.UploadObject(far_points, 2);
+  ASSERT_FALSE(far.ok());
+  EXPECT_EQ(far.status().code(), absl::StatusCode::kInvalidArgument) << far.status();
+  EXPECT_NE(far.status().message().find("coordinate"), std::string::npos) << far.status();
+  // Still serving: the largest accepted spread (about 1e6 m) queries fine.
+  const float wide_points[6] = {9e5f, 0, 0, -9e5f, 0, 0};
+  auto object = client.UploadObject(wide_points, 2);
+  ASSERT_TRUE(object.ok()) << object.status();
   const float pose[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0.1f};
   auto r = client.QueryPoses(scene->id, object->id, pose, 1);
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_EQ(r->out_of_volume[0], 0);
-  EXPECT_EQ(r->collision[0], 0);  // both points are 1e30 m from the scene point
+  EXPECT_EQ(r->collision[0], 0);  // both points are 9e5 m from the scene point
   (*server)->Shutdown(0ms, 0ms);
 }
 
