@@ -30,7 +30,6 @@ struct RobotArgs {
   std::string model = "models/compact-v1/model.scnmodel";
   std::string methods = "learned,mc-fcl,mc-sdf-scene,mc-sdf-object";
   double learned_threshold = benchmarks::kLearnedRobotLinkThreshold;
-  std::string robot_meshes;
   std::string base_pose = "-0.6,0,0,0";
   double joint_noise = 0.1, max_tilt_deg = 60;
   int points_per_link = 1024, held_object_points = 1024;
@@ -102,7 +101,7 @@ int Run(RobotArgs& a) {
   o.sampler.max_tilt_deg = a.max_tilt_deg;
   o.render = (*generator)->options();
   o.objects = (*generator)->source();
-  o.robot_meshes_dir = a.robot_meshes;
+  o.robot_meshes_dir = a.world.robot_meshes;
   o.points_per_link = a.points_per_link;
   o.held_object_points = a.held_object_points;
   o.threads = a.threads;
@@ -158,9 +157,8 @@ void RegisterBenchRobotCommand(CLI::App& app) {
                   "use their defaults)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  cmd->add_option("--robot-meshes", a->robot_meshes,
-                  "Panda link meshes laid out like franka_description (default: built-in "
-                  "link model)");
+  // --robot-meshes comes with the world flags (AddWorldFlags below): the
+  // same directory gives the ground-truth link meshes here.
   cmd->add_option("--base-pose", a->base_pose,
                   "robot base X_MB in the model frame as x,y,z,yaw_deg (table top z = 0, "
                   "table x in [-0.5, 0.5], y in [-0.8, 0.8])")
