@@ -17,6 +17,7 @@
 
 #include "client/robot_driver_client.h"
 #include "nlohmann/json.hpp"
+#include "tests/common/spawn.h"
 
 namespace scn::client {
 namespace {
@@ -38,17 +39,7 @@ class Process {
   Process(const std::string& dir, const std::string& name, std::vector<std::string> args,
           const std::string& port_file = "")
       : log_(dir + "/" + name + ".log") {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
+    pid_ = scn::testing::SpawnLogged(std::move(args), log_);
     if (port_file.empty()) return;
     const auto deadline = Clock::now() + 60s;
     while (Clock::now() < deadline && port_ == 0) {

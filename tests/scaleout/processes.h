@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "tests/service/loopback.h"
+#include "tests/common/spawn.h"
 
 namespace scn::scaleout_testing {
 
@@ -73,17 +74,7 @@ inline bool Accepts(int port) {
 class ChildProcess {
  public:
   ChildProcess(std::vector<std::string> args, const std::string& log_path) {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      const int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
+    pid_ = scn::testing::SpawnLogged(std::move(args), log_path);
   }
   ~ChildProcess() {
     if (pid_ > 0) {

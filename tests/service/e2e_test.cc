@@ -24,6 +24,7 @@
 #include "core/geometry/pose.h"
 #include "core/robot/panda_model.h"
 #include "nlohmann/json.hpp"
+#include "tests/common/spawn.h"
 
 namespace scn::client {
 namespace {
@@ -63,17 +64,7 @@ class ServerProcess {
                                      "--workers",
                                      "2"};
     args.insert(args.end(), extra.begin(), extra.end());
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      const int fd = ::open((dir_ + "/server.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
+    pid_ = scn::testing::SpawnLogged(std::move(args), dir_ + "/server.log");
     const auto deadline = Clock::now() + 30s;
     while (Clock::now() < deadline) {
       const std::string ports = ReadAll(port_file);

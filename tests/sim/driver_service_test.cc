@@ -20,6 +20,7 @@
 #include "core/robot/ik.h"
 #include "core/robot/kinematics.h"
 #include "scn/robot/v1/robot_driver.grpc.pb.h"
+#include "tests/common/spawn.h"
 
 namespace scn::client {
 namespace {
@@ -37,17 +38,7 @@ class DriverProcess {
         SCN_SIM_DRIVER_BIN, "--listen", "127.0.0.1:0", "--port-file", port_file,
         "--num-objects",    "3"};
     args.insert(args.end(), extra.begin(), extra.end());
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      const int fd = ::open((dir_ + "/driver.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
+    pid_ = scn::testing::SpawnLogged(std::move(args), dir_ + "/driver.log");
     const auto deadline = std::chrono::steady_clock::now() + 60s;
     while (std::chrono::steady_clock::now() < deadline && port_ == 0) {
       std::ifstream in(port_file);
