@@ -729,12 +729,15 @@ TEST_F(ServiceTest, MetricsEndpointServesPrometheusText) {
   const std::string scene = UploadScene(), object = UploadObject();
   ASSERT_TRUE(client_->QueryPoses(scene, object, kPoses.data(), 3).ok());
   (void)client_->QueryPoses("scene-none", object, kPoses.data(), 3);
-  // RPCs are counted when they are done on the server, just after the
-  // client has its answer.
+  // RPCs and query counts are recorded when the work is done on the server,
+  // just after the client has its answer, and in no fixed order between the
+  // two queries: poll until both queries' counters are there.
   std::string http;
   for (int i = 0; i < 100; ++i) {
     http = HttpGet(server_->metrics_port(), "/metrics");
-    if (http.find("code=\"NOT_FOUND\",rpc=\"Query\"") != std::string::npos) break;
+    if (http.find("code=\"NOT_FOUND\",rpc=\"Query\"") != std::string::npos &&
+        http.find("scn_query_requests_total{code=\"OK\",kind=\"poses\"} 1") != std::string::npos)
+      break;
     std::this_thread::sleep_for(10ms);
   }
   EXPECT_NE(http.find("HTTP/1.1 200 OK"), std::string::npos) << http.substr(0, 200);
