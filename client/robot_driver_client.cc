@@ -335,6 +335,7 @@ absl::StatusOr<int> RobotDriverClient::SimReset(const SimSceneRequest& request) 
   req.set_seed(request.seed);
   req.set_num_objects(request.num_objects);
   for (const std::string& c : request.categories) req.add_categories(c);
+  req.set_max_object_width(request.max_object_width);
   pb::ResetResponse r;
   absl::Status s = impl_->Call(
       "Reset", req, &r, [&](auto* c, auto& q, auto* p) { return impl_->control->Reset(c, q, p); });

@@ -118,6 +118,7 @@ struct SimSceneRequest {
   uint64_t seed = 0;
   int num_objects = 0;
   std::vector<std::string> categories;
+  double max_object_width = 0;  // m; 0: the driver's default
 };
 
 struct SimMetrics {

@@ -4,6 +4,7 @@
 
 #include "core/common/status.h"
 #include "core/perception/normals.h"
+#include "core/perception/shape_completion.h"
 
 namespace scn::planner {
 namespace {
@@ -54,9 +55,13 @@ absl::StatusOr<Observation> Observe(const client::DepthFrame& frame,
     const PointCloud points_B = perception::SelectRows(r.objects_B, c.index);
     SCN_ASSIGN_OR_RETURN(perception::NormalResult normals,
                          perception::EstimateNormals(points_B, viewpoint_B, options.target.normals));
+    SCN_ASSIGN_OR_RETURN(perception::CompletedSurface hidden,
+                         perception::CompleteOnTable(points_B, r.table_B, options.completion));
     planning::ObservedObject object;
     object.points_B = Flatten(points_B);
     object.normals_B = Flatten(normals.normals_B);
+    object.inferred_points_B = Flatten(hidden.points_B);
+    object.inferred_normals_B = Flatten(hidden.normals_B);
     obs.perception.objects.push_back(std::move(object));
   }
   return obs;

@@ -272,6 +272,8 @@ class SimControlImpl final : public pb::SimControl::Service {
     spec.seed = req->seed();
     spec.num_objects = req->num_objects();
     spec.categories.assign(req->categories().begin(), req->categories().end());
+    spec.max_footprint_width =
+        req->max_object_width() > 0 ? req->max_object_width() : s_->config.max_object_width;
     const std::string& scene = req->scene();
     if (scene == "user") {
       if (s_->config.objects_dir.empty())
@@ -387,6 +389,7 @@ absl::StatusOr<std::unique_ptr<SimDriverServer>> SimDriverServer::Start(
   spec.seed = config.initial_seed;
   spec.num_objects = config.initial_objects;
   spec.objects_dir = config.objects_dir;
+  spec.max_footprint_width = config.max_object_width;
   SCN_RETURN_IF_ERROR(impl->shared.workcell->Reset(spec));
 
   grpc::EnableDefaultHealthCheckService(true);

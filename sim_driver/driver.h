@@ -21,6 +21,9 @@ struct DriverConfig {
   sim::WorkcellOptions workcell;
   uint64_t initial_seed = 0;  // the scene served before the first Reset
   int initial_objects = 10;
+  // Scenes draw only objects a Franka hand can close on: narrower than its
+  // 8 cm opening less 5 mm in some horizontal direction (0: any object).
+  double max_object_width = 0.075;
 };
 
 class SimDriverServer {

@@ -30,6 +30,9 @@ int main(int argc, char** argv) {
   app.add_option("--control-rate", config.workcell.control_rate_hz, "control rate (Hz)");
   app.add_option("--seed", config.initial_seed, "scene seed served before the first Reset");
   app.add_option("--num-objects", config.initial_objects, "objects in that scene");
+  app.add_option("--max-object-width", config.max_object_width,
+                 "draw only objects narrower than this (m) some way at rest (0: any)")
+      ->capture_default_str();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
   app.add_flag("--bench", bench, "time execute+check of one 50 ms control step and exit");
   app.add_option("--bench-steps", bench_steps, "control steps the benchmark times");

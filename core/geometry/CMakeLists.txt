@@ -1,6 +1,7 @@
 add_library(scn_geometry
   pose.cc
   pose_rows.cc
+  polygon2d.cc
   mesh_io.cc
   mesh_properties.cc
 )

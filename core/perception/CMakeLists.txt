@@ -16,6 +16,7 @@ add_library(scn_perception
   clustering.cc
   normals.cc
   target.cc
+  shape_completion.cc
   perceive.cc
   label_image.cc
   tabletop_frame.cc

@@ -13,6 +13,7 @@
 #include "core/perception/clustering.h"
 #include "core/perception/depth_to_cloud.h"
 #include "core/perception/robot_filter.h"
+#include "core/perception/shape_completion.h"
 #include "core/perception/table_plane.h"
 #include "core/perception/target.h"
 #include "core/perception/workspace_crop.h"
@@ -27,6 +28,7 @@ struct PerceptionOptions {
   TablePlaneOptions table;
   ClusterOptions clusters;
   TargetOptions target;
+  ShapeCompletionOptions completion;  // the hidden surface of each object (shape_completion.h)
   bool select_target = true;  // false: stop after clustering (no target, no normals)
 };
 

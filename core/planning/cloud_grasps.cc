@@ -120,11 +120,12 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
       o.approaches_per_pair < 1 || !(o.friction_cone_deg >= 0 && o.friction_cone_deg < 90) ||
       !(o.min_width >= 0 && o.max_width > o.min_width && o.max_width <= o.opening) ||
       !(o.opening > 0 && o.opening <= panda::kMaxOpening) || !(o.pregrasp_offset >= 0) ||
-      !(o.standoff_step > 0) || !(o.max_standoff >= 0 && o.max_standoff < 1.0) ||
-      !std::isfinite(o.table_z) || !std::isfinite(o.max_approach_elevation_deg)) {
+      !(o.standoff_step > 0) || !(o.min_contact_height >= 0) || !(o.max_standoff >= 0 && o.max_standoff < 1.0) ||
+      !std::isfinite(o.table_z) || !std::isfinite(o.max_approach_elevation_deg) ||
+      o.measured_points < 0 || o.measured_points > n) {
     return absl::InvalidArgumentError(
         "SampleCloudGrasps: bad options (counts >= 0 and approach counts >= 1, cone in [0, 90) "
-        "degrees, 0 <= min_width < max_width <= opening <= 0.08 m, positive standoff step)");
+        "degrees, 0 <= min_width < max_width <= opening <= 0.08 m, positive standoff step, 0 <= measured_points <= n)");
   }
   for (int64_t i = 0; i < 3 * n; ++i) {
     if (!std::isfinite(points_B[i]) || !std::isfinite(normals_B[i])) {
@@ -146,6 +147,11 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
   const double cone = o.friction_cone_deg * M_PI / 180;
   const double max_up = std::sin(o.max_approach_elevation_deg * M_PI / 180);
   const double z_min = o.table_z + o.table_clearance;
+  const int64_t first_pool = o.measured_points > 0 ? o.measured_points : n;
+  // No allowed approach puts the pads on a contact this low: the fingers
+  // reach kPadReach past the TCP and must stay table_clearance above it.
+  const double min_contact_z = z_min + o.min_contact_height;
+  auto reachable = [&](int64_t k) { return hash.P(k).z() >= min_contact_z; };
   const int attempts = o.max_attempts > 0 ? o.max_attempts : 20 * o.num_candidates;
   Rng rng(seed);
   std::vector<CloudGrasp> out;
@@ -161,7 +167,8 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
   };
 
   for (int a = 0; a < attempts && static_cast<int>(out.size()) < o.num_candidates; ++a) {
-    const int64_t i = rng.UniformInt(0, n - 1);
+    const int64_t i = rng.UniformInt(0, first_pool - 1);
+    if (!reachable(i)) continue;
     const Vec3 p1 = hash.P(i);
     hash.Near(i, o.max_width, &near);
     good.clear();
@@ -169,7 +176,7 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
     for (int64_t j : near) {
       const Vec3 axis = hash.P(j) - p1;
       const double w = axis.norm();
-      if (w <= o.min_width || w >= o.max_width) continue;
+      if (w <= o.min_width || w >= o.max_width || !reachable(j)) continue;
       double a1 = Angle(axis, -normals[i]), a2 = Angle(-axis, -normals[j]);
       if (!o.oriented_normals) {
         a1 = std::min(a1, M_PI - a1);

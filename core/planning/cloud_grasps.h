@@ -48,8 +48,19 @@ struct CloudGraspOptions {
   double pregrasp_offset = 0.1;           // m back along the approach
   double table_z = 0;                     // table plane height in B (m)
   double table_clearance = 0.005;         // m the gripper must stay above it
+  // Contacts lower than this above table_z + table_clearance are not tried:
+  // a top-down hand's pads reach kPadReach below the TCP, and every other
+  // allowed approach reaches lower (an object's hidden bottom, inferred on
+  // the table, is never a contact).
+  double min_contact_height = kPadReach;  // m
   double standoff_step = 0.005;           // m
   double max_standoff = kPadReach;        // m
+  // The first contact is drawn from the first `measured_points` rows only
+  // (0: from every row). Pass the count of measured points when the cloud
+  // ends with an inferred surface (perception's shape completion): an
+  // inferred face's normal is a guess, and two guesses make no grasp, so
+  // one contact always has a normal the camera saw.
+  int64_t measured_points = 0;
 };
 
 struct CloudGrasp {
@@ -65,6 +76,7 @@ struct CloudGrasp {
 // normals_B: n x 3 row-major float; normals need not be unit).
 // `gripper_cloud_H`: the gripper's surface points in H at `opening` (m x 3,
 // SampleGripperCloud), used for the table test. InvalidArgument for n < 2,
+// measured_points outside [0, n],
 // non-finite values, a zero normal, an empty gripper cloud or bad options.
 // Deterministic in its inputs and seed.
 absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,

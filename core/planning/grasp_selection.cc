@@ -29,12 +29,14 @@ absl::StatusOr<GraspSelector> GraspSelector::Create(ConfigurationScorer& scorer,
 
 absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     const ConfigurationScorer& scorer, const panda::JointVector& q_now, const float* points_B,
-    const float* normals_B, int64_t n, uint64_t seed, GraspSelectionStats* stats_out) const {
+    const float* normals_B, int64_t n, int64_t n_measured, uint64_t seed,
+    GraspSelectionStats* stats_out) const {
   if (!q_now.allFinite()) return absl::InvalidArgumentError("GraspSelector: q_now not finite");
   GraspSelectionStats stats;
-  SCN_ASSIGN_OR_RETURN(
-      std::vector<CloudGrasp> candidates,
-      SampleCloudGrasps(points_B, normals_B, n, gripper_cloud_H_, options_.sampler, seed));
+  CloudGraspOptions sampler = options_.sampler;
+  sampler.measured_points = n_measured;
+  SCN_ASSIGN_OR_RETURN(std::vector<CloudGrasp> candidates,
+                       SampleCloudGrasps(points_B, normals_B, n, gripper_cloud_H_, sampler, seed));
   stats.candidates = static_cast<int>(candidates.size());
   const double thr = scorer.threshold();
   const double cone = std::max(options_.sampler.friction_cone_deg * M_PI / 180, 1e-9);

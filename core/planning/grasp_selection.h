@@ -78,10 +78,13 @@ class GraspSelector {
 
   // Plans sorted by score (best first), at most max_results; empty when
   // none survives. The scene must be set on the scorer (without the target).
+  // The first n_measured of the n rows are measured points, the rest an
+  // inferred surface (CloudGraspOptions::measured_points); n_measured = n
+  // when everything was measured.
   absl::StatusOr<std::vector<GraspPlan>> Select(const ConfigurationScorer& scorer,
                                                 const panda::JointVector& q_now,
                                                 const float* points_B, const float* normals_B,
-                                                int64_t n, uint64_t seed,
+                                                int64_t n, int64_t n_measured, uint64_t seed,
                                                 GraspSelectionStats* stats = nullptr) const;
 
   const ObjectHandle& gripper() const { return gripper_; }

@@ -51,6 +51,18 @@ Vec3 ObservedObject::Centroid() const {
   return n > 0 ? Vec3(c / static_cast<double>(n)) : c;
 }
 
+std::vector<float> ObservedObject::SurfacePoints() const {
+  std::vector<float> out = points_B;
+  out.insert(out.end(), inferred_points_B.begin(), inferred_points_B.end());
+  return out;
+}
+
+std::vector<float> ObservedObject::SurfaceNormals() const {
+  std::vector<float> out = normals_B;
+  out.insert(out.end(), inferred_normals_B.begin(), inferred_normals_B.end());
+  return out;
+}
+
 absl::StatusOr<RearrangementPolicy> RearrangementPolicy::Create(ConfigurationScorer* scorer,
                                                                 const PolicyOptions& o) {
   if (scorer == nullptr) return absl::InvalidArgumentError("RearrangementPolicy: no scorer");
@@ -200,11 +212,16 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     }
   }
   if (grasp_plans_.empty()) {
-    const int64_t n = static_cast<int64_t>(target_->points_B.size() / 3);
+    // Observed and inferred surface: from one view the far faces a grasp
+    // closes on are only inferred.
+    const std::vector<float> points_B = target_->SurfacePoints();
+    const std::vector<float> normals_B = target_->SurfaceNormals();
+    const int64_t n = static_cast<int64_t>(points_B.size() / 3);
     GraspSelectionStats stats;
     SCN_ASSIGN_OR_RETURN(
         grasp_plans_,
-        grasps_.Select(*scorer_, obs.q, target_->points_B.data(), target_->normals_B.data(), n,
+        grasps_.Select(*scorer_, obs.q, points_B.data(), normals_B.data(), n,
+                       static_cast<int64_t>(target_->points_B.size() / 3),
                        Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_), &stats));
     if (grasp_plans_.empty()) {
       // The counts per stage say which check removed every candidate.
@@ -287,7 +304,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObserva
   // The object rides in the hand from now on: its cloud in its own frame O
   // (B's axes at the centroid), X_HO from the hand pose at the grasp.
   const Vec3 c = target_->Centroid();
-  std::vector<float> cloud_O = target_->points_B;
+  std::vector<float> cloud_O = target_->SurfacePoints();  // its hidden bottom meets the table
   for (size_t i = 0; i < cloud_O.size(); ++i) cloud_O[i] -= static_cast<float>(c[i % 3]);
   SCN_ASSIGN_OR_RETURN(
       held_, scorer_->AddObject(cloud_O.data(), static_cast<int64_t>(cloud_O.size() / 3)));

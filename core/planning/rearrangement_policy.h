@@ -54,9 +54,16 @@ const char* PolicyStateName(PolicyState state);
 
 // One segmented object: points and outward normals in B (n x 3 each).
 struct ObservedObject {
-  std::vector<float> points_B;
-  std::vector<float> normals_B;
-  Vec3 Centroid() const;
+  std::vector<float> points_B;   // n x 3, what the camera saw
+  std::vector<float> normals_B;  // n x 3
+  // The surface the camera could not see, inferred (perception's shape
+  // completion; may be empty): grasps close on it and the held object's
+  // cloud includes it.
+  std::vector<float> inferred_points_B;
+  std::vector<float> inferred_normals_B;
+  Vec3 Centroid() const;  // of the observed points
+  std::vector<float> SurfacePoints() const;   // observed then inferred
+  std::vector<float> SurfaceNormals() const;  // in the same order
 };
 
 // What perception supplies: the table and everything that is not an object

@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/geometry/polygon2d.h"
 #include "core/geometry/pose.h"
 #include "core/sim/internal/bodies.h"
 #include "core/sim/workcell.h"
@@ -32,62 +34,6 @@ Pose Translated(const Pose& X, const Vec3& d) {
   Pose out = X;
   out.translation() += d;
   return out;
-}
-
-// Convex hull (Andrew's monotone chain) of 2-D points, counter-clockwise.
-std::vector<Eigen::Vector2d> ConvexHull2d(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  if (p.size() < 3) return p;
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  size_t k = 0;
-  for (size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
-
-// Sutherland-Hodgman: the polygon clipped to the box [lo, hi].
-std::vector<Eigen::Vector2d> ClipToBox(std::vector<Eigen::Vector2d> poly, const Eigen::Vector2d& lo,
-                                       const Eigen::Vector2d& hi) {
-  for (int axis = 0; axis < 2; ++axis) {
-    for (int side = 0; side < 2; ++side) {
-      const double bound = side == 0 ? lo[axis] : hi[axis];
-      auto inside = [&](const Eigen::Vector2d& p) {
-        return side == 0 ? p[axis] >= bound : p[axis] <= bound;
-      };
-      std::vector<Eigen::Vector2d> out;
-      for (size_t i = 0; i < poly.size(); ++i) {
-        const Eigen::Vector2d a = poly[i], b = poly[(i + 1) % poly.size()];
-        if (inside(a)) out.push_back(a);
-        if (inside(a) != inside(b) && a[axis] != b[axis]) {
-          const double t = (bound - a[axis]) / (b[axis] - a[axis]);
-          out.push_back(a + t * (b - a));
-        }
-      }
-      poly = std::move(out);
-    }
-  }
-  return poly;
-}
-
-bool InsideConvex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& q) {
-  if (hull.size() < 3) return false;
-  for (size_t i = 0; i < hull.size(); ++i) {
-    const Eigen::Vector2d a = hull[i], b = hull[(i + 1) % hull.size()];
-    if ((b - a).x() * (q - a).y() - (b - a).y() * (q - a).x() < 0) return false;
-  }
-  return true;
 }
 
 }  // namespace
@@ -209,7 +155,12 @@ absl::StatusOr<GripperResult> Workcell::GripperGrasp(double width, double speed,
     const bool left_ok = (-n_left).dot(d) >= cos_cone;
     const bool right_ok = (-n_right).dot(-d) >= cos_cone;
     if (!left_ok || !right_ok) {
-      r.reason = "contacts not antipodal within the friction cone";
+      auto deg = [](double c) { return std::acos(std::clamp(c, -1.0, 1.0)) * 180 / M_PI; };
+      r.reason = absl::StrFormat(
+          "contacts not antipodal within the friction cone (%.1f deg): left %.1f deg at "
+          "(%.3f, %.3f, %.3f), right %.1f deg at (%.3f, %.3f, %.3f)",
+          deg(cos_cone), deg((-n_left).dot(d)), nl.p_b_W.x(), nl.p_b_W.y(), nl.p_b_W.z(),
+          deg((-n_right).dot(-d)), nr.p_b_W.x(), nr.p_b_W.y(), nr.p_b_W.z());
     } else {
       held_ = tl;
       X_HO_ = X_WL[static_cast<int>(panda::Link::kHand)].inverse() * obj.X_WO;

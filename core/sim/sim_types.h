@@ -49,6 +49,9 @@ struct SceneSpec {
   std::vector<std::string> categories;
   // Directory of user meshes (OBJ, STL, PLY); empty: procedural.
   std::string objects_dir;
+  // Objects whose resting footprint is wider than this (m) every way are
+  // not drawn (SceneOptions::max_footprint_width); 0: any object.
+  double max_footprint_width = 0;
 };
 
 struct TableSpec {

@@ -158,6 +158,10 @@ absl::Status Workcell::Reset(const SceneSpec& spec) {
   scene_options.table_size_x = 1.0;
   scene_options.table_size_y = 1.6;
   scene_options.volume = ReachableRegion();
+  if (!(spec.max_footprint_width >= 0) || !std::isfinite(spec.max_footprint_width)) {
+    return absl::InvalidArgumentError("Reset: max_footprint_width must be >= 0 m");
+  }
+  scene_options.max_footprint_width = spec.max_footprint_width;
   if (spec.num_objects > 0)
     scene_options.min_objects = scene_options.max_objects = spec.num_objects;
   Rng rng(spec.seed);

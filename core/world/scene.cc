@@ -2,9 +2,24 @@
 
 #include <cmath>
 
+#include "core/geometry/polygon2d.h"
 #include "core/geometry/pose.h"
 
 namespace scn {
+namespace {
+
+// The posed mesh's narrowest horizontal width (its vertices' footprint).
+double FootprintWidth(const TriangleMesh& mesh_O, const Pose& X_WO) {
+  std::vector<Eigen::Vector2d> flat;
+  flat.reserve(mesh_O.vertices.rows());
+  for (Eigen::Index i = 0; i < mesh_O.vertices.rows(); ++i) {
+    const Vec3 p = X_WO * mesh_O.vertices.row(i).cast<double>().transpose();
+    flat.emplace_back(p.x(), p.y());
+  }
+  return MinWidth(ConvexHull2d(std::move(flat)));
+}
+
+}  // namespace
 
 TriangleMesh MakeTableMesh(double size_x, double size_y, double thickness) {
   TriangleMesh m = MakeBoxMesh(Vec3(size_x, size_y, thickness));
@@ -40,7 +55,7 @@ absl::StatusOr<Scene> GenerateScene(const ObjectSource& source, Rng& rng,
   const SceneVolume& vol = options.volume;
   // Objects that fail to fit are replaced by new draws, up to a budget, so
   // scenes reach their drawn count whenever the table has room.
-  int draws_left = target * 3;
+  int draws_left = target * (options.max_footprint_width > 0 ? 10 : 3);
   while (static_cast<int>(scene.objects.size()) < target && draws_left-- > 0) {
     auto model_or = source.Sample(rng);
     if (!model_or.ok()) return model_or.status();
@@ -53,6 +68,10 @@ absl::StatusOr<Scene> GenerateScene(const ObjectSource& source, Rng& rng,
       const Aabb b = TransformBounds(X_WO, model->bounds_O);
       if (b.min.x() < vol.lower.x() || b.min.y() < vol.lower.y() || b.max.x() > vol.upper.x() ||
           b.max.y() > vol.upper.y() || b.max.z() > vol.upper.z()) {
+        continue;
+      }
+      if (options.max_footprint_width > 0 &&
+          FootprintWidth(model->mesh_O, X_WO) > options.max_footprint_width) {
         continue;
       }
       if (scene.collision.CollidesWithObjects(*collision, X_WO)) continue;

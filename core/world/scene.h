@@ -28,6 +28,12 @@ struct SceneOptions {
   int min_objects = 10;
   int max_objects = 20;
   int placement_attempts = 30;  // per object before giving up on it
+  // When > 0, a resting pose whose footprint is wider than this in every
+  // horizontal direction is not used (a parallel gripper of this opening
+  // cannot close on it): scenes of graspable objects, as a rearrangement
+  // benchmark wants. 0 keeps every object (and the random stream of
+  // scenes generated before this option).
+  double max_footprint_width = 0;  // m
   SceneVolume volume;
 };
 
