@@ -13,6 +13,12 @@ target_link_libraries(scn_client
   PRIVATE scn_proto gRPC::grpc++ nlohmann_json::nlohmann_json absl::strings
           spdlog::spdlog scn_warnings)
 
+# Project binaries as child processes, for orchestrating tools.
+add_library(scn_child_process child_process.cc)
+target_link_libraries(scn_child_process PUBLIC absl::status absl::statusor
+                      PRIVATE absl::strings scn_warnings)
+target_include_directories(scn_child_process PUBLIC ${PROJECT_SOURCE_DIR})
+
 # The robot driver client (scn.robot.v1), for planners.
 add_library(scn_robot_driver_client robot_driver_client.cc)
 target_link_libraries(scn_robot_driver_client

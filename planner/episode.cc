@@ -143,7 +143,9 @@ absl::Status Episode::Loop(EpisodeReport* report) {
 absl::Status Episode::Perceive(planning::Perception* perception, EpisodeReport* report) {
   const Clock::time_point t0 = Clock::now();
   SCN_ASSIGN_OR_RETURN(client::DepthFrame frame,
-                       driver_->CaptureDepth(false, 0, false, options_.camera));
+                       driver_->CaptureDepth(options_.sim_depth_noise,
+                                             options_.noise_seed + report->perceptions, false,
+                                             options_.camera));
   SCN_ASSIGN_OR_RETURN(Observation obs,
                        Observe(frame, intrinsics_, links_, options_.perception));
   const double seconds = Since(t0);

@@ -36,6 +36,10 @@ struct EpisodeOptions {
   // object: the outer tolerance is the wider one.
   double grasp_epsilon_inner = 0.01, grasp_epsilon_outer = 0.03;  // m
   std::string camera;      // "" : the driver's default (external) camera
+  // Ask a simulated driver for its depth noise model on every frame (seeded
+  // per frame from noise_seed); a real driver's depth is noisy anyway.
+  bool sim_depth_noise = false;
+  uint64_t noise_seed = 0;
   std::string output_dir;  // "" : no report, no pictures
   bool pictures = true;    // a PNG of perception's pixel labels per perception
   perception::PerceptionOptions perception;

@@ -80,6 +80,8 @@ int main(int argc, char** argv) {
                  "grasp holds up to width + this (m)")
       ->capture_default_str();
   app.add_option("--camera", episode_options.camera, "driver camera ('' external, 'wrist')");
+  app.add_flag("--sim-depth-noise", episode_options.sim_depth_noise,
+               "ask a simulated driver for noisy depth (its noise model, seeded by --seed)");
   app.add_option("--time-limit", episode_options.time_limit_s, "episode time limit (s)")->capture_default_str();
   app.add_option("--max-policy-calls", episode_options.max_policy_calls, "policy call limit")->capture_default_str();
   app.add_option("--velocity-scale", episode_options.velocity_scale, "trajectory velocity scale")
@@ -117,6 +119,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "--volume wants 'x y z'\n");
     return 2;
   }
+  episode_options.noise_seed = seed;
   const std::string& output = episode_options.output_dir;
   if (!output.empty()) std::filesystem::create_directories(output);
 

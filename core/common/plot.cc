@@ -136,6 +136,15 @@ constexpr std::array<uint8_t, 3> kPalette[] = {{31, 119, 180},  {255, 127, 14}, 
                                                {214, 39, 40},   {148, 103, 189}, {140, 86, 75},
                                                {227, 119, 194}, {127, 127, 127}};
 
+}  // namespace
+
+std::array<uint8_t, 3> PaletteColor(int index) {
+  constexpr int n = sizeof(kPalette) / sizeof(kPalette[0]);
+  return kPalette[((index % n) + n) % n];
+}
+
+namespace {
+
 struct Rect {
   int x0, y0, x1, y1;  // inclusive-exclusive
   bool Contains(int x, int y) const { return x >= x0 && x < x1 && y >= y0 && y < y1; }

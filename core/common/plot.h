@@ -56,6 +56,8 @@ absl::Status WriteLinePlot(const std::string& path, const std::vector<PlotSeries
 void DrawText(RgbImage* image, int x, int y, const std::string& text, std::array<uint8_t, 3> color,
               int scale = 1);
 int TextWidth(const std::string& text, int scale = 1);
+// The plots' series colours, cycling.
+std::array<uint8_t, 3> PaletteColor(int index);
 int TextHeight(int scale = 1);
 
 // Tick positions: "nice" values (1, 2, 5 x 10^k steps) covering [lo, hi],

@@ -285,21 +285,19 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObserva
     phase_ = 2;
     return Discrete(close);
   }
+  if (phase_ >= 3) return StepMissedGrasp(obs);
   const bool held = obs.grasp_succeeded.value_or(true) && obs.finger_width >= options_.empty_width;
   if (!held) {
-    ++grasp_attempts_;
-    if (grasp_attempts_ >= options_.max_grasp_attempts) {
-      NextObject(absl::StrFormat("fingers closed on nothing (width %.4f m), %d attempts used",
-                                 obs.finger_width, grasp_attempts_),
-                 obs.time_s);
-    } else {
-      grasp_plans_.clear();  // select again from the same observation
-      grasp_.reset();
-      Transition(PolicyState::kReach,
-                 absl::StrFormat("fingers closed on nothing (width %.4f m)", obs.finger_width),
-                 obs.time_s);
-    }
-    return None();
+    // A miss leaves the fingers around the target, which is not in the
+    // scene the MPPI checks (the hand must reach it): open and back out
+    // along the approach before planning again.
+    missed_width_ = obs.finger_width;
+    phase_ = 3;
+    PolicyCommand open;
+    open.type = PolicyCommand::Type::kGripperMove;
+    open.width = options_.open_width;
+    open.speed = options_.gripper_speed;
+    return Discrete(open);
   }
   // The object rides in the hand from now on: its cloud in its own frame O
   // (B's axes at the centroid), X_HO from the hand pose at the grasp.
@@ -313,6 +311,33 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObserva
   Transition(PolicyState::kLift, absl::StrFormat("grasped at width %.4f m", obs.finger_width),
              obs.time_s);
   return StepLift(obs);
+}
+
+absl::StatusOr<PolicyCommand> RearrangementPolicy::StepMissedGrasp(const PolicyObservation& obs) {
+  if (phase_ == 3) {  // open: back to the pre-grasp on the approach's line
+    phase_ = 4;
+    PolicyCommand back;
+    back.type = PolicyCommand::Type::kTrajectory;
+    const int n = options_.approach_waypoints;
+    for (int k = 1; k <= n; ++k) {
+      back.trajectory.push_back(
+          {obs.q + (grasp_->q_pregrasp - obs.q) * (static_cast<double>(k) / n), k == n});
+    }
+    return Discrete(std::move(back));
+  }
+  ++grasp_attempts_;
+  if (grasp_attempts_ >= options_.max_grasp_attempts) {
+    NextObject(absl::StrFormat("fingers closed on nothing (width %.4f m), %d attempts used",
+                               missed_width_, grasp_attempts_),
+               obs.time_s);
+  } else {
+    grasp_plans_.clear();  // select again from the same observation
+    grasp_.reset();
+    Transition(PolicyState::kReach,
+               absl::StrFormat("fingers closed on nothing (width %.4f m)", missed_width_),
+               obs.time_s);
+  }
+  return None();
 }
 
 absl::StatusOr<PolicyCommand> RearrangementPolicy::StepLift(const PolicyObservation& obs) {

@@ -151,6 +151,7 @@ class RearrangementPolicy {
   bool Waiting(const PolicyObservation& obs) const { return obs.completed_command_id < pending_; }
   absl::StatusOr<PolicyCommand> StepReach(const PolicyObservation& obs);
   absl::StatusOr<PolicyCommand> StepGrasp(const PolicyObservation& obs);
+  absl::StatusOr<PolicyCommand> StepMissedGrasp(const PolicyObservation& obs);
   absl::StatusOr<PolicyCommand> StepLift(const PolicyObservation& obs);
   absl::StatusOr<PolicyCommand> StepPlace(const PolicyObservation& obs);
   absl::StatusOr<PolicyCommand> StepRelease(const PolicyObservation& obs);
@@ -174,6 +175,7 @@ class RearrangementPolicy {
   uint64_t next_id_ = 1, pending_ = 0;
   int no_progress_ = 0;
   int grasp_attempts_ = 0;
+  double missed_width_ = 0;  // m, the fingers' width after the last missed grasp
   int objects_done_ = 0, object_index_ = 0;
   std::vector<PolicyTransition> transitions_;
   std::vector<Vec3> done_places_B_;

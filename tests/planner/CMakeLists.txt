@@ -10,6 +10,15 @@ if(SCN_BUILD_SERVICE)
     SCN_PLANNER_BIN="$<TARGET_FILE:scn_planner>")
   add_dependencies(scn_planner_e2e_test scn_server scn_sim_driver scn_planner)
 
+  # The rearrangement benchmark's tool over the three processes (tiny run),
+  # and its result tables and chart.
+  scn_add_test(scn_bench_rearrange_test
+    SOURCES bench_rearrange_test.cc
+    LIBS scn_rearrange_results scn_child_process scn_common nlohmann_json::nlohmann_json)
+  target_compile_definitions(scn_bench_rearrange_test PRIVATE
+    SCN_BENCH_REARRANGE_BIN="$<TARGET_FILE:scn_bench_rearrange>")
+  add_dependencies(scn_bench_rearrange_test scn_bench_rearrange)
+
   scn_add_test(scn_service_scorer_test
     SOURCES service_scorer_test.cc
     LIBS scn_service_scorer scn_service scn_client scn_checkers scn_baselines scn_planning scn_engine

@@ -179,6 +179,18 @@ TEST(RearrangementPolicyTest, ClosedOnNothingGoesBackToReach) {
   EXPECT_EQ(s[0], "reach>grasp");
   EXPECT_EQ(s[1], "grasp>reach");
   EXPECT_NE(policy->transitions()[1].reason.find("closed on nothing"), std::string::npos);
+  // The miss: open, then straight back to the pre-grasp (a discrete
+  // trajectory ending precisely) before any MPPI plan.
+  size_t grasp = 0;
+  while (grasp < cell.log.size() && cell.log[grasp].type != Type::kGripperGrasp) ++grasp;
+  ASSERT_LT(grasp + 2, cell.log.size());
+  EXPECT_EQ(cell.log[grasp + 1].type, Type::kGripperMove);
+  EXPECT_GT(cell.log[grasp + 1].width, 0.07);
+  const auto& back = cell.log[grasp + 2];
+  EXPECT_EQ(back.type, Type::kTrajectory);
+  EXPECT_NE(back.id, 0u);
+  ASSERT_FALSE(back.trajectory.empty());
+  EXPECT_TRUE(back.trajectory.back().precise);
   EXPECT_EQ(policy->objects_done(), 1);  // the second attempt succeeds
   EXPECT_EQ(policy->state(), PolicyState::kDone);
 }

@@ -1,0 +1,285 @@
+// scn_bench_rearrange: the rearrangement benchmark (the paper's Table III
+// protocol) over the real processes. It starts one scn_server serving every
+// checker under test and one scn_sim_driver on loopback, and for every
+// method (checker x MPPI variant) and seeded scene resets the workcell and
+// runs scn_planner as a process against both, so that every figure
+// includes the service boundary. Ground truth (grasps, placements,
+// collisions, drops) comes from the driver's metrics, which the planner
+// never sees; times from the planner's report. Writes markdown, JSON and a
+// PNG bar chart; also serves as the whole system's demo (README).
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "CLI/CLI.hpp"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "client/child_process.h"
+#include "client/robot_driver_client.h"
+#include "core/common/progress.h"
+#include "nlohmann/json.hpp"
+#include "planner/bench/rearrange_results.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using scn::client::ChildProcess;
+using scn::planner::EpisodeResult;
+
+// The project's binaries sit beside this one in the build tree (and in the
+// image): build/planner/scn_bench_rearrange -> build/server/scn_server.
+std::string Sibling(const std::string& rel) {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return (self.parent_path() / ".." / rel).lexically_normal().string();
+}
+
+int CountPrefix(const nlohmann::json& report, const std::string& prefix) {
+  int n = 0;
+  if (!report.contains("transitions")) return 0;
+  for (const auto& t : report["transitions"]) {
+    const std::string reason = t.value("reason", "");
+    if (reason.rfind(prefix, 0) == 0) ++n;
+  }
+  return n;
+}
+
+// Reads the planner's report into `r` (times, policy calls, losses).
+void ReadReport(const std::string& path, EpisodeResult* r) {
+  std::ifstream in(path);
+  if (!in) {
+    r->outcome = "no report";
+    return;
+  }
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    r->outcome = std::string("bad report: ") + e.what();
+    return;
+  }
+  r->outcome = j.value("outcome", "");
+  r->wall_s = j.value("wall_s", 0.0);
+  r->perception_s = j.value("perception_s", 0.0);
+  if (j.contains("policy_calls")) {
+    r->policy_calls = static_cast<int>(j["policy_calls"].size());
+    for (const auto& c : j["policy_calls"]) r->planning_s += c.value("seconds", 0.0);
+  }
+  if (j.contains("mppi_call_seconds")) r->mppi_call_median_s = j["mppi_call_seconds"].value("median", 0.0);
+  r->no_grasp_found = CountPrefix(j, "no grasp found");
+  // A miss that used the last attempt, and ones retried: every closing on
+  // nothing or on a non-antipodal pair counts.
+  r->grasp_missed = CountPrefix(j, "fingers closed on nothing");
+  r->no_placement_found = CountPrefix(j, "no placement found");
+  r->no_progress = CountPrefix(j, "no progress");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"scn_bench_rearrange: seeded rearrangement episodes over scn_server, "
+               "scn_sim_driver and scn_planner (the paper's Table III protocol)"};
+  int scenes = 10, objects = 10;
+  uint64_t seed = 1;
+  std::string checkers = "learned,mc-fcl,mc-sdf-scene", variants = "default";
+  std::string model = "models/compact-v1/model.scnmodel", objects_dir, out_dir = "rearrange-out";
+  std::string json_path, markdown_path, png_path;
+  double episode_limit_s = 600, max_object_width = 0.075;
+  bool noise = false, pictures = false;
+  std::vector<std::string> planner_args, server_args;
+  std::string server_bin = Sibling("server/scn_server"),
+              driver_bin = Sibling("sim_driver/scn_sim_driver"),
+              planner_bin = Sibling("planner/scn_planner");
+  app.add_option("--scenes", scenes, "seeded scenes")->capture_default_str()->check(CLI::Range(1, 1000));
+  app.add_option("--objects-per-scene", objects, "objects per scene")
+      ->capture_default_str()->check(CLI::Range(1, 30));
+  app.add_option("--seed", seed, "scene s uses seed + s")->capture_default_str();
+  app.add_option("--checkers", checkers, "checkers to compare (served by one scn_server)")
+      ->capture_default_str();
+  app.add_option("--variants", variants, "MPPI variants: default (the paper's sampler), weighted")
+      ->capture_default_str();
+  app.add_option("--model", model, "model file for the learned checker")->capture_default_str();
+  app.add_option("--objects", objects_dir, "directory of object meshes (default: procedural)");
+  app.add_flag("--noise", noise, "noisy depth (the simulator's noise model)");
+  app.add_option("--max-object-width", max_object_width,
+                 "scenes draw objects narrower than this (m) some way (0: any)")
+      ->capture_default_str();
+  app.add_option("--episode-time-limit", episode_limit_s, "planner time limit per scene (s)")
+      ->capture_default_str();
+  app.add_option("--planner-arg", planner_args,
+                 "extra scn_planner argument (repeat; e.g. --planner-arg=--rollouts=200)");
+  app.add_option("--server-arg", server_args, "extra scn_server argument (repeat)");
+  app.add_flag("--pictures", pictures, "the planner's per-perception pictures, per episode");
+  app.add_option("--out", out_dir, "folder for logs, per-episode reports and the results")
+      ->capture_default_str();
+  app.add_option("--json", json_path, "results JSON (default OUT/rearrange.json)");
+  app.add_option("--markdown", markdown_path, "results markdown (default OUT/rearrange.md)");
+  app.add_option("--png", png_path, "bar chart PNG (default OUT/rearrange.png)");
+  app.add_option("--server-bin", server_bin, "scn_server")->capture_default_str();
+  app.add_option("--driver-bin", driver_bin, "scn_sim_driver")->capture_default_str();
+  app.add_option("--planner-bin", planner_bin, "scn_planner")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  if (json_path.empty()) json_path = out_dir + "/rearrange.json";
+  if (markdown_path.empty()) markdown_path = out_dir + "/rearrange.md";
+  if (png_path.empty()) png_path = out_dir + "/rearrange.png";
+
+  std::vector<scn::planner::RearrangeMethod> methods;
+  const std::vector<std::string> checker_list = absl::StrSplit(checkers, ',', absl::SkipEmpty());
+  const std::vector<std::string> variant_list = absl::StrSplit(variants, ',', absl::SkipEmpty());
+  for (const std::string& c : checker_list)
+    for (const std::string& v : variant_list) {
+      if (v != "default" && v != "weighted") {
+        std::fprintf(stderr, "--variants: unknown variant '%s' (default, weighted)\n", v.c_str());
+        return 2;
+      }
+      methods.push_back({c, v});
+    }
+  if (methods.empty()) {
+    std::fprintf(stderr, "no methods: give --checkers and --variants\n");
+    return 2;
+  }
+  const bool learned = checkers.find("learned") != std::string::npos;
+  if (learned && !fs::exists(model)) {
+    std::fprintf(stderr, "--model %s: no such file (the learned checker needs it)\n",
+                 model.c_str());
+    return 2;
+  }
+  fs::create_directories(out_dir);
+
+  // One service for every checker, one workcell for every episode.
+  std::vector<std::string> server_cmd = {server_bin, "--listen", "127.0.0.1:0", "--metrics-listen",
+                                         "", "--port-file", out_dir + "/server.port", "--checkers",
+                                         checkers, "--no-log-requests"};
+  if (learned) server_cmd.insert(server_cmd.end(), {"--model", model});
+  server_cmd.insert(server_cmd.end(), server_args.begin(), server_args.end());
+  auto server = ChildProcess::Start(server_cmd, out_dir + "/server.log", out_dir + "/server.port");
+  if (!server.ok()) {
+    std::fprintf(stderr, "scn_server: %s\n", server.status().ToString().c_str());
+    return 1;
+  }
+  std::vector<std::string> driver_cmd = {driver_bin, "--listen", "127.0.0.1:0", "--port-file",
+                                         out_dir + "/driver.port", "--real-time-factor", "0",
+                                         "--seed", std::to_string(seed), "--num-objects",
+                                         std::to_string(objects), "--max-object-width",
+                                         std::to_string(max_object_width)};
+  if (!objects_dir.empty()) driver_cmd.insert(driver_cmd.end(), {"--objects", objects_dir});
+  auto driver = ChildProcess::Start(driver_cmd, out_dir + "/driver.log", out_dir + "/driver.port");
+  if (!driver.ok()) {
+    std::fprintf(stderr, "scn_sim_driver: %s\n", driver.status().ToString().c_str());
+    return 1;
+  }
+  scn::client::RobotDriverClientOptions driver_options;
+  driver_options.target = (*driver)->target();
+  auto control = scn::client::RobotDriverClient::Connect(driver_options);
+  if (!control.ok()) {
+    std::fprintf(stderr, "driver: %s\n", control.status().ToString().c_str());
+    return 1;
+  }
+
+  scn::planner::RearrangeRun run;
+  run.scenes = scenes;
+  run.objects_per_scene = objects;
+  run.seed = seed;
+  run.model = learned ? model : "";
+  run.planner_args = planner_args;
+  scn::ProgressBar bar(static_cast<int64_t>(methods.size()) * scenes, "episodes");
+  for (const auto& method : methods) {
+    scn::planner::MethodSummary summary;
+    summary.method = method;
+    for (int s = 0; s < scenes; ++s) {
+      EpisodeResult r;
+      r.scene = s;
+      scn::client::SimSceneRequest scene;
+      scene.scene = objects_dir.empty() ? "procedural" : "user";
+      scene.seed = seed + s;
+      scene.num_objects = objects;
+      scene.max_object_width = max_object_width;
+      auto placed = (*control)->SimReset(scene);
+      if (!placed.ok()) {
+        std::fprintf(stderr, "\nReset scene %d: %s\n", s, placed.status().ToString().c_str());
+        return 1;
+      }
+      r.objects = *placed;
+      const std::string dir =
+          absl::StrCat(out_dir, "/", method.checker, "-", method.variant, "/scene-", s);
+      fs::create_directories(dir);
+      std::vector<std::string> cmd = {planner_bin,        "--service",
+                                      (*server)->target(), "--driver",
+                                      (*driver)->target(), "--checker",
+                                      method.checker,      "--targets",
+                                      "0",                 "--seed",
+                                      std::to_string(seed + s), "--time-limit",
+                                      std::to_string(episode_limit_s), "--output",
+                                      dir};
+      // A loaded 2-core machine can take seconds for one 80,000-configuration
+      // call of a slow checker: a generous deadline keeps the comparison about
+      // the checkers (an explicit --planner-arg=--rpc-deadline-ms overrides).
+      cmd.push_back("--rpc-deadline-ms=60000");
+      if (method.variant == "weighted") cmd.push_back("--weighted");
+      if (noise) cmd.push_back("--sim-depth-noise");
+      if (!pictures) cmd.push_back("--no-pictures");
+      cmd.insert(cmd.end(), planner_args.begin(), planner_args.end());
+      auto planner = ChildProcess::Start(cmd, dir + "/planner.log");
+      if (!planner.ok()) {
+        std::fprintf(stderr, "\nscn_planner: %s\n", planner.status().ToString().c_str());
+        return 1;
+      }
+      auto code = (*planner)->Wait(
+          std::chrono::milliseconds(static_cast<int64_t>(1000 * (episode_limit_s + 60))));
+      if (!code.ok()) {
+        (*planner)->Terminate();
+        r.planner_exit = -1;
+      } else {
+        r.planner_exit = *code;
+      }
+      ReadReport(dir + "/report.json", &r);
+      auto metrics = (*control)->SimGetMetrics();
+      if (!metrics.ok()) {
+        std::fprintf(stderr, "\nmetrics: %s\n", metrics.status().ToString().c_str());
+        return 1;
+      }
+      r.grasps_attempted = metrics->grasps_attempted;
+      r.grasps_succeeded = metrics->grasps_succeeded;
+      r.placements_attempted = metrics->placements_attempted;
+      r.placements_succeeded = metrics->placements_succeeded;
+      r.placements_in_zone = metrics->placements_in_zone;
+      r.drops = metrics->drops;
+      r.toppled = metrics->toppled;
+      for (const auto& c : metrics->collisions) {
+        ++r.collisions[c.type];
+        r.collision_list.push_back(absl::StrFormat(
+            "%s %s%s%s object %d depth %.1f mm at %.2f s", c.type, c.link,
+            c.other_link.empty() ? "" : "/", c.other_link, c.object_id, 1000 * c.depth_m,
+            c.time_s));
+        r.max_depth_m[c.type] = std::max(r.max_depth_m[c.type], c.depth_m);
+        if ((c.type == "ROBOT_OBJECT" || c.type == "ROBOT_TABLE") && c.depth_m > 0.01)
+          ++r.robot_scene_deeper_than_1cm;
+      }
+      summary.episodes.push_back(r);
+      bar.SetSuffix(absl::StrCat(method.Name(), " scene ", s, ": ", r.grasps_succeeded,
+                                 " grasped, ", r.placements_succeeded, " placed of ", r.objects));
+      bar.Advance();
+    }
+    run.methods.push_back(std::move(summary));
+  }
+  bar.Finish();
+
+  const std::string md = scn::planner::RearrangeMarkdown(run);
+  std::ofstream(markdown_path) << md;
+  auto js = scn::planner::WriteRearrangeJson(json_path, run);
+  auto png = scn::planner::WriteRearrangePng(png_path, run);
+  std::printf("%s\nwrote %s, %s, %s\n", md.c_str(), markdown_path.c_str(), json_path.c_str(),
+              png_path.c_str());
+  if (!js.ok() || !png.ok()) {
+    std::fprintf(stderr, "%s %s\n", js.ToString().c_str(), png.ToString().c_str());
+    return 1;
+  }
+  return 0;
+}

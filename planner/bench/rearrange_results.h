@@ -1,0 +1,67 @@
+// Results of the rearrangement benchmark (the paper's Table III protocol):
+// one EpisodeResult per scene and method, read from the driver's ground
+// truth (SimGetMetrics: grasps, placements, collisions by type and depth,
+// drops) and the planner's report (times, policy calls), summed per method
+// and written as markdown, JSON and a PNG bar chart.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+
+namespace scn::planner {
+
+// A method: a checker served by the service and an MPPI variant.
+struct RearrangeMethod {
+  std::string checker;  // the service's checker name
+  std::string variant;  // "default" (the paper's sampler) or "weighted"
+  std::string Name() const { return checker + "/" + variant; }
+};
+
+struct EpisodeResult {
+  int scene = 0;
+  int objects = 0;  // on the table at the start
+  int planner_exit = -1;
+  std::string outcome;  // the planner report's ("done", "time limit", ...)
+  int grasps_attempted = 0, grasps_succeeded = 0;
+  int placements_attempted = 0, placements_succeeded = 0, placements_in_zone = 0;
+  int drops = 0, toppled = 0;
+  std::map<std::string, int> collisions;           // by type: ROBOT_OBJECT, SELF, ...
+  std::map<std::string, double> max_depth_m;       // by type
+  int robot_scene_deeper_than_1cm = 0;             // ROBOT_OBJECT and ROBOT_TABLE
+  // Every contact the driver counted: "TYPE link[/other] depth_mm at t s".
+  std::vector<std::string> collision_list;
+  double wall_s = 0;        // the planner's episode wall time
+  double planning_s = 0;    // summed policy-call time
+  double perception_s = 0;
+  int policy_calls = 0;
+  double mppi_call_median_s = 0;
+  // Where objects were lost (from the planner's transitions).
+  int no_grasp_found = 0, grasp_missed = 0, no_placement_found = 0, no_progress = 0;
+};
+
+struct MethodSummary {
+  RearrangeMethod method;
+  std::vector<EpisodeResult> episodes;
+  int Sum(int EpisodeResult::*field) const;
+  double Sum(double EpisodeResult::*field) const;
+  int Collisions(const std::string& type) const;
+  double MaxDepth(const std::string& type) const;
+  double MedianMppiCall() const;
+};
+
+struct RearrangeRun {
+  int scenes = 0, objects_per_scene = 0;
+  uint64_t seed = 0;
+  std::string model;
+  std::vector<std::string> planner_args;
+  std::vector<MethodSummary> methods;
+};
+
+absl::Status WriteRearrangeJson(const std::string& path, const RearrangeRun& run);
+std::string RearrangeMarkdown(const RearrangeRun& run);
+absl::Status WriteRearrangePng(const std::string& path, const RearrangeRun& run);
+
+}  // namespace scn::planner

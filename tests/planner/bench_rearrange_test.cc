@@ -1,0 +1,113 @@
+// scn_bench_rearrange over the real processes (one tiny scene with the
+// point-distance checker), and its result tables and chart on hand-made
+// results.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "client/child_process.h"
+#include "core/common/bar_chart.h"
+#include "nlohmann/json.hpp"
+#include "planner/bench/rearrange_results.h"
+
+namespace scn::planner {
+namespace {
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(BenchRearrange, RunsTheThreeProcessesAndReportsGroundTruth) {
+  const std::string out = ::testing::TempDir() + "/bench_rearrange_e2e";
+  auto bench = client::ChildProcess::Start(
+      {SCN_BENCH_REARRANGE_BIN, "--scenes", "1", "--objects-per-scene", "2", "--checkers",
+       "point-distance", "--seed", "4", "--episode-time-limit", "120", "--out", out,
+       "--server-arg=--robot-points-per-link=64", "--server-arg=--pd-clearance=0.003",
+       "--planner-arg=--rollouts=40", "--planner-arg=--horizon=20",
+       "--planner-arg=--checks-per-segment=3"},
+      ::testing::TempDir() + "/bench_rearrange_e2e.log");
+  ASSERT_TRUE(bench.ok()) << bench.status();
+  auto code = (*bench)->Wait(std::chrono::seconds(240));
+  ASSERT_TRUE(code.ok()) << (*bench)->LogTail();
+  ASSERT_EQ(*code, 0) << (*bench)->LogTail();
+
+  const nlohmann::json j = nlohmann::json::parse(Slurp(out + "/rearrange.json"));
+  ASSERT_EQ(j["methods"].size(), 1u);
+  const auto& m = j["methods"][0];
+  EXPECT_EQ(m["checker"], "point-distance");
+  ASSERT_EQ(m["episodes"].size(), 1u);
+  const auto& e = m["episodes"][0];
+  EXPECT_EQ(e["objects"], 2);
+  EXPECT_EQ(e["planner_exit"], 0) << e.dump();
+  EXPECT_EQ(e["outcome"], "done") << e.dump();
+  EXPECT_LE(e["grasps_succeeded"].get<int>(), e["grasps_attempted"].get<int>());
+  EXPECT_LE(e["placements_succeeded"].get<int>(), e["grasps_succeeded"].get<int>());
+  EXPECT_GT(e["policy_calls"].get<int>(), 0);
+  EXPECT_GT(e["wall_s"].get<double>(), 0);
+  // Every counted contact is listed.
+  int counted = 0;
+  for (const auto& [type, n] : e["collisions"].items()) counted += n.get<int>();
+  EXPECT_EQ(static_cast<size_t>(counted), e["collision_list"].size());
+  // The per-episode planner report is kept beside the results.
+  EXPECT_FALSE(Slurp(out + "/point-distance-default/scene-0/report.json").empty());
+  EXPECT_NE(Slurp(out + "/rearrange.md").find("| point-distance/default | 2 |"),
+            std::string::npos);
+  EXPECT_EQ(Slurp(out + "/rearrange.png").substr(1, 3), "PNG");
+}
+
+TEST(BenchRearrange, BadArgumentsExitWithAMessage) {
+  auto bench = client::ChildProcess::Start(
+      {SCN_BENCH_REARRANGE_BIN, "--variants", "fastest", "--checkers", "point-distance"},
+      ::testing::TempDir() + "/bench_rearrange_bad.log");
+  ASSERT_TRUE(bench.ok());
+  auto code = (*bench)->Wait(std::chrono::seconds(30));
+  ASSERT_TRUE(code.ok());
+  EXPECT_EQ(*code, 2);
+  EXPECT_NE((*bench)->LogTail().find("unknown variant"), std::string::npos);
+  EXPECT_FALSE(client::ChildProcess::Start({"/nonexistent/binary"}, "/dev/null").ok());
+}
+
+TEST(RearrangeResults, SumsPerMethodAndTables) {
+  RearrangeRun run;
+  run.scenes = 2;
+  run.objects_per_scene = 3;
+  MethodSummary m;
+  m.method = {"learned", "default"};
+  EpisodeResult a, b;
+  a.objects = b.objects = 3;
+  a.grasps_succeeded = 3;
+  b.grasps_succeeded = 1;
+  a.placements_succeeded = 2;
+  a.collisions["ROBOT_OBJECT"] = 2;
+  a.max_depth_m["ROBOT_OBJECT"] = 0.004;
+  b.collisions["ROBOT_OBJECT"] = 1;
+  b.max_depth_m["ROBOT_OBJECT"] = 0.012;
+  a.wall_s = 60;
+  b.wall_s = 120;
+  a.mppi_call_median_s = 0.2;
+  b.mppi_call_median_s = 0.4;
+  m.episodes = {a, b};
+  run.methods = {m};
+  EXPECT_EQ(m.Sum(&EpisodeResult::grasps_succeeded), 4);
+  EXPECT_EQ(m.Collisions("ROBOT_OBJECT"), 3);
+  EXPECT_DOUBLE_EQ(m.MaxDepth("ROBOT_OBJECT"), 0.012);
+  EXPECT_EQ(m.Collisions("SELF"), 0);
+  EXPECT_DOUBLE_EQ(m.MedianMppiCall(), 0.4);
+  const std::string md = RearrangeMarkdown(run);
+  EXPECT_NE(md.find("| learned/default | 6 | 4 | 2 | 3 (12.0 mm) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("3.0 min"), std::string::npos) << md;
+
+  BarChartOptions o;
+  o.series = {"a", "b"};
+  o.columns = 2;
+  const RgbImage im = RenderBarChart({{"x", {1, 2}}, {"y", {0, 5}}, {"z", {3, 3}}}, o);
+  EXPECT_EQ(im.width, 2 * o.panel_width);
+  EXPECT_GT(im.height, 2 * o.panel_height);  // two rows of panels, the title and legend
+}
+
+}  // namespace
+}  // namespace scn::planner
