@@ -1,6 +1,6 @@
 # scn_planner: a thin process over core/perception and core/planning, wired
 # to a robot driver and the collision service through client/.
-add_library(scn_planner_episode observe.cc episode.cc)
+add_library(scn_planner_episode observe.cc episode.cc pictures.cc)
 target_link_libraries(scn_planner_episode
   PUBLIC scn_robot_driver_client scn_perception scn_planning absl::status absl::statusor
   PRIVATE scn_common absl::strings absl::str_format nlohmann_json::nlohmann_json spdlog::spdlog

@@ -12,6 +12,8 @@
 #include "core/perception/label_image.h"
 #include "nlohmann/json.hpp"
 #include "planner/observe.h"
+#include "planner/pictures.h"
+#include "core/planning/gripper.h"
 #include "spdlog/spdlog.h"
 
 namespace scn::planner {
@@ -122,6 +124,7 @@ absl::Status Episode::Loop(EpisodeReport* report) {
         mppi->trajectory.size() == command->trajectory.size())
       rec.mppi_configurations = mppi->configurations_checked;
     report->calls.push_back(rec);
+    if (options_.pictures && !options_.output_dir.empty()) DrawDecision(call, *command, state.q);
     spdlog::info("planner: call {} in {} took {:.3f} s -> {}{}", call, state_name, rec.seconds,
                  rec.command,
                  rec.waypoints > 0 ? absl::StrCat(" (", rec.waypoints, " waypoints)") : "");
@@ -166,6 +169,8 @@ absl::Status Episode::Perceive(planning::Perception* perception, EpisodeReport* 
         obs.result.pixel_label, obs.frame.intrinsics.width, obs.frame.intrinsics.height);
     if (!img.ok()) spdlog::warn("planner: no perception picture: {}", img.status().ToString());
     if (img.ok()) {
+      last_labels_ = *img;
+      last_X_BC_ = obs.frame.X_BC;
       const std::string path =
           absl::StrFormat("%s/perception_%03d.png", options_.output_dir, index);
       absl::Status w = WritePng(path, *img);
@@ -174,6 +179,39 @@ absl::Status Episode::Perceive(planning::Perception* perception, EpisodeReport* 
   }
   *perception = std::move(obs.perception);
   return absl::OkStatus();
+}
+
+void Episode::DrawDecision(int call, const planning::PolicyCommand& command,
+                           const panda::JointVector& q) {
+  const size_t transitions = policy_->transitions().size();
+  if (transitions == drawn_transitions_ || last_labels_.width == 0) return;
+  const planning::PolicyState state = policy_->state();
+  std::vector<PictureLayer> layers;
+  if (gripper_H_.rows() == 0) {
+    auto gripper = planning::Gripper::Create(links_, panda::kMaxOpening);
+    if (!gripper.ok()) return;
+    gripper_H_ = planning::SampleGripperCloud(*gripper, 400, 1);
+  }
+  const auto& mppi = policy_->last_mppi();
+  const bool planned = command.type == planning::PolicyCommand::Type::kTrajectory && mppi &&
+                       mppi->trajectory.size() == command.trajectory.size();
+  if (state == planning::PolicyState::kReach && planned) {
+    layers = MppiLayers(policy_->mppi(), *mppi, q);
+    const auto grasps = GraspLayers(gripper_H_, policy_->grasp_plans(), 1);
+    layers.insert(layers.begin(), grasps.begin(), grasps.end());
+  } else if (state == planning::PolicyState::kGrasp && policy_->grasp()) {
+    layers = GraspLayers(gripper_H_, {*policy_->grasp()}, 1);
+  } else if (state == planning::PolicyState::kPlace && planned) {
+    layers = MppiLayers(policy_->mppi(), *mppi, q);
+  } else {
+    return;
+  }
+  drawn_transitions_ = transitions;
+  const RgbImage picture = DrawLayers(last_labels_, intrinsics_, last_X_BC_, layers);
+  const std::string path = absl::StrFormat("%s/step_%03d_%s.png", options_.output_dir, call,
+                                           planning::PolicyStateName(state));
+  const absl::Status w = WritePng(path, picture);
+  if (!w.ok()) spdlog::warn("planner: cannot write {}: {}", path, w.ToString());
 }
 
 absl::Status Episode::Execute(const planning::PolicyCommand& command, EpisodeReport* report) {

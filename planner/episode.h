@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "core/common/png_writer.h"
 #include "client/robot_driver_client.h"
 #include "core/perception/perceive.h"
 #include "core/planning/rearrangement_policy.h"
@@ -78,6 +79,10 @@ class Episode {
   absl::Status Loop(EpisodeReport* report);
   absl::Status Perceive(planning::Perception* perception, EpisodeReport* report);
   absl::Status Execute(const planning::PolicyCommand& command, EpisodeReport* report);
+  // A picture of the call's decision (grasp candidates, the chosen grasp,
+  // MPPI rollouts) over the last perception picture, on the first call of
+  // each state.
+  void DrawDecision(int call, const planning::PolicyCommand& command, const panda::JointVector& q);
 
   client::RobotDriverClient* driver_;
   planning::RearrangementPolicy* policy_;
@@ -87,6 +92,12 @@ class Episode {
   panda::LinkCollisionModel links_;
   uint64_t completed_id_ = 0;
   std::optional<bool> grasp_verdict_;
+  // Pictures: the last perception's label picture and camera pose, the
+  // gripper's surface for drawing grasps, the transitions already drawn.
+  RgbImage last_labels_;
+  Pose last_X_BC_ = Pose::Identity();
+  PointCloud gripper_H_;
+  size_t drawn_transitions_ = 0;
 };
 
 // The report as JSON (report.json in the output folder).

@@ -3,6 +3,7 @@ add_library(scn_common
   png_writer.cc
   plot.cc
   bar_chart.cc
+  contact_sheet.cc
 )
 target_include_directories(scn_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(scn_common

@@ -53,4 +53,25 @@ void ColorRamp(double t, uint8_t* r, uint8_t* g, uint8_t* b) {
   *b = static_cast<uint8_t>(kStops[i][2] + f * (kStops[i + 1][2] - kStops[i][2]));
 }
 
+absl::StatusOr<RgbImage> ReadPng(const std::string& path) {
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return absl::NotFoundError("ReadPng: cannot open " + path);
+  std::fclose(f);
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&image, path.c_str())) {
+    return absl::InvalidArgumentError("ReadPng: " + path + " is not a readable PNG: " +
+                                      image.message);
+  }
+  image.format = PNG_FORMAT_RGB;
+  RgbImage out(static_cast<int>(image.width), static_cast<int>(image.height));
+  png_color white{255, 255, 255};
+  if (!png_image_finish_read(&image, &white, out.rgb.data(), 0, nullptr)) {
+    const std::string message = image.message;
+    png_image_free(&image);
+    return absl::InvalidArgumentError("ReadPng: " + path + ": " + message);
+  }
+  return out;
+}
+
 }  // namespace scn

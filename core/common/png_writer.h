@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 
 namespace scn {
 
@@ -27,6 +28,10 @@ struct RgbImage {
 };
 
 absl::Status WritePng(const std::string& path, const RgbImage& image);
+// Any PNG libpng reads, as 8-bit RGB (alpha composed over white). NotFound
+// for a missing file, InvalidArgument for one that is not a PNG.
+absl::StatusOr<RgbImage> ReadPng(const std::string& path);
+
 
 // Maps t in [0, 1] to a perceptual colour ramp (dark blue to yellow).
 void ColorRamp(double t, uint8_t* r, uint8_t* g, uint8_t* b);

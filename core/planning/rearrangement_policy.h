@@ -141,6 +141,10 @@ class RearrangementPolicy {
   // The last MPPI call's result (for pictures and logs), if any.
   const std::optional<MppiResult>& last_mppi() const { return last_mppi_; }
   const std::optional<GraspPlan>& grasp() const { return grasp_; }
+  // The current target's grasp plans (best first) and the MPPI planner,
+  // whose rollouts() are the last call's: for pictures.
+  const std::vector<GraspPlan>& grasp_plans() const { return grasp_plans_; }
+  const MppiPlanner& mppi() const { return mppi_; }
 
  private:
   RearrangementPolicy(ConfigurationScorer* scorer, const PolicyOptions& options, MppiPlanner mppi,

@@ -9,6 +9,7 @@
 // PNG bar chart; also serves as the whole system's demo (README).
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -23,6 +24,7 @@
 #include "absl/strings/str_split.h"
 #include "client/child_process.h"
 #include "client/robot_driver_client.h"
+#include "core/common/contact_sheet.h"
 #include "core/common/progress.h"
 #include "nlohmann/json.hpp"
 #include "planner/bench/rearrange_results.h"
@@ -49,6 +51,39 @@ int CountPrefix(const nlohmann::json& report, const std::string& prefix) {
     if (reason.rfind(prefix, 0) == 0) ++n;
   }
   return n;
+}
+
+// The simulator's ground-truth picture (for people; the planner never sees it).
+void SavePicture(scn::client::RobotDriverClient& control, const std::string& path) {
+  auto png = control.SimRenderPicture(800, 600);
+  if (png.ok()) std::ofstream(path, std::ios::binary) << *png;
+}
+
+// One sheet of an episode: the table before, what perception made of it,
+// the first grasp candidates with the reach rollouts, the chosen grasp, the
+// first placement rollouts, and the table after.
+void WriteSheet(const std::string& dir) {
+  const std::vector<std::pair<std::string, std::string>> wanted = {
+      {"start.png", "the scene"},           {"perception_000.png", "perceived"},
+      {"_reach.png", "grasps + rollouts"}, {"_grasp.png", "chosen grasp"},
+      {"_place.png", "placement rollouts"}, {"final.png", "the table after"}};
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(dir)) files.push_back(entry.path().filename());
+  std::sort(files.begin(), files.end());
+  std::vector<scn::RgbImage> images;
+  std::vector<std::string> captions;
+  for (const auto& [suffix, caption] : wanted) {
+    for (const std::string& f : files) {
+      if (f.size() < suffix.size() || f.compare(f.size() - suffix.size(), suffix.size(), suffix))
+        continue;
+      auto im = scn::ReadPng(dir + "/" + f);
+      if (!im.ok()) break;
+      images.push_back(*std::move(im));
+      captions.push_back(caption);
+      break;
+    }
+  }
+  if (!images.empty()) (void)scn::WritePng(dir + "/sheet.png", scn::ContactSheet(images, captions, 3, 400));
 }
 
 // Reads the planner's report into `r` (times, policy calls, losses).
@@ -116,7 +151,8 @@ int main(int argc, char** argv) {
   app.add_option("--planner-arg", planner_args,
                  "extra scn_planner argument (repeat; e.g. --planner-arg=--rollouts=200)");
   app.add_option("--server-arg", server_args, "extra scn_server argument (repeat)");
-  app.add_flag("--pictures", pictures, "the planner's per-perception pictures, per episode");
+  app.add_flag("--pictures", pictures,
+               "pictures per episode: the planner's, the table before and after, sheet.png");
   app.add_option("--out", out_dir, "folder for logs, per-episode reports and the results")
       ->capture_default_str();
   app.add_option("--json", json_path, "results JSON (default OUT/rearrange.json)");
@@ -226,6 +262,7 @@ int main(int argc, char** argv) {
       if (noise) cmd.push_back("--sim-depth-noise");
       if (!pictures) cmd.push_back("--no-pictures");
       cmd.insert(cmd.end(), planner_args.begin(), planner_args.end());
+      if (pictures) SavePicture(**control, dir + "/start.png");
       auto planner = ChildProcess::Start(cmd, dir + "/planner.log");
       if (!planner.ok()) {
         std::fprintf(stderr, "\nscn_planner: %s\n", planner.status().ToString().c_str());
@@ -240,6 +277,10 @@ int main(int argc, char** argv) {
         r.planner_exit = *code;
       }
       ReadReport(dir + "/report.json", &r);
+      if (pictures) {
+        SavePicture(**control, dir + "/final.png");
+        WriteSheet(dir);
+      }
       auto metrics = (*control)->SimGetMetrics();
       if (!metrics.ok()) {
         std::fprintf(stderr, "\nmetrics: %s\n", metrics.status().ToString().c_str());
