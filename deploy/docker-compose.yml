@@ -1,9 +1,21 @@
-# The collision service beside a robot-side client, with Prometheus.
-#   docker compose -f deploy/docker-compose.yml up --build
-# One image for both services: the repository's Dockerfile, which builds
-# every binary into /src/build. The server runs the point-distance baseline
-# until a model file is mounted: put it in ./models and set
-# SCN_CHECKERS=learned,point-distance and SCN_MODEL=/models/<file>.
+# The planning cell: the collision service, the simulated Franka workcell,
+# the planner that rearranges the workcell's objects over both, and
+# Prometheus.
+#   docker compose -f deploy/docker-compose.yml --profile sim up --build
+# The planner runs one episode and exits; report.json and the perception
+# pictures land in deploy/planner-out (SCN_PLANNER_OUT). With a real arm,
+# leave the sim profile off and point the planner at the arm's driver (a
+# scn.robot.v1.RobotDriver server; deploy/README.md):
+#   SCN_DRIVER_ADDRESS=robot-pc:50061 docker compose -f deploy/docker-compose.yml up
+# One image for every service: the repository's Dockerfile, stage `tools`
+# (the whole build tree is in /src/build; the `service` stage has only
+# scn_server, scn_client and scn_loadtest). The server loads the shipped
+# model and the point-distance baseline; SCN_CHECKERS and SCN_MODEL choose
+# others (a model file put in ./models is /models/<file>). Every command
+# and variable here is checked against the binaries' --help, and the same
+# commands run one episode on loopback, by ctest (scn_compose_check,
+# scn_compose_loopback; tests/scaleout/compose_check.py).
+# Needs Docker Compose 2.20 or later (`required: false` in depends_on).
 name: scenecollisionnet
 
 x-image: &image
@@ -11,6 +23,7 @@ x-image: &image
   build:
     context: ..
     dockerfile: Dockerfile
+    target: tools
 
 services:
   scn-server:
@@ -19,8 +32,9 @@ services:
     environment:
       SCN_LISTEN: "0.0.0.0:50051"
       SCN_METRICS_LISTEN: "0.0.0.0:9090"
-      SCN_CHECKERS: "learned,point-distance"
-      SCN_MODEL: "/models/compact-v1/model.scnmodel"   # the shipped model
+      SCN_CHECKERS: "${SCN_CHECKERS:-learned,point-distance}"   # the first is the planner's
+      SCN_MODEL: "${SCN_MODEL:-/models/compact-v1/model.scnmodel}"   # the shipped model
+      SCN_ROBOT: "true"                # robot configuration queries: the planner's MPPI needs them
       SCN_WORKERS: "2"
       SCN_CACHE_BYTES: "2147483648"
       SCN_DRAIN_GRACE_MS: "3000"       # NOT_SERVING before streams are closed
@@ -44,18 +58,55 @@ services:
     stop_grace_period: 20s
     restart: unless-stopped
 
-  # Placeholder for the robot driver / planner process: the same image, a
-  # client of the service. Replace the command with the real driver; the
-  # demo uploads a generated scene and object and streams queries.
-  robot-driver:
+  # The simulated workcell (scn.robot.v1 RobotDriver and SimControl). It
+  # reads no environment: its settings are flags, filled in by Compose.
+  sim-driver:
     <<: *image
-    entrypoint: ["/src/build/client/scn_client"]
-    command: ["--target", "scn-server:50051", "demo", "--requests", "200", "--batch", "1024"]
-    environment:
-      SCN_ROUTE_KEY: "robot-1"   # keeps this robot on one replica behind a load balancer
+    profiles: [sim]
+    entrypoint: ["/src/build/sim_driver/scn_sim_driver"]
+    command: ["--listen", "0.0.0.0:50061",
+              "--seed", "${SCN_SIM_SEED:-0}",
+              "--num-objects", "${SCN_SIM_OBJECTS:-10}",
+              "--real-time-factor", "${SCN_SIM_REAL_TIME_FACTOR:-1}"]
+    ports:
+      - "50061:50061"   # gRPC: scn_robot_client --target localhost:50061 metrics | picture
+    healthcheck:
+      test: ["CMD", "/src/build/client/scn_robot_client", "--target", "localhost:50061", "info"]
+      interval: 5s
+      timeout: 3s
+      retries: 3
+      start_period: 20s
+    stop_signal: SIGTERM
+    stop_grace_period: 10s
+    restart: unless-stopped
+
+  # One rearrangement episode over the collision service and a driver: the
+  # simulated one, or a real arm's at SCN_DRIVER_ADDRESS. It reads no
+  # environment either. SIGTERM stops the arm and still writes the report.
+  planner:
+    <<: *image
+    entrypoint: ["/src/build/planner/scn_planner"]
+    command: ["--service", "scn-server:50051",
+              "--driver", "${SCN_DRIVER_ADDRESS:-sim-driver:50061}",
+              "--camera", "${SCN_PLANNER_CAMERA:-external}",
+              "--targets", "${SCN_PLANNER_TARGETS:-0}",
+              "--rollouts", "${SCN_PLANNER_ROLLOUTS:-200}",
+              "--horizon", "${SCN_PLANNER_HORIZON:-40}",
+              "--checks-per-segment", "${SCN_PLANNER_CHECKS_PER_SEGMENT:-10}",
+              "--velocity-scale", "${SCN_PLANNER_VELOCITY_SCALE:-1}",
+              "--time-limit", "${SCN_PLANNER_TIME_LIMIT_S:-600}",
+              "--seed", "${SCN_PLANNER_SEED:-0}",
+              "--output", "/out", "--pictures"]
+    volumes:
+      - ${SCN_PLANNER_OUT:-./planner-out}:/out
     depends_on:
       scn-server:
         condition: service_healthy
+      sim-driver:
+        condition: service_healthy
+        required: false   # absent without the sim profile (a real driver)
+    stop_signal: SIGTERM
+    stop_grace_period: 10s
     restart: "no"
 
   prometheus:

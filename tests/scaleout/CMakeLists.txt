@@ -27,3 +27,24 @@ add_test(NAME scn_k8s_manifests_check
     --nginx ${SCN_NGINX}
     --compose ${PROJECT_SOURCE_DIR}/deploy/docker-compose.scaleout.yml)
 set_tests_properties(scn_k8s_manifests_check PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
+
+# deploy/docker-compose.yml (collision service, simulated driver, planner)
+# against the binaries' flags, variables and ports; then the same commands
+# on loopback for one tiny episode (the planner end-to-end test's scene:
+# seed 4, one object, planner seed 1).
+set(SCN_COMPOSE_CHECK ${SCN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/compose_check.py
+  --compose ${PROJECT_SOURCE_DIR}/deploy/docker-compose.yml
+  --dockerfile ${PROJECT_SOURCE_DIR}/Dockerfile
+  --build-dir ${PROJECT_BINARY_DIR}
+  --binary $<TARGET_FILE:scn_server> --binary $<TARGET_FILE:scn_sim_driver>
+  --binary $<TARGET_FILE:scn_planner> --binary $<TARGET_FILE:scn_client_cli>
+  --binary $<TARGET_FILE:scn_robot_client>)
+add_test(NAME scn_compose_check COMMAND ${SCN_COMPOSE_CHECK})
+add_test(NAME scn_compose_loopback COMMAND ${SCN_COMPOSE_CHECK}
+  --loopback ${CMAKE_CURRENT_BINARY_DIR}/compose_loopback
+  --set SCN_SIM_SEED=4 --set SCN_SIM_OBJECTS=1 --set SCN_SIM_REAL_TIME_FACTOR=0
+  --set SCN_PLANNER_TARGETS=1 --set SCN_PLANNER_SEED=1 --set SCN_PLANNER_ROLLOUTS=40
+  --set SCN_PLANNER_HORIZON=20 --set SCN_PLANNER_CHECKS_PER_SEGMENT=3
+  --set SCN_PLANNER_TIME_LIMIT_S=120 --min-moved 1)
+set_tests_properties(scn_compose_check PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
+set_tests_properties(scn_compose_loopback PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)

@@ -13,6 +13,7 @@ template rendered with the arguments on its first line, and its upstreams
 are the compose file's replicas. Exit 77 (skipped) without python3-yaml.
 """
 import argparse
+import collections
 import os
 import re
 import shlex
@@ -39,6 +40,14 @@ def load(path):
         return [d for d in yaml.safe_load_all(f) if d]
 
 
+def summary(name):
+    """Prints the failures; the exit status."""
+    for f in failures:
+        print("FAIL:", f)
+    print(f"{name}: {'FAILED' if failures else 'ok'} ({len(failures)} problems)")
+    return 1 if failures else 0
+
+
 def by_kind(docs, kind, name=None):
     out = [d for d in docs if d["kind"] == kind and (name is None or d["metadata"]["name"] == name)]
     check(len(out) == 1, f"expected one {kind} {name or ''}, found {len(out)}")
@@ -56,6 +65,19 @@ def flag_values(args):
 
 def port_of(address):
     return int(address.rsplit(":", 1)[1])
+
+
+Help = collections.namedtuple("Help", "flags envs subcommands")
+
+
+def help_of(binary):
+    """What BINARY --help lists: its --flags, the (Env:NAME) variables it
+    reads, and its subcommands (CLI11's layout)."""
+    text = subprocess.run([binary, "--help"], capture_output=True, text=True).stdout
+    _, _, subs = text.partition("\nSubcommands:\n")
+    return Help(set(re.findall(r"(--[a-z][a-z0-9-]*)", text)),
+                set(re.findall(r"\(Env:([A-Z][A-Z0-9_]*)\)", text)),
+                set(re.findall(r"^  ([a-z][a-z0-9-]*) ", subs, re.M)))
 
 
 def check_compose(a):
@@ -97,8 +119,7 @@ def main():
     # --- the service -------------------------------------------------------
     sts = by_kind(server_docs, "StatefulSet")
     headless = by_kind(server_docs, "Service")
-    help_text = subprocess.run([a.server_bin, "--help"], capture_output=True, text=True).stdout
-    known = set(re.findall(r"(--[a-z][a-z0-9-]*)", help_text))
+    known = help_of(a.server_bin).flags
     check("--listen" in known, "scn_server --help lists no --listen (is it the server binary?)")
     pod = sts["spec"]["template"]
     c = pod["spec"]["containers"][0]
@@ -181,10 +202,7 @@ def main():
     if a.compose:
         check_compose(a)
 
-    for f in failures:
-        print("FAIL:", f)
-    print(f"k8s_check: {'FAILED' if failures else 'ok'} ({len(failures)} problems)")
-    return 1 if failures else 0
+    return summary("k8s_check")
 
 
 if __name__ == "__main__":
