@@ -89,6 +89,7 @@ services:
     command: ["--service", "scn-server:50051",
               "--driver", "${SCN_DRIVER_ADDRESS:-sim-driver:50061}",
               "--camera", "${SCN_PLANNER_CAMERA:-external}",
+              "--table-center-x", "${SCN_TABLE_CENTER_X:-0.62}",
               "--targets", "${SCN_PLANNER_TARGETS:-0}",
               "--rollouts", "${SCN_PLANNER_ROLLOUTS:-200}",
               "--horizon", "${SCN_PLANNER_HORIZON:-40}",
