@@ -99,6 +99,8 @@ class Service:
 
 
 class Args:
+    """The command line, and image paths resolved in the build tree."""
+
     def __init__(self, ns):
         self.ns = ns
         self.binaries = {os.path.realpath(b) for b in ns.binary}
@@ -121,7 +123,7 @@ def check_image(compose, dockerfile):
         stages[m.group(2)], body[m.group(2)] = m.group(1), m.group(3)
     targets = {s["build"].get("target") for s in compose["services"].values() if "build" in s}
     check(len(targets) == 1, f"services build different Dockerfile targets {targets}")
-    stage = next(iter(targets))
+    stage = next(iter(targets)) or list(stages)[-1]  # no target: the last stage
     seen = []
     while stage in stages and "scripts/build.sh" not in body[stage]:
         seen.append(stage)
@@ -135,6 +137,8 @@ def check_static(compose, a):
     image = {n: Service(n, s, a) for n, s in services.items() if "build" in s}
     for name in ("scn-server", "sim-driver", "planner"):
         check(name in image, f"no image service {name}")
+    if failures:
+        return image
     for svc in image.values():
         if not svc.help:
             continue
@@ -197,15 +201,21 @@ def check_static(compose, a):
                 check(cond.get("required") is False,
                       f"{name} needs {dep}, which is only in profiles {services[dep]['profiles']}")
 
-    # Prometheus scrapes the server's metrics port.
-    with open(os.path.join(os.path.dirname(a.ns.compose), "prometheus.yml")) as f:
+    # Prometheus (the file it mounts) scrapes the server's metrics port.
+    prom_files = [v.split(":")[0] for s in services.values() for v in s.get("volumes", [])
+                  if ":/etc/prometheus/prometheus.yml" in v]
+    check(len(prom_files) == 1, f"{len(prom_files)} services mount a prometheus.yml")
+    if len(prom_files) != 1:
+        return image
+    with open(os.path.join(os.path.dirname(a.ns.compose), prom_files[0])) as f:
         prom = yaml.safe_load(f)
     scraped = [t for job in prom["scrape_configs"] for sc in job["static_configs"] for t in sc["targets"]]
     server = image.get("scn-server")
     check(server and server.metrics and f"scn-server:{port_of(server.metrics)}" in scraped,
           f"prometheus.yml scrapes {scraped}, not scn-server's metrics port")
     if server:
-        drain_ms = int(server.env.get("SCN_DRAIN_GRACE_MS", 1000)) + int(server.env.get("SCN_SHUTDOWN_TIMEOUT_MS", 10000))
+        drain_ms = (int(server.env.get("SCN_DRAIN_GRACE_MS", 1000)) +
+                    int(server.env.get("SCN_SHUTDOWN_TIMEOUT_MS", 10000)))
         check(seconds(server.spec.get("stop_grace_period", "10s")) * 1000 > drain_ms,
               f"scn-server stop_grace_period does not cover drain + shutdown ({drain_ms} ms)")
     return image
@@ -275,46 +285,42 @@ def loopback(compose_raw, a, settings):
             time.sleep(0.3)
         return False
 
+    # Services (a health check) in depends_on order, each healthy before the
+    # next starts; jobs (no health check, restart "no": the planner) run to
+    # their end.
+    order = start_order(compose["services"], image)
     try:
-        for name in ("scn-server", "sim-driver"):
-            start(image[name])
-            ok = healthy(image[name])
-            check(ok, f"{name} never passed its health check:\n{tail(name)}")
-            if not ok:
-                return
-        planner = image["planner"]
-        start(planner)
-        limit = float(flag_value(planner.args, "--time-limit")) + 60
-        try:
-            code = procs["planner"].wait(timeout=limit)
-        except subprocess.TimeoutExpired:
-            procs["planner"].kill()
-            code = "killed after %.0f s" % limit
-        check(code == 0, f"planner exit {code}:\n{tail('planner')}")
-        report_path = os.path.join(local(planner, flag_value(planner.args, "--output")), "report.json")
-        if os.path.exists(report_path):
-            with open(report_path) as f:
-                report = json.load(f)
-            print(f"planner: outcome {report.get('outcome')}, {report.get('objects_moved')} moved, "
-                  f"{report.get('perceptions')} perceptions; report {report_path}")
-            check(report.get("outcome") == "done", f"planner outcome {report.get('outcome')}")
-            check(report.get("objects_moved", 0) >= a.ns.min_moved,
-                  f"planner moved {report.get('objects_moved')} objects, not {a.ns.min_moved}:\n{tail('planner')}")
-        else:
-            check(False, f"planner wrote no {report_path}:\n{tail('planner')}")
+        for name in order:
+            svc = image[name]
+            start(svc)
+            if svc.health:
+                ok = healthy(svc)
+                check(ok, f"{name} never passed its health check:\n{tail(name)}")
+                if not ok:
+                    return
+                continue
+            check(svc.spec.get("restart") == "no", f"{name} has no health check and restarts")
+            limit = float(flag_value(svc.args, "--time-limit") or 60) + 60
+            try:
+                code = procs[name].wait(timeout=limit)
+            except subprocess.TimeoutExpired:
+                code = "killed after %.0f s" % limit
+            check(code == 0, f"{name} exit {code}:\n{tail(name)}")
+        check_report(image["planner"], local, a.ns.min_moved, tail)
         metrics = local(image["scn-server"], image["scn-server"].metrics)
         body = urllib.request.urlopen(f"http://{metrics}/metrics", timeout=5).read().decode()
         # The planner's calls reached this server's counters.
         check(re.search(r"^scn_rpc_requests_total\{.*\} [1-9]", body, re.M) is not None,
               f"scn-server /metrics at {metrics} counts no RPC")
     finally:
-        p = procs.get("planner")
-        if p is not None and p.poll() is None:
-            p.kill()
-            p.wait()
-        for name in ("sim-driver", "scn-server"):
-            p = procs.get(name)
-            if p is None or p.poll() is not None:
+        # Jobs are killed; services must drain on SIGTERM within their grace.
+        for name in reversed([n for n in order if n in procs]):
+            p = procs[name]
+            if p.poll() is not None:
+                continue
+            if not image[name].health:
+                p.kill()
+                p.wait()
                 continue
             p.terminate()
             grace = seconds(image[name].spec.get("stop_grace_period", "10s"))
@@ -324,6 +330,39 @@ def loopback(compose_raw, a, settings):
                 p.kill()
                 p.wait()
                 check(False, f"{name} outlived its stop_grace_period ({grace} s) after SIGTERM")
+
+
+def start_order(services, names):
+    """NAMES ordered so each comes after the services it depends on."""
+    order = []
+
+    def visit(name, path):
+        check(name not in path, f"depends_on cycle through {name}")
+        if name in order or name in path:
+            return
+        for dep in services[name].get("depends_on", {}):
+            if dep in names:
+                visit(dep, path + (name,))
+        order.append(name)
+
+    for name in names:
+        visit(name, ())
+    return order
+
+
+def check_report(planner, local, min_moved, tail):
+    """The planner's report.json: written, the episode done, enough moved."""
+    path = os.path.join(local(planner, flag_value(planner.args, "--output")), "report.json")
+    if not os.path.exists(path):
+        check(False, f"planner wrote no {path}:\n{tail('planner')}")
+        return
+    with open(path) as f:
+        report = json.load(f)
+    print(f"planner: outcome {report.get('outcome')}, {report.get('objects_moved')} moved, "
+          f"{report.get('perceptions')} perceptions; report {path}")
+    check(report.get("outcome") == "done", f"planner outcome {report.get('outcome')}")
+    check(report.get("objects_moved", 0) >= min_moved,
+          f"planner moved {report.get('objects_moved')} objects, not {min_moved}:\n{tail('planner')}")
 
 
 def main():
@@ -352,7 +391,10 @@ def main():
         marker = os.path.join(a.ns.loopback, ".compose_check")
         if os.path.exists(marker):
             shutil.rmtree(a.ns.loopback)
-        os.makedirs(a.ns.loopback)
+        if os.path.isdir(a.ns.loopback) and os.listdir(a.ns.loopback):
+            print(f"--loopback {a.ns.loopback}: not empty and not made by this script")
+            return 2
+        os.makedirs(a.ns.loopback, exist_ok=True)
         open(marker, "w").close()
         # ctest's timeout sends SIGTERM: stop the services on the way out.
         signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
