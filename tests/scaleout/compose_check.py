@@ -277,11 +277,17 @@ def loopback(compose_raw, a, settings):
             return "".join(f.readlines()[-30:])
 
     def healthy(svc, limit_s=90):
+        # Each try gets the health check's timeout, as Docker gives it (a
+        # client may wait longer than that for a peer that is not up yet).
         cmd = argv(svc, svc.health[1:])
+        timeout = seconds(svc.spec["healthcheck"].get("timeout", "30s"))
         deadline = time.monotonic() + limit_s
         while time.monotonic() < deadline and procs[svc.name].poll() is None:
-            if subprocess.run(cmd, capture_output=True).returncode == 0:
-                return True
+            try:
+                if subprocess.run(cmd, capture_output=True, timeout=timeout).returncode == 0:
+                    return True
+            except subprocess.TimeoutExpired:
+                pass
             time.sleep(0.3)
         return False
 
