@@ -3,7 +3,7 @@
 # Prometheus.
 #   docker compose -f deploy/docker-compose.yml --profile sim up --build
 # The planner runs one episode and exits; report.json and the perception
-# pictures land in deploy/planner-out (SCN_PLANNER_OUT). With a real arm,
+# pictures land in out/planner (SCN_PLANNER_OUT). With a real arm,
 # leave the sim profile off and point the planner at the arm's driver (a
 # scn.robot.v1.RobotDriver server; deploy/README.md):
 #   SCN_DRIVER_ADDRESS=robot-pc:50061 docker compose -f deploy/docker-compose.yml up
@@ -99,7 +99,7 @@ services:
               "--seed", "${SCN_PLANNER_SEED:-0}",
               "--output", "/out", "--pictures"]
     volumes:
-      - ${SCN_PLANNER_OUT:-./planner-out}:/out
+      - ${SCN_PLANNER_OUT:-../out/planner}:/out   # out/ is ignored by git
     depends_on:
       scn-server:
         condition: service_healthy
