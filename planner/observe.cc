@@ -43,12 +43,18 @@ absl::StatusOr<Observation> Observe(const client::DepthFrame& frame,
   // not keep its per-stage clouds).
   SCN_ASSIGN_OR_RETURN(perception::DepthToCloudResult cloud,
                        perception::DepthToCloud(obs.frame, options.cloud));
-  std::vector<float>& background = obs.perception.background_B;
   for (int64_t i = 0; i < cloud.num_points(); ++i) {
     const int32_t label = r.pixel_label[cloud.pixel_index[i]];
-    if (label != perception::kLabelTable && label != perception::kLabelUnclustered) continue;
-    for (int k = 0; k < 3; ++k) background.push_back(cloud.cloud_B(i, k));
+    std::vector<float>* to = label == perception::kLabelTable         ? &obs.perception.table_B
+                             : label == perception::kLabelUnclustered ? &obs.perception.background_B
+                                                                      : nullptr;
+    if (to == nullptr) continue;
+    for (int k = 0; k < 3; ++k) to->push_back(cloud.cloud_B(i, k));
   }
+  // The plane's height under the workspace (a table tilted by the fit's
+  // tolerance differs by millimetres across it).
+  const Vec3& n = r.table_B.normal_B;
+  obs.perception.table_z = std::abs(n.z()) > 1e-6 ? -r.table_B.offset_m / n.z() : 0.0;
 
   const Vec3 viewpoint_B = obs.frame.X_BC.translation();
   for (const perception::Cluster& c : r.clusters) {

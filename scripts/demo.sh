@@ -1,34 +1,43 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds, and runs the main job on built-in
-# defaults:
-#   1. generates a table scene, renders it, labels 2,048 queries with FCL,
-#      and writes pictures, clouds, poses and labels into ./demo;
-#   2. starts the collision service with the shipped model on loopback;
-#   3. uploads that scene and object with the client, streams the queries,
-#      and prints a summary with timings and agreement with the labels.
+# The main job: installs the dependencies, builds, and runs the whole system
+# on built-in defaults. The collision service (scn_server, the shipped
+# model), the simulated Franka workcell (scn_sim_driver, a seeded table of
+# procedural objects) and the planner (scn_planner: perception, grasp and
+# placement selection, MPPI) run as three processes on loopback, and the
+# planner rearranges the table. Progress and a summary (objects grasped and
+# placed, collisions the simulator counted, times) are printed; the run's
+# pictures go to demo/ (demo/sheet.png: the scene, the perceived cloud, the
+# chosen grasp, the MPPI rollouts, the table after).
+#
+#   scripts/demo.sh [--objects N] [--seed S] [--checker NAME]
+#
+# The collision service alone (upload, stream queries, agreement with FCL):
+# scripts/query_demo.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+OBJECTS=6
+SEED=1
+CHECKER=learned
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --objects) OBJECTS="$2"; shift 2 ;;
+    --seed) SEED="$2"; shift 2 ;;
+    --checker) CHECKER="$2"; shift 2 ;;
+    *) echo "unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+
 bash scripts/install_deps.sh
 bash scripts/build.sh
 
 MODEL="${SCN_MODEL:-models/compact-v1/model.scnmodel}"
 OUT=demo
-mkdir -p "$OUT"
-./build/tools/scn/scn demo --out "$OUT"
-
-rm -f "$OUT/ports"
-./build/server/scn_server --checkers learned --model "$MODEL" \
-  --listen 127.0.0.1:0 --metrics-listen 127.0.0.1:0 --port-file "$OUT/ports" \
-  --no-log-requests > "$OUT/server.log" 2>&1 &
-SERVER=$!
-trap 'kill -TERM $SERVER 2>/dev/null; wait $SERVER 2>/dev/null || true' EXIT
-for _ in $(seq 1 600); do
-  [ -f "$OUT/ports" ] && break
-  kill -0 $SERVER 2>/dev/null || { cat "$OUT/server.log"; exit 1; }
-  sleep 0.1
-done
-PORT=$(sed -n 's/^grpc=//p' "$OUT/ports")
-echo "collision service on 127.0.0.1:$PORT (model $MODEL)"
-./build/client/scn_client --target "127.0.0.1:$PORT" demo --batch 256 \
-  --scene-file "$OUT/scene_cloud.ply" --object-file "$OUT/object_cloud.ply" \
-  --poses-file "$OUT/poses.csv" --labels-file "$OUT/labels.txt"
+rm -rf "$OUT/$CHECKER-default"
+./build/planner/scn_bench_rearrange --scenes 1 --objects-per-scene "$OBJECTS" --seed "$SEED" \
+  --checkers "$CHECKER" --model "$MODEL" --pictures --out "$OUT"
+EPISODE="$OUT/$CHECKER-default/scene-0"
+cp "$EPISODE/sheet.png" "$OUT/sheet.png"
+echo
+echo "planner log and report: $EPISODE/planner.log, $EPISODE/report.json"
+echo "pictures: $OUT/sheet.png (and every step in $EPISODE/)"

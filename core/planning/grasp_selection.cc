@@ -28,15 +28,16 @@ absl::StatusOr<GraspSelector> GraspSelector::Create(ConfigurationScorer& scorer,
 }
 
 absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
-    const ConfigurationScorer& scorer, const panda::JointVector& q_now, const float* points_B,
-    const float* normals_B, int64_t n, int64_t n_measured, uint64_t seed,
-    GraspSelectionStats* stats_out) const {
+    const ConfigurationScorer& scorer, const panda::JointVector& q_now,
+    const TargetSurface& target, uint64_t seed, GraspSelectionStats* stats_out) const {
   if (!q_now.allFinite()) return absl::InvalidArgumentError("GraspSelector: q_now not finite");
   GraspSelectionStats stats;
   CloudGraspOptions sampler = options_.sampler;
-  sampler.measured_points = n_measured;
+  sampler.measured_points = target.n_measured;
+  sampler.table_z = target.table_z;
   SCN_ASSIGN_OR_RETURN(std::vector<CloudGrasp> candidates,
-                       SampleCloudGrasps(points_B, normals_B, n, gripper_cloud_H_, sampler, seed));
+                       SampleCloudGrasps(target.points_B, target.normals_B, target.n,
+                                         gripper_cloud_H_, sampler, seed));
   stats.candidates = static_cast<int>(candidates.size());
   const double thr = scorer.threshold();
   const double cone = std::max(options_.sampler.friction_cone_deg * M_PI / 180, 1e-9);

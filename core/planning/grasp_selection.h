@@ -52,6 +52,20 @@ struct GraspSelectionOptions {
   }();
 };
 
+// The target as grasp selection sees it (rows n x 3 float in B).
+struct TargetSurface {
+  const float* points_B = nullptr;
+  const float* normals_B = nullptr;
+  int64_t n = 0;
+  // The first n_measured rows are measured points, the rest an inferred
+  // surface (CloudGraspOptions::measured_points); n_measured = n when
+  // everything was measured.
+  int64_t n_measured = 0;
+  // The table plane's height in B (the perceived plane): the gripper's
+  // clearance is tested against it exactly.
+  double table_z = 0;
+};
+
 struct GraspPlan {
   CloudGrasp grasp;
   panda::JointVector q_grasp = panda::JointVector::Zero();
@@ -78,13 +92,9 @@ class GraspSelector {
 
   // Plans sorted by score (best first), at most max_results; empty when
   // none survives. The scene must be set on the scorer (without the target).
-  // The first n_measured of the n rows are measured points, the rest an
-  // inferred surface (CloudGraspOptions::measured_points); n_measured = n
-  // when everything was measured.
   absl::StatusOr<std::vector<GraspPlan>> Select(const ConfigurationScorer& scorer,
                                                 const panda::JointVector& q_now,
-                                                const float* points_B, const float* normals_B,
-                                                int64_t n, int64_t n_measured, uint64_t seed,
+                                                const TargetSurface& target, uint64_t seed,
                                                 GraspSelectionStats* stats = nullptr) const;
 
   const ObjectHandle& gripper() const { return gripper_; }

@@ -150,14 +150,16 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
     if (!done) pick = static_cast<int>(i);
   }
   if (pick < 0) return absl::OkStatus();
-  // The scene: the background and every object but the target.
-  std::vector<float> scene = perception.background_B;
+  // The scene: the background, the table and every object but the target.
+  scene_B_ = perception.background_B;
   for (size_t i = 0; i < perception.objects.size(); ++i) {
     if (static_cast<int>(i) == pick) continue;
     const auto& pts = perception.objects[i].points_B;
-    scene.insert(scene.end(), pts.begin(), pts.end());
+    scene_B_.insert(scene_B_.end(), pts.begin(), pts.end());
   }
-  SCN_RETURN_IF_ERROR(scorer_->SetScene(scene.data(), static_cast<int64_t>(scene.size() / 3)));
+  table_B_ = perception.table_B;
+  table_z_ = perception.table_z;
+  SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/true));
   target_ = perception.objects[pick];
   *found = true;
   return absl::OkStatus();
@@ -217,12 +219,24 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     const std::vector<float> points_B = target_->SurfacePoints();
     const std::vector<float> normals_B = target_->SurfaceNormals();
     const int64_t n = static_cast<int64_t>(points_B.size() / 3);
+    TargetSurface surface;
+    surface.points_B = points_B.data();
+    surface.normals_B = normals_B.data();
+    surface.n = n;
+    surface.n_measured = static_cast<int64_t>(target_->points_B.size() / 3);
+    surface.table_z = table_z_;
     GraspSelectionStats stats;
-    SCN_ASSIGN_OR_RETURN(
-        grasp_plans_,
-        grasps_.Select(*scorer_, obs.q, points_B.data(), normals_B.data(), n,
-                       static_cast<int64_t>(target_->points_B.size() / 3),
-                       Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_), &stats));
+    // The gripper is checked against the scene without the table: the
+    // sampler tests it against the perceived plane exactly (table_clearance),
+    // which no cloud-based checker resolves as finely (pads 5 mm above the
+    // table read as contact). The arm keeps the table in its scene.
+    SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/false));
+    absl::StatusOr<std::vector<GraspPlan>> plans =
+        grasps_.Select(*scorer_, obs.q, surface,
+                       Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_), &stats);
+    SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/true));
+    if (!plans.ok()) return plans.status();
+    grasp_plans_ = *std::move(plans);
     if (grasp_plans_.empty()) {
       // The counts per stage say which check removed every candidate.
       NextObject(absl::StrCat("no grasp found (", n, " object points: ", stats.candidates,
@@ -361,6 +375,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepLift(const PolicyObservat
       SelectPlacements(*scorer_, obs.q, held_, X_HO_, X_BO_rest_, obs.finger_width,
                        options_.placement, Rng::Mix(options_.seed, 1000 + object_index_), &stats));
   if (placements_.empty()) {
+    RememberDroppedHere(obs);
     Transition(PolicyState::kRelease,
                absl::StrCat("no placement found (", stats.samples, " samples, ", stats.object_free,
                             " free, ", stats.ik_solutions, " IK solutions)"),
@@ -400,12 +415,31 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObserva
     return StepRelease(obs);
   }
   if (no_progress_ >= options_.max_no_progress) {
+    RememberDroppedHere(obs);
     Transition(PolicyState::kRelease,
                absl::StrCat("no progress for ", no_progress_, " MPPI calls toward a placement"),
                obs.time_s);
     return StepRelease(obs);
   }
   return cmd;
+}
+
+absl::Status RearrangementPolicy::SetSceneCloud(bool with_table) {
+  if (!with_table || table_B_.empty()) {
+    return scorer_->SetScene(scene_B_.data(), static_cast<int64_t>(scene_B_.size() / 3));
+  }
+  std::vector<float> all = scene_B_;
+  all.insert(all.end(), table_B_.begin(), table_B_.end());
+  return scorer_->SetScene(all.data(), static_cast<int64_t>(all.size() / 3));
+}
+
+void RearrangementPolicy::RememberDroppedHere(const PolicyObservation& obs) {
+  // Released away from a placement, the object comes to rest under the hand
+  // (at about its old centroid height): that is where perception will see
+  // it next, and it must not be picked again as a new object.
+  Vec3 c = (HandPose(obs.q, obs.finger_width) * X_HO_).translation();
+  c.z() = X_BO_rest_.translation().z();
+  done_places_B_.push_back(c);
 }
 
 absl::StatusOr<PolicyCommand> RearrangementPolicy::StepRelease(const PolicyObservation& obs) {

@@ -69,7 +69,9 @@ struct ObservedObject {
 // What perception supplies: the table and everything that is not an object
 // or the robot (n x 3 in B), and the objects.
 struct Perception {
-  std::vector<float> background_B;
+  std::vector<float> background_B;  // n x 3: neither the table, an object nor the robot
+  std::vector<float> table_B;       // n x 3: the table's points
+  double table_z = 0;               // the table plane's height in B (m)
   std::vector<ObservedObject> objects;
 };
 
@@ -156,6 +158,11 @@ class RearrangementPolicy {
   absl::StatusOr<PolicyCommand> StepReach(const PolicyObservation& obs);
   absl::StatusOr<PolicyCommand> StepGrasp(const PolicyObservation& obs);
   absl::StatusOr<PolicyCommand> StepMissedGrasp(const PolicyObservation& obs);
+  void RememberDroppedHere(const PolicyObservation& obs);
+  // The scorer's scene: the background, every object but the target, and
+  // the table's points unless left out (grasp selection tests the table
+  // exactly).
+  absl::Status SetSceneCloud(bool with_table);
   absl::StatusOr<PolicyCommand> StepLift(const PolicyObservation& obs);
   absl::StatusOr<PolicyCommand> StepPlace(const PolicyObservation& obs);
   absl::StatusOr<PolicyCommand> StepRelease(const PolicyObservation& obs);
@@ -179,7 +186,9 @@ class RearrangementPolicy {
   uint64_t next_id_ = 1, pending_ = 0;
   int no_progress_ = 0;
   int grasp_attempts_ = 0;
-  double missed_width_ = 0;  // m, the fingers' width after the last missed grasp
+  double missed_width_ = 0;
+  std::vector<float> scene_B_, table_B_;  // the target's scene without / the table's points
+  double table_z_ = 0;  // m, the fingers' width after the last missed grasp
   int objects_done_ = 0, object_index_ = 0;
   std::vector<PolicyTransition> transitions_;
   std::vector<Vec3> done_places_B_;

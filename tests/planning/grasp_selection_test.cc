@@ -9,6 +9,14 @@
 namespace scn::planning {
 namespace {
 
+TargetSurface Surface(const std::vector<float>& pts, const std::vector<float>& nrm) {
+  TargetSurface t;
+  t.points_B = pts.data();
+  t.normals_B = nrm.data();
+  t.n = t.n_measured = static_cast<int64_t>(pts.size() / 3);
+  return t;
+}
+
 using panda::JointVector;
 
 JointVector Home() { return Eigen::Map<const JointVector>(panda::kInitialConfiguration); }
@@ -23,7 +31,7 @@ TEST(GraspSelectionTest, RankedReachablePairsInTwoBatches) {
   ASSERT_TRUE(selector.ok()) << selector.status();
   EXPECT_EQ(scorer.objects.at(selector->gripper().id), 1024);
   GraspSelectionStats stats;
-  auto plans = selector->Select(scorer, Home(), pts.data(), nrm.data(), pts.size() / 3, pts.size() / 3, 3, &stats);
+  auto plans = selector->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
   ASSERT_TRUE(plans.ok()) << plans.status();
   ASSERT_FALSE(plans->empty());
   EXPECT_EQ(scorer.pose_calls, 1);
@@ -60,7 +68,7 @@ TEST(GraspSelectionTest, CollidingGripperPosesAndArmsAreDropped) {
   GraspSelectionOptions o;
   o.sampler.num_candidates = 60;
   auto selector = GraspSelector::Create(scorer, o);
-  auto all = selector->Select(scorer, Home(), pts.data(), nrm.data(), pts.size() / 3, pts.size() / 3, 3);
+  auto all = selector->Select(scorer, Home(), Surface(pts, nrm), 3);
   ASSERT_TRUE(all.ok());
   ASSERT_FALSE(all->empty());
   for (const GraspPlan& p : *all) {
@@ -69,7 +77,7 @@ TEST(GraspSelectionTest, CollidingGripperPosesAndArmsAreDropped) {
     EXPECT_NEAR(p.max_probability, 0.1, 1e-6);
   }
   scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.8f; };
-  auto blocked = selector->Select(scorer, Home(), pts.data(), nrm.data(), pts.size() / 3, pts.size() / 3, 3);
+  auto blocked = selector->Select(scorer, Home(), Surface(pts, nrm), 3);
   ASSERT_TRUE(blocked.ok());
   EXPECT_TRUE(blocked->empty());
 }
