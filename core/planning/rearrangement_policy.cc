@@ -425,7 +425,9 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObserva
 }
 
 absl::Status RearrangementPolicy::SetSceneCloud(bool with_table) {
-  if (!with_table || table_B_.empty()) {
+  // Without the table nothing may be left (a lone object on the table): a
+  // scorer takes no empty scene, so the table stays in then.
+  if ((!with_table && !scene_B_.empty()) || table_B_.empty()) {
     return scorer_->SetScene(scene_B_.data(), static_cast<int64_t>(scene_B_.size() / 3));
   }
   std::vector<float> all = scene_B_;

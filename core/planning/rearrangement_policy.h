@@ -161,7 +161,7 @@ class RearrangementPolicy {
   void RememberDroppedHere(const PolicyObservation& obs);
   // The scorer's scene: the background, every object but the target, and
   // the table's points unless left out (grasp selection tests the table
-  // exactly).
+  // exactly) and something else remains.
   absl::Status SetSceneCloud(bool with_table);
   absl::StatusOr<PolicyCommand> StepLift(const PolicyObservation& obs);
   absl::StatusOr<PolicyCommand> StepPlace(const PolicyObservation& obs);

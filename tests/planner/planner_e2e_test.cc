@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <memory>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -213,6 +214,46 @@ TEST(PlannerEndToEnd, SigtermStopsTheArmAndWritesTheReport) {
   auto state = (*client)->GetJointState();
   ASSERT_TRUE(state.ok()) << state.status();
   EXPECT_NE(state->status, RobotMotionStatus::kMoving);
+}
+
+// The driver dies mid-motion (a crash or a restart): the planner neither
+// hangs nor crashes. It ends with a clear error naming the driver's RPC,
+// within its deadlines, and still writes its report.
+TEST(PlannerEndToEnd, DriverLostMidEpisodeEndsWithAClearError) {
+  const std::string dir = MakeTempDir();
+  Process server = StartServer(dir);
+  ASSERT_TRUE(server.listening()) << server.log();
+  auto driver = std::make_unique<Process>(dir, "driver",
+                                          std::vector<std::string>{
+                                              SCN_SIM_DRIVER_BIN, "--listen", "127.0.0.1:0",
+                                              "--port-file", dir + "/driver.port",
+                                              "--real-time-factor", "1", "--seed", "4",
+                                              "--num-objects", "1"},
+                                          dir + "/driver.port");
+  ASSERT_TRUE(driver->listening()) << driver->log();
+  const std::string out = dir + "/planner";
+  Process planner(dir, "planner",
+                  {SCN_PLANNER_BIN, "--service", server.target(), "--driver", driver->target(),
+                   "--rollouts", "40", "--horizon", "20", "--checks-per-segment", "3",
+                   "--seed", "1", "--velocity-scale", "0.05", "--rpc-deadline-ms", "3000",
+                   "--output", out, "--no-pictures"});
+  const auto deadline = Clock::now() + 120s;
+  while (Clock::now() < deadline && planner.log().find("-> trajectory") == std::string::npos &&
+         !planner.Exited())
+    std::this_thread::sleep_for(50ms);
+  ASSERT_NE(planner.log().find("-> trajectory"), std::string::npos) << planner.log();
+  driver.reset();  // SIGKILL while the arm moves
+  const auto t0 = Clock::now();
+  const int code = planner.Wait(60s);
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  const std::string log = planner.log();
+  EXPECT_EQ(code, 1) << log;  // an error exit, not a signal (crash) and not a hang (-1)
+  EXPECT_LT(seconds, 30.0) << log;
+  EXPECT_NE(log.find("UNAVAILABLE"), std::string::npos) << log;
+  const std::string report_text = ReadAll(out + "/report.json");
+  ASSERT_FALSE(report_text.empty()) << log;
+  const std::string outcome = nlohmann::json::parse(report_text)["outcome"];
+  EXPECT_EQ(outcome.rfind("error", 0), 0u) << report_text;
 }
 
 }  // namespace
