@@ -3,9 +3,12 @@
 # and grasp benchmark (Table II) for every checker on this machine, side by
 # side, next to the paper's figures, and the robot benchmark (Panda
 # configurations; link meshes from ../shared/assets/franka_panda when
-# present, else the built-in link model). Takes tens of minutes on 2 cores.
+# present, else the built-in link model), and the rearrangement benchmark
+# (Table III protocol: scn_bench_rearrange over the server, simulated
+# workcell and planner processes). Takes tens of minutes on 2 cores, plus
+# about an hour and a half for the rearrangement at 10 scenes.
 #
-#   scripts/benchmarks.sh [--pairs N] [--scenes N] [--robot-scenes N] [--model FILE]
+#   scripts/benchmarks.sh [--pairs N] [--scenes N] [--robot-scenes N] [--rearrange-scenes N] [--model FILE]
 #
 # Held-out pairs are generated with seed 1000 (never a training seed) unless
 # data/test exists with scene meshes (scn generate ... --store-scene-meshes).
@@ -15,6 +18,7 @@ cd "$(dirname "$0")/.."
 PAIRS=256
 SCENES=40
 ROBOT_SCENES=256
+REARRANGE_SCENES=10
 ROBOT_MESHES=../shared/assets/franka_panda
 MODEL=models/compact-v1/model.scnmodel
 while [ $# -gt 0 ]; do
@@ -22,6 +26,7 @@ while [ $# -gt 0 ]; do
     --pairs) PAIRS="$2"; shift 2 ;;
     --scenes) SCENES="$2"; shift 2 ;;
     --robot-scenes) ROBOT_SCENES="$2"; shift 2 ;;
+    --rearrange-scenes) REARRANGE_SCENES="$2"; shift 2 ;;
     --model) MODEL="$2"; shift 2 ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
@@ -48,6 +53,10 @@ ROBOT_CMD=(bench-robot --scenes "$ROBOT_SCENES" --ik-configs 64 --random-configs
   "${ROBOT_ARGS[@]}" --model "$MODEL" --json "$OUT/robot.json" --markdown "$OUT/robot.md"
   --png docs/images/benchmark_robot_pr.png)
 "$SCN" "${ROBOT_CMD[@]}"
+REARRANGE_CMD=(--scenes "$REARRANGE_SCENES" --objects-per-scene 10 --seed 1
+  --checkers learned,mc-fcl,mc-sdf-scene --variants default,weighted --model "$MODEL"
+  --out "$OUT/rearrange" --png docs/images/benchmark_rearrange.png)
+./build/planner/scn_bench_rearrange "${REARRANGE_CMD[@]}"
 
 CPU=$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')
 {
@@ -146,6 +155,37 @@ EOF
   cat <<'EOF'
 
 ![robot benchmark precision-recall curves](images/benchmark_robot_pr.png)
+
+## Rearrangement benchmark (Table III protocol)
+
 EOF
+  echo "\`scn_bench_rearrange ${REARRANGE_CMD[*]}\`"
+  echo
+  cat <<'EOF'
+Each episode runs the real processes on loopback: one `scn_server` serving
+every checker compared, one `scn_sim_driver` reset to scene seed + s (ten
+procedural objects narrower than the gripper's opening some way, in the
+arm's reach), and one `scn_planner` per scene and method (`--checker`,
+`--weighted` for the weighted MPPI), all objects as targets, each tried up
+to twice, placement zone the table, MPPI at the reference setting (200
+rollouts, horizon 40, 0.05 rad, noise 0.08, 10 checks a segment). Counts
+are the simulator's ground truth (the planner never sees it): grasps held,
+placements that came to rest, contacts by type with their depth. Times are
+the planner's: total episode wall time, and planning time (the policy calls:
+perception excluded; grasp and placement selection and MPPI included). The
+methods run one after another on a shared 2-core machine, so times carry the
+machine's load at the time.
+
+EOF
+  cat "$OUT/rearrange/rearrange.md"
+  cat <<'EOF'
+
+![rearrangement benchmark](images/benchmark_rearrange.png)
+
+The paper (10 scenes x 10 objects, two tries each, GPU for the network):
+SceneCollisionNet 110 grasps and 99 placements in 100 min; MC+FCL 109
+grasps and 92 placements in 164 min.
+EOF
+
 } > docs/benchmarks.md
 echo "wrote docs/benchmarks.md"
