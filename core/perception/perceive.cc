@@ -97,6 +97,8 @@ absl::StatusOr<PerceptionResult> Perceive(const DepthFrame& frame,
   t.Restart();
   absl::StatusOr<ClusterResult> clusters = ExtractClusters(table->above_B, options.clusters);
   if (!clusters.ok()) return clusters.status();
+  out.num_merged_clusters =
+      MergeStackedClusters(table->above_B, table->table_B, options.merge, &*clusters);
   t.Lap(&wall.cluster_ms, &cpu.cluster_ms);
   out.num_unclustered = int64_t(clusters->unclustered_index.size());
   for (int32_t i : clusters->unclustered_index) {

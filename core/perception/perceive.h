@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/perception/cluster_merge.h"
 #include "core/perception/clustering.h"
 #include "core/perception/depth_to_cloud.h"
 #include "core/perception/robot_filter.h"
@@ -27,6 +28,7 @@ struct PerceptionOptions {
   WorkspaceCropOptions workspace;
   TablePlaneOptions table;
   ClusterOptions clusters;
+  ClusterMergeOptions merge;  // stacked clusters become one object (cluster_merge.h)
   TargetOptions target;
   ShapeCompletionOptions completion;  // the hidden surface of each object (shape_completion.h)
   bool select_target = true;  // false: stop after clustering (no target, no normals)
@@ -60,6 +62,7 @@ struct PerceptionResult {
   int64_t num_below_table = 0;
   int64_t num_object_points = 0;   // above the table
   int64_t num_unclustered = 0;
+  int num_merged_clusters = 0;  // stacked clusters merged into another
 
   Plane table_B;
   PointCloud objects_B;           // the points above the table, n x 3 in B
