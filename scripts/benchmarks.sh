@@ -5,8 +5,10 @@
 # configurations; link meshes from ../shared/assets/franka_panda when
 # present, else the built-in link model), and the rearrangement benchmark
 # (Table III protocol: scn_bench_rearrange over the server, simulated
-# workcell and planner processes). Takes tens of minutes on 2 cores, plus
-# about an hour and a half for the rearrangement at 10 scenes.
+# workcell and planner processes; the paper's two methods and the weighted
+# MPPI variant; mc-sdf-scene, 5 s a policy call here, is left to a run of
+# its own). Takes tens of minutes on 2 cores, plus about an hour for the
+# rearrangement at 10 scenes.
 #
 #   scripts/benchmarks.sh [--pairs N] [--scenes N] [--robot-scenes N] [--rearrange-scenes N] [--model FILE]
 #
@@ -54,7 +56,7 @@ ROBOT_CMD=(bench-robot --scenes "$ROBOT_SCENES" --ik-configs 64 --random-configs
   --png docs/images/benchmark_robot_pr.png)
 "$SCN" "${ROBOT_CMD[@]}"
 REARRANGE_CMD=(--scenes "$REARRANGE_SCENES" --objects-per-scene 10 --seed 1
-  --checkers learned,mc-fcl,mc-sdf-scene --variants default,weighted --model "$MODEL"
+  --methods learned/default,mc-fcl/default,learned/weighted --model "$MODEL"
   --out "$OUT/rearrange" --png docs/images/benchmark_rearrange.png)
 ./build/planner/scn_bench_rearrange "${REARRANGE_CMD[@]}"
 

@@ -21,6 +21,7 @@
 #include "CLI/CLI.hpp"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "client/child_process.h"
 #include "client/robot_driver_client.h"
@@ -116,6 +117,15 @@ void ReadReport(const std::string& path, EpisodeResult* r) {
   r->no_progress = CountPrefix(j, "no progress");
 }
 
+absl::Status WriteResults(const scn::planner::RearrangeRun& run, const std::string& markdown_path,
+                          const std::string& json_path, const std::string& png_path) {
+  std::ofstream md(markdown_path);
+  md << scn::planner::RearrangeMarkdown(run);
+  if (!md) return absl::InternalError("cannot write " + markdown_path);
+  if (auto st = scn::planner::WriteRearrangeJson(json_path, run); !st.ok()) return st;
+  return scn::planner::WriteRearrangePng(png_path, run);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -140,6 +150,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--variants", variants, "MPPI variants: default (the paper's sampler), weighted")
       ->capture_default_str();
+  std::string methods_arg;
+  app.add_option("--methods", methods_arg,
+                 "explicit CHECKER/VARIANT list instead of --checkers x --variants "
+                 "(e.g. learned/default,learned/weighted,mc-fcl/default)");
   app.add_option("--model", model, "model file for the learned checker")->capture_default_str();
   app.add_option("--objects", objects_dir, "directory of object meshes (default: procedural)");
   app.add_flag("--noise", noise, "noisy depth (the simulator's noise model)");
@@ -167,16 +181,32 @@ int main(int argc, char** argv) {
   if (png_path.empty()) png_path = out_dir + "/rearrange.png";
 
   std::vector<scn::planner::RearrangeMethod> methods;
-  const std::vector<std::string> checker_list = absl::StrSplit(checkers, ',', absl::SkipEmpty());
-  const std::vector<std::string> variant_list = absl::StrSplit(variants, ',', absl::SkipEmpty());
-  for (const std::string& c : checker_list)
-    for (const std::string& v : variant_list) {
-      if (v != "default" && v != "weighted") {
-        std::fprintf(stderr, "--variants: unknown variant '%s' (default, weighted)\n", v.c_str());
+  if (!methods_arg.empty()) {
+    std::vector<std::string> served;
+    const std::vector<std::string> method_list = absl::StrSplit(methods_arg, ',', absl::SkipEmpty());
+    for (const std::string& m : method_list) {
+      const std::vector<std::string> parts = absl::StrSplit(m, '/');
+      if (parts.size() != 2 || parts[0].empty()) {
+        std::fprintf(stderr, "--methods: '%s' is not CHECKER/VARIANT\n", m.c_str());
         return 2;
       }
-      methods.push_back({c, v});
+      methods.push_back({parts[0], parts[1]});
+      if (std::find(served.begin(), served.end(), parts[0]) == served.end())
+        served.push_back(parts[0]);
     }
+    checkers = absl::StrJoin(served, ",");
+  } else {
+    const std::vector<std::string> checker_list = absl::StrSplit(checkers, ',', absl::SkipEmpty());
+    const std::vector<std::string> variant_list = absl::StrSplit(variants, ',', absl::SkipEmpty());
+    for (const std::string& c : checker_list)
+      for (const std::string& v : variant_list) methods.push_back({c, v});
+  }
+  for (const auto& m : methods) {
+    if (m.variant != "default" && m.variant != "weighted") {
+      std::fprintf(stderr, "unknown MPPI variant '%s' (default, weighted)\n", m.variant.c_str());
+      return 2;
+    }
+  }
   if (methods.empty()) {
     std::fprintf(stderr, "no methods: give --checkers and --variants\n");
     return 2;
@@ -220,16 +250,19 @@ int main(int argc, char** argv) {
   }
 
   scn::planner::RearrangeRun run;
-  run.scenes = scenes;
+  run.scenes = 0;  // completed so far
   run.objects_per_scene = objects;
   run.seed = seed;
   run.model = learned ? model : "";
   run.planner_args = planner_args;
   scn::ProgressBar bar(static_cast<int64_t>(methods.size()) * scenes, "episodes");
-  for (const auto& method : methods) {
-    scn::planner::MethodSummary summary;
-    summary.method = method;
-    for (int s = 0; s < scenes; ++s) {
+  for (const auto& method : methods) run.methods.push_back({method, {}});
+  // Scenes outside, methods inside: every method sees a scene under about
+  // the same machine load, and the results written after each scene compare
+  // all methods on the same scenes if the run is stopped early.
+  for (int s = 0; s < scenes; ++s) {
+    for (scn::planner::MethodSummary& summary : run.methods) {
+      const scn::planner::RearrangeMethod& method = summary.method;
       EpisodeResult r;
       r.scene = s;
       scn::client::SimSceneRequest scene;
@@ -308,19 +341,14 @@ int main(int argc, char** argv) {
                                  " grasped, ", r.placements_succeeded, " placed of ", r.objects));
       bar.Advance();
     }
-    run.methods.push_back(std::move(summary));
+    run.scenes = s + 1;
+    if (const absl::Status st = WriteResults(run, markdown_path, json_path, png_path); !st.ok()) {
+      std::fprintf(stderr, "\n%s\n", st.ToString().c_str());
+      return 1;
+    }
   }
   bar.Finish();
-
-  const std::string md = scn::planner::RearrangeMarkdown(run);
-  std::ofstream(markdown_path) << md;
-  auto js = scn::planner::WriteRearrangeJson(json_path, run);
-  auto png = scn::planner::WriteRearrangePng(png_path, run);
-  std::printf("%s\nwrote %s, %s, %s\n", md.c_str(), markdown_path.c_str(), json_path.c_str(),
-              png_path.c_str());
-  if (!js.ok() || !png.ok()) {
-    std::fprintf(stderr, "%s %s\n", js.ToString().c_str(), png.ToString().c_str());
-    return 1;
-  }
+  std::printf("%s\nwrote %s, %s, %s\n", scn::planner::RearrangeMarkdown(run).c_str(),
+              markdown_path.c_str(), json_path.c_str(), png_path.c_str());
   return 0;
 }

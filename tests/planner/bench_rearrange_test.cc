@@ -67,7 +67,7 @@ TEST(BenchRearrange, BadArgumentsExitWithAMessage) {
   auto code = (*bench)->Wait(std::chrono::seconds(30));
   ASSERT_TRUE(code.ok());
   EXPECT_EQ(*code, 2);
-  EXPECT_NE((*bench)->LogTail().find("unknown variant"), std::string::npos);
+  EXPECT_NE((*bench)->LogTail().find("unknown MPPI variant"), std::string::npos);
   EXPECT_FALSE(client::ChildProcess::Start({"/nonexistent/binary"}, "/dev/null").ok());
 }
 
