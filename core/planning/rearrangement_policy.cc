@@ -101,6 +101,7 @@ void RearrangementPolicy::NextObject(const std::string& reason, double time_s) {
   held_ = {};
   placements_.clear();
   grasp_attempts_ = 0;
+  missed_axes_B_.clear();
   Transition(PolicyState::kReach, reason, time_s);  // recorded for the object left
   ++object_index_;
 }
@@ -237,6 +238,18 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/true));
     if (!plans.ok()) return plans.status();
     grasp_plans_ = *std::move(plans);
+    // A miss says the closing axis met faces other than those the cloud
+    // suggested (an inferred far face is a guess): a retry closes across
+    // another axis when the plans offer one.
+    std::vector<GraspPlan> other_axis;
+    for (const GraspPlan& p : grasp_plans_) {
+      const Vec3 y = p.grasp.X_BH.linear().col(1);
+      bool similar = false;
+      for (const Vec3& a : missed_axes_B_)
+        similar = similar || std::abs(a.dot(y)) > std::cos(options_.retry_axis_change_rad);
+      if (!similar) other_axis.push_back(p);
+    }
+    if (!other_axis.empty()) grasp_plans_ = std::move(other_axis);
     if (grasp_plans_.empty()) {
       // The counts per stage say which check removed every candidate.
       NextObject(absl::StrCat("no grasp found (", n, " object points: ", stats.candidates,
@@ -340,6 +353,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepMissedGrasp(const PolicyO
     return Discrete(std::move(back));
   }
   ++grasp_attempts_;
+  missed_axes_B_.push_back(grasp_->grasp.X_BH.linear().col(1));
   if (grasp_attempts_ >= options_.max_grasp_attempts) {
     NextObject(absl::StrFormat("fingers closed on nothing (width %.4f m), %d attempts used",
                                missed_width_, grasp_attempts_),

@@ -124,6 +124,9 @@ struct PolicyOptions {
   double grasp_force = 40;              // N
   int max_objects = 0;                  // objects to move; 0: all observed
   double object_match_distance = 0.05;  // m
+  // After a missed grasp, plans whose closing axis lies within this angle of
+  // a missed one's are tried only when no other plan is left (rad).
+  double retry_axis_change_rad = 0.5;
   uint64_t seed = 0;
 };
 
@@ -187,6 +190,7 @@ class RearrangementPolicy {
   int no_progress_ = 0;
   int grasp_attempts_ = 0;
   double missed_width_ = 0;
+  std::vector<Vec3> missed_axes_B_;  // closing axes of the target's missed grasps
   std::vector<float> scene_B_, table_B_;  // the target's scene without / the table's points
   double table_z_ = 0;  // m, the fingers' width after the last missed grasp
   int objects_done_ = 0, object_index_ = 0;
