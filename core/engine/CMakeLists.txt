@@ -7,7 +7,6 @@ add_library(scn_engine
   learned_checker.cc
   random_model.cc
   internal/engine_net.cc
-  internal/thread_pool.cc
   internal/kernels_generic.cc
 )
 target_link_libraries(scn_engine

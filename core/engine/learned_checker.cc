@@ -4,7 +4,6 @@
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <thread>
 #include <vector>
 
 #include "absl/container/inlined_vector.h"
@@ -12,7 +11,7 @@
 #include "core/common/random.h"
 #include "core/common/status.h"
 #include "core/engine/internal/engine_net.h"
-#include "core/engine/internal/thread_pool.h"
+#include "core/common/parallel_for.h"
 #include "core/model/inputs.h"
 
 namespace scn {
@@ -230,9 +229,7 @@ absl::StatusOr<std::unique_ptr<LearnedChecker>> LearnedChecker::FromModelFile(
   checker->net_ = *std::move(net);
   checker->net_->set_kernels(&kernels);
   checker->refine_ = std::make_unique<internal::Bf16Refine>(MakeRefine(options, loaded->config));
-  int threads = options.threads;
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  checker->pool_ = std::make_unique<internal::ThreadPool>(threads);
+  checker->pool_ = std::make_unique<ThreadPool>(ResolveThreads(options.threads));
   return checker;
 }
 

@@ -1,6 +1,6 @@
 // The learned collision checker: SceneCollisionNet served on the CPU without
 // libtorch (packed weights, AVX-512 kernels when the CPU has them, a
-// persistent thread pool).
+// persistent thread pool, core/common's).
 //
 // Encodings cache only what a query needs: a scene is the projected first
 // layer term W_vox f_vox of each of the 64 coarse voxels (64 x h1 floats), an
@@ -52,9 +52,10 @@
 
 namespace scn {
 
+class ThreadPool;  // core/common/parallel_for.h
+
 namespace internal {
 class EngineNet;
-class ThreadPool;
 struct Bf16Refine;
 }  // namespace internal
 
@@ -138,7 +139,7 @@ class LearnedChecker : public CollisionChecker {
   LearnedCheckerOptions options_;
   uint32_t fingerprint_ = 0;
   std::unique_ptr<internal::EngineNet> net_;
-  std::unique_ptr<internal::ThreadPool> pool_;
+  std::unique_ptr<ThreadPool> pool_;
   std::unique_ptr<internal::Bf16Refine> refine_;
 };
 

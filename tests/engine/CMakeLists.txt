@@ -1,9 +1,9 @@
 # Engine tests. scn_engine_test needs no libtorch (the learned checker's
-# robot adapter and thread pool); learned_checker_test.cc compares the
+# robot adapter); learned_checker_test.cc compares the
 # learned checker with core/model's libtorch CollisionNet, so it is its own
 # binary, built with SCN_BUILD_TORCH only.
 scn_add_test(scn_engine_test
-  SOURCES thread_pool_test.cc robot_checker_test.cc
+  SOURCES robot_checker_test.cc
   LIBS scn_engine scn_model_format scn_world scn_robot)
 if(SCN_BUILD_TORCH)
   scn_add_test(scn_engine_torch_test

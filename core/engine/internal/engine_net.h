@@ -15,7 +15,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/engine/internal/kernels.h"
-#include "core/engine/internal/thread_pool.h"
+#include "core/common/parallel_for.h"
 #include "core/model/inputs.h"
 #include "core/model/model_config.h"
 #include "core/model/model_file.h"
