@@ -1,14 +1,14 @@
-// What the baselines share: volume validation, the split of a pose range over
-// threads and the pose loop built on them (the volume rule is in
+// What the baselines share: volume validation and the pose loop, split over
+// threads by core/common's ParallelFor (the volume rule is in
 // core/geometry/pose_rows.h).
 #pragma once
 
 #include <cstdint>
 #include <exception>
-#include <functional>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "core/common/parallel_for.h"
 #include "core/geometry/pose_rows.h"  // ModelVolume, CentroidInVolume
 #include "core/geometry/types.h"
 
@@ -17,18 +17,9 @@ namespace scn::baselines {
 // InvalidArgument unless `volume_M` is finite with min < max on every axis.
 absl::Status ValidateVolume(const Aabb& volume_M);
 
-// 0 means std::thread::hardware_concurrency() (at least 1).
-int ResolveThreads(int threads);
-
-// Runs fn(begin, end) over [0, n) split into contiguous chunks, one per
-// thread (the caller's thread runs the first); fewer threads when n is
-// small (at least `min_per_thread` items each). Returns the first non-OK
-// status of any chunk. fn must be thread-safe.
-absl::Status ParallelFor(int64_t n, int threads, int64_t min_per_thread,
-                         const std::function<absl::Status(int64_t, int64_t)>& fn);
-
 // The pose loop every baseline's ScorePoses shares: poses [0, n) (rows of
-// 12 floats) split by ParallelFor; a pose whose centroid leaves the volume
+// 12 floats) split by scn::ParallelFor over `threads` threads (0: every
+// hardware thread) in chunks of at least `min_per_thread` poses; a pose whose centroid leaves the volume
 // (CentroidInVolume) gets probability 0 and out_of_volume 1, any other
 // score(row) and 0. An exception thrown by score (FCL's) becomes
 // InternalError("<failure>: <what>").
@@ -37,7 +28,8 @@ absl::Status ScorePosesInVolume(const float* poses, int64_t n, const Vec3& centr
                                 const Aabb& volume_M, int threads, int64_t min_per_thread,
                                 const char* failure, float* probabilities,
                                 uint8_t* out_of_volume, const Score& score) {
-  return ParallelFor(n, threads, min_per_thread, [&](int64_t b, int64_t e) {
+  const int64_t grain = GrainFor(n, threads, min_per_thread);
+  return ParallelFor(n, grain, threads, [&](int64_t b, int64_t e) -> absl::Status {
     try {
       for (int64_t i = b; i < e; ++i) {
         const float* row = poses + 12 * i;

@@ -30,7 +30,7 @@
 // Both: probabilities are 0 or 1 (probabilistic = false, threshold 0.5);
 // poses whose object centroid leaves `volume_M` are out of volume with
 // probability 0 (common.h, the learned checker's rule). Poses are split over
-// `threads` std::threads per call. Frames, layouts, validation and thread
+// `threads` threads per call (core/common/parallel_for.h). Frames, layouts, validation and thread
 // safety as CollisionChecker; FCL exceptions become InternalError.
 #pragma once
 

@@ -21,7 +21,8 @@
 // point inside the other side's solid), so the default threshold 0.5 is the
 // plain "any point inside" test. Out of volume: common.h (the learned
 // checker's rule), probability 0. Scene points outside `volume_M` are
-// dropped. Poses are split over `threads` std::threads per call. Frames,
+// dropped. Poses are split over `threads` threads per call
+// (core/common/parallel_for.h). Frames,
 // layouts, validation and thread safety as CollisionChecker.
 #pragma once
 

@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/baselines/common.h"
+#include "core/common/parallel_for.h"
 #include "core/common/progress.h"
 #include "core/common/status.h"
 #include "core/engine/robot_checker.h"
@@ -251,7 +252,7 @@ absl::StatusOr<RobotBenchmarkResult> RunRobotBenchmark(const RobotBenchmarkOptio
                          RobotCollisionChecker::Create(alias, links, options.points_per_link));
     result.methods.emplace_back();
   }
-  const int threads = baselines::ResolveThreads(options.threads);
+  const int threads = ResolveThreads(options.threads);
   // kSlots per configuration.
   std::vector<uint8_t> link_labels_all, link_present_all, link_region_all;
   std::vector<std::vector<float>> config_p(methods.size()), link_p(methods.size());
@@ -286,7 +287,7 @@ absl::StatusOr<RobotBenchmarkResult> RunRobotBenchmark(const RobotBenchmarkOptio
     // Ground truth, in parallel (CollisionScene is thread-safe).
     std::vector<uint8_t> labels(n * kSlots, 0);
     const Clock::time_point t_label = Clock::now();
-    SCN_RETURN_IF_ERROR(baselines::ParallelFor(n, threads, 1, [&](int64_t b, int64_t e) {
+    SCN_RETURN_IF_ERROR(ParallelFor(n, GrainFor(n, threads), threads, [&](int64_t b, int64_t e) {
       for (int64_t i = b; i < e; ++i)
         truth.Label(scene->collision, so.X_MB, configs[i],
                     configs[i].held ? held->mesh.get() : nullptr, held->X_HO,

@@ -10,6 +10,11 @@ int DefaultThreads() { return std::max(1, static_cast<int>(std::thread::hardware
 
 int ResolveThreads(int threads) { return threads > 0 ? threads : DefaultThreads(); }
 
+int64_t GrainFor(int64_t n, int threads, int64_t min_grain) {
+  const int64_t chunks = 4 * static_cast<int64_t>(ResolveThreads(threads));
+  return std::max<int64_t>({int64_t{1}, min_grain, (n + chunks - 1) / chunks});
+}
+
 ThreadPool::ThreadPool(int threads) { Reserve(ResolveThreads(threads)); }
 
 ThreadPool::~ThreadPool() {

@@ -40,6 +40,11 @@ int DefaultThreads();
 // `threads` when > 0, else DefaultThreads().
 int ResolveThreads(int threads);
 
+// A grain for n indices on `threads` threads (0: DefaultThreads()): about
+// four chunks per thread, so uneven per-index costs still balance, and at
+// least `min_grain` indices a chunk (to amortise a body's per-chunk setup).
+int64_t GrainFor(int64_t n, int threads, int64_t min_grain = 1);
+
 class ThreadPool {
  public:
   // `threads` counts the caller: threads - 1 workers start now. 0 means

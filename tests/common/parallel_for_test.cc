@@ -159,5 +159,12 @@ TEST(ParallelForTest, SharedPoolGrowsToTheRequestedThreads) {
   EXPECT_GE(DefaultThreads(), 1);
 }
 
+TEST(ParallelForTest, GrainForBalancesAndRespectsTheMinimum) {
+  EXPECT_EQ(GrainFor(0, 2), 1);
+  EXPECT_EQ(GrainFor(80, 2), 10);    // 8 chunks on 2 threads
+  EXPECT_EQ(GrainFor(81, 2), 11);
+  EXPECT_EQ(GrainFor(80, 2, 32), 32);
+}
+
 }  // namespace
 }  // namespace scn
