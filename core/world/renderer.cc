@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <limits>
 #include <mutex>
-#include <thread>
 #include <vector>
 
 #if defined(__SSE__) || defined(__x86_64__)
@@ -16,6 +15,7 @@
 #define SCN_HAVE_MXCSR 1
 #endif
 
+#include "core/common/parallel_for.h"
 #include "core/common/status.h"
 
 namespace scn {
@@ -229,25 +229,12 @@ void DepthRenderer::RenderInto(const Camera& camera, DepthImage* out, int thread
   impl_->CommitOnce();
 
   const int tile_rows = (image.height + kTile - 1) / kTile;
-  int num_threads = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
-  num_threads = std::clamp(num_threads, 1, tile_rows);
-
-  // Threads pull tile rows from a shared counter, which balances empty sky
-  // against dense geometry.
-  std::atomic<int> next_row{0};
-  auto work = [&] {
+  // One tile row a chunk: the pool hands rows out from a shared counter,
+  // which balances empty sky against dense geometry.
+  ParallelFor(tile_rows, 1, threads, [&](int64_t b, int64_t e) {
     ScopedFlushDenormals ftz;
-    for (;;) {
-      const int ty = next_row.fetch_add(1, std::memory_order_relaxed);
-      if (ty >= tile_rows) break;
-      impl_->RenderTileRows(camera, ty, ty + 1, &image);
-    }
-  };
-  std::vector<std::thread> workers;
-  workers.reserve(num_threads - 1);
-  for (int t = 1; t < num_threads; ++t) workers.emplace_back(work);
-  work();
-  for (auto& w : workers) w.join();
+    impl_->RenderTileRows(camera, static_cast<int>(b), static_cast<int>(e), &image);
+  });
 }
 
 int DepthRenderer::num_meshes() const {
