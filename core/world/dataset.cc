@@ -3,19 +3,18 @@
 #include <zstd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/common/parallel_for.h"
 #include "core/common/progress.h"
 #include "core/common/status.h"
 
@@ -516,24 +515,20 @@ absl::Status GenerateDataset(const PairGenerator& generator, const GenerateOptio
   for (int64_t s : todo) {
     const int64_t begin = s * options.pairs_per_shard;
     const int64_t count = std::min<int64_t>(options.pairs_per_shard, options.num_pairs - begin);
-    std::vector<absl::StatusOr<PairSample>> pairs(count, absl::UnknownError("not generated"));
-    std::atomic<int64_t> next{0};
-    auto work = [&]() {
-      for (int64_t i; (i = next.fetch_add(1)) < count;) {
-        auto g = generator.Generate(static_cast<uint64_t>(begin + i));
-        pairs[i] = g.ok() ? absl::StatusOr<PairSample>(std::move(g->sample)) : g.status();
+    std::vector<PairSample> pairs(count);
+    // One pair a chunk (pairs take tens of ms and vary); the first failing
+    // pair stops the shard and is returned.
+    SCN_RETURN_IF_ERROR(ParallelFor(count, 1, threads, [&](int64_t b, int64_t e) -> absl::Status {
+      for (int64_t i = b; i < e; ++i) {
+        SCN_ASSIGN_OR_RETURN(GeneratedPair g, generator.Generate(static_cast<uint64_t>(begin + i)));
+        pairs[i] = std::move(g.sample);
         bar.Advance();
       }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(work);
-    for (auto& t : pool) t.join();
+      return absl::OkStatus();
+    }));
     ShardWriter writer((fs::path(options.out_dir) / absl::StrFormat("shard-%05d.scnd", s)).string(),
                        options.zstd_level);
-    for (auto& p : pairs) {
-      if (!p.ok()) return p.status();
-      writer.Add(*p);
-    }
+    for (const auto& p : pairs) writer.Add(p);
     auto st = writer.Close();
     if (!st.ok()) return st;
   }
