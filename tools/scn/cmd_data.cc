@@ -1,16 +1,17 @@
 // Data subcommands: generate, inspect, render, bench-data, demo.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <memory>
 #include <numeric>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_format.h"
+#include "core/common/parallel_for.h"
 #include "core/common/png_writer.h"
 #include "core/common/progress.h"
 #include "core/geometry/mesh_io.h"
@@ -40,8 +41,6 @@ int PrintJson(const nlohmann::json& j, const std::string& path) {
   std::fclose(f);
   return kExitOk;
 }
-
-int DefaultThreads() { return std::max(1u, std::thread::hardware_concurrency()); }
 
 // ---- generate ---------------------------------------------------------------
 struct GenerateArgs {
@@ -193,36 +192,28 @@ struct BenchArgs {
 int RunBenchData(const BenchArgs& a) {
   auto generator = MakeGenerator(a.world, a.seed);
   if (!generator.ok()) return Fail(generator.status());
-  const int threads = a.threads > 0 ? a.threads : DefaultThreads();
+  const int threads = ResolveThreads(a.threads);
   // Warm-up pair (first-touch allocations, Embree device start).
   if (auto w = (*generator)->Generate(1u << 30); !w.ok()) return Fail(w.status());
   std::vector<double> per_pair(a.pairs), stage[4];
   for (auto& s : stage) s.resize(a.pairs);
-  std::atomic<int> next{0};
   std::atomic<int64_t> queries{0};
-  absl::Status error;
-  std::mutex mu;
   const auto t0 = std::chrono::steady_clock::now();
-  auto work = [&]() {
-    for (int i; (i = next.fetch_add(1)) < a.pairs;) {
+  // One pair a chunk; the first failing pair stops the run.
+  const absl::Status error = ParallelFor(a.pairs, 1, threads, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
       const auto s = std::chrono::steady_clock::now();
       auto g = (*generator)->Generate(static_cast<uint64_t>(i));
       per_pair[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - s).count();
-      if (!g.ok()) {
-        std::lock_guard<std::mutex> l(mu);
-        error = g.status();
-        continue;
-      }
+      if (!g.ok()) return g.status();
       queries += g->sample.labels.size();
       stage[0][i] = g->seconds_scene;
       stage[1][i] = g->seconds_render;
       stage[2][i] = g->seconds_object;
       stage[3][i] = g->seconds_labels;
     }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(work);
-  for (auto& t : pool) t.join();
+    return absl::OkStatus();
+  });
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!error.ok()) return Fail(error);
   auto median = [](std::vector<double> v) {
@@ -260,21 +251,16 @@ int RunCheckLabels(CheckArgs a) {
   a.world.store_scene_meshes = true;
   auto generator = MakeGenerator(a.world, a.seed);
   if (!generator.ok()) return Fail(generator.status());
-  const int threads = a.threads > 0 ? a.threads : DefaultThreads();
+  const int threads = ResolveThreads(a.threads);
   LabelCheckOptions o;
   o.margin = a.margin;
   o.point_spacing = a.spacing;
   std::vector<LabelCheckResult> results(a.pairs);
-  std::vector<absl::Status> errors(a.pairs);
-  std::atomic<int> next{0};
   ProgressBar bar(a.pairs, "check-labels");
-  auto work = [&]() {
-    for (int i; (i = next.fetch_add(1)) < a.pairs;) {
+  const absl::Status error = ParallelFor(a.pairs, 1, threads, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
       auto g = (*generator)->Generate(static_cast<uint64_t>(i));
-      if (!g.ok()) {
-        errors[i] = g.status();
-        continue;
-      }
+      if (!g.ok()) return g.status();
       Rng rng(Rng::Mix(a.seed, 1000 + i));
       std::vector<int64_t> idx;
       for (int k = 0; k < a.queries_per_pair; ++k)
@@ -282,13 +268,10 @@ int RunCheckLabels(CheckArgs a) {
       results[i] = CheckLabels(g->sample, idx, o);
       bar.Advance();
     }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(work);
-  for (auto& t : pool) t.join();
+    return absl::OkStatus();
+  });
   bar.Finish();
-  for (const auto& e : errors)
-    if (!e.ok()) return Fail(e);
+  if (!error.ok()) return Fail(error);
   LabelCheckResult total;
   for (const auto& r : results) {
     total.queries += r.queries;
