@@ -3,13 +3,13 @@
 // means the same checker in the service, the benchmarks and the tools.
 #include <algorithm>
 #include <limits>
-#include <thread>
 
 #include "absl/strings/str_format.h"
 #include "core/baselines/mesh_checker.h"
 #include "core/baselines/point_distance_checker.h"
 #include "core/baselines/sdf_checker.h"
 #include "core/checkers/catalogue.h"
+#include "core/common/parallel_for.h"
 #include "core/common/status.h"
 #include "core/engine/learned_checker.h"
 #include "core/engine/random_model.h"
@@ -30,7 +30,7 @@ CheckerInfo MakeInfo(std::string name, std::string description, bool exact, bool
 // among the workers that may call at once (oversubscribing 2 cores costs
 // more than it gives).
 int LearnedThreads(const CheckerEnvironment& env) {
-  const int hw = std::max(1u, std::thread::hardware_concurrency());
+  const int hw = DefaultThreads();
   return env.threads > 0 ? env.threads : std::max(1, hw / std::max(1, env.workers));
 }
 
