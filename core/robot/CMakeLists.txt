@@ -10,7 +10,3 @@ add_library(scn_robot
 target_link_libraries(scn_robot
   PUBLIC scn_geometry scn_common
   PRIVATE scn_warnings)
-# Batched calls spread large batches over OpenMP threads when available.
-if(TARGET OpenMP::OpenMP_CXX)
-  target_link_libraries(scn_robot PRIVATE OpenMP::OpenMP_CXX)
-endif()

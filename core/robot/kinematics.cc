@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/common/parallel_for.h"
+
 namespace scn::panda {
 namespace {
 
@@ -111,8 +113,12 @@ inline void AllFrames(const double* q, double opening, Pose* X_BF) {
   Store(Rr, t_finger - d * Rh.col(1), &X_BF[static_cast<int>(Frame::kRightFinger)]);
 }
 
-// Batches below this size stay on the calling thread.
+// Batches below this size stay on the calling thread; larger ones run on
+// core/common's shared pool, about four chunks a thread.
 constexpr int64_t kParallelMinBatch = 4096;
+int64_t BatchGrain(int64_t n) {
+  return n < kParallelMinBatch ? n : GrainFor(n, 0, kParallelMinBatch / 4);
+}
 
 }  // namespace
 
@@ -125,17 +131,16 @@ std::array<Pose, kNumFrames> ForwardKinematics(const JointVector& q, double open
 }
 
 void ForwardKinematicsBatch(const double* q, int64_t n, double opening, Pose* X_BF) {
-#pragma omp parallel for schedule(static) if (n >= kParallelMinBatch)
-  for (int64_t i = 0; i < n; ++i) {
-    AllFrames(q + i * kNumJoints, opening, X_BF + i * kNumFrames);
-  }
+  ParallelFor(n, BatchGrain(n), 0, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) AllFrames(q + i * kNumJoints, opening, X_BF + i * kNumFrames);
+  });
 }
 
 void ForwardKinematicsBatch(const double* q, const double* openings, int64_t n, Pose* X_BF) {
-#pragma omp parallel for schedule(static) if (n >= kParallelMinBatch)
-  for (int64_t i = 0; i < n; ++i) {
-    AllFrames(q + i * kNumJoints, openings[i], X_BF + i * kNumFrames);
-  }
+  ParallelFor(n, BatchGrain(n), 0, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i)
+      AllFrames(q + i * kNumJoints, openings[i], X_BF + i * kNumFrames);
+  });
 }
 
 Pose TcpPose(const JointVector& q) {

@@ -31,7 +31,7 @@ std::array<Pose, kNumFrames> ForwardKinematics(const JointVector& q, double open
 // n * kNumFrames poses) receives row-major n x kNumFrames poses, config i's
 // frame f at X_BF[i * kNumFrames + f]. One opening for all configurations,
 // or (second form) one per configuration (n values). Large batches run on
-// OpenMP threads when the library is built with OpenMP.
+// core/common's shared pool (parallel_for.h).
 void ForwardKinematicsBatch(const double* q, int64_t n, double opening, Pose* X_BF);
 void ForwardKinematicsBatch(const double* q, const double* openings, int64_t n, Pose* X_BF);
 

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/parallel_for.h"
 #include "core/common/status.h"
 #include "core/robot/kinematics.h"
 
@@ -214,8 +215,12 @@ SelfCollisionResult SelfCollisionChecker::Check(const JointVector& q, double mar
 
 void SelfCollisionChecker::CheckBatch(const double* q, int64_t n, double margin,
                                       SelfCollisionResult* out) const {
-#pragma omp parallel for schedule(static) if (n >= kParallelMinBatch)
-  for (int64_t i = 0; i < n; ++i) CheckOne(q + i * kNumJoints, margin, out + i);
+  // Below kParallelMinBatch one chunk on the calling thread; above, about
+  // four chunks a thread of core/common's shared pool.
+  const int64_t grain = n < kParallelMinBatch ? n : GrainFor(n, 0, kParallelMinBatch / 4);
+  ParallelFor(n, grain, 0, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) CheckOne(q + i * kNumJoints, margin, out + i);
+  });
 }
 
 }  // namespace scn::panda

@@ -67,7 +67,7 @@ class SelfCollisionChecker {
   // below `margin` (m; 0 means touching or overlapping).
   SelfCollisionResult Check(const JointVector& q, double margin = 0.0) const;
   // q: row-major n x 7; out: n results (caller-owned). Large batches run on
-  // OpenMP threads when the library is built with OpenMP.
+  // core/common's shared pool (parallel_for.h).
   void CheckBatch(const double* q, int64_t n, double margin, SelfCollisionResult* out) const;
 
   // Distance between two capsules' surfaces (m), both in the same frame.
