@@ -7,18 +7,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
 #include <ctime>
-#include <deque>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/common/bounded_queue.h"
 #include "core/common/plot.h"
 #include "core/common/progress.h"
 #include "core/common/random.h"
@@ -67,6 +66,9 @@ struct Batch {
   uint64_t first_seed = 0;  // seed of the batch's first pair (provenance)
 };
 
+// Builds batches on one background thread into a BoundedQueue of `depth`
+// (plus the one being handed over); the first failure is queued, ends the
+// thread, and every later Next() returns it.
 class Prefetcher {
  public:
   Prefetcher(std::unique_ptr<PairSource> source, const ModelConfig& config, int batch_pairs,
@@ -74,46 +76,29 @@ class Prefetcher {
       : source_(std::move(source)),
         config_(config),
         batch_pairs_(batch_pairs),
-        depth_(std::max(1, depth)),
+        queue_(static_cast<size_t>(std::max(1, depth))),
         thread_([this] { Run(); }) {}
 
   ~Prefetcher() {
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      stop_ = true;
-    }
-    cv_.notify_all();
+    queue_.Close();  // wakes the builder; a batch in progress is dropped
     thread_.join();
   }
 
   absl::StatusOr<std::unique_ptr<Batch>> Next() {
-    std::unique_lock<std::mutex> lock(mu_);
-    cv_.wait(lock, [this] { return !queue_.empty() || !status_.ok(); });
-    if (queue_.empty()) return status_;
-    auto b = std::move(queue_.front());
-    queue_.pop_front();
-    cv_.notify_all();
-    return b;
+    std::optional<absl::StatusOr<std::unique_ptr<Batch>>> b = queue_.Pop();
+    if (!b.has_value()) return status_;  // closed after the failure below
+    if (!b->ok()) status_ = b->status();
+    return *std::move(b);
   }
 
  private:
   void Run() {
     for (;;) {
-      {
-        std::unique_lock<std::mutex> lock(mu_);
-        cv_.wait(lock, [this] { return stop_ || static_cast<int>(queue_.size()) < depth_; });
-        if (stop_) return;
-      }
-      auto batch = Build();
-      std::lock_guard<std::mutex> lock(mu_);
-      if (!batch.ok()) {
-        status_ = batch.status();
-        cv_.notify_all();
-        return;
-      }
-      queue_.push_back(*std::move(batch));
-      cv_.notify_all();
+      absl::StatusOr<std::unique_ptr<Batch>> batch = Build();
+      const bool failed = !batch.ok();
+      if (!queue_.Push(std::move(batch)) || failed) break;
     }
+    queue_.Close();
   }
 
   absl::StatusOr<std::unique_ptr<Batch>> Build() {
@@ -144,12 +129,8 @@ class Prefetcher {
   std::unique_ptr<PairSource> source_;
   const ModelConfig config_;
   const int batch_pairs_;
-  const int depth_;
-  std::mutex mu_;
-  std::condition_variable cv_;
-  std::deque<std::unique_ptr<Batch>> queue_;
-  absl::Status status_;
-  bool stop_ = false;
+  BoundedQueue<absl::StatusOr<std::unique_ptr<Batch>>> queue_;
+  absl::Status status_ = absl::CancelledError("prefetching stopped");  // Next()'s thread only
   std::thread thread_;  // last: starts after the members above exist
 };
 
