@@ -1,13 +1,14 @@
 // A small bounded thread pool for work that must not run on a gRPC reactor
-// thread and is not batched (cloud uploads and their encoding).
+// thread and is not batched (cloud uploads and their encoding). Its queue is
+// core/common's BoundedQueue: TrySubmit never blocks a reactor.
 #pragma once
 
-#include <condition_variable>
-#include <deque>
 #include <functional>
 #include <mutex>
 #include <thread>
 #include <vector>
+
+#include "core/common/bounded_queue.h"
 
 namespace scn::service {
 
@@ -23,12 +24,8 @@ class TaskPool {
 
  private:
   void Loop();
-  const int max_queued_;
   std::mutex stop_mu_;
-  mutable std::mutex mu_;
-  std::condition_variable cv_;
-  std::deque<std::function<void()>> tasks_;
-  bool stopping_ = false;
+  BoundedQueue<std::function<void()>> tasks_;
   std::vector<std::thread> threads_;
 };
 
