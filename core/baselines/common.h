@@ -19,7 +19,8 @@ absl::Status ValidateVolume(const Aabb& volume_M);
 
 // The pose loop every baseline's ScorePoses shares: poses [0, n) (rows of
 // 12 floats) split by scn::ParallelFor over `threads` threads (0: every
-// hardware thread) in chunks of at least `min_per_thread` poses; a pose whose centroid leaves the volume
+// hardware thread) in chunks of at least `min_per_thread` poses; the first
+// failing chunk stops the loop. A pose whose centroid leaves the volume
 // (CentroidInVolume) gets probability 0 and out_of_volume 1, any other
 // score(row) and 0. An exception thrown by score (FCL's) becomes
 // InternalError("<failure>: <what>").

@@ -71,13 +71,14 @@ class ThreadPool {
   // returns absl::Status (then so does this) or void (then this returns void).
   template <typename Fn>
   auto ParallelFor(int64_t n, int64_t grain, const Fn& fn, int max_threads = 0)
-      -> std::conditional_t<std::is_void_v<std::invoke_result_t<const Fn&, int64_t, int64_t>>,
-                            void, absl::Status> {
+      -> std::conditional_t<std::is_void_v<std::invoke_result_t<const Fn&, int64_t, int64_t>>, void,
+                            absl::Status> {
     using R = std::invoke_result_t<const Fn&, int64_t, int64_t>;
     static_assert(std::is_void_v<R> || std::is_same_v<R, absl::Status>,
                   "a ParallelFor body returns void or absl::Status");
     if (grain < 1) grain = 1;
-    const int helpers = max_threads > 0 ? max_threads - 1 : num_workers_.load(std::memory_order_acquire);
+    const int helpers =
+        max_threads > 0 ? max_threads - 1 : num_workers_.load(std::memory_order_acquire);
     if (n <= grain || helpers <= 0 || num_workers_.load(std::memory_order_relaxed) == 0 ||
         current_pool_ == this) {
       return RunInline(n, grain, fn);
@@ -126,8 +127,8 @@ class ThreadPool {
 
   template <typename Fn>
   auto RunInline(int64_t n, int64_t grain, const Fn& fn)
-      -> std::conditional_t<std::is_void_v<std::invoke_result_t<const Fn&, int64_t, int64_t>>,
-                            void, absl::Status> {
+      -> std::conditional_t<std::is_void_v<std::invoke_result_t<const Fn&, int64_t, int64_t>>, void,
+                            absl::Status> {
     using R = std::invoke_result_t<const Fn&, int64_t, int64_t>;
     BodyScope scope(this);
     for (int64_t b = 0; b < n; b += grain) {

@@ -8,10 +8,10 @@
 
 #include "absl/container/inlined_vector.h"
 #include "absl/strings/str_cat.h"
+#include "core/common/parallel_for.h"
 #include "core/common/random.h"
 #include "core/common/status.h"
 #include "core/engine/internal/engine_net.h"
-#include "core/common/parallel_for.h"
 #include "core/model/inputs.h"
 
 namespace scn {

@@ -30,19 +30,24 @@ TEST(ParallelForTest, CoversEveryIndexOnceInChunksOfAtMostGrain) {
 TEST(ParallelForTest, ZeroAndOneElementRanges) {
   ThreadPool pool(2);
   int calls = 0;
-  EXPECT_TRUE(pool.ParallelFor(0, 4, [&](int64_t, int64_t) {
-                    ++calls;
-                    return absl::OkStatus();
-                  }).ok());
+  EXPECT_TRUE(pool.ParallelFor(0, 4,
+                               [&](int64_t, int64_t) {
+                                 ++calls;
+                                 return absl::OkStatus();
+                               })
+                  .ok());
   EXPECT_EQ(calls, 0);
   const auto me = std::this_thread::get_id();
-  EXPECT_TRUE(pool.ParallelFor(1, 4, [&](int64_t b, int64_t e) {
-                    ++calls;
-                    EXPECT_EQ(b, 0);
-                    EXPECT_EQ(e, 1);
-                    EXPECT_EQ(std::this_thread::get_id(), me);  // too small to hand out
-                    return absl::OkStatus();
-                  }).ok());
+  EXPECT_TRUE(pool.ParallelFor(1, 4,
+                               [&](int64_t b, int64_t e) {
+                                 ++calls;
+                                 EXPECT_EQ(b, 0);
+                                 EXPECT_EQ(e, 1);
+                                 EXPECT_EQ(std::this_thread::get_id(),
+                                           me);  // too small to hand out
+                                 return absl::OkStatus();
+                               })
+                  .ok());
   EXPECT_EQ(calls, 1);
   pool.ParallelFor(-5, 0, [&](int64_t, int64_t) { ++calls; });  // grain < 1 is 1
   EXPECT_EQ(calls, 1);
@@ -161,7 +166,7 @@ TEST(ParallelForTest, SharedPoolGrowsToTheRequestedThreads) {
 
 TEST(ParallelForTest, GrainForBalancesAndRespectsTheMinimum) {
   EXPECT_EQ(GrainFor(0, 2), 1);
-  EXPECT_EQ(GrainFor(80, 2), 10);    // 8 chunks on 2 threads
+  EXPECT_EQ(GrainFor(80, 2), 10);  // 8 chunks on 2 threads
   EXPECT_EQ(GrainFor(81, 2), 11);
   EXPECT_EQ(GrainFor(80, 2, 32), 32);
 }

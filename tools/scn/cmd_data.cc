@@ -16,9 +16,9 @@
 #include "core/common/progress.h"
 #include "core/geometry/mesh_io.h"
 #include "core/world/dataset.h"
-#include "core/world/queries.h"
 #include "core/world/label_check.h"
 #include "core/world/pictures.h"
+#include "core/world/queries.h"
 #include "tools/scn/commands.h"
 #include "tools/scn/world_flags.h"
 

@@ -263,7 +263,7 @@ void RunBench(const RobotArgs& args) {
     out["fk_single_thread_configs_per_s"] = n / s;
     out["fk_check_sum"] = sink;
   }
-  // FK batch into a caller-owned n x 12 buffer (OpenMP threads if built in).
+  // FK batch into a caller-owned n x 12 buffer (core/common's shared pool).
   {
     const int batch = std::min(n, 10000);
     std::vector<Pose> X_BF(static_cast<size_t>(batch) * panda::kNumFrames);

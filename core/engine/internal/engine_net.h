@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "core/engine/internal/kernels.h"
 #include "core/common/parallel_for.h"
+#include "core/engine/internal/kernels.h"
 #include "core/model/inputs.h"
 #include "core/model/model_config.h"
 #include "core/model/model_file.h"
