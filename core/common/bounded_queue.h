@@ -9,7 +9,7 @@
 //    handed out, so consumers finish the work already queued;
 //  - PopFor is Pop with a time limit (std::nullopt also on timeout), TryPop
 //    never blocks.
-// Why one: the task pool, the trainer's prefetch and the dataset writers
+// Why one: the server's upload task pool and the trainer's batch prefetch
 // each had their own deque, condition variables and stop flag.
 #pragma once
 
