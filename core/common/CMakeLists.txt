@@ -2,6 +2,7 @@ add_library(scn_common
   progress.cc
   png_writer.cc
   plot.cc
+  file_io.cc
 )
 target_include_directories(scn_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(scn_common
