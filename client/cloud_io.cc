@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 
 #include "absl/strings/ascii.h"
@@ -10,20 +9,13 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "core/common/file_io.h"
 #include "core/geometry/pose_rows.h"
 #include "core/geometry/mesh_io.h"
 #include "nlohmann/json.hpp"
 
 namespace scn::client {
 namespace {
-
-absl::StatusOr<std::string> ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("cannot open ", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 struct PcdField {
   std::string name;
@@ -40,7 +32,7 @@ bool EndsWithNoCase(const std::string& s, const std::string& suffix) {
 }  // namespace
 
 absl::StatusOr<PointCloud> LoadPointCloudPcd(const std::string& path, int64_t* dropped) {
-  auto data = ReadAll(path);
+  auto data = ReadFile(path);
   if (!data.ok()) return data.status();
   const std::string& d = *data;
   auto err = [&](int line, const std::string& what) {
@@ -283,7 +275,7 @@ absl::StatusOr<std::vector<float>> PosesFromRows(const std::vector<std::vector<d
 }
 
 absl::StatusOr<std::vector<float>> LoadPosesFile(const std::string& path) {
-  auto text = ReadAll(path);
+  auto text = ReadFile(path);
   if (!text.ok()) return text.status();
   auto rows = ParseRows(*text, EndsWithNoCase(path, ".json"), "poses");
   if (!rows.ok())
@@ -296,7 +288,7 @@ absl::StatusOr<std::vector<float>> LoadPosesFile(const std::string& path) {
 
 absl::StatusOr<std::vector<double>> LoadConfigsFile(const std::string& path,
                                                     std::vector<double>* openings) {
-  auto text = ReadAll(path);
+  auto text = ReadFile(path);
   if (!text.ok()) return text.status();
   auto rows = ParseRows(*text, EndsWithNoCase(path, ".json"), "configs");
   if (!rows.ok())

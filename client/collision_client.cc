@@ -5,12 +5,11 @@
 #include <algorithm>
 #include <climits>
 #include <cstring>
-#include <fstream>
 #include <random>
-#include <sstream>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/file_io.h"
 #include "core/geometry/pose_rows.h"
 #include "scn/collision/v1/collision_service.grpc.pb.h"
 #include "scn/health/v1/health.grpc.pb.h"
@@ -24,14 +23,6 @@ namespace health = ::grpc::health::v1;
 absl::Status FromGrpc(const grpc::Status& s) {
   if (s.ok()) return absl::OkStatus();
   return absl::Status(static_cast<absl::StatusCode>(s.error_code()), s.error_message());
-}
-
-absl::StatusOr<std::string> ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::InvalidArgumentError(absl::StrCat("cannot read ", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 void AddPose(const Pose& X, google::protobuf::RepeatedField<float>* out) {

@@ -20,7 +20,6 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <string>
@@ -33,6 +32,7 @@
 #include "client/collision_client.h"
 #include "client/latency_stats.h"
 #include "client/synthetic.h"
+#include "core/common/file_io.h"
 #include "nlohmann/json.hpp"
 #include "scn/collision/v1/collision_service.grpc.pb.h"
 
@@ -496,8 +496,10 @@ int main(int argc, char** argv) {
     if (o.json_path == "-") {
       std::printf("%s\n", j.dump(2).c_str());
     } else {
-      std::ofstream out(o.json_path);
-      out << j.dump(2) << "\n";
+      if (auto st = scn::WriteFile(o.json_path, j.dump(2) + "\n"); !st.ok()) {
+        std::fprintf(stderr, "error: %s\n", std::string(st.message()).c_str());
+        return 1;
+      }
     }
   }
   return errors == 0 ? 0 : 3;

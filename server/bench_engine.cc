@@ -12,6 +12,7 @@
 #include "CLI/CLI.hpp"
 #include "client/synthetic.h"
 #include "server/checker_params.h"
+#include "core/common/stopwatch.h"
 
 int main(int argc, char** argv) {
   std::string checker_name = "point-distance", model;
@@ -84,7 +85,7 @@ int main(int argc, char** argv) {
     });
   }
   for (auto& th : pool) th.join();
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double secs = SecondsSince(t0);
   std::printf(
       "scn_engine_bench: %s, %d threads, batch %lld: %.0f poses/s (%lld calls, %.2f ms "
       "per call)\n",

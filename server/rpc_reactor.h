@@ -69,7 +69,7 @@ class RpcReactor : public GrpcReactor {
   }
 
   void OnDone() override {
-    Record(Since(start_));
+    Record(SecondsSince(start_));
     core_->RpcDone();
     delete this;
   }

@@ -13,12 +13,12 @@
 #include <cstdio>
 #include <fstream>
 #include <mutex>
-#include <sstream>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "core/common/file_io.h"
 #include "core/common/status.h"
 #include "core/robot/link_geometry.h"
 #include "core/robot/panda_model.h"
@@ -147,12 +147,12 @@ class CollisionServer::Impl {
 
 namespace {
 
-absl::StatusOr<std::string> ReadFile(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::InvalidArgumentError(absl::StrCat("cannot read ", what, " ", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+// A TLS file named by a flag; a missing or unreadable one is a bad flag.
+absl::StatusOr<std::string> ReadFlagFile(const std::string& path, const char* what) {
+  auto bytes = ReadFile(path);
+  if (!bytes.ok())
+    return absl::InvalidArgumentError(absl::StrCat("cannot read ", what, ": ", bytes.status().message()));
+  return bytes;
 }
 
 // host:port, [v6]:port or :port.
@@ -289,11 +289,11 @@ absl::StatusOr<std::unique_ptr<CollisionServer>> CollisionServer::Start(
     grpc::SslServerCredentialsOptions ssl(
         config.tls_client_ca.empty() ? GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE
                                      : GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY);
-    SCN_ASSIGN_OR_RETURN(std::string cert, ReadFile(config.tls_cert, "--tls-cert"));
-    SCN_ASSIGN_OR_RETURN(std::string key, ReadFile(config.tls_key, "--tls-key"));
+    SCN_ASSIGN_OR_RETURN(std::string cert, ReadFlagFile(config.tls_cert, "--tls-cert"));
+    SCN_ASSIGN_OR_RETURN(std::string key, ReadFlagFile(config.tls_key, "--tls-key"));
     ssl.pem_key_cert_pairs.push_back({key, cert});
     if (!config.tls_client_ca.empty()) {
-      SCN_ASSIGN_OR_RETURN(ssl.pem_root_certs, ReadFile(config.tls_client_ca, "--tls-client-ca"));
+      SCN_ASSIGN_OR_RETURN(ssl.pem_root_certs, ReadFlagFile(config.tls_client_ca, "--tls-client-ca"));
     }
     creds = grpc::SslServerCredentials(ssl);
     core.tls = true;
@@ -339,12 +339,13 @@ absl::StatusOr<std::unique_ptr<CollisionServer>> CollisionServer::Start(
 
   core.grpc_version = grpc::Version();
   if (!config.port_file.empty()) {
-    const std::string tmp = config.port_file + ".tmp";
-    {
-      std::ofstream out(tmp);
-      out << "grpc=" << impl->port << "\nmetrics=" << metrics_port << "\n";
+    // Launchers poll for this file: written atomically, so they never read half of it.
+    const absl::Status written = WriteFileAtomic(
+        config.port_file, absl::StrCat("grpc=", impl->port, "\nmetrics=", metrics_port, "\n"));
+    if (!written.ok()) {
+      impl->server->Shutdown();
+      return written;
     }
-    std::rename(tmp.c_str(), config.port_file.c_str());
   }
   spdlog::info("listening: grpc={} port={} metrics_port={} tls={} auth={} checkers={} default={}",
                config.listen, impl->port, metrics_port, core.tls, !config.auth_token.empty(),
@@ -413,7 +414,7 @@ void CollisionServer::Shutdown(std::chrono::milliseconds grace, std::chrono::mil
   core.uploads->Stop();
   if (impl_->http) impl_->http->Stop();
   impl_->server->Wait();
-  spdlog::info("shutdown: done in {} ms", Micros(Since(t0)) / 1000);
+  spdlog::info("shutdown: done in {} ms", Micros(SecondsSince(t0)) / 1000);
   {
     std::lock_guard<std::mutex> lock(impl_->shutdown_mu);
     impl_->shutdown_done = true;

@@ -23,10 +23,6 @@ bool ConstantTimeEquals(absl::string_view a, const std::string& b) {
 
 }  // namespace
 
-double Since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
 Clock::time_point SteadyDeadline(std::chrono::system_clock::time_point deadline) {
   const auto now_sys = std::chrono::system_clock::now();
   if (deadline - now_sys > std::chrono::hours(24 * 365)) return Clock::time_point::max();
@@ -150,7 +146,7 @@ ServerFacts Core::Facts() const {
   f.cache = store.cache_stats();
   f.grpc_version = grpc_version;
   f.tls = tls;
-  f.uptime_seconds = Since(started);
+  f.uptime_seconds = SecondsSince(started);
   return f;
 }
 

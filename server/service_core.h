@@ -30,6 +30,7 @@
 #include "server/proto_codec.h"
 #include "server/query_executor.h"
 #include "server/task_pool.h"
+#include "core/common/stopwatch.h"
 
 namespace scn::service {
 
@@ -48,7 +49,6 @@ absl::Status Guarded(F&& f) {
   }
 }
 
-double Since(Clock::time_point t);
 // A gRPC deadline on the steady clock (max() for none or one years away).
 Clock::time_point SteadyDeadline(std::chrono::system_clock::time_point deadline);
 

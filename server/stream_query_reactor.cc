@@ -148,7 +148,7 @@ class StreamQueryReactor : public RpcReactor<BidiReactor>, public DrainableStrea
       bytes.Clear();
       (void)SerializeMessage(resp, &bytes);
     }
-    const double seconds = Since(received);
+    const double seconds = SecondsSince(received);
     core_->RecordQuery(info, s, s.ok() ? out : nullptr, seconds);
     if (core_->config.log_requests || !s.ok()) {
       std::string fields = absl::StrFormat("stream=%d %s", id_, info.Fields());

@@ -4,7 +4,6 @@
 #include <fcl/math/bv/OBBRSS.h>
 #include <fcl/narrowphase/collision.h>
 
-#include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -13,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/baselines/marching_cubes.h"
+#include "core/common/stopwatch.h"
 #include "core/geometry/mesh_properties.h"
 #include "core/world/collision.h"
 #include "core/world/internal/fcl_bvh.h"
@@ -21,10 +21,6 @@ namespace scn::baselines {
 namespace {
 
 using Bvh = internal::ObbrssBvh;
-
-double Seconds(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // Poses per thread below which splitting does not pay for a thread start.
 constexpr int64_t kMinPosesPerThread = 16;
@@ -224,7 +220,7 @@ const TriangleMesh* McFclChecker::ObjectMesh(const ObjectEncoding& object) {
 
 absl::StatusOr<std::shared_ptr<const SceneEncoding>> McFclChecker::DoEncodeScene(
     const float* cloud_M, int64_t n) const {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   const std::vector<float> kept = CropToVolume(cloud_M, n, options_.volume_M);
   const int64_t m = static_cast<int64_t>(kept.size() / 3);
   if (m == 0) return absl::InvalidArgumentError("mc-fcl: no scene point lies inside the volume");
@@ -249,13 +245,13 @@ absl::StatusOr<std::shared_ptr<const SceneEncoding>> McFclChecker::DoEncodeScene
   enc->points_in = n;
   enc->points_kept = m;
   enc->points_outside = n - m;
-  enc->encode_seconds = Seconds(t0);
+  enc->encode_seconds = SecondsSince(t0);
   return std::shared_ptr<const SceneEncoding>(std::move(enc));
 }
 
 absl::StatusOr<std::shared_ptr<const ObjectEncoding>> McFclChecker::DoEncodeObject(
     const float* cloud_O, int64_t n) const {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   auto enc = std::make_shared<McFclObject>();
   enc->centroid_O = Centroid(cloud_O, n);
   auto field = BuildReconstructionGrid(cloud_O, n, PointBounds(cloud_O, n), options_.reconstruction,
@@ -275,7 +271,7 @@ absl::StatusOr<std::shared_ptr<const ObjectEncoding>> McFclChecker::DoEncodeObje
   }
   if (options_.containment) enc->shell_points_O = ShellPoints(enc->mesh);
   enc->points_in = n;
-  enc->encode_seconds = Seconds(t0);
+  enc->encode_seconds = SecondsSince(t0);
   return std::shared_ptr<const ObjectEncoding>(std::move(enc));
 }
 
@@ -355,7 +351,7 @@ CheckerCapabilities GroundTruthChecker::capabilities() const {
 absl::StatusOr<std::shared_ptr<const SceneEncoding>> GroundTruthChecker::EncodeSceneMeshes(
     const std::vector<TriangleMesh>& meshes_M, double table_size_x, double table_size_y,
     double table_thickness) const {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   const bool no_table = table_size_x == 0 && table_size_y == 0;
   if (!no_table && !(std::isfinite(table_size_x) && std::isfinite(table_size_y) &&
                      table_size_x > 0 && table_size_y > 0))
@@ -380,13 +376,13 @@ absl::StatusOr<std::shared_ptr<const SceneEncoding>> GroundTruthChecker::EncodeS
   }
   if (!no_table) enc->scene.SetTable(table_size_x, table_size_y, table_thickness);
   enc->bytes_ = bytes;
-  enc->encode_seconds = Seconds(t0);
+  enc->encode_seconds = SecondsSince(t0);
   return std::shared_ptr<const SceneEncoding>(std::move(enc));
 }
 
 absl::StatusOr<std::shared_ptr<const ObjectEncoding>> GroundTruthChecker::EncodeObjectMesh(
     const TriangleMesh& mesh_O, const std::optional<Vec3>& centroid_O) const {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   absl::Status st = ValidateMesh(mesh_O, "object mesh");
   if (!st.ok()) return st;
   if (centroid_O && !centroid_O->allFinite())
@@ -400,7 +396,7 @@ absl::StatusOr<std::shared_ptr<const ObjectEncoding>> GroundTruthChecker::Encode
   }
   enc->centroid_O = centroid_O ? *centroid_O : ComputeCenterOfMass(mesh_O);
   enc->points_in = mesh_O.num_vertices();
-  enc->encode_seconds = Seconds(t0);
+  enc->encode_seconds = SecondsSince(t0);
   return std::shared_ptr<const ObjectEncoding>(std::move(enc));
 }
 

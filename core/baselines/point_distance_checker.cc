@@ -1,7 +1,7 @@
 #include "core/baselines/point_distance_checker.h"
+#include "core/common/stopwatch.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <vector>
 
@@ -106,7 +106,7 @@ CheckerCapabilities PointDistanceChecker::capabilities() const {
 
 absl::StatusOr<std::shared_ptr<const SceneEncoding>> PointDistanceChecker::DoEncodeScene(
     const float* cloud_M, int64_t n) const {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   auto scene = std::make_shared<PointDistanceScene>();
   Grid& g = scene->grid;
   for (int a = 0; a < 3; ++a) {
@@ -206,13 +206,13 @@ absl::StatusOr<std::shared_ptr<const SceneEncoding>> PointDistanceChecker::DoEnc
   scene->points_kept = kept;
   scene->points_outside = n - kept;
   scene->encode_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      SecondsSince(t0);
   return std::shared_ptr<const SceneEncoding>(std::move(scene));
 }
 
 absl::StatusOr<std::shared_ptr<const ObjectEncoding>> PointDistanceChecker::DoEncodeObject(
     const float* cloud_O, int64_t n) const {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   auto object = std::make_shared<PointDistanceObject>();
   Vec3 sum = Vec3::Zero();
   for (int64_t i = 0; i < n; ++i)
@@ -234,7 +234,7 @@ absl::StatusOr<std::shared_ptr<const ObjectEncoding>> PointDistanceChecker::DoEn
             .norm());
   object->points_in = n;
   object->encode_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      SecondsSince(t0);
   return std::shared_ptr<const ObjectEncoding>(std::move(object));
 }
 

@@ -1,7 +1,7 @@
 #include "core/baselines/sdf_checker.h"
+#include "core/common/stopwatch.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -11,10 +11,6 @@
 
 namespace scn::baselines {
 namespace {
-
-double Seconds(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 constexpr int64_t kMinPosesPerThread = 64;
 // Bucket side for the scene points of mc-sdf-object (m): objects are 5 to
@@ -93,7 +89,7 @@ absl::StatusOr<std::shared_ptr<const SceneEncoding>> EncodeSdfScene(Variant vari
                                                                     const McSdfOptions& options,
                                                                     const float* cloud_M,
                                                                     int64_t n) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   std::vector<float> kept;
   kept.reserve(3 * n);
   Aabb bounds{Vec3::Constant(std::numeric_limits<double>::infinity()),
@@ -146,7 +142,7 @@ absl::StatusOr<std::shared_ptr<const SceneEncoding>> EncodeSdfScene(Variant vari
   enc->points_in = n;
   enc->points_kept = m;
   enc->points_outside = n - m;
-  enc->encode_seconds = Seconds(t0);
+  enc->encode_seconds = SecondsSince(t0);
   return std::shared_ptr<const SceneEncoding>(std::move(enc));
 }
 
@@ -154,7 +150,7 @@ absl::StatusOr<std::shared_ptr<const ObjectEncoding>> EncodeSdfObject(Variant va
                                                                       const McSdfOptions& options,
                                                                       const float* cloud_O,
                                                                       int64_t n) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   auto enc = std::make_shared<SdfObject>();
   enc->variant = variant;
   Vec3 c = Vec3::Zero();
@@ -195,7 +191,7 @@ absl::StatusOr<std::shared_ptr<const ObjectEncoding>> EncodeSdfObject(Variant va
       }
     }
   }
-  enc->encode_seconds = Seconds(t0);
+  enc->encode_seconds = SecondsSince(t0);
   return std::shared_ptr<const ObjectEncoding>(std::move(enc));
 }
 

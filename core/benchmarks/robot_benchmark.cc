@@ -1,7 +1,6 @@
 #include "core/benchmarks/robot_benchmark.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
@@ -9,6 +8,7 @@
 #include "core/baselines/common.h"
 #include "core/common/progress.h"
 #include "core/common/status.h"
+#include "core/common/stopwatch.h"
 #include "core/engine/robot_checker.h"
 #include "core/geometry/mesh_properties.h"
 #include "core/model/metrics.h"
@@ -20,17 +20,13 @@
 namespace scn::benchmarks {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using Clock = SteadyClock;
 using panda::kNumJoints;
 using panda::kNumLearnedLinks;
 
 // Link slots per configuration: the learned links, then the held object.
 constexpr int kSlots = kNumLearnedLinks + 1;
 constexpr int kHeldObjectDraws = 16;
-
-double Since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 absl::Status InScene(const absl::Status& status, int scene) {
   return absl::Status(status.code(),
@@ -151,7 +147,7 @@ absl::Status ScoreGroup(const RobotCollisionChecker& robot, const SceneEncoding&
   RobotResult result;
   const Clock::time_point t0 = Clock::now();
   SCN_RETURN_IF_ERROR(robot.Check(scene, query, &result));
-  *check_s += Since(t0);
+  *check_s += SecondsSince(t0);
   const int L = result.num_links;
   *links_placed += query.num_configs * L;
   for (size_t k = 0; k < index.size(); ++k) {
@@ -293,7 +289,7 @@ absl::StatusOr<RobotBenchmarkResult> RunRobotBenchmark(const RobotBenchmarkOptio
                     labels.data() + i * kSlots);
       return absl::OkStatus();
     }));
-    result.seconds_labelling += Since(t_label);
+    result.seconds_labelling += SecondsSince(t_label);
 
     std::vector<uint8_t> oov_any(n * kSlots, 0);
     for (size_t k = 0; k < methods.size(); ++k) {
@@ -303,7 +299,7 @@ absl::StatusOr<RobotBenchmarkResult> RunRobotBenchmark(const RobotBenchmarkOptio
       if (!scene_enc.ok()) return InScene(scene_enc.status(), s);
       auto held_enc = checker.EncodeObject(held->cloud_O.data(), held->cloud_O.rows());
       if (!held_enc.ok()) return InScene(held_enc.status(), s);
-      acc[k].encode_ms_total += 1e3 * Since(t0);
+      acc[k].encode_ms_total += 1e3 * SecondsSince(t0);
       SceneScores scores{std::vector<float>(n, 0.f), std::vector<float>(n * kSlots, 0.f),
                          std::vector<uint8_t>(n * kSlots, 1)};
       for (bool holding : {false, true}) {

@@ -1,6 +1,5 @@
 #include "core/benchmarks/trajectory_benchmark.h"
 
-#include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -10,6 +9,7 @@
 #include "core/common/progress.h"
 #include "core/common/random.h"
 #include "core/common/status.h"
+#include "core/common/stopwatch.h"
 #include "core/geometry/mesh_properties.h"
 #include "core/model/metrics.h"
 #include "core/world/queries.h"
@@ -17,11 +17,7 @@
 namespace scn::benchmarks {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double Since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using Clock = SteadyClock;
 
 // X_MQ rows [t, qw, qx, qy, qz] -> checker rows [R row-major | t].
 std::vector<float> ToRows12(const PoseArray& poses) {
@@ -117,13 +113,13 @@ absl::StatusOr<TrajectoryResult> RunTrajectoryBenchmark(PairSource& source, int6
           break;
       }
       if (!object.ok()) return object.status();
-      const double encode_s = Since(t0);
+      const double encode_s = SecondsSince(t0);
       probs[k].resize(n);
       oov[k].resize(n);
       const Clock::time_point t1 = Clock::now();
       SCN_RETURN_IF_ERROR(
           m.checker->ScorePoses(**scene, **object, rows.data(), n, probs[k].data(), oov[k].data()));
-      const double score_s = Since(t1);
+      const double score_s = SecondsSince(t1);
       acc[k].encode_ms.push_back(1e3 * encode_s);
       acc[k].us_per_query.push_back(1e6 * (encode_s + score_s) / n);
       acc[k].score_us_per_query.push_back(1e6 * score_s / n);

@@ -24,6 +24,14 @@ void AppendLittleEndian(std::string* out, T v) {
   out->append(bytes, sizeof(T));
 }
 
+// Writes the sizeof(T) bytes of `v` at `p` (any alignment), least significant first.
+template <typename T>
+void StoreLittleEndian(char* p, T v) {
+  static_assert(std::is_arithmetic<T>::value, "integers and floating point only");
+  std::memcpy(p, &v, sizeof(T));
+  if (!kHostLittleEndian) std::reverse(p, p + sizeof(T));
+}
+
 // The T stored at `p` (sizeof(T) bytes, any alignment) in the given byte order.
 template <typename T>
 T LoadScalar(const char* p, bool little_endian) {

@@ -30,6 +30,14 @@ class Stopwatch {
   void Restart() { start_ = SteadyClock::now(); }
   double ElapsedSeconds() const { return SecondsSince(start_); }
   double ElapsedMs() const { return 1e3 * ElapsedSeconds(); }
+  // Seconds since the last lap (or construction), restarting at the same
+  // instant, so consecutive laps add up to the whole span.
+  double LapSeconds() {
+    const SteadyClock::time_point now = SteadyClock::now();
+    const double s = SecondsBetween(start_, now);
+    start_ = now;
+    return s;
+  }
   SteadyClock::time_point start() const { return start_; }
 
  private:

@@ -1,8 +1,8 @@
+#include "core/common/stopwatch.h"
 #include "core/engine/learned_checker.h"
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <thread>
 #include <vector>
@@ -38,10 +38,6 @@ class LearnedObjectEncoding final : public ObjectEncoding {
   uint32_t fingerprint = 0;
   internal::AlignedArray<float> obj_term;  // h1
 };
-
-double Seconds(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // Voxel coordinate along one axis, or -1 when outside [0, dim) (as
 // core/model/inputs.cc, so assignments agree exactly).
@@ -258,7 +254,7 @@ std::string LearnedChecker::kernel_name() const { return net_->kernels().name; }
 
 absl::StatusOr<std::shared_ptr<const SceneEncoding>> LearnedChecker::DoEncodeScene(
     const float* cloud_M, int64_t n) const {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   const ModelConfig& c = net_->config();
   const auto dims = c.GridDims();
   const int v = c.NumFineVoxels();
@@ -321,13 +317,13 @@ absl::StatusOr<std::shared_ptr<const SceneEncoding>> LearnedChecker::DoEncodeSce
   enc->points_outside = n - total;
   enc->vox_term.Resize(static_cast<size_t>(net_->coarse_voxels()) * net_->h1());
   net_->EncodeScene(sorted, *pool_, enc->vox_term.data());
-  enc->encode_seconds = Seconds(t0);
+  enc->encode_seconds = SecondsSince(t0);
   return std::shared_ptr<const SceneEncoding>(std::move(enc));
 }
 
 absl::StatusOr<std::shared_ptr<const ObjectEncoding>> LearnedChecker::DoEncodeObject(
     const float* cloud_O, int64_t n) const {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   const ModelConfig& c = net_->config();
   Vec3 centroid = Vec3::Zero();
   for (int64_t i = 0; i < n; ++i)
@@ -367,7 +363,7 @@ absl::StatusOr<std::shared_ptr<const ObjectEncoding>> LearnedChecker::DoEncodeOb
   enc->points_in = n;
   enc->obj_term.Resize(net_->h1());
   net_->EncodeObject(*input, *pool_, enc->obj_term.data());
-  enc->encode_seconds = Seconds(t0);
+  enc->encode_seconds = SecondsSince(t0);
   return std::shared_ptr<const ObjectEncoding>(std::move(enc));
 }
 

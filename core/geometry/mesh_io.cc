@@ -4,10 +4,7 @@
 // a small multiple of the file size.
 #include "core/geometry/mesh_io.h"
 
-#include <sys/stat.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -24,6 +21,8 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
+#include "core/common/byte_order.h"
+#include "core/common/file_io.h"
 #include "core/common/status.h"
 
 namespace scn {
@@ -55,55 +54,6 @@ absl::Status LineError(const std::string& name, int64_t line, absl::string_view 
 
 absl::Status OffsetError(const std::string& name, uint64_t offset, absl::string_view reason) {
   return absl::InvalidArgumentError(absl::StrCat(name, ": byte offset ", offset, ": ", reason));
-}
-
-// ---------------------------------------------------------------------------
-// Files.
-
-absl::StatusOr<std::string> ReadFile(const std::string& path) {
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0) {
-    const int err = errno;
-    if (err == ENOENT || err == ENOTDIR) {
-      return absl::NotFoundError(absl::StrCat(path, ": no such file"));
-    }
-    return absl::InvalidArgumentError(absl::StrCat(path, ": cannot stat: ", std::strerror(err)));
-  }
-  if (!S_ISREG(st.st_mode)) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": not a regular file"));
-  }
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (f == nullptr) {
-    const int err = errno;
-    if (err == ENOENT) return absl::NotFoundError(absl::StrCat(path, ": no such file"));
-    return absl::InvalidArgumentError(absl::StrCat(path, ": cannot open: ", std::strerror(err)));
-  }
-  std::string data;
-  if (st.st_size > 0) data.reserve(static_cast<size_t>(st.st_size));
-  char buf[1 << 16];
-  size_t got;
-  while ((got = std::fread(buf, 1, sizeof(buf), f)) > 0) data.append(buf, got);
-  const bool failed = std::ferror(f) != 0;
-  std::fclose(f);
-  if (failed) return absl::InvalidArgumentError(absl::StrCat(path, ": read error"));
-  return data;
-}
-
-absl::Status WriteFile(const std::string& path, const std::string& bytes) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(path, ": cannot open for writing: ", std::strerror(errno)));
-  }
-  const size_t written = std::fwrite(bytes.data(), 1, bytes.size(), f);
-  int err = written == bytes.size() ? 0 : errno;
-  if (std::fclose(f) != 0 && err == 0) err = errno;
-  if (written != bytes.size() || err != 0) {
-    const std::string msg = absl::StrCat(path, ": write failed: ", std::strerror(err));
-    if (err == ENOSPC || err == EDQUOT) return absl::ResourceExhaustedError(msg);
-    return absl::InternalError(msg);
-  }
-  return absl::OkStatus();
 }
 
 // ---------------------------------------------------------------------------
@@ -204,29 +154,6 @@ class LineReader {
   size_t pos_ = 0;
   int64_t line_ = 0;
 };
-
-// ---------------------------------------------------------------------------
-// Little/big endian scalars.
-
-constexpr bool kHostLittleEndian = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
-
-template <typename T>
-T LoadScalar(const char* p, bool little_endian) {
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, p, sizeof(T));
-  if (little_endian != kHostLittleEndian) std::reverse(bytes, bytes + sizeof(T));
-  T v;
-  std::memcpy(&v, bytes, sizeof(T));
-  return v;
-}
-
-template <typename T>
-void AppendLittleEndian(std::string* out, T v) {
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &v, sizeof(T));
-  if (!kHostLittleEndian) std::reverse(bytes, bytes + sizeof(T));
-  out->append(bytes, sizeof(T));
-}
 
 // Shortest text that reads back to the same double.
 void AppendDouble(std::string* out, double v) {

@@ -1,6 +1,5 @@
 #include "core/model/evaluate.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -11,6 +10,7 @@
 #include "core/common/plot.h"
 #include "core/common/progress.h"
 #include "core/common/status.h"
+#include "core/common/stopwatch.h"
 
 namespace scn {
 namespace {
@@ -82,10 +82,10 @@ absl::StatusOr<EvalReport> EvaluateModel(const CollisionNet& model, PairSource& 
     }
     prob.resize(n);
     in_volume.resize(n);
-    const auto t0 = std::chrono::steady_clock::now();
+    const Stopwatch predict;
     SCN_RETURN_IF_ERROR(model.Predict(pair->scene_cloud_M, pair->object_cloud_Q, pair->poses,
                                       prob.data(), in_volume.data()));
-    r.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.seconds += predict.ElapsedSeconds();
     for (int64_t q = 0; q < n; ++q) {
       r.predictions.push_back({static_cast<int64_t>(pair->pair_index), static_cast<int32_t>(q),
                                prob[q], pair->labels[q], in_volume[q]});

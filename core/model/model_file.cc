@@ -1,13 +1,8 @@
 #include "core/model/model_file.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <unordered_map>
@@ -16,15 +11,17 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "core/common/byte_order.h"
+#include "core/common/file_io.h"
 #include "core/common/random.h"
 #include "core/common/status.h"
 
 namespace scn {
 namespace {
 
-#if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
-#error "model_file.cc assumes a little-endian host"
-#endif
+// Scalars and float16 values go through the little-endian codec; float32
+// tensors are copied as they are in memory, the same bytes on such a host.
+static_assert(kHostLittleEndian, "model_file.cc copies float32 tensors in host byte order");
 
 constexpr size_t kHeaderBytes = 40;
 constexpr size_t kTrailerBytes = 8;
@@ -34,12 +31,9 @@ constexpr uint32_t kDtypeFloat16 = 2;
 constexpr size_t kMaxRank = 8;
 constexpr size_t kMaxNameBytes = 1024;
 
-// Little-endian appends and reads.
 template <typename T>
 void Put(std::string* out, T v) {
-  char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  out->append(b, sizeof(T));
+  AppendLittleEndian(out, v);
 }
 
 class Reader {
@@ -49,8 +43,7 @@ class Reader {
   template <typename T>
   absl::StatusOr<T> Get(size_t* pos, const char* what) const {
     if (*pos + sizeof(T) > bytes_.size()) return Truncated(what);
-    T v;
-    std::memcpy(&v, bytes_.data() + *pos, sizeof(T));
+    const T v = LoadLittleEndian<T>(bytes_.data() + *pos);
     *pos += sizeof(T);
     return v;
   }
@@ -172,10 +165,7 @@ std::string SerializeModelFile(const ModelFile& file) {
   for (size_t i = 0; i < halves.size(); ++i) {
     const auto& d = file.tensors[i].data;
     halves[i].resize(d.size() * 2);
-    for (size_t k = 0; k < d.size(); ++k) {
-      const uint16_t h = FloatToHalf(d[k]);
-      std::memcpy(&halves[i][2 * k], &h, 2);
-    }
+    for (size_t k = 0; k < d.size(); ++k) StoreLittleEndian(&halves[i][2 * k], FloatToHalf(d[k]));
   }
   auto blob = [&](size_t i) -> std::pair<const char*, size_t> {
     if (half) return {halves[i].data(), halves[i].size()};
@@ -336,11 +326,7 @@ absl::StatusOr<ModelFile> ParseModelFile(const std::string& bytes, const std::st
     if (e.dtype == kDtypeFloat16) {
       file.storage = TensorStorage::kFloat16;
       data.resize(e.nbytes / 2);
-      for (size_t k = 0; k < data.size(); ++k) {
-        uint16_t h;
-        std::memcpy(&h, p + 2 * k, 2);
-        data[k] = HalfToFloat(h);
-      }
+      for (size_t k = 0; k < data.size(); ++k) data[k] = HalfToFloat(LoadLittleEndian<uint16_t>(p + 2 * k));
     } else {
       data.resize(e.nbytes / sizeof(float));
       if (e.nbytes > 0) std::memcpy(data.data(), p, e.nbytes);  // data() may be null when empty
@@ -364,36 +350,7 @@ absl::Status WriteModelFile(const std::string& path, const ModelFile& file) {
   const fs::path target(path);
   std::error_code ec;
   if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    return absl::PermissionDeniedError(
-        absl::StrCat("cannot create ", tmp, ": ", std::strerror(errno)));
-  }
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const int err = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      return absl::ResourceExhaustedError(
-          absl::StrCat("writing ", tmp, " failed: ", std::strerror(err)));
-    }
-    done += static_cast<size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    ::unlink(tmp.c_str());
-    return absl::ResourceExhaustedError(absl::StrCat("flushing ", tmp, " failed"));
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    return absl::PermissionDeniedError(
-        absl::StrCat("renaming ", tmp, " to ", path, " failed: ", std::strerror(err)));
-  }
-  return absl::OkStatus();
+  return WriteFileAtomic(path, bytes);
 }
 
 absl::StatusOr<ModelFile> ReadModelFile(const std::string& path) {
@@ -404,16 +361,7 @@ absl::StatusOr<ModelFile> ReadModelFile(const std::string& path) {
   if (fs::is_directory(path, ec)) {
     return absl::InvalidArgumentError(absl::StrCat(path, " is a directory, not a model file"));
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::PermissionDeniedError(absl::StrCat("cannot open ", path));
-  std::string bytes;
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  in.seekg(0, std::ios::beg);
-  bytes.resize(static_cast<size_t>(std::max<std::streamoff>(size, 0)));
-  if (size > 0 && !in.read(bytes.data(), size)) {
-    return absl::DataLossError(absl::StrCat("reading ", path, " failed"));
-  }
+  SCN_ASSIGN_OR_RETURN(const std::string bytes, ReadFile(path));
   return ParseModelFile(bytes, path);
 }
 

@@ -19,10 +19,12 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/common/file_io.h"
 #include "core/common/plot.h"
 #include "core/common/progress.h"
 #include "core/common/random.h"
 #include "core/common/status.h"
+#include "core/common/stopwatch.h"
 #include "core/model/collision_net.h"
 #include "core/model/cpu_allocator.h"
 #include "core/model/inputs.h"
@@ -36,12 +38,8 @@ namespace {
 namespace fs = std::filesystem;
 using internal::BatchTensors;
 using Json = nlohmann::json;
-using Clock = std::chrono::steady_clock;
+using Clock = SteadyClock;
 using torch::Tensor;
-
-double Seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
 
 bool IsEndOfData(const absl::Status& s) { return absl::IsOutOfRange(s) || absl::IsNotFound(s); }
 
@@ -137,7 +135,7 @@ class Prefetcher {
     }
     batch->queries = batch->tensors.query_offsets.back();
     batch->first_seed = first_seed;
-    batch->prepare_s = Seconds(t0, Clock::now());
+    batch->prepare_s = SecondsBetween(t0, Clock::now());
     return batch;
   }
 
@@ -342,20 +340,6 @@ std::string UtcNow() {
   return buf;
 }
 
-absl::Status WriteTextAtomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return absl::PermissionDeniedError(absl::StrCat("cannot write ", tmp));
-    out << text;
-    if (!out.flush()) return absl::ResourceExhaustedError(absl::StrCat("writing ", tmp, " failed"));
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) return absl::PermissionDeniedError(absl::StrCat("renaming ", tmp, ": ", ec.message()));
-  return absl::OkStatus();
-}
-
 absl::Status WriteCsv(const std::string& path, const std::vector<EpochRecord>& history) {
   std::string s =
       "epoch,step,train_loss,train_accuracy,val_loss,val_accuracy,val_ap,val_precision,"
@@ -366,7 +350,7 @@ absl::Status WriteCsv(const std::string& path, const std::vector<EpochRecord>& h
                          r.val_ap, r.val_precision, r.val_recall, r.elapsed_s, r.ms_per_pair,
                          r.data_wait_fraction);
   }
-  return WriteTextAtomic(path, s);
+  return WriteFileAtomic(path, s);
 }
 
 absl::Status WriteCurves(const std::string& path, const std::vector<EpochRecord>& history,
@@ -430,7 +414,7 @@ class Trainer {
   absl::Status EndEpoch();
   std::string ProvenanceJson(const EpochRecord* last) const;
   std::string Path(const std::string& name) const { return (fs::path(o_.out_dir) / name).string(); }
-  double ElapsedNow() const { return state_.elapsed_s + Seconds(run_start_, Clock::now()); }
+  double ElapsedNow() const { return state_.elapsed_s + SecondsBetween(run_start_, Clock::now()); }
 
   const TrainOptions& o_;
   PairSource* val_source_;
@@ -720,8 +704,8 @@ absl::StatusOr<TrainResult> Trainer::Run(const TrainSourceFactory& factory) {
           return absl::InternalError(absl::StrCat("training step failed: ", e.what()));
         }
         const auto t2 = Clock::now();
-        state_.wait_s += Seconds(t0, t1);
-        state_.compute_s += Seconds(t1, t2);
+        state_.wait_s += SecondsBetween(t0, t1);
+        state_.compute_s += SecondsBetween(t1, t2);
         state_.pairs_timed += o_.batch_pairs;
         state_.queries_seen += batch->queries;
         state_.global_step++;
@@ -730,14 +714,14 @@ absl::StatusOr<TrainResult> Trainer::Run(const TrainSourceFactory& factory) {
                                       1e3 * state_.compute_s / state_.pairs_timed,
                                       100 * state_.wait_s / (state_.wait_s + state_.compute_s)));
         bar.Advance();
-        if (Seconds(last_checkpoint_, Clock::now()) >= 60.0 * o_.checkpoint_minutes) {
+        if (SecondsBetween(last_checkpoint_, Clock::now()) >= 60.0 * o_.checkpoint_minutes) {
           SCN_RETURN_IF_ERROR(SaveCheckpoint());
         }
       }
       bar.Finish();
       if (!stop) {
         SCN_RETURN_IF_ERROR(EndEpoch());
-        if (o_.max_minutes > 0 && Seconds(run_start_, Clock::now()) >= 60.0 * o_.max_minutes &&
+        if (o_.max_minutes > 0 && SecondsBetween(run_start_, Clock::now()) >= 60.0 * o_.max_minutes &&
             state_.epoch < o_.epochs) {
           spdlog::info("time budget of {} minutes used; stopping after epoch {}", o_.max_minutes,
                        state_.epoch);
@@ -785,7 +769,7 @@ absl::StatusOr<StepProfile> ProfileTrainStep(const ModelConfig& config, const Pa
   prof.parameters = model->num_parameters();
   const auto t0 = Clock::now();
   SCN_ASSIGN_OR_RETURN(const PreparedPair prepared, PreparePair(config, sample));
-  prof.ms_prepare_per_pair = 1e3 * Seconds(t0, Clock::now());
+  prof.ms_prepare_per_pair = 1e3 * SecondsBetween(t0, Clock::now());
   std::vector<const PreparedPair*> ptrs(batch_pairs, &prepared);
   const BatchTensors batch = internal::Collate(config, ptrs).To(dev);
   Sgd sgd;
@@ -805,8 +789,8 @@ absl::StatusOr<StepProfile> ProfileTrainStep(const ModelConfig& config, const Pa
       (void)sgd.params[0].second.sum().item<float>();
       const auto c = Clock::now();
       if (s > 0) {
-        fwd += Seconds(a, b);
-        bwd += Seconds(b, c);
+        fwd += SecondsBetween(a, b);
+        bwd += SecondsBetween(b, c);
       }
     }
   } catch (const std::exception& e) {

@@ -16,6 +16,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/common/byte_order.h"
+#include "core/common/file_io.h"
 #include "core/common/progress.h"
 #include "core/common/status.h"
 
@@ -29,14 +31,16 @@ constexpr uint32_t kRecordMagic = 0x52504353;  // "SCPR"
 constexpr size_t kHeaderSize = 16;             // magic, version, reserved
 constexpr size_t kFooterSize = 24;             // index offset, count, magic
 
-// Little-endian byte writer; the project only targets little-endian hosts,
-// so values are copied as they are in memory.
+// Scalars go through the little-endian codec. Arrays (poses, vertices,
+// faces, voxel codes) are copied as they are in memory, which is the same
+// little-endian layout on the hosts the project targets.
+static_assert(kHostLittleEndian, "dataset shards copy arrays in host byte order");
+
 class ByteWriter {
  public:
   template <typename T>
   void Put(T v) {
-    static_assert(std::is_trivially_copyable<T>::value, "POD only");
-    out_.append(reinterpret_cast<const char*>(&v), sizeof(T));
+    AppendLittleEndian(&out_, v);
   }
   void PutBytes(const void* p, size_t n) { out_.append(static_cast<const char*>(p), n); }
   void PutString(const std::string& s) {
@@ -55,7 +59,7 @@ class ByteReader {
   template <typename T>
   bool Get(T* v) {
     if (pos_ + sizeof(T) > data_.size()) return Fail(sizeof(T));
-    std::memcpy(v, data_.data() + pos_, sizeof(T));
+    *v = LoadLittleEndian<T>(data_.data() + pos_);
     pos_ += sizeof(T);
     return true;
   }
@@ -168,28 +172,6 @@ bool GetMesh(ByteReader& r, TriangleMesh* m) {
   return true;
 }
 
-absl::StatusOr<std::string> ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError("cannot open " + path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-absl::Status WriteFileAtomic(const std::string& path, const std::string& data) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return absl::PermissionDeniedError("cannot write " + tmp);
-    out.write(data.data(), static_cast<std::streamsize>(data.size()));
-    if (!out) return absl::DataLossError("short write to " + tmp);
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) return absl::InternalError("cannot rename " + tmp + ": " + ec.message());
-  return absl::OkStatus();
-}
-
 }  // namespace
 
 std::string EncodePair(const PairSample& p) {
@@ -254,9 +236,8 @@ absl::StatusOr<PairSample> DecodePair(const std::string& record, const std::stri
 ShardWriter::ShardWriter(std::string path, int zstd_level)
     : path_(std::move(path)), level_(zstd_level) {
   body_.append(kShardMagic, 8);
-  const uint32_t version = kShardFormatVersion, reserved = 0;
-  body_.append(reinterpret_cast<const char*>(&version), 4);
-  body_.append(reinterpret_cast<const char*>(&reserved), 4);
+  AppendLittleEndian<uint32_t>(&body_, kShardFormatVersion);
+  AppendLittleEndian<uint32_t>(&body_, 0);  // reserved
 }
 
 void ShardWriter::Add(const PairSample& pair) {
@@ -270,8 +251,7 @@ void ShardWriter::Add(const PairSample& pair) {
   SCN_CHECK(!ZSTD_isError(n));  // fails only on out-of-memory: an internal failure
   compressed.resize(n);
   offsets_.push_back(body_.size());
-  const uint64_t len = n;
-  body_.append(reinterpret_cast<const char*>(&len), 8);
+  AppendLittleEndian<uint64_t>(&body_, n);
   body_.append(compressed);
 }
 
@@ -279,9 +259,9 @@ absl::Status ShardWriter::Close() {
   std::string out = std::move(body_);
   const uint64_t index_offset = out.size();
   const uint64_t count = offsets_.size();
-  for (uint64_t o : offsets_) out.append(reinterpret_cast<const char*>(&o), 8);
-  out.append(reinterpret_cast<const char*>(&index_offset), 8);
-  out.append(reinterpret_cast<const char*>(&count), 8);
+  for (uint64_t o : offsets_) AppendLittleEndian(&out, o);
+  AppendLittleEndian(&out, index_offset);
+  AppendLittleEndian(&out, count);
   out.append(kFooterMagic, 8);
   return WriteFileAtomic(path_, out);
 }
@@ -299,8 +279,7 @@ absl::StatusOr<ShardFrame> ParseShardFrame(const std::string& path, const char* 
                                            const char* footer, uint64_t size) {
   if (size < kHeaderSize + kFooterSize || std::memcmp(head, kShardMagic, 8) != 0)
     return absl::InvalidArgumentError(path + ": not a dataset shard (bad magic or too short)");
-  uint32_t version;
-  std::memcpy(&version, head + 8, 4);
+  const uint32_t version = LoadLittleEndian<uint32_t>(head + 8);
   if (version != kShardFormatVersion)
     return absl::InvalidArgumentError(
         absl::StrFormat("%s: shard format version %d, this build reads %d", path, version,
@@ -308,8 +287,8 @@ absl::StatusOr<ShardFrame> ParseShardFrame(const std::string& path, const char* 
   if (std::memcmp(footer + 16, kFooterMagic, 8) != 0)
     return absl::InvalidArgumentError(path + ": truncated shard (no footer)");
   ShardFrame f;
-  std::memcpy(&f.index_offset, footer, 8);
-  std::memcpy(&f.count, footer + 8, 8);
+  f.index_offset = LoadLittleEndian<uint64_t>(footer);
+  f.count = LoadLittleEndian<uint64_t>(footer + 8);
   if (f.index_offset < kHeaderSize || f.index_offset > size - kFooterSize ||
       f.count != (size - kFooterSize - f.index_offset) / 8)
     return absl::InvalidArgumentError(path + ": corrupt shard index");
@@ -350,7 +329,8 @@ absl::StatusOr<std::unique_ptr<ShardReader>> ShardReader::Open(const std::string
   SCN_ASSIGN_OR_RETURN(const ShardFrame frame, ParseShardFrame(path, d.data(), footer, d.size()));
   const uint64_t count = frame.count;
   r->offsets_.resize(count);
-  std::memcpy(r->offsets_.data(), d.data() + frame.index_offset, count * 8);
+  for (uint64_t i = 0; i < count; ++i)
+    r->offsets_[i] = LoadLittleEndian<uint64_t>(d.data() + frame.index_offset + 8 * i);
   r->offsets_.push_back(frame.index_offset);
   for (size_t i = 0; i < count; ++i) {
     if (r->offsets_[i] < kHeaderSize || r->offsets_[i] + 8 > r->offsets_[i + 1])
@@ -364,8 +344,7 @@ absl::StatusOr<PairSample> ShardReader::Read(size_t i) const {
   if (i + 1 >= offsets_.size())
     return absl::OutOfRangeError(absl::StrFormat("%s: pair %d of %d", path_, i, num_pairs()));
   const uint64_t start = offsets_[i];
-  uint64_t len;
-  std::memcpy(&len, data_.data() + start, 8);
+  const uint64_t len = LoadLittleEndian<uint64_t>(data_.data() + start);
   const std::string where = absl::StrFormat("%s pair %d (byte offset %d)", path_, i, start);
   if (start + 8 + len != offsets_[i + 1]) return absl::InvalidArgumentError(where + ": bad length");
   const char* src = data_.data() + start + 8;

@@ -1,6 +1,6 @@
+#include "core/common/stopwatch.h"
 #include "core/world/pair_generator.h"
 
-#include <chrono>
 
 #include "absl/strings/str_cat.h"
 #include "core/geometry/mesh_properties.h"
@@ -45,13 +45,6 @@ PairKind DrawPairKind(const PairOptions& options, uint64_t pair_seed, Rng* mix_r
   kind.noise = options.depth_noise || u_noise < options.mix.noise_share;
   kind.robot_camera = u_camera < options.mix.robot_camera_share;
   return kind;
-}
-
-double Since(std::chrono::steady_clock::time_point& t) {
-  const auto now = std::chrono::steady_clock::now();
-  const double s = std::chrono::duration<double>(now - t).count();
-  t = now;
-  return s;
 }
 
 }  // namespace
@@ -101,13 +94,13 @@ absl::StatusOr<GeneratedPair> PairGenerator::Generate(uint64_t index) const {
   s.pair_index = index;
   s.seed = PairSeed(index);
   Rng rng(s.seed);
-  auto clock = std::chrono::steady_clock::now();
+  Stopwatch clock;
 
   auto scene_or = GenerateScene(*source_, rng, options_.scene);
   if (!scene_or.ok()) return scene_or.status();
   Scene& scene = *scene_or;
   s.num_scene_objects = static_cast<int>(scene.objects.size());
-  out.seconds_scene = Since(clock);
+  out.seconds_scene = clock.LapSeconds();
 
   Rng mix_rng;
   const PairKind kind = DrawPairKind(options_, s.seed, &mix_rng);
@@ -127,7 +120,7 @@ absl::StatusOr<GeneratedPair> PairGenerator::Generate(uint64_t index) const {
                                    options_.keep_scene_meshes ? &s.scene_meshes_M : nullptr);
   if (!cloud_or.ok()) return cloud_or.status();
   s.scene_cloud_M = *std::move(cloud_or);
-  out.seconds_render = Since(clock);
+  out.seconds_render = clock.LapSeconds();
 
   if (kind.robot) {
     // A robot link or the gripper, its cloud sampled over the whole mesh.
@@ -179,7 +172,7 @@ absl::StatusOr<GeneratedPair> PairGenerator::Generate(uint64_t index) const {
     X_QW.translation() = -c.transpose().cast<double>();
     s.object_mesh_Q = TransformMesh(X_QW, object_mesh_W);
   }
-  out.seconds_object = Since(clock);
+  out.seconds_object = clock.LapSeconds();
 
   // Queries and their ground-truth labels.
   s.poses = GenerateTrajectoryQueries(options_.scene.volume, options_.queries, rng);
@@ -188,7 +181,7 @@ absl::StatusOr<GeneratedPair> PairGenerator::Generate(uint64_t index) const {
   for (int64_t i = 0; i < s.poses.rows(); ++i) {
     s.labels[i] = scene.collision.Collides(*query, PoseFromRow(s.poses, i)) ? 1 : 0;
   }
-  out.seconds_labels = Since(clock);
+  out.seconds_labels = clock.LapSeconds();
   return out;
 }
 

@@ -4,15 +4,15 @@
 // configurations) and over T and H. In-process is the lower bound of a call
 // through the collision service (which adds transport and batching).
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "absl/strings/str_format.h"
+#include "core/common/file_io.h"
+#include "core/common/stopwatch.h"
 #include "core/engine/learned_checker.h"
 #include "core/engine/robot_checker.h"
 #include "core/model/openmp_env.h"
@@ -27,7 +27,7 @@ namespace scn::tools {
 namespace {
 
 using json = nlohmann::json;
-using Clock = std::chrono::steady_clock;
+using Clock = SteadyClock;
 
 struct BenchMppiArgs {
   std::string model = "models/compact-v1/model.scnmodel";
@@ -41,10 +41,6 @@ struct BenchMppiArgs {
   uint64_t seed = 1;
   std::string json_path;
 };
-
-double Since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 // Forwards to a scorer and adds up the time spent in configuration calls,
 // so the report splits a policy call into scoring and the planner's own work.
@@ -62,7 +58,7 @@ class TimedScorer : public planning::ConfigurationScorer {
                                    RobotResult* r) const override {
     const auto t0 = Clock::now();
     absl::Status st = inner_->ScoreConfigurations(q, r);
-    seconds_ += Since(t0);
+    seconds_ += SecondsSince(t0);
     return st;
   }
   absl::Status ScoreObjectPoses(const planning::ObjectHandle& o, const float* poses, int64_t n,
@@ -142,7 +138,7 @@ int RunBenchMppi(const BenchMppiArgs& a) {
       scorer.seconds_ = 0;
       const auto t0 = Clock::now();
       auto plan = mppi->Plan(scorer, q0, goals, 0.08, object, X_HO);
-      const double s = Since(t0);
+      const double s = SecondsSince(t0);
       if (!plan.ok()) return json{{"error", std::string(plan.status().message())}};
       if (r == 0) continue;  // warm-up: first-touch of the buffers
       total.push_back(s);
@@ -204,9 +200,8 @@ int RunBenchMppi(const BenchMppiArgs& a) {
     out["scaling"] = rows;
   }
   if (!a.json_path.empty()) {
-    std::ofstream f(a.json_path);
-    f << out.dump(1) << "\n";
-    if (!f) return Fail("cannot write " + a.json_path);
+    if (auto st = WriteFile(a.json_path, out.dump(1) + "\n"); !st.ok())
+      return Fail(std::string(st.message()));
   }
   return kExitOk;
 }

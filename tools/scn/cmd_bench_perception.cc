@@ -3,13 +3,13 @@
 // median of every stage; optionally the labelled picture of the first frame.
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "core/common/file_io.h"
 #include "core/common/progress.h"
 #include "core/perception/label_image.h"
 #include "core/perception/perceive.h"
@@ -121,7 +121,7 @@ int Run(const BenchPerceptionArgs& a) {
                         {"median_ms", stages},        {"mean_points", points},
                         {"mean_robot_points", robot}, {"mean_clusters", clusters},
                         {"frames_matched", frames_matched}, {"median_cpu_ms", stages_cpu}};
-    std::ofstream(a.json) << j.dump(2) << "\n";
+    if (auto st = WriteFile(a.json, j.dump(2) + "\n"); !st.ok()) return Fail(st);
   }
   return kExitOk;
 }

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,6 +14,7 @@
 #include "core/benchmarks/methods.h"
 #include "core/benchmarks/robot_benchmark.h"
 #include "core/checkers/catalogue.h"
+#include "core/common/file_io.h"
 #include "core/model/openmp_env.h"
 #include "tools/scn/commands.h"
 #include "tools/scn/world_flags.h"
@@ -42,12 +42,6 @@ struct RobotArgs {
 int Fail(const absl::Status& status) {
   std::fprintf(stderr, "error: %s\n", std::string(status.message()).c_str());
   return kExitError;
-}
-
-absl::Status WriteText(const std::string& path, const std::string& text) {
-  std::ofstream f(path);
-  f << text;
-  return f ? absl::OkStatus() : absl::PermissionDeniedError("cannot write " + path);
 }
 
 // "x,y,z,yaw_deg" (metres, degrees about the model z axis) -> X_MB.
@@ -112,10 +106,10 @@ int Run(RobotArgs& a) {
   const std::string md = benchmarks::RobotBenchmarkMarkdown(*result);
   std::printf("%s", md.c_str());
   if (!a.markdown.empty()) {
-    if (auto st = WriteText(a.markdown, md); !st.ok()) return Fail(st);
+    if (auto st = WriteFile(a.markdown, md); !st.ok()) return Fail(st);
   }
   if (!a.json.empty()) {
-    if (auto st = WriteText(a.json, benchmarks::RobotBenchmarkJson(*result)); !st.ok())
+    if (auto st = WriteFile(a.json, benchmarks::RobotBenchmarkJson(*result)); !st.ok())
       return Fail(st);
   }
   if (!a.png.empty()) {

@@ -3,7 +3,6 @@
 // held-out trajectory queries in one run; markdown, JSON and a PR-curve PNG.
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,6 +13,7 @@
 #include "core/benchmarks/methods.h"
 #include "core/benchmarks/trajectory_benchmark.h"
 #include "core/checkers/catalogue.h"
+#include "core/common/file_io.h"
 #include "core/model/openmp_env.h"
 #include "core/world/dataset.h"
 #include "tools/scn/commands.h"
@@ -42,12 +42,6 @@ struct TrajectoryArgs {
 int Fail(const absl::Status& status) {
   std::fprintf(stderr, "error: %s\n", std::string(status.message()).c_str());
   return kExitError;
-}
-
-absl::Status WriteText(const std::string& path, const std::string& text) {
-  std::ofstream f(path);
-  f << text;
-  return f ? absl::OkStatus() : absl::InternalError("cannot write " + path);
 }
 
 int Run(TrajectoryArgs& a) {
@@ -108,10 +102,10 @@ int Run(TrajectoryArgs& a) {
   const std::string md = benchmarks::TrajectoryMarkdown(*result, "mc-fcl");
   std::printf("%s", md.c_str());
   if (!a.markdown.empty()) {
-    if (auto st = WriteText(a.markdown, md); !st.ok()) return Fail(st);
+    if (auto st = WriteFile(a.markdown, md); !st.ok()) return Fail(st);
   }
   if (!a.json.empty()) {
-    if (auto st = WriteText(a.json, benchmarks::TrajectoryJson(*result)); !st.ok()) return Fail(st);
+    if (auto st = WriteFile(a.json, benchmarks::TrajectoryJson(*result)); !st.ok()) return Fail(st);
   }
   if (!a.pr_png.empty()) {
     if (auto st = benchmarks::WriteTrajectoryPrPlot(*result, a.pr_png); !st.ok()) return Fail(st);

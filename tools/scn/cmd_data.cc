@@ -1,6 +1,5 @@
 // Data subcommands: generate, inspect, render, bench-data, demo.
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -13,6 +12,7 @@
 #include "absl/strings/str_format.h"
 #include "core/common/png_writer.h"
 #include "core/common/progress.h"
+#include "core/common/stopwatch.h"
 #include "core/geometry/mesh_io.h"
 #include "core/world/dataset.h"
 #include "core/world/queries.h"
@@ -202,12 +202,12 @@ int RunBenchData(const BenchArgs& a) {
   std::atomic<int64_t> queries{0};
   absl::Status error;
   std::mutex mu;
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   auto work = [&]() {
     for (int i; (i = next.fetch_add(1)) < a.pairs;) {
-      const auto s = std::chrono::steady_clock::now();
+      const auto s = SteadyClock::now();
       auto g = (*generator)->Generate(static_cast<uint64_t>(i));
-      per_pair[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - s).count();
+      per_pair[i] = SecondsSince(s);
       if (!g.ok()) {
         std::lock_guard<std::mutex> l(mu);
         error = g.status();
@@ -223,7 +223,7 @@ int RunBenchData(const BenchArgs& a) {
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(work);
   for (auto& t : pool) t.join();
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall = SecondsSince(t0);
   if (!error.ok()) return Fail(error);
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -324,10 +324,10 @@ int RunDemo(const DemoArgs& a) {
   fs::create_directories(a.out, ec);
   auto generator = MakeGenerator(a.world, a.seed);
   if (!generator.ok()) return Fail(generator.status());
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   auto g = (*generator)->Generate(0);
   if (!g.ok()) return Fail(g.status());
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double secs = SecondsSince(t0);
   const PairSample& p = g->sample;
   std::vector<std::string> written;
   auto st = WritePictures(&*g, p, (fs::path(a.out) / "pair").string(), &written);

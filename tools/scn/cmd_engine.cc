@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -14,7 +13,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "core/common/file_io.h"
 #include "core/common/random.h"
+#include "core/common/stopwatch.h"
 #include "core/engine/learned_checker.h"
 #include "core/engine/random_model.h"
 #include "core/geometry/pose.h"
@@ -27,7 +28,7 @@
 namespace scn::tools {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using Clock = SteadyClock;
 using Json = nlohmann::json;
 
 struct BenchArgs {
@@ -56,12 +57,6 @@ double Median(std::vector<double> v) {
   return n == 0 ? 0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
 }
 
-double ProcessCpuSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 // Median wall-clock seconds per call, and median CPU seconds per call summed
 // over all threads of the process (immune to time slices lost to other
 // processes on a shared machine, which inflate wall time).
@@ -77,12 +72,12 @@ Timing TimeMedian(const BenchArgs& a, const Fn& fn, int min_repeats = -1) {
   const int reps = min_repeats < 0 ? a.min_repeats : min_repeats;
   const auto start = Clock::now();
   while (static_cast<int>(t.size()) < reps ||
-         (std::chrono::duration<double>(Clock::now() - start).count() < a.min_seconds &&
+         (SecondsSince(start) < a.min_seconds &&
           t.size() < 10000)) {
     const double c0 = ProcessCpuSeconds();
     const auto t0 = Clock::now();
     fn();
-    t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+    t.push_back(SecondsSince(t0));
     c.push_back(ProcessCpuSeconds() - c0);
   }
   return {Median(t), Median(c)};
@@ -284,12 +279,12 @@ int RunBench(const BenchArgs& a) {
     std::vector<double> t1, tn;
     const auto start = Clock::now();
     while (t1.size() < 5 ||
-           std::chrono::duration<double>(Clock::now() - start).count() < 2 * a.min_seconds) {
+           SecondsSince(start) < 2 * a.min_seconds) {
       for (const LearnedChecker* c : {static_cast<const LearnedChecker*>(one->get()), &base}) {
         const auto t0 = Clock::now();
         if (!c->ScorePoses(*scene, *object, poses.data(), batch, prob.data(), oov.data()).ok())
           std::abort();
-        (c == &base ? tn : t1).push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+        (c == &base ? tn : t1).push_back(SecondsSince(t0));
       }
     }
     const double s1 = Median(t1), sn = Median(tn);
@@ -395,9 +390,7 @@ int RunBench(const BenchArgs& a) {
   }
 
   if (!a.json.empty()) {
-    std::ofstream f(a.json);
-    f << out.dump(2) << "\n";
-    if (!f) return Fail(absl::InternalError("cannot write " + a.json));
+    if (auto st = WriteFile(a.json, out.dump(2) + "\n"); !st.ok()) return Fail(st);
   }
   return kExitOk;
 }

@@ -1,13 +1,13 @@
 // Model subcommands: train, eval, model-info.
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "core/common/file_io.h"
 #include "core/model/calibrate.h"
 #include "core/model/collision_net.h"
 #include "core/model/evaluate.h"
@@ -192,9 +192,7 @@ int RunEval(const EvalArgs& a) {
   report->model = a.model;
   const std::string json = EvalReportJson(*report);
   if (!a.json.empty()) {
-    std::ofstream out(a.json);
-    out << json << "\n";
-    if (!out) return Fail(absl::PermissionDeniedError(absl::StrCat("cannot write ", a.json)));
+    if (auto st = WriteFile(a.json, json + "\n"); !st.ok()) return Fail(st);
   }
   if (!a.predictions.empty()) {
     auto st = WritePredictionsCsv(a.predictions, *report);
@@ -260,9 +258,7 @@ int RunCalibrate(const CalibrateArgs& a) {
   j["out"] = a.out;
   j["accuracy_by_threshold"] = curve;
   if (!a.json.empty()) {
-    std::ofstream out(a.json);
-    out << j.dump(2) << "\n";
-    if (!out) return Fail(absl::PermissionDeniedError(absl::StrCat("cannot write ", a.json)));
+    if (auto st = WriteFile(a.json, j.dump(2) + "\n"); !st.ok()) return Fail(st);
   }
   std::printf(
       "%lld pairs, %lld in-volume queries: threshold %.2f gives accuracy %.4f (was %.4f at "

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/common/random.h"
+#include "core/common/stopwatch.h"
 #include "core/engine/learned_checker.h"
 #include "core/engine/robot_checker.h"
 #include "core/model/synthetic.h"
@@ -102,10 +103,10 @@ void RunIk(const RobotArgs& args) {
   const JointVector seed =
       args.seed.empty() ? JointVector(Eigen::Map<const JointVector>(panda::kInitialConfiguration))
                         : ParseJoints(args.seed, "--seed");
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   const auto solution = panda::SolveIk(target, seed);
   const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      std::chrono::duration<double, std::milli>(SteadyClock::now() - t0).count();
   if (!solution.ok()) {
     Print(json{{"ok", false},
                {"code", absl::StatusCodeToString(solution.status().code())},
@@ -144,10 +145,6 @@ void RunSelfCollision(const RobotArgs& args) {
              {"min_distance_m", r.min_distance},
              {"closest_pair", r.closest_pair >= 0 ? PairName(checker.pairs()[r.closest_pair]) : ""},
              {"colliding_pairs", colliding}});
-}
-
-double Seconds(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 std::vector<double> RandomConfigurations(int n, Rng& rng) {
@@ -216,11 +213,11 @@ json LearnedRobotBench(const RobotArgs& args, Rng& rng) {
     RobotResult r;
     if (!(*robot)->Check(**scene, query, &r).ok()) Fail(kExitError, "robot check failed");  // warm
     std::vector<double> times;
-    const auto start = std::chrono::steady_clock::now();
-    while (times.size() < 5 || Seconds(start) < 2.0) {
-      const auto t0 = std::chrono::steady_clock::now();
+    const auto start = SteadyClock::now();
+    while (times.size() < 5 || SecondsSince(start) < 2.0) {
+      const auto t0 = SteadyClock::now();
       if (!(*robot)->Check(**scene, query, &r).ok()) Fail(kExitError, "robot check failed");
-      times.push_back(Seconds(t0));
+      times.push_back(SecondsSince(t0));
     }
     std::sort(times.begin(), times.end());
     const double med = times[times.size() / 2];
@@ -254,12 +251,12 @@ void RunBench(const RobotArgs& args) {
   {
     Pose X_BF[panda::kNumFrames];
     double sink = 0;
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = SteadyClock::now();
     for (int i = 0; i < n; ++i) {
       panda::ForwardKinematics(&q[i * panda::kNumJoints], 0.04, X_BF);
       sink += X_BF[panda::kNumFrames - 1].translation().x();
     }
-    const double s = Seconds(t0);
+    const double s = SecondsSince(t0);
     out["fk_single_thread_configs_per_s"] = n / s;
     out["fk_check_sum"] = sink;
   }
@@ -268,25 +265,25 @@ void RunBench(const RobotArgs& args) {
     const int batch = std::min(n, 10000);
     std::vector<Pose> X_BF(static_cast<size_t>(batch) * panda::kNumFrames);
     panda::ForwardKinematicsBatch(q.data(), batch, 0.04, X_BF.data());  // first touch
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = SteadyClock::now();
     int done = 0;
     for (int off = 0; off + batch <= n; off += batch) {
       panda::ForwardKinematicsBatch(&q[off * panda::kNumJoints], batch, 0.04, X_BF.data());
       done += batch;
     }
-    out["fk_batch_configs_per_s"] = done / Seconds(t0);
+    out["fk_batch_configs_per_s"] = done / SecondsSince(t0);
   }
   // TCP pose + Jacobian (the IK inner loop's kinematics).
   {
     Pose X_BT;
     panda::Jacobian J;
     double sink = 0;
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = SteadyClock::now();
     for (int i = 0; i < n; ++i) {
       panda::TcpPoseAndJacobian(&q[i * panda::kNumJoints], &X_BT, &J);
       sink += J(0, 0);
     }
-    out["tcp_jacobian_per_s"] = n / Seconds(t0);
+    out["tcp_jacobian_per_s"] = n / SecondsSince(t0);
     out["jacobian_check_sum"] = sink;
   }
   // IK on random reachable poses: from the reference's initial
@@ -303,9 +300,9 @@ void RunBench(const RobotArgs& args) {
         q_true[j] = rng.Uniform(panda::kLowerLimits[j], panda::kUpperLimits[j]);
       }
       const Pose target = panda::TcpPose(q_true);
-      auto t0 = std::chrono::steady_clock::now();
+      auto t0 = SteadyClock::now();
       const auto far = panda::SolveIk(target, home);
-      far_ms.push_back(Seconds(t0) * 1e3);
+      far_ms.push_back(SecondsSince(t0) * 1e3);
       if (far.ok()) {
         ++far_ok;
         const Pose X = panda::TcpPose(far->q);
@@ -315,9 +312,9 @@ void RunBench(const RobotArgs& args) {
       }
       JointVector near_seed = q_true;
       for (int j = 0; j < panda::kNumJoints; ++j) near_seed[j] += rng.Uniform(-0.2, 0.2);
-      t0 = std::chrono::steady_clock::now();
+      t0 = SteadyClock::now();
       const auto near = panda::SolveIk(target, near_seed);
-      near_ms.push_back(Seconds(t0) * 1e3);
+      near_ms.push_back(SecondsSince(t0) * 1e3);
       near_ok += near.ok();
     }
     out["ik_from_initial_configuration"] = IkStats(far_ms, far_ok, m);
@@ -329,18 +326,18 @@ void RunBench(const RobotArgs& args) {
   {
     const panda::SelfCollisionChecker checker;
     int colliding = 0;
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = SteadyClock::now();
     for (int i = 0; i < n; ++i) {
       colliding +=
           checker.Check(Eigen::Map<const JointVector>(&q[i * panda::kNumJoints])).in_collision;
     }
-    out["self_collision_single_thread_checks_per_s"] = n / Seconds(t0);
+    out["self_collision_single_thread_checks_per_s"] = n / SecondsSince(t0);
     out["self_collision_fraction_of_random_configs"] = static_cast<double>(colliding) / n;
     std::vector<panda::SelfCollisionResult> results(n);
     checker.CheckBatch(q.data(), n, 0.0, results.data());  // first touch
-    const auto t1 = std::chrono::steady_clock::now();
+    const auto t1 = SteadyClock::now();
     checker.CheckBatch(q.data(), n, 0.0, results.data());
-    out["self_collision_batch_checks_per_s"] = n / Seconds(t1);
+    out["self_collision_batch_checks_per_s"] = n / SecondsSince(t1);
     out["self_collision_pairs"] = checker.pairs().size();
   }
   if (!args.bench_model.empty()) out["learned"] = LearnedRobotBench(args, rng);
