@@ -10,8 +10,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "core/common/file_io.h"
-#include "core/geometry/pose_rows.h"
 #include "core/geometry/mesh_io.h"
+#include "core/geometry/pose_rows.h"
 #include "nlohmann/json.hpp"
 
 namespace scn::client {

@@ -25,6 +25,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/engine/robot_query.h"
 #include "core/geometry/types.h"
 
 namespace grpc {
@@ -76,23 +77,21 @@ struct QueryTiming {
   int batch_requests = 0;
 };
 
-// One response. Pose queries: n values per vector. Robot queries: Q values,
-// plus Q x num_links link values when asked for.
-struct QueryResult {
+// One response: the engine's scores (core/engine/robot_query.h; pose
+// queries: n probabilities and out_of_volume flags; robot queries: Q values,
+// plus Q x num_links link values when asked for) and what the service adds.
+struct QueryResult : RobotResult {
   absl::Status status;  // streams: this request's status
   uint64_t request_id = 0;
-  std::vector<float> probabilities;
-  std::vector<uint8_t> collision;
-  std::vector<uint8_t> out_of_volume;
-  std::vector<uint8_t> self_collision;
-  std::vector<uint8_t> within_limits;
-  int num_links = 0;
-  std::vector<float> link_probabilities;
-  std::vector<uint8_t> link_out_of_volume;
+  std::vector<uint8_t> collision;  // probability above the threshold (robot: or self-collision)
   float threshold = 0;
   QueryTiming timing;
 };
 
+// A robot query as the client sends it. It owns its arrays (a stream or a
+// retry on another replica sends them again) and sends them as given, so the
+// server's checks of their counts hold for every client; the server decodes
+// it into the engine's RobotConfigurations (core/engine/robot_query.h).
 struct RobotQuery {
   std::vector<double> joints;    // Q x 7, radians
   std::vector<double> openings;  // none (fully open), one, or Q; metres

@@ -148,13 +148,7 @@ absl::Status ServiceScorer::ScoreConfigurations(const planning::ConfigurationQue
                                             r->probabilities.size(), " configurations for ",
                                             query.num_configs));
   }
-  result->probabilities = std::move(r->probabilities);
-  result->out_of_volume = std::move(r->out_of_volume);
-  result->self_collision = std::move(r->self_collision);
-  result->within_limits = std::move(r->within_limits);
-  result->num_links = r->num_links;
-  result->link_probabilities = std::move(r->link_probabilities);
-  result->link_out_of_volume = std::move(r->link_out_of_volume);
+  *result = std::move(static_cast<RobotResult&>(*r));  // the scores, without the reply's extras
   std::lock_guard<std::mutex> lock(mu_);
   ++stats_.queries;
   stats_.configurations += query.num_configs;

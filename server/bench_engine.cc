@@ -11,8 +11,8 @@
 
 #include "CLI/CLI.hpp"
 #include "client/synthetic.h"
-#include "server/checker_params.h"
 #include "core/common/stopwatch.h"
+#include "server/checker_params.h"
 
 int main(int argc, char** argv) {
   std::string checker_name = "point-distance", model;

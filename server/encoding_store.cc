@@ -165,7 +165,7 @@ absl::StatusOr<QueryJob> EncodingStore::Resolve(const QuerySpec& spec, float* th
   job.robot = true;
   job.robot_input = spec.robot_input;
   const int links = panda::kNumLearnedLinks + (job.object ? 1 : 0);
-  job.rows = spec.robot_input.num_configs * links;
+  job.rows = spec.robot_input.configs.num_configs * links;
   job.key = absl::StrCat(job.scene->id, "|robot|", job.object ? job.object->id : std::string());
   return job;
 }

@@ -43,6 +43,9 @@ absl::StatusOr<QuerySpec> DecodePoses(const v1::PoseQuery& q, const ServerConfig
     return absl::ResourceExhaustedError(absl::StrFormat(
         "%d poses in one request; the limit is %d (--max-poses-per-request): split it", n,
         config.max_poses_per_request));
+  // The one check of the pose values on the query path: the executor scores
+  // them without a second pass (CollisionChecker::ScoreValidatedPoses).
+  SCN_RETURN_IF_ERROR(ValidatePoses(q.poses().data(), n, n));
   spec.object_id = q.object_id();
   spec.poses = PoseInput{q.poses().data(), n};
   return spec;
@@ -66,12 +69,13 @@ absl::StatusOr<QuerySpec> DecodeRobot(const v1::RobotQuery& q, const ServerConfi
         "robot.openings has %d values; give none, one, or one per configuration (%d)",
         q.openings_size(), Q));
   RobotInput& in = spec.robot_input;
-  in.joints = q.joints().data();
-  in.num_configs = Q;
-  in.openings = q.openings().data();
-  in.num_openings = q.openings_size();
-  in.self_collision = !q.skip_self_collision();
-  in.return_links = q.return_links();
+  RobotConfigurations& c = in.configs;
+  c.joints = q.joints().data();
+  c.num_configs = Q;
+  c.openings = q.openings().data();
+  c.num_openings = q.openings_size();
+  c.self_collision = !q.skip_self_collision();
+  c.return_links = q.return_links();
   if (q.x_wb_size() != 0) {
     SCN_RETURN_IF_ERROR(ValidateFrame(q.x_wb().data(), q.x_wb_size(), "robot.x_wb"));
     in.X_WB = PoseFromRow12(q.x_wb().data());
@@ -82,18 +86,18 @@ absl::StatusOr<QuerySpec> DecodeRobot(const v1::RobotQuery& q, const ServerConfi
       return absl::InvalidArgumentError(
           "robot.attached_object_id needs robot.x_ho, the object's pose in the hand");
     SCN_RETURN_IF_ERROR(ValidateFrame(q.x_ho().data(), q.x_ho_size(), "robot.x_ho"));
-    in.X_HO = PoseFromRow12(q.x_ho().data());
+    c.X_HO = PoseFromRow12(q.x_ho().data());
     spec.object_id = q.attached_object_id();
   } else if (q.x_ho_size() != 0) {
     return absl::InvalidArgumentError("robot.x_ho given without robot.attached_object_id");
   }
   const int links = panda::kNumLearnedLinks + (spec.object_id.empty() ? 0 : 1);
-  const int64_t bound = RobotResponseBytesBound(Q, links, in.return_links);
+  const int64_t bound = RobotResponseBytesBound(Q, links, c.return_links);
   if (bound > config.max_message_bytes)
     return absl::ResourceExhaustedError(absl::StrFormat(
         "the answer to %d configurations%s could reach %d bytes, over this server's "
         "--max-message-bytes %d: split the request",
-        Q, in.return_links ? " with return_links" : "", bound, config.max_message_bytes));
+        Q, c.return_links ? " with return_links" : "", bound, config.max_message_bytes));
   return spec;
 }
 

@@ -77,7 +77,9 @@ absl::StatusOr<UploadInput> DecodeUpload(const v1::UploadObjectRequest& req);
 
 // Checks everything about `req` that needs no cache (ids, counts against
 // the limits in `config`, threshold, frames) and fills `info` as far as it
-// got. Poses and joints themselves are validated by the executor.
+// got. Pose values are validated here (ValidatePoses, in W), once: the
+// executor scores them without a second pass. Joints and openings are
+// validated by the engine's RobotCollisionChecker::ValidateQuery.
 absl::StatusOr<QuerySpec> DecodeQuery(const v1::QueryRequest& req, const ServerConfig& config,
                                       RequestInfo* info);
 

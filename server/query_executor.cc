@@ -6,14 +6,11 @@
 #include <exception>
 #include <string>
 
+#include "core/common/stopwatch.h"
 #include "core/engine/robot_checker.h"
 
 namespace scn::service {
 namespace {
-
-double Seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
 
 // out = X_AB * X_BC for a pose row (12 floats), in double.
 void ComposeRow(const Pose& X_AB, const float* X_BC, float* out) {
@@ -71,7 +68,9 @@ void QueryExecutor::RunPoses(std::vector<QueryJob>* jobs) const {
   const CollisionChecker& checker = *jobs->front().checker->checker;
   const int64_t max_rows = checker.limits().max_poses_per_call;
 
-  // Gather (converting into M) and validate job by job.
+  // Gather (converting into M) job by job. The pose values were validated
+  // at the edge (DecodeQuery); only each job's count against the engine's
+  // limit is checked here, so an oversized job fails alone.
   std::vector<int64_t> offset(jobs->size(), -1);
   int64_t rows = 0;
   const bool direct = jobs->size() == 1 && !scene.has_frame;
@@ -84,19 +83,15 @@ void QueryExecutor::RunPoses(std::vector<QueryJob>* jobs) const {
     QueryJob& job = (*jobs)[j];
     const float* src = job.poses.poses_W;
     const int64_t n = job.poses.n;
-    const float* poses_M = src;
     if (!direct) {
       float* dst = buf.poses.data() + 12 * rows;
       if (scene.has_frame) {
-        // Rows with NaN are caught by the validation below; composing them
-        // is harmless.
         for (int64_t i = 0; i < n; ++i) ComposeRow(scene.X_MW, src + 12 * i, dst + 12 * i);
       } else if (n > 0) {
         std::memcpy(dst, src, sizeof(float) * 12 * n);
       }
-      poses_M = dst;
     }
-    absl::Status st = ValidatePoses(poses_M, n, max_rows);
+    absl::Status st = ValidatePoseCount(src, n, max_rows);
     if (!st.ok()) {
       job.Complete(st, {});
       continue;
@@ -118,11 +113,11 @@ void QueryExecutor::RunPoses(std::vector<QueryJob>* jobs) const {
   absl::Status st = absl::OkStatus();
   if (rows > 0)
     st = EngineCall([&] {
-      return checker.ScorePoses(*scene.scene, *object.object, poses, rows,
-                                buf.probabilities.data(), buf.out_of_volume.data());
+      return checker.ScoreValidatedPoses(*scene.scene, *object.object, poses, rows,
+                                         buf.probabilities.data(), buf.out_of_volume.data());
     });
   const Clock::time_point t1 = Clock::now();
-  if (observer_) observer_(rows, live, Seconds(t0, t1));
+  if (observer_) observer_(rows, live, SecondsBetween(t0, t1));
   if (!st.ok() && live > 1) return RunAlone(jobs, offset);
 
   for (size_t j = 0; j < jobs->size(); ++j) {
@@ -136,8 +131,8 @@ void QueryExecutor::RunPoses(std::vector<QueryJob>* jobs) const {
     const int64_t o = offset[j], n = job.poses.n;
     out.probabilities.assign(buf.probabilities.begin() + o, buf.probabilities.begin() + o + n);
     out.out_of_volume.assign(buf.out_of_volume.begin() + o, buf.out_of_volume.begin() + o + n);
-    out.queue_seconds = Seconds(job.enqueued, t0);
-    out.compute_seconds = Seconds(t0, t1);
+    out.queue_seconds = SecondsBetween(job.enqueued, t0);
+    out.compute_seconds = SecondsBetween(t0, t1);
     out.batch_rows = rows;
     out.batch_requests = live;
     job.Complete(absl::OkStatus(), std::move(out));
@@ -156,7 +151,7 @@ void QueryExecutor::RunRobot(std::vector<QueryJob>* jobs) const {
   std::vector<RobotQuery> queries(jobs->size());
   std::vector<int64_t> offset(jobs->size(), -1);
   int64_t configs = 0, total = 0;
-  for (const QueryJob& job : *jobs) total += job.robot_input.num_configs;
+  for (const QueryJob& job : *jobs) total += job.robot_input.configs.num_configs;
   RobotQuery probe;
   probe.attached = attached;
   const int L = robot.NumLinks(probe);
@@ -165,15 +160,7 @@ void QueryExecutor::RunRobot(std::vector<QueryJob>* jobs) const {
     QueryJob& job = (*jobs)[j];
     const RobotInput& in = job.robot_input;
     RobotQuery& q = queries[j];
-    q.joints = in.joints;
-    q.num_configs = in.num_configs;
-    q.openings = in.openings;
-    q.num_openings = in.num_openings;
-    q.X_MB = scene.X_MW * in.X_WB;
-    q.attached = attached;
-    q.X_HO = in.X_HO;
-    q.self_collision = in.self_collision;
-    q.return_links = in.return_links;
+    q = RobotQuery{in.configs, scene.X_MW * in.X_WB, attached};
     absl::Status st = robot.ValidateQuery(q);
     if (!st.ok()) {
       job.Complete(st, {});
@@ -202,7 +189,7 @@ void QueryExecutor::RunRobot(std::vector<QueryJob>* jobs) const {
     });
   const Clock::time_point t_links = Clock::now();
   if (!st.ok() && live > 1) {
-    if (observer_) observer_(rows, live, Seconds(t0, t_links));
+    if (observer_) observer_(rows, live, SecondsBetween(t0, t_links));
     return RunAlone(jobs, offset);
   }
 
@@ -213,24 +200,16 @@ void QueryExecutor::RunRobot(std::vector<QueryJob>* jobs) const {
       job.Complete(st, {});
       continue;
     }
-    RobotResult r;
+    QueryOutput out;  // a RobotResult: summarised in place
     robot.Summarize(queries[j], buf.probabilities.data() + offset[j] * L,
-                    buf.out_of_volume.data() + offset[j] * L, &r);
-    QueryOutput out;
-    out.probabilities = std::move(r.probabilities);
-    out.out_of_volume = std::move(r.out_of_volume);
-    out.self_collision = std::move(r.self_collision);
-    out.within_limits = std::move(r.within_limits);
-    out.num_links = r.num_links;
-    out.link_probabilities = std::move(r.link_probabilities);
-    out.link_out_of_volume = std::move(r.link_out_of_volume);
-    out.queue_seconds = Seconds(job.enqueued, t0);
-    out.compute_seconds = Seconds(t0, Clock::now());
+                    buf.out_of_volume.data() + offset[j] * L, &out);
+    out.queue_seconds = SecondsBetween(job.enqueued, t0);
+    out.compute_seconds = SecondsBetween(t0, Clock::now());
     out.batch_rows = rows;
     out.batch_requests = live;
     job.Complete(absl::OkStatus(), std::move(out));
   }
-  if (observer_) observer_(rows, live, Seconds(t0, t_links));
+  if (observer_) observer_(rows, live, SecondsBetween(t0, t_links));
 }
 
 void QueryExecutor::RunAlone(std::vector<QueryJob>* jobs, const std::vector<int64_t>& offset) const {

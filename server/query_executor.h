@@ -2,8 +2,9 @@
 // call for the whole group, results split back per job.
 //
 // Pose jobs: poses X_WO become X_MO = X_MW * X_WO when the scene carries a
-// frame, are validated per job (a bad job fails alone, the rest still run)
-// and go to CollisionChecker::ScorePoses in one call.
+// frame and go to CollisionChecker::ScoreValidatedPoses in one call: their
+// values were validated once, per request, at the edge (DecodeQuery), so a
+// bad request never reaches a batch.
 // Robot jobs: each job's configurations become link poses through the
 // checker's RobotCollisionChecker (with X_MB = X_MW * X_WB), the group is
 // one ScoreLinks call, and each job is summarised (per-configuration

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "core/engine/robot_query.h"
 #include "core/geometry/types.h"
 #include "server/encoding_cache.h"
 #include "server/loaded_checker.h"
@@ -26,32 +27,18 @@ struct PoseInput {
   int64_t n = 0;
 };
 
-// Q Panda configurations. Frames: W the client's world, B the robot base,
-// H the hand; joints Q x 7 radians; openings metres (none: fully open; one
-// for all; or Q).
+// Q Panda configurations as the edge decodes them (core/engine/robot_query.h),
+// with the base X_WB in the client's world W. The executor completes the
+// engine's RobotQuery from the cache: X_MB = X_MW * X_WB, and the attached
+// encoding from QueryJob::object (X_HO applies when it is set).
 struct RobotInput {
-  const double* joints = nullptr;
-  int64_t num_configs = 0;
-  const double* openings = nullptr;
-  int64_t num_openings = 0;
+  RobotConfigurations configs;
   Pose X_WB = Pose::Identity();
-  Pose X_HO = Pose::Identity();  // the attached object, when QueryJob::object is set
-  bool self_collision = true;
-  bool return_links = false;
 };
 
-struct QueryOutput {
-  // Poses: n values. Robot: Q values (largest link probability over the
-  // links in the volume), out_of_volume when no link is in it.
-  std::vector<float> probabilities;
-  std::vector<uint8_t> out_of_volume;
-  // Robot only: Q values each; link_* are Q x num_links when asked for.
-  std::vector<uint8_t> self_collision;
-  std::vector<uint8_t> within_limits;
-  int num_links = 0;
-  std::vector<float> link_probabilities;
-  std::vector<uint8_t> link_out_of_volume;
-  // Where the time went.
+// The scores (pose queries: n probabilities and out_of_volume flags; robot
+// queries: every RobotResult field) and where the time went.
+struct QueryOutput : RobotResult {
   double queue_seconds = 0;
   double compute_seconds = 0;
   int64_t batch_rows = 0;

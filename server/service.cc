@@ -151,7 +151,8 @@ namespace {
 absl::StatusOr<std::string> ReadFlagFile(const std::string& path, const char* what) {
   auto bytes = ReadFile(path);
   if (!bytes.ok())
-    return absl::InvalidArgumentError(absl::StrCat("cannot read ", what, ": ", bytes.status().message()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("cannot read ", what, ": ", bytes.status().message()));
   return bytes;
 }
 
@@ -293,7 +294,8 @@ absl::StatusOr<std::unique_ptr<CollisionServer>> CollisionServer::Start(
     SCN_ASSIGN_OR_RETURN(std::string key, ReadFlagFile(config.tls_key, "--tls-key"));
     ssl.pem_key_cert_pairs.push_back({key, cert});
     if (!config.tls_client_ca.empty()) {
-      SCN_ASSIGN_OR_RETURN(ssl.pem_root_certs, ReadFlagFile(config.tls_client_ca, "--tls-client-ca"));
+      SCN_ASSIGN_OR_RETURN(ssl.pem_root_certs,
+                           ReadFlagFile(config.tls_client_ca, "--tls-client-ca"));
     }
     creds = grpc::SslServerCredentials(ssl);
     core.tls = true;

@@ -23,6 +23,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
+#include "core/common/stopwatch.h"
 #include "server/batcher.h"
 #include "server/config.h"
 #include "server/encoding_store.h"
@@ -30,7 +31,6 @@
 #include "server/proto_codec.h"
 #include "server/query_executor.h"
 #include "server/task_pool.h"
-#include "core/common/stopwatch.h"
 
 namespace scn::service {
 

@@ -1,11 +1,11 @@
 #include "core/baselines/point_distance_checker.h"
-#include "core/common/stopwatch.h"
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "absl/strings/str_format.h"
+#include "core/common/stopwatch.h"
 
 namespace scn::baselines {
 namespace {
@@ -205,8 +205,7 @@ absl::StatusOr<std::shared_ptr<const SceneEncoding>> PointDistanceChecker::DoEnc
   scene->points_in = n;
   scene->points_kept = kept;
   scene->points_outside = n - kept;
-  scene->encode_seconds =
-      SecondsSince(t0);
+  scene->encode_seconds = SecondsSince(t0);
   return std::shared_ptr<const SceneEncoding>(std::move(scene));
 }
 
@@ -233,8 +232,7 @@ absl::StatusOr<std::shared_ptr<const ObjectEncoding>> PointDistanceChecker::DoEn
          object->centroid_O)
             .norm());
   object->points_in = n;
-  object->encode_seconds =
-      SecondsSince(t0);
+  object->encode_seconds = SecondsSince(t0);
   return std::shared_ptr<const ObjectEncoding>(std::move(object));
 }
 

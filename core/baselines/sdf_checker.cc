@@ -1,5 +1,4 @@
 #include "core/baselines/sdf_checker.h"
-#include "core/common/stopwatch.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/common/stopwatch.h"
 
 namespace scn::baselines {
 namespace {

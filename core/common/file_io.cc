@@ -104,8 +104,8 @@ absl::Status WriteFileAtomic(const std::string& path, absl::string_view bytes) {
   const int close_err = ::close(fd) != 0 ? errno : 0;
   if (sync_err != 0 || close_err != 0) {
     ::unlink(tmp.c_str());
-    return absl::ResourceExhaustedError(absl::StrCat("flushing ", tmp, " failed: ",
-                                                     std::strerror(sync_err ? sync_err : close_err)));
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "flushing ", tmp, " failed: ", std::strerror(sync_err ? sync_err : close_err)));
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = errno;
@@ -118,16 +118,14 @@ absl::Status WriteFileAtomic(const std::string& path, absl::string_view bytes) {
   const std::string dir = ParentDirectory(path);
   const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dir_fd < 0) {
-    return absl::ResourceExhaustedError(
-        absl::StrCat("opening ", dir, " to flush the rename of ", path, " failed: ",
-                     std::strerror(errno)));
+    return absl::ResourceExhaustedError(absl::StrCat("opening ", dir, " to flush the rename of ",
+                                                     path, " failed: ", std::strerror(errno)));
   }
   const int dir_err = ::fsync(dir_fd) != 0 ? errno : 0;
   ::close(dir_fd);
   if (dir_err != 0 && dir_err != EINVAL) {
-    return absl::ResourceExhaustedError(
-        absl::StrCat("flushing ", dir, " after renaming ", path, " failed: ",
-                     std::strerror(dir_err)));
+    return absl::ResourceExhaustedError(absl::StrCat("flushing ", dir, " after renaming ", path,
+                                                     " failed: ", std::strerror(dir_err)));
   }
   return absl::OkStatus();
 }

@@ -25,6 +25,15 @@ absl::Status CollisionChecker::ScorePoses(const SceneEncoding& scene, const Obje
                                           uint8_t* out_of_volume) const {
   auto st = ValidatePoses(poses, n, limits_.max_poses_per_call);
   if (!st.ok()) return st;
+  return ScoreValidatedPoses(scene, object, poses, n, probabilities, out_of_volume);
+}
+
+absl::Status CollisionChecker::ScoreValidatedPoses(const SceneEncoding& scene,
+                                                   const ObjectEncoding& object, const float* poses,
+                                                   int64_t n, float* probabilities,
+                                                   uint8_t* out_of_volume) const {
+  auto st = ValidatePoseCount(poses, n, limits_.max_poses_per_call);
+  if (!st.ok()) return st;
   if (n > 0 && (probabilities == nullptr || out_of_volume == nullptr))
     return absl::InvalidArgumentError("output buffers are null");
   return DoScorePoses(scene, object, poses, n, probabilities, out_of_volume);

@@ -96,6 +96,16 @@ class CollisionChecker {
                           const float* poses, int64_t n, float* probabilities,
                           uint8_t* out_of_volume) const;
 
+  // ScorePoses for poses the caller has already validated with ValidatePoses
+  // (core/geometry/pose_rows.h): the service validates each request's poses
+  // once where they enter it (server/proto_codec), so a bad request fails
+  // alone before it is batched, and then scores many requests in one call
+  // without a second pass over them. The count (against
+  // limits().max_poses_per_call) and the output buffers are still checked.
+  absl::Status ScoreValidatedPoses(const SceneEncoding& scene, const ObjectEncoding& object,
+                                   const float* poses, int64_t n, float* probabilities,
+                                   uint8_t* out_of_volume) const;
+
   // Scores Q configurations of L rigid links (robot links and attached
   // objects, each encoded as an object): poses Q x L x 12, outputs Q x L.
   absl::Status ScoreLinks(const SceneEncoding& scene, const ObjectEncoding* const* links,

@@ -1,4 +1,3 @@
-#include "core/common/stopwatch.h"
 #include "core/engine/learned_checker.h"
 
 #include <algorithm>
@@ -11,6 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/common/random.h"
 #include "core/common/status.h"
+#include "core/common/stopwatch.h"
 #include "core/engine/internal/engine_net.h"
 #include "core/engine/internal/thread_pool.h"
 #include "core/model/inputs.h"

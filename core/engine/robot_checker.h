@@ -25,6 +25,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/engine/collision_checker.h"
+#include "core/engine/robot_query.h"
 #include "core/geometry/types.h"
 
 namespace scn {
@@ -33,38 +34,6 @@ namespace panda {
 class LinkCollisionModel;
 class SelfCollisionChecker;
 }  // namespace panda
-
-struct RobotQuery {
-  const double* joints = nullptr;  // Q x 7, row-major, radians
-  int64_t num_configs = 0;         // Q
-  // Finger openings (m, each in [0, 0.08]): none (fully open), one for all
-  // configurations, or Q.
-  const double* openings = nullptr;
-  int64_t num_openings = 0;
-  Pose X_MB = Pose::Identity();
-  // Optional attached object: an encoding made by the same checker, held
-  // rigidly in the hand at X_HO.
-  const ObjectEncoding* attached = nullptr;
-  Pose X_HO = Pose::Identity();
-  bool self_collision = true;  // run the capsule self-collision check
-  bool return_links = false;   // fill RobotResult::link_* (Q x L)
-};
-
-struct RobotResult {
-  // Q values: the largest link probability over the links inside the
-  // checker's volume; out_of_volume = 1 (probability 0) when no link is.
-  std::vector<float> probabilities;
-  std::vector<uint8_t> out_of_volume;
-  // Q values: self-collision (only with RobotQuery::self_collision) and
-  // whether the configuration respects the joint limits (always).
-  std::vector<uint8_t> self_collision;
-  std::vector<uint8_t> within_limits;
-  // With return_links: Q x num_links, configuration-major, in LinkNames()
-  // order (the attached object last when present).
-  int num_links = 0;
-  std::vector<float> link_probabilities;
-  std::vector<uint8_t> link_out_of_volume;
-};
 
 class RobotCollisionChecker {
  public:

@@ -34,12 +34,17 @@ absl::Status ValidateCloud(const float* cloud, int64_t n, int64_t max_points, co
   return absl::OkStatus();
 }
 
-absl::Status ValidatePoses(const float* poses, int64_t n, int64_t max_poses) {
+absl::Status ValidatePoseCount(const float* poses, int64_t n, int64_t max_poses) {
   if (n < 0) return absl::InvalidArgumentError("negative pose count");
   if (n > max_poses)
     return absl::InvalidArgumentError(
         absl::StrFormat("%d poses in one call, the limit is %d", n, max_poses));
   if (n > 0 && poses == nullptr) return absl::InvalidArgumentError("poses are null");
+  return absl::OkStatus();
+}
+
+absl::Status ValidatePoses(const float* poses, int64_t n, int64_t max_poses) {
+  if (absl::Status st = ValidatePoseCount(poses, n, max_poses); !st.ok()) return st;
   constexpr double kTol = 1e-3;
   for (int64_t i = 0; i < n; ++i) {
     const float* p = poses + i * 12;

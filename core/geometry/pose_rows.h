@@ -23,6 +23,9 @@ absl::Status ValidateCloud(const float* cloud, int64_t n, int64_t max_points, co
 // rows, NaN/inf values, or a rotation that is not orthonormal
 // (max |R^T R - I| > 1e-3) or has det <= 0.
 absl::Status ValidatePoses(const float* poses, int64_t n, int64_t max_poses);
+// The count part of ValidatePoses alone (n < 0, n > max_poses, null rows),
+// for rows whose values were validated before.
+absl::Status ValidatePoseCount(const float* poses, int64_t n, int64_t max_poses);
 
 // The learned model's table volume in M, metres: x [-0.5, 0.5],
 // y [-0.8, 0.8], z [-0.06, 0.30] (table top at z = 0). The default volume of

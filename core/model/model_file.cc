@@ -326,7 +326,8 @@ absl::StatusOr<ModelFile> ParseModelFile(const std::string& bytes, const std::st
     if (e.dtype == kDtypeFloat16) {
       file.storage = TensorStorage::kFloat16;
       data.resize(e.nbytes / 2);
-      for (size_t k = 0; k < data.size(); ++k) data[k] = HalfToFloat(LoadLittleEndian<uint16_t>(p + 2 * k));
+      for (size_t k = 0; k < data.size(); ++k)
+        data[k] = HalfToFloat(LoadLittleEndian<uint16_t>(p + 2 * k));
     } else {
       data.resize(e.nbytes / sizeof(float));
       if (e.nbytes > 0) std::memcpy(data.data(), p, e.nbytes);  // data() may be null when empty

@@ -721,7 +721,8 @@ absl::StatusOr<TrainResult> Trainer::Run(const TrainSourceFactory& factory) {
       bar.Finish();
       if (!stop) {
         SCN_RETURN_IF_ERROR(EndEpoch());
-        if (o_.max_minutes > 0 && SecondsBetween(run_start_, Clock::now()) >= 60.0 * o_.max_minutes &&
+        if (o_.max_minutes > 0 &&
+            SecondsBetween(run_start_, Clock::now()) >= 60.0 * o_.max_minutes &&
             state_.epoch < o_.epochs) {
           spdlog::info("time budget of {} minutes used; stopping after epoch {}", o_.max_minutes,
                        state_.epoch);

@@ -1,8 +1,7 @@
-#include "core/common/stopwatch.h"
 #include "core/world/pair_generator.h"
 
-
 #include "absl/strings/str_cat.h"
+#include "core/common/stopwatch.h"
 #include "core/geometry/mesh_properties.h"
 #include "core/geometry/pose.h"
 #include "core/world/renderer.h"

@@ -21,8 +21,8 @@ TEST(ByteOrderTest, EncodesRecordedBytes) {
   AppendLittleEndian<uint32_t>(&out, 0x52504353);  // dataset record magic, "SCPR"
   AppendLittleEndian<int32_t>(&out, -2);
   AppendLittleEndian<uint64_t>(&out, 0x0102030405060708ull);
-  AppendLittleEndian<float>(&out, 1.5f);          // 0x3FC00000
-  AppendLittleEndian<double>(&out, -0.15625);     // 0xBFC4000000000000
+  AppendLittleEndian<float>(&out, 1.5f);       // 0x3FC00000
+  AppendLittleEndian<double>(&out, -0.15625);  // 0xBFC4000000000000
   const std::string expected(
       "\xAB"
       "\x34\x12"

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,13 @@ TEST(ProtoCodec, PoseQueryErrorsNameTheField) {
   req = PoseRequest(1);
   req.mutable_poses()->clear_object_id();
   ExpectInvalid(Decode(req), "poses.object_id is empty");
+  // Pose values are checked here, at the edge, and nowhere after it.
+  req = PoseRequest(3);
+  req.mutable_poses()->set_poses(12 + 10, std::nanf(""));
+  ExpectInvalid(Decode(req), "pose 1 has a NaN");
+  req = PoseRequest(3);
+  req.mutable_poses()->set_poses(24 + 1, 0.3f);  // pose 2 is sheared
+  ExpectInvalid(Decode(req), "pose 2: rotation is not orthonormal");
   ServerConfig small;
   small.max_poses_per_request = 2;
   EXPECT_EQ(Decode(PoseRequest(3), small).code(), absl::StatusCode::kResourceExhausted);
@@ -112,8 +120,8 @@ TEST(ProtoCodec, RobotQueryChecksJointsOpeningsAndFrames) {
   auto spec = DecodeQuery(req, ServerConfig{}, &info);
   ASSERT_TRUE(spec.ok()) << spec.status();
   EXPECT_TRUE(spec->robot);
-  EXPECT_EQ(spec->robot_input.num_configs, 2);
-  EXPECT_TRUE(spec->robot_input.self_collision);
+  EXPECT_EQ(spec->robot_input.configs.num_configs, 2);
+  EXPECT_TRUE(spec->robot_input.configs.self_collision);
 
   req.mutable_robot()->add_joints(0.0);
   ExpectInvalid(Decode(req), "not a multiple of 7");

@@ -72,8 +72,7 @@ Timing TimeMedian(const BenchArgs& a, const Fn& fn, int min_repeats = -1) {
   const int reps = min_repeats < 0 ? a.min_repeats : min_repeats;
   const auto start = Clock::now();
   while (static_cast<int>(t.size()) < reps ||
-         (SecondsSince(start) < a.min_seconds &&
-          t.size() < 10000)) {
+         (SecondsSince(start) < a.min_seconds && t.size() < 10000)) {
     const double c0 = ProcessCpuSeconds();
     const auto t0 = Clock::now();
     fn();
@@ -278,8 +277,7 @@ int RunBench(const BenchArgs& a) {
     const int64_t batch = std::min<int64_t>(16384, max_batch);
     std::vector<double> t1, tn;
     const auto start = Clock::now();
-    while (t1.size() < 5 ||
-           SecondsSince(start) < 2 * a.min_seconds) {
+    while (t1.size() < 5 || SecondsSince(start) < 2 * a.min_seconds) {
       for (const LearnedChecker* c : {static_cast<const LearnedChecker*>(one->get()), &base}) {
         const auto t0 = Clock::now();
         if (!c->ScorePoses(*scene, *object, poses.data(), batch, prob.data(), oov.data()).ok())

@@ -105,8 +105,7 @@ void RunIk(const RobotArgs& args) {
                         : ParseJoints(args.seed, "--seed");
   const auto t0 = SteadyClock::now();
   const auto solution = panda::SolveIk(target, seed);
-  const double ms =
-      std::chrono::duration<double, std::milli>(SteadyClock::now() - t0).count();
+  const double ms = std::chrono::duration<double, std::milli>(SteadyClock::now() - t0).count();
   if (!solution.ok()) {
     Print(json{{"ok", false},
                {"code", absl::StatusCodeToString(solution.status().code())},
