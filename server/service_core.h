@@ -23,6 +23,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
+#include "core/common/stopwatch.h"
 #include "server/batcher.h"
 #include "server/config.h"
 #include "server/encoding_store.h"
@@ -48,7 +49,6 @@ absl::Status Guarded(F&& f) {
   }
 }
 
-double Since(Clock::time_point t);
 // A gRPC deadline on the steady clock (max() for none or one years away).
 Clock::time_point SteadyDeadline(std::chrono::system_clock::time_point deadline);
 

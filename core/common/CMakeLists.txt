@@ -5,6 +5,7 @@ add_library(scn_common
   plot.cc
   bar_chart.cc
   contact_sheet.cc
+  file_io.cc
 )
 target_include_directories(scn_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(scn_common

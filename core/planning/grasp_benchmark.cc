@@ -3,16 +3,15 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include "absl/strings/str_format.h"
+#include "core/common/parallel_for.h"
 #include "core/common/random.h"
 #include "core/common/status.h"
 #include "core/planning/gripper.h"
@@ -36,23 +35,14 @@ double Ratio(int64_t num, int64_t den) {
                  : std::numeric_limits<double>::quiet_NaN();
 }
 
-// Runs fn(i) for i in [0, n) on `threads` threads (the caller's included),
-// items claimed one at a time; results must be written by index.
+// fn(i) for i in [0, n) on core/common's shared pool, one index a chunk
+// (items are scenes' objects or poses of very uneven cost); results are
+// written by index.
 template <typename Fn>
-void ParallelFor(int64_t n, int threads, const Fn& fn) {
-  const int workers = static_cast<int>(std::min<int64_t>(std::max(threads, 1), n));
-  if (workers <= 1) {
-    for (int64_t i = 0; i < n; ++i) fn(i);
-    return;
-  }
-  std::atomic<int64_t> next{0};
-  auto loop = [&] {
-    for (int64_t i; (i = next.fetch_add(1)) < n;) fn(i);
-  };
-  std::vector<std::thread> pool;
-  for (int w = 1; w < workers; ++w) pool.emplace_back(loop);
-  loop();
-  for (std::thread& t : pool) t.join();
+void ForEachIndex(int64_t n, int threads, const Fn& fn) {
+  scn::ParallelFor(n, 1, threads, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) fn(i);
+  });
 }
 
 absl::Status ValidateOptions(
@@ -182,9 +172,7 @@ absl::StatusOr<GraspBenchmarkResult> RunGraspBenchmark(
   SCN_RETURN_IF_ERROR(ValidateOptions(options, checkers));
   GraspBenchmarkResult result;
   result.options = options;
-  const int threads = options.threads > 0
-                          ? options.threads
-                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = ResolveThreads(options.threads);
   result.labelling_threads = threads;
 
   // The gripper: one mesh for labels, one cloud for every checker.
@@ -256,7 +244,7 @@ absl::StatusOr<GraspBenchmarkResult> RunGraspBenchmark(
     // Grasps on each object's true mesh, moved into M.
     auto start = Clock::now();
     std::vector<absl::StatusOr<std::vector<Grasp>>> per_object(scene.objects.size());
-    ParallelFor(static_cast<int64_t>(scene.objects.size()), threads, [&](int64_t j) {
+    ForEachIndex(static_cast<int64_t>(scene.objects.size()), threads, [&](int64_t j) {
       per_object[j] = SampleAntipodalGrasps(scene.objects[j].model->mesh_O, gripper, sampler,
                                             Rng::Mix(summary.seed, static_cast<uint64_t>(j) + 1));
     });
@@ -288,7 +276,7 @@ absl::StatusOr<GraspBenchmarkResult> RunGraspBenchmark(
     // first, as CollisionScene::Collides does, and remembered).
     start = Clock::now();
     std::vector<uint8_t> labels(num_poses, 0), table(num_poses, 0);
-    ParallelFor(num_poses, threads, [&](int64_t i) {
+    ForEachIndex(num_poses, threads, [&](int64_t i) {
       table[i] = scene.collision.CollidesWithTable(*gripper.collision(), X_MH[i]) ? 1 : 0;
       labels[i] =
           table[i] || scene.collision.CollidesWithObjects(*gripper.collision(), X_MH[i]) ? 1 : 0;

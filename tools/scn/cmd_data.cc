@@ -1,7 +1,5 @@
 // Data subcommands: generate, inspect, render, bench-data, demo.
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -14,6 +12,7 @@
 #include "core/common/parallel_for.h"
 #include "core/common/png_writer.h"
 #include "core/common/progress.h"
+#include "core/common/stopwatch.h"
 #include "core/geometry/mesh_io.h"
 #include "core/world/dataset.h"
 #include "core/world/label_check.h"
@@ -198,13 +197,13 @@ int RunBenchData(const BenchArgs& a) {
   std::vector<double> per_pair(a.pairs), stage[4];
   for (auto& s : stage) s.resize(a.pairs);
   std::atomic<int64_t> queries{0};
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   // One pair a chunk; the first failing pair stops the run.
   const absl::Status error = ParallelFor(a.pairs, 1, threads, [&](int64_t b, int64_t e) {
     for (int64_t i = b; i < e; ++i) {
-      const auto s = std::chrono::steady_clock::now();
+      const auto s = SteadyClock::now();
       auto g = (*generator)->Generate(static_cast<uint64_t>(i));
-      per_pair[i] = std::chrono::duration<double>(std::chrono::steady_clock::now() - s).count();
+      per_pair[i] = SecondsSince(s);
       if (!g.ok()) return g.status();
       queries += g->sample.labels.size();
       stage[0][i] = g->seconds_scene;
@@ -214,7 +213,7 @@ int RunBenchData(const BenchArgs& a) {
     }
     return absl::OkStatus();
   });
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall = SecondsSince(t0);
   if (!error.ok()) return Fail(error);
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -307,10 +306,10 @@ int RunDemo(const DemoArgs& a) {
   fs::create_directories(a.out, ec);
   auto generator = MakeGenerator(a.world, a.seed);
   if (!generator.ok()) return Fail(generator.status());
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   auto g = (*generator)->Generate(0);
   if (!g.ok()) return Fail(g.status());
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double secs = SecondsSince(t0);
   const PairSample& p = g->sample;
   std::vector<std::string> written;
   auto st = WritePictures(&*g, p, (fs::path(a.out) / "pair").string(), &written);
