@@ -30,6 +30,18 @@ target_link_libraries(scn_fuzz_client_io
   PUBLIC scn_geometry scn_common absl::status absl::statusor
   PRIVATE scn_engine nlohmann_json::nlohmann_json absl::strings)
 
+# The service's request decoding (server/proto_codec.cc) with the generated
+# protobuf code; gRPC's and protobuf's own libraries come uninstrumented
+# from Debian, so coverage and sanitizers reach the codec, not protobuf.
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+add_subdirectory(${PROJECT_SOURCE_DIR}/proto ${CMAKE_BINARY_DIR}/proto EXCLUDE_FROM_ALL)
+add_library(scn_fuzz_proto_codec STATIC ${PROJECT_SOURCE_DIR}/server/proto_codec.cc)
+target_include_directories(scn_fuzz_proto_codec PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(scn_fuzz_proto_codec
+  PUBLIC scn_proto scn_engine scn_robot scn_geometry scn_common absl::status absl::statusor
+  PRIVATE absl::strings absl::str_format)
+
 set(SCN_FUZZ_TARGETS "" CACHE INTERNAL "libFuzzer targets")
 # scn_add_fuzzer(NAME SOURCE src LIBS ... [DEFINES ...])
 function(scn_add_fuzzer name)
@@ -51,6 +63,7 @@ scn_add_fuzzer(fuzz_pcd_cloud SOURCE fuzz_cloud.cc LIBS scn_fuzz_client_io scn_e
                DEFINES SCN_FUZZ_CLOUD_FORMAT=1)
 scn_add_fuzzer(fuzz_pose_rows SOURCE fuzz_pose_rows.cc LIBS scn_fuzz_client_io scn_engine)
 scn_add_fuzzer(fuzz_validate SOURCE fuzz_validate.cc LIBS scn_engine)
+scn_add_fuzzer(fuzz_proto_codec SOURCE fuzz_proto_codec.cc LIBS scn_fuzz_proto_codec)
 scn_add_fuzzer(fuzz_model_file SOURCE fuzz_model_file.cc LIBS scn_model_format)
 scn_add_fuzzer(fuzz_shard SOURCE fuzz_shard.cc LIBS scn_world)
 scn_add_fuzzer(fuzz_pair_record SOURCE fuzz_pair_record.cc LIBS scn_world)
@@ -58,7 +71,7 @@ scn_add_fuzzer(fuzz_pair_record SOURCE fuzz_pair_record.cc LIBS scn_world)
 # Writes the seed corpus (fuzz/corpus/<target>/) with the project's own
 # writers; run by scripts/fuzz.sh --seed. An ordinary program, not a fuzzer.
 add_executable(fuzz_make_seeds make_seeds.cc)
-target_link_libraries(fuzz_make_seeds PRIVATE scn_model_format scn_world scn_geometry scn_warnings)
+target_link_libraries(fuzz_make_seeds PRIVATE scn_model_format scn_world scn_geometry scn_proto scn_warnings)
 set_target_properties(fuzz_make_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
 
 # One file that names the targets, for scripts/fuzz.sh.

@@ -14,6 +14,7 @@
 #include "core/geometry/mesh_io.h"
 #include "core/model/model_file.h"
 #include "core/world/dataset.h"
+#include "scn/collision/v1/collision_service.pb.h"
 
 namespace fs = std::filesystem;
 
@@ -178,6 +179,44 @@ int main(int argc, char** argv) {
         }));
   Write(out / "fuzz_pair_record/seed_pair", scn::EncodePair(SmallPair(0)));
   Write(out / "fuzz_pair_record/seed_pair_with_meshes", scn::EncodePair(SmallPair(1)));
+
+  // Service requests: the first byte picks the message (0 query, 1 scene
+  // upload, 2 object upload), the rest is its wire encoding.
+  namespace v1 = scn::collision::v1;
+  const std::vector<float> identity = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0.1f};
+  {
+    v1::QueryRequest q;
+    q.set_request_id(7);
+    q.set_scene_id("scene:1");
+    q.set_threshold(0.5f);
+    q.mutable_poses()->set_object_id("object:1");
+    for (float v : poses) q.mutable_poses()->add_poses(v);
+    Write(out / "fuzz_proto_codec/seed_pose_query", std::string("\0", 1) + q.SerializeAsString());
+  }
+  {
+    v1::QueryRequest q;
+    q.set_scene_id("scene:1");
+    v1::RobotQuery* r = q.mutable_robot();
+    for (int c = 0; c < 2; ++c)
+      for (double v : {0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785}) r->add_joints(v + 0.1 * c);
+    r->add_openings(0.04);
+    for (float v : identity) r->add_x_wb(v);
+    r->set_attached_object_id("object:1");
+    for (float v : identity) r->add_x_ho(v);
+    r->set_return_links(true);
+    Write(out / "fuzz_proto_codec/seed_robot_query", std::string("\0", 1) + q.SerializeAsString());
+  }
+  {
+    v1::UploadSceneRequest u;
+    for (float v : poses) u.add_points(v);
+    for (float v : identity) u.add_x_wm(v);
+    u.set_checker("learned");
+    Write(out / "fuzz_proto_codec/seed_scene_upload", std::string("\1", 1) + u.SerializeAsString());
+    v1::UploadObjectRequest o;
+    for (float v : poses) o.add_points(v);
+    o.set_total_points(8);
+    Write(out / "fuzz_proto_codec/seed_object_upload", std::string("\2", 1) + o.SerializeAsString());
+  }
 
   fs::remove_all(tmp);
   std::printf("seeds written to %s\n", out.c_str());

@@ -69,6 +69,9 @@ int main(int argc, char** argv) {
   app.add_option("--friction-cone-deg", policy_options.grasp.sampler.friction_cone_deg,
                  "grasp sampler: friction cone half-angle about the observed normals")
       ->capture_default_str();
+  app.add_option("--grasp-inferred-weight", policy_options.grasp.inferred_contact_weight,
+                 "grasp ranking: penalty for a contact on the inferred (unseen) side")
+      ->capture_default_str();
   app.add_option("--seed", seed, "seed of every sampler")->capture_default_str();
   app.add_option("--output", episode_options.output_dir, "folder for report.json and pictures");
   app.add_flag("--pictures,!--no-pictures", episode_options.pictures, "PNG of perception per perception")

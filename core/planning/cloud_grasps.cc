@@ -218,6 +218,7 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
         g.antipodal_angle = good_angle[pick];
         g.contact1_B = p1;
         g.contact2_B = p2;
+        g.contact2_inferred = o.measured_points > 0 && good[pick] >= o.measured_points;
         out.push_back(g);
         ++kept;
         break;

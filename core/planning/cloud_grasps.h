@@ -70,6 +70,9 @@ struct CloudGrasp {
   double standoff = 0;         // m the contacts' midpoint lies ahead of the TCP
   double antipodal_angle = 0;  // rad, the larger of the two cone angles
   Vec3 contact1_B = Vec3::Zero(), contact2_B = Vec3::Zero();
+  // contact2 lies on the inferred surface (a row at or past
+  // CloudGraspOptions::measured_points): its place and normal are a guess.
+  bool contact2_inferred = false;
 };
 
 // Up to options.num_candidates candidates on the cloud (points_B and

@@ -43,7 +43,8 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
   const double cone = std::max(options_.sampler.friction_cone_deg * M_PI / 180, 1e-9);
   auto shape_score = [&](const CloudGrasp& g) {
     return options_.antipodal_weight * g.antipodal_angle / cone +
-           options_.approach_weight * (1 + g.X_BH.linear()(2, 2)) / 2;
+           options_.approach_weight * (1 + g.X_BH.linear()(2, 2)) / 2 +
+           (g.contact2_inferred ? options_.inferred_contact_weight : 0.0);
   };
 
   // 1. Gripper poses, grasp and pre-grasp of every candidate, one batch.

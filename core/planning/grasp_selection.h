@@ -44,6 +44,10 @@ struct GraspSelectionOptions {
   double antipodal_weight = 0.5;
   double approach_weight = 0.5;
   double joint_weight = 0.2;
+  // Added to the score of a grasp whose second contact is inferred (shape
+  // completion's guess of the unseen side): the benchmark's missed grasps
+  // are mostly such contacts landing off the friction cone.
+  double inferred_contact_weight = 0.5;
   int gripper_points = 1024;  // gripper cloud size for the scorer and the table test
   panda::IkOptions ik = [] {
     panda::IkOptions o;

@@ -55,6 +55,38 @@ TEST(CloudGraspsTest, AntipodalPairsOnABoxAboveTheTable) {
   EXPECT_TRUE(again->front().X_BH.isApprox(grasps->front().X_BH));
 }
 
+TEST(CloudGraspsTest, MarksSecondContactsOnTheInferredRows) {
+  std::vector<float> pts, nrm;
+  testing::BoxCloud(0.5, 0.1, 0.0, Vec3(0.05, 0.04, 0.06), 200, 3, &pts, &nrm);
+  const int64_t n = static_cast<int64_t>(pts.size() / 3);
+  CloudGraspOptions o;
+  o.num_candidates = 60;
+  o.measured_points = n / 2;  // the second half stands for completion's inferred surface
+  auto grasps = SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 5);
+  ASSERT_TRUE(grasps.ok()) << grasps.status();
+  ASSERT_GE(grasps->size(), 10u);
+  auto row_of = [&](const Vec3& p) {
+    for (int64_t i = 0; i < n; ++i)
+      if (Vec3(pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]) == p) return i;
+    return int64_t{-1};
+  };
+  int inferred = 0;
+  for (const CloudGrasp& g : *grasps) {
+    const int64_t r1 = row_of(g.contact1_B), r2 = row_of(g.contact2_B);
+    ASSERT_GE(r1, 0);
+    ASSERT_GE(r2, 0);
+    EXPECT_LT(r1, o.measured_points);  // the first contact is always measured
+    EXPECT_EQ(g.contact2_inferred, r2 >= o.measured_points);
+    inferred += g.contact2_inferred;
+  }
+  EXPECT_GT(inferred, 0);  // both kinds occur, so the flag is not constant
+  EXPECT_LT(inferred, static_cast<int>(grasps->size()));
+  // Every row measured: no contact is inferred.
+  o.measured_points = 0;
+  for (const CloudGrasp& g : *SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 5))
+    EXPECT_FALSE(g.contact2_inferred);
+}
+
 TEST(CloudGraspsTest, DropsTableHitsAndOneSidedClouds) {
   std::vector<float> pts, nrm;
   testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.05), 200, 3, &pts, &nrm);
