@@ -28,8 +28,10 @@ absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
       return absl::FailedPreconditionError(absl::StrCat(
           "ServiceScorer: checker '", name, "' answers no robot queries (start the server with --robot)"));
     }
-    return std::unique_ptr<ServiceScorer>(
-        new ServiceScorer(client, options, name, c.default_threshold));
+    return std::unique_ptr<ServiceScorer>(new ServiceScorer(client, options, name,
+                                                            c.default_threshold,
+                                                            info->max_configs_per_request,
+                                                            info->max_poses_per_request));
   }
   std::string names;
   for (const CheckerSummary& c : info->checkers) absl::StrAppend(&names, names.empty() ? "" : ", ", c.name);
@@ -38,8 +40,15 @@ absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
 }
 
 ServiceScorer::ServiceScorer(CollisionClient* client, const ServiceScorerOptions& options,
-                             std::string checker, double threshold)
-    : client_(client), options_(options), checker_(std::move(checker)), threshold_(threshold) {}
+                             std::string checker, double threshold,
+                             int64_t max_configs_per_request, int64_t max_poses_per_request)
+    : client_(client),
+      options_(options),
+      checker_(std::move(checker)),
+      threshold_(threshold),
+      // A server that reports no limit (0) is taken at the protocol's default.
+      max_configs_per_request_(max_configs_per_request > 0 ? max_configs_per_request : 100'000),
+      max_poses_per_request_(max_poses_per_request > 0 ? max_poses_per_request : 1'000'000) {}
 
 absl::Status ServiceScorer::SetScene(const float* cloud_B, int64_t n) {
   if (cloud_B == nullptr || n <= 0) {
@@ -125,34 +134,63 @@ absl::Status ServiceScorer::ScoreConfigurations(const planning::ConfigurationQue
     return absl::FailedPreconditionError(
         "ServiceScorer::ScoreConfigurations: no scene (call SetScene first)");
   }
-  RobotQuery rq;
-  rq.joints.assign(query.joints, query.joints + 7 * query.num_configs);
-  if (query.openings != nullptr && query.num_openings > 0) {
-    rq.openings.assign(query.openings, query.openings + query.num_openings);
+  const int64_t Q = query.num_configs;
+  const bool per_config_openings = query.openings != nullptr && query.num_openings == Q && Q > 1;
+  RobotResult all;
+  for (int64_t begin = 0; begin < Q; begin += max_configs_per_request_) {
+    const int64_t n = std::min(max_configs_per_request_, Q - begin);
+    RobotQuery rq;
+    rq.joints.assign(query.joints + 7 * begin, query.joints + 7 * (begin + n));
+    if (per_config_openings) {
+      rq.openings.assign(query.openings + begin, query.openings + begin + n);
+    } else if (query.openings != nullptr && query.num_openings > 0) {
+      rq.openings.assign(query.openings, query.openings + query.num_openings);
+    }
+    rq.attached_object_id = query.held.id;
+    rq.X_HO = query.X_HO;
+    rq.self_collision = query.self_collision;
+    absl::StatusOr<QueryResult> r = QueryRobotChunk(rq, query.held.valid() ? query.held.id : "");
+    if (!r.ok()) return r.status();
+    if (r->probabilities.size() != static_cast<size_t>(n)) {
+      return absl::InternalError(absl::StrCat("ServiceScorer: the service answered ",
+                                              r->probabilities.size(), " configurations for ", n));
+    }
+    if (begin == 0 && n == Q) {
+      all = std::move(static_cast<RobotResult&>(*r));  // the scores, without the reply's extras
+      break;
+    }
+    auto append = [](auto& to, const auto& from) { to.insert(to.end(), from.begin(), from.end()); };
+    append(all.probabilities, r->probabilities);
+    append(all.out_of_volume, r->out_of_volume);
+    append(all.self_collision, r->self_collision);
+    append(all.within_limits, r->within_limits);
+    all.num_links = r->num_links;
+    append(all.link_probabilities, r->link_probabilities);
+    append(all.link_out_of_volume, r->link_out_of_volume);
   }
-  rq.attached_object_id = query.held.id;
-  rq.X_HO = query.X_HO;
-  rq.self_collision = query.self_collision;
-  absl::StatusOr<QueryResult> r = client_->QueryRobot(scene, rq);
+  *result = std::move(all);
+  std::lock_guard<std::mutex> lock(mu_);
+  ++stats_.queries;
+  stats_.configurations += Q;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<QueryResult> ServiceScorer::QueryRobotChunk(const RobotQuery& rq,
+                                                           const std::string& held_id) const {
+  absl::StatusOr<QueryResult> r = client_->QueryRobot(SceneId(), rq);
   if (!r.ok() && absl::IsNotFound(r.status())) {
     // The service lost the scene or the object (a restart, an eviction).
-    std::lock_guard<std::mutex> lock(mu_);
-    SCN_RETURN_IF_ERROR(ReuploadSceneLocked());
-    if (query.held.valid()) SCN_RETURN_IF_ERROR(ReuploadObjectLocked(query.held.id));
-    scene = scene_id_;
+    std::string scene;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      SCN_RETURN_IF_ERROR(ReuploadSceneLocked());
+      if (!held_id.empty()) SCN_RETURN_IF_ERROR(ReuploadObjectLocked(held_id));
+      scene = scene_id_;
+    }
     r = client_->QueryRobot(scene, rq);
   }
   if (!r.ok()) return Named(r.status(), "ScoreConfigurations (QueryRobot)");
-  if (r->probabilities.size() != static_cast<size_t>(query.num_configs)) {
-    return absl::InternalError(absl::StrCat("ServiceScorer: the service answered ",
-                                            r->probabilities.size(), " configurations for ",
-                                            query.num_configs));
-  }
-  *result = std::move(static_cast<RobotResult&>(*r));  // the scores, without the reply's extras
-  std::lock_guard<std::mutex> lock(mu_);
-  ++stats_.queries;
-  stats_.configurations += query.num_configs;
-  return absl::OkStatus();
+  return r;
 }
 
 absl::Status ServiceScorer::ScoreObjectPoses(const planning::ObjectHandle& object,
@@ -170,23 +208,26 @@ absl::Status ServiceScorer::ScoreObjectPoses(const planning::ObjectHandle& objec
     return absl::FailedPreconditionError(
         "ServiceScorer::ScoreObjectPoses: no scene (call SetScene first)");
   }
-  absl::StatusOr<QueryResult> r = client_->QueryPoses(scene, object.id, poses_B, n);
-  if (!r.ok() && absl::IsNotFound(r.status())) {
-    std::lock_guard<std::mutex> lock(mu_);
-    SCN_RETURN_IF_ERROR(ReuploadSceneLocked());
-    SCN_RETURN_IF_ERROR(ReuploadObjectLocked(object.id));
-    scene = scene_id_;
-    r = client_->QueryPoses(scene, object.id, poses_B, n);
+  for (int64_t begin = 0; begin < n; begin += max_poses_per_request_) {
+    const int64_t m = std::min(max_poses_per_request_, n - begin);
+    const float* chunk = poses_B + 12 * begin;
+    absl::StatusOr<QueryResult> r = client_->QueryPoses(scene, object.id, chunk, m);
+    if (!r.ok() && absl::IsNotFound(r.status())) {
+      std::lock_guard<std::mutex> lock(mu_);
+      SCN_RETURN_IF_ERROR(ReuploadSceneLocked());
+      SCN_RETURN_IF_ERROR(ReuploadObjectLocked(object.id));
+      scene = scene_id_;
+      r = client_->QueryPoses(scene, object.id, chunk, m);
+    }
+    if (!r.ok()) return Named(r.status(), "ScoreObjectPoses (QueryPoses)");
+    if (r->probabilities.size() != static_cast<size_t>(m) ||
+        r->out_of_volume.size() != static_cast<size_t>(m)) {
+      return absl::InternalError(absl::StrCat("ServiceScorer: the service answered ",
+                                              r->probabilities.size(), " poses for ", m));
+    }
+    std::copy(r->probabilities.begin(), r->probabilities.end(), probabilities + begin);
+    std::copy(r->out_of_volume.begin(), r->out_of_volume.end(), out_of_volume + begin);
   }
-  if (!r.ok()) return Named(r.status(), "ScoreObjectPoses (QueryPoses)");
-  if (r->probabilities.size() != static_cast<size_t>(n) ||
-      r->out_of_volume.size() != static_cast<size_t>(n)) {
-    return absl::InternalError(
-        absl::StrCat("ServiceScorer: the service answered ", r->probabilities.size(),
-                     " poses for ", n));
-  }
-  std::copy(r->probabilities.begin(), r->probabilities.end(), probabilities);
-  std::copy(r->out_of_volume.begin(), r->out_of_volume.end(), out_of_volume);
   std::lock_guard<std::mutex> lock(mu_);
   ++stats_.queries;
   stats_.poses += n;

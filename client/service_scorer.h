@@ -62,7 +62,11 @@ class ServiceScorer : public planning::ConfigurationScorer {
 
  private:
   ServiceScorer(CollisionClient* client, const ServiceScorerOptions& options, std::string checker,
-                double threshold);
+                double threshold, int64_t max_configs_per_request, int64_t max_poses_per_request);
+  // One request of at most the server's limit; on NOT_FOUND (a restart, an
+  // eviction) the scene and `held_id` (when set) are uploaded again and the
+  // request repeated once.
+  absl::StatusOr<QueryResult> QueryRobotChunk(const RobotQuery& rq, const std::string& held_id) const;
   // Uploads the kept scene cloud again; the caller holds mu_.
   absl::Status ReuploadSceneLocked() const;
   absl::Status ReuploadObjectLocked(const std::string& id) const;
@@ -72,6 +76,11 @@ class ServiceScorer : public planning::ConfigurationScorer {
   ServiceScorerOptions options_;
   std::string checker_;
   double threshold_;
+  // The server's limits (ServerInfo): larger queries are split into
+  // requests of at most these, so a planner's batch size never depends on
+  // how the server was started.
+  int64_t max_configs_per_request_;
+  int64_t max_poses_per_request_;
   mutable std::mutex mu_;
   std::vector<float> scene_B_;  // kept for re-uploads
   mutable std::string scene_id_;

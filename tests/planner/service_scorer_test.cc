@@ -55,6 +55,7 @@ class ServiceScorerTest : public ::testing::Test {
     c.drain_grace_ms = 0;
     c.robot_points_per_link = kPointsPerLink;
     c.workers = 2;
+    Configure(&c);
     auto s = service::CollisionServer::Start(c, registry_);
     ASSERT_TRUE(s.ok()) << s.status();
     server_ = std::move(*s);
@@ -75,6 +76,9 @@ class ServiceScorerTest : public ::testing::Test {
     ASSERT_TRUE(robot.ok()) << robot.status();
     local_ = std::make_unique<planning::InProcessScorer>(std::move(*robot), X_BM_.inverse());
   }
+
+  // Changes to the server's configuration before it starts.
+  virtual void Configure(service::ServerConfig*) {}
 
   // Configurations about the ready pose, some reaching down to the table.
   std::vector<double> Configurations(int n) const {
@@ -201,6 +205,69 @@ TEST_F(ServiceScorerTest, UploadsAgainWhatTheServiceLost) {
   auto missing = ServiceScorer::Create(client_.get(), bad);
   ASSERT_FALSE(missing.ok());
   EXPECT_TRUE(absl::IsNotFound(missing.status())) << missing.status();
+}
+
+// A server with small request limits: the scorer splits larger queries into
+// requests the server accepts (without the split they are refused with
+// RESOURCE_EXHAUSTED) and the answers are those of one call in process.
+class SmallLimitsScorerTest : public ServiceScorerTest {
+ protected:
+  void Configure(service::ServerConfig* c) override {
+    c->max_configs_per_request = 64;
+    c->max_poses_per_request = 2;
+  }
+};
+
+TEST_F(SmallLimitsScorerTest, SplitsQueriesOverTheServersLimits) {
+  ServiceScorerOptions o;
+  o.X_BM = X_BM_;
+  auto remote = ServiceScorer::Create(client_.get(), o);
+  ASSERT_TRUE(remote.ok()) << remote.status();
+  const std::vector<float> scene = SceneCloud_B();
+  const std::vector<float> object = ObjectCloud_O();
+  ASSERT_TRUE((*remote)->SetScene(scene.data(), scene.size() / 3).ok());
+  ASSERT_TRUE(local_->SetScene(scene.data(), scene.size() / 3).ok());
+  auto remote_object = (*remote)->AddObject(object.data(), object.size() / 3);
+  auto local_object = local_->AddObject(object.data(), object.size() / 3);
+  ASSERT_TRUE(remote_object.ok() && local_object.ok());
+
+  const int n = 200;  // 64 + 64 + 64 + 8
+  const std::vector<double> q = Configurations(n);
+  std::vector<double> openings(n);
+  for (int i = 0; i < n; ++i) openings[i] = 0.08 * i / n;  // one per configuration
+  planning::ConfigurationQuery query;
+  query.joints = q.data();
+  query.num_configs = n;
+  query.openings = openings.data();
+  query.num_openings = n;
+  query.X_HO = Pose(Eigen::Translation3d(0, 0, 0.12));
+  query.held = *remote_object;
+  RobotResult a, b;
+  ASSERT_TRUE((*remote)->ScoreConfigurations(query, &a).ok());
+  query.held = *local_object;
+  ASSERT_TRUE(local_->ScoreConfigurations(query, &b).ok());
+  ASSERT_EQ(a.probabilities.size(), static_cast<size_t>(n));
+  ASSERT_EQ(a.self_collision.size(), static_cast<size_t>(n));
+  ASSERT_EQ(a.within_limits.size(), static_cast<size_t>(n));
+  EXPECT_EQ(a.probabilities, b.probabilities);
+  EXPECT_EQ(a.out_of_volume, b.out_of_volume);
+  EXPECT_EQ(a.self_collision, b.self_collision);
+  EXPECT_EQ(a.within_limits, b.within_limits);
+
+  // Five poses in requests of two.
+  std::vector<float> poses;
+  for (int i = 0; i < 5; ++i) {
+    float row[12];
+    PoseToRow12(Pose(Eigen::Translation3d(0.3 + 0.05 * i, 0.1, 0.05)), row);
+    poses.insert(poses.end(), row, row + 12);
+  }
+  std::vector<float> pa(5), pb(5);
+  std::vector<uint8_t> oa(5), ob(5);
+  ASSERT_TRUE((*remote)->ScoreObjectPoses(*remote_object, poses.data(), 5, pa.data(), oa.data()).ok());
+  ASSERT_TRUE(local_->ScoreObjectPoses(*local_object, poses.data(), 5, pb.data(), ob.data()).ok());
+  EXPECT_EQ(pa, pb);
+  EXPECT_EQ(oa, ob);
+  EXPECT_EQ((*remote)->stats().queries, 2);  // one per call, however it was split
 }
 
 }  // namespace
