@@ -101,8 +101,9 @@ TEST(ServedCheckers, EveryCheckerAnswersPoseAndRobotQueriesOnTheBoxScene) {
     ASSERT_EQ(r->probabilities.size(), poses.size());
     for (size_t i = 0; i < poses.size(); ++i) {
       EXPECT_EQ(r->out_of_volume[i], expect[i] < 0) << "pose " << i;
-      if (expect[i] >= 0)
+      if (expect[i] >= 0) {
         EXPECT_EQ(r->collision[i], expect[i]) << "pose " << i << " p " << r->probabilities[i];
+      }
     }
 
     client::RobotQuery rq;
