@@ -8,7 +8,7 @@
 namespace scn {
 namespace {
 
-constexpr int kGlyphW = 5, kGlyphH = 7, kCellW = 6, kCellH = 9;
+constexpr int kGlyphW = 5, kGlyphH = 7, kCellW = 6;
 
 struct Glyph {
   char c;
