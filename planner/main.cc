@@ -72,6 +72,15 @@ int main(int argc, char** argv) {
   app.add_option("--grasp-inferred-weight", policy_options.grasp.inferred_contact_weight,
                  "grasp ranking: penalty for a contact on the inferred (unseen) side")
       ->capture_default_str();
+  app.add_option("--grasp-max-ik", policy_options.grasp.max_ik,
+                 "grasp selection: gripper-free candidates given to IK, best first")
+      ->capture_default_str();
+  app.add_option("--grasp-ik-restarts", policy_options.grasp.ik.max_restarts,
+                 "grasp selection: IK restarts per pose after the seeded attempt")
+      ->capture_default_str();
+  app.add_option("--grasp-max-joint-delta", policy_options.grasp.max_joint_delta,
+                 "grasp selection: largest joint change from pre-grasp to grasp (rad)")
+      ->capture_default_str();
   app.add_option("--seed", seed, "seed of every sampler")->capture_default_str();
   app.add_option("--output", episode_options.output_dir, "folder for report.json and pictures");
   app.add_flag("--pictures,!--no-pictures", episode_options.pictures, "PNG of perception per perception")
