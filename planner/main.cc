@@ -104,6 +104,11 @@ int main(int argc, char** argv) {
                  "attempts per service call on UNAVAILABLE (backoff 50 ms doubling to 2 s, "
                  "within the deadline): enough to ride out a service restart")
       ->capture_default_str();
+  std::string route_key;
+  app.add_option("--route-key", route_key,
+                 "x-scn-route-key on every service call: behind a balancer that hashes on it "
+                 "(deploy/), one planner's scene and queries stay on one replica")
+      ->envname("SCN_ROUTE_KEY");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -149,6 +154,7 @@ int main(int argc, char** argv) {
   service_options.deadline = std::chrono::milliseconds(rpc_deadline_ms);
   service_options.connect_timeout = std::chrono::milliseconds(rpc_deadline_ms);
   service_options.max_attempts = service_attempts;
+  service_options.route_key = route_key;
   auto collision = client::CollisionClient::Connect(service_options);
   if (!collision.ok()) {
     spdlog::critical("planner: collision service {}: {}", service, collision.status().ToString());
