@@ -74,7 +74,7 @@ struct ReplicatedClient::Impl {
   std::unique_ptr<HashRing> ring;  // null: one balancer target
   mutable std::mutex mu;           // guards backends[].down_until and held
   std::map<std::string, std::shared_ptr<const HeldCloud>> held;
-  std::atomic<int64_t> reuploads{0}, failovers{0};
+  std::atomic<int64_t> reuploads{0}, failovers{0}, resent{0};
 
   const std::string& key() const { return options.client.route_key; }
 
@@ -97,6 +97,17 @@ struct ReplicatedClient::Impl {
     return st.code() == absl::StatusCode::kUnavailable || st.code() == absl::StatusCode::kCancelled;
   }
 
+  // Ring mode: leaves backend b out for replica_down_for.
+  void MarkDown(int b, const absl::Status& why) {
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      backends[b].down_until = Clock::now() + options.replica_down_for;
+    }
+    ++failovers;
+    spdlog::warn("route key '{}': replica {} unavailable ({}); moving to the next on the ring",
+                 key(), backends[b].target, std::string(why.message()));
+  }
+
   template <typename T, typename Op>
   absl::StatusOr<T> OnReplica(Op&& op) {
     // Balancer: the call is sent again and the balancer picks the replica.
@@ -112,13 +123,7 @@ struct ReplicatedClient::Impl {
         std::this_thread::sleep_for(options.client.initial_backoff);
         continue;
       }
-      {
-        std::lock_guard<std::mutex> lock(mu);
-        backends[b].down_until = Clock::now() + options.replica_down_for;
-      }
-      ++failovers;
-      spdlog::warn("route key '{}': replica {} unavailable ({}); moving to the next on the ring",
-                   key(), backends[b].target, std::string(r.status().message()));
+      MarkDown(b, r.status());
     }
     return r;
   }
@@ -246,6 +251,120 @@ absl::StatusOr<QueryResult> ReplicatedClient::QueryRobot(const std::string& scen
       [&](CollisionClient& c) { return c.QueryRobot(scene_id, query, threshold); }, *this);
 }
 
+absl::StatusOr<std::vector<QueryResult>> ReplicatedClient::QueryBatch(
+    const std::vector<StreamRequest>& requests, std::optional<std::chrono::milliseconds> deadline) {
+  Impl& m = *impl_;
+  const size_t n = requests.size();
+  std::map<uint64_t, size_t> index;
+  for (size_t i = 0; i < n; ++i) {
+    if (!index.emplace(requests[i].request_id, i).second)
+      return absl::InvalidArgumentError(
+          absl::StrCat("request id ", requests[i].request_id, " appears twice in the batch"));
+  }
+  std::vector<std::optional<QueryResult>> out(n);
+  std::vector<int> reuploads(n, 0);
+  std::vector<size_t> pending(n);
+  for (size_t i = 0; i < n; ++i) pending[i] = i;
+  // Every round is one stream; a round ends the batch, or moves it on after
+  // a broken stream (at most one a replica, or three through a balancer) or
+  // after re-uploads (at most max_reuploads).
+  const int broken_limit = m.ring ? static_cast<int>(m.backends.size()) : 3;
+  int broken = 0;
+  absl::Status last_break;
+  while (!pending.empty()) {
+    if (broken >= broken_limit) return last_break;
+    const int b = m.Pick();
+    CollisionClient& c = *m.backends[b].client;
+    auto stream = c.OpenStream(deadline);
+    absl::Status st = stream.status();
+    std::vector<size_t> not_found;
+    bool replica_gone = false;
+    if (stream.ok()) {
+      // One writer thread; this thread reads.
+      std::thread writer([&] {
+        for (size_t i : pending) {
+          const StreamRequest& r = requests[i];
+          const bool sent =
+              r.robot ? (*stream)->SendRobot(r.request_id, r.scene_id, r.robot_query, r.threshold)
+                      : (*stream)->SendPoses(r.request_id, r.scene_id, r.object_id,
+                                             r.poses_W.data(),
+                                             static_cast<int64_t>(r.poses_W.size() / 12),
+                                             r.threshold);
+          if (!sent) return;  // the stream broke: Finish says why
+        }
+        (*stream)->WritesDone();
+      });
+      QueryResult res;
+      while ((*stream)->Read(&res)) {
+        auto it = index.find(res.request_id);
+        if (it == index.end() || out[it->second]) continue;  // not ours, or a duplicate
+        const size_t i = it->second;
+        if (res.status.code() == absl::StatusCode::kNotFound) {
+          not_found.push_back(i);
+        } else if (Impl::ReplicaGone(res.status)) {
+          replica_gone = true;  // answered by a replica on its way out: send again
+          last_break = res.status;
+        } else {
+          out[i] = std::move(res);
+        }
+        res = QueryResult();
+      }
+      writer.join();
+      st = (*stream)->Finish();
+    }
+    if (Impl::ReplicaGone(st)) {
+      replica_gone = true;
+      last_break = st;
+    } else if (!st.ok()) {
+      return st;
+    }
+    // Requests still without an answer: NOT_FOUND ones after a re-upload,
+    // the rest (a broken stream) as they are.
+    std::vector<size_t> next;
+    if (!not_found.empty() && !replica_gone) {
+      std::set<std::string> ids;
+      for (size_t i : not_found) {
+        const StreamRequest& r = requests[i];
+        if (++reuploads[i] > m.options.max_reuploads) continue;
+        ids.insert(r.scene_id);
+        ids.insert(r.robot ? r.robot_query.attached_object_id : r.object_id);
+      }
+      spdlog::warn("route key '{}': {} streamed requests answered NOT_FOUND on {}; uploading again",
+                   m.key(), not_found.size(), c.options().target);
+      const absl::Status up = m.Restore(std::vector<std::string>(ids.begin(), ids.end()), c, *this);
+      if (!up.ok() && up.code() != absl::StatusCode::kNotFound) return up;
+      for (size_t i : not_found) {
+        if (reuploads[i] > m.options.max_reuploads || !up.ok()) {
+          QueryResult r;
+          r.request_id = requests[i].request_id;
+          r.status = absl::NotFoundError(
+              absl::StrCat("request ", r.request_id, ": its scene or object is not cached on ",
+                           c.options().target, " and could not be uploaded again"));
+          out[i] = std::move(r);
+        }
+      }
+    }
+    for (size_t i : pending)
+      if (!out[i]) next.push_back(i);
+    if (replica_gone) {
+      ++broken;
+      m.resent += static_cast<int64_t>(next.size());
+      if (m.ring) {
+        m.MarkDown(b, last_break);
+      } else {
+        spdlog::warn("route key '{}': stream through {} ended ({}); sending {} requests again",
+                     m.key(), c.options().target, std::string(last_break.message()), next.size());
+        std::this_thread::sleep_for(m.options.client.initial_backoff);
+      }
+    }
+    pending = std::move(next);
+  }
+  std::vector<QueryResult> results;
+  results.reserve(n);
+  for (auto& r : out) results.push_back(std::move(*r));
+  return results;
+}
+
 absl::StatusOr<int> ReplicatedClient::Release(const std::vector<std::string>& ids) {
   {
     std::lock_guard<std::mutex> lock(impl_->mu);
@@ -259,7 +378,7 @@ absl::StatusOr<ServerInfo> ReplicatedClient::GetServerInfo() {
 }
 
 ReplicatedClient::Stats ReplicatedClient::stats() const {
-  return Stats{impl_->reuploads.load(), impl_->failovers.load()};
+  return Stats{impl_->reuploads.load(), impl_->failovers.load(), impl_->resent.load()};
 }
 
 std::string ReplicatedClient::CurrentTarget() const {

@@ -62,6 +62,19 @@ struct ReplicatedClientOptions {
 // nothing, InvalidArgument without a port.
 absl::StatusOr<std::vector<std::string>> ResolveReplicas(const std::string& host_port);
 
+// One request of a streamed batch (ReplicatedClient::QueryBatch): a pose
+// query (object_id and n x 12 poses_W) or, with `robot`, a robot query.
+// The request owns its arrays: a failover sends it again.
+struct StreamRequest {
+  uint64_t request_id = 0;  // unique within the batch
+  std::string scene_id;
+  bool robot = false;
+  std::string object_id;       // pose queries
+  std::vector<float> poses_W;  // pose queries: n x 12
+  RobotQuery robot_query;      // robot queries
+  std::optional<float> threshold;
+};
+
 class ReplicatedClient {
  public:
   static absl::StatusOr<std::unique_ptr<ReplicatedClient>> Create(
@@ -79,6 +92,20 @@ class ReplicatedClient {
                                          std::optional<float> threshold = std::nullopt);
   absl::StatusOr<QueryResult> QueryRobot(const std::string& scene_id, const RobotQuery& query,
                                          std::optional<float> threshold = std::nullopt);
+  // Streams `requests` over one StreamQuery call on the key's replica and
+  // returns one result per request, in the order given (each result's
+  // `status` is that request's). Failover as for the unary calls, per
+  // request: a request answered NOT_FOUND has its ids uploaded again and is
+  // sent again (max_reuploads times); when the stream ends because the
+  // replica went away (UNAVAILABLE or CANCELLED, for the stream or for a
+  // request in it) the requests not yet answered are sent again on a new
+  // stream, in ring mode to the next replica. Answers already received are
+  // kept, so nothing is computed twice that was answered. An error of the
+  // stream itself that is not a replica going away is returned.
+  // InvalidArgument for repeated request ids.
+  absl::StatusOr<std::vector<QueryResult>> QueryBatch(
+      const std::vector<StreamRequest>& requests,
+      std::optional<std::chrono::milliseconds> deadline = std::nullopt);
   // Releases on the replica serving the key and forgets the clouds.
   absl::StatusOr<int> Release(const std::vector<std::string>& ids);
   // ServerInfo of the replica now serving the key (replica_name says which).
@@ -87,6 +114,7 @@ class ReplicatedClient {
   struct Stats {
     int64_t reuploads = 0;  // ids uploaded again after NOT_FOUND
     int64_t failovers = 0;  // ring mode: calls moved off an UNAVAILABLE replica
+    int64_t resent = 0;     // streamed requests sent again after a broken stream
   };
   Stats stats() const;
   // Ring mode: the target the key goes to now; balancer mode: client.target.

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -273,6 +274,94 @@ TEST_F(ScaleOut, ClientRingRoutesByKeyAndFailsOverWithoutABalancer) {
     if (s.replica == keys_[0].replica) {
       EXPECT_GE(s.client->stats().failovers, 1);
     }
+}
+
+// Streamed batches (ReplicatedClient::QueryBatch) through the client ring
+// while the replica serving key 0 is killed (SIGKILL: its open streams break
+// mid-batch, nothing is drained): every request of every batch is answered
+// right, the moved keys re-upload on their own, and the requests of the
+// broken streams are sent again on the next replica.
+TEST_F(ScaleOut, StreamedBatchesFailOverWithNothingLost) {
+  StartReplicas();
+  const std::vector<std::string> targets = Targets();
+  UploadAndQueryEveryKey([&](int k) {
+    ReplicatedClientOptions o;
+    o.replicas = targets;
+    o.client.route_key = Key(k);
+    o.client.deadline = std::chrono::milliseconds(10000);
+    o.client.max_attempts = 2;
+    o.client.initial_backoff = std::chrono::milliseconds(20);
+    o.replica_down_for = std::chrono::milliseconds(30000);
+    ReuploadOddKeysByCallback(k, &o);
+    return o;
+  });
+  const std::string victim = keys_[0].replica;
+  Replica* killed = nullptr;
+  for (auto& r : replicas_)
+    if (r->name() == victim) killed = r.get();
+  ASSERT_NE(killed, nullptr);
+
+  constexpr int kBatch = 150;  // requests a stream: long enough to be cut
+  std::atomic<int> wrong{0}, failed{0}, batches{0};
+  std::atomic<bool> exited{false};
+  std::vector<std::thread> threads;
+  for (int k = 0; k < kKeys; ++k) {
+    if (keys_[k].replica != victim && k % 6 != 1) continue;  // the victim's keys and a few others
+    threads.emplace_back([&, k] {
+      std::vector<StreamRequest> batch(kBatch);
+      for (int i = 0; i < kBatch; ++i) {
+        batch[i].request_id = 1000 + i;
+        batch[i].scene_id = keys_[k].scene_id;
+        batch[i].object_id = keys_[k].object_id;
+        batch[i].poses_W = Poses(k);
+      }
+      const auto deadline = Clock::now() + 30s;
+      int after_exit = 0;
+      while (after_exit < 2 && Clock::now() < deadline) {
+        if (exited) ++after_exit;
+        auto r = keys_[k].client->QueryBatch(batch);
+        ++batches;
+        if (!r.ok()) {
+          ADD_FAILURE() << Key(k) << ": " << r.status();
+          ++failed;
+          continue;
+        }
+        EXPECT_EQ(r->size(), static_cast<size_t>(kBatch));
+        for (size_t i = 0; i < r->size(); ++i) {
+          EXPECT_EQ((*r)[i].request_id, batch[i].request_id) << Key(k);
+          if (!(*r)[i].status.ok()) {
+            ADD_FAILURE() << Key(k) << " request " << i << ": " << (*r)[i].status;
+            ++failed;
+            continue;
+          }
+          wrong += WrongAnswers((*r)[i], k);
+        }
+      }
+    });
+  }
+  std::this_thread::sleep_for(100ms);
+  killed->process().Signal(SIGKILL);
+  killed->process().Wait(10s);
+  exited = true;
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(wrong.load(), 0);
+  EXPECT_EQ(failed.load(), 0);
+  int64_t resent = 0;
+  for (int k = 0; k < kKeys; ++k) {
+    const auto stats = keys_[k].client->stats();
+    if (keys_[k].replica == victim) {
+      EXPECT_GE(stats.failovers, 1) << Key(k);
+      EXPECT_EQ(stats.reuploads, 2) << Key(k) << ": scene and object uploaded again, once";
+      resent += stats.resent;
+    } else {
+      EXPECT_EQ(stats.failovers, 0) << Key(k) << " moved needlessly";
+      EXPECT_EQ(stats.reuploads, 0) << Key(k);
+    }
+  }
+  // Every victim key was streaming when the replica died.
+  EXPECT_GE(resent, 1);
+  std::printf("%d batches of %d requests; %lld requests of broken streams sent again\n",
+              batches.load(), kBatch, static_cast<long long>(resent));
 }
 
 TEST(ReplicaList, ResolvesANameToEveryAddress) {
