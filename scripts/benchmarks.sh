@@ -56,7 +56,7 @@ ROBOT_CMD=(bench-robot --scenes "$ROBOT_SCENES" --ik-configs 64 --random-configs
   --png docs/images/benchmark_robot_pr.png)
 "$SCN" "${ROBOT_CMD[@]}"
 REARRANGE_CMD=(--scenes "$REARRANGE_SCENES" --objects-per-scene 10 --seed 1
-  --methods learned/default,mc-fcl/default,learned/weighted --model "$MODEL"
+  --methods learned/default,mc-fcl/default,mc-sdf-scene/default,learned/weighted --model "$MODEL"
   --out "$OUT/rearrange" --png docs/images/benchmark_rearrange.png)
 ./build/planner/scn_bench_rearrange "${REARRANGE_CMD[@]}"
 
