@@ -72,6 +72,9 @@ int main(int argc, char** argv) {
   app.add_option("--grasp-inferred-weight", policy_options.grasp.inferred_contact_weight,
                  "grasp ranking: penalty for a contact on the inferred (unseen) side")
       ->capture_default_str();
+  app.add_option("--grasp-gripper-threshold", policy_options.grasp.gripper_threshold,
+                 "grasp selection: threshold of the gripper-pose check (0: the checker's)")
+      ->capture_default_str();
   app.add_option("--grasp-max-ik", policy_options.grasp.max_ik,
                  "grasp selection: gripper-free candidates given to IK, best first")
       ->capture_default_str();

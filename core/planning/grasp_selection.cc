@@ -40,6 +40,7 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
                                          gripper_cloud_H_, sampler, seed));
   stats.candidates = static_cast<int>(candidates.size());
   const double thr = scorer.threshold();
+  const double gripper_thr = options_.gripper_threshold > 0 ? options_.gripper_threshold : thr;
   const double cone = std::max(options_.sampler.friction_cone_deg * M_PI / 180, 1e-9);
   auto shape_score = [&](const CloudGrasp& g) {
     return options_.antipodal_weight * g.antipodal_angle / cone +
@@ -63,7 +64,7 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
   std::vector<int64_t> order;
   std::vector<double> pre(N);
   for (int64_t i = 0; i < N; ++i) {
-    if (p[2 * i] > thr || p[2 * i + 1] > thr) continue;
+    if (p[2 * i] > gripper_thr || p[2 * i + 1] > gripper_thr) continue;
     pre[i] = std::max(p[2 * i], p[2 * i + 1]) + shape_score(candidates[i]);
     order.push_back(i);
   }

@@ -48,6 +48,9 @@ struct GraspSelectionOptions {
   // completion's guess of the unseen side): the benchmark's missed grasps
   // are mostly such contacts landing off the friction cone.
   double inferred_contact_weight = 0.5;
+  // Threshold for the gripper-pose check (step 1); 0: the scorer's. The arm
+  // check (step 3) always uses the scorer's.
+  double gripper_threshold = 0;
   int gripper_points = 1024;  // gripper cloud size for the scorer and the table test
   panda::IkOptions ik = [] {
     panda::IkOptions o;

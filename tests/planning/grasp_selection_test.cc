@@ -82,5 +82,32 @@ TEST(GraspSelectionTest, CollidingGripperPosesAndArmsAreDropped) {
   EXPECT_TRUE(blocked->empty());
 }
 
+TEST(GraspSelectionTest, GripperThresholdAppliesToTheGripperCheckOnly) {
+  std::vector<float> pts, nrm;
+  testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.08), 200, 5, &pts, &nrm);
+  testing::FakeScorer scorer;  // threshold 0.5
+  scorer.pose_probability = [](const Pose&, const ObjectHandle&) { return 0.6f; };
+  GraspSelectionOptions o;
+  o.sampler.num_candidates = 40;
+  GraspSelectionStats stats;
+  auto strict = GraspSelector::Create(scorer, o);
+  auto none = strict->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none->empty());
+  EXPECT_EQ(stats.gripper_free, 0);  // 0.6 > the scorer's 0.5
+  o.gripper_threshold = 0.65;
+  auto lenient = GraspSelector::Create(scorer, o);
+  auto some = lenient->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
+  ASSERT_TRUE(some.ok());
+  EXPECT_GT(stats.gripper_free, 0);
+  EXPECT_FALSE(some->empty());
+  // The arm check keeps the scorer's threshold.
+  scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.6f; };
+  auto blocked = lenient->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
+  ASSERT_TRUE(blocked.ok());
+  EXPECT_TRUE(blocked->empty());
+  EXPECT_GT(stats.ik_pairs, 0);
+}
+
 }  // namespace
 }  // namespace scn::planning
