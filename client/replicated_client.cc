@@ -97,8 +97,21 @@ struct ReplicatedClient::Impl {
     return st.code() == absl::StatusCode::kUnavailable || st.code() == absl::StatusCode::kCancelled;
   }
 
-  // Ring mode: leaves backend b out for replica_down_for.
-  void MarkDown(int b, const absl::Status& why) {
+  // Calls (or streams) sent to the key before a replica going away reaches
+  // the caller: every replica once on the ring; through a balancer, which
+  // picks the replica itself, three.
+  int Tries() const { return ring ? static_cast<int>(backends.size()) : 3; }
+
+  // Backend b went away (`why`): on the ring it is left out for
+  // replica_down_for and the key moves to the next replica; through a
+  // balancer the work is sent again after the client's backoff.
+  void ReplicaWentAway(int b, const absl::Status& why) {
+    if (!ring) {
+      spdlog::warn("route key '{}': {} through {}; sending again", key(),
+                   std::string(why.message()), backends[b].target);
+      std::this_thread::sleep_for(options.client.initial_backoff);
+      return;
+    }
     {
       std::lock_guard<std::mutex> lock(mu);
       backends[b].down_until = Clock::now() + options.replica_down_for;
@@ -110,20 +123,12 @@ struct ReplicatedClient::Impl {
 
   template <typename T, typename Op>
   absl::StatusOr<T> OnReplica(Op&& op) {
-    // Balancer: the call is sent again and the balancer picks the replica.
-    const int tries = ring ? static_cast<int>(backends.size()) : 3;
     absl::StatusOr<T> r = absl::UnavailableError("no replica");
-    for (int t = 0; t < tries; ++t) {
+    for (int t = 0; t < Tries(); ++t) {
       const int b = Pick();
       r = op(*backends[b].client);
       if (!ReplicaGone(r.status())) return r;
-      if (!ring) {
-        spdlog::warn("route key '{}': {} through {}; sending again", key(),
-                     std::string(r.status().message()), backends[b].target);
-        std::this_thread::sleep_for(options.client.initial_backoff);
-        continue;
-      }
-      MarkDown(b, r.status());
+      ReplicaWentAway(b, r.status());
     }
     return r;
   }
@@ -266,13 +271,12 @@ absl::StatusOr<std::vector<QueryResult>> ReplicatedClient::QueryBatch(
   std::vector<size_t> pending(n);
   for (size_t i = 0; i < n; ++i) pending[i] = i;
   // Every round is one stream; a round ends the batch, or moves it on after
-  // a broken stream (at most one a replica, or three through a balancer) or
-  // after re-uploads (at most max_reuploads).
-  const int broken_limit = m.ring ? static_cast<int>(m.backends.size()) : 3;
+  // a broken stream (at most Tries() of them) or after re-uploads (at most
+  // max_reuploads a request).
   int broken = 0;
   absl::Status last_break;
   while (!pending.empty()) {
-    if (broken >= broken_limit) return last_break;
+    if (broken >= m.Tries()) return last_break;
     const int b = m.Pick();
     CollisionClient& c = *m.backends[b].client;
     auto stream = c.OpenStream(deadline);
@@ -320,7 +324,6 @@ absl::StatusOr<std::vector<QueryResult>> ReplicatedClient::QueryBatch(
     }
     // Requests still without an answer: NOT_FOUND ones after a re-upload,
     // the rest (a broken stream) as they are.
-    std::vector<size_t> next;
     if (!not_found.empty() && !replica_gone) {
       std::set<std::string> ids;
       for (size_t i : not_found) {
@@ -344,18 +347,13 @@ absl::StatusOr<std::vector<QueryResult>> ReplicatedClient::QueryBatch(
         }
       }
     }
+    std::vector<size_t> next;
     for (size_t i : pending)
       if (!out[i]) next.push_back(i);
     if (replica_gone) {
       ++broken;
       m.resent += static_cast<int64_t>(next.size());
-      if (m.ring) {
-        m.MarkDown(b, last_break);
-      } else {
-        spdlog::warn("route key '{}': stream through {} ended ({}); sending {} requests again",
-                     m.key(), c.options().target, std::string(last_break.message()), next.size());
-        std::this_thread::sleep_for(m.options.client.initial_backoff);
-      }
+      m.ReplicaWentAway(b, last_break);
     }
     pending = std::move(next);
   }

@@ -1,6 +1,7 @@
 #include "client/service_scorer.h"
 
 #include <algorithm>
+#include <limits>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -46,9 +47,11 @@ ServiceScorer::ServiceScorer(CollisionClient* client, const ServiceScorerOptions
       options_(options),
       checker_(std::move(checker)),
       threshold_(threshold),
-      // A server that reports no limit (0) is taken at the protocol's default.
-      max_configs_per_request_(max_configs_per_request > 0 ? max_configs_per_request : 100'000),
-      max_poses_per_request_(max_poses_per_request > 0 ? max_poses_per_request : 1'000'000) {}
+      // A server that reports no limit (0) gets every query whole.
+      max_configs_per_request_(max_configs_per_request > 0 ? max_configs_per_request
+                                                           : std::numeric_limits<int64_t>::max()),
+      max_poses_per_request_(max_poses_per_request > 0 ? max_poses_per_request
+                                                       : std::numeric_limits<int64_t>::max()) {}
 
 absl::Status ServiceScorer::SetScene(const float* cloud_B, int64_t n) {
   if (cloud_B == nullptr || n <= 0) {
@@ -129,8 +132,7 @@ absl::Status ServiceScorer::ScoreConfigurations(const planning::ConfigurationQue
           "ServiceScorer::ScoreConfigurations: unknown held object '", query.held.id, "'"));
     }
   }
-  std::string scene = SceneId();
-  if (scene.empty()) {
+  if (SceneId().empty()) {
     return absl::FailedPreconditionError(
         "ServiceScorer::ScoreConfigurations: no scene (call SetScene first)");
   }
@@ -149,15 +151,13 @@ absl::Status ServiceScorer::ScoreConfigurations(const planning::ConfigurationQue
     rq.attached_object_id = query.held.id;
     rq.X_HO = query.X_HO;
     rq.self_collision = query.self_collision;
-    absl::StatusOr<QueryResult> r = QueryRobotChunk(rq, query.held.valid() ? query.held.id : "");
-    if (!r.ok()) return r.status();
+    absl::StatusOr<QueryResult> r =
+        WithReupload(query.held.valid() ? query.held.id : "",
+                     [&](const std::string& scene_id) { return client_->QueryRobot(scene_id, rq); });
+    if (!r.ok()) return Named(r.status(), "ScoreConfigurations (QueryRobot)");
     if (r->probabilities.size() != static_cast<size_t>(n)) {
       return absl::InternalError(absl::StrCat("ServiceScorer: the service answered ",
                                               r->probabilities.size(), " configurations for ", n));
-    }
-    if (begin == 0 && n == Q) {
-      all = std::move(static_cast<RobotResult&>(*r));  // the scores, without the reply's extras
-      break;
     }
     auto append = [](auto& to, const auto& from) { to.insert(to.end(), from.begin(), from.end()); };
     append(all.probabilities, r->probabilities);
@@ -175,21 +175,21 @@ absl::Status ServiceScorer::ScoreConfigurations(const planning::ConfigurationQue
   return absl::OkStatus();
 }
 
-absl::StatusOr<QueryResult> ServiceScorer::QueryRobotChunk(const RobotQuery& rq,
-                                                           const std::string& held_id) const {
-  absl::StatusOr<QueryResult> r = client_->QueryRobot(SceneId(), rq);
+absl::StatusOr<QueryResult> ServiceScorer::WithReupload(
+    const std::string& object_id,
+    const std::function<absl::StatusOr<QueryResult>(const std::string& scene_id)>& query) const {
+  absl::StatusOr<QueryResult> r = query(SceneId());
   if (!r.ok() && absl::IsNotFound(r.status())) {
     // The service lost the scene or the object (a restart, an eviction).
     std::string scene;
     {
       std::lock_guard<std::mutex> lock(mu_);
       SCN_RETURN_IF_ERROR(ReuploadSceneLocked());
-      if (!held_id.empty()) SCN_RETURN_IF_ERROR(ReuploadObjectLocked(held_id));
+      if (!object_id.empty()) SCN_RETURN_IF_ERROR(ReuploadObjectLocked(object_id));
       scene = scene_id_;
     }
-    r = client_->QueryRobot(scene, rq);
+    r = query(scene);
   }
-  if (!r.ok()) return Named(r.status(), "ScoreConfigurations (QueryRobot)");
   return r;
 }
 
@@ -203,22 +203,16 @@ absl::Status ServiceScorer::ScoreObjectPoses(const planning::ObjectHandle& objec
           absl::StrCat("ServiceScorer::ScoreObjectPoses: unknown object '", object.id, "'"));
     }
   }
-  std::string scene = SceneId();
-  if (scene.empty()) {
+  if (SceneId().empty()) {
     return absl::FailedPreconditionError(
         "ServiceScorer::ScoreObjectPoses: no scene (call SetScene first)");
   }
   for (int64_t begin = 0; begin < n; begin += max_poses_per_request_) {
     const int64_t m = std::min(max_poses_per_request_, n - begin);
     const float* chunk = poses_B + 12 * begin;
-    absl::StatusOr<QueryResult> r = client_->QueryPoses(scene, object.id, chunk, m);
-    if (!r.ok() && absl::IsNotFound(r.status())) {
-      std::lock_guard<std::mutex> lock(mu_);
-      SCN_RETURN_IF_ERROR(ReuploadSceneLocked());
-      SCN_RETURN_IF_ERROR(ReuploadObjectLocked(object.id));
-      scene = scene_id_;
-      r = client_->QueryPoses(scene, object.id, chunk, m);
-    }
+    absl::StatusOr<QueryResult> r = WithReupload(object.id, [&](const std::string& scene_id) {
+      return client_->QueryPoses(scene_id, object.id, chunk, m);
+    });
     if (!r.ok()) return Named(r.status(), "ScoreObjectPoses (QueryPoses)");
     if (r->probabilities.size() != static_cast<size_t>(m) ||
         r->out_of_volume.size() != static_cast<size_t>(m)) {

@@ -17,6 +17,7 @@
 // anything, as the interface says.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -63,10 +64,12 @@ class ServiceScorer : public planning::ConfigurationScorer {
  private:
   ServiceScorer(CollisionClient* client, const ServiceScorerOptions& options, std::string checker,
                 double threshold, int64_t max_configs_per_request, int64_t max_poses_per_request);
-  // One request of at most the server's limit; on NOT_FOUND (a restart, an
-  // eviction) the scene and `held_id` (when set) are uploaded again and the
-  // request repeated once.
-  absl::StatusOr<QueryResult> QueryRobotChunk(const RobotQuery& rq, const std::string& held_id) const;
+  // query(scene id); on NOT_FOUND (a restart, an eviction) the scene and
+  // `object_id` (when not empty) are uploaded again and the query repeated
+  // once with the scene's id then.
+  absl::StatusOr<QueryResult> WithReupload(
+      const std::string& object_id,
+      const std::function<absl::StatusOr<QueryResult>(const std::string& scene_id)>& query) const;
   // Uploads the kept scene cloud again; the caller holds mu_.
   absl::Status ReuploadSceneLocked() const;
   absl::Status ReuploadObjectLocked(const std::string& id) const;

@@ -95,6 +95,49 @@ class ServiceScorerTest : public ::testing::Test {
     return q;
   }
 
+  // A ServiceScorer on the server, with the test scene set and the test
+  // object added on it and on the in-process scorer alike.
+  void ConnectBoth(std::unique_ptr<ServiceScorer>* remote, planning::ObjectHandle* remote_object,
+                   planning::ObjectHandle* local_object) {
+    ServiceScorerOptions o;
+    o.X_BM = X_BM_;
+    auto r = ServiceScorer::Create(client_.get(), o);
+    ASSERT_TRUE(r.ok()) << r.status();
+    *remote = std::move(*r);
+    const std::vector<float> scene = SceneCloud_B();
+    const std::vector<float> object = ObjectCloud_O();
+    ASSERT_TRUE((*remote)->SetScene(scene.data(), scene.size() / 3).ok());
+    ASSERT_TRUE(local_->SetScene(scene.data(), scene.size() / 3).ok());
+    auto ro = (*remote)->AddObject(object.data(), object.size() / 3);
+    auto lo = local_->AddObject(object.data(), object.size() / 3);
+    ASSERT_TRUE(ro.ok()) << ro.status();
+    ASSERT_TRUE(lo.ok()) << lo.status();
+    *remote_object = *ro;
+    *local_object = *lo;
+  }
+
+  // Scores the object at X_BO = translations through both scorers, expects
+  // the same answers and returns the remote probabilities.
+  std::vector<float> ExpectSamePoseAnswers(ServiceScorer& remote,
+                                           const planning::ObjectHandle& remote_object,
+                                           const planning::ObjectHandle& local_object,
+                                           const std::vector<Vec3>& translations) {
+    std::vector<float> poses;
+    for (const Vec3& t : translations) {
+      float row[12];
+      PoseToRow12(Pose(Eigen::Translation3d(t)), row);
+      poses.insert(poses.end(), row, row + 12);
+    }
+    const int64_t n = static_cast<int64_t>(translations.size());
+    std::vector<float> pa(n), pb(n);
+    std::vector<uint8_t> oa(n), ob(n);
+    EXPECT_TRUE(remote.ScoreObjectPoses(remote_object, poses.data(), n, pa.data(), oa.data()).ok());
+    EXPECT_TRUE(local_->ScoreObjectPoses(local_object, poses.data(), n, pb.data(), ob.data()).ok());
+    EXPECT_EQ(pa, pb);
+    EXPECT_EQ(oa, ob);
+    return pa;
+  }
+
   const Pose X_BM_ = Pose(Eigen::Translation3d(0.55, 0.0, 0.0));
   checkers::CheckerCatalogue registry_;
   std::unique_ptr<service::CollisionServer> server_;
@@ -103,21 +146,11 @@ class ServiceScorerTest : public ::testing::Test {
 };
 
 TEST_F(ServiceScorerTest, AnswersAsInProcess) {
-  ServiceScorerOptions o;
-  o.X_BM = X_BM_;
-  auto remote = ServiceScorer::Create(client_.get(), o);
-  ASSERT_TRUE(remote.ok()) << remote.status();
-  EXPECT_EQ((*remote)->checker(), "point-distance");
-  EXPECT_DOUBLE_EQ((*remote)->threshold(), local_->threshold());
-
-  const std::vector<float> scene = SceneCloud_B();
-  const std::vector<float> object = ObjectCloud_O();
-  ASSERT_TRUE((*remote)->SetScene(scene.data(), scene.size() / 3).ok());
-  ASSERT_TRUE(local_->SetScene(scene.data(), scene.size() / 3).ok());
-  auto remote_object = (*remote)->AddObject(object.data(), object.size() / 3);
-  auto local_object = local_->AddObject(object.data(), object.size() / 3);
-  ASSERT_TRUE(remote_object.ok()) << remote_object.status();
-  ASSERT_TRUE(local_object.ok());
+  std::unique_ptr<ServiceScorer> remote;
+  planning::ObjectHandle remote_object, local_object;
+  ASSERT_NO_FATAL_FAILURE(ConnectBoth(&remote, &remote_object, &local_object));
+  EXPECT_EQ(remote->checker(), "point-distance");
+  EXPECT_DOUBLE_EQ(remote->threshold(), local_->threshold());
 
   const int n = 200;
   const std::vector<double> q = Configurations(n);
@@ -130,9 +163,9 @@ TEST_F(ServiceScorerTest, AnswersAsInProcess) {
     query.num_openings = 1;
     query.X_HO = Pose(Eigen::Translation3d(0, 0, 0.12));
     RobotResult a, b;
-    if (held) query.held = *remote_object;
-    ASSERT_TRUE((*remote)->ScoreConfigurations(query, &a).ok());
-    if (held) query.held = *local_object;
+    if (held) query.held = remote_object;
+    ASSERT_TRUE(remote->ScoreConfigurations(query, &a).ok());
+    if (held) query.held = local_object;
     ASSERT_TRUE(local_->ScoreConfigurations(query, &b).ok());
     ASSERT_EQ(a.probabilities.size(), static_cast<size_t>(n));
     int colliding = 0;
@@ -149,23 +182,15 @@ TEST_F(ServiceScorerTest, AnswersAsInProcess) {
   }
 
   // Object poses X_BO: on the cube, beside it, above the table.
-  std::vector<float> poses;
-  for (const Vec3& p : {Vec3(0.5, 0.1, 0.05), Vec3(0.5, -0.2, 0.05), Vec3(0.3, 0.0, 0.2)}) {
-    float row[12];
-    PoseToRow12(Pose(Eigen::Translation3d(p)), row);
-    poses.insert(poses.end(), row, row + 12);
-  }
-  std::vector<float> pa(3), pb(3);
-  std::vector<uint8_t> oa(3), ob(3);
-  ASSERT_TRUE((*remote)->ScoreObjectPoses(*remote_object, poses.data(), 3, pa.data(), oa.data()).ok());
-  ASSERT_TRUE(local_->ScoreObjectPoses(*local_object, poses.data(), 3, pb.data(), ob.data()).ok());
-  EXPECT_EQ(pa, pb);
-  EXPECT_EQ(oa, ob);
+  const std::vector<float> pa = ExpectSamePoseAnswers(
+      *remote, remote_object, local_object,
+      {Vec3(0.5, 0.1, 0.05), Vec3(0.5, -0.2, 0.05), Vec3(0.3, 0.0, 0.2)});
+  ASSERT_EQ(pa.size(), 3u);
   EXPECT_GT(pa[0], 0.5f);
   EXPECT_LT(pa[1], 0.5f);
 
-  ASSERT_TRUE((*remote)->ReleaseObject(*remote_object).ok());
-  EXPECT_TRUE(absl::IsNotFound((*remote)->ReleaseObject(*remote_object)));
+  ASSERT_TRUE(remote->ReleaseObject(remote_object).ok());
+  EXPECT_TRUE(absl::IsNotFound(remote->ReleaseObject(remote_object)));
 }
 
 TEST_F(ServiceScorerTest, UploadsAgainWhatTheServiceLost) {
@@ -219,17 +244,9 @@ class SmallLimitsScorerTest : public ServiceScorerTest {
 };
 
 TEST_F(SmallLimitsScorerTest, SplitsQueriesOverTheServersLimits) {
-  ServiceScorerOptions o;
-  o.X_BM = X_BM_;
-  auto remote = ServiceScorer::Create(client_.get(), o);
-  ASSERT_TRUE(remote.ok()) << remote.status();
-  const std::vector<float> scene = SceneCloud_B();
-  const std::vector<float> object = ObjectCloud_O();
-  ASSERT_TRUE((*remote)->SetScene(scene.data(), scene.size() / 3).ok());
-  ASSERT_TRUE(local_->SetScene(scene.data(), scene.size() / 3).ok());
-  auto remote_object = (*remote)->AddObject(object.data(), object.size() / 3);
-  auto local_object = local_->AddObject(object.data(), object.size() / 3);
-  ASSERT_TRUE(remote_object.ok() && local_object.ok());
+  std::unique_ptr<ServiceScorer> remote;
+  planning::ObjectHandle remote_object, local_object;
+  ASSERT_NO_FATAL_FAILURE(ConnectBoth(&remote, &remote_object, &local_object));
 
   const int n = 200;  // 64 + 64 + 64 + 8
   const std::vector<double> q = Configurations(n);
@@ -241,10 +258,10 @@ TEST_F(SmallLimitsScorerTest, SplitsQueriesOverTheServersLimits) {
   query.openings = openings.data();
   query.num_openings = n;
   query.X_HO = Pose(Eigen::Translation3d(0, 0, 0.12));
-  query.held = *remote_object;
+  query.held = remote_object;
   RobotResult a, b;
-  ASSERT_TRUE((*remote)->ScoreConfigurations(query, &a).ok());
-  query.held = *local_object;
+  ASSERT_TRUE(remote->ScoreConfigurations(query, &a).ok());
+  query.held = local_object;
   ASSERT_TRUE(local_->ScoreConfigurations(query, &b).ok());
   ASSERT_EQ(a.probabilities.size(), static_cast<size_t>(n));
   ASSERT_EQ(a.self_collision.size(), static_cast<size_t>(n));
@@ -255,19 +272,10 @@ TEST_F(SmallLimitsScorerTest, SplitsQueriesOverTheServersLimits) {
   EXPECT_EQ(a.within_limits, b.within_limits);
 
   // Five poses in requests of two.
-  std::vector<float> poses;
-  for (int i = 0; i < 5; ++i) {
-    float row[12];
-    PoseToRow12(Pose(Eigen::Translation3d(0.3 + 0.05 * i, 0.1, 0.05)), row);
-    poses.insert(poses.end(), row, row + 12);
-  }
-  std::vector<float> pa(5), pb(5);
-  std::vector<uint8_t> oa(5), ob(5);
-  ASSERT_TRUE((*remote)->ScoreObjectPoses(*remote_object, poses.data(), 5, pa.data(), oa.data()).ok());
-  ASSERT_TRUE(local_->ScoreObjectPoses(*local_object, poses.data(), 5, pb.data(), ob.data()).ok());
-  EXPECT_EQ(pa, pb);
-  EXPECT_EQ(oa, ob);
-  EXPECT_EQ((*remote)->stats().queries, 2);  // one per call, however it was split
+  std::vector<Vec3> translations;
+  for (int i = 0; i < 5; ++i) translations.emplace_back(0.3 + 0.05 * i, 0.1, 0.05);
+  ExpectSamePoseAnswers(*remote, remote_object, local_object, translations);
+  EXPECT_EQ(remote->stats().queries, 2);  // one per call, however it was split
 }
 
 }  // namespace

@@ -89,6 +89,20 @@ void ReuploadOddKeysByCallback(int k, ReplicatedClientOptions* o) {
   };
 }
 
+// Key k through the client's own ring over `targets`: quick retries, and a
+// replica that failed stays out for the whole test.
+ReplicatedClientOptions RingOptions(const std::vector<std::string>& targets, int k) {
+    ReplicatedClientOptions o;
+    o.replicas = targets;
+    o.client.route_key = Key(k);
+    o.client.deadline = std::chrono::milliseconds(10000);
+    o.client.max_attempts = 2;
+    o.client.initial_backoff = std::chrono::milliseconds(20);
+    o.replica_down_for = std::chrono::milliseconds(30000);
+    ReuploadOddKeysByCallback(k, &o);
+    return o;
+}
+
 struct KeyState {
   std::unique_ptr<ReplicatedClient> client;
   std::string scene_id, object_id;
@@ -254,17 +268,7 @@ TEST_F(ScaleOut, NginxRoutesByKeyAndClientsSurviveAReplicaStopping) {
 TEST_F(ScaleOut, ClientRingRoutesByKeyAndFailsOverWithoutABalancer) {
   StartReplicas();
   const std::vector<std::string> targets = Targets();
-  UploadAndQueryEveryKey([&](int k) {
-    ReplicatedClientOptions o;
-    o.replicas = targets;
-    o.client.route_key = Key(k);
-    o.client.deadline = std::chrono::milliseconds(10000);
-    o.client.max_attempts = 2;
-    o.client.initial_backoff = std::chrono::milliseconds(20);
-    o.replica_down_for = std::chrono::milliseconds(30000);
-    ReuploadOddKeysByCallback(k, &o);
-    return o;
-  });
+  UploadAndQueryEveryKey([&](int k) { return RingOptions(targets, k); });
   // The ring's choice is the replica that answered.
   std::map<std::string, std::string> name_of;
   for (const auto& r : replicas_) name_of[r->target()] = r->name();
@@ -284,17 +288,7 @@ TEST_F(ScaleOut, ClientRingRoutesByKeyAndFailsOverWithoutABalancer) {
 TEST_F(ScaleOut, StreamedBatchesFailOverWithNothingLost) {
   StartReplicas();
   const std::vector<std::string> targets = Targets();
-  UploadAndQueryEveryKey([&](int k) {
-    ReplicatedClientOptions o;
-    o.replicas = targets;
-    o.client.route_key = Key(k);
-    o.client.deadline = std::chrono::milliseconds(10000);
-    o.client.max_attempts = 2;
-    o.client.initial_backoff = std::chrono::milliseconds(20);
-    o.replica_down_for = std::chrono::milliseconds(30000);
-    ReuploadOddKeysByCallback(k, &o);
-    return o;
-  });
+  UploadAndQueryEveryKey([&](int k) { return RingOptions(targets, k); });
   const std::string victim = keys_[0].replica;
   Replica* killed = nullptr;
   for (auto& r : replicas_)
