@@ -47,9 +47,25 @@ if(SCN_BUILD_FUZZ)
   add_subdirectory(fuzz)
   return()
 endif()
+# scn_server with the libtorch learned checker (learned:device=cuda). AUTO
+# links it only when the libtorch found has CUDA, so a CPU build's serving
+# binaries stay free of libtorch (ServingBinariesDoNotLinkLibtorch).
+set(SCN_LIBTORCH_CHECKER AUTO CACHE STRING
+    "Link the libtorch learned checker into scn_server: ON, OFF or AUTO (when libtorch has CUDA)")
+set(SCN_SERVER_LIBTORCH OFF)
 if(SCN_BUILD_TORCH)
   find_package(Torch REQUIRED)
+  if(SCN_LIBTORCH_CHECKER STREQUAL "AUTO")
+    if(TORCH_CUDA_LIBRARIES OR TARGET torch_cuda)
+      set(SCN_SERVER_LIBTORCH ON)
+    endif()
+  elseif(SCN_LIBTORCH_CHECKER)
+    set(SCN_SERVER_LIBTORCH ON)
+  endif()
+elseif(SCN_LIBTORCH_CHECKER AND NOT SCN_LIBTORCH_CHECKER STREQUAL "AUTO")
+  message(FATAL_ERROR "SCN_LIBTORCH_CHECKER=ON needs SCN_BUILD_TORCH=ON")
 endif()
+message(STATUS "scn_server links the libtorch learned checker: ${SCN_SERVER_LIBTORCH}")
 
 add_subdirectory(core)
 add_subdirectory(tools)

@@ -29,6 +29,10 @@ target_compile_definitions(scn_service PRIVATE SCN_VERSION="${PROJECT_VERSION}")
 
 add_executable(scn_server main.cc)
 target_link_libraries(scn_server PRIVATE scn_service spdlog::spdlog CLI11::CLI11 scn_warnings)
+if(SCN_SERVER_LIBTORCH)
+  target_link_libraries(scn_server PRIVATE scn_checkers_torch)
+  target_compile_definitions(scn_server PRIVATE SCN_HAVE_TORCH_CHECKER=1)
+endif()
 
 # In-process engine throughput, the reference for served throughput.
 add_executable(scn_engine_bench bench_engine.cc)

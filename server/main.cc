@@ -14,11 +14,17 @@
 
 #include "CLI/CLI.hpp"
 #include "core/checkers/catalogue.h"
+#ifdef SCN_HAVE_TORCH_CHECKER
+#include "core/checkers/torch_learned.h"
+#endif
 #include "server/config.h"
 #include "server/service.h"
 #include "spdlog/spdlog.h"
 
 int main(int argc, char** argv) {
+#ifdef SCN_HAVE_TORCH_CHECKER
+  scn::checkers::InstallTorchLearnedDevices();  // learned:device=cuda
+#endif
   scn::service::ServerConfig config;
   CLI::App app{"scn_server: SceneCollisionNet collision service (gRPC scn.collision.v1)"};
   scn::service::AddServerFlags(&app, &config);

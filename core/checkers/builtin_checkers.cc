@@ -3,6 +3,7 @@
 // means the same checker in the service, the benchmarks and the tools.
 #include <algorithm>
 #include <limits>
+#include <mutex>
 
 #include "absl/strings/str_format.h"
 #include "core/baselines/mesh_checker.h"
@@ -109,6 +110,43 @@ absl::StatusOr<baselines::McSdfOptions> SdfOptions(const CheckerEnvironment& env
   return o;
 }
 
+std::mutex& DeviceFactoryMutex() {
+  static std::mutex mu;
+  return mu;
+}
+LearnedDeviceFactory& DeviceFactory() {
+  static LearnedDeviceFactory factory;
+  return factory;
+}
+
+// "learned" on a device other than the CPU engine.
+absl::StatusOr<CreatedChecker> LearnedOnDevice(const CheckerParams& p,
+                                               const CheckerEnvironment& env,
+                                               const std::string& device) {
+  if (p.String("precision") != "float32")
+    return absl::InvalidArgumentError(absl::StrCat(
+        "checker 'learned': precision=", p.String("precision"),
+        " is the CPU engine's; device=", device, " runs float32"));
+  LearnedDeviceRequest request;
+  request.model = p.String("model");
+  // torch-cpu: libtorch's own CPU kernels (a reference; "cpu" is the engine).
+  request.device = device == "torch-cpu" ? "cpu" : device;
+  SCN_ASSIGN_OR_RETURN(request.max_scene_points,
+                       p.Int("max_scene_points", 0, std::numeric_limits<int32_t>::max()));
+  LearnedDeviceFactory factory;
+  {
+    std::lock_guard<std::mutex> lock(DeviceFactoryMutex());
+    factory = DeviceFactory();
+  }
+  if (!factory)
+    return absl::FailedPreconditionError(absl::StrCat(
+        "checker 'learned': device=", device,
+        " needs the libtorch learned checker, which this build leaves out (its serving "
+        "binaries link no libtorch); build with -DSCN_LIBTORCH_CHECKER=ON against a CUDA "
+        "libtorch (scripts/gpu_bench.sh)"));
+  return factory(request, env);
+}
+
 void RegisterLearned(CheckerCatalogue* c) {
   CheckerInfo learned = MakeInfo("learned",
                       "the SceneCollisionNet network (scene voxel encoder, object PointNet++, "
@@ -117,11 +155,17 @@ void RegisterLearned(CheckerCatalogue* c) {
   learned.precisions = {"float32", "bf16", "bf16-full"};
   learned.params = kLearnedParams;
   learned.params.insert(learned.params.begin(), {"model", "", "model file (required)"});
+  learned.params.push_back(
+      {"device", "cpu",
+       "cpu (the torch-free engine) | cuda | cuda:N | torch-cpu (libtorch's CPU kernels, a "
+       "reference): libtorch devices need a build with SCN_LIBTORCH_CHECKER"});
   c->Register(learned, [](const CheckerParams& p, const CheckerEnvironment& env)
                            -> absl::StatusOr<CreatedChecker> {
     const std::string& model = p.String("model");
     if (model.empty())
       return absl::InvalidArgumentError("checker 'learned' needs its model file (parameter model)");
+    const std::string& device = p.String("device");
+    if (device != "cpu") return LearnedOnDevice(p, env, device);
     SCN_ASSIGN_OR_RETURN(LearnedCheckerOptions lo, LearnedOptions(p, env));
     return LearnedCreated(LearnedChecker::Load(model, lo), model, "learned");
   });
@@ -237,6 +281,11 @@ void RegisterBaselines(CheckerCatalogue* c) {
 }
 
 }  // namespace
+
+void InstallLearnedDeviceFactory(LearnedDeviceFactory factory) {
+  std::lock_guard<std::mutex> lock(DeviceFactoryMutex());
+  DeviceFactory() = std::move(factory);
+}
 
 void RegisterBuiltinCheckers(CheckerCatalogue* catalogue) {
   RegisterLearned(catalogue);

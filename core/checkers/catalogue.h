@@ -130,6 +130,21 @@ class CheckerCatalogue {
 // pair without '=' or an empty key).
 absl::StatusOr<std::pair<std::string, ParamMap>> ParseCheckerSpec(absl::string_view spec);
 
+// The learned checker on a libtorch device ("learned" with device=cuda,
+// cuda:N or torch-cpu). The catalogue links no libtorch, so it asks this
+// factory, which a process built with the libtorch checker installs at
+// start-up (core/checkers/torch_learned.h), before any catalogue is used.
+// Without one, such a device is FailedPrecondition naming the build option.
+struct LearnedDeviceRequest {
+  std::string model;   // model file
+  std::string device;  // libtorch's name: "cuda", "cuda:N", "cpu"
+  int64_t max_scene_points = 0;
+};
+using LearnedDeviceFactory =
+    std::function<absl::StatusOr<CreatedChecker>(const LearnedDeviceRequest&,
+                                                 const CheckerEnvironment&)>;
+void InstallLearnedDeviceFactory(LearnedDeviceFactory factory);
+
 // Adds the project's checkers: learned, learned-random, point-distance,
 // mc-fcl, mc-fcl-tuned, mc-fcl-fill, mc-sdf-scene, mc-sdf-object and
 // ground-truth (true meshes only).

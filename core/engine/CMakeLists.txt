@@ -5,6 +5,7 @@ add_library(scn_engine
   collision_checker.cc
   robot_checker.cc
   learned_checker.cc
+  learned_inputs.cc
   random_model.cc
   internal/engine_net.cc
   internal/kernels_generic.cc

@@ -12,6 +12,7 @@
 #include "core/common/status.h"
 #include "core/common/stopwatch.h"
 #include "core/engine/internal/engine_net.h"
+#include "core/engine/learned_inputs.h"
 #include "core/model/inputs.h"
 
 namespace scn {
@@ -37,55 +38,6 @@ class LearnedObjectEncoding final : public ObjectEncoding {
   uint32_t fingerprint = 0;
   internal::AlignedArray<float> obj_term;  // h1
 };
-
-// Voxel coordinate along one axis, or -1 when outside [0, dim) (as
-// core/model/inputs.cc, so assignments agree exactly).
-inline int Cell(double p, double lower, double size, int dim) {
-  const double f = std::floor((p - lower) / size);
-  if (!(f >= 0 && f < dim)) return -1;
-  return static_cast<int>(f);
-}
-
-uint32_t Fingerprint(const ModelFile& file) {
-  uint32_t crc = Crc32(file.metadata_json.data(), file.metadata_json.size());
-  for (const auto& t : file.tensors) {
-    crc = Crc32(t.name.data(), t.name.size(), crc);
-    crc = Crc32(t.data.data(), t.data.size() * sizeof(float), crc);
-  }
-  return crc;
-}
-
-struct QueryGeometry {
-  Aabb volume;  // the model volume [lower, upper)
-  Vec3 lower, coarse;
-  std::array<int, 3> dims;
-};
-
-// The 9 network features of pose X_MO (row of 12) for an object with
-// centroid c, and its coarse voxel; false when out of volume (the shared
-// rule of core/geometry/pose_rows.h). Inside the volume the voxel index is
-// clamped to the grid, so float rounding at the upper faces cannot make a
-// pose that rule keeps fall out of the grid.
-inline bool PoseFeatures(const QueryGeometry& g, const float* p, const Vec3& c, float* f,
-                         int32_t* voxel) {
-  double t[3];
-  if (!CentroidInVolume(p, c, g.volume, t)) return false;
-  int cell[3];
-  for (int r = 0; r < 3; ++r) {
-    const double u = std::floor((t[r] - g.lower[r]) / g.coarse[r]);
-    cell[r] = static_cast<int>(std::clamp(u, 0.0, static_cast<double>(g.dims[r] - 1)));
-  }
-  for (int r = 0; r < 3; ++r)
-    f[r] = static_cast<float>(t[r] - (g.lower[r] + (cell[r] + 0.5) * g.coarse[r]));
-  f[3] = p[0];
-  f[4] = p[3];
-  f[5] = p[6];
-  f[6] = p[1];
-  f[7] = p[4];
-  f[8] = p[7];
-  *voxel = (cell[0] * g.dims[1] + cell[1]) * g.dims[2] + cell[2];
-  return true;
-}
 
 inline float Sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
 
@@ -152,11 +104,6 @@ internal::Bf16Refine MakeRefine(const LearnedCheckerOptions& o, const ModelConfi
   return r;
 }
 
-QueryGeometry Geometry(const ModelConfig& c) {
-  return QueryGeometry{Aabb{c.volume_lower, c.volume_upper}, c.volume_lower, 2.0 * c.voxel_size,
-                       c.CoarseGridDims()};
-}
-
 }  // namespace
 
 absl::StatusOr<EnginePrecision> ParseEnginePrecision(const std::string& name) {
@@ -201,7 +148,7 @@ absl::StatusOr<std::unique_ptr<LearnedChecker>> LearnedChecker::FromModelFile(
   for (double t : options.bf16_refine_thresholds)
     if (!(t >= 0 && t <= 1))
       return absl::InvalidArgumentError("bf16 refine thresholds must lie in [0, 1]");
-  const uint32_t fingerprint = Fingerprint(file);
+  const uint32_t fingerprint = ModelFingerprint(file);
   auto loaded = LoadModelFromFile(std::move(file), source);
   if (!loaded.ok()) return loaded.status();
   const bool bf16 = options.precision != EnginePrecision::kFloat32;
@@ -252,61 +199,10 @@ std::string LearnedChecker::kernel_name() const { return net_->kernels().name; }
 absl::StatusOr<std::shared_ptr<const SceneEncoding>> LearnedChecker::DoEncodeScene(
     const float* cloud_M, int64_t n) const {
   const auto t0 = SteadyClock::now();
-  const ModelConfig& c = net_->config();
-  const auto dims = c.GridDims();
-  const int v = c.NumFineVoxels();
-  const Vec3& lo = c.volume_lower;
-  const Vec3& vs = c.voxel_size;
-  auto fine_voxel = [&](const float* p) {
-    const int a = Cell(p[0], lo.x(), vs.x(), dims[0]);
-    const int b = Cell(p[1], lo.y(), vs.y(), dims[1]);
-    const int d = Cell(p[2], lo.z(), vs.z(), dims[2]);
-    return a < 0 || b < 0 || d < 0 ? -1 : (a * dims[1] + b) * dims[2] + d;
-  };
-  // Pass 1: count in-volume points and points per voxel.
-  thread_local internal::SortedScene sorted;
-  thread_local std::vector<int32_t> counts;
-  counts.assign(v + 1, 0);
-  int64_t total = 0;
-  for (int64_t i = 0; i < n; ++i) total += fine_voxel(cloud_M + 3 * i) >= 0;
-  const int64_t keep = std::min<int64_t>(total, scene_point_budget());
-  // Pass 2: select (Knuth's selection sampling when capping: a seeded uniform
-  // subset in input order) and bucket by voxel.
-  thread_local std::vector<int32_t> kept_voxel;
-  thread_local std::vector<int64_t> kept_index;
-  kept_voxel.resize(keep);
-  kept_index.resize(keep);
-  Rng rng(Rng::Mix(options_.sampling_seed, static_cast<uint64_t>(total)));
-  int64_t seen = 0, taken = 0;
-  for (int64_t i = 0; i < n && taken < keep; ++i) {
-    const int x = fine_voxel(cloud_M + 3 * i);
-    if (x < 0) continue;
-    const bool take = keep == total || rng.Uniform() * static_cast<double>(total - seen) <
-                                           static_cast<double>(keep - taken);
-    ++seen;
-    if (!take) continue;
-    kept_voxel[taken] = x;
-    kept_index[taken] = i;
-    ++counts[x + 1];
-    ++taken;
-  }
-  SCN_CHECK(taken == keep);
-  sorted.start.resize(v + 1);
-  sorted.start[0] = 0;
-  for (int x = 0; x < v; ++x) sorted.start[x + 1] = sorted.start[x] + counts[x + 1];
-  sorted.rel.resize(3 * keep);
-  sorted.voxel.resize(keep);
-  std::copy(sorted.start.begin(), sorted.start.end() - 1, counts.begin());
-  for (int64_t j = 0; j < keep; ++j) {
-    const int x = kept_voxel[j];
-    const int pos = counts[x]++;
-    const float* p = cloud_M + 3 * kept_index[j];
-    const int a = x / (dims[1] * dims[2]), b = (x / dims[2]) % dims[1], d = x % dims[2];
-    sorted.rel[3 * pos + 0] = static_cast<float>(p[0] - (lo.x() + (a + 0.5) * vs.x()));
-    sorted.rel[3 * pos + 1] = static_cast<float>(p[1] - (lo.y() + (b + 0.5) * vs.y()));
-    sorted.rel[3 * pos + 2] = static_cast<float>(p[2] - (lo.z() + (d + 0.5) * vs.z()));
-    sorted.voxel[pos] = x;
-  }
+  thread_local SortedScene sorted;
+  SampleScene(net_->config(), scene_point_budget(), options_.sampling_seed, cloud_M, n, &sorted);
+  const int64_t keep = sorted.size();
+  const int64_t total = sorted.in_volume;
   auto enc = std::make_shared<LearnedSceneEncoding>();
   enc->fingerprint = fingerprint_;
   enc->points_in = n;
@@ -322,37 +218,10 @@ absl::StatusOr<std::shared_ptr<const ObjectEncoding>> LearnedChecker::DoEncodeOb
     const float* cloud_O, int64_t n) const {
   const auto t0 = SteadyClock::now();
   const ModelConfig& c = net_->config();
-  Vec3 centroid = Vec3::Zero();
-  for (int64_t i = 0; i < n; ++i)
-    centroid += Vec3(cloud_O[3 * i], cloud_O[3 * i + 1], cloud_O[3 * i + 2]);
-  centroid /= static_cast<double>(n);
-  // Metres: a cloud this large is a unit or frame mistake, and its squared
-  // distances would overflow float in the grouping.
-  constexpr double kMaxObjectRadius = 100.0;
-  for (int64_t i = 0; i < n; ++i) {
-    const Vec3 d = Vec3(cloud_O[3 * i], cloud_O[3 * i + 1], cloud_O[3 * i + 2]) - centroid;
-    if (!(d.cwiseAbs().maxCoeff() <= kMaxObjectRadius))
-      return absl::InvalidArgumentError(
-          absl::StrCat("object cloud point ", i, " lies more than ", kMaxObjectRadius,
-                       " m from the cloud's centroid (clouds are in metres)"));
-  }
-  const int64_t m = c.object_points;
-  PointCloud xyz(m, 3);
-  auto put = [&](int64_t s, int64_t i) {
-    for (int k = 0; k < 3; ++k)
-      xyz(s, k) = static_cast<float>(static_cast<double>(cloud_O[3 * i + k]) - centroid[k]);
-  };
-  if (n <= m) {
-    for (int64_t s = 0; s < m; ++s) put(s, s % n);
-  } else {
-    Rng rng(Rng::Mix(options_.sampling_seed ^ 0x0b1ec7ULL, static_cast<uint64_t>(n)));
-    int64_t taken = 0;
-    for (int64_t i = 0; i < n && taken < m; ++i)
-      if (rng.Uniform() * static_cast<double>(n - i) < static_cast<double>(m - taken))
-        put(taken++, i);
-    SCN_CHECK(taken == m);
-  }
-  auto input = PrepareObject(c, xyz);
+  auto sampled = SampleObject(c, options_.sampling_seed, cloud_O, n);
+  if (!sampled.ok()) return sampled.status();
+  const Vec3 centroid = sampled->centroid_O;
+  auto input = PrepareObject(c, sampled->centred);
   if (!input.ok()) return input.status();
   auto enc = std::make_shared<LearnedObjectEncoding>();
   enc->fingerprint = fingerprint_;
@@ -388,7 +257,7 @@ absl::Status LearnedChecker::DoScorePoses(const SceneEncoding& scene_base,
                        (Cast<LearnedSceneEncoding>(scene_base, fingerprint_, "scene")));
   SCN_ASSIGN_OR_RETURN(const LearnedObjectEncoding* object,
                        (Cast<LearnedObjectEncoding>(object_base, fingerprint_, "object")));
-  const QueryGeometry g = Geometry(net_->config());
+  const QueryGeometry g = QueryGeometryOf(net_->config());
   const bool bf16 = options_.precision != EnginePrecision::kFloat32;
   const PoseRange r{poses, 1, 0, probabilities, out_of_volume};
   pool_->ParallelFor(n, kBlock, [&](int64_t b, int64_t e) {
@@ -408,7 +277,7 @@ absl::Status LearnedChecker::DoScoreLinks(const SceneEncoding& scene_base,
     SCN_ASSIGN_OR_RETURN(objs[l], (Cast<LearnedObjectEncoding>(*links[l], fingerprint_, "link")));
   }
   if (num_configs == 0) return absl::OkStatus();
-  const QueryGeometry g = Geometry(net_->config());
+  const QueryGeometry g = QueryGeometryOf(net_->config());
   const bool bf16 = options_.precision != EnginePrecision::kFloat32;
   // Work items: (link, block of configurations), so each block shares one
   // object term and the layer products stay batched.

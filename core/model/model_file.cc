@@ -92,6 +92,15 @@ uint32_t Crc32(const void* data, size_t size, uint32_t crc) {
       crc32_z(crc, static_cast<const Bytef*>(data), static_cast<z_size_t>(size)));
 }
 
+uint32_t ModelFingerprint(const ModelFile& file) {
+  uint32_t crc = Crc32(file.metadata_json.data(), file.metadata_json.size());
+  for (const auto& t : file.tensors) {
+    crc = Crc32(t.name.data(), t.name.size(), crc);
+    crc = Crc32(t.data.data(), t.data.size() * sizeof(float), crc);
+  }
+  return crc;
+}
+
 absl::StatusOr<TensorStorage> TensorStorageFromName(const std::string& name) {
   if (name == "float32") return TensorStorage::kFloat32;
   if (name == "float16") return TensorStorage::kFloat16;

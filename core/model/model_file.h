@@ -49,6 +49,10 @@ struct ModelFile {
 // CRC-32 (IEEE 802.3, the zlib / PNG polynomial; zlib's crc32()); `crc`
 // chains calls.
 uint32_t Crc32(const void* data, size_t size, uint32_t crc = 0);
+// CRC-32 over a model's metadata and weights (names and float32 values):
+// what a checker's encodings carry, so that encodings of one model are
+// accepted only by checkers on the same weights.
+uint32_t ModelFingerprint(const ModelFile& file);
 
 // Encodes / decodes the container. Decode errors are InvalidArgument and say
 // what is wrong (truncated, bad magic, CRC mismatch in which part, ...);

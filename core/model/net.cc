@@ -322,19 +322,29 @@ Tensor ClassifierImpl::Tail(Tensor h) {
   return h.squeeze(-1);
 }
 
+Tensor ClassifierImpl::PairTerm(const Tensor& object_features) {
+  auto* first = fc[0]->as<nn::Linear>();
+  const Tensor w_obj = first->weight.narrow(1, 0, object_width_);  // weight [H, obj + vox + 9]
+  return torch::addmm(first->bias, object_features, w_obj.t());
+}
+
+Tensor ClassifierImpl::VoxelTerm(const Tensor& voxel_features) {
+  const Tensor w_vox = fc[0]->as<nn::Linear>()->weight.narrow(1, object_width_, voxel_width_);
+  return torch::mm(voxel_features, w_vox.t());
+}
+
+Tensor ClassifierImpl::LogitsFromTerms(Tensor h, const Tensor& query_features) {
+  const Tensor w_pose = fc[0]->as<nn::Linear>()->weight.narrow(
+      1, object_width_ + voxel_width_, ModelConfig::kPoseFeatureWidth);
+  return Tail(torch::addmm(h, query_features, w_pose.t()));  // [Nq, H] -> [Nq]
+}
+
 Tensor ClassifierImpl::forward(const Tensor& object_features, const Tensor& voxel_features,
                                const Tensor& query_features, const Tensor& query_voxel,
                                const Tensor& query_pair) {
-  auto* first = fc[0]->as<nn::Linear>();
-  const Tensor& w = first->weight;  // [H, obj + vox + 9]
-  const Tensor w_obj = w.narrow(1, 0, object_width_);
-  const Tensor w_vox = w.narrow(1, object_width_, voxel_width_);
-  const Tensor w_pose = w.narrow(1, object_width_ + voxel_width_, ModelConfig::kPoseFeatureWidth);
-  const Tensor per_pair = torch::addmm(first->bias, object_features, w_obj.t());  // [B, H]
-  const Tensor per_voxel = torch::mm(voxel_features, w_vox.t());                  // [B Vc, H]
-  Tensor h = per_pair.index_select(0, query_pair) + per_voxel.index_select(0, query_voxel);
-  h = torch::addmm(h, query_features, w_pose.t());  // [Nq, H]
-  return Tail(h);
+  Tensor h = PairTerm(object_features).index_select(0, query_pair) +
+             VoxelTerm(voxel_features).index_select(0, query_voxel);
+  return LogitsFromTerms(std::move(h), query_features);
 }
 
 Tensor ClassifierImpl::ForwardConcat(const Tensor& object_features, const Tensor& voxel_features,

@@ -109,6 +109,14 @@ class ClassifierImpl : public torch::nn::Module {
                               const torch::Tensor& query_features, const torch::Tensor& query_voxel,
                               const torch::Tensor& query_pair);
 
+  // The factorised first layer in parts, for callers that cache encodings
+  // (torch_checker.cc): W_obj f_obj + b1 per pair [B, H], W_vox f_vox per
+  // coarse voxel [B Vc, H], and the logits [Nq] from the gathered sum h of
+  // both plus W_pose x added here. forward() is exactly these.
+  torch::Tensor PairTerm(const torch::Tensor& object_features);
+  torch::Tensor VoxelTerm(const torch::Tensor& voxel_features);
+  torch::Tensor LogitsFromTerms(torch::Tensor h, const torch::Tensor& query_features);
+
   torch::nn::ModuleList fc;
 
  private:

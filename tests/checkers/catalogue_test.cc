@@ -78,6 +78,22 @@ TEST(CheckerCatalogue, BadValuesAreInvalidArgumentNotExceptions) {
   }
 }
 
+// This test binary links no libtorch and installs no device factory: a
+// libtorch device is refused with what to build, never silently served by
+// the CPU engine.
+TEST(CheckerCatalogue, LibtorchDevicesWithoutTheLibtorchCheckerAreRefused) {
+  const CheckerCatalogue& c = BuiltinCheckers();
+  for (const char* device : {"cuda", "cuda:1", "torch-cpu"}) {
+    auto created = c.Create("learned", {{"model", "any.scnmodel"}, {"device", device}});
+    EXPECT_EQ(created.status().code(), absl::StatusCode::kFailedPrecondition) << created.status();
+    EXPECT_TRUE(Has(created.status(), "SCN_LIBTORCH_CHECKER")) << created.status();
+  }
+  auto bf16 = c.Create("learned",
+                       {{"model", "any.scnmodel"}, {"device", "cuda"}, {"precision", "bf16"}});
+  EXPECT_EQ(bf16.status().code(), absl::StatusCode::kInvalidArgument) << bf16.status();
+  EXPECT_TRUE(Has(bf16.status(), "precision")) << bf16.status();
+}
+
 TEST(CheckerCatalogue, ParametersReachTheCheckerAndItsMetadata) {
   const CheckerCatalogue& c = BuiltinCheckers();
   auto created = c.CreateFromSpec("point-distance:clearance=0.02,max_object_points=64");

@@ -39,7 +39,9 @@ if(TARGET scn_python_stubs)
 endif()
 
 # scn_server, scn_client and scn_loadtest link no libtorch, with or without
-# SCN_BUILD_TORCH.
+# SCN_BUILD_TORCH (scn_server does when built with the libtorch checker).
+if(NOT SCN_SERVER_LIBTORCH)
 add_test(NAME ServingBinariesDoNotLinkLibtorch
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/no_libtorch_test.sh
           $<TARGET_FILE:scn_server> $<TARGET_FILE:scn_client_cli> $<TARGET_FILE:scn_loadtest>)
+endif()

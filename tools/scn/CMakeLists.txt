@@ -11,7 +11,7 @@ endif()
 # beside the engine) need libtorch; the rest of the tool does not.
 if(TARGET scn_model)
   target_sources(scn PRIVATE cmd_model.cc cmd_engine.cc)
-  target_link_libraries(scn PRIVATE scn_model)
+  target_link_libraries(scn PRIVATE scn_model scn_checkers_torch)
   target_compile_definitions(scn PRIVATE SCN_HAVE_TORCH=1)
 endif()
 target_link_libraries(scn PRIVATE scn_model_format scn_checkers)

@@ -29,6 +29,7 @@ struct RobotArgs {
   uint64_t seed = 2000;
   std::string model = "models/compact-v1/model.scnmodel";
   std::string methods = "learned,mc-fcl,mc-sdf-scene,mc-sdf-object";
+  std::string learned_device = "cpu";
   double learned_threshold = benchmarks::kLearnedRobotLinkThreshold;
   std::string base_pose = "-0.6,0,0,0";
   double joint_noise = 0.1, max_tilt_deg = 60;
@@ -65,7 +66,8 @@ int Run(RobotArgs& a) {
   if (std::find(names.begin(), names.end(), "learned") != names.end()) {
     checkers::CheckerEnvironment env;
     env.threads = a.threads;
-    auto loaded = checkers::BuiltinCheckers().Create("learned", {{"model", a.model}}, env);
+    auto loaded = checkers::BuiltinCheckers().Create(
+        "learned", {{"model", a.model}, {"device", a.learned_device}}, env);
     if (!loaded.ok()) return Fail(loaded.status());
     learned = std::move(loaded->checker);
   }
@@ -145,6 +147,10 @@ void RegisterBenchRobotCommand(CLI::App& app) {
   cmd->add_option("--methods", a->methods,
                   "comma-separated: learned, mc-fcl, mc-fcl-tuned, mc-sdf-scene, mc-sdf-object, "
                   "mc-fcl-fill")
+      ->capture_default_str();
+  cmd->add_option("--learned-device", a->learned_device,
+                  "the learned checker's device: cpu (torch-free engine), cuda, cuda:N, "
+                  "torch-cpu (libtorch builds)")
       ->capture_default_str();
   cmd->add_option("--learned-threshold", a->learned_threshold,
                   "collision threshold of the learned row (the spec's robot-link 0.4; baselines "

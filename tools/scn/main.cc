@@ -3,8 +3,14 @@
 #include <CLI/CLI.hpp>
 
 #include "tools/scn/commands.h"
+#ifdef SCN_HAVE_TORCH
+#include "core/checkers/torch_learned.h"
+#endif
 
 int main(int argc, char** argv) {
+#ifdef SCN_HAVE_TORCH
+  scn::checkers::InstallTorchLearnedDevices();  // learned:device=cuda / torch-cpu
+#endif
   CLI::App app{"scn: SceneCollisionNet offline tool"};
   app.require_subcommand(1);
   scn::tools::RegisterGenerateCommand(app);

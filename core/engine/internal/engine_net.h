@@ -16,6 +16,7 @@
 #include "absl/status/statusor.h"
 #include "core/common/parallel_for.h"
 #include "core/engine/internal/kernels.h"
+#include "core/engine/learned_inputs.h"  // SortedScene
 #include "core/model/inputs.h"
 #include "core/model/model_config.h"
 #include "core/model/model_file.h"
@@ -83,14 +84,6 @@ struct Scratch {
   std::vector<float> logits;
 };
 Scratch& ThreadScratch();
-
-// The prepared scene for the encoder: in-volume points relative to their
-// fine voxel centres, sorted by fine voxel.
-struct SortedScene {
-  std::vector<float> rel;      // m x 3
-  std::vector<int32_t> voxel;  // m, non-decreasing
-  std::vector<int32_t> start;  // V_fine + 1 offsets into the rows
-};
 
 // bf16 refinement: probabilities within `margin` of any of `thresholds`
 // are recomputed in float32.
