@@ -62,6 +62,11 @@ int main(int argc, char** argv) {
   app.add_option("--noise", mppi.noise, "MPPI direction noise")->capture_default_str();
   app.add_option("--checks-per-segment", mppi.checks_per_segment, "MPPI checks per segment")
       ->capture_default_str();
+  app.add_option("--mppi-threshold", mppi.collision_threshold,
+                 "MPPI: probability above which a check collides (0: the checker's, as grasp "
+                 "and placement selection)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_flag("--weighted", weighted, "weighted MPPI (Williams et al.) instead of best-of-N");
   app.add_option("--max-no-progress", policy_options.max_no_progress,
                  "MPPI calls without progress before giving up")

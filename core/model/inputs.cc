@@ -12,6 +12,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/common/status.h"
+#include "core/geometry/pose_rows.h"
 
 namespace scn {
 namespace {
@@ -270,6 +271,7 @@ QueryInput PrepareQueries(const ModelConfig& config, const PoseArray& poses) {
   const auto dims = config.CoarseGridDims();
   const Vec3& lo = config.volume_lower;
   const Vec3 coarse = 2.0 * config.voxel_size;
+  const Aabb volume{config.volume_lower, config.volume_upper};
   QueryInput q;
   const int64_t n = poses.rows();
   q.in_volume.assign(n, 0);
@@ -281,12 +283,15 @@ QueryInput PrepareQueries(const ModelConfig& config, const PoseArray& poses) {
     Eigen::Quaterniond quat(poses(i, 3), poses(i, 4), poses(i, 5), poses(i, 6));
     const double norm = quat.norm();
     if (!t.allFinite() || !(norm > 1e-6) || !std::isfinite(norm)) continue;
-    const int a = Cell(t.x(), lo.x(), coarse.x(), dims[0]);
-    const int b = Cell(t.y(), lo.y(), coarse.y(), dims[1]);
-    const int c = Cell(t.z(), lo.z(), coarse.z(), dims[2]);
-    if (a < 0 || b < 0 || c < 0) continue;
-    // The coarse grid spans exactly the volume, so "valid coarse voxel" and
-    // "inside [lower, upper)" agree.
+    // Every checker's volume rule (core/geometry/pose_rows.h); inside it the
+    // cell is clamped to the grid, as the engine's (learned_inputs.cc), so a
+    // position just below an upper face whose quotient rounds up stays in.
+    if (!PointInVolume(t.data(), volume)) continue;
+    auto cell = [&](int r) {
+      const double u = std::floor((t[r] - lo[r]) / coarse[r]);
+      return static_cast<int>(std::clamp(u, 0.0, static_cast<double>(dims[r] - 1)));
+    };
+    const int a = cell(0), b = cell(1), c = cell(2);
     q.in_volume[i] = 1;
     quat.coeffs() /= norm;
     const Mat3 R = quat.toRotationMatrix();

@@ -64,8 +64,9 @@ struct QueryInput {
   int64_t size() const { return static_cast<int64_t>(voxel.size()); }
 };
 // A pose is in the volume iff its translation t satisfies lower <= t < upper
-// on every axis (then j = floor((t - lower) / (2 voxel)) is a valid coarse
-// voxel); non-finite or zero quaternions count as out of volume.
+// on every axis (PointInVolume, core/geometry/pose_rows.h: every checker's
+// rule); its coarse voxel is j = floor((t - lower) / (2 voxel)) clamped to
+// the grid. Non-finite or zero quaternions count as out of volume.
 QueryInput PrepareQueries(const ModelConfig& config, const PoseArray& poses_MQ);
 
 // Everything the network needs for one pair, plus labels of the in-volume

@@ -8,7 +8,9 @@
 // each waypoint clipped to the joint limits. Every segment is checked at
 // `checks_per_segment` interpolated points (its end included) with the held
 // object attached, all T * H * C configurations in ONE scorer call; a check
-// collides when its probability exceeds `collision_threshold`, it
+// collides when its probability exceeds the threshold (the scorer's, the
+// one grasp and placement selection use, unless collision_threshold is
+// set), it
 // self-collides or it leaves the limits. A rollout is cut before its first
 // colliding segment and then at its lowest-cost waypoint (cost = joint L2
 // distance to the nearest goal); the best rollout is the plan.
@@ -49,7 +51,11 @@ struct MppiOptions {
   double step = 0.05;                 // rad between waypoints (joint-space L2)
   double noise = 0.08;                // best-of-N: std-dev of the direction perturbation
   int checks_per_segment = 10;        // C interpolated checks per segment
-  double collision_threshold = 0.45;  // probability above which a check collides
+  // Probability above which a check collides; 0: the scorer's threshold()
+  // (the checker's calibrated one). One threshold for the whole policy:
+  // placements selected at the scorer's threshold and planned toward at a
+  // lower one were unreachable (their goal configurations "collided").
+  double collision_threshold = 0;
   // Best-of-N only: check each rollout only up to its lowest-cost waypoint
   // (ignoring collisions). Exact: a rollout is cut at its lowest-cost free
   // waypoint, and nothing beyond the unconstrained lowest-cost one can be

@@ -146,9 +146,10 @@ TEST(CheckerCatalogue, EveryCloudCheckerAnswersTheBoxScene) {
     const double threshold = checker.capabilities().default_threshold;
     for (size_t i = 0; i < poses.size(); ++i) {
       EXPECT_EQ(oov[i], poses[i].second == Expect::kOutOfVolume) << name << " pose " << i;
-      if (poses[i].second != Expect::kOutOfVolume)
+      if (poses[i].second != Expect::kOutOfVolume) {
         EXPECT_EQ(p[i] > threshold, poses[i].second == Expect::kCollides)
             << name << " pose " << i << " p " << p[i];
+      }
     }
   }
 }

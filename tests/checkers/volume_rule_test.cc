@@ -108,7 +108,9 @@ TEST(VolumeRule, EveryCheckerFlagsTheSameBoundaryPoses) {
     for (int64_t i = 0; i < n; ++i) {
       EXPECT_EQ(oov[i], expected[i]) << name << " pose " << i << " axis " << i / 6 << " t "
                                      << rows[12 * i + 9 + i / 6];
-      if (oov[i]) EXPECT_EQ(p[i], 0.f) << name;
+      if (oov[i]) {
+        EXPECT_EQ(p[i], 0.f) << name;
+      }
     }
     ++checked;
   }

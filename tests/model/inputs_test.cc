@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "core/common/random.h"
+#include "core/geometry/pose_rows.h"
 #include "core/model/synthetic.h"
 #include "tests/model/test_util.h"
 
@@ -145,6 +146,48 @@ TEST(PrepareQueriesTest, FeaturesAndVolume) {
   EXPECT_EQ(q.voxel[1], 0);
   const float rz6[] = {0, 1, 0, -1, 0, 0};
   for (int k = 0; k < 6; ++k) EXPECT_NEAR(q.features[9 + 3 + k], rz6[k], 1e-6);
+}
+
+// The training inputs use every checker's volume rule: positions on and
+// next to each face (the float neighbours of the bound) are in or out
+// exactly as CentroidInVolume says, and an inside one always gets a valid
+// coarse voxel (a quotient that rounds up to the grid size is clamped).
+TEST(PrepareQueriesTest, VolumeRuleIsEveryCheckersAtTheFaces) {
+  const ModelConfig c;
+  const Aabb volume{c.volume_lower, c.volume_upper};
+  std::vector<float> ts;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (double bound : {c.volume_lower[axis], c.volume_upper[axis]}) {
+      const float b = static_cast<float>(bound);
+      for (float t : {std::nextafter(b, -1e9f), b, std::nextafter(b, 1e9f)}) {
+        ts.push_back(static_cast<float>(axis));
+        ts.push_back(t);
+      }
+    }
+  }
+  const int64_t n = static_cast<int64_t>(ts.size() / 2);
+  PoseArray poses(n, 7);
+  std::vector<float> rows(12 * n);
+  for (int64_t i = 0; i < n; ++i) {
+    float t[3] = {0.01f, 0.02f, 0.03f};
+    t[static_cast<int>(ts[2 * i])] = ts[2 * i + 1];
+    poses.row(i) << t[0], t[1], t[2], 1, 0, 0, 0;
+    const float row[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, t[0], t[1], t[2]};
+    std::copy(row, row + 12, &rows[12 * i]);
+  }
+  const QueryInput q = PrepareQueries(c, poses);
+  int inside = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    const bool want = CentroidInVolume(&rows[12 * i], Vec3::Zero(), volume);
+    EXPECT_EQ(q.in_volume[i] == 1, want) << "pose " << i;
+    inside += want;
+  }
+  EXPECT_EQ(inside, q.size());
+  EXPECT_GE(inside, 6);  // the lower bounds and the floats below the upper ones
+  for (int32_t v : q.voxel) {
+    EXPECT_GE(v, 0);
+    EXPECT_LT(v, c.NumCoarseVoxels());
+  }
 }
 
 TEST(PrepareObjectTest, ShapesAndGrouping) {

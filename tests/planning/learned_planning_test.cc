@@ -68,7 +68,7 @@ TEST(LearnedPlanningTest, MppiPlanIsFreeWhenScoredAgain) {
   RobotResult r;
   ASSERT_TRUE(scorer.ScoreConfigurations(query, &r).ok());
   for (size_t i = 0; i < plan->trajectory.size(); ++i) {
-    EXPECT_LE(r.probabilities[i], o.collision_threshold) << "waypoint " << i;
+    EXPECT_LE(r.probabilities[i], scorer.threshold()) << "waypoint " << i;
     EXPECT_EQ(r.self_collision[i], 0);
   }
 }

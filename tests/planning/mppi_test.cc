@@ -105,6 +105,37 @@ TEST(MppiTest, CutAtFirstCollidingSegment) {
   EXPECT_EQ(through->trajectory.size(), 20u);
 }
 
+// By default the planner collides at the scorer's threshold (the one grasp
+// and placement selection use), not a constant of its own: a wall of 0.47
+// stops it under a scorer at 0.45 and not under one at 0.5.
+TEST(MppiTest, DefaultThresholdIsTheScorers) {
+  const JointVector q0 = Home();
+  JointVector goal = q0;
+  goal[0] += 1.0;
+  const double wall = q0[0] + 0.23;
+  auto probability = [&](const double* q, const ConfigurationQuery&) {
+    return q[0] > wall ? 0.47f : 0.f;
+  };
+  testing::FakeScorer lenient;  // threshold 0.5
+  lenient.config_probability = probability;
+  struct StrictScorer : testing::FakeScorer {
+    double threshold() const override { return 0.45; }
+  } strict;
+  strict.config_probability = probability;
+  MppiOptions o;
+  o.noise = 0;
+  o.rollouts = 3;
+  auto mppi = MppiPlanner::Create(o);
+  ASSERT_TRUE(mppi.ok());
+  auto through = mppi->Plan(lenient, q0, {goal}, 0.08);
+  auto stopped = mppi->Plan(strict, q0, {goal}, 0.08);
+  ASSERT_TRUE(through.ok() && stopped.ok());
+  EXPECT_EQ(through->trajectory.size(), 20u);
+  EXPECT_EQ(stopped->trajectory.size(), 4u);
+  o.collision_threshold = 1.5;
+  EXPECT_EQ(MppiPlanner::Create(o).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
 TEST(MppiTest, ClippedAtLowestCostWaypoint) {
   const JointVector q0 = Home();
   JointVector near_goal = q0, far_goal = q0;
