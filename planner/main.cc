@@ -77,6 +77,9 @@ int main(int argc, char** argv) {
   app.add_option("--grasp-inferred-weight", policy_options.grasp.inferred_contact_weight,
                  "grasp ranking: penalty for a contact on the inferred (unseen) side")
       ->capture_default_str();
+  app.add_flag("--grasp-check-with-table", policy_options.gripper_check_with_table,
+               "grasp selection: score the gripper against the scene with the table's points "
+               "(default: without, the table tested as a plane)");
   app.add_option("--grasp-gripper-threshold", policy_options.grasp.gripper_threshold,
                  "grasp selection: threshold of the gripper-pose check (0: the checker's)")
       ->capture_default_str();

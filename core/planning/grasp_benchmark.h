@@ -59,6 +59,12 @@ struct GraspBenchmarkOptions {
   int threads = 1;                              // grasp sampling and FCL labelling; 0 = all cores
   double gripper_opening = panda::kMaxOpening;  // m, for labels and the gripper cloud
   int gripper_points = 1024;                    // points in the gripper cloud given to checkers
+  // As the planner's grasp selection scores the gripper: against the scene
+  // cloud without the table's points (those below table_point_height), with
+  // the table tested exactly instead (a pose collides with it when a
+  // gripper-cloud point lies below the table top). Labels are unchanged.
+  bool table_as_plane = false;
+  double table_point_height = 0.003;  // m above the table top
   std::string robot_meshes_dir;                 // empty: built-in hand and finger shapes
   // Sampler settings; num_grasps is replaced by grasps_per_object. The
   // sampler's object-alone check uses the label gripper (gripper_opening).

@@ -231,11 +231,14 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     // sampler tests it against the perceived plane exactly (table_clearance),
     // which no cloud-based checker resolves as finely (pads 5 mm above the
     // table read as contact). The arm keeps the table in its scene.
-    SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/false));
+    // (gripper_check_with_table keeps the table's points: a checker trained
+    // only on scenes with a table may read their absence as obstacles.)
+    const bool swap = !options_.gripper_check_with_table;
+    if (swap) SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/false));
     absl::StatusOr<std::vector<GraspPlan>> plans =
         grasps_.Select(*scorer_, obs.q, surface,
                        Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_), &stats);
-    SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/true));
+    if (swap) SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/true));
     if (!plans.ok()) return plans.status();
     grasp_plans_ = *std::move(plans);
     // A miss says the closing axis met faces other than those the cloud

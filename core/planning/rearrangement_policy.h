@@ -117,6 +117,9 @@ struct PolicyOptions {
   double retreat_distance = 0.1;  // m back along the approach
   int straight_waypoints = 10;    // waypoints of the lift and the retreat
   int max_no_progress = 10;       // MPPI calls without progress
+  // Grasp selection scores the gripper against the scene with the table's
+  // points too (default: without them, the table tested as a plane).
+  bool gripper_check_with_table = false;
   int max_grasp_attempts = 2;     // per object
   double empty_width = 0.002;     // m: both fingers < 1 mm, nothing held
   double open_width = panda::kMaxOpening;

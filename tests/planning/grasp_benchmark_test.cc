@@ -137,6 +137,24 @@ TEST(GraspBenchmarkTest, TrivialCheckerHasZeroRecall) {
   EXPECT_NE(json.find("\"precision\": null"), std::string::npos);
 }
 
+// table_as_plane (the planner's way): a checker that calls everything free
+// now predicts exactly the poses whose gripper cloud dips below the table
+// top, and each of those truly touches the table (the cloud lies on the
+// gripper's surface), so none is a false positive.
+TEST(GraspBenchmarkTest, TableAsPlaneFlagsOnlyTrueTableContacts) {
+  const NeverCollides never;
+  GraspBenchmarkOptions o = SmallRun();
+  o.table_as_plane = true;
+  o.min_contact_height = -1;  // keep grasps at the table so some dip below it
+  o.scenes = 2;
+  auto r = RunGraspBenchmark(o, {{"never", &never}});
+  ASSERT_TRUE(r.ok()) << r.status();
+  const Confusion all = r->checkers[0].all();
+  EXPECT_EQ(all.fp, 0);
+  EXPECT_GT(all.tp, 0) << "no pose dipped below the table: the test shows nothing";
+  EXPECT_LE(all.tp, r->grasp_table_collisions + r->pregrasp_table_collisions);
+}
+
 TEST(GraspBenchmarkTest, LabelsDoNotDependOnThreads) {
   const NeverCollides never;
   GraspBenchmarkOptions o = SmallRun();

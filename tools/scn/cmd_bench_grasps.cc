@@ -169,6 +169,9 @@ void RegisterBenchGraspsCommand(CLI::App& app) {
   cmd->add_option("--max-standoff", o.sampler.max_standoff,
                   "largest back-off, m (default: the pads' reach past the TCP)")
       ->capture_default_str();
+  cmd->add_flag("--table-as-plane", o.table_as_plane,
+                "score the gripper as the planner does: against the scene without its table "
+                "points, the table tested exactly");
   cmd->add_option("--threads", o.threads, "sampling and labelling threads (0 = all)")
       ->capture_default_str();
   cmd->add_option("--model", a->model,
