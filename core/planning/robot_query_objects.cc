@@ -6,6 +6,8 @@
 #include "absl/strings/str_format.h"
 #include "core/common/random.h"
 #include "core/common/status.h"
+#include "core/geometry/pose.h"
+#include "core/planning/grasp_sampler.h"
 #include "core/planning/gripper.h"
 
 namespace scn::planning {
@@ -36,6 +38,74 @@ absl::StatusOr<QueryObject> RobotQueryObjects::Sample(uint64_t seed, int points)
                        panda::SampleLinkPointClouds(links_, points, rng.NextU64()));
   return CentreOnCloud(clouds[k].points_L, links_.shape(link).mesh_L, ShapeCategory::kRobot,
                        absl::StrCat("panda-", panda::LinkName(link)));
+}
+
+absl::StatusOr<std::shared_ptr<GripperGraspQueries>> GripperGraspQueries::Create(
+    panda::LinkCollisionModel links, GripperGraspQueryOptions o) {
+  if (!(o.min_opening > 0 && o.min_opening <= panda::kMaxOpening) || o.grasps_per_object < 1 ||
+      !(o.min_pregrasp_offset >= 0 && o.min_pregrasp_offset <= o.max_pregrasp_offset) ||
+      !(o.jitter_share >= 0 && o.jitter_share <= 1) || !(o.jitter_translation >= 0) ||
+      !(o.jitter_rotation >= 0)) {
+    return absl::InvalidArgumentError(
+        "GripperGraspQueries: min_opening in (0, max opening], grasps_per_object >= 1, "
+        "0 <= min <= max pre-grasp offset, jitter share in [0, 1], jitters >= 0");
+  }
+  return std::shared_ptr<GripperGraspQueries>(new GripperGraspQueries(std::move(links), o));
+}
+
+absl::StatusOr<PosedQueries> GripperGraspQueries::Sample(const Scene& scene, uint64_t seed,
+                                                         int points, int num_poses) const {
+  if (points < 1 || num_poses < 0)
+    return absl::InvalidArgumentError("GripperGraspQueries: points >= 1, num_poses >= 0");
+  const GripperGraspQueryOptions& o = options_;
+  Rng rng(seed);
+  const double opening = rng.Uniform(o.min_opening, panda::kMaxOpening);
+  SCN_ASSIGN_OR_RETURN(const Gripper gripper, Gripper::Create(links_, opening));
+  const PointCloud cloud_H = SampleGripperCloud(gripper, points, rng.NextU64());
+  PosedQueries out;
+  out.object = CentreOnCloud(cloud_H, gripper.mesh_H(), ShapeCategory::kRobot,
+                             absl::StrFormat("panda-gripper-grasp-%.3f", opening));
+  const Vec3 c_H = cloud_H.colwise().mean().transpose().cast<double>();  // frame Q's origin in H
+
+  // Grasps of every object, in M (the scene's world frame).
+  AntipodalSamplerOptions sampler;
+  sampler.num_grasps = o.grasps_per_object;
+  std::vector<Pose> grasps_M;
+  for (size_t j = 0; j < scene.objects.size(); ++j) {
+    const SceneObject& obj = scene.objects[j];
+    auto grasps = SampleAntipodalGrasps(obj.model->mesh_O, gripper, sampler,
+                                        Rng::Mix(seed, static_cast<uint64_t>(j) + 1));
+    if (!grasps.ok()) return grasps.status();
+    for (const Grasp& g : *grasps) {
+      const Pose X_MH = obj.X_WO * g.X_OH;
+      if (X_MH.linear()(2, 2) > 0) continue;  // approaching from below the horizontal
+      grasps_M.push_back(X_MH);
+    }
+  }
+  if (grasps_M.empty() || num_poses == 0) return out;
+  out.poses_MQ.resize(num_poses, 7);
+  for (int i = 0; i < num_poses; ++i) {
+    // Alternate grasp and pre-grasp through the grasps, in a shuffled order.
+    const Pose& X_MH_grasp = grasps_M[rng.UniformInt(0, static_cast<int64_t>(grasps_M.size()) - 1)];
+    Pose X_MH = i % 2 == 0 ? X_MH_grasp
+                           : X_MH_grasp * PreGraspPose(Pose::Identity(),
+                                                       rng.Uniform(o.min_pregrasp_offset,
+                                                                   o.max_pregrasp_offset));
+    if (rng.Uniform() < o.jitter_share) {
+      const Vec3 dt(rng.Normal() * o.jitter_translation, rng.Normal() * o.jitter_translation,
+                    rng.Normal() * o.jitter_translation);
+      const Vec3 axis(rng.Normal(), rng.Normal(), rng.Normal());
+      X_MH = Pose(Eigen::Translation3d(dt)) * X_MH;
+      X_MH.linear() = AxisAngle(axis, rng.Normal() * o.jitter_rotation) * X_MH.linear();
+    }
+    const Pose X_MQ = X_MH * Pose(Eigen::Translation3d(c_H));
+    const Eigen::Quaterniond q(X_MQ.linear());
+    out.poses_MQ.row(i) << static_cast<float>(X_MQ.translation().x()),
+        static_cast<float>(X_MQ.translation().y()), static_cast<float>(X_MQ.translation().z()),
+        static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()),
+        static_cast<float>(q.z());
+  }
+  return out;
 }
 
 }  // namespace scn::planning

@@ -35,4 +35,39 @@ class RobotQueryObjects : public QueryObjectSampler {
   double hand_share_;
 };
 
+// The open gripper at grasps of a scene's objects, as grasp selection asks
+// about it: antipodal grasps sampled on each object's true mesh (free of
+// that object alone, approaching from the horizontal or above), each at the
+// grasp and at a pre-grasp backed off along the approach, half of them
+// jittered (translation and rotation) so the model also sees the poses
+// around a grasp. Labels come from the pair generator's FCL oracle on the
+// gripper mesh, table and every object included.
+struct GripperGraspQueryOptions {
+  double min_opening = 0.07;  // m; the opening is uniform in [min, panda::kMaxOpening]
+  int grasps_per_object = 12;
+  double min_pregrasp_offset = 0.02, max_pregrasp_offset = 0.10;  // m
+  double jitter_share = 0.5;
+  double jitter_translation = 0.01;  // m, std-dev per axis
+  double jitter_rotation = 0.08;     // rad, std-dev of the axis-angle
+};
+
+class GripperGraspQueries : public GraspQuerySampler {
+ public:
+  // InvalidArgument for options out of range.
+  static absl::StatusOr<std::shared_ptr<GripperGraspQueries>> Create(
+      panda::LinkCollisionModel links, GripperGraspQueryOptions options = {});
+
+  // object: the gripper in its cloud-centroid frame Q, category kRobot,
+  // name "panda-gripper-grasp-<opening>"; poses X_MQ, num_poses of them
+  // (cycling through the grasps), or none when no object gave a grasp.
+  absl::StatusOr<PosedQueries> Sample(const Scene& scene, uint64_t seed, int points,
+                                      int num_poses) const override;
+
+ private:
+  GripperGraspQueries(panda::LinkCollisionModel links, GripperGraspQueryOptions options)
+      : links_(std::move(links)), options_(options) {}
+  panda::LinkCollisionModel links_;
+  GripperGraspQueryOptions options_;
+};
+
 }  // namespace scn::planning

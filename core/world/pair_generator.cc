@@ -24,10 +24,13 @@ constexpr int kMaxObjectRetries = 8;
 // Stream tags of the mix draws and of sampled query objects.
 constexpr uint64_t kMixStream = 0x6d69782d76320001ull;
 constexpr uint64_t kQueryObjectStream = 0x6d69782d76320002ull;
+constexpr uint64_t kGraspStream = 0x6d69782d76330001ull;
+constexpr uint64_t kTableFreeStream = 0x6d69782d76330002ull;
 
 // One pair's kinds, drawn from its own stream.
 struct PairKind {
   bool robot = false, full_cloud = false, noise = false, robot_camera = false;
+  bool grasp = false, table_free = false;
 };
 
 PairKind DrawPairKind(const PairOptions& options, uint64_t pair_seed, Rng* mix_rng) {
@@ -39,8 +42,14 @@ PairKind DrawPairKind(const PairOptions& options, uint64_t pair_seed, Rng* mix_r
   *mix_rng = Rng(Rng::Mix(pair_seed, kMixStream));
   const double u_robot = mix_rng->Uniform(), u_full = mix_rng->Uniform();
   const double u_noise = mix_rng->Uniform(), u_camera = mix_rng->Uniform();
+  // The grasp draws have a stream of their own: mix_rng goes on to draw
+  // the robot camera, and v2 pairs must stay what they were.
+  Rng grasp_rng(Rng::Mix(pair_seed, kGraspStream));
+  const double u_grasp = grasp_rng.Uniform(), u_table = grasp_rng.Uniform();
   kind.robot = u_robot < options.mix.robot_share;
-  kind.full_cloud = !kind.robot && u_full < options.mix.full_cloud_share;
+  kind.grasp = !kind.robot && u_grasp < options.mix.grasp_share;
+  kind.table_free = kind.grasp && u_table < options.mix.table_free_share;
+  kind.full_cloud = !kind.robot && !kind.grasp && u_full < options.mix.full_cloud_share;
   kind.noise = options.depth_noise || u_noise < options.mix.noise_share;
   kind.robot_camera = u_camera < options.mix.robot_camera_share;
   return kind;
@@ -76,12 +85,17 @@ PairGenerator::PairGenerator(std::shared_ptr<const ObjectSource> source, PairOpt
 
 absl::Status PairGenerator::ValidateOptions(const PairOptions& options) {
   const PairMix& m = options.mix;
-  for (double share : {m.robot_share, m.full_cloud_share, m.noise_share, m.robot_camera_share}) {
+  for (double share : {m.robot_share, m.full_cloud_share, m.noise_share, m.robot_camera_share,
+                       m.grasp_share, m.table_free_share}) {
     if (!(share >= 0.0 && share <= 1.0))
       return absl::InvalidArgumentError(absl::StrCat("pair mix: share ", share, " outside [0, 1]"));
   }
   if (m.robot_share > 0 && !m.robot_queries)
     return absl::InvalidArgumentError("pair mix: robot_share > 0 needs a robot query sampler");
+  if (m.grasp_share > 0 && !m.grasp_queries)
+    return absl::InvalidArgumentError("pair mix: grasp_share > 0 needs a grasp query sampler");
+  if (!(m.table_point_height >= 0 && m.table_point_height < 0.05))
+    return absl::InvalidArgumentError("pair mix: table_point_height must lie in [0, 0.05) m");
   return absl::OkStatus();
 }
 
@@ -119,9 +133,33 @@ absl::StatusOr<GeneratedPair> PairGenerator::Generate(uint64_t index) const {
                                    options_.keep_scene_meshes ? &s.scene_meshes_M : nullptr);
   if (!cloud_or.ok()) return cloud_or.status();
   s.scene_cloud_M = *std::move(cloud_or);
+  if (kind.table_free) {
+    // The planner's gripper check: the scene less the table's points,
+    // drawn back up to scene_points from what is left.
+    PointCloud above(s.scene_cloud_M.rows(), 3);
+    int64_t m = 0;
+    for (int64_t i = 0; i < s.scene_cloud_M.rows(); ++i)
+      if (s.scene_cloud_M(i, 2) >= options_.mix.table_point_height)
+        above.row(m++) = s.scene_cloud_M.row(i);
+    above.conservativeResize(m, 3);
+    Rng table_rng(Rng::Mix(s.seed, kTableFreeStream));
+    if (m > 0) s.scene_cloud_M = SamplePoints(above, options_.scene_points, table_rng);
+  }
   out.seconds_render = clock.LapSeconds();
 
-  if (kind.robot) {
+  PoseArray posed;  // the grasp pair's own queries, when it has them
+  if (kind.grasp) {
+    // The open gripper where grasp selection asks about it.
+    auto q = options_.mix.grasp_queries->Sample(
+        scene, Rng::Mix(s.seed, kQueryObjectStream), options_.object_points,
+        options_.queries.num_trajectories * options_.queries.poses_per_trajectory);
+    if (!q.ok()) return q.status();
+    s.object_cloud_Q = std::move(q->object.cloud_Q);
+    s.object_mesh_Q = std::move(q->object.mesh_Q);
+    s.object_category = q->object.category;
+    s.object_name = std::move(q->object.name);
+    posed = std::move(q->poses_MQ);
+  } else if (kind.robot) {
     // A robot link or the gripper, its cloud sampled over the whole mesh.
     auto q = options_.mix.robot_queries->Sample(Rng::Mix(s.seed, kQueryObjectStream),
                                                 options_.object_points);
@@ -174,7 +212,8 @@ absl::StatusOr<GeneratedPair> PairGenerator::Generate(uint64_t index) const {
   out.seconds_object = clock.LapSeconds();
 
   // Queries and their ground-truth labels.
-  s.poses = GenerateTrajectoryQueries(options_.scene.volume, options_.queries, rng);
+  s.poses = posed.rows() > 0 ? std::move(posed)
+                            : GenerateTrajectoryQueries(options_.scene.volume, options_.queries, rng);
   const auto query = CollisionMesh::Create(s.object_mesh_Q);
   s.labels.resize(s.poses.rows());
   for (int64_t i = 0; i < s.poses.rows(); ++i) {

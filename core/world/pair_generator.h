@@ -30,8 +30,10 @@ struct RobotCameraRange {
 
 // Kinds of pair beyond the method's protocol (all shares 0: exactly the
 // method's pairs, byte for byte). Each pair draws its kinds from a stream of
-// its own seed (Rng::Mix(pair seed, kMixStream)), four uniforms, so the
-// shares are independent and deterministic.
+// its own seed (Rng::Mix(pair seed, kMixStream)), four uniforms, and the
+// grasp kinds two more from a stream of their own, so the shares are
+// independent and deterministic, and a mix without grasp pairs gives the
+// same pairs as before they existed.
 struct PairMix {
   // Query objects from `robot_queries` (robot links, the gripper), with
   // clouds sampled over the whole mesh. Needs robot_queries.
@@ -44,11 +46,22 @@ struct PairMix {
   double noise_share = 0;
   // Camera drawn from `robot_camera` instead of PairOptions::camera.
   double robot_camera_share = 0;
+  // Of the pairs that are not robot queries: the open gripper posed at
+  // grasps of the scene's objects (grasp_queries), the check grasp
+  // selection makes. Needs grasp_queries.
+  double grasp_share = 0;
+  // Of the grasp pairs: the scene cloud without the table's points (those
+  // below table_point_height), as the planner's gripper check sees it; the
+  // labels still count the table.
+  double table_free_share = 0;
+  double table_point_height = 0.003;  // m above the table top
+  std::shared_ptr<const GraspQuerySampler> grasp_queries;
   RobotCameraRange robot_camera;
   std::shared_ptr<const QueryObjectSampler> robot_queries;
 
   bool any() const {
-    return robot_share > 0 || full_cloud_share > 0 || noise_share > 0 || robot_camera_share > 0;
+    return robot_share > 0 || full_cloud_share > 0 || noise_share > 0 || robot_camera_share > 0 ||
+           grasp_share > 0;
   }
 };
 

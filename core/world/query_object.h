@@ -9,6 +9,8 @@
 
 #include "absl/status/statusor.h"
 #include "core/geometry/types.h"
+#include "core/world/pair.h"  // PoseArray
+#include "core/world/scene.h"
 #include "core/world/shapes.h"
 
 namespace scn {
@@ -33,6 +35,25 @@ class QueryObjectSampler {
  public:
   virtual ~QueryObjectSampler() = default;
   virtual absl::StatusOr<QueryObject> Sample(uint64_t seed, int points) const = 0;
+};
+
+// A query object together with the poses to ask about it (instead of the
+// generator's trajectory queries).
+struct PosedQueries {
+  QueryObject object;
+  PoseArray poses_MQ;  // n x 7 [tx ty tz qw qx qy qz], X_MQ of the object's frame Q
+};
+
+// Draws gripper queries where a grasp planner asks them: the open gripper
+// at (and near) antipodal grasps and pre-grasps of the scene's objects.
+// Thread-safe (const), deterministic in (scene, seed, points, num_poses).
+// An empty poses_MQ means the scene offered no grasp (the generator then
+// falls back to its trajectory queries).
+class GraspQuerySampler {
+ public:
+  virtual ~GraspQuerySampler() = default;
+  virtual absl::StatusOr<PosedQueries> Sample(const Scene& scene, uint64_t seed, int points,
+                                              int num_poses) const = 0;
 };
 
 }  // namespace scn

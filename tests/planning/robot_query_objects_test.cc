@@ -194,6 +194,56 @@ TEST(PairMixTest, RobotCameraAndNoiseFollowTheirShares) {
   EXPECT_LT(valid(g->scene_depth), valid(c->scene_depth));
 }
 
+std::shared_ptr<const GripperGraspQueries> BuiltInGrasps() {
+  auto g = GripperGraspQueries::Create(panda::LinkCollisionModel::BuiltIn());
+  EXPECT_TRUE(g.ok()) << g.status();
+  return *g;
+}
+
+// Grasp pairs: the open gripper, posed at and around grasps of the scene's
+// objects (every pose near some object), labelled by FCL on the gripper
+// mesh with both outcomes present; table-free scenes keep no point at the
+// table; all of it deterministic.
+TEST(PairMixTest, GraspPairsPoseTheGripperAtTheScenesObjects) {
+  PairOptions opt = SmallOptions();
+  opt.mix.grasp_share = 1.0;
+  opt.mix.table_free_share = 0.5;
+  opt.mix.grasp_queries = BuiltInGrasps();
+  auto gen = Generator(opt, 1006);
+  int table_free = 0;
+  for (uint64_t i = 0; i < 4; ++i) {
+    auto g = gen->Generate(i);
+    ASSERT_TRUE(g.ok()) << g.status();
+    const PairSample& s = g->sample;
+    EXPECT_EQ(s.object_name.rfind("panda-gripper-grasp-", 0), 0u) << s.object_name;
+    ASSERT_EQ(s.poses.rows(), opt.queries.num_trajectories * opt.queries.poses_per_trajectory);
+    ExpectLabelsFromMesh(s, opt);
+    int64_t free = 0;
+    for (uint8_t l : s.labels) free += l == 0;
+    EXPECT_GT(free, 0) << "pair " << i;
+    // Every query centroid within 25 cm of an object's centre (a gripper
+    // at a grasp, pre-grasp at most 10 cm back, jitter of 1 cm).
+    for (int64_t k = 0; k < s.poses.rows(); ++k) {
+      const Vec3 t = PoseFromRow(s.poses, k).translation();
+      double nearest = 1e9;
+      for (const TriangleMesh& m : s.scene_meshes_M)
+        nearest = std::min(nearest, (t - m.vertices.colwise().mean().transpose()).norm());
+      EXPECT_LT(nearest, 0.25) << "pair " << i << " pose " << k;
+    }
+    int64_t low = 0;
+    for (int64_t k = 0; k < s.scene_cloud_M.rows(); ++k) low += s.scene_cloud_M(k, 2) < 0.003f;
+    table_free += low == 0;
+    auto again = gen->Generate(i);
+    ASSERT_TRUE(again.ok());
+    EXPECT_EQ(EncodePair(again->sample), EncodePair(s));
+  }
+  EXPECT_GT(table_free, 0);
+  EXPECT_LT(table_free, 4);
+  PairOptions bad = SmallOptions();
+  bad.mix.grasp_share = 0.5;  // no sampler
+  EXPECT_EQ(PairGenerator::ValidateOptions(bad).code(), absl::StatusCode::kInvalidArgument);
+}
+
 TEST(PairMixTest, ZeroSharesAreTheMethodsPairsAndBadSharesAreRefused) {
   PairOptions with_sampler = SmallOptions();
   with_sampler.mix.robot_queries = BuiltInRobot();

@@ -32,8 +32,10 @@ void AddWorldFlags(CLI::App* cmd, WorldFlags* f) {
   cmd->add_option("--mix", f->mix,
                   "pair mix: v1 (the method's pairs) or v2 (robot links and gripper 25%, "
                   "fully sampled object clouds 25% of object queries, depth noise 30%, robot "
-                  "head/wrist cameras 30%)")
-      ->check(CLI::IsMember({"v1", "v2"}));
+                  "head/wrist cameras 30%) or v3 (v2, and the open gripper at grasps of the "
+                  "scene's objects for 20% of the other pairs, half of those without the "
+                  "table's points)")
+      ->check(CLI::IsMember({"v1", "v2", "v3"}));
   auto share = [&](const char* name, double* value, const char* what) {
     cmd->add_option(name, *value, std::string(what) + " (overrides --mix)")
         ->check(CLI::Range(0.0, 1.0));
@@ -47,20 +49,30 @@ void AddWorldFlags(CLI::App* cmd, WorldFlags* f) {
   share("--noise-share", &f->noise_share, "share of pairs rendered with depth noise");
   share("--robot-camera-share", &f->robot_camera_share,
         "share of pairs seen from a robot head/wrist camera pose");
+  share("--grasp-share", &f->grasp_share,
+        "of pairs that are not robot queries: the open gripper at grasps of the scene's objects");
+  share("--table-free-share", &f->table_free_share,
+        "of grasp pairs: the scene cloud without the table's points (the planner's gripper check)");
   cmd->add_option("--robot-meshes", f->robot_meshes,
                   "robot link meshes laid out like franka_description (default: built-in model)");
 }
 
 absl::StatusOr<MixShares> ResolveMix(const WorldFlags& f) {
   MixShares m;
-  if (f.mix == "v2") {
+  if (f.mix == "v2" || f.mix == "v3") {
     m.robot = 0.25;
     m.full_cloud = 0.25;
     m.noise = 0.3;
     m.robot_camera = 0.3;
   } else if (f.mix != "v1") {
-    return absl::InvalidArgumentError("--mix must be v1 or v2, got " + f.mix);
+    return absl::InvalidArgumentError("--mix must be v1, v2 or v3, got " + f.mix);
   }
+  if (f.mix == "v3") {
+    m.grasp = 0.2;
+    m.table_free = 0.5;
+  }
+  if (f.grasp_share >= 0) m.grasp = f.grasp_share;
+  if (f.table_free_share >= 0) m.table_free = f.table_free_share;
   if (f.robot_share >= 0) m.robot = f.robot_share;
   if (f.hand_share >= 0) m.hand = f.hand_share;
   if (f.full_cloud_share >= 0) m.full_cloud = f.full_cloud_share;
@@ -99,12 +111,19 @@ absl::StatusOr<std::shared_ptr<PairGenerator>> MakeGenerator(const WorldFlags& f
   po.mix.full_cloud_share = mix->full_cloud;
   po.mix.noise_share = mix->noise;
   po.mix.robot_camera_share = mix->robot_camera;
-  if (mix->robot > 0) {
+  po.mix.grasp_share = mix->grasp;
+  po.mix.table_free_share = mix->table_free;
+  if (mix->robot > 0 || mix->grasp > 0) {
     panda::LinkCollisionModel links = panda::LinkCollisionModel::BuiltIn();
     if (!f.robot_meshes.empty()) {
       auto loaded = panda::LinkCollisionModel::LoadMeshDirectory(f.robot_meshes);
       if (!loaded.ok()) return loaded.status();
       links = *std::move(loaded);
+    }
+    if (mix->grasp > 0) {
+      auto grasps = planning::GripperGraspQueries::Create(links);
+      if (!grasps.ok()) return grasps.status();
+      po.mix.grasp_queries = *std::move(grasps);
     }
     auto robot = planning::RobotQueryObjects::Create(std::move(links), mix->hand);
     if (!robot.ok()) return robot.status();
@@ -131,13 +150,17 @@ std::string WorldFlagsJson(const WorldFlags& f) {
   // unchanged.
   auto mix = ResolveMix(f);
   if (mix.ok() && (mix->robot > 0 || mix->full_cloud > 0 || mix->noise > 0 ||
-                   mix->robot_camera > 0)) {
+                   mix->robot_camera > 0 || mix->grasp > 0)) {
     j["mix"] = {{"robot_share", mix->robot},
                 {"hand_share", mix->hand},
                 {"full_cloud_share", mix->full_cloud},
                 {"noise_share", mix->noise},
                 {"robot_camera_share", mix->robot_camera},
                 {"robot_meshes", f.robot_meshes}};
+    if (mix->grasp > 0) {  // absent otherwise, so v2 manifests are unchanged
+      j["mix"]["grasp_share"] = mix->grasp;
+      j["mix"]["table_free_share"] = mix->table_free;
+    }
   }
   return j.dump();
 }
