@@ -194,6 +194,10 @@ TEST(PairMixTest, RobotCameraAndNoiseFollowTheirShares) {
   EXPECT_LT(valid(g->scene_depth), valid(c->scene_depth));
 }
 
+// FNV-1a of the 6 pairs of MixedPairBytesDoNotMoveWhenKindsAreAdded, from
+// the code that generated the v2 training data.
+constexpr uint64_t kPinnedMixHash = 10860909085520078098ull;
+
 std::shared_ptr<const GripperGraspQueries> BuiltInGrasps() {
   auto g = GripperGraspQueries::Create(panda::LinkCollisionModel::BuiltIn());
   EXPECT_TRUE(g.ok()) << g.status();
@@ -242,6 +246,26 @@ TEST(PairMixTest, GraspPairsPoseTheGripperAtTheScenesObjects) {
   PairOptions bad = SmallOptions();
   bad.mix.grasp_share = 0.5;  // no sampler
   EXPECT_EQ(PairGenerator::ValidateOptions(bad).code(), absl::StatusCode::kInvalidArgument);
+}
+
+// A mixed pair's bytes are pinned: new kinds of pair draw from streams of
+// their own, so datasets made before them (v2) regenerate byte for byte.
+// If this fails, a change moved an existing kind's random draws.
+TEST(PairMixTest, MixedPairBytesDoNotMoveWhenKindsAreAdded) {
+  PairOptions opt = SmallOptions();
+  opt.mix.robot_share = 0.25;
+  opt.mix.full_cloud_share = 0.25;
+  opt.mix.noise_share = 0.3;
+  opt.mix.robot_camera_share = 0.3;
+  opt.mix.robot_queries = BuiltInRobot();
+  auto gen = Generator(opt, 1007);
+  uint64_t h = 1469598103934665603ull;  // FNV-1a over pairs 0..5
+  for (uint64_t i = 0; i < 6; ++i) {
+    auto g = gen->Generate(i);
+    ASSERT_TRUE(g.ok()) << g.status();
+    for (unsigned char c : EncodePair(g->sample)) h = (h ^ c) * 1099511628211ull;
+  }
+  EXPECT_EQ(h, kPinnedMixHash) << "got " << h;
 }
 
 TEST(PairMixTest, ZeroSharesAreTheMethodsPairsAndBadSharesAreRefused) {
