@@ -93,16 +93,6 @@ double Angle(const Vec3& a, const Vec3& b) {
   return std::acos(std::clamp(a.dot(b) / (a.norm() * b.norm()), -1.0, 1.0));
 }
 
-bool AboveTable(const PointCloud& cloud_H, const Pose& X_BH, double z_min) {
-  const Mat3 R = X_BH.linear();
-  const Vec3 t = X_BH.translation();
-  for (Eigen::Index i = 0; i < cloud_H.rows(); ++i) {
-    const double z = R.row(2).dot(cloud_H.row(i).cast<double>()) + t.z();
-    if (z < z_min) return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,

@@ -122,40 +122,23 @@ struct CheckerScores {
   double seconds = 0;
 };
 
+// `on_table` (empty, or one flag per pose): poses the exact table test
+// found below the table top, scored 1 whatever the checker says.
 absl::StatusOr<CheckerScores> ScoreScene(const CollisionChecker& checker, const PointCloud& scene_M,
                                          const PointCloud& gripper_H,
                                          const std::vector<float>& poses,
-                                         const GraspBenchmarkOptions& options) {
+                                         const std::vector<uint8_t>& on_table) {
   CheckerScores out;
   const int64_t n = static_cast<int64_t>(poses.size() / 12);
   out.probabilities.assign(n, 0.0f);
   out.out_of_volume.assign(n, 0);
   const auto start = Clock::now();
-  PointCloud above;  // the scene less its table points (table_as_plane)
-  if (options.table_as_plane) {
-    std::vector<int64_t> keep;
-    for (int64_t i = 0; i < scene_M.rows(); ++i)
-      if (scene_M(i, 2) >= options.table_point_height) keep.push_back(i);
-    above.resize(static_cast<int64_t>(keep.size()), 3);
-    for (size_t j = 0; j < keep.size(); ++j) above.row(j) = scene_M.row(keep[j]);
-  }
-  const PointCloud& cloud = options.table_as_plane ? above : scene_M;
-  SCN_ASSIGN_OR_RETURN(auto scene, checker.EncodeScene(cloud.data(), cloud.rows()));
+  SCN_ASSIGN_OR_RETURN(auto scene, checker.EncodeScene(scene_M.data(), scene_M.rows()));
   SCN_ASSIGN_OR_RETURN(auto object, checker.EncodeObject(gripper_H.data(), gripper_H.rows()));
   SCN_RETURN_IF_ERROR(checker.ScorePoses(*scene, *object, poses.data(), n, out.probabilities.data(),
                                          out.out_of_volume.data()));
-  if (options.table_as_plane) {
-    for (int64_t i = 0; i < n; ++i) {
-      const Pose X_MH = PoseFromRow12(&poses[12 * i]);
-      for (int64_t j = 0; j < gripper_H.rows(); ++j) {
-        const Vec3 p_H(gripper_H(j, 0), gripper_H(j, 1), gripper_H(j, 2));
-        if ((X_MH * p_H).z() < 0) {
-          out.probabilities[i] = 1.0f;
-          break;
-        }
-      }
-    }
-  }
+  for (size_t i = 0; i < on_table.size(); ++i)
+    if (on_table[i]) out.probabilities[i] = 1.0f;
   out.seconds = SecondsSince(start);
   return out;
 }
@@ -312,11 +295,23 @@ absl::StatusOr<GraspBenchmarkResult> RunGraspBenchmark(
     // Scores, one checker at a time on this thread (nothing else running).
     std::vector<float> poses(num_poses * 12);
     for (int64_t i = 0; i < num_poses; ++i) PoseToRow12(X_MH[i], &poses[i * 12]);
+    // table_as_plane: every checker sees the scene less its table points,
+    // and the table is tested exactly, as grasp selection does.
+    const PointCloud scored_scene_M = options.table_as_plane
+                                          ? PointsAboveTable(scene_M, options.table_point_height)
+                                          : PointCloud();
+    std::vector<uint8_t> on_table;
+    if (options.table_as_plane) {
+      on_table.resize(num_poses);
+      for (int64_t i = 0; i < num_poses; ++i)
+        on_table[i] = AboveTable(gripper_H, X_MH[i], /*z_min=*/0.0) ? 0 : 1;
+    }
     std::vector<CheckerScores> scores;
     if (num_poses > 0) {
       for (size_t k = 0; k < checkers.size(); ++k) {
         absl::StatusOr<CheckerScores> sc =
-            ScoreScene(*checkers[k].second, scene_M, gripper_H, poses, options);
+            ScoreScene(*checkers[k].second, options.table_as_plane ? scored_scene_M : scene_M,
+                       gripper_H, poses, on_table);
         if (!sc.ok()) {
           return WithContext(sc.status(), where + ", checker '" + checkers[k].first + "'");
         }

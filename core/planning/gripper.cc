@@ -141,4 +141,14 @@ PointCloud SampleGripperCloud(const Gripper& gripper, int n, uint64_t seed) {
   return out;
 }
 
+bool AboveTable(const PointCloud& cloud_H, const Pose& X_BH, double z_min) {
+  const Mat3 R = X_BH.linear();
+  const Vec3 t = X_BH.translation();
+  for (Eigen::Index i = 0; i < cloud_H.rows(); ++i) {
+    const double z = R.row(2).dot(cloud_H.row(i).cast<double>()) + t.z();
+    if (z < z_min) return false;
+  }
+  return true;
+}
+
 }  // namespace scn::planning

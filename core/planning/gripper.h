@@ -63,4 +63,9 @@ class Gripper {
 // (gripper, n, seed). No rows when n <= 0.
 PointCloud SampleGripperCloud(const Gripper& gripper, int n, uint64_t seed);
 
+// The exact table test of a gripper cloud: true when every point of cloud_H
+// placed by X_BH lies at or above height z_min (the table plane plus any
+// clearance) in B.
+bool AboveTable(const PointCloud& cloud_H, const Pose& X_BH, double z_min);
+
 }  // namespace scn::planning

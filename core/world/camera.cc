@@ -180,4 +180,13 @@ PointCloud SamplePoints(const PointCloud& cloud, int n, Rng& rng) {
   return out;
 }
 
+PointCloud PointsAboveTable(const PointCloud& cloud_M, double min_height) {
+  PointCloud out(cloud_M.rows(), 3);
+  int64_t m = 0;
+  for (int64_t i = 0; i < cloud_M.rows(); ++i)
+    if (cloud_M(i, 2) >= min_height) out.row(m++) = cloud_M.row(i);
+  out.conservativeResize(m, 3);
+  return out;
+}
+
 }  // namespace scn

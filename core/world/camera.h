@@ -82,4 +82,9 @@ RgbImage DepthToImage(const DepthImage& image);
 // Uniformly samples n rows (with replacement when the cloud has fewer).
 PointCloud SamplePoints(const PointCloud& cloud, int n, Rng& rng);
 
+// The rows of a scene cloud in M at or above min_height over the table top
+// (z = 0), in order: the scene without its table points, as the planner's
+// gripper check sees it.
+PointCloud PointsAboveTable(const PointCloud& cloud_M, double min_height);
+
 }  // namespace scn

@@ -136,14 +136,9 @@ absl::StatusOr<GeneratedPair> PairGenerator::Generate(uint64_t index) const {
   if (kind.table_free) {
     // The planner's gripper check: the scene less the table's points,
     // drawn back up to scene_points from what is left.
-    PointCloud above(s.scene_cloud_M.rows(), 3);
-    int64_t m = 0;
-    for (int64_t i = 0; i < s.scene_cloud_M.rows(); ++i)
-      if (s.scene_cloud_M(i, 2) >= options_.mix.table_point_height)
-        above.row(m++) = s.scene_cloud_M.row(i);
-    above.conservativeResize(m, 3);
+    const PointCloud above = PointsAboveTable(s.scene_cloud_M, options_.mix.table_point_height);
     Rng table_rng(Rng::Mix(s.seed, kTableFreeStream));
-    if (m > 0) s.scene_cloud_M = SamplePoints(above, options_.scene_points, table_rng);
+    if (above.rows() > 0) s.scene_cloud_M = SamplePoints(above, options_.scene_points, table_rng);
   }
   out.seconds_render = clock.LapSeconds();
 
