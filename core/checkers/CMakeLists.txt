@@ -16,5 +16,5 @@ if(SCN_BUILD_TORCH)
   add_library(scn_checkers_torch torch_learned.cc)
   target_link_libraries(scn_checkers_torch
     PUBLIC scn_checkers
-    PRIVATE scn_model scn_warnings absl::str_format)
+    PRIVATE scn_model scn_warnings)
 endif()

@@ -41,6 +41,10 @@ const std::vector<CheckerParam> kLearnedParams = {
     {"max_scene_points", "0", "scene point budget (0: the model's)"},
 };
 
+absl::StatusOr<int64_t> MaxScenePoints(const CheckerParams& p) {
+  return p.Int("max_scene_points", 0, std::numeric_limits<int32_t>::max());
+}
+
 absl::StatusOr<LearnedCheckerOptions> LearnedOptions(const CheckerParams& p,
                                                      const CheckerEnvironment& env) {
   LearnedCheckerOptions lo;
@@ -50,8 +54,7 @@ absl::StatusOr<LearnedCheckerOptions> LearnedOptions(const CheckerParams& p,
     return absl::InvalidArgumentError(
         absl::StrCat("checker parameter precision: ", precision.status().message()));
   lo.precision = *precision;
-  SCN_ASSIGN_OR_RETURN(lo.max_scene_points,
-                       p.Int("max_scene_points", 0, std::numeric_limits<int32_t>::max()));
+  SCN_ASSIGN_OR_RETURN(lo.max_scene_points, MaxScenePoints(p));
   return lo;
 }
 
@@ -59,15 +62,10 @@ absl::StatusOr<CreatedChecker> LearnedCreated(
     absl::StatusOr<std::unique_ptr<LearnedChecker>> checker, const std::string& source,
     const std::string& kind) {
   if (!checker.ok()) return checker.status();
-  const ModelConfig& mc = (*checker)->config();
   CreatedChecker created;
+  created.metadata = LearnedModelMetadata((*checker)->config(), (*checker)->fingerprint(),
+                                          (*checker)->scene_point_budget(), source);
   created.metadata["kind"] = kind;
-  created.metadata["model"] = source;
-  created.metadata["model_preset"] = mc.name;
-  created.metadata["fingerprint"] = absl::StrFormat("%08x", (*checker)->fingerprint());
-  created.metadata["scene_points"] = absl::StrFormat("%d", (*checker)->scene_point_budget());
-  created.metadata["object_points"] = absl::StrFormat("%d", mc.object_points);
-  created.metadata["default_threshold"] = absl::StrFormat("%g", mc.default_threshold);
   created.metadata["kernels"] = (*checker)->kernel_name();
   created.metadata["threads"] = absl::StrFormat("%d", (*checker)->threads());
   created.metadata["precision"] = EnginePrecisionName((*checker)->options().precision);
@@ -131,8 +129,7 @@ absl::StatusOr<CreatedChecker> LearnedOnDevice(const CheckerParams& p,
   request.model = p.String("model");
   // torch-cpu: libtorch's own CPU kernels (a reference; "cpu" is the engine).
   request.device = device == "torch-cpu" ? "cpu" : device;
-  SCN_ASSIGN_OR_RETURN(request.max_scene_points,
-                       p.Int("max_scene_points", 0, std::numeric_limits<int32_t>::max()));
+  SCN_ASSIGN_OR_RETURN(request.max_scene_points, MaxScenePoints(p));
   LearnedDeviceFactory factory;
   {
     std::lock_guard<std::mutex> lock(DeviceFactoryMutex());
@@ -281,6 +278,18 @@ void RegisterBaselines(CheckerCatalogue* c) {
 }
 
 }  // namespace
+
+std::map<std::string, std::string> LearnedModelMetadata(const ModelConfig& mc,
+                                                        uint32_t fingerprint,
+                                                        int64_t scene_point_budget,
+                                                        const std::string& source) {
+  return {{"model", source},
+          {"model_preset", mc.name},
+          {"fingerprint", absl::StrFormat("%08x", fingerprint)},
+          {"scene_points", absl::StrFormat("%d", scene_point_budget)},
+          {"object_points", absl::StrFormat("%d", mc.object_points)},
+          {"default_threshold", absl::StrFormat("%g", mc.default_threshold)}};
+}
 
 void InstallLearnedDeviceFactory(LearnedDeviceFactory factory) {
   std::lock_guard<std::mutex> lock(DeviceFactoryMutex());

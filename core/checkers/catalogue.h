@@ -26,6 +26,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "core/engine/collision_checker.h"
+#include "core/model/model_config.h"
 
 namespace scn::checkers {
 
@@ -144,6 +145,13 @@ using LearnedDeviceFactory =
     std::function<absl::StatusOr<CreatedChecker>(const LearnedDeviceRequest&,
                                                  const CheckerEnvironment&)>;
 void InstallLearnedDeviceFactory(LearnedDeviceFactory factory);
+
+// The metadata every learned checker reports, whatever runs it: model
+// source, preset, fingerprint, point budgets and default threshold.
+std::map<std::string, std::string> LearnedModelMetadata(const ModelConfig& config,
+                                                        uint32_t fingerprint,
+                                                        int64_t scene_point_budget,
+                                                        const std::string& source);
 
 // Adds the project's checkers: learned, learned-random, point-distance,
 // mc-fcl, mc-fcl-tuned, mc-fcl-fill, mc-sdf-scene, mc-sdf-object and

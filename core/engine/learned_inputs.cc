@@ -6,7 +6,6 @@
 #include "absl/strings/str_cat.h"
 #include "core/common/random.h"
 #include "core/common/status.h"
-#include "core/geometry/pose_rows.h"
 
 namespace scn {
 namespace {
@@ -118,27 +117,6 @@ absl::StatusOr<SampledObject> SampleObject(const ModelConfig& c, uint64_t seed,
 QueryGeometry QueryGeometryOf(const ModelConfig& c) {
   return QueryGeometry{Aabb{c.volume_lower, c.volume_upper}, c.volume_lower, 2.0 * c.voxel_size,
                        c.CoarseGridDims()};
-}
-
-bool PoseFeatures(const QueryGeometry& g, const float* p, const Vec3& c, float* f,
-                  int32_t* voxel) {
-  double t[3];
-  if (!CentroidInVolume(p, c, g.volume, t)) return false;
-  int cell[3];
-  for (int r = 0; r < 3; ++r) {
-    const double u = std::floor((t[r] - g.lower[r]) / g.coarse[r]);
-    cell[r] = static_cast<int>(std::clamp(u, 0.0, static_cast<double>(g.dims[r] - 1)));
-  }
-  for (int r = 0; r < 3; ++r)
-    f[r] = static_cast<float>(t[r] - (g.lower[r] + (cell[r] + 0.5) * g.coarse[r]));
-  f[3] = p[0];
-  f[4] = p[3];
-  f[5] = p[6];
-  f[6] = p[1];
-  f[7] = p[4];
-  f[8] = p[7];
-  *voxel = (cell[0] * g.dims[1] + cell[1]) * g.dims[2] + cell[2];
-  return true;
 }
 
 }  // namespace scn

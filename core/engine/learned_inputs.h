@@ -9,11 +9,14 @@
 // frame M, object clouds in their frame O, metres, row-major float32.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/geometry/pose_rows.h"
 #include "core/geometry/types.h"
 #include "core/model/model_config.h"
 
@@ -63,7 +66,26 @@ QueryGeometry QueryGeometryOf(const ModelConfig& config);
 // every checker's rule). Inside the volume the voxel index is clamped to the
 // grid, so float rounding at the upper faces cannot make a pose that rule
 // keeps fall out of the grid.
-bool PoseFeatures(const QueryGeometry& g, const float* pose, const Vec3& c, float* features,
-                  int32_t* voxel);
+// Inline: it runs once per pose in the scoring loops.
+inline bool PoseFeatures(const QueryGeometry& g, const float* p, const Vec3& c, float* f,
+                         int32_t* voxel) {
+  double t[3];
+  if (!CentroidInVolume(p, c, g.volume, t)) return false;
+  int cell[3];
+  for (int r = 0; r < 3; ++r) {
+    const double u = std::floor((t[r] - g.lower[r]) / g.coarse[r]);
+    cell[r] = static_cast<int>(std::clamp(u, 0.0, static_cast<double>(g.dims[r] - 1)));
+  }
+  for (int r = 0; r < 3; ++r)
+    f[r] = static_cast<float>(t[r] - (g.lower[r] + (cell[r] + 0.5) * g.coarse[r]));
+  f[3] = p[0];
+  f[4] = p[3];
+  f[5] = p[6];
+  f[6] = p[1];
+  f[7] = p[4];
+  f[8] = p[7];
+  *voxel = (cell[0] * g.dims[1] + cell[1]) * g.dims[2] + cell[2];
+  return true;
+}
 
 }  // namespace scn
