@@ -113,6 +113,8 @@ absl::Status Episode::Loop(EpisodeReport* report) {
                                        command.status().message()));
     }
     rec.command = CommandName(command->type);
+    rec.purpose = command->purpose;
+    rec.robot_time_s = state.stamp_s;
     rec.waypoints = static_cast<int>(command->trajectory.size());
     const std::optional<planning::MppiResult>& mppi = policy_->last_mppi();
     // An MPPI plan: the call ends in reach or place (a call may enter place
@@ -288,6 +290,7 @@ absl::Status WriteReport(const std::string& path, const EpisodeReport& r) {
   for (const PolicyCallRecord& c : r.calls) {
     j["policy_calls"].push_back({{"index", c.index}, {"state", c.state}, {"time_s", c.time_s},
                                  {"seconds", c.seconds}, {"command", c.command},
+                                 {"purpose", c.purpose}, {"robot_time_s", c.robot_time_s},
                                  {"waypoints", c.waypoints},
                                  {"mppi_configurations", c.mppi_configurations}});
     // MPPI calls (their time includes a grasp or placement selection made

@@ -52,6 +52,8 @@ struct PolicyCallRecord {
   double time_s = 0;  // episode time at the call
   double seconds = 0; // the call itself
   std::string command;
+  std::string purpose;        // the command's (PolicyCommand::purpose)
+  double robot_time_s = 0;    // the robot's clock (joint state stamp) at the call
   int waypoints = 0;
   int64_t mppi_configurations = 0;  // checked by the MPPI plan this call returned
 };

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 
 #include "core/common/random.h"
@@ -46,15 +47,19 @@ class VoxelHash {
 
 // The gripper's solid parts as boxes in H: each finger the bounding box of
 // its published collision boxes (panda::kFingerBoxes) at the opening, the
-// palm the bounding box of the surface cloud's points outside the fingers.
+// palm the bounding box of the surface cloud's points outside the fingers;
+// and, for the closing, each of the left finger's boxes on its own (the
+// right finger's are the same turned by pi about z).
 struct GripperBoxes {
   Aabb box[3];  // palm, left finger, right finger
+  std::vector<Aabb> left_parts;
   GripperBoxes(const PointCloud& cloud_H, double opening) {
     for (auto& b : box) {
       b.min = Vec3::Constant(1e9);
       b.max = Vec3::Constant(-1e9);
     }
     for (const panda::BoxSpec& spec : panda::kFingerBoxes) {
+      Aabb part{Vec3::Constant(1e9), Vec3::Constant(-1e9)};
       const Mat3 R = (Eigen::AngleAxisd(spec.rpy[2], Vec3::UnitZ()) *
                       Eigen::AngleAxisd(spec.rpy[1], Vec3::UnitY()) *
                       Eigen::AngleAxisd(spec.rpy[0], Vec3::UnitX()))
@@ -68,7 +73,10 @@ struct GripperBoxes {
         const Vec3 right(-p_F.x(), -p_F.y() - opening / 2, p_F.z() + panda::kFingerOriginZ);
         Grow(1, left);
         Grow(2, right);
+        part.min = part.min.cwiseMin(left);
+        part.max = part.max.cwiseMax(left);
       }
+      left_parts.push_back(part);
     }
     for (Eigen::Index i = 0; i < cloud_H.rows(); ++i) {
       const Vec3 p = cloud_H.row(i).cast<double>().transpose();
@@ -77,6 +85,28 @@ struct GripperBoxes {
   }
   bool Contains(const Vec3& p_H) const {
     return In(box[0], p_H) || In(box[1], p_H) || In(box[2], p_H);
+  }
+  // Inside a part anywhere on the approach: the boxes swept back along -z
+  // by `sweep` (the pre-grasp lies sweep behind the grasp on hand z).
+  bool SweptContains(const Vec3& p_H, double sweep) const {
+    for (Aabb b : box) {
+      b.min.z() -= sweep;
+      if (In(b, p_H)) return true;
+    }
+    return false;
+  }
+  // How far the left finger travels (m, toward -y) before a part's inner
+  // face reaches p_H; infinity when no part's x-z footprint holds it or it
+  // lies behind the finger. The right finger: pass (-x, -y, z).
+  double LeftTravelTo(const Vec3& p_H) const {
+    double best = std::numeric_limits<double>::infinity();
+    for (const Aabb& b : left_parts) {
+      if (p_H.x() <= b.min.x() || p_H.x() >= b.max.x() || p_H.z() <= b.min.z() ||
+          p_H.z() >= b.max.z() || p_H.y() > b.min.y())
+        continue;
+      best = std::min(best, b.min.y() - p_H.y());
+    }
+    return best;
   }
 
  private:
@@ -148,12 +178,46 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
   std::vector<int64_t> near, good;
   std::vector<double> good_angle;
 
-  // True when no target point lies in the palm or a finger at X_BH.
-  auto free_of_target = [&](const Pose& X_BH) {
+  // True when no target point lies in the palm or a finger at X_BH, nor
+  // (sweep_target) anywhere on the approach from the pre-grasp. With
+  // predict_pad_contacts, also where each finger first touches the cloud
+  // as it closes from `opening` (the least travel to a point in a part's
+  // footprint, each finger on its own as the gripper's fingers move): both
+  // must touch, the point touched must face the finger within the cone,
+  // and at least one of them be measured.
+  struct Touch {
+    int64_t left = -1, right = -1;
+    double width = 0, angle = 0;
+  };
+  const double sweep = o.sweep_target ? o.pregrasp_offset : 0.0;
+  auto free_of_target = [&](const Pose& X_BH, Touch* touch) {
     const Pose X_HB = X_BH.inverse();
-    for (int64_t i = 0; i < n; ++i)
-      if (boxes.Contains(X_HB * hash.P(i))) return false;
-    return true;
+    double travel_l = std::numeric_limits<double>::infinity(), travel_r = travel_l;
+    for (int64_t i = 0; i < n; ++i) {
+      const Vec3 p = X_HB * hash.P(i);
+      if (boxes.Contains(p) || (sweep > 0 && boxes.SweptContains(p, sweep))) return false;
+      if (!o.predict_pad_contacts) continue;
+      const double tl = boxes.LeftTravelTo(p);
+      const double tr = boxes.LeftTravelTo(Vec3(-p.x(), -p.y(), p.z()));
+      if (tl < travel_l) travel_l = tl, touch->left = i;
+      if (tr < travel_r) travel_r = tr, touch->right = i;
+    }
+    if (!o.predict_pad_contacts) return true;
+    // Each finger travels at most half the opening, to the centre.
+    if (touch->left < 0 || touch->right < 0 || travel_l > o.opening / 2 ||
+        travel_r > o.opening / 2)
+      return false;
+    const Vec3 y_B = X_BH.linear().col(1);
+    double al = Angle(normals[touch->left], y_B), ar = Angle(normals[touch->right], -y_B);
+    if (!o.oriented_normals) {
+      al = std::min(al, M_PI - al);
+      ar = std::min(ar, M_PI - ar);
+    }
+    touch->angle = std::max(al, ar);
+    touch->width = o.opening - travel_l - travel_r;
+    const bool measured = o.measured_points == 0 || touch->left < o.measured_points ||
+                          touch->right < o.measured_points;
+    return touch->angle <= cone && touch->width > o.min_width && measured;
   };
 
   for (int a = 0; a < attempts && static_cast<int>(out.size()) < o.num_candidates; ++a) {
@@ -199,7 +263,8 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
             !AboveTable(gripper_cloud_H, X_BP, z_min)) {
           continue;
         }
-        if (!free_of_target(X_BH)) continue;
+        Touch touch;
+        if (!free_of_target(X_BH, &touch)) continue;
         CloudGrasp g;
         g.X_BH = X_BH;
         g.X_BH_pregrasp = X_BP;
@@ -208,7 +273,19 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
         g.antipodal_angle = good_angle[pick];
         g.contact1_B = p1;
         g.contact2_B = p2;
-        g.contact2_inferred = o.measured_points > 0 && good[pick] >= o.measured_points;
+        g.touch1_B = p1;
+        g.touch2_B = p2;
+        auto inferred = [&](int64_t row) {
+          return o.measured_points > 0 && row >= o.measured_points;
+        };
+        g.inferred_contact = inferred(good[pick]);
+        if (o.predict_pad_contacts) {
+          g.width = touch.width;
+          g.antipodal_angle = touch.angle;
+          g.touch1_B = hash.P(touch.left);
+          g.touch2_B = hash.P(touch.right);
+          g.inferred_contact = inferred(touch.left) || inferred(touch.right);
+        }
         out.push_back(g);
         ++kept;
         break;

@@ -17,7 +17,10 @@
 // points fall inside the hand's or a finger's box at every standoff tried
 // (the TCP at the contacts' midpoint, then backed off in standoff_step steps
 // up to max_standoff: the points between the pads are the grasp, those in
-// the palm or the fingers a collision with the target).
+// the palm or the fingers a collision with the target), or anywhere on the
+// straight approach from the pre-grasp (sweep_target). With
+// predict_pad_contacts a standoff is kept only when the points the pads
+// will first touch make an antipodal grasp themselves.
 //
 // Frames: everything in the robot base frame B; X_BH is the hand pose (see
 // gripper.h: approach along hand +z, fingers closing along hand y, TCP
@@ -61,6 +64,17 @@ struct CloudGraspOptions {
   // inferred face's normal is a guess, and two guesses make no grasp, so
   // one contact always has a normal the camera saw.
   int64_t measured_points = 0;
+  // The target's points are kept out of the palm and fingers all along the
+  // approach (the boxes swept back to the pre-grasp), not only at the grasp.
+  bool sweep_target = true;
+  // Judge a grasp by where the pads will first touch the cloud as the
+  // fingers close (each finger the least travel to a point in one of its
+  // boxes' footprints), not by the sampled pair: a curved or bevelled side
+  // meets the pad before the sampled point does, and the simulated (and a
+  // real) grasp fails on the normal it meets. The touched points must face
+  // their fingers within the cone and one of them be measured; width is
+  // then the predicted closing width.
+  bool predict_pad_contacts = true;
 };
 
 struct CloudGrasp {
@@ -69,10 +83,16 @@ struct CloudGrasp {
   double width = 0;            // |p2 - p1|, m
   double standoff = 0;         // m the contacts' midpoint lies ahead of the TCP
   double antipodal_angle = 0;  // rad, the larger of the two cone angles
+  // The sampled antipodal pair the candidate came from (the TCP sits
+  // `standoff` behind their midpoint).
   Vec3 contact1_B = Vec3::Zero(), contact2_B = Vec3::Zero();
-  // contact2 lies on the inferred surface (a row at or past
-  // CloudGraspOptions::measured_points): its place and normal are a guess.
-  bool contact2_inferred = false;
+  // Where the left and right pads first touch the cloud when closing
+  // (predict_pad_contacts; else the sampled pair).
+  Vec3 touch1_B = Vec3::Zero(), touch2_B = Vec3::Zero();
+  // A touched point (the sampled second contact without prediction) lies on
+  // the inferred surface (a row at or past measured_points): its place and
+  // normal are a guess.
+  bool inferred_contact = false;
 };
 
 // Up to options.num_candidates candidates on the cloud (points_B and

@@ -13,9 +13,11 @@ namespace scn::planning {
 absl::StatusOr<GraspSelector> GraspSelector::Create(ConfigurationScorer& scorer,
                                                     const GraspSelectionOptions& options) {
   if (options.max_ik < 1 || options.max_results < 1 || !(options.max_joint_delta > 0) ||
-      options.gripper_points < 16) {
+      options.gripper_points < 16 || options.approach_checks < 0 ||
+      options.approach_checks > 100) {
     return absl::InvalidArgumentError(
-        "GraspSelector: max_ik and max_results >= 1, max_joint_delta > 0, gripper_points >= 16");
+        "GraspSelector: max_ik and max_results >= 1, max_joint_delta > 0, gripper_points >= 16, "
+        "approach_checks in [0, 100]");
   }
   SCN_ASSIGN_OR_RETURN(Gripper gripper, Gripper::Create(panda::LinkCollisionModel::BuiltIn(),
                                                         options.sampler.opening));
@@ -45,27 +47,39 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
   auto shape_score = [&](const CloudGrasp& g) {
     return options_.antipodal_weight * g.antipodal_angle / cone +
            options_.approach_weight * (1 + g.X_BH.linear()(2, 2)) / 2 +
-           (g.contact2_inferred ? options_.inferred_contact_weight : 0.0);
+           (g.inferred_contact ? options_.inferred_contact_weight : 0.0);
   };
 
-  // 1. Gripper poses, grasp and pre-grasp of every candidate, one batch.
+  // 1. Gripper poses of every candidate, one batch: the grasp, the
+  // pre-grasp and approach_checks poses evenly between them (the approach
+  // is a straight line of the hand).
   const int64_t N = static_cast<int64_t>(candidates.size());
-  std::vector<float> poses(static_cast<size_t>(24 * N));
-  std::vector<float> p(2 * N);
-  std::vector<uint8_t> oov(2 * N);
+  const int64_t K = 2 + options_.approach_checks;  // poses per candidate
+  std::vector<float> poses(static_cast<size_t>(12 * K * N));
+  std::vector<float> p(K * N);
+  std::vector<uint8_t> oov(K * N);
   for (int64_t i = 0; i < N; ++i) {
-    PoseToRow12(candidates[i].X_BH, &poses[24 * i]);
-    PoseToRow12(candidates[i].X_BH_pregrasp, &poses[24 * i + 12]);
+    const CloudGrasp& g = candidates[i];
+    PoseToRow12(g.X_BH, &poses[12 * K * i]);
+    PoseToRow12(g.X_BH_pregrasp, &poses[12 * (K * i + 1)]);
+    for (int64_t k = 1; k <= options_.approach_checks; ++k) {
+      const double f = static_cast<double>(k) / (options_.approach_checks + 1);
+      Pose X = g.X_BH;
+      X.translation() = (1 - f) * g.X_BH.translation() + f * g.X_BH_pregrasp.translation();
+      PoseToRow12(X, &poses[12 * (K * i + 1 + k)]);
+    }
   }
   if (N > 0)
     SCN_RETURN_IF_ERROR(
-        scorer.ScoreObjectPoses(gripper_, poses.data(), 2 * N, p.data(), oov.data()));
-  stats.poses_scored = 2 * N;
+        scorer.ScoreObjectPoses(gripper_, poses.data(), K * N, p.data(), oov.data()));
+  stats.poses_scored = K * N;
   std::vector<int64_t> order;
   std::vector<double> pre(N);
+  std::vector<double> gripper_p(N);
   for (int64_t i = 0; i < N; ++i) {
-    if (p[2 * i] > gripper_thr || p[2 * i + 1] > gripper_thr) continue;
-    pre[i] = std::max(p[2 * i], p[2 * i + 1]) + shape_score(candidates[i]);
+    gripper_p[i] = *std::max_element(&p[K * i], &p[K * i] + K);
+    if (gripper_p[i] > gripper_thr) continue;
+    pre[i] = gripper_p[i] + shape_score(candidates[i]);
     order.push_back(i);
   }
   stats.gripper_free = static_cast<int>(order.size());
@@ -87,7 +101,7 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     plan.grasp = g;
     plan.q_pregrasp = pre_ik->q;
     plan.q_grasp = grasp_ik->q;
-    plan.max_probability = std::max(p[2 * i], p[2 * i + 1]);
+    plan.max_probability = gripper_p[i];
     plans.push_back(plan);
   }
   stats.ik_pairs = static_cast<int>(plans.size());

@@ -1,8 +1,9 @@
 // Grasp selection on a target's observed cloud: antipodal candidates
 // (cloud_grasps.h), then, in order,
 //  1. the gripper (hand and fingers at the approach opening, one object
-//     known to the scorer) at every grasp and pre-grasp, 2N poses in ONE
-//     ScoreObjectPoses call; both must score <= the scorer's threshold;
+//     known to the scorer) at every grasp, pre-grasp and approach_checks
+//     poses between them on the approach line, (2 + approach_checks) N
+//     poses in ONE ScoreObjectPoses call; all must score <= the threshold;
 //  2. the max_ik best survivors by the pre-score below get IK: the
 //     pre-grasp's TCP from the current configuration, the grasp's from the
 //     pre-grasp solution (so the approach is a short joint-space line); the
@@ -16,7 +17,7 @@
 // what the pose batch could not (the arm, self-collision).
 //
 // Score (lower is better), documented and weighted by the options:
-//   p_max                                   the largest of the 4 probabilities
+//   p_max                                   the largest probability (gripper poses, arm)
 // + antipodal_weight * angle / cone         antipodal quality (0 ideal)
 // + approach_weight * (1 + approach_z) / 2  0 for a top-down approach
 // + joint_weight * |q_pregrasp - q_now| / pi
@@ -44,14 +45,18 @@ struct GraspSelectionOptions {
   double antipodal_weight = 0.5;
   double approach_weight = 0.5;
   double joint_weight = 0.2;
-  // Added to the score of a grasp whose second contact is inferred (shape
-  // completion's guess of the unseen side): the benchmark's missed grasps
-  // are mostly such contacts landing off the friction cone.
+  // Added to the score of a grasp with a contact on the inferred surface
+  // (shape completion's guess of the unseen side): the benchmark's missed
+  // grasps were mostly such contacts landing off the friction cone.
   double inferred_contact_weight = 0.5;
   // Threshold for the gripper-pose check (step 1); 0: the scorer's. The arm
   // check (step 3) always uses the scorer's.
   double gripper_threshold = 0;
   int gripper_points = 1024;  // gripper cloud size for the scorer and the table test
+  // Gripper poses checked between the pre-grasp and the grasp: the
+  // approach passes the target's neighbours closest, and nothing else
+  // checks it against them.
+  int approach_checks = 2;
   panda::IkOptions ik = [] {
     panda::IkOptions o;
     o.max_restarts = 20;  // a pose the seed cannot reach is usually not worth 200 restarts here

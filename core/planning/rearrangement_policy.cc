@@ -187,15 +187,49 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::MppiStep(
 }
 
 absl::StatusOr<std::vector<TrajectoryWaypoint>> RearrangementPolicy::StraightTcpMove(
-    const panda::JointVector& q, const Vec3& delta_B, int n) const {
-  Pose X_BT = panda::TcpPose(q);
-  X_BT.translation() += delta_B;
+    const panda::JointVector& q, const Vec3& delta_B, int n, bool precise) const {
+  // A waypoint this far (any joint) from the one before left the line's
+  // branch (a wrist flip): the move between them would not be straight.
+  constexpr double kMaxJointStep = 0.3;  // rad
+  const Pose X_BT0 = panda::TcpPose(q);
   panda::IkOptions ik;
   ik.max_restarts = 0;  // a straight move must stay near q: no far-away solutions
-  SCN_ASSIGN_OR_RETURN(panda::IkSolution sol, panda::SolveIk(X_BT, q, ik));
   std::vector<TrajectoryWaypoint> out;
-  for (int k = 1; k <= n; ++k)
-    out.push_back({q + (sol.q - q) * (static_cast<double>(k) / n), false});
+  panda::JointVector prev = q;
+  for (int k = 1; k <= n; ++k) {
+    Pose X_BT = X_BT0;
+    X_BT.translation() += delta_B * (static_cast<double>(k) / n);
+    SCN_ASSIGN_OR_RETURN(panda::IkSolution sol, panda::SolveIk(X_BT, prev, ik));
+    if ((sol.q - prev).cwiseAbs().maxCoeff() > kMaxJointStep) {
+      return absl::NotFoundError(absl::StrFormat(
+          "straight TCP move: waypoint %d of %d jumps %.2f rad from the one before", k, n,
+          (sol.q - prev).cwiseAbs().maxCoeff()));
+    }
+    out.push_back({sol.q, precise});
+    prev = sol.q;
+  }
+  return out;
+}
+
+std::vector<TrajectoryWaypoint> RearrangementPolicy::ApproachLine(const panda::JointVector& q_now,
+                                                                  bool reverse) const {
+  const panda::JointVector& q_from = reverse ? grasp_->q_grasp : grasp_->q_pregrasp;
+  const panda::JointVector& q_to = reverse ? grasp_->q_pregrasp : grasp_->q_grasp;
+  std::vector<TrajectoryWaypoint> out;
+  // MPPI's goal test and a miss's stop leave the arm up to reach_tolerance
+  // per joint from q_from: centimetres beside the line at the TCP.
+  if ((q_now - q_from).cwiseAbs().maxCoeff() > 1e-3) out.push_back({q_from, true});
+  const Vec3 delta_B = panda::TcpPose(q_to).translation() - panda::TcpPose(q_from).translation();
+  const int n = options_.approach_waypoints;
+  auto line = StraightTcpMove(q_from, delta_B, n, /*precise=*/true);
+  if (line.ok()) {
+    out.insert(out.end(), line->begin(), line->end());
+  } else {  // the joint-space chord between the two checked solutions
+    spdlog::warn("policy: {}; the approach follows the joint-space line",
+                 std::string(line.status().message()));
+    for (int k = 1; k <= n; ++k)
+      out.push_back({q_from + (q_to - q_from) * (static_cast<double>(k) / n), true});
+  }
   return out;
 }
 
@@ -238,7 +272,10 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     absl::StatusOr<std::vector<GraspPlan>> plans =
         grasps_.Select(*scorer_, obs.q, surface,
                        Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_), &stats);
-    if (swap) SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/true));
+    // The reach's scene (with the table, and the target when it avoids it).
+    const bool reach_scene = options_.reach_avoids_target && plans.ok() && !plans->empty();
+    if (swap || reach_scene)
+      SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/true, /*with_target=*/reach_scene));
     if (!plans.ok()) return plans.status();
     grasp_plans_ = *std::move(plans);
     // A miss says the closing axis met faces other than those the cloud
@@ -270,6 +307,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
       open.type = PolicyCommand::Type::kGripperMove;
       open.width = options_.open_width;
       open.speed = options_.gripper_speed;
+      open.purpose = "open for the reach";
       return Discrete(open);
     }
   }
@@ -280,7 +318,10 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
   int goal = -1;
   SCN_ASSIGN_OR_RETURN(PolicyCommand cmd,
                        MppiStep(obs, goals, options_.open_width, &reached, &goal));
+  cmd.purpose = "reach";
   if (reached) {
+    // From here on the fingers go around the target: out of the scene.
+    if (options_.reach_avoids_target) SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/true));
     grasp_ = grasp_plans_[goal];
     Transition(PolicyState::kGrasp, absl::StrCat("pre-grasp ", goal, " reached"), obs.time_s);
     return StepGrasp(obs);
@@ -294,14 +335,11 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
 }
 
 absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObservation& obs) {
-  if (phase_ == 0) {  // the straight approach, its second half precise
+  if (phase_ == 0) {  // the straight approach, precise
     PolicyCommand cmd;
     cmd.type = PolicyCommand::Type::kTrajectory;
-    const int n = options_.approach_waypoints;
-    for (int k = 1; k <= n; ++k) {
-      cmd.trajectory.push_back(
-          {obs.q + (grasp_->q_grasp - obs.q) * (static_cast<double>(k) / n), 2 * k > n});
-    }
+    cmd.trajectory = ApproachLine(obs.q, /*reverse=*/false);
+    cmd.purpose = "approach";
     phase_ = 1;
     return Discrete(std::move(cmd));
   }
@@ -312,6 +350,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObserva
     close.width = grasp_->grasp.width;
     close.speed = options_.gripper_speed;
     close.force = options_.grasp_force;
+    close.purpose = "close";
     phase_ = 2;
     return Discrete(close);
   }
@@ -327,6 +366,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObserva
     open.type = PolicyCommand::Type::kGripperMove;
     open.width = options_.open_width;
     open.speed = options_.gripper_speed;
+    open.purpose = "open after a miss";
     return Discrete(open);
   }
   // The object rides in the hand from now on: its cloud in its own frame O
@@ -348,11 +388,8 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepMissedGrasp(const PolicyO
     phase_ = 4;
     PolicyCommand back;
     back.type = PolicyCommand::Type::kTrajectory;
-    const int n = options_.approach_waypoints;
-    for (int k = 1; k <= n; ++k) {
-      back.trajectory.push_back(
-          {obs.q + (grasp_->q_pregrasp - obs.q) * (static_cast<double>(k) / n), k == n});
-    }
+    back.trajectory = ApproachLine(obs.q, /*reverse=*/true);
+    back.purpose = "back out after a miss";
     return Discrete(std::move(back));
   }
   ++grasp_attempts_;
@@ -380,6 +417,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepLift(const PolicyObservat
       PolicyCommand cmd;
       cmd.type = PolicyCommand::Type::kTrajectory;
       cmd.trajectory = *std::move(lift);
+      cmd.purpose = "lift";
       return Discrete(std::move(cmd));
     }
     spdlog::warn("policy: no IK for the lift ({}); placing from here",
@@ -425,6 +463,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObserva
   bool reached = false;
   int goal = -1;
   SCN_ASSIGN_OR_RETURN(PolicyCommand cmd, MppiStep(obs, goals, obs.finger_width, &reached, &goal));
+  cmd.purpose = "place";
   if (reached) {
     done_places_B_.push_back(placements_[goal].X_BO.translation());
     ++objects_done_;
@@ -441,14 +480,15 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObserva
   return cmd;
 }
 
-absl::Status RearrangementPolicy::SetSceneCloud(bool with_table) {
+absl::Status RearrangementPolicy::SetSceneCloud(bool with_table, bool with_target) {
+  std::vector<float> all = scene_B_;
+  if (with_target && target_) {
+    const std::vector<float> t = target_->SurfacePoints();
+    all.insert(all.end(), t.begin(), t.end());
+  }
   // Without the table nothing may be left (a lone object on the table): a
   // scorer takes no empty scene, so the table stays in then.
-  if ((!with_table && !scene_B_.empty()) || table_B_.empty()) {
-    return scorer_->SetScene(scene_B_.data(), static_cast<int64_t>(scene_B_.size() / 3));
-  }
-  std::vector<float> all = scene_B_;
-  all.insert(all.end(), table_B_.begin(), table_B_.end());
+  if (with_table || all.empty()) all.insert(all.end(), table_B_.begin(), table_B_.end());
   return scorer_->SetScene(all.data(), static_cast<int64_t>(all.size() / 3));
 }
 
@@ -467,6 +507,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepRelease(const PolicyObser
     open.type = PolicyCommand::Type::kGripperMove;
     open.width = options_.open_width;
     open.speed = options_.gripper_speed;
+    open.purpose = "release";
     phase_ = 1;
     return Discrete(open);
   }
@@ -480,6 +521,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepRelease(const PolicyObser
       PolicyCommand cmd;
       cmd.type = PolicyCommand::Type::kTrajectory;
       cmd.trajectory = *std::move(retreat);
+      cmd.purpose = "retreat";
       return Discrete(std::move(cmd));
     }
     spdlog::warn("policy: no IK for the retreat ({})", std::string(retreat.status().message()));

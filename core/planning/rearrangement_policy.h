@@ -3,8 +3,8 @@
 // collision service; tests drive it with a fake environment).
 //
 // States (the paper's five): kReach (MPPI to the pre-grasp configurations of
-// the selected grasps) -> kGrasp (a straight joint-space approach to the
-// grasp configuration, its second half precise, then a gripper grasp) ->
+// the selected grasps) -> kGrasp (onto the pre-grasp exactly, then the TCP
+// on a straight line to the grasp, precise, then a gripper grasp) ->
 // kLift (a preset straight lift of the TCP) -> kPlace (MPPI with the object
 // attached to the configurations of the selected placements) -> kRelease
 // (open, then retreat back along the approach) -> kReach on the next object,
@@ -25,7 +25,8 @@
 //
 // The scene given to the scorer is set when a target is selected: the
 // background and every other object (the target is left out, as the
-// reference does, or every grasp would collide with it). The held object is
+// reference does, or every grasp would collide with it); only MPPI's reach
+// to the pre-grasp also avoids the target (reach_avoids_target). The held object is
 // made known to the scorer at the grasp and released after the release.
 //
 // Objects are identified across observations by their centroid: an object
@@ -97,6 +98,9 @@ struct PolicyCommand {
   double width = 0;  // m: move target or grasp width
   double speed = 0;  // m/s
   double force = 0;  // N (grasp)
+  // What the command is for ("reach", "approach", "close", "lift", ...):
+  // reports attribute what happens while it runs (e.g. a contact) to it.
+  const char* purpose = "";
 };
 
 struct PolicyTransition {
@@ -112,7 +116,7 @@ struct PolicyOptions {
   GraspSelectionOptions grasp;
   PlacementOptions placement;
   double reach_tolerance = 0.05;  // rad, max joint error to the MPPI goal
-  int approach_waypoints = 10;    // the second half precise
+  int approach_waypoints = 10;    // of the approach's straight TCP line, all precise
   double lift_height = 0.2;       // m, TCP straight up
   double retreat_distance = 0.1;  // m back along the approach
   int straight_waypoints = 10;    // waypoints of the lift and the retreat
@@ -120,6 +124,12 @@ struct PolicyOptions {
   // Grasp selection scores the gripper against the scene with the table's
   // points too (default: without them, the table tested as a plane).
   bool gripper_check_with_table = false;
+  // MPPI's reach also avoids the target (its observed and inferred points;
+  // the pre-grasp keeps the gripper pregrasp_offset clear of it). Grasp
+  // selection and everything after the reach leave the target out, as the
+  // reference does for the whole episode: its hand would otherwise sweep
+  // through the target on the way to the pre-grasp, unchecked.
+  bool reach_avoids_target = true;
   int max_grasp_attempts = 2;     // per object
   double empty_width = 0.002;     // m: both fingers < 1 mm, nothing held
   double open_width = panda::kMaxOpening;
@@ -168,7 +178,9 @@ class RearrangementPolicy {
   // The scorer's scene: the background, every object but the target, and
   // the table's points unless left out (grasp selection tests the table
   // exactly) and something else remains.
-  absl::Status SetSceneCloud(bool with_table);
+  // The scene for the scorer: the background and the other objects, plus
+  // the table's points and the target's surface when asked.
+  absl::Status SetSceneCloud(bool with_table, bool with_target = false);
   absl::StatusOr<PolicyCommand> StepLift(const PolicyObservation& obs);
   absl::StatusOr<PolicyCommand> StepPlace(const PolicyObservation& obs);
   absl::StatusOr<PolicyCommand> StepRelease(const PolicyObservation& obs);
@@ -176,10 +188,19 @@ class RearrangementPolicy {
   absl::StatusOr<PolicyCommand> MppiStep(const PolicyObservation& obs,
                                          const std::vector<panda::JointVector>& goals,
                                          double opening, bool* reached, int* goal);
-  // A straight joint-space line from q to the IK of the TCP moved by
-  // delta_B (m), n waypoints.
+  // The TCP on a straight line from its pose at q, moved by delta_B (m),
+  // orientation kept: n waypoints, each the IK of its point on the line
+  // seeded by the one before (so the hand sweeps the line the grasp and
+  // placement checks assumed, not a joint-space chord beside it). NotFound
+  // when a point has no IK near the previous waypoint.
   absl::StatusOr<std::vector<TrajectoryWaypoint>> StraightTcpMove(const panda::JointVector& q,
-                                                                  const Vec3& delta_B, int n) const;
+                                                                  const Vec3& delta_B, int n,
+                                                                  bool precise = false) const;
+  // The approach from the current configuration: onto the pre-grasp
+  // exactly (MPPI stops within reach_tolerance of it), then the straight
+  // line to the grasp; `reverse`: from the grasp back out to the pre-grasp.
+  std::vector<TrajectoryWaypoint> ApproachLine(const panda::JointVector& q_now,
+                                               bool reverse) const;
   // Picks the target among perception's objects and sets the scene.
   absl::Status SelectTarget(const Perception& perception, double time_s, bool* found);
 

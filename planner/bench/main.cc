@@ -88,7 +88,8 @@ void WriteSheet(const std::string& dir) {
 }
 
 // Reads the planner's report into `r` (times, policy calls, losses).
-void ReadReport(const std::string& path, EpisodeResult* r) {
+void ReadReport(const std::string& path, EpisodeResult* r,
+                std::vector<scn::planner::IssuedCommand>* commands) {
   std::ifstream in(path);
   if (!in) {
     r->outcome = "no report";
@@ -106,7 +107,13 @@ void ReadReport(const std::string& path, EpisodeResult* r) {
   r->perception_s = j.value("perception_s", 0.0);
   if (j.contains("policy_calls")) {
     r->policy_calls = static_cast<int>(j["policy_calls"].size());
-    for (const auto& c : j["policy_calls"]) r->planning_s += c.value("seconds", 0.0);
+    for (const auto& c : j["policy_calls"]) {
+      r->planning_s += c.value("seconds", 0.0);
+      if (c.value("command", "none") != "none" && c.value("command", "") != "done")
+        commands->push_back({c.value("robot_time_s", 0.0), c.value("purpose", "")});
+    }
+    std::stable_sort(commands->begin(), commands->end(),
+                     [](const auto& a, const auto& b) { return a.robot_time_s < b.robot_time_s; });
   }
   if (j.contains("mppi_call_seconds")) r->mppi_call_median_s = j["mppi_call_seconds"].value("median", 0.0);
   r->no_grasp_found = CountPrefix(j, "no grasp found");
@@ -309,7 +316,8 @@ int main(int argc, char** argv) {
       } else {
         r.planner_exit = *code;
       }
-      ReadReport(dir + "/report.json", &r);
+      std::vector<scn::planner::IssuedCommand> commands;
+      ReadReport(dir + "/report.json", &r, &commands);
       if (pictures) {
         SavePicture(**control, dir + "/final.png");
         WriteSheet(dir);
@@ -328,10 +336,13 @@ int main(int argc, char** argv) {
       r.toppled = metrics->toppled;
       for (const auto& c : metrics->collisions) {
         ++r.collisions[c.type];
+        const std::string purpose = scn::planner::PurposeAt(commands, c.time_s);
         r.collision_list.push_back(absl::StrFormat(
-            "%s %s%s%s object %d depth %.1f mm at %.2f s", c.type, c.link,
+            "%s %s%s%s object %d depth %.1f mm at %.2f s during %s", c.type, c.link,
             c.other_link.empty() ? "" : "/", c.other_link, c.object_id, 1000 * c.depth_m,
-            c.time_s));
+            c.time_s, purpose));
+        ++r.contacts_by_purpose[purpose];
+        if (c.depth_m > 0.01) ++r.deep_contacts_by_purpose[purpose];
         r.max_depth_m[c.type] = std::max(r.max_depth_m[c.type], c.depth_m);
         if ((c.type == "ROBOT_OBJECT" || c.type == "ROBOT_TABLE") && c.depth_m > 0.01)
           ++r.robot_scene_deeper_than_1cm;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <iterator>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -56,6 +57,23 @@ double MethodSummary::MedianMppiCall() const {
   return v[v.size() / 2];
 }
 
+std::string PurposeAt(const std::vector<IssuedCommand>& commands, double t) {
+  const auto after = std::upper_bound(
+      commands.begin(), commands.end(), t,
+      [](double time, const IssuedCommand& c) { return time < c.robot_time_s; });
+  if (after == commands.begin()) return "before the first command";
+  const std::string& p = std::prev(after)->purpose;
+  return p.empty() ? "unnamed" : p;
+}
+
+std::map<std::string, int> MethodSummary::ContactsByPurpose(bool deep) const {
+  std::map<std::string, int> sum;
+  for (const auto& e : episodes)
+    for (const auto& [purpose, n] : deep ? e.deep_contacts_by_purpose : e.contacts_by_purpose)
+      sum[purpose] += n;
+  return sum;
+}
+
 absl::Status WriteRearrangeJson(const std::string& path, const RearrangeRun& run) {
   nlohmann::json j;
   j["scenes"] = run.scenes;
@@ -84,6 +102,8 @@ absl::Status WriteRearrangeJson(const std::string& path, const RearrangeRun& run
           {"max_depth_m", e.max_depth_m},
           {"robot_scene_deeper_than_1cm", e.robot_scene_deeper_than_1cm},
           {"collision_list", e.collision_list},
+          {"contacts_by_purpose", e.contacts_by_purpose},
+          {"deep_contacts_by_purpose", e.deep_contacts_by_purpose},
           {"wall_s", e.wall_s},
           {"planning_s", e.planning_s},
           {"perception_s", e.perception_s},
@@ -140,6 +160,25 @@ std::string RearrangeMarkdown(const RearrangeRun& run) {
           for (const auto& e : m.episodes) o.push_back(e.outcome);
           return absl::StrJoin(o, ", ");
         }());
+  }
+  md +=
+      "\nContacts (every type) by the planner command running when each began: count (deeper "
+      "than 1 cm). reach and place are MPPI; approach is the straight line from the pre-grasp "
+      "to the grasp, close the fingers closing, lift and retreat straight TCP moves.\n\n";
+  for (const MethodSummary& m : run.methods) {
+    const std::map<std::string, int> all = m.ContactsByPurpose(false);
+    const std::map<std::string, int> deep = m.ContactsByPurpose(true);
+    std::vector<std::pair<std::string, int>> sorted(all.begin(), all.end());
+    std::stable_sort(sorted.begin(), sorted.end(),
+                     [](const auto& a, const auto& b) { return a.second > b.second; });
+    std::vector<std::string> parts;
+    for (const auto& [purpose, n] : sorted) {
+      const auto it = deep.find(purpose);
+      parts.push_back(
+          absl::StrFormat("%s %d (%d)", purpose, n, it == deep.end() ? 0 : it->second));
+    }
+    md += absl::StrFormat("- %s: %s\n", m.method.Name(),
+                          parts.empty() ? std::string("none") : absl::StrJoin(parts, ", "));
   }
   return md;
 }

@@ -31,8 +31,12 @@ struct EpisodeResult {
   std::map<std::string, int> collisions;           // by type: ROBOT_OBJECT, SELF, ...
   std::map<std::string, double> max_depth_m;       // by type
   int robot_scene_deeper_than_1cm = 0;             // ROBOT_OBJECT and ROBOT_TABLE
-  // Every contact the driver counted: "TYPE link[/other] depth_mm at t s".
+  // Every contact the driver counted: "TYPE link[/other] depth_mm at t s
+  // during PURPOSE".
   std::vector<std::string> collision_list;
+  // Contacts by the purpose of the planner's command running when each
+  // began (ContactPurposes), and those deeper than 1 cm.
+  std::map<std::string, int> contacts_by_purpose, deep_contacts_by_purpose;
   double wall_s = 0;        // the planner's episode wall time
   double planning_s = 0;    // summed policy-call time
   double perception_s = 0;
@@ -42,6 +46,20 @@ struct EpisodeResult {
   int no_grasp_found = 0, grasp_missed = 0, no_placement_found = 0, no_progress = 0;
 };
 
+// A command the planner issued, on the robot's clock (the planner
+// report's policy calls that returned one).
+struct IssuedCommand {
+  double robot_time_s = 0;
+  std::string purpose;
+};
+
+// The purpose of the command running at robot time t: the last one issued
+// at or before t ("before the first command" when none was). The planner
+// waits for a discrete command to finish before it issues the next, and
+// MPPI trajectories are replaced every call, so the last one issued is the
+// one moving the robot. `commands` sorted by time.
+std::string PurposeAt(const std::vector<IssuedCommand>& commands, double t);
+
 struct MethodSummary {
   RearrangeMethod method;
   std::vector<EpisodeResult> episodes;
@@ -50,6 +68,8 @@ struct MethodSummary {
   int Collisions(const std::string& type) const;
   double MaxDepth(const std::string& type) const;
   double MedianMppiCall() const;
+  // contacts_by_purpose (or deep_...) summed over the episodes.
+  std::map<std::string, int> ContactsByPurpose(bool deep) const;
 };
 
 struct RearrangeRun {

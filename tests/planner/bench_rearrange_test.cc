@@ -52,6 +52,10 @@ TEST(BenchRearrange, RunsTheThreeProcessesAndReportsGroundTruth) {
   int counted = 0;
   for (const auto& [type, n] : e["collisions"].items()) counted += n.get<int>();
   EXPECT_EQ(static_cast<size_t>(counted), e["collision_list"].size());
+  // ... and attributed to a planner command, every one of them.
+  int attributed = 0;
+  for (const auto& [purpose, n] : e["contacts_by_purpose"].items()) attributed += n.get<int>();
+  EXPECT_EQ(attributed, counted);
   // The per-episode planner report is kept beside the results.
   EXPECT_FALSE(Slurp(out + "/point-distance-default/scene-0/report.json").empty());
   EXPECT_NE(Slurp(out + "/rearrange.md").find("| point-distance/default | 2 |"),
@@ -107,6 +111,34 @@ TEST(RearrangeResults, SumsPerMethodAndTables) {
   const RgbImage im = RenderBarChart({{"x", {1, 2}}, {"y", {0, 5}}, {"z", {3, 3}}}, o);
   EXPECT_EQ(im.width, 2 * o.panel_width);
   EXPECT_GT(im.height, 2 * o.panel_height);  // two rows of panels, the title and legend
+}
+
+TEST(RearrangeResults, ContactsGoToTheCommandRunningWhenTheyBegan) {
+  const std::vector<IssuedCommand> commands = {
+      {0.0, "reach"}, {1.5, "approach"}, {2.0, "close"}, {2.0, "lift"}, {3.0, ""}};
+  EXPECT_EQ(PurposeAt(commands, -0.1), "before the first command");
+  EXPECT_EQ(PurposeAt(commands, 0.0), "reach");
+  EXPECT_EQ(PurposeAt(commands, 1.49), "reach");
+  EXPECT_EQ(PurposeAt(commands, 1.5), "approach");
+  EXPECT_EQ(PurposeAt(commands, 2.0), "lift");  // the later of two issued at once
+  EXPECT_EQ(PurposeAt(commands, 9.0), "unnamed");
+  EXPECT_EQ(PurposeAt({}, 1.0), "before the first command");
+
+  RearrangeRun run;
+  MethodSummary m;
+  m.method = {"learned", "default"};
+  EpisodeResult a, b;
+  a.contacts_by_purpose = {{"approach", 3}, {"reach", 1}};
+  a.deep_contacts_by_purpose = {{"approach", 2}};
+  b.contacts_by_purpose = {{"approach", 1}, {"lift", 2}};
+  m.episodes = {a, b};
+  run.methods = {m};
+  EXPECT_EQ(m.ContactsByPurpose(false).at("approach"), 4);
+  EXPECT_EQ(m.ContactsByPurpose(true).count("lift"), 0u);
+  const std::string md = RearrangeMarkdown(run);
+  EXPECT_NE(md.find("- learned/default: approach 4 (2), lift 2 (0), reach 1 (0)"),
+            std::string::npos)
+      << md;
 }
 
 }  // namespace

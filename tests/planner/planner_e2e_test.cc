@@ -12,6 +12,7 @@
 #include <memory>
 #include <fstream>
 #include <sstream>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -176,6 +177,18 @@ TEST(PlannerEndToEnd, MovesOneObjectWithoutCollisions) {
   // Perception's first view: the object, and possibly fragments (the
   // planner moves the largest first and stops after --targets 1).
   EXPECT_GE(report["objects_seen"][0].get<int>(), 1) << report_text;
+  // Every command is named and stamped on the robot's clock, in order.
+  std::set<std::string> purposes;
+  double last_robot_time = 0;
+  for (const auto& c : report["policy_calls"]) {
+    if (c["command"] == "none" || c["command"] == "done") continue;
+    purposes.insert(c["purpose"].get<std::string>());
+    EXPECT_GE(c["robot_time_s"].get<double>(), last_robot_time) << c.dump();
+    last_robot_time = c["robot_time_s"].get<double>();
+  }
+  for (const char* p : {"reach", "approach", "close", "lift", "place", "release"})
+    EXPECT_EQ(purposes.count(p), 1u) << p << " missing; " << report_text;
+  EXPECT_EQ(purposes.count(""), 0u) << report_text;
   std::cout << "planner report: " << report_text.substr(0, 600) << "\n";
 }
 

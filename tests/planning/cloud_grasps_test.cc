@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "core/common/random.h"
 #include "core/planning/gripper.h"
 #include "tests/planning/planning_fakes.h"
 
@@ -73,18 +75,122 @@ TEST(CloudGraspsTest, MarksSecondContactsOnTheInferredRows) {
   int inferred = 0;
   for (const CloudGrasp& g : *grasps) {
     const int64_t r1 = row_of(g.contact1_B), r2 = row_of(g.contact2_B);
+    const int64_t t1 = row_of(g.touch1_B), t2 = row_of(g.touch2_B);
     ASSERT_GE(r1, 0);
     ASSERT_GE(r2, 0);
-    EXPECT_LT(r1, o.measured_points);  // the first contact is always measured
-    EXPECT_EQ(g.contact2_inferred, r2 >= o.measured_points);
-    inferred += g.contact2_inferred;
+    ASSERT_GE(t1, 0);
+    ASSERT_GE(t2, 0);
+    EXPECT_LT(r1, o.measured_points);  // the first sampled contact is always measured
+    EXPECT_TRUE(t1 < o.measured_points || t2 < o.measured_points);  // so is one touch
+    EXPECT_EQ(g.inferred_contact, t1 >= o.measured_points || t2 >= o.measured_points);
+    inferred += g.inferred_contact;
   }
   EXPECT_GT(inferred, 0);  // both kinds occur, so the flag is not constant
   EXPECT_LT(inferred, static_cast<int>(grasps->size()));
+  // Without the pads' prediction the flag is the sampled second contact's.
+  o.predict_pad_contacts = false;
+  for (const CloudGrasp& g : *SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 5))
+    EXPECT_EQ(g.inferred_contact, row_of(g.contact2_B) >= o.measured_points);
   // Every row measured: no contact is inferred.
   o.measured_points = 0;
+  o.predict_pad_contacts = true;
   for (const CloudGrasp& g : *SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 5))
-    EXPECT_FALSE(g.contact2_inferred);
+    EXPECT_FALSE(g.inferred_contact);
+}
+
+// A box whose x faces carry a bevelled lip near the top (6 mm proud, its
+// normals 60 degrees off the face's): a pad around the lip meets it before
+// the sampled point on the face below, and a grasp there would slip.
+TEST(CloudGraspsTest, PadsAreJudgedWhereTheyFirstTouch) {
+  std::vector<float> pts, nrm;
+  const Vec3 size(0.05, 0.04, 0.06);
+  testing::BoxCloud(0.5, 0.1, 0.0, size, 300, 7, &pts, &nrm);
+  const int64_t n_box = static_cast<int64_t>(pts.size() / 3);
+  Rng rng(3);
+  const double top = size.z(), lip = 0.008;
+  for (int i = 0; i < 400; ++i) {
+    const double sign = i % 2 == 0 ? 1.0 : -1.0;
+    const Vec3 p(0.5 + sign * (size.x() / 2 + 0.006), 0.1 + rng.Uniform(-0.02, 0.02),
+                 top - rng.Uniform(0, lip));
+    const Vec3 nr(sign * std::cos(M_PI / 3), 0, std::sin(M_PI / 3));
+    for (int k = 0; k < 3; ++k) {
+      pts.push_back(static_cast<float>(p[k]));
+      nrm.push_back(static_cast<float>(nr[k]));
+    }
+  }
+  const int64_t n = static_cast<int64_t>(pts.size() / 3);
+  auto row_of = [&](const Vec3& p) {
+    for (int64_t i = 0; i < n; ++i)
+      if (Vec3(pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]) == p) return i;
+    return int64_t{-1};
+  };
+  CloudGraspOptions o;
+  o.num_candidates = 150;
+  const double cone = o.friction_cone_deg * M_PI / 180;
+  // Without the prediction some grasps across x put a pad on the lip.
+  o.predict_pad_contacts = false;
+  auto sampled = SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 9);
+  ASSERT_TRUE(sampled.ok()) << sampled.status();
+  int below_lip = 0;
+  for (const CloudGrasp& g : *sampled) {
+    const Vec3 y = g.X_BH.linear().col(1);
+    const double z = 0.5 * (g.contact1_B + g.contact2_B).z();
+    below_lip += std::abs(y.x()) > 0.9 && z > top - lip - 0.009 && z < top - lip;
+  }
+  EXPECT_GT(below_lip, 0);
+  // With it, every touch is a box face point facing its finger.
+  o.predict_pad_contacts = true;
+  auto judged = SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 9);
+  ASSERT_TRUE(judged.ok()) << judged.status();
+  ASSERT_GE(judged->size(), 20u);
+  for (const CloudGrasp& g : *judged) {
+    const int64_t t1 = row_of(g.touch1_B), t2 = row_of(g.touch2_B);
+    ASSERT_GE(t1, 0);
+    ASSERT_GE(t2, 0);
+    EXPECT_LT(t1, n_box) << "the left pad meets the lip";
+    EXPECT_LT(t2, n_box) << "the right pad meets the lip";
+    const Vec3 y = g.X_BH.linear().col(1);
+    const Vec3 n1(nrm[3 * t1], nrm[3 * t1 + 1], nrm[3 * t1 + 2]);
+    const Vec3 n2(nrm[3 * t2], nrm[3 * t2 + 1], nrm[3 * t2 + 2]);
+    EXPECT_LE(std::acos(std::clamp(n1.dot(y), -1.0, 1.0)), cone + 1e-6);
+    EXPECT_LE(std::acos(std::clamp(-n2.dot(y), -1.0, 1.0)), cone + 1e-6);
+    // The width is the touched points' distance along the closing axis
+    // (less a finger part's setback when a part above the pad touches).
+    const double apart = (g.touch1_B - g.touch2_B).dot(y);
+    EXPECT_LE(g.width, apart + 1e-4);
+    EXPECT_GE(g.width, apart - 0.013);
+  }
+}
+
+// A box with a tall post of the same object 16 cm away along +x: side
+// grasps from +x have the post behind the hand at the grasp (outside the
+// gripper's boxes) but sweep through it on the way in from the pre-grasp.
+TEST(CloudGraspsTest, TheApproachSweepKeepsTheTargetOutOfTheHand) {
+  std::vector<float> pts, nrm, post, post_n;
+  testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.04, 0.04, 0.12), 200, 2, &pts, &nrm);
+  testing::BoxCloud(0.66, 0.0, 0.0, Vec3(0.01, 0.01, 0.25), 100, 3, &post, &post_n);
+  pts.insert(pts.end(), post.begin(), post.end());
+  nrm.insert(nrm.end(), post_n.begin(), post_n.end());
+  const int64_t n = static_cast<int64_t>(pts.size() / 3);
+  CloudGraspOptions o;
+  o.num_candidates = 200;
+  o.max_width = 0.05;  // never the post and the box together
+  o.max_approach_elevation_deg = 0;
+  auto from_post_side = [](const CloudGrasp& g) {
+    const Vec3 z = g.X_BH.linear().col(2);  // the approach
+    return z.x() < -0.8 && g.contact1_B.x() < 0.55;
+  };
+  o.sweep_target = false;
+  auto unswept = SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 4);
+  ASSERT_TRUE(unswept.ok()) << unswept.status();
+  int through_post = 0;
+  for (const CloudGrasp& g : *unswept) through_post += from_post_side(g);
+  EXPECT_GT(through_post, 0);
+  o.sweep_target = true;
+  auto swept = SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 4);
+  ASSERT_TRUE(swept.ok()) << swept.status();
+  EXPECT_FALSE(swept->empty());
+  for (const CloudGrasp& g : *swept) EXPECT_FALSE(from_post_side(g));
 }
 
 TEST(CloudGraspsTest, DropsTableHitsAndOneSidedClouds) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "core/planning/gripper.h"
 #include "core/robot/kinematics.h"
 #include "tests/planning/planning_fakes.h"
@@ -36,7 +38,7 @@ TEST(GraspSelectionTest, RankedReachablePairsInTwoBatches) {
   ASSERT_FALSE(plans->empty());
   EXPECT_EQ(scorer.pose_calls, 1);
   EXPECT_EQ(scorer.config_calls, 1);
-  EXPECT_EQ(stats.poses_scored, 2 * stats.candidates);
+  EXPECT_EQ(stats.poses_scored, (2 + o.approach_checks) * stats.candidates);
   EXPECT_EQ(stats.configurations_scored, 2 * stats.ik_pairs);
   EXPECT_LE(static_cast<int>(plans->size()), o.max_results);
   for (size_t i = 0; i < plans->size(); ++i) {
@@ -80,6 +82,44 @@ TEST(GraspSelectionTest, CollidingGripperPosesAndArmsAreDropped) {
   auto blocked = selector->Select(scorer, Home(), Surface(pts, nrm), 3);
   ASSERT_TRUE(blocked.ok());
   EXPECT_TRUE(blocked->empty());
+}
+
+// A bar the approach line crosses but neither end touches: hand origins
+// between 0.19 and 0.23 m high collide. Top-down grasps of the 8 cm box put
+// the hand below the bar at the grasp and above it at the pre-grasp (the
+// checks along the line are at most a third of 0.1 m apart, less than the
+// bar's 4 cm).
+TEST(GraspSelectionTest, TheApproachBetweenPreGraspAndGraspIsChecked) {
+  std::vector<float> pts, nrm;
+  testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.08), 200, 5, &pts, &nrm);
+  testing::FakeScorer scorer;
+  auto in_bar = [](double z) { return z > 0.19 && z < 0.23; };
+  scorer.pose_probability = [&](const Pose& X, const ObjectHandle&) {
+    return in_bar(X.translation().z()) ? 0.9f : 0.1f;
+  };
+  auto crosses = [&](const GraspPlan& p) {
+    const double a = p.grasp.X_BH.translation().z(), b = p.grasp.X_BH_pregrasp.translation().z();
+    return std::min(a, b) < 0.23 && std::max(a, b) > 0.19;
+  };
+  GraspSelectionOptions o;
+  o.sampler.num_candidates = 80;
+  o.max_results = 50;
+  o.approach_checks = 0;
+  auto ends_only = GraspSelector::Create(scorer, o);
+  auto unchecked = ends_only->Select(scorer, Home(), Surface(pts, nrm), 3);
+  ASSERT_TRUE(unchecked.ok()) << unchecked.status();
+  int crossing = 0;
+  for (const GraspPlan& p : *unchecked) crossing += crosses(p);
+  EXPECT_GT(crossing, 0);
+  o.approach_checks = 2;
+  auto along = GraspSelector::Create(scorer, o);
+  GraspSelectionStats stats;
+  auto checked = along->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
+  ASSERT_TRUE(checked.ok()) << checked.status();
+  EXPECT_EQ(stats.poses_scored, 4 * stats.candidates);
+  for (const GraspPlan& p : *checked) EXPECT_FALSE(crosses(p));
+  o.approach_checks = -1;
+  EXPECT_FALSE(GraspSelector::Create(scorer, o).ok());
 }
 
 TEST(GraspSelectionTest, GripperThresholdAppliesToTheGripperCheckOnly) {

@@ -26,6 +26,7 @@ class FakeScorer : public ConfigurationScorer {
   absl::Status SetScene(const float*, int64_t n) override {
     ++scene_calls;
     scene_points = n;
+    scene_sizes.push_back(n);
     return absl::OkStatus();
   }
   absl::StatusOr<ObjectHandle> AddObject(const float*, int64_t n) override {
@@ -75,6 +76,7 @@ class FakeScorer : public ConfigurationScorer {
   int scene_calls = 0;
   int released = 0;
   int64_t scene_points = 0;
+  std::vector<int64_t> scene_sizes;  // of every SetScene, in order
   mutable int config_calls = 0, pose_calls = 0;
   mutable int64_t configs_scored = 0, poses_scored = 0;
   mutable ObjectHandle last_held;

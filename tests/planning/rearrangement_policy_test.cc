@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <string>
 
 #include "core/robot/kinematics.h"
@@ -150,17 +152,28 @@ TEST(RearrangementPolicyTest, MovesOneObjectThroughAllStates) {
   }
   EXPECT_GT((cell.box_center.head<2>() - start.head<2>()).norm(), 0.25);
   EXPECT_FALSE(cell.held);
-  // The approach: one straight trajectory whose second half is precise.
+  // The approach: one precise trajectory, the TCP on the straight line
+  // from the pre-grasp to the grasp (after settling on the pre-grasp).
   bool saw_approach = false;
   for (const auto& c : cell.log) {
-    if (c.type != Type::kTrajectory || c.id == 0 || c.trajectory.size() != 10) continue;
-    if (!c.trajectory.back().precise) continue;
+    if (c.type != Type::kTrajectory || std::string(c.purpose) != "approach") continue;
     saw_approach = true;
-    for (size_t k = 0; k < 10; ++k) EXPECT_EQ(c.trajectory[k].precise, k >= 5);
+    ASSERT_GE(c.trajectory.size(), 10u);
+    const size_t first = c.trajectory.size() - 10;
+    const Vec3 a = panda::TcpPose(c.trajectory[first == 0 ? 0 : first - 1].q).translation();
+    const Vec3 b = panda::TcpPose(c.trajectory.back().q).translation();
+    EXPECT_GT((b - a).norm(), 0.05);  // the pre-grasp offset, 0.1 m
+    for (size_t k = first; k < c.trajectory.size(); ++k) {
+      EXPECT_TRUE(c.trajectory[k].precise);
+      const Vec3 p = panda::TcpPose(c.trajectory[k].q).translation();
+      EXPECT_LT((p - a).cross((b - a).normalized()).norm(), 1e-4) << "waypoint " << k;
+    }
     break;
   }
   EXPECT_TRUE(saw_approach);
-  // The scene was set without the target (the background's 400 points only).
+  // The reach's scene had the target in it; every other scene and the last
+  // one was without it (the background's 400 points only).
+  EXPECT_GT(*std::max_element(scorer.scene_sizes.begin(), scorer.scene_sizes.end()), 400);
   EXPECT_EQ(scorer.scene_points, 400);
   // The held object was made known at the grasp and forgotten at the release;
   // the gripper stays.
