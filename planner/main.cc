@@ -43,8 +43,7 @@ int main(int argc, char** argv) {
   int rpc_deadline_ms = 10000, targets = 0, service_attempts = 8;
   uint64_t seed = 0;
   bool weighted = false;
-  bool reach_ignores_target = false, grasp_sampled_contacts = false,
-       grasp_no_approach_sweep = false;
+  bool reach_ignores_target = false, grasp_no_approach_sweep = false;
   planning::PolicyOptions policy_options;
   planner::EpisodeOptions episode_options;
   planning::MppiOptions& mppi = policy_options.mppi;
@@ -85,12 +84,16 @@ int main(int argc, char** argv) {
   app.add_flag("--reach-ignores-target", reach_ignores_target,
                "MPPI's reach leaves the target out of its scene, as the reference does "
                "(default: it avoids the target's observed and inferred points)");
-  app.add_flag("--grasp-sampled-contacts", grasp_sampled_contacts,
-               "grasp sampler: judge a grasp by its sampled contact pair (default: by where "
-               "the pads will first touch the cloud when closing)");
+  app.add_flag("--grasp-pad-contacts", policy_options.grasp.sampler.predict_pad_contacts,
+               "grasp sampler: judge a grasp by where the pads will first touch the cloud when "
+               "closing (default: by its sampled contact pair)");
   app.add_flag("--grasp-no-approach-sweep", grasp_no_approach_sweep,
                "grasp sampler: keep the target's points out of the gripper at the grasp only "
                "(default: all along the approach from the pre-grasp)");
+  app.add_option("--grasp-touch-tolerance", policy_options.grasp.sampler.touch_tolerance,
+                 "grasp sampler: points within this much (m) of a pad's first touch must face "
+                 "it within the cone too")
+      ->capture_default_str();
   app.add_option("--grasp-approach-checks", policy_options.grasp.approach_checks,
                  "grasp selection: gripper poses checked between the pre-grasp and the grasp")
       ->capture_default_str();
@@ -138,7 +141,6 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   policy_options.reach_avoids_target = !reach_ignores_target;
-  policy_options.grasp.sampler.predict_pad_contacts = !grasp_sampled_contacts;
   policy_options.grasp.sampler.sweep_target = !grasp_no_approach_sweep;
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");

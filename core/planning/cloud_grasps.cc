@@ -141,6 +141,7 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
       !(o.min_width >= 0 && o.max_width > o.min_width && o.max_width <= o.opening) ||
       !(o.opening > 0 && o.opening <= panda::kMaxOpening) || !(o.pregrasp_offset >= 0) ||
       !(o.standoff_step > 0) || !(o.min_contact_height >= 0) || !(o.max_standoff >= 0 && o.max_standoff < 1.0) ||
+      !(o.touch_tolerance >= 0 && o.touch_tolerance < 0.05) ||
       !std::isfinite(o.table_z) || !std::isfinite(o.max_approach_elevation_deg) ||
       o.measured_points < 0 || o.measured_points > n) {
     return absl::InvalidArgumentError(
@@ -190,15 +191,20 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
     double width = 0, angle = 0;
   };
   const double sweep = o.sweep_target ? o.pregrasp_offset : 0.0;
+  std::vector<double> travel_to_l, travel_to_r;  // per point, reused across calls
   auto free_of_target = [&](const Pose& X_BH, Touch* touch) {
     const Pose X_HB = X_BH.inverse();
     double travel_l = std::numeric_limits<double>::infinity(), travel_r = travel_l;
+    if (o.predict_pad_contacts) {
+      travel_to_l.resize(n);
+      travel_to_r.resize(n);
+    }
     for (int64_t i = 0; i < n; ++i) {
       const Vec3 p = X_HB * hash.P(i);
       if (boxes.Contains(p) || (sweep > 0 && boxes.SweptContains(p, sweep))) return false;
       if (!o.predict_pad_contacts) continue;
-      const double tl = boxes.LeftTravelTo(p);
-      const double tr = boxes.LeftTravelTo(Vec3(-p.x(), -p.y(), p.z()));
+      const double tl = travel_to_l[i] = boxes.LeftTravelTo(p);
+      const double tr = travel_to_r[i] = boxes.LeftTravelTo(Vec3(-p.x(), -p.y(), p.z()));
       if (tl < travel_l) travel_l = tl, touch->left = i;
       if (tr < travel_r) travel_r = tr, touch->right = i;
     }
@@ -207,17 +213,28 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
     if (touch->left < 0 || touch->right < 0 || travel_l > o.opening / 2 ||
         travel_r > o.opening / 2)
       return false;
+    // Each first touch must face its finger within the cone. The grasp's
+    // angle is the worst over every point within touch_tolerance of either
+    // touch: the pad meets the true surface's outermost point, which the
+    // cloud places only to a few millimetres, and an edge (a rim, a corner)
+    // shows as neighbours whose normals turn away.
     const Vec3 y_B = X_BH.linear().col(1);
-    double al = Angle(normals[touch->left], y_B), ar = Angle(normals[touch->right], -y_B);
-    if (!o.oriented_normals) {
-      al = std::min(al, M_PI - al);
-      ar = std::min(ar, M_PI - ar);
+    auto off_axis = [&](int64_t i, const Vec3& toward_finger) {
+      const double a = Angle(normals[i], toward_finger);
+      return o.oriented_normals ? a : std::min(a, M_PI - a);
+    };
+    if (off_axis(touch->left, y_B) > cone || off_axis(touch->right, -y_B) > cone) return false;
+    touch->angle = 0;
+    for (int64_t i = 0; i < n; ++i) {
+      if (travel_to_l[i] <= travel_l + o.touch_tolerance)
+        touch->angle = std::max(touch->angle, off_axis(i, y_B));
+      if (travel_to_r[i] <= travel_r + o.touch_tolerance)
+        touch->angle = std::max(touch->angle, off_axis(i, -y_B));
     }
-    touch->angle = std::max(al, ar);
     touch->width = o.opening - travel_l - travel_r;
     const bool measured = o.measured_points == 0 || touch->left < o.measured_points ||
                           touch->right < o.measured_points;
-    return touch->angle <= cone && touch->width > o.min_width && measured;
+    return touch->width > o.min_width && measured;
   };
 
   for (int a = 0; a < attempts && static_cast<int>(out.size()) < o.num_candidates; ++a) {
@@ -284,7 +301,9 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
           g.antipodal_angle = touch.angle;
           g.touch1_B = hash.P(touch.left);
           g.touch2_B = hash.P(touch.right);
-          g.inferred_contact = inferred(touch.left) || inferred(touch.right);
+          g.touch1_inferred = inferred(touch.left);
+          g.touch2_inferred = inferred(touch.right);
+          g.inferred_contact = g.touch1_inferred || g.touch2_inferred;
         }
         out.push_back(g);
         ++kept;

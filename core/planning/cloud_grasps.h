@@ -73,8 +73,17 @@ struct CloudGraspOptions {
   // meets the pad before the sampled point does, and the simulated (and a
   // real) grasp fails on the normal it meets. The touched points must face
   // their fingers within the cone and one of them be measured; width is
-  // then the predicted closing width.
-  bool predict_pad_contacts = true;
+  // then the predicted closing width. Off by default: on the rearrangement
+  // benchmark it cost more grasps (objects left without a candidate) than
+  // the misses it saved (docs/planning.md, "Contacts by command").
+  bool predict_pad_contacts = false;
+  // Points within this much more travel than a finger's first touch may be
+  // what the pad meets (m; 0: the first touch alone): the grasp's
+  // antipodal_angle is the worst of theirs, which ranks it (grasp
+  // selection's antipodal term). The true surface's outermost point is
+  // known to a few millimetres only, and at an edge the pad meets the face
+  // beyond it.
+  double touch_tolerance = 0.003;
 };
 
 struct CloudGrasp {
@@ -82,7 +91,10 @@ struct CloudGrasp {
   Pose X_BH_pregrasp = Pose::Identity();
   double width = 0;            // |p2 - p1|, m
   double standoff = 0;         // m the contacts' midpoint lies ahead of the TCP
-  double antipodal_angle = 0;  // rad, the larger of the two cone angles
+  // rad, the larger of the two cone angles (with predict_pad_contacts the
+  // worst of the points within touch_tolerance of the touches: may exceed
+  // the cone, which bounds the touches themselves)
+  double antipodal_angle = 0;
   // The sampled antipodal pair the candidate came from (the TCP sits
   // `standoff` behind their midpoint).
   Vec3 contact1_B = Vec3::Zero(), contact2_B = Vec3::Zero();
@@ -93,6 +105,9 @@ struct CloudGrasp {
   // the inferred surface (a row at or past measured_points): its place and
   // normal are a guess.
   bool inferred_contact = false;
+  // Each touched point's own flag (with prediction; inferred_contact is
+  // their or).
+  bool touch1_inferred = false, touch2_inferred = false;
 };
 
 // Up to options.num_candidates candidates on the cloud (points_B and

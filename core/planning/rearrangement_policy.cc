@@ -187,27 +187,66 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::MppiStep(
 }
 
 absl::StatusOr<std::vector<TrajectoryWaypoint>> RearrangementPolicy::StraightTcpMove(
-    const panda::JointVector& q, const Vec3& delta_B, int n, bool precise) const {
+    const panda::JointVector& q, const Vec3& delta_B, int n, bool precise,
+    std::vector<TrajectoryWaypoint>* solved) const {
   // A waypoint this far (any joint) from the one before left the line's
   // branch (a wrist flip): the move between them would not be straight.
   constexpr double kMaxJointStep = 0.3;  // rad
   const Pose X_BT0 = panda::TcpPose(q);
   panda::IkOptions ik;
-  ik.max_restarts = 0;  // a straight move must stay near q: no far-away solutions
+  // The seed's attempt can stall against a joint limit on a reachable
+  // point; a few restarts find it, and the step test keeps only solutions
+  // next to the previous waypoint.
+  ik.max_restarts = 10;
   std::vector<TrajectoryWaypoint> out;
   panda::JointVector prev = q;
   for (int k = 1; k <= n; ++k) {
     Pose X_BT = X_BT0;
     X_BT.translation() += delta_B * (static_cast<double>(k) / n);
-    SCN_ASSIGN_OR_RETURN(panda::IkSolution sol, panda::SolveIk(X_BT, prev, ik));
-    if ((sol.q - prev).cwiseAbs().maxCoeff() > kMaxJointStep) {
-      return absl::NotFoundError(absl::StrFormat(
+    absl::StatusOr<panda::IkSolution> sol = panda::SolveIk(X_BT, prev, ik);
+    absl::Status why = sol.status();
+    if (sol.ok() && (sol->q - prev).cwiseAbs().maxCoeff() > kMaxJointStep) {
+      why = absl::NotFoundError(absl::StrFormat(
           "straight TCP move: waypoint %d of %d jumps %.2f rad from the one before", k, n,
-          (sol.q - prev).cwiseAbs().maxCoeff()));
+          (sol->q - prev).cwiseAbs().maxCoeff()));
     }
-    out.push_back({sol.q, precise});
-    prev = sol.q;
+    if (!why.ok()) {
+      if (solved != nullptr) *solved = std::move(out);
+      return why;
+    }
+    out.push_back({sol->q, precise});
+    prev = sol->q;
   }
+  return out;
+}
+
+absl::StatusOr<std::vector<TrajectoryWaypoint>> RearrangementPolicy::TcpMove(
+    const panda::JointVector& q, const Vec3& delta_B, int n) const {
+  std::vector<TrajectoryWaypoint> solved;
+  auto line = StraightTcpMove(q, delta_B, n, /*precise=*/false, &solved);
+  if (line.ok()) return line;
+  // The line as far as it has IK: a lift cut short still clears the table
+  // and the neighbours, and the placement's MPPI starts from there.
+  if (!solved.empty()) {
+    spdlog::warn("policy: straight TCP move cut short after {} of {} waypoints ({})",
+                 solved.size(), n, std::string(line.status().message()));
+    return solved;
+  }
+  // The joint-space chord to the end's IK (seeded by q, no restarts: a
+  // solution near q): straight at both ends only, but it may exist where
+  // the line's first waypoint had no IK near q.
+  Pose X_BT = panda::TcpPose(q);
+  X_BT.translation() += delta_B;
+  panda::IkOptions ik;
+  ik.max_restarts = 0;
+  absl::StatusOr<panda::IkSolution> end = panda::SolveIk(X_BT, q, ik);
+  if (!end.ok()) {
+    return absl::NotFoundError(absl::StrCat(line.status().message(), "; the end: ",
+                                            end.status().message()));
+  }
+  std::vector<TrajectoryWaypoint> out;
+  for (int k = 1; k <= n; ++k)
+    out.push_back({q + (end->q - q) * (static_cast<double>(k) / n), false});
   return out;
 }
 
@@ -323,7 +362,19 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     // From here on the fingers go around the target: out of the scene.
     if (options_.reach_avoids_target) SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/true));
     grasp_ = grasp_plans_[goal];
-    Transition(PolicyState::kGrasp, absl::StrCat("pre-grasp ", goal, " reached"), obs.time_s);
+    // What the grasp expects, to compare with what the gripper meets.
+    const CloudGrasp& g = grasp_->grasp;
+    auto touch = [](const Vec3& p, bool inferred) {
+      return absl::StrFormat("%s (%.3f, %.3f, %.3f)", inferred ? "inferred" : "measured", p.x(),
+                             p.y(), p.z());
+    };
+    Transition(PolicyState::kGrasp,
+               absl::StrFormat("pre-grasp %d reached: width %.4f m, antipodal %.1f deg, left %s, "
+                               "right %s in B",
+                               goal, g.width, g.antipodal_angle * 180 / M_PI,
+                               touch(g.touch1_B, g.touch1_inferred),
+                               touch(g.touch2_B, g.touch2_inferred)),
+               obs.time_s);
     return StepGrasp(obs);
   }
   if (no_progress_ >= options_.max_no_progress) {
@@ -412,7 +463,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepLift(const PolicyObservat
   if (phase_ == 0) {
     phase_ = 1;
     auto lift =
-        StraightTcpMove(obs.q, Vec3(0, 0, options_.lift_height), options_.straight_waypoints);
+        TcpMove(obs.q, Vec3(0, 0, options_.lift_height), options_.straight_waypoints);
     if (lift.ok()) {
       PolicyCommand cmd;
       cmd.type = PolicyCommand::Type::kTrajectory;
@@ -515,8 +566,8 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepRelease(const PolicyObser
   if (phase_ == 1) {
     phase_ = 2;
     const Vec3 approach_B = HandPose(obs.q, obs.finger_width).linear().col(2);
-    auto retreat = StraightTcpMove(obs.q, -options_.retreat_distance * approach_B,
-                                   options_.straight_waypoints);
+    auto retreat =
+        TcpMove(obs.q, -options_.retreat_distance * approach_B, options_.straight_waypoints);
     if (retreat.ok()) {
       PolicyCommand cmd;
       cmd.type = PolicyCommand::Type::kTrajectory;

@@ -30,6 +30,8 @@ TEST(CloudGraspsTest, AntipodalPairsOnABoxAboveTheTable) {
   const PointCloud gripper = GripperCloud();
   CloudGraspOptions o;
   o.num_candidates = 50;
+  o.predict_pad_contacts = true;
+  o.touch_tolerance = 0;  // the angle of the touched points alone
   auto grasps = SampleCloudGrasps(pts.data(), nrm.data(), pts.size() / 3, gripper, o, 11);
   ASSERT_TRUE(grasps.ok()) << grasps.status();
   ASSERT_GE(grasps->size(), 20u);
@@ -55,6 +57,28 @@ TEST(CloudGraspsTest, AntipodalPairsOnABoxAboveTheTable) {
   auto again = SampleCloudGrasps(pts.data(), nrm.data(), pts.size() / 3, gripper, o, 11);
   ASSERT_EQ(again->size(), grasps->size());
   EXPECT_TRUE(again->front().X_BH.isApprox(grasps->front().X_BH));
+  // With a touch tolerance the same grasps come back, ranked by the worst
+  // normal near the touches: pads at the box's top edge meet the top face
+  // within 3 mm (an angle near 90 degrees; so do pads across a vertical
+  // edge), pads on the middle of a face do not.
+  o.touch_tolerance = 0.003;
+  auto ranked = SampleCloudGrasps(pts.data(), nrm.data(), pts.size() / 3, gripper, o, 11);
+  ASSERT_EQ(ranked->size(), grasps->size());
+  int at_edge = 0, flat = 0;
+  for (size_t i = 0; i < grasps->size(); ++i) {
+    const CloudGrasp& g = (*ranked)[i];
+    EXPECT_TRUE(g.X_BH.isApprox((*grasps)[i].X_BH));
+    EXPECT_GE(g.antipodal_angle, (*grasps)[i].antipodal_angle - 1e-12);
+    flat += g.antipodal_angle <= cone;
+    // A top-down pad reaches 9 mm above the TCP: within 3 mm of the top.
+    const Vec3 tcp = (g.X_BH * Gripper::X_HT()).translation();
+    if (g.X_BH.linear()(2, 2) < -0.99 && tcp.z() > 0.06 - 0.009) {
+      ++at_edge;
+      EXPECT_GT(g.antipodal_angle, 1.0) << tcp.z();
+    }
+  }
+  EXPECT_GT(at_edge, 0);
+  EXPECT_GT(flat, 0);
 }
 
 TEST(CloudGraspsTest, MarksSecondContactsOnTheInferredRows) {
@@ -63,6 +87,7 @@ TEST(CloudGraspsTest, MarksSecondContactsOnTheInferredRows) {
   const int64_t n = static_cast<int64_t>(pts.size() / 3);
   CloudGraspOptions o;
   o.num_candidates = 60;
+  o.predict_pad_contacts = true;
   o.measured_points = n / 2;  // the second half stands for completion's inferred surface
   auto grasps = SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 5);
   ASSERT_TRUE(grasps.ok()) << grasps.status();
