@@ -94,6 +94,10 @@ int main(int argc, char** argv) {
                  "grasp sampler: points within this much (m) of a pad's first touch must face "
                  "it within the cone too")
       ->capture_default_str();
+  app.add_option("--grasp-measured-clearance", policy_options.grasp.sampler.measured_side_clearance,
+                 "grasp sampler: with an inferred far contact, shift the hand toward it until the "
+                 "measured contact's pad clears it by this much (m; 0: centred)")
+      ->capture_default_str();
   app.add_option("--grasp-approach-checks", policy_options.grasp.approach_checks,
                  "grasp selection: gripper poses checked between the pre-grasp and the grasp")
       ->capture_default_str();

@@ -191,14 +191,19 @@ class RobotDriverImpl final : public pb::RobotDriver::Service {
   grpc::Status GripperGrasp(grpc::ServerContext* ctx, const pb::GripperGraspRequest* req,
                             pb::GripperResponse* out) override {
     absl::StatusOr<sim::GripperResult> r;
+    double t_s = 0;
     {
       std::lock_guard<std::mutex> lock(s_->mu);
       r = s_->workcell->GripperGrasp(req->width(), req->speed(), req->force(), req->epsilon_inner(),
                                      req->epsilon_outer());
+      t_s = s_->workcell->state().time_s;
     }
     if (!r.ok()) return ToGrpc(r.status());
     ToProto(*r, out);
-    spdlog::info("GripperGrasp: width {:.4f} grasped {} ({})", r->width, r->held, r->reason);
+    // The sim time and the objects touched let a benchmark tie contacts
+    // (stamped in sim time, by object) to the grasp they came with.
+    spdlog::info("GripperGrasp: width {:.4f} grasped {} ({}) [sim {:.2f} s, fingers on {} / {}]",
+                 r->width, r->held, r->reason, t_s, r->left_object, r->right_object);
     s_->Pace(Clock::now(), r->duration_s, ctx);
     return grpc::Status::OK;
   }

@@ -142,6 +142,7 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
       !(o.opening > 0 && o.opening <= panda::kMaxOpening) || !(o.pregrasp_offset >= 0) ||
       !(o.standoff_step > 0) || !(o.min_contact_height >= 0) || !(o.max_standoff >= 0 && o.max_standoff < 1.0) ||
       !(o.touch_tolerance >= 0 && o.touch_tolerance < 0.05) ||
+      !(o.measured_side_clearance >= 0 && o.measured_side_clearance < o.opening / 2) ||
       !std::isfinite(o.table_z) || !std::isfinite(o.max_approach_elevation_deg) ||
       o.measured_points < 0 || o.measured_points > n) {
     return absl::InvalidArgumentError(
@@ -263,7 +264,16 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
         static_cast<size_t>(rng.UniformInt(0, static_cast<int64_t>(good.size()) - 1));
     const Vec3 p2 = hash.P(good[pick]);
     const Vec3 y = (p2 - p1).normalized();
-    const Vec3 c = 0.5 * (p1 + p2);
+    // The hand's centre on the closing axis: the contacts' midpoint, or,
+    // when p2 is inferred and measured_side_clearance is set, shifted
+    // toward p2 so that p1's pad clears p1 by that much only and the
+    // guessed side gets the rest of the opening.
+    Vec3 c = 0.5 * (p1 + p2);
+    const bool p2_inferred = o.measured_points > 0 && good[pick] >= o.measured_points;
+    if (p2_inferred && o.measured_side_clearance > 0) {
+      const double spare = 0.5 * (o.opening - (p2 - p1).norm());
+      c += std::max(0.0, spare - o.measured_side_clearance) * y;
+    }
     // Two unit vectors orthogonal to the axis span the approach circle.
     const Vec3 u = (std::abs(y.z()) < 0.9 ? Vec3::UnitZ() : Vec3::UnitX()).cross(y).normalized();
     const Vec3 v = y.cross(u);
@@ -295,7 +305,7 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
         auto inferred = [&](int64_t row) {
           return o.measured_points > 0 && row >= o.measured_points;
         };
-        g.inferred_contact = inferred(good[pick]);
+        g.inferred_contact = g.touch2_inferred = p2_inferred;
         if (o.predict_pad_contacts) {
           g.width = touch.width;
           g.antipodal_angle = touch.angle;

@@ -84,6 +84,12 @@ struct CloudGraspOptions {
   // known to a few millimetres only, and at an edge the pad meets the face
   // beyond it.
   double touch_tolerance = 0.003;
+  // When the second contact is inferred, the hand moves along the closing
+  // axis toward it until the measured contact's pad is this close (m; 0:
+  // centred on the contacts). The fingers close on their own, each to its
+  // contact. The open finger on the guessed side is what meets the target
+  // on the way in: completion places the hidden side to about a centimetre.
+  double measured_side_clearance = 0;
 };
 
 struct CloudGrasp {
@@ -96,7 +102,8 @@ struct CloudGrasp {
   // the cone, which bounds the touches themselves)
   double antipodal_angle = 0;
   // The sampled antipodal pair the candidate came from (the TCP sits
-  // `standoff` behind their midpoint).
+  // `standoff` behind their midpoint, or beside it with
+  // measured_side_clearance).
   Vec3 contact1_B = Vec3::Zero(), contact2_B = Vec3::Zero();
   // Where the left and right pads first touch the cloud when closing
   // (predict_pad_contacts; else the sampled pair).

@@ -83,6 +83,8 @@ absl::StatusOr<GripperResult> Workcell::GripperMove(double width, double speed) 
     finger_right_ = MoveFinger(false, finger_right_, 0.5 * width, &tr);
     r.left_contact = tl != -1;
     r.right_contact = tr != -1;
+    r.left_object = tl;
+    r.right_object = tr;
     r.reason = (r.left_contact || r.right_contact) ? "stopped at contact" : "reached";
   }
   r.width = finger_left_ + finger_right_;
@@ -121,6 +123,8 @@ absl::StatusOr<GripperResult> Workcell::GripperGrasp(double width, double speed,
   r.width = finger_left_ + finger_right_;
   r.left_contact = tl != -1;
   r.right_contact = tr != -1;
+  r.left_object = tl;
+  r.right_object = tr;
   r.duration_s = (before - r.width) / speed;
   time_s_ += r.duration_s;
   ++sequence_;

@@ -140,6 +140,8 @@ struct GripperResult {
   int object = -1;
   double width = 0;  // final total width, m
   bool left_contact = false, right_contact = false;
+  // What each finger stopped on: an object's index, -2 the table, -1 nothing.
+  int left_object = -1, right_object = -1;
   std::string reason;  // why nothing is held, or "held"
   double duration_s = 0;
   ReleaseResult release;

@@ -2,6 +2,8 @@
 // same object antipodally with the width inside the tolerances.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "tests/sim/test_scenes.h"
 
 namespace scn::sim {
@@ -20,6 +22,8 @@ TEST(GraspTest, BoxBetweenOpenFingersIsGraspedAndMovesWithTheHand) {
   EXPECT_TRUE(r->held) << r->reason;
   EXPECT_EQ(r->object, 0);
   EXPECT_TRUE(r->left_contact && r->right_contact);
+  EXPECT_EQ(r->left_object, 0);
+  EXPECT_EQ(r->right_object, 0);
   EXPECT_NEAR(r->width, 0.04, 0.001);
   EXPECT_GT(r->duration_s, 0);
   EXPECT_EQ(wc->metrics().grasps_attempted, 1);
@@ -46,6 +50,8 @@ TEST(GraspTest, ClosingOnAirHoldsNothing) {
   EXPECT_FALSE(r->held);
   EXPECT_EQ(r->object, -1);
   EXPECT_FALSE(r->left_contact || r->right_contact);
+  EXPECT_EQ(r->left_object, -1);
+  EXPECT_EQ(r->right_object, -1);
   EXPECT_NEAR(r->width, 0.0, 1e-9);
   EXPECT_EQ(wc->metrics().grasps_attempted, 1);
   EXPECT_EQ(wc->metrics().grasps_succeeded, 0);
@@ -75,6 +81,8 @@ TEST(GraspTest, OneFingerContactHoldsNothing) {
   ASSERT_TRUE(r.ok());
   EXPECT_FALSE(r->held);
   EXPECT_NE(r->left_contact, r->right_contact);
+  EXPECT_EQ(std::max(r->left_object, r->right_object), 0);  // the one that reached it
+  EXPECT_EQ(std::min(r->left_object, r->right_object), -1);
 }
 
 TEST(GraspTest, SlantedFacesOutsideTheFrictionConeSlip) {
