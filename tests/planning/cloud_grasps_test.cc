@@ -123,6 +123,38 @@ TEST(CloudGraspsTest, MarksSecondContactsOnTheInferredRows) {
     EXPECT_FALSE(g.inferred_contact);
 }
 
+// With an inferred far contact the hand shifts toward it: the measured
+// contact's pad keeps only measured_side_clearance; measured pairs stay
+// centred.
+TEST(CloudGraspsTest, TheGuessedSideGetsTheSpareOpening) {
+  std::vector<float> pts, nrm;
+  testing::BoxCloud(0.5, 0.1, 0.0, Vec3(0.05, 0.04, 0.06), 200, 3, &pts, &nrm);
+  const int64_t n = static_cast<int64_t>(pts.size() / 3);
+  CloudGraspOptions o;
+  o.num_candidates = 60;
+  o.measured_points = n / 2;
+  o.measured_side_clearance = 0.005;
+  auto grasps = SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 5);
+  ASSERT_TRUE(grasps.ok()) << grasps.status();
+  int shifted = 0, centred = 0;
+  for (const CloudGrasp& g : *grasps) {
+    const Vec3 y = g.X_BH.linear().col(1);
+    const Vec3 tcp = (g.X_BH * Gripper::X_HT()).translation();
+    const double to_p1 = (tcp - g.contact1_B).dot(y);  // the measured pad's side
+    if (g.inferred_contact) {
+      ++shifted;
+      EXPECT_NEAR(to_p1, o.opening / 2 - 0.005, 1e-9);
+    } else {
+      ++centred;
+      EXPECT_NEAR(to_p1, 0.5 * g.width, 1e-9);
+    }
+  }
+  EXPECT_GT(shifted, 0);
+  EXPECT_GT(centred, 0);
+  o.measured_side_clearance = o.opening / 2;
+  EXPECT_FALSE(SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 5).ok());
+}
+
 // A box whose x faces carry a bevelled lip near the top (6 mm proud, its
 // normals 60 degrees off the face's): a pad around the lip meets it before
 // the sampled point on the face below, and a grasp there would slip.
