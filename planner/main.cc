@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--grasp-measured-clearance", policy_options.grasp.sampler.measured_side_clearance,
                  "grasp sampler: with an inferred far contact, shift the hand toward it until the "
-                 "measured contact's pad clears it by this much (m; 0: centred)")
+                 "measured contact's pad clears it by this much (m; 0: centred on the contacts)")
       ->capture_default_str();
   app.add_option("--grasp-approach-checks", policy_options.grasp.approach_checks,
                  "grasp selection: gripper poses checked between the pre-grasp and the grasp")

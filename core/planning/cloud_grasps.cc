@@ -271,8 +271,15 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
     Vec3 c = 0.5 * (p1 + p2);
     const bool p2_inferred = o.measured_points > 0 && good[pick] >= o.measured_points;
     if (p2_inferred && o.measured_side_clearance > 0) {
-      const double spare = 0.5 * (o.opening - (p2 - p1).norm());
-      c += std::max(0.0, spare - o.measured_side_clearance) * y;
+      // Each finger closes to the hand's centre at most: the centre stays
+      // between the contacts (kCentreMargin inside p2), or the guessed
+      // side's finger would close on nothing.
+      constexpr double kCentreMargin = 0.005;  // m
+      const double w = (p2 - p1).norm();
+      const double spare = 0.5 * (o.opening - w);
+      c += std::clamp(std::min(spare - o.measured_side_clearance, 0.5 * w - kCentreMargin), 0.0,
+                      1.0) *
+           y;
     }
     // Two unit vectors orthogonal to the axis span the approach circle.
     const Vec3 u = (std::abs(y.z()) < 0.9 ? Vec3::UnitZ() : Vec3::UnitX()).cross(y).normalized();

@@ -86,10 +86,13 @@ struct CloudGraspOptions {
   double touch_tolerance = 0.003;
   // When the second contact is inferred, the hand moves along the closing
   // axis toward it until the measured contact's pad is this close (m; 0:
-  // centred on the contacts). The fingers close on their own, each to its
-  // contact. The open finger on the guessed side is what meets the target
-  // on the way in: completion places the hidden side to about a centimetre.
-  double measured_side_clearance = 0;
+  // centred on the contacts), the hand's centre staying 5 mm inside p2.
+  // The fingers close on their own, each to its contact or to the centre.
+  // The open finger on the guessed side is what met the target on the way
+  // in (completion places the hidden side to about a centimetre): on 30
+  // benchmark scenes this cut robot-object contacts from 124 to 80 with the
+  // same objects grasped (docs/planning.md, "Contacts by command").
+  double measured_side_clearance = 0.005;
 };
 
 struct CloudGrasp {

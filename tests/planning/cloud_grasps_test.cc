@@ -143,7 +143,9 @@ TEST(CloudGraspsTest, TheGuessedSideGetsTheSpareOpening) {
     const double to_p1 = (tcp - g.contact1_B).dot(y);  // the measured pad's side
     if (g.inferred_contact) {
       ++shifted;
-      EXPECT_NEAR(to_p1, o.opening / 2 - 0.005, 1e-9);
+      // The spare opening, or as far as keeps the centre 5 mm inside p2.
+      EXPECT_NEAR(to_p1, std::min(o.opening / 2 - 0.005, g.width - 0.005), 1e-9);
+      EXPECT_LE(to_p1, g.width - 0.005 + 1e-9);
     } else {
       ++centred;
       EXPECT_NEAR(to_p1, 0.5 * g.width, 1e-9);
