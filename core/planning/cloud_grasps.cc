@@ -147,7 +147,9 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
       o.measured_points < 0 || o.measured_points > n) {
     return absl::InvalidArgumentError(
         "SampleCloudGrasps: bad options (counts >= 0 and approach counts >= 1, cone in [0, 90) "
-        "degrees, 0 <= min_width < max_width <= opening <= 0.08 m, positive standoff step, 0 <= measured_points <= n)");
+        "degrees, 0 <= min_width < max_width <= opening <= 0.08 m, positive standoff step, "
+        "0 <= measured_points <= n, touch_tolerance in [0, 0.05) m, measured_side_clearance in "
+        "[0, opening / 2))");
   }
   for (int64_t i = 0; i < 3 * n; ++i) {
     if (!std::isfinite(points_B[i]) || !std::isfinite(normals_B[i])) {
