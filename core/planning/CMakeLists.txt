@@ -12,6 +12,7 @@ add_library(scn_planning
   placement.cc
   mppi.cc
   rearrangement_policy.cc
+  tcp_line.cc
   robot_query_objects.cc
 )
 target_link_libraries(scn_planning

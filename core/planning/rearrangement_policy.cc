@@ -11,6 +11,7 @@
 #include "core/common/random.h"
 #include "core/common/status.h"
 #include "core/planning/gripper.h"
+#include "core/planning/tcp_line.h"
 #include "core/robot/ik.h"
 #include "core/robot/kinematics.h"
 
@@ -186,67 +187,14 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::MppiStep(
   return cmd;
 }
 
-absl::StatusOr<std::vector<TrajectoryWaypoint>> RearrangementPolicy::StraightTcpMove(
-    const panda::JointVector& q, const Vec3& delta_B, int n, bool precise,
-    std::vector<TrajectoryWaypoint>* solved) const {
-  // A waypoint this far (any joint) from the one before left the line's
-  // branch (a wrist flip): the move between them would not be straight.
-  constexpr double kMaxJointStep = 0.3;  // rad
-  const Pose X_BT0 = panda::TcpPose(q);
-  panda::IkOptions ik;
-  // The seed's attempt can stall against a joint limit on a reachable
-  // point; a few restarts find it, and the step test keeps only solutions
-  // next to the previous waypoint.
-  ik.max_restarts = 10;
-  std::vector<TrajectoryWaypoint> out;
-  panda::JointVector prev = q;
-  for (int k = 1; k <= n; ++k) {
-    Pose X_BT = X_BT0;
-    X_BT.translation() += delta_B * (static_cast<double>(k) / n);
-    absl::StatusOr<panda::IkSolution> sol = panda::SolveIk(X_BT, prev, ik);
-    absl::Status why = sol.status();
-    if (sol.ok() && (sol->q - prev).cwiseAbs().maxCoeff() > kMaxJointStep) {
-      why = absl::NotFoundError(absl::StrFormat(
-          "straight TCP move: waypoint %d of %d jumps %.2f rad from the one before", k, n,
-          (sol->q - prev).cwiseAbs().maxCoeff()));
-    }
-    if (!why.ok()) {
-      if (solved != nullptr) *solved = std::move(out);
-      return why;
-    }
-    out.push_back({sol->q, precise});
-    prev = sol->q;
-  }
-  return out;
-}
-
 absl::StatusOr<std::vector<TrajectoryWaypoint>> RearrangementPolicy::TcpMove(
     const panda::JointVector& q, const Vec3& delta_B, int n) const {
-  std::vector<TrajectoryWaypoint> solved;
-  auto line = StraightTcpMove(q, delta_B, n, /*precise=*/false, &solved);
-  if (line.ok()) return line;
-  // The line as far as it has IK: a lift cut short still clears the table
-  // and the neighbours, and the placement's MPPI starts from there.
-  if (!solved.empty()) {
-    spdlog::warn("policy: straight TCP move cut short after {} of {} waypoints ({})",
-                 solved.size(), n, std::string(line.status().message()));
-    return solved;
-  }
-  // The joint-space chord to the end's IK (seeded by q, no restarts: a
-  // solution near q): straight at both ends only, but it may exist where
-  // the line's first waypoint had no IK near q.
-  Pose X_BT = panda::TcpPose(q);
-  X_BT.translation() += delta_B;
-  panda::IkOptions ik;
-  ik.max_restarts = 0;
-  absl::StatusOr<panda::IkSolution> end = panda::SolveIk(X_BT, q, ik);
-  if (!end.ok()) {
-    return absl::NotFoundError(absl::StrCat(line.status().message(), "; the end: ",
-                                            end.status().message()));
-  }
+  std::string cut_short;
+  SCN_ASSIGN_OR_RETURN(std::vector<panda::JointVector> line,
+                       TcpLineOrChord(q, delta_B, n, &cut_short));
+  if (!cut_short.empty()) spdlog::warn("policy: straight TCP move {}", cut_short);
   std::vector<TrajectoryWaypoint> out;
-  for (int k = 1; k <= n; ++k)
-    out.push_back({q + (end->q - q) * (static_cast<double>(k) / n), false});
+  for (const panda::JointVector& c : line) out.push_back({c, false});
   return out;
 }
 
@@ -260,9 +208,9 @@ std::vector<TrajectoryWaypoint> RearrangementPolicy::ApproachLine(const panda::J
   if ((q_now - q_from).cwiseAbs().maxCoeff() > 1e-3) out.push_back({q_from, true});
   const Vec3 delta_B = panda::TcpPose(q_to).translation() - panda::TcpPose(q_from).translation();
   const int n = options_.approach_waypoints;
-  auto line = StraightTcpMove(q_from, delta_B, n, /*precise=*/true);
+  auto line = StraightTcpLine(q_from, delta_B, n);
   if (line.ok()) {
-    out.insert(out.end(), line->begin(), line->end());
+    for (const panda::JointVector& c : *line) out.push_back({c, true});
   } else {  // the joint-space chord between the two checked solutions
     spdlog::warn("policy: {}; the approach follows the joint-space line",
                  std::string(line.status().message()));

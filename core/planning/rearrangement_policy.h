@@ -188,16 +188,6 @@ class RearrangementPolicy {
   absl::StatusOr<PolicyCommand> MppiStep(const PolicyObservation& obs,
                                          const std::vector<panda::JointVector>& goals,
                                          double opening, bool* reached, int* goal);
-  // The TCP on a straight line from its pose at q, moved by delta_B (m),
-  // orientation kept: n waypoints, each the IK of its point on the line
-  // seeded by the one before (so the hand sweeps the line the grasp and
-  // placement checks assumed, not a joint-space chord beside it). NotFound
-  // when a point has no IK near the previous waypoint (a joint at its
-  // limit: the solutions left are a wrist turn away); `solved` then gets
-  // the waypoints before it.
-  absl::StatusOr<std::vector<TrajectoryWaypoint>> StraightTcpMove(
-      const panda::JointVector& q, const Vec3& delta_B, int n, bool precise = false,
-      std::vector<TrajectoryWaypoint>* solved = nullptr) const;
   // The lift's and the retreat's move: the straight line, as far as it has
   // IK; when not even its first waypoint has, the joint-space chord to the
   // end's IK.

@@ -14,6 +14,7 @@ scn_add_test(scn_planning_algorithms_test
     grasp_selection_test.cc
     placement_test.cc
     rearrangement_policy_test.cc
+    tcp_line_test.cc
     learned_planning_test.cc
   LIBS scn_planning)
 target_include_directories(scn_planning_algorithms_test PRIVATE ${PROJECT_SOURCE_DIR})
