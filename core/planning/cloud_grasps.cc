@@ -83,12 +83,10 @@ struct GripperBoxes {
       if (!In(box[1], p, 1e-3) && !In(box[2], p, 1e-3)) Grow(0, p);
     }
   }
-  bool Contains(const Vec3& p_H) const {
-    return In(box[0], p_H) || In(box[1], p_H) || In(box[2], p_H);
-  }
-  // Inside a part anywhere on the approach: the boxes swept back along -z
-  // by `sweep` (the pre-grasp lies sweep behind the grasp on hand z).
-  bool SweptContains(const Vec3& p_H, double sweep) const {
+  // Inside the palm or a finger, anywhere on the approach: the boxes swept
+  // back along -z by `sweep` (the pre-grasp lies sweep behind the grasp on
+  // hand z; 0: at the grasp only).
+  bool Contains(const Vec3& p_H, double sweep) const {
     for (Aabb b : box) {
       b.min.z() -= sweep;
       if (In(b, p_H)) return true;
@@ -194,6 +192,8 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
     double width = 0, angle = 0;
   };
   const double sweep = o.sweep_target ? o.pregrasp_offset : 0.0;
+  // A row of the inferred surface (at or past measured_points).
+  auto inferred = [&](int64_t row) { return o.measured_points > 0 && row >= o.measured_points; };
   std::vector<double> travel_to_l, travel_to_r;  // per point, reused across calls
   auto free_of_target = [&](const Pose& X_BH, Touch* touch) {
     const Pose X_HB = X_BH.inverse();
@@ -204,7 +204,7 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
     }
     for (int64_t i = 0; i < n; ++i) {
       const Vec3 p = X_HB * hash.P(i);
-      if (boxes.Contains(p) || (sweep > 0 && boxes.SweptContains(p, sweep))) return false;
+      if (boxes.Contains(p, sweep)) return false;
       if (!o.predict_pad_contacts) continue;
       const double tl = travel_to_l[i] = boxes.LeftTravelTo(p);
       const double tr = travel_to_r[i] = boxes.LeftTravelTo(Vec3(-p.x(), -p.y(), p.z()));
@@ -235,9 +235,7 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
         touch->angle = std::max(touch->angle, off_axis(i, -y_B));
     }
     touch->width = o.opening - travel_l - travel_r;
-    const bool measured = o.measured_points == 0 || touch->left < o.measured_points ||
-                          touch->right < o.measured_points;
-    return touch->width > o.min_width && measured;
+    return touch->width > o.min_width && !(inferred(touch->left) && inferred(touch->right));
   };
 
   for (int a = 0; a < attempts && static_cast<int>(out.size()) < o.num_candidates; ++a) {
@@ -271,7 +269,7 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
     // toward p2 so that p1's pad clears p1 by that much only and the
     // guessed side gets the rest of the opening.
     Vec3 c = 0.5 * (p1 + p2);
-    const bool p2_inferred = o.measured_points > 0 && good[pick] >= o.measured_points;
+    const bool p2_inferred = inferred(good[pick]);
     if (p2_inferred && o.measured_side_clearance > 0) {
       // Each finger closes to the hand's centre at most: the centre stays
       // between the contacts (kCentreMargin inside p2), or the guessed
@@ -311,9 +309,6 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
         g.contact2_B = p2;
         g.touch1_B = p1;
         g.touch2_B = p2;
-        auto inferred = [&](int64_t row) {
-          return o.measured_points > 0 && row >= o.measured_points;
-        };
         g.inferred_contact = g.touch2_inferred = p2_inferred;
         if (o.predict_pad_contacts) {
           g.width = touch.width;

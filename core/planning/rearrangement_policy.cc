@@ -20,6 +20,20 @@ namespace {
 
 PolicyCommand None() { return PolicyCommand{}; }
 
+// The lift's and the retreat's move: the straight line, as far as it has
+// IK; when not even its first waypoint has, the joint-space chord to the
+// end's IK (tcp_line.h).
+absl::StatusOr<std::vector<TrajectoryWaypoint>> TcpMove(const panda::JointVector& q,
+                                                        const Vec3& delta_B, int n) {
+  std::string cut_short;
+  SCN_ASSIGN_OR_RETURN(std::vector<panda::JointVector> line,
+                       TcpLineOrChord(q, delta_B, n, &cut_short));
+  if (!cut_short.empty()) spdlog::warn("policy: straight TCP move {}", cut_short);
+  std::vector<TrajectoryWaypoint> out;
+  for (const panda::JointVector& c : line) out.push_back({c, false});
+  return out;
+}
+
 Pose HandPose(const panda::JointVector& q, double opening) {
   return panda::ForwardKinematics(q, opening)[static_cast<int>(panda::Frame::kHand)];
 }
@@ -187,17 +201,6 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::MppiStep(
   return cmd;
 }
 
-absl::StatusOr<std::vector<TrajectoryWaypoint>> RearrangementPolicy::TcpMove(
-    const panda::JointVector& q, const Vec3& delta_B, int n) const {
-  std::string cut_short;
-  SCN_ASSIGN_OR_RETURN(std::vector<panda::JointVector> line,
-                       TcpLineOrChord(q, delta_B, n, &cut_short));
-  if (!cut_short.empty()) spdlog::warn("policy: straight TCP move {}", cut_short);
-  std::vector<TrajectoryWaypoint> out;
-  for (const panda::JointVector& c : line) out.push_back({c, false});
-  return out;
-}
-
 std::vector<TrajectoryWaypoint> RearrangementPolicy::ApproachLine(const panda::JointVector& q_now,
                                                                   bool reverse) const {
   const panda::JointVector& q_from = reverse ? grasp_->q_grasp : grasp_->q_pregrasp;
@@ -209,14 +212,12 @@ std::vector<TrajectoryWaypoint> RearrangementPolicy::ApproachLine(const panda::J
   const Vec3 delta_B = panda::TcpPose(q_to).translation() - panda::TcpPose(q_from).translation();
   const int n = options_.approach_waypoints;
   auto line = StraightTcpLine(q_from, delta_B, n);
-  if (line.ok()) {
-    for (const panda::JointVector& c : *line) out.push_back({c, true});
-  } else {  // the joint-space chord between the two checked solutions
+  if (!line.ok()) {  // the joint-space chord between the two checked solutions
     spdlog::warn("policy: {}; the approach follows the joint-space line",
                  std::string(line.status().message()));
-    for (int k = 1; k <= n; ++k)
-      out.push_back({q_from + (q_to - q_from) * (static_cast<double>(k) / n), true});
+    line = JointChord(q_from, q_to, n);
   }
+  for (const panda::JointVector& c : *line) out.push_back({c, true});
   return out;
 }
 

@@ -188,11 +188,6 @@ class RearrangementPolicy {
   absl::StatusOr<PolicyCommand> MppiStep(const PolicyObservation& obs,
                                          const std::vector<panda::JointVector>& goals,
                                          double opening, bool* reached, int* goal);
-  // The lift's and the retreat's move: the straight line, as far as it has
-  // IK; when not even its first waypoint has, the joint-space chord to the
-  // end's IK.
-  absl::StatusOr<std::vector<TrajectoryWaypoint>> TcpMove(const panda::JointVector& q,
-                                                          const Vec3& delta_B, int n) const;
   // The approach from the current configuration: onto the pre-grasp
   // exactly (MPPI stops within reach_tolerance of it), then the straight
   // line to the grasp; `reverse`: from the grasp back out to the pre-grasp.

@@ -9,6 +9,7 @@
 #include "core/geometry/pose.h"
 #include "core/planning/grasp_sampler.h"
 #include "core/planning/gripper.h"
+#include "core/world/queries.h"
 
 namespace scn::planning {
 
@@ -98,12 +99,7 @@ absl::StatusOr<PosedQueries> GripperGraspQueries::Sample(const Scene& scene, uin
       X_MH = Pose(Eigen::Translation3d(dt)) * X_MH;
       X_MH.linear() = AxisAngle(axis, rng.Normal() * o.jitter_rotation) * X_MH.linear();
     }
-    const Pose X_MQ = X_MH * Pose(Eigen::Translation3d(c_H));
-    const Eigen::Quaterniond q(X_MQ.linear());
-    out.poses_MQ.row(i) << static_cast<float>(X_MQ.translation().x()),
-        static_cast<float>(X_MQ.translation().y()), static_cast<float>(X_MQ.translation().z()),
-        static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()),
-        static_cast<float>(q.z());
+    SetPoseRow(X_MH * Pose(Eigen::Translation3d(c_H)), i, &out.poses_MQ);
   }
   return out;
 }

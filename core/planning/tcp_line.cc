@@ -44,6 +44,14 @@ absl::StatusOr<std::vector<panda::JointVector>> StraightTcpLine(
   return out;
 }
 
+std::vector<panda::JointVector> JointChord(const panda::JointVector& q_from,
+                                           const panda::JointVector& q_to, int n) {
+  std::vector<panda::JointVector> out;
+  for (int k = 1; k <= n; ++k)
+    out.push_back(q_from + (q_to - q_from) * (static_cast<double>(k) / n));
+  return out;
+}
+
 absl::StatusOr<std::vector<panda::JointVector>> TcpLineOrChord(const panda::JointVector& q,
                                                                const Vec3& delta_B, int n,
                                                                std::string* cut_short) {
@@ -71,9 +79,7 @@ absl::StatusOr<std::vector<panda::JointVector>> TcpLineOrChord(const panda::Join
     return absl::NotFoundError(
         absl::StrCat(line.status().message(), "; the end: ", end.status().message()));
   }
-  std::vector<panda::JointVector> out;
-  for (int k = 1; k <= n; ++k) out.push_back(q + (end->q - q) * (static_cast<double>(k) / n));
-  return out;
+  return JointChord(q, end->q, n);
 }
 
 }  // namespace scn::planning

@@ -24,6 +24,11 @@ absl::StatusOr<std::vector<panda::JointVector>> StraightTcpLine(
     const panda::JointVector& q, const Vec3& delta_B, int n,
     std::vector<panda::JointVector>* solved = nullptr);
 
+// n configurations evenly along the joint-space chord from q_from
+// (excluded) to q_to (included): straight at the TCP at both ends only.
+std::vector<panda::JointVector> JointChord(const panda::JointVector& q_from,
+                                           const panda::JointVector& q_to, int n);
+
 // The line as far as it has IK (all n waypoints, or fewer when it is cut
 // short: `cut_short` then says why); when not even its first waypoint has
 // IK, the joint-space chord from q to the end's IK (seeded by q, without

@@ -17,6 +17,13 @@ PointCloud GripperCloud(double opening = panda::kMaxOpening) {
   return SampleGripperCloud(*g, 1024, 1);
 }
 
+// The row of `points` (n x 3 flat) equal to p, or -1.
+int64_t RowOf(const std::vector<float>& points, const Vec3& p) {
+  for (size_t i = 0; i + 2 < points.size(); i += 3)
+    if (Vec3(points[i], points[i + 1], points[i + 2]) == p) return static_cast<int64_t>(i / 3);
+  return -1;
+}
+
 double MinZ(const PointCloud& cloud_H, const Pose& X_BH) {
   double z = 1e9;
   for (Eigen::Index i = 0; i < cloud_H.rows(); ++i)
@@ -92,11 +99,7 @@ TEST(CloudGraspsTest, MarksSecondContactsOnTheInferredRows) {
   auto grasps = SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 5);
   ASSERT_TRUE(grasps.ok()) << grasps.status();
   ASSERT_GE(grasps->size(), 10u);
-  auto row_of = [&](const Vec3& p) {
-    for (int64_t i = 0; i < n; ++i)
-      if (Vec3(pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]) == p) return i;
-    return int64_t{-1};
-  };
+  auto row_of = [&](const Vec3& p) { return RowOf(pts, p); };
   int inferred = 0;
   for (const CloudGrasp& g : *grasps) {
     const int64_t r1 = row_of(g.contact1_B), r2 = row_of(g.contact2_B);
@@ -114,13 +117,18 @@ TEST(CloudGraspsTest, MarksSecondContactsOnTheInferredRows) {
   EXPECT_LT(inferred, static_cast<int>(grasps->size()));
   // Without the pads' prediction the flag is the sampled second contact's.
   o.predict_pad_contacts = false;
-  for (const CloudGrasp& g : *SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 5))
+  // (Named results: a range-for over *SampleCloudGrasps(...) would iterate
+  // a vector inside a destroyed temporary.)
+  auto sampled = SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 5);
+  ASSERT_TRUE(sampled.ok()) << sampled.status();
+  for (const CloudGrasp& g : *sampled)
     EXPECT_EQ(g.inferred_contact, row_of(g.contact2_B) >= o.measured_points);
   // Every row measured: no contact is inferred.
   o.measured_points = 0;
   o.predict_pad_contacts = true;
-  for (const CloudGrasp& g : *SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 5))
-    EXPECT_FALSE(g.inferred_contact);
+  auto all_measured = SampleCloudGrasps(pts.data(), nrm.data(), n, GripperCloud(), o, 5);
+  ASSERT_TRUE(all_measured.ok()) << all_measured.status();
+  for (const CloudGrasp& g : *all_measured) EXPECT_FALSE(g.inferred_contact);
 }
 
 // With an inferred far contact the hand shifts toward it: the measured
@@ -178,11 +186,7 @@ TEST(CloudGraspsTest, PadsAreJudgedWhereTheyFirstTouch) {
     }
   }
   const int64_t n = static_cast<int64_t>(pts.size() / 3);
-  auto row_of = [&](const Vec3& p) {
-    for (int64_t i = 0; i < n; ++i)
-      if (Vec3(pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]) == p) return i;
-    return int64_t{-1};
-  };
+  auto row_of = [&](const Vec3& p) { return RowOf(pts, p); };
   CloudGraspOptions o;
   o.num_candidates = 150;
   const double cone = o.friction_cone_deg * M_PI / 180;
