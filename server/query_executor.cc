@@ -188,10 +188,10 @@ void QueryExecutor::RunRobot(std::vector<QueryJob>* jobs) const {
                                         buf.probabilities.data(), buf.out_of_volume.data());
     });
   const Clock::time_point t_links = Clock::now();
-  if (!st.ok() && live > 1) {
-    if (observer_) observer_(rows, live, SecondsBetween(t0, t_links));
-    return RunAlone(jobs, offset);
-  }
+  // The call is recorded before any job is answered: a client that reads
+  // the metrics after its answer finds its batch in them.
+  if (observer_) observer_(rows, live, SecondsBetween(t0, t_links));
+  if (!st.ok() && live > 1) return RunAlone(jobs, offset);
 
   for (size_t j = 0; j < jobs->size(); ++j) {
     QueryJob& job = (*jobs)[j];
@@ -209,7 +209,6 @@ void QueryExecutor::RunRobot(std::vector<QueryJob>* jobs) const {
     out.batch_requests = live;
     job.Complete(absl::OkStatus(), std::move(out));
   }
-  if (observer_) observer_(rows, live, SecondsBetween(t0, t_links));
 }
 
 void QueryExecutor::RunAlone(std::vector<QueryJob>* jobs, const std::vector<int64_t>& offset) const {

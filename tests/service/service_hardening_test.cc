@@ -268,13 +268,11 @@ TEST_F(HardeningTest, StreamedOverLimitMessagePrintsTheLimitOnce) {
 
 TEST_F(HardeningTest, MergedRobotQueryDoesNotFailForAnotherRequestsFailure) {
   // One worker that waits to merge: both requests go into one ScoreLinks
-  // call, which throws for B's poses (its base is far along x). The wait
-  // is long enough for the second request to arrive on a loaded machine
-  // (300 ms was not, once, with benchmarks running beside the tests).
+  // call, which throws for B's poses (its base is far along x).
   Start([](ServerConfig* c) {
     c->workers = 1;
     c->batch_wait_when_idle = true;
-    c->max_batch_delay_us = 1500000;
+    c->max_batch_delay_us = 300000;
     c->checker_params = {"throw_beyond_x=3"};
   });
   const std::string scene = Scene();
