@@ -270,12 +270,26 @@ int RunCalibrate(const CalibrateArgs& a) {
 }
 
 // ---- store-model ------------------------------------------------------------
-int RunStoreModel(const std::string& in, const std::string& out, const std::string& storage_name) {
+// threshold <= 0 keeps the file's; otherwise it replaces the default
+// threshold, recorded as set by hand so the card can tell it from a
+// calibrated one.
+int RunStoreModel(const std::string& in, const std::string& out, const std::string& storage_name,
+                  double threshold) {
   auto model = LoadModel(in);
   if (!model.ok()) return Fail(model.status());
   auto storage = TensorStorageFromName(storage_name);
   if (!storage.ok()) return Fail(storage.status());
   model->file.storage = *storage;
+  if (threshold > 0) {
+    nlohmann::json j{{"set_by_hand", true},
+                     {"threshold", threshold},
+                     {"previous_threshold", model->config.default_threshold}};
+    const auto meta = nlohmann::json::parse(model->file.metadata_json, nullptr, false);
+    if (meta.is_object() && meta.contains("calibration")) {
+      j["previous_calibration"] = meta["calibration"];
+    }
+    if (auto st = SetModelThreshold(&model->file, threshold, j.dump()); !st.ok()) return Fail(st);
+  }
   if (auto st = WriteModelFile(out, model->file); !st.ok()) return Fail(st);
   std::error_code ec;
   std::printf("wrote %s (%s, %lld bytes)\n", out.c_str(), storage_name.c_str(),
@@ -401,6 +415,7 @@ void RegisterModelCommands(CLI::App& app) {
     auto in = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
     auto storage = std::make_shared<std::string>("float16");
+    auto threshold = std::make_shared<double>(0);
     CLI::App* cmd = app.add_subcommand(
         "store-model", "rewrite a model file with float16 (or float32) weight storage");
     cmd->add_option("--model", *in, "model file to read")->required();
@@ -408,7 +423,12 @@ void RegisterModelCommands(CLI::App& app) {
     cmd->add_option("--storage", *storage, "float16 or float32")
         ->check(CLI::IsMember({"float32", "float16"}))
         ->capture_default_str();
-    cmd->callback([in, out, storage]() { std::exit(RunStoreModel(*in, *out, *storage)); });
+    cmd->add_option("--threshold", *threshold,
+                    "replace the default threshold (an operating point set by hand; 0: keep)")
+        ->check(CLI::Range(0.0, 1.0));
+    cmd->callback([in, out, storage, threshold]() {
+      std::exit(RunStoreModel(*in, *out, *storage, *threshold));
+    });
   }
   {
     auto path = std::make_shared<std::string>();

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# store-model --threshold rewrites the operating point and keeps the
+# calibration it replaces; a threshold outside (0, 1) fails and writes
+# nothing.
+set -euo pipefail
+scn="$1"; model="$2"
+dir=$(mktemp -d); trap 'rm -rf "$dir"' EXIT
+"$scn" store-model --model "$model" --out "$dir/m.scnmodel" --threshold 0.37 > /dev/null
+info=$("$scn" model-info --model "$dir/m.scnmodel")
+echo "$info" | grep -q '"default_threshold": 0.37' || { echo "threshold not stored" >&2; exit 1; }
+echo "$info" | grep -q '"set_by_hand": true' || { echo "not marked as set by hand" >&2; exit 1; }
+if "$scn" store-model --model "$model" --out "$dir/bad.scnmodel" --threshold 1 2> "$dir/err"; then
+  echo "threshold 1 accepted" >&2; exit 1
+fi
+[ ! -e "$dir/bad.scnmodel" ] || { echo "a rejected threshold wrote a file" >&2; exit 1; }
+echo "store-model --threshold ok"
