@@ -68,6 +68,14 @@ int main(int argc, char** argv) {
                  "and placement selection)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  double robot_threshold = 0;
+  app.add_option("--robot-threshold", robot_threshold,
+                 "probability above which a robot configuration (arm, hand, held object) "
+                 "collides in MPPI and in grasp and placement selection's arm checks; object "
+                 "and gripper poses keep the checker's (0: the checker's; the method's "
+                 "reference policy uses 0.4 for robot links; --mppi-threshold overrides MPPI's)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_flag("--weighted", weighted, "weighted MPPI (Williams et al.) instead of best-of-N");
   app.add_option("--max-no-progress", policy_options.max_no_progress,
                  "MPPI calls without progress before giving up")
@@ -145,6 +153,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   policy_options.reach_avoids_target = !reach_ignores_target;
+  policy_options.grasp.configuration_threshold = robot_threshold;
+  policy_options.placement.configuration_threshold = robot_threshold;
+  if (mppi.collision_threshold == 0) mppi.collision_threshold = robot_threshold;
   policy_options.grasp.sampler.sweep_target = !grasp_no_approach_sweep;
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");

@@ -14,10 +14,12 @@ absl::StatusOr<GraspSelector> GraspSelector::Create(ConfigurationScorer& scorer,
                                                     const GraspSelectionOptions& options) {
   if (options.max_ik < 1 || options.max_results < 1 || !(options.max_joint_delta > 0) ||
       options.gripper_points < 16 || options.approach_checks < 0 ||
-      options.approach_checks > 100) {
+      options.approach_checks > 100 ||
+      !(options.gripper_threshold >= 0 && options.gripper_threshold <= 1) ||
+      !(options.configuration_threshold >= 0 && options.configuration_threshold <= 1)) {
     return absl::InvalidArgumentError(
         "GraspSelector: max_ik and max_results >= 1, max_joint_delta > 0, gripper_points >= 16, "
-        "approach_checks in [0, 100]");
+        "approach_checks in [0, 100], thresholds in [0, 1]");
   }
   SCN_ASSIGN_OR_RETURN(Gripper gripper, Gripper::Create(panda::LinkCollisionModel::BuiltIn(),
                                                         options.sampler.opening));
@@ -43,6 +45,8 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
   stats.candidates = static_cast<int>(candidates.size());
   const double thr = scorer.threshold();
   const double gripper_thr = options_.gripper_threshold > 0 ? options_.gripper_threshold : thr;
+  const double arm_thr =
+      options_.configuration_threshold > 0 ? options_.configuration_threshold : thr;
   const double cone = std::max(options_.sampler.friction_cone_deg * M_PI / 180, 1e-9);
   auto shape_score = [&](const CloudGrasp& g) {
     return options_.antipodal_weight * g.antipodal_angle / cone +
@@ -126,7 +130,7 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     for (size_t k = 0; k < plans.size(); ++k) {
       bool ok = true;
       for (size_t c = 2 * k; c < 2 * k + 2; ++c) {
-        ok = ok && r.probabilities[c] <= thr && r.within_limits[c] != 0 &&
+        ok = ok && r.probabilities[c] <= arm_thr && r.within_limits[c] != 0 &&
              (r.self_collision.empty() || r.self_collision[c] == 0);
       }
       if (!ok) continue;

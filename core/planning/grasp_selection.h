@@ -49,9 +49,11 @@ struct GraspSelectionOptions {
   // (shape completion's guess of the unseen side): the benchmark's missed
   // grasps were mostly such contacts landing off the friction cone.
   double inferred_contact_weight = 0.5;
-  // Threshold for the gripper-pose check (step 1); 0: the scorer's. The arm
-  // check (step 3) always uses the scorer's.
+  // Threshold for the gripper-pose check (step 1); 0: the scorer's.
   double gripper_threshold = 0;
+  // Threshold for the arm check at both solutions (step 3), a robot
+  // configuration query like MPPI's; 0: the scorer's.
+  double configuration_threshold = 0;
   int gripper_points = 1024;  // gripper cloud size for the scorer and the table test
   // Gripper poses checked between the pre-grasp and the grasp: the
   // approach passes the target's neighbours closest, and nothing else

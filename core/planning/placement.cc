@@ -18,10 +18,11 @@ absl::StatusOr<std::vector<Placement>> SelectPlacements(const ConfigurationScore
                                                         const PlacementOptions& o, uint64_t seed,
                                                         PlacementStats* stats_out) {
   if (o.num_samples < 1 || o.max_candidates < 1 || o.num_random_seeds < 0 || o.max_results < 1 ||
-      !(o.max_lift >= 0) || !(o.min_distance >= 0) || !(o.edge_margin >= 0)) {
+      !(o.max_lift >= 0) || !(o.min_distance >= 0) || !(o.edge_margin >= 0) ||
+      !(o.configuration_threshold >= 0 && o.configuration_threshold <= 1)) {
     return absl::InvalidArgumentError(
         "SelectPlacements: num_samples, max_candidates, max_results >= 1; seeds, lift, distance, "
-        "margin >= 0");
+        "margin >= 0; configuration_threshold in [0, 1]");
   }
   if (!held.valid()) return absl::InvalidArgumentError("SelectPlacements: no held object");
   if (!q_now.allFinite() || !X_HO.matrix().allFinite() || !X_BO_rest.matrix().allFinite()) {
@@ -59,6 +60,7 @@ absl::StatusOr<std::vector<Placement>> SelectPlacements(const ConfigurationScore
   if (N > 0)
     SCN_RETURN_IF_ERROR(scorer.ScoreObjectPoses(held, poses.data(), N, p.data(), oov.data()));
   const double thr = scorer.threshold();
+  const double arm_thr = o.configuration_threshold > 0 ? o.configuration_threshold : thr;
 
   // IK for the lowest free samples, several seeds each.
   const Pose X_OH = X_HO.inverse();
@@ -104,7 +106,7 @@ absl::StatusOr<std::vector<Placement>> SelectPlacements(const ConfigurationScore
     RobotResult r;
     SCN_RETURN_IF_ERROR(scorer.ScoreConfigurations(query, &r));
     for (size_t k = 0; k < solutions.size(); ++k) {
-      if (r.probabilities[k] > thr || r.within_limits[k] == 0 ||
+      if (r.probabilities[k] > arm_thr || r.within_limits[k] == 0 ||
           (!r.self_collision.empty() && r.self_collision[k] != 0)) {
         continue;
       }

@@ -46,6 +46,10 @@ struct PlacementOptions {
   int num_random_seeds = 4;    // IK seeds besides the current configuration
   int max_results = 20;
   double same_solution = 1e-3;  // rad: IK solutions closer than this are one
+  // Threshold of the arm-and-object check at the IK solutions (a robot
+  // configuration query like MPPI's, which must accept the goal it is
+  // given); 0: the scorer's. The object-pose samples use the scorer's.
+  double configuration_threshold = 0;
   panda::IkOptions ik = [] {
     panda::IkOptions o;
     o.max_restarts = 0;  // the random seeds are the restarts

@@ -149,5 +149,36 @@ TEST(GraspSelectionTest, GripperThresholdAppliesToTheGripperCheckOnly) {
   EXPECT_GT(stats.ik_pairs, 0);
 }
 
+// A robot threshold (MPPI's) for the arm check; the gripper poses keep
+// the scorer's.
+TEST(GraspSelectionTest, ConfigurationThresholdAppliesToTheArmCheckOnly) {
+  std::vector<float> pts, nrm;
+  testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.08), 200, 5, &pts, &nrm);
+  testing::FakeScorer scorer;  // threshold 0.5
+  scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.45f; };
+  GraspSelectionOptions o;
+  o.sampler.num_candidates = 40;
+  GraspSelectionStats stats;
+  auto plain = GraspSelector::Create(scorer, o);
+  auto kept = plain->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
+  ASSERT_TRUE(kept.ok());
+  EXPECT_FALSE(kept->empty());  // 0.45 <= 0.5
+  o.configuration_threshold = 0.4;
+  auto strict = GraspSelector::Create(scorer, o);
+  auto none = strict->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none->empty());
+  EXPECT_GT(stats.ik_pairs, 0);
+  EXPECT_EQ(stats.arm_free, 0);
+  // Gripper poses at 0.45 still pass: their check is the scorer's.
+  scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.1f; };
+  scorer.pose_probability = [](const Pose&, const ObjectHandle&) { return 0.45f; };
+  auto some = strict->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
+  ASSERT_TRUE(some.ok());
+  EXPECT_FALSE(some->empty());
+  o.configuration_threshold = -0.1;
+  EXPECT_FALSE(GraspSelector::Create(scorer, o).ok());
+}
+
 }  // namespace
 }  // namespace scn::planning

@@ -58,6 +58,20 @@ TEST(PlacementTest, LowestFreePlacesAwayFromTheCurrentOne) {
   auto none = SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5);
   ASSERT_TRUE(none.ok());
   EXPECT_TRUE(none->empty());
+  // The arm check follows the configuration threshold (MPPI's, which must
+  // accept the goal), the object poses the scorer's 0.5.
+  scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.45f; };
+  auto at_scorer = SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5);
+  ASSERT_TRUE(at_scorer.ok());
+  EXPECT_FALSE(at_scorer->empty());
+  o.configuration_threshold = 0.4;
+  auto at_robot = SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5, &stats);
+  ASSERT_TRUE(at_robot.ok());
+  EXPECT_TRUE(at_robot->empty());
+  EXPECT_GT(stats.object_free, 0);
+  o.configuration_threshold = 1.5;
+  EXPECT_EQ(SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5).status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 TEST(PlacementTest, RejectsBadInput) {
