@@ -89,6 +89,9 @@ int main(int argc, char** argv) {
   app.add_flag("--grasp-check-with-table", policy_options.gripper_check_with_table,
                "grasp selection: score the gripper against the scene with the table's points "
                "(default: without, the table tested as a plane)");
+  app.add_flag("--grasp-check-with-target", policy_options.gripper_check_with_target,
+               "grasp selection: score the gripper poses with the target's measured points in "
+               "the scene (for a checker trained on grippers around objects)");
   app.add_flag("--reach-ignores-target", reach_ignores_target,
                "MPPI's reach leaves the target out of its scene, as the reference does "
                "(default: it avoids the target's observed and inferred points)");
@@ -108,6 +111,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--grasp-approach-checks", policy_options.grasp.approach_checks,
                  "grasp selection: gripper poses checked between the pre-grasp and the grasp")
+      ->capture_default_str();
+  app.add_option("--grasp-gripper-pad", policy_options.grasp.gripper_pad,
+                 "grasp selection: clearance (m) the gripper-pose check asks of the scene (the "
+                 "scored gripper cloud grown by it)")
+      ->check(CLI::Range(0.0, 0.05))
       ->capture_default_str();
   app.add_option("--grasp-gripper-threshold", policy_options.grasp.gripper_threshold,
                  "grasp selection: threshold of the gripper-pose check (0: the checker's)")

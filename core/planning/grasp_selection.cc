@@ -16,24 +16,29 @@ absl::StatusOr<GraspSelector> GraspSelector::Create(ConfigurationScorer& scorer,
       options.gripper_points < 16 || options.approach_checks < 0 ||
       options.approach_checks > 100 ||
       !(options.gripper_threshold >= 0 && options.gripper_threshold <= 1) ||
-      !(options.configuration_threshold >= 0 && options.configuration_threshold <= 1)) {
+      !(options.configuration_threshold >= 0 && options.configuration_threshold <= 1) ||
+      !(options.gripper_pad >= 0 && options.gripper_pad <= 0.05)) {
     return absl::InvalidArgumentError(
         "GraspSelector: max_ik and max_results >= 1, max_joint_delta > 0, gripper_points >= 16, "
-        "approach_checks in [0, 100], thresholds in [0, 1]");
+        "approach_checks in [0, 100], thresholds in [0, 1], gripper_pad in [0, 0.05] m");
   }
   SCN_ASSIGN_OR_RETURN(Gripper gripper, Gripper::Create(panda::LinkCollisionModel::BuiltIn(),
                                                         options.sampler.opening));
   GraspSelector s;
   s.options_ = options;
   s.gripper_cloud_H_ = SampleGripperCloud(gripper, options.gripper_points, /*seed=*/1);
-  SCN_ASSIGN_OR_RETURN(s.gripper_,
-                       scorer.AddObject(s.gripper_cloud_H_.data(), s.gripper_cloud_H_.rows()));
+  const PointCloud scored = options.gripper_pad > 0
+                                ? SampleGripperCloud(gripper, options.gripper_points, /*seed=*/1,
+                                                     options.gripper_pad)
+                                : s.gripper_cloud_H_;
+  SCN_ASSIGN_OR_RETURN(s.gripper_, scorer.AddObject(scored.data(), scored.rows()));
   return s;
 }
 
 absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     const ConfigurationScorer& scorer, const panda::JointVector& q_now,
-    const TargetSurface& target, uint64_t seed, GraspSelectionStats* stats_out) const {
+    const TargetSurface& target, uint64_t seed, GraspSelectionStats* stats_out,
+    const std::function<absl::Status()>& before_arm_check) const {
   if (!q_now.allFinite()) return absl::InvalidArgumentError("GraspSelector: q_now not finite");
   GraspSelectionStats stats;
   CloudGraspOptions sampler = options_.sampler;
@@ -112,6 +117,7 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
 
   // 3. The arm at both solutions, one batch.
   std::vector<GraspPlan> kept;
+  if (before_arm_check) SCN_RETURN_IF_ERROR(before_arm_check());
   if (!plans.empty()) {
     std::vector<double> q(plans.size() * 2 * panda::kNumJoints);
     for (size_t k = 0; k < plans.size(); ++k) {

@@ -28,6 +28,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -55,6 +56,11 @@ struct GraspSelectionOptions {
   // configuration query like MPPI's; 0: the scorer's.
   double configuration_threshold = 0;
   int gripper_points = 1024;  // gripper cloud size for the scorer and the table test
+  // Clearance (m) asked of the gripper-pose check: the cloud given to the
+  // scorer is the gripper grown by it (SampleGripperCloud's pad_m), so a
+  // pose passes only with that much room to the scene. The table test and
+  // the sampler keep the exact gripper.
+  double gripper_pad = 0;
   // Gripper poses checked between the pre-grasp and the grasp: the
   // approach passes the target's neighbours closest, and nothing else
   // checks it against them.
@@ -106,10 +112,13 @@ class GraspSelector {
 
   // Plans sorted by score (best first), at most max_results; empty when
   // none survives. The scene must be set on the scorer (without the target).
-  absl::StatusOr<std::vector<GraspPlan>> Select(const ConfigurationScorer& scorer,
-                                                const panda::JointVector& q_now,
-                                                const TargetSurface& target, uint64_t seed,
-                                                GraspSelectionStats* stats = nullptr) const;
+  // before_arm_check, when given, runs between the gripper-pose batch and
+  // the arm batch: a caller that scored the gripper against another scene
+  // (the target in it) sets the arm's scene there; its error is returned.
+  absl::StatusOr<std::vector<GraspPlan>> Select(
+      const ConfigurationScorer& scorer, const panda::JointVector& q_now,
+      const TargetSurface& target, uint64_t seed, GraspSelectionStats* stats = nullptr,
+      const std::function<absl::Status()>& before_arm_check = nullptr) const;
 
   const ObjectHandle& gripper() const { return gripper_; }
   const GraspSelectionOptions& options() const { return options_; }
@@ -117,8 +126,8 @@ class GraspSelector {
  private:
   GraspSelector() = default;
   GraspSelectionOptions options_;
-  PointCloud gripper_cloud_H_;
-  ObjectHandle gripper_;
+  PointCloud gripper_cloud_H_;  // exact
+  ObjectHandle gripper_;        // the scorer's cloud: grown by gripper_pad
 };
 
 }  // namespace scn::planning

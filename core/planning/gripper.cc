@@ -80,7 +80,7 @@ absl::StatusOr<Gripper> Gripper::Create(const panda::LinkCollisionModel& model, 
   return g;
 }
 
-PointCloud SampleGripperCloud(const Gripper& gripper, int n, uint64_t seed) {
+PointCloud SampleGripperCloud(const Gripper& gripper, int n, uint64_t seed, double pad_m) {
   PointCloud out(std::max(n, 0), 3);
   if (n <= 0) return out;
   const TriangleMesh& mesh = gripper.mesh_H_;
@@ -114,6 +114,18 @@ PointCloud SampleGripperCloud(const Gripper& gripper, int n, uint64_t seed) {
     }
     return false;
   };
+  // True when p_H lies inside any part (for the padding's outward normal).
+  auto inside = [&](const Vec3& p_H) {
+    for (size_t k = 0; k < gripper.parts_.size(); ++k) {
+      const panda::LinkShape& shape = gripper.parts_[k].shape;
+      const Vec3 p_P = X_PH[k] * p_H;
+      if (shape.has_primitives() ? shape.PrimitiveSignedDistance(p_P) < 0
+                                 : Winding(shape.mesh_L, p_P) > 0.5) {
+        return true;
+      }
+    }
+    return false;
+  };
 
   Rng rng(seed);
   int kept = 0;
@@ -135,7 +147,24 @@ PointCloud SampleGripperCloud(const Gripper& gripper, int n, uint64_t seed) {
       const Vec3 p = a + r1 * (b - a) + r2 * (c - a);
       const size_t own = std::upper_bound(part_end.begin(), part_end.end(), f) - part_end.begin();
       if (filter && buried(p, own)) continue;
-      out.row(kept++) = p.cast<float>().transpose();
+      Vec3 q = p;
+      if (pad_m > 0) {
+        // The winding of a part's shells is not trusted to be outward: of
+        // the two normal directions, the one whose point 1 mm away is not
+        // inside the gripper.
+        Vec3 normal = (b - a).cross(c - a);
+        if (normal.norm() > 0) {
+          normal.normalize();
+          if (inside(p + 1e-3 * normal) && !inside(p - 1e-3 * normal)) {
+            normal = -normal;
+          }
+          q = p + pad_m * normal;
+        }
+        // At a seam a face may look onto another part: that point of the
+        // grown surface is the other part's to give.
+        if (filter && inside(q)) continue;
+      }
+      out.row(kept++) = q.cast<float>().transpose();
     }
   }
   return out;

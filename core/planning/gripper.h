@@ -42,7 +42,8 @@ class Gripper {
   static Pose X_HT();
 
  private:
-  friend PointCloud SampleGripperCloud(const Gripper& gripper, int n, uint64_t seed);
+  friend PointCloud SampleGripperCloud(const Gripper& gripper, int n, uint64_t seed,
+                                       double pad_m);
   Gripper() = default;
 
   // One rigid part (hand or finger): its shape and its placement in H.
@@ -61,7 +62,12 @@ class Gripper {
 // area-weighted; points buried inside another part, or inside another
 // primitive of the same part, are rejected and redrawn. Deterministic in
 // (gripper, n, seed). No rows when n <= 0.
-PointCloud SampleGripperCloud(const Gripper& gripper, int n, uint64_t seed);
+//
+// pad_m > 0 moves every point pad_m (metres) out along its face's outward
+// normal: the surface of the gripper grown by a clearance, so a collision
+// check of the cloud asks "nearer than pad_m" instead of "touching". Points
+// the move would put inside another part (at seams) are redrawn.
+PointCloud SampleGripperCloud(const Gripper& gripper, int n, uint64_t seed, double pad_m = 0);
 
 // The exact table test of a gripper cloud: true when every point of cloud_H
 // placed by X_BH lies at or above height z_min (the table plane plus any

@@ -255,15 +255,28 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     // table read as contact). The arm keeps the table in its scene.
     // (gripper_check_with_table keeps the table's points: a checker trained
     // only on scenes with a table may read their absence as obstacles.)
-    const bool swap = !options_.gripper_check_with_table;
-    if (swap) SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/false));
+    const bool swap = !options_.gripper_check_with_table || options_.gripper_check_with_target;
+    if (swap) {
+      SCN_RETURN_IF_ERROR(SetSceneCloud(
+          options_.gripper_check_with_table,
+          options_.gripper_check_with_target ? TargetInScene::kMeasured : TargetInScene::kNone));
+    }
+    // With the target in the gripper's scene, the arm is checked without it
+    // (its fingers stand around the target at the grasp).
+    std::function<absl::Status()> arm_scene;
+    if (options_.gripper_check_with_target) {
+      arm_scene = [this] { return SetSceneCloud(options_.gripper_check_with_table); };
+    }
     absl::StatusOr<std::vector<GraspPlan>> plans =
         grasps_.Select(*scorer_, obs.q, surface,
-                       Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_), &stats);
+                       Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_), &stats,
+                       arm_scene);
     // The reach's scene (with the table, and the target when it avoids it).
     const bool reach_scene = options_.reach_avoids_target && plans.ok() && !plans->empty();
-    if (swap || reach_scene)
-      SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/true, /*with_target=*/reach_scene));
+    if (swap || reach_scene) {
+      SCN_RETURN_IF_ERROR(SetSceneCloud(
+          /*with_table=*/true, reach_scene ? TargetInScene::kSurface : TargetInScene::kNone));
+    }
     if (!plans.ok()) return plans.status();
     grasp_plans_ = *std::move(plans);
     // A miss says the closing axis met faces other than those the cloud
@@ -481,11 +494,13 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObserva
   return cmd;
 }
 
-absl::Status RearrangementPolicy::SetSceneCloud(bool with_table, bool with_target) {
+absl::Status RearrangementPolicy::SetSceneCloud(bool with_table, TargetInScene target) {
   std::vector<float> all = scene_B_;
-  if (with_target && target_) {
+  if (target == TargetInScene::kSurface && target_) {
     const std::vector<float> t = target_->SurfacePoints();
     all.insert(all.end(), t.begin(), t.end());
+  } else if (target == TargetInScene::kMeasured && target_) {
+    all.insert(all.end(), target_->points_B.begin(), target_->points_B.end());
   }
   // Without the table nothing may be left (a lone object on the table): a
   // scorer takes no empty scene, so the table stays in then.

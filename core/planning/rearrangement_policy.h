@@ -124,6 +124,11 @@ struct PolicyOptions {
   // Grasp selection scores the gripper against the scene with the table's
   // points too (default: without them, the table tested as a plane).
   bool gripper_check_with_table = false;
+  // Grasp selection scores the gripper against a scene that holds the
+  // target's measured points too, so a checker that learned grippers around
+  // objects (the v3 training mix) judges the fingers against the target's
+  // unseen side (default: the target left out; only the sampler tests it).
+  bool gripper_check_with_target = false;
   // MPPI's reach also avoids the target (its observed and inferred points;
   // the pre-grasp keeps the gripper pregrasp_offset clear of it). Grasp
   // selection and everything after the reach leave the target out, as the
@@ -179,8 +184,10 @@ class RearrangementPolicy {
   // the table's points unless left out (grasp selection tests the table
   // exactly) and something else remains.
   // The scene for the scorer: the background and the other objects, plus
-  // the table's points and the target's surface when asked.
-  absl::Status SetSceneCloud(bool with_table, bool with_target = false);
+  // the table's points and the target when asked (its observed and
+  // inferred surface, or what was measured of it only).
+  enum class TargetInScene { kNone, kSurface, kMeasured };
+  absl::Status SetSceneCloud(bool with_table, TargetInScene target = TargetInScene::kNone);
   absl::StatusOr<PolicyCommand> StepLift(const PolicyObservation& obs);
   absl::StatusOr<PolicyCommand> StepPlace(const PolicyObservation& obs);
   absl::StatusOr<PolicyCommand> StepRelease(const PolicyObservation& obs);

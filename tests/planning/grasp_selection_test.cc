@@ -19,6 +19,13 @@ TargetSurface Surface(const std::vector<float>& pts, const std::vector<float>& n
   return t;
 }
 
+// The 10 x 10 x 8 cm box at (0.5, 0, 0) that most tests grasp.
+struct BoxTarget {
+  std::vector<float> pts, nrm;
+  BoxTarget() { testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.08), 200, 5, &pts, &nrm); }
+  TargetSurface surface() const { return Surface(pts, nrm); }
+};
+
 using panda::JointVector;
 
 JointVector Home() { return Eigen::Map<const JointVector>(panda::kInitialConfiguration); }
@@ -152,20 +159,19 @@ TEST(GraspSelectionTest, GripperThresholdAppliesToTheGripperCheckOnly) {
 // A robot threshold (MPPI's) for the arm check; the gripper poses keep
 // the scorer's.
 TEST(GraspSelectionTest, ConfigurationThresholdAppliesToTheArmCheckOnly) {
-  std::vector<float> pts, nrm;
-  testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.08), 200, 5, &pts, &nrm);
+  const BoxTarget box;
   testing::FakeScorer scorer;  // threshold 0.5
   scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.45f; };
   GraspSelectionOptions o;
   o.sampler.num_candidates = 40;
   GraspSelectionStats stats;
   auto plain = GraspSelector::Create(scorer, o);
-  auto kept = plain->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
+  auto kept = plain->Select(scorer, Home(), box.surface(), 3, &stats);
   ASSERT_TRUE(kept.ok());
   EXPECT_FALSE(kept->empty());  // 0.45 <= 0.5
   o.configuration_threshold = 0.4;
   auto strict = GraspSelector::Create(scorer, o);
-  auto none = strict->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
+  auto none = strict->Select(scorer, Home(), box.surface(), 3, &stats);
   ASSERT_TRUE(none.ok());
   EXPECT_TRUE(none->empty());
   EXPECT_GT(stats.ik_pairs, 0);
@@ -173,11 +179,42 @@ TEST(GraspSelectionTest, ConfigurationThresholdAppliesToTheArmCheckOnly) {
   // Gripper poses at 0.45 still pass: their check is the scorer's.
   scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.1f; };
   scorer.pose_probability = [](const Pose&, const ObjectHandle&) { return 0.45f; };
-  auto some = strict->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
+  auto some = strict->Select(scorer, Home(), box.surface(), 3, &stats);
   ASSERT_TRUE(some.ok());
   EXPECT_FALSE(some->empty());
   o.configuration_threshold = -0.1;
   EXPECT_FALSE(GraspSelector::Create(scorer, o).ok());
+}
+
+// The caller's hook runs once, after the gripper batch and before the arm
+// batch (where the policy swaps the target out of the scene); its error
+// stops the selection.
+TEST(GraspSelectionTest, TheArmSceneHookRunsBetweenTheBatches) {
+  const BoxTarget box;
+  testing::FakeScorer scorer;
+  GraspSelectionOptions o;
+  o.sampler.num_candidates = 40;
+  auto selector = GraspSelector::Create(scorer, o);
+  ASSERT_TRUE(selector.ok());
+  int calls = 0, poses_before = -1, configs_before = -1;
+  auto hook = [&]() {
+    ++calls;
+    poses_before = scorer.pose_calls;
+    configs_before = scorer.config_calls;
+    return absl::OkStatus();
+  };
+  auto plans = selector->Select(scorer, Home(), box.surface(), 3, nullptr, hook);
+  ASSERT_TRUE(plans.ok()) << plans.status();
+  EXPECT_FALSE(plans->empty());
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(poses_before, 1);
+  EXPECT_EQ(configs_before, 0);
+  EXPECT_EQ(scorer.config_calls, 1);
+  auto failing = [] { return absl::UnavailableError("scene upload failed"); };
+  EXPECT_EQ(selector->Select(scorer, Home(), box.surface(), 3, nullptr, failing)
+                .status()
+                .code(),
+            absl::StatusCode::kUnavailable);
 }
 
 }  // namespace

@@ -78,5 +78,35 @@ TEST(GripperTest, CloudIsSeededAndLeavesTheGapEmpty) {
   EXPECT_EQ(buried, 0);  // only the outer surface of the overlapping capsules
 }
 
+// The padded cloud is drawn like the exact one and moved pad_m out: every
+// point is outside, and nearly every one about pad_m from the gripper's
+// primitives (nearer where a grown face passes another part's edge).
+TEST(GripperTest, PaddedCloudLiesThePadOutside) {
+  auto g = Gripper::Create();
+  ASSERT_TRUE(g.ok()) << g.status();
+  const double pad = 0.004;
+  const PointCloud padded = SampleGripperCloud(*g, 2048, 7, pad);
+  ASSERT_EQ(padded.rows(), 2048);
+  EXPECT_TRUE(padded.isApprox(SampleGripperCloud(*g, 2048, 7, pad)));
+  const panda::LinkCollisionModel model = panda::LinkCollisionModel::BuiltIn();
+  const Pose X_LH = g->X_HLeftFinger().inverse(), X_RH = g->X_HRightFinger().inverse();
+  auto distance = [&](const Vec3& p_H) {
+    return std::min({model.shape(panda::Link::kHand).PrimitiveSignedDistance(p_H),
+                     model.shape(panda::Link::kLeftFinger).PrimitiveSignedDistance(X_LH * p_H),
+                     model.shape(panda::Link::kRightFinger).PrimitiveSignedDistance(X_RH * p_H)});
+  };
+  int at_pad = 0;
+  for (int64_t i = 0; i < padded.rows(); ++i) {
+    const Vec3 q = padded.row(i).transpose().cast<double>();
+    const double d = distance(q);
+    EXPECT_GT(d, 0) << "row " << i << " moved into the gripper";
+    EXPECT_LT(d, pad + 1e-4);
+    // The triangulated capsules lie inside the true ones by up to a
+    // millimetre.
+    if (d > pad - 1e-3) ++at_pad;
+  }
+  EXPECT_GT(at_pad, 0.95 * padded.rows());
+}
+
 }  // namespace
 }  // namespace scn::planning

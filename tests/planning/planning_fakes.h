@@ -45,6 +45,7 @@ class FakeScorer : public ConfigurationScorer {
       return absl::NotFoundError("fake: unknown object");
     }
     ++config_calls;
+    config_call_scenes.push_back(scene_points);
     configs_scored += query.num_configs;
     last_held = query.held;
     const size_t Q = static_cast<size_t>(query.num_configs);
@@ -63,6 +64,7 @@ class FakeScorer : public ConfigurationScorer {
                                 float* probabilities, uint8_t* out_of_volume) const override {
     if (objects.count(object.id) == 0) return absl::NotFoundError("fake: unknown object");
     ++pose_calls;
+    pose_call_scenes.push_back(scene_points);
     poses_scored += n;
     for (int64_t i = 0; i < n; ++i) {
       probabilities[i] = pose_probability(PoseFromRow12(poses_B + 12 * i), object);
@@ -77,6 +79,8 @@ class FakeScorer : public ConfigurationScorer {
   int released = 0;
   int64_t scene_points = 0;
   std::vector<int64_t> scene_sizes;  // of every SetScene, in order
+  // The scene's size at every pose and configuration call, in order.
+  mutable std::vector<int64_t> pose_call_scenes, config_call_scenes;
   mutable int config_calls = 0, pose_calls = 0;
   mutable int64_t configs_scored = 0, poses_scored = 0;
   mutable ObjectHandle last_held;

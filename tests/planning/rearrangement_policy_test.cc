@@ -181,6 +181,31 @@ TEST(RearrangementPolicyTest, MovesOneObjectThroughAllStates) {
   EXPECT_EQ(scorer.objects.size(), 1u);
 }
 
+// gripper_check_with_target: the gripper poses are scored with the
+// target's measured points in the scene, the arm at the same grasps without
+// them; by default both without.
+TEST(RearrangementPolicyTest, TheGripperCheckCanSeeTheTarget) {
+  for (bool with_target : {false, true}) {
+    testing::FakeScorer scorer;
+    PolicyOptions o = TestOptions();
+    o.gripper_check_with_target = with_target;
+    auto policy = RearrangementPolicy::Create(&scorer, o);
+    ASSERT_TRUE(policy.ok()) << policy.status();
+    FakeWorkcell cell;
+    auto cmd = policy->Step(cell.Observe());  // perceives and selects grasps
+    ASSERT_TRUE(cmd.ok()) << cmd.status();
+    ASSERT_FALSE(scorer.pose_call_scenes.empty());
+    ASSERT_FALSE(scorer.config_call_scenes.empty());
+    const int64_t gripper_scene = scorer.pose_call_scenes.front();
+    const int64_t arm_scene = scorer.config_call_scenes.front();
+    if (with_target) {
+      EXPECT_GT(gripper_scene, arm_scene) << "the target's points join the gripper's scene";
+    } else {
+      EXPECT_EQ(gripper_scene, arm_scene);
+    }
+  }
+}
+
 TEST(RearrangementPolicyTest, ClosedOnNothingGoesBackToReach) {
   testing::FakeScorer scorer;
   auto policy = RearrangementPolicy::Create(&scorer, TestOptions());
