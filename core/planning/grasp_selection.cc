@@ -110,7 +110,7 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     plan.grasp = g;
     plan.q_pregrasp = pre_ik->q;
     plan.q_grasp = grasp_ik->q;
-    plan.max_probability = gripper_p[i];
+    plan.max_probability = plan.gripper_probability = gripper_p[i];
     plans.push_back(plan);
   }
   stats.ik_pairs = static_cast<int>(plans.size());
@@ -141,8 +141,8 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
       }
       if (!ok) continue;
       GraspPlan plan = plans[k];
-      plan.max_probability = std::max<double>(
-          {plan.max_probability, r.probabilities[2 * k], r.probabilities[2 * k + 1]});
+      plan.arm_probability = std::max(r.probabilities[2 * k], r.probabilities[2 * k + 1]);
+      plan.max_probability = std::max(plan.gripper_probability, plan.arm_probability);
       plan.score = plan.max_probability + shape_score(plan.grasp) +
                    options_.joint_weight * (plan.q_pregrasp - q_now).norm() / M_PI;
       kept.push_back(plan);

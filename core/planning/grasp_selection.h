@@ -90,7 +90,9 @@ struct GraspPlan {
   CloudGrasp grasp;
   panda::JointVector q_grasp = panda::JointVector::Zero();
   panda::JointVector q_pregrasp = panda::JointVector::Zero();
-  double max_probability = 0;
+  double max_probability = 0;      // the largest of the two below
+  double gripper_probability = 0;  // largest over the gripper poses checked
+  double arm_probability = 0;      // largest of the arm at both solutions
   double score = 0;
 };
 

@@ -332,9 +332,10 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     };
     Transition(PolicyState::kGrasp,
                absl::StrFormat("pre-grasp %d reached: width %.4f m, antipodal %.1f deg, collision "
-                               "p %.3f, left %s, right %s in B",
+                               "p %.3f (gripper %.3f, arm %.3f), left %s, right %s in B",
                                goal, g.width, g.antipodal_angle * 180 / M_PI,
-                               grasp_->max_probability,
+                               grasp_->max_probability, grasp_->gripper_probability,
+                               grasp_->arm_probability,
                                touch(g.touch1_B, g.touch1_inferred),
                                touch(g.touch2_B, g.touch2_inferred)),
                obs.time_s);

@@ -84,6 +84,8 @@ TEST(GraspSelectionTest, CollidingGripperPosesAndArmsAreDropped) {
     EXPECT_GE(p.grasp.X_BH.translation().y(), -0.03);
     EXPECT_GE(p.grasp.X_BH_pregrasp.translation().y(), -0.03);
     EXPECT_NEAR(p.max_probability, 0.1, 1e-6);
+    EXPECT_NEAR(p.gripper_probability, 0.1, 1e-6);
+    EXPECT_NEAR(p.arm_probability, 0.0, 1e-6);
   }
   scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.8f; };
   auto blocked = selector->Select(scorer, Home(), Surface(pts, nrm), 3);
