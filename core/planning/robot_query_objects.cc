@@ -55,7 +55,8 @@ absl::StatusOr<std::shared_ptr<GripperGraspQueries>> GripperGraspQueries::Create
 }
 
 absl::StatusOr<PosedQueries> GripperGraspQueries::Sample(const Scene& scene, uint64_t seed,
-                                                         int points, int num_poses) const {
+                                                         int points, int num_poses,
+                                                         int only_object) const {
   if (points < 1 || num_poses < 0)
     return absl::InvalidArgumentError("GripperGraspQueries: points >= 1, num_poses >= 0");
   const GripperGraspQueryOptions& o = options_;
@@ -73,6 +74,7 @@ absl::StatusOr<PosedQueries> GripperGraspQueries::Sample(const Scene& scene, uin
   sampler.num_grasps = o.grasps_per_object;
   std::vector<Pose> grasps_M;
   for (size_t j = 0; j < scene.objects.size(); ++j) {
+    if (only_object >= 0 && static_cast<int>(j) != only_object) continue;
     const SceneObject& obj = scene.objects[j];
     auto grasps = SampleAntipodalGrasps(obj.model->mesh_O, gripper, sampler,
                                         Rng::Mix(seed, static_cast<uint64_t>(j) + 1));

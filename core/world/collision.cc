@@ -183,16 +183,19 @@ bool CollisionScene::CollidesWithObject(const Object& object, const CollisionMes
   return false;
 }
 
-bool CollisionScene::CollidesWithObjects(const CollisionMesh& query, const Pose& X_WQ) const {
+bool CollisionScene::CollidesWithObjects(const CollisionMesh& query, const Pose& X_WQ,
+                                         int skip_object) const {
   const Aabb qb = TransformBounds(X_WQ, query.bounds());
-  for (const Object& o : objects_) {
-    if (CollidesWithObject(o, query, X_WQ, qb)) return true;
+  for (size_t k = 0; k < objects_.size(); ++k) {
+    if (static_cast<int>(k) == skip_object) continue;
+    if (CollidesWithObject(objects_[k], query, X_WQ, qb)) return true;
   }
   return false;
 }
 
-bool CollisionScene::Collides(const CollisionMesh& query, const Pose& X_WQ) const {
-  return CollidesWithTable(query, X_WQ) || CollidesWithObjects(query, X_WQ);
+bool CollisionScene::Collides(const CollisionMesh& query, const Pose& X_WQ,
+                              int skip_object) const {
+  return CollidesWithTable(query, X_WQ) || CollidesWithObjects(query, X_WQ, skip_object);
 }
 
 namespace internal {

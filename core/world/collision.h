@@ -54,9 +54,12 @@ class CollisionScene {
 
   // True when `query` placed at X_WQ touches or penetrates the table or any
   // object.
-  bool Collides(const CollisionMesh& query, const Pose& X_WQ) const;
+  // skip_object >= 0 leaves that object out (a gripper at a grasp asked
+  // about everything but the object it grasps).
+  bool Collides(const CollisionMesh& query, const Pose& X_WQ, int skip_object = -1) const;
   // Same, against objects only (scene generation keeps objects apart).
-  bool CollidesWithObjects(const CollisionMesh& query, const Pose& X_WQ) const;
+  bool CollidesWithObjects(const CollisionMesh& query, const Pose& X_WQ,
+                           int skip_object = -1) const;
   bool CollidesWithTable(const CollisionMesh& query, const Pose& X_WQ) const;
 
  private:

@@ -26,11 +26,12 @@ constexpr uint64_t kMixStream = 0x6d69782d76320001ull;
 constexpr uint64_t kQueryObjectStream = 0x6d69782d76320002ull;
 constexpr uint64_t kGraspStream = 0x6d69782d76330001ull;
 constexpr uint64_t kTableFreeStream = 0x6d69782d76330002ull;
+constexpr uint64_t kTargetFreeStream = 0x6d69782d76340001ull;
 
 // One pair's kinds, drawn from its own stream.
 struct PairKind {
   bool robot = false, full_cloud = false, noise = false, robot_camera = false;
-  bool grasp = false, table_free = false;
+  bool grasp = false, table_free = false, target_free = false;
 };
 
 PairKind DrawPairKind(const PairOptions& options, uint64_t pair_seed, Rng* mix_rng) {
@@ -49,6 +50,11 @@ PairKind DrawPairKind(const PairOptions& options, uint64_t pair_seed, Rng* mix_r
   kind.robot = u_robot < options.mix.robot_share;
   kind.grasp = !kind.robot && u_grasp < options.mix.grasp_share;
   kind.table_free = kind.grasp && u_table < options.mix.table_free_share;
+  // A stream of its own again, so v3 pairs stay what they were.
+  if (kind.grasp && options.mix.target_free_share > 0) {
+    Rng target_rng(Rng::Mix(pair_seed, kTargetFreeStream));
+    kind.target_free = target_rng.Uniform() < options.mix.target_free_share;
+  }
   kind.full_cloud = !kind.robot && !kind.grasp && u_full < options.mix.full_cloud_share;
   kind.noise = options.depth_noise || u_noise < options.mix.noise_share;
   kind.robot_camera = u_camera < options.mix.robot_camera_share;
@@ -86,7 +92,7 @@ PairGenerator::PairGenerator(std::shared_ptr<const ObjectSource> source, PairOpt
 absl::Status PairGenerator::ValidateOptions(const PairOptions& options) {
   const PairMix& m = options.mix;
   for (double share : {m.robot_share, m.full_cloud_share, m.noise_share, m.robot_camera_share,
-                       m.grasp_share, m.table_free_share}) {
+                       m.grasp_share, m.table_free_share, m.target_free_share}) {
     if (!(share >= 0.0 && share <= 1.0))
       return absl::InvalidArgumentError(absl::StrCat("pair mix: share ", share, " outside [0, 1]"));
   }
@@ -142,13 +148,35 @@ absl::StatusOr<GeneratedPair> PairGenerator::Generate(uint64_t index) const {
   }
   out.seconds_render = clock.LapSeconds();
 
-  PoseArray posed;  // the grasp pair's own queries, when it has them
+  PoseArray posed;     // the grasp pair's own queries, when it has them
+  int skip_object = -1;  // the grasped object of a target-free pair
   if (kind.grasp) {
     // The open gripper where grasp selection asks about it.
+    int only_object = -1;
+    Rng target_rng(Rng::Mix(s.seed, kTargetFreeStream + 1));
+    if (kind.target_free && !scene.objects.empty()) {
+      only_object = static_cast<int>(
+          target_rng.UniformInt(0, static_cast<int64_t>(scene.objects.size()) - 1));
+    }
     auto q = options_.mix.grasp_queries->Sample(
         scene, Rng::Mix(s.seed, kQueryObjectStream), options_.object_points,
-        options_.queries.num_trajectories * options_.queries.poses_per_trajectory);
+        options_.queries.num_trajectories * options_.queries.poses_per_trajectory, only_object);
     if (!q.ok()) return q.status();
+    if (only_object >= 0 && q->poses_MQ.rows() > 0) {
+      // The target's pixels (segment 0 is the table, objects follow in
+      // scene order) out of the image, then the cloud made again as above.
+      DepthImage cut = out.scene_depth;
+      for (size_t px = 0; px < cut.depth.size(); ++px) {
+        if (cut.segment[px] == only_object + 1) cut.depth[px] = 0;
+      }
+      PointCloud rest = CropToVolume(Deproject(cut, out.camera), options_.scene.volume);
+      if (kind.table_free) rest = PointsAboveTable(rest, options_.mix.table_point_height);
+      if (rest.rows() > 0) {
+        s.scene_cloud_M = SamplePoints(rest, options_.scene_points, target_rng);
+        skip_object = only_object;
+        q->object.name += absl::StrCat("-without-", only_object);
+      }
+    }
     s.object_cloud_Q = std::move(q->object.cloud_Q);
     s.object_mesh_Q = std::move(q->object.mesh_Q);
     s.object_category = q->object.category;
@@ -212,7 +240,7 @@ absl::StatusOr<GeneratedPair> PairGenerator::Generate(uint64_t index) const {
   const auto query = CollisionMesh::Create(s.object_mesh_Q);
   s.labels.resize(s.poses.rows());
   for (int64_t i = 0; i < s.poses.rows(); ++i) {
-    s.labels[i] = scene.collision.Collides(*query, PoseFromRow(s.poses, i)) ? 1 : 0;
+    s.labels[i] = scene.collision.Collides(*query, PoseFromRow(s.poses, i), skip_object) ? 1 : 0;
   }
   out.seconds_labels = clock.LapSeconds();
   return out;

@@ -54,6 +54,13 @@ struct PairMix {
   // below table_point_height), as the planner's gripper check sees it; the
   // labels still count the table.
   double table_free_share = 0;
+  // Of the grasp pairs: the planner's own question. Every pose grasps one
+  // scene object (drawn uniformly), whose points leave the scene cloud
+  // (its pixels cut from the rendered image, shadows and all) and whose
+  // contacts leave the labels: the gripper against everything but the
+  // object it grasps, as grasp selection asks with the target taken out.
+  // Object name "panda-gripper-grasp-<opening>-without-<object index>".
+  double target_free_share = 0;
   double table_point_height = 0.003;  // m above the table top
   std::shared_ptr<const GraspQuerySampler> grasp_queries;
   RobotCameraRange robot_camera;

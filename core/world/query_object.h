@@ -52,8 +52,9 @@ struct PosedQueries {
 class GraspQuerySampler {
  public:
   virtual ~GraspQuerySampler() = default;
+  // only_object >= 0: grasps of that scene object only (-1: of every object).
   virtual absl::StatusOr<PosedQueries> Sample(const Scene& scene, uint64_t seed, int points,
-                                              int num_poses) const = 0;
+                                              int num_poses, int only_object) const = 0;
 };
 
 }  // namespace scn

@@ -8,6 +8,7 @@
 
 #include "core/world/collision.h"
 #include "core/world/dataset.h"
+#include "core/world/label_check.h"
 #include "core/world/pair_generator.h"
 #include "core/world/queries.h"
 #include "core/world/scene.h"
@@ -204,15 +205,21 @@ std::shared_ptr<const GripperGraspQueries> BuiltInGrasps() {
   return *g;
 }
 
+// Every pair a grasp pair, the gripper from the built-in link model.
+PairOptions GraspPairOptions() {
+  PairOptions opt = SmallOptions();
+  opt.mix.grasp_share = 1.0;
+  opt.mix.grasp_queries = BuiltInGrasps();
+  return opt;
+}
+
 // Grasp pairs: the open gripper, posed at and around grasps of the scene's
 // objects (every pose near some object), labelled by FCL on the gripper
 // mesh with both outcomes present; table-free scenes keep no point at the
 // table; all of it deterministic.
 TEST(PairMixTest, GraspPairsPoseTheGripperAtTheScenesObjects) {
-  PairOptions opt = SmallOptions();
-  opt.mix.grasp_share = 1.0;
+  PairOptions opt = GraspPairOptions();
   opt.mix.table_free_share = 0.5;
-  opt.mix.grasp_queries = BuiltInGrasps();
   auto gen = Generator(opt, 1006);
   int table_free = 0;
   for (uint64_t i = 0; i < 4; ++i) {
@@ -245,6 +252,53 @@ TEST(PairMixTest, GraspPairsPoseTheGripperAtTheScenesObjects) {
   EXPECT_LT(table_free, 4);
   PairOptions bad = SmallOptions();
   bad.mix.grasp_share = 0.5;  // no sampler
+  EXPECT_EQ(PairGenerator::ValidateOptions(bad).code(), absl::StatusCode::kInvalidArgument);
+}
+
+// Target-free grasp pairs (the planner's question): every pose grasps one
+// object, which leaves the scene cloud (no point on its surface above the
+// table) and the
+// labels (FCL against the table and the other objects), and its contacts
+// are what the labels lose.
+TEST(PairMixTest, TargetFreeGraspPairsLeaveTheGraspedObjectOut) {
+  PairOptions opt = GraspPairOptions();
+  opt.mix.target_free_share = 1.0;
+  auto gen = Generator(opt, 1008);
+  int target_contacts = 0;
+  for (uint64_t i = 0; i < 3; ++i) {
+    auto g = gen->Generate(i);
+    ASSERT_TRUE(g.ok()) << g.status();
+    const PairSample& s = g->sample;
+    const size_t at = s.object_name.find("-without-");
+    ASSERT_NE(at, std::string::npos) << s.object_name;
+    const int j = std::stoi(s.object_name.substr(at + 9));
+    ASSERT_GE(j, 0);
+    ASSERT_LT(j, static_cast<int>(s.scene_meshes_M.size()));
+    const TriangleMesh& target = s.scene_meshes_M[j];
+    for (int64_t k = 0; k < s.scene_cloud_M.rows(); ++k) {
+      const Vec3 p = s.scene_cloud_M.row(k).transpose().cast<double>();
+      if (p.z() < 0.003) continue;  // the table around the object's footprint
+      double d = 1e9;
+      for (int64_t f = 0; f < target.num_faces() && d > 1e-3; ++f) {
+        d = std::min(d, PointTriangleDistance(p, target.vertices.row(target.faces(f, 0)).transpose(),
+                                              target.vertices.row(target.faces(f, 1)).transpose(),
+                                              target.vertices.row(target.faces(f, 2)).transpose()));
+      }
+      EXPECT_GT(d, 1e-3) << "pair " << i << ": scene point " << k << " on the grasped object";
+    }
+    CollisionScene all;
+    all.SetTable(opt.scene.table_size_x, opt.scene.table_size_y);
+    for (const TriangleMesh& m : s.scene_meshes_M) all.AddObject(CollisionMesh::Create(m), Pose::Identity());
+    const auto query = CollisionMesh::Create(s.object_mesh_Q);
+    for (int64_t k = 0; k < s.poses.rows(); ++k) {
+      const Pose X = PoseFromRow(s.poses, k);
+      EXPECT_EQ(s.labels[k], all.Collides(*query, X, j) ? 1 : 0) << "pair " << i << " pose " << k;
+      target_contacts += all.Collides(*query, X) && !all.Collides(*query, X, j);
+    }
+  }
+  EXPECT_GT(target_contacts, 0);
+  PairOptions bad = opt;
+  bad.mix.target_free_share = 1.5;
   EXPECT_EQ(PairGenerator::ValidateOptions(bad).code(), absl::StatusCode::kInvalidArgument);
 }
 

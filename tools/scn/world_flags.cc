@@ -34,8 +34,9 @@ void AddWorldFlags(CLI::App* cmd, WorldFlags* f) {
                   "fully sampled object clouds 25% of object queries, depth noise 30%, robot "
                   "head/wrist cameras 30%) or v3 (v2, and the open gripper at grasps of the "
                   "scene's objects for 20% of the other pairs, half of those without the "
-                  "table's points)")
-      ->check(CLI::IsMember({"v1", "v2", "v3"}));
+                  "table's points) or v4 (v3 with every grasp pair asking about everything "
+                  "but the grasped object, which leaves the scene cloud and the labels)")
+      ->check(CLI::IsMember({"v1", "v2", "v3", "v4"}));
   auto share = [&](const char* name, double* value, const char* what) {
     cmd->add_option(name, *value, std::string(what) + " (overrides --mix)")
         ->check(CLI::Range(0.0, 1.0));
@@ -53,26 +54,31 @@ void AddWorldFlags(CLI::App* cmd, WorldFlags* f) {
         "of pairs that are not robot queries: the open gripper at grasps of the scene's objects");
   share("--table-free-share", &f->table_free_share,
         "of grasp pairs: the scene cloud without the table's points (the planner's gripper check)");
+  share("--target-free-share", &f->target_free_share,
+        "of grasp pairs: the grasped object out of the scene cloud and the labels (the planner's "
+        "gripper check leaves the target out)");
   cmd->add_option("--robot-meshes", f->robot_meshes,
                   "robot link meshes laid out like franka_description (default: built-in model)");
 }
 
 absl::StatusOr<MixShares> ResolveMix(const WorldFlags& f) {
   MixShares m;
-  if (f.mix == "v2" || f.mix == "v3") {
+  if (f.mix == "v2" || f.mix == "v3" || f.mix == "v4") {
     m.robot = 0.25;
     m.full_cloud = 0.25;
     m.noise = 0.3;
     m.robot_camera = 0.3;
   } else if (f.mix != "v1") {
-    return absl::InvalidArgumentError("--mix must be v1, v2 or v3, got " + f.mix);
+    return absl::InvalidArgumentError("--mix must be v1, v2, v3 or v4, got " + f.mix);
   }
-  if (f.mix == "v3") {
+  if (f.mix == "v3" || f.mix == "v4") {
     m.grasp = 0.2;
     m.table_free = 0.5;
   }
+  if (f.mix == "v4") m.target_free = 1.0;
   if (f.grasp_share >= 0) m.grasp = f.grasp_share;
   if (f.table_free_share >= 0) m.table_free = f.table_free_share;
+  if (f.target_free_share >= 0) m.target_free = f.target_free_share;
   if (f.robot_share >= 0) m.robot = f.robot_share;
   if (f.hand_share >= 0) m.hand = f.hand_share;
   if (f.full_cloud_share >= 0) m.full_cloud = f.full_cloud_share;
@@ -113,6 +119,7 @@ absl::StatusOr<std::shared_ptr<PairGenerator>> MakeGenerator(const WorldFlags& f
   po.mix.robot_camera_share = mix->robot_camera;
   po.mix.grasp_share = mix->grasp;
   po.mix.table_free_share = mix->table_free;
+  po.mix.target_free_share = mix->target_free;
   if (mix->robot > 0 || mix->grasp > 0) {
     panda::LinkCollisionModel links = panda::LinkCollisionModel::BuiltIn();
     if (!f.robot_meshes.empty()) {
@@ -160,6 +167,8 @@ std::string WorldFlagsJson(const WorldFlags& f) {
     if (mix->grasp > 0) {  // absent otherwise, so v2 manifests are unchanged
       j["mix"]["grasp_share"] = mix->grasp;
       j["mix"]["table_free_share"] = mix->table_free;
+      // Absent when 0, so v3 manifests are unchanged.
+      if (mix->target_free > 0) j["mix"]["target_free_share"] = mix->target_free;
     }
   }
   return j.dump();
