@@ -151,6 +151,7 @@ absl::Status ServiceScorer::ScoreConfigurations(const planning::ConfigurationQue
     rq.attached_object_id = query.held.id;
     rq.X_HO = query.X_HO;
     rq.self_collision = query.self_collision;
+    rq.return_links = query.return_links;
     absl::StatusOr<QueryResult> r =
         WithReupload(query.held.valid() ? query.held.id : "",
                      [&](const std::string& scene_id) { return client_->QueryRobot(scene_id, rq); });

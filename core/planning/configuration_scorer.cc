@@ -66,6 +66,7 @@ absl::Status InProcessScorer::ScoreConfigurations(const ConfigurationQuery& quer
     q.X_HO = query.X_HO;
   }
   q.self_collision = query.self_collision;
+  q.return_links = query.return_links;
   return robot_->Check(*scene_, q, result);
 }
 

@@ -48,6 +48,9 @@ struct ConfigurationQuery {
   ObjectHandle held;             // optional object in the hand
   Pose X_HO = Pose::Identity();  // its pose in the hand frame H
   bool self_collision = true;
+  // Also fill RobotResult::link_probabilities (Q x links, link1..link7,
+  // hand, leftfinger, rightfinger, then the held object).
+  bool return_links = false;
 };
 
 class ConfigurationScorer {

@@ -130,6 +130,7 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     query.openings = &options_.sampler.opening;
     query.num_openings = 1;
     query.self_collision = true;
+    query.return_links = true;  // which link decides, for the log
     RobotResult r;
     SCN_RETURN_IF_ERROR(scorer.ScoreConfigurations(query, &r));
     stats.configurations_scored = query.num_configs;
@@ -142,6 +143,18 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
       if (!ok) continue;
       GraspPlan plan = plans[k];
       plan.arm_probability = std::max(r.probabilities[2 * k], r.probabilities[2 * k + 1]);
+      const int L = r.num_links;
+      if (L > 0 && r.link_probabilities.size() == r.probabilities.size() * L) {
+        float best = -1;
+        for (size_t c = 2 * k; c < 2 * k + 2; ++c) {
+          for (int l = 0; l < L; ++l) {
+            if (r.link_probabilities[c * L + l] > best) {
+              best = r.link_probabilities[c * L + l];
+              plan.arm_link = l;
+            }
+          }
+        }
+      }
       plan.max_probability = std::max(plan.gripper_probability, plan.arm_probability);
       plan.score = plan.max_probability + shape_score(plan.grasp) +
                    options_.joint_weight * (plan.q_pregrasp - q_now).norm() / M_PI;

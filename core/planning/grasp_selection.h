@@ -93,6 +93,9 @@ struct GraspPlan {
   double max_probability = 0;      // the largest of the two below
   double gripper_probability = 0;  // largest over the gripper poses checked
   double arm_probability = 0;      // largest of the arm at both solutions
+  // The link that gave it (a RobotCollisionChecker::LinkNames() index);
+  // -1 when the scorer gave no link probabilities.
+  int arm_link = -1;
   double score = 0;
 };
 

@@ -18,6 +18,13 @@
 namespace scn::planning {
 namespace {
 
+// The name of a RobotResult link column (the held object after the links).
+std::string ArmLinkName(int link) {
+  const std::vector<std::string> names = RobotCollisionChecker::LinkNames();
+  if (link >= 0 && link < static_cast<int>(names.size())) return names[link];
+  return link >= 0 ? "held object" : "unknown link";
+}
+
 PolicyCommand None() { return PolicyCommand{}; }
 
 // The lift's and the retreat's move: the straight line, as far as it has
@@ -332,10 +339,10 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     };
     Transition(PolicyState::kGrasp,
                absl::StrFormat("pre-grasp %d reached: width %.4f m, antipodal %.1f deg, collision "
-                               "p %.3f (gripper %.3f, arm %.3f), left %s, right %s in B",
+                               "p %.3f (gripper %.3f, arm %.3f at %s), left %s, right %s in B",
                                goal, g.width, g.antipodal_angle * 180 / M_PI,
                                grasp_->max_probability, grasp_->gripper_probability,
-                               grasp_->arm_probability,
+                               grasp_->arm_probability, ArmLinkName(grasp_->arm_link).c_str(),
                                touch(g.touch1_B, g.touch1_inferred),
                                touch(g.touch2_B, g.touch2_inferred)),
                obs.time_s);

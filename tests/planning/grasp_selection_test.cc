@@ -87,6 +87,15 @@ TEST(GraspSelectionTest, CollidingGripperPosesAndArmsAreDropped) {
     EXPECT_NEAR(p.gripper_probability, 0.1, 1e-6);
     EXPECT_NEAR(p.arm_probability, 0.0, 1e-6);
   }
+  // The arm's probability comes with the link that gave it.
+  scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.3f; };
+  auto linked = selector->Select(scorer, Home(), Surface(pts, nrm), 3);
+  ASSERT_TRUE(linked.ok());
+  ASSERT_FALSE(linked->empty());
+  for (const GraspPlan& p : *linked) {
+    EXPECT_NEAR(p.arm_probability, 0.3, 1e-6);
+    EXPECT_EQ(p.arm_link, 8);
+  }
   scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.8f; };
   auto blocked = selector->Select(scorer, Home(), Surface(pts, nrm), 3);
   ASSERT_TRUE(blocked.ok());

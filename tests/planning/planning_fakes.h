@@ -58,6 +58,13 @@ class FakeScorer : public ConfigurationScorer {
       result->probabilities[i] = config_probability(q, query);
       result->within_limits[i] = panda::WithinLimits(q, 1e-9);
     }
+    // With return_links, the configuration's probability is the left
+    // finger's (link 8), every other link 0.
+    result->num_links = query.return_links ? 10 : 0;
+    result->link_probabilities.assign(Q * result->num_links, 0.f);
+    for (size_t i = 0; i < Q && query.return_links; ++i) {
+      result->link_probabilities[i * 10 + 8] = result->probabilities[i];
+    }
     return absl::OkStatus();
   }
   absl::Status ScoreObjectPoses(const ObjectHandle& object, const float* poses_B, int64_t n,
