@@ -179,6 +179,17 @@ TEST_F(ServiceScorerTest, AnswersAsInProcess) {
     // Both answers are informative: some configurations collide, some not.
     EXPECT_GT(colliding, 0);
     EXPECT_LT(colliding, n);
+    // Link probabilities on request, the same through the service.
+    query.return_links = true;
+    if (held) query.held = remote_object;
+    ASSERT_TRUE(remote->ScoreConfigurations(query, &a).ok());
+    if (held) query.held = local_object;
+    ASSERT_TRUE(local_->ScoreConfigurations(query, &b).ok());
+    ASSERT_GT(a.num_links, 0);
+    EXPECT_EQ(a.num_links, b.num_links);
+    ASSERT_EQ(a.link_probabilities.size(), b.link_probabilities.size());
+    for (size_t i = 0; i < a.link_probabilities.size(); ++i)
+      EXPECT_FLOAT_EQ(a.link_probabilities[i], b.link_probabilities[i]) << "link value " << i;
   }
 
   // Object poses X_BO: on the cube, beside it, above the table.

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <vector>
 
 #include "core/robot/kinematics.h"
@@ -101,6 +103,15 @@ TEST(InProcessScorerTest, FramesAndBatches) {
   ASSERT_TRUE(shifted.SetScene(scene_B.data(), 2).ok());
   ASSERT_TRUE(shifted.ScoreConfigurations(query, &result).ok());
   EXPECT_EQ(result.probabilities[0], 1.f);
+  EXPECT_EQ(result.num_links, 0);
+  // Link probabilities on request: one per link, the largest the answer.
+  query.return_links = true;
+  ASSERT_TRUE(shifted.ScoreConfigurations(query, &result).ok());
+  ASSERT_GT(result.num_links, 0);
+  ASSERT_EQ(result.link_probabilities.size(), static_cast<size_t>(result.num_links));
+  EXPECT_EQ(*std::max_element(result.link_probabilities.begin(), result.link_probabilities.end()),
+            result.probabilities[0]);
+  query.return_links = false;
 
   // A held object rides along in the hand: put at x_B = 1.0 it collides,
   // at x_B = 0.3 it does not.
