@@ -13,8 +13,7 @@ namespace scn::planning {
 absl::StatusOr<GraspSelector> GraspSelector::Create(ConfigurationScorer& scorer,
                                                     const GraspSelectionOptions& options) {
   if (options.max_ik < 1 || options.max_results < 1 || !(options.max_joint_delta > 0) ||
-      options.gripper_points < 16 || options.approach_checks < 0 ||
-      options.approach_checks > 100 ||
+      options.gripper_points < 16 || options.approach_checks < 0 || options.approach_checks > 100 ||
       !(options.gripper_threshold >= 0 && options.gripper_threshold <= 1) ||
       !(options.configuration_threshold >= 0 && options.configuration_threshold <= 1) ||
       !(options.gripper_pad >= 0 && options.gripper_pad <= 0.05)) {
@@ -27,17 +26,17 @@ absl::StatusOr<GraspSelector> GraspSelector::Create(ConfigurationScorer& scorer,
   GraspSelector s;
   s.options_ = options;
   s.gripper_cloud_H_ = SampleGripperCloud(gripper, options.gripper_points, /*seed=*/1);
-  const PointCloud scored = options.gripper_pad > 0
-                                ? SampleGripperCloud(gripper, options.gripper_points, /*seed=*/1,
-                                                     options.gripper_pad)
-                                : s.gripper_cloud_H_;
+  const PointCloud scored =
+      options.gripper_pad > 0
+          ? SampleGripperCloud(gripper, options.gripper_points, /*seed=*/1, options.gripper_pad)
+          : s.gripper_cloud_H_;
   SCN_ASSIGN_OR_RETURN(s.gripper_, scorer.AddObject(scored.data(), scored.rows()));
   return s;
 }
 
 absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
-    const ConfigurationScorer& scorer, const panda::JointVector& q_now,
-    const TargetSurface& target, uint64_t seed, GraspSelectionStats* stats_out,
+    const ConfigurationScorer& scorer, const panda::JointVector& q_now, const TargetSurface& target,
+    uint64_t seed, GraspSelectionStats* stats_out,
     const std::function<absl::Status()>& before_arm_check) const {
   if (!q_now.allFinite()) return absl::InvalidArgumentError("GraspSelector: q_now not finite");
   GraspSelectionStats stats;

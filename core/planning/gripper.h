@@ -42,8 +42,7 @@ class Gripper {
   static Pose X_HT();
 
  private:
-  friend PointCloud SampleGripperCloud(const Gripper& gripper, int n, uint64_t seed,
-                                       double pad_m);
+  friend PointCloud SampleGripperCloud(const Gripper& gripper, int n, uint64_t seed, double pad_m);
   Gripper() = default;
 
   // One rigid part (hand or finger): its shape and its placement in H.

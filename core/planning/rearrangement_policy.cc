@@ -274,10 +274,9 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     if (options_.gripper_check_with_target) {
       arm_scene = [this] { return SetSceneCloud(options_.gripper_check_with_table); };
     }
-    absl::StatusOr<std::vector<GraspPlan>> plans =
-        grasps_.Select(*scorer_, obs.q, surface,
-                       Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_), &stats,
-                       arm_scene);
+    absl::StatusOr<std::vector<GraspPlan>> plans = grasps_.Select(
+        *scorer_, obs.q, surface, Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_),
+        &stats, arm_scene);
     // The reach's scene (with the table, and the target when it avoids it).
     const bool reach_scene = options_.reach_avoids_target && plans.ok() && !plans->empty();
     if (swap || reach_scene) {
@@ -337,15 +336,15 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
       return absl::StrFormat("%s (%.3f, %.3f, %.3f)", inferred ? "inferred" : "measured", p.x(),
                              p.y(), p.z());
     };
-    Transition(PolicyState::kGrasp,
-               absl::StrFormat("pre-grasp %d reached: width %.4f m, antipodal %.1f deg, collision "
-                               "p %.3f (gripper %.3f, arm %.3f at %s), left %s, right %s in B",
-                               goal, g.width, g.antipodal_angle * 180 / M_PI,
-                               grasp_->max_probability, grasp_->gripper_probability,
-                               grasp_->arm_probability, ArmLinkName(grasp_->arm_link).c_str(),
-                               touch(g.touch1_B, g.touch1_inferred),
-                               touch(g.touch2_B, g.touch2_inferred)),
-               obs.time_s);
+    Transition(
+        PolicyState::kGrasp,
+        absl::StrFormat("pre-grasp %d reached: width %.4f m, antipodal %.1f deg, collision "
+                        "p %.3f (gripper %.3f, arm %.3f at %s), left %s, right %s in B",
+                        goal, g.width, g.antipodal_angle * 180 / M_PI, grasp_->max_probability,
+                        grasp_->gripper_probability, grasp_->arm_probability,
+                        ArmLinkName(grasp_->arm_link).c_str(), touch(g.touch1_B, g.touch1_inferred),
+                        touch(g.touch2_B, g.touch2_inferred)),
+        obs.time_s);
     return StepGrasp(obs);
   }
   if (no_progress_ >= options_.max_no_progress) {

@@ -60,8 +60,8 @@ class GripperGraspQueries : public GraspQuerySampler {
   // object: the gripper in its cloud-centroid frame Q, category kRobot,
   // name "panda-gripper-grasp-<opening>"; poses X_MQ, num_poses of them
   // (cycling through the grasps), or none when no object gave a grasp.
-  absl::StatusOr<PosedQueries> Sample(const Scene& scene, uint64_t seed, int points,
-                                      int num_poses, int only_object) const override;
+  absl::StatusOr<PosedQueries> Sample(const Scene& scene, uint64_t seed, int points, int num_poses,
+                                      int only_object) const override;
 
  private:
   GripperGraspQueries(panda::LinkCollisionModel links, GripperGraspQueryOptions options)

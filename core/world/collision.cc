@@ -193,8 +193,7 @@ bool CollisionScene::CollidesWithObjects(const CollisionMesh& query, const Pose&
   return false;
 }
 
-bool CollisionScene::Collides(const CollisionMesh& query, const Pose& X_WQ,
-                              int skip_object) const {
+bool CollisionScene::Collides(const CollisionMesh& query, const Pose& X_WQ, int skip_object) const {
   return CollidesWithTable(query, X_WQ) || CollidesWithObjects(query, X_WQ, skip_object);
 }
 

@@ -148,7 +148,7 @@ absl::StatusOr<GeneratedPair> PairGenerator::Generate(uint64_t index) const {
   }
   out.seconds_render = clock.LapSeconds();
 
-  PoseArray posed;     // the grasp pair's own queries, when it has them
+  PoseArray posed;       // the grasp pair's own queries, when it has them
   int skip_object = -1;  // the grasped object of a target-free pair
   if (kind.grasp) {
     // The open gripper where grasp selection asks about it.

@@ -222,9 +222,7 @@ TEST(GraspSelectionTest, TheArmSceneHookRunsBetweenTheBatches) {
   EXPECT_EQ(configs_before, 0);
   EXPECT_EQ(scorer.config_calls, 1);
   auto failing = [] { return absl::UnavailableError("scene upload failed"); };
-  EXPECT_EQ(selector->Select(scorer, Home(), box.surface(), 3, nullptr, failing)
-                .status()
-                .code(),
+  EXPECT_EQ(selector->Select(scorer, Home(), box.surface(), 3, nullptr, failing).status().code(),
             absl::StatusCode::kUnavailable);
 }
 

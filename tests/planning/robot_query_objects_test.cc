@@ -280,15 +280,17 @@ TEST(PairMixTest, TargetFreeGraspPairsLeaveTheGraspedObjectOut) {
       if (p.z() < 0.003) continue;  // the table around the object's footprint
       double d = 1e9;
       for (int64_t f = 0; f < target.num_faces() && d > 1e-3; ++f) {
-        d = std::min(d, PointTriangleDistance(p, target.vertices.row(target.faces(f, 0)).transpose(),
-                                              target.vertices.row(target.faces(f, 1)).transpose(),
-                                              target.vertices.row(target.faces(f, 2)).transpose()));
+        d = std::min(d,
+                     PointTriangleDistance(p, target.vertices.row(target.faces(f, 0)).transpose(),
+                                           target.vertices.row(target.faces(f, 1)).transpose(),
+                                           target.vertices.row(target.faces(f, 2)).transpose()));
       }
       EXPECT_GT(d, 1e-3) << "pair " << i << ": scene point " << k << " on the grasped object";
     }
     CollisionScene all;
     all.SetTable(opt.scene.table_size_x, opt.scene.table_size_y);
-    for (const TriangleMesh& m : s.scene_meshes_M) all.AddObject(CollisionMesh::Create(m), Pose::Identity());
+    for (const TriangleMesh& m : s.scene_meshes_M)
+      all.AddObject(CollisionMesh::Create(m), Pose::Identity());
     const auto query = CollisionMesh::Create(s.object_mesh_Q);
     for (int64_t k = 0; k < s.poses.rows(); ++k) {
       const Pose X = PoseFromRow(s.poses, k);

@@ -24,8 +24,7 @@ struct WorldFlags {
   // planner's queries too); a share given explicitly (>= 0) overrides it.
   std::string mix = "v1";
   double robot_share = -1, hand_share = -1, full_cloud_share = -1, noise_share = -1,
-         robot_camera_share = -1, grasp_share = -1, table_free_share = -1,
-         target_free_share = -1;
+         robot_camera_share = -1, grasp_share = -1, table_free_share = -1, target_free_share = -1;
   std::string robot_meshes;  // robot link meshes (default the built-in model)
 };
 
