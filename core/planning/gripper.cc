@@ -100,32 +100,22 @@ PointCloud SampleGripperCloud(const Gripper& gripper, int n, uint64_t seed, doub
   std::vector<Pose> X_PH;
   for (const auto& part : gripper.parts_) X_PH.push_back(part.X_HP.inverse());
 
-  // True when p_H (on a face of part `own`) lies inside the gripper's solid
-  // by more than the triangulation tolerance.
-  auto buried = [&](const Vec3& p_H, size_t own) {
+  // True when p_H lies inside the gripper's solid: deeper than `depth` in a
+  // primitive part, or inside a mesh part other than `own` (p_H on a face
+  // of part `own` counts as on its surface; own = parts_.size(): none).
+  auto inside = [&](const Vec3& p_H, double depth, size_t own) {
     for (size_t k = 0; k < gripper.parts_.size(); ++k) {
       const panda::LinkShape& shape = gripper.parts_[k].shape;
       const Vec3 p_P = X_PH[k] * p_H;
       if (shape.has_primitives()) {
-        if (shape.PrimitiveSignedDistance(p_P) < -kBuriedTolerance) return true;
+        if (shape.PrimitiveSignedDistance(p_P) < -depth) return true;
       } else if (k != own && Winding(shape.mesh_L, p_P) > 0.5) {
         return true;
       }
     }
     return false;
   };
-  // True when p_H lies inside any part (for the padding's outward normal).
-  auto inside = [&](const Vec3& p_H) {
-    for (size_t k = 0; k < gripper.parts_.size(); ++k) {
-      const panda::LinkShape& shape = gripper.parts_[k].shape;
-      const Vec3 p_P = X_PH[k] * p_H;
-      if (shape.has_primitives() ? shape.PrimitiveSignedDistance(p_P) < 0
-                                 : Winding(shape.mesh_L, p_P) > 0.5) {
-        return true;
-      }
-    }
-    return false;
-  };
+  const size_t no_part = gripper.parts_.size();
 
   Rng rng(seed);
   int kept = 0;
@@ -146,7 +136,8 @@ PointCloud SampleGripperCloud(const Gripper& gripper, int n, uint64_t seed, doub
       const Vec3 c = mesh.vertices.row(mesh.faces(f, 2)).transpose();
       const Vec3 p = a + r1 * (b - a) + r2 * (c - a);
       const size_t own = std::upper_bound(part_end.begin(), part_end.end(), f) - part_end.begin();
-      if (filter && buried(p, own)) continue;
+      // Buried by more than the triangulation tolerance: not outer surface.
+      if (filter && inside(p, kBuriedTolerance, own)) continue;
       Vec3 q = p;
       if (pad_m > 0) {
         // The winding of a part's shells is not trusted to be outward: of
@@ -155,14 +146,14 @@ PointCloud SampleGripperCloud(const Gripper& gripper, int n, uint64_t seed, doub
         Vec3 normal = (b - a).cross(c - a);
         if (normal.norm() > 0) {
           normal.normalize();
-          if (inside(p + 1e-3 * normal) && !inside(p - 1e-3 * normal)) {
+          if (inside(p + 1e-3 * normal, 0, no_part) && !inside(p - 1e-3 * normal, 0, no_part)) {
             normal = -normal;
           }
           q = p + pad_m * normal;
         }
         // At a seam a face may look onto another part: that point of the
         // grown surface is the other part's to give.
-        if (filter && inside(q)) continue;
+        if (filter && inside(q, 0, no_part)) continue;
       }
       out.row(kept++) = q.cast<float>().transpose();
     }

@@ -180,12 +180,11 @@ class RearrangementPolicy {
   absl::StatusOr<PolicyCommand> StepGrasp(const PolicyObservation& obs);
   absl::StatusOr<PolicyCommand> StepMissedGrasp(const PolicyObservation& obs);
   void RememberDroppedHere(const PolicyObservation& obs);
-  // The scorer's scene: the background, every object but the target, and
-  // the table's points unless left out (grasp selection tests the table
-  // exactly) and something else remains.
-  // The scene for the scorer: the background and the other objects, plus
-  // the table's points and the target when asked (its observed and
-  // inferred surface, or what was measured of it only).
+  // The scorer's scene: the background and every object but the target,
+  // plus the table's points unless left out (grasp selection tests the
+  // table exactly; they stay when nothing else remains) and the target
+  // when asked (its observed and inferred surface, or what was measured of
+  // it only).
   enum class TargetInScene { kNone, kSurface, kMeasured };
   absl::Status SetSceneCloud(bool with_table, TargetInScene target = TargetInScene::kNone);
   absl::StatusOr<PolicyCommand> StepLift(const PolicyObservation& obs);
