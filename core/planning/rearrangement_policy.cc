@@ -259,7 +259,9 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     // The gripper is checked against the scene without the table: the
     // sampler tests it against the perceived plane exactly (table_clearance),
     // which no cloud-based checker resolves as finely (pads 5 mm above the
-    // table read as contact). The arm keeps the table in its scene.
+    // table read as contact). The arm at the grasp and pre-grasp is scored
+    // in the same scene (the hand is as near the table as the gripper);
+    // the reach after selection keeps the table in its scene.
     // (gripper_check_with_table keeps the table's points: a checker trained
     // only on scenes with a table may read their absence as obstacles.)
     const bool swap = !options_.gripper_check_with_table || options_.gripper_check_with_target;

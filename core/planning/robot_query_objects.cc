@@ -12,6 +12,10 @@
 #include "core/world/queries.h"
 
 namespace scn::planning {
+namespace {
+// The stream of the part draw (GripperGraspQueryOptions::part_share).
+constexpr uint64_t kPartStream = 0x6d69782d76350001ull;
+}  // namespace
 
 absl::StatusOr<std::shared_ptr<RobotQueryObjects>> RobotQueryObjects::Create(
     panda::LinkCollisionModel links, double hand_share) {
@@ -44,12 +48,15 @@ absl::StatusOr<QueryObject> RobotQueryObjects::Sample(uint64_t seed, int points)
 absl::StatusOr<std::shared_ptr<GripperGraspQueries>> GripperGraspQueries::Create(
     panda::LinkCollisionModel links, GripperGraspQueryOptions o) {
   if (!(o.min_opening > 0 && o.min_opening <= panda::kMaxOpening) || o.grasps_per_object < 1 ||
+      !(o.part_share >= 0 && o.part_share <= 1) ||
+      !(o.hand_part_share >= 0 && o.hand_part_share <= 1) ||
       !(o.min_pregrasp_offset >= 0 && o.min_pregrasp_offset <= o.max_pregrasp_offset) ||
       !(o.jitter_share >= 0 && o.jitter_share <= 1) || !(o.jitter_translation >= 0) ||
       !(o.jitter_rotation >= 0)) {
     return absl::InvalidArgumentError(
         "GripperGraspQueries: min_opening in (0, max opening], grasps_per_object >= 1, "
-        "0 <= min <= max pre-grasp offset, jitter share in [0, 1], jitters >= 0");
+        "0 <= min <= max pre-grasp offset, jitter, part and hand-part shares in [0, 1], "
+        "jitters >= 0");
   }
   return std::shared_ptr<GripperGraspQueries>(new GripperGraspQueries(std::move(links), o));
 }
@@ -67,7 +74,29 @@ absl::StatusOr<PosedQueries> GripperGraspQueries::Sample(const Scene& scene, uin
   PosedQueries out;
   out.object = CentreOnCloud(cloud_H, gripper.mesh_H(), ShapeCategory::kRobot,
                              absl::StrFormat("panda-gripper-grasp-%.3f", opening));
-  const Vec3 c_H = cloud_H.colwise().mean().transpose().cast<double>();  // frame Q's origin in H
+  Pose X_HQ(Eigen::Translation3d(cloud_H.colwise().mean().transpose().cast<double>()));
+  Rng part_rng(Rng::Mix(seed, kPartStream));
+  if (part_rng.Uniform() < o.part_share) {
+    // One part alone, placed in H as the arm's kinematics place it.
+    const double u = part_rng.Uniform();
+    const panda::Link link = u < o.hand_part_share             ? panda::Link::kHand
+                             : u < (1 + o.hand_part_share) / 2 ? panda::Link::kLeftFinger
+                                                               : panda::Link::kRightFinger;
+    const Pose X_HP = link == panda::Link::kHand         ? Pose::Identity()
+                      : link == panda::Link::kLeftFinger ? gripper.X_HLeftFinger()
+                                                         : gripper.X_HRightFinger();
+    SCN_ASSIGN_OR_RETURN(const panda::LinkPointClouds clouds,
+                         panda::SampleLinkPointClouds(links_, points, part_rng.NextU64()));
+    const panda::LinkPointCloud* cloud = nullptr;
+    for (const panda::LinkPointCloud& c : clouds) {
+      if (c.link == link) cloud = &c;
+    }
+    if (cloud == nullptr) return absl::InternalError("GripperGraspQueries: no cloud for a part");
+    out.object =
+        CentreOnCloud(cloud->points_L, links_.shape(link).mesh_L, ShapeCategory::kRobot,
+                      absl::StrFormat("panda-%s-grasp-%.3f", panda::LinkName(link), opening));
+    X_HQ = panda::LinkQueryPose(X_HP, cloud->centroid_L);
+  }
 
   // Grasps of every object, in M (the scene's world frame).
   AntipodalSamplerOptions sampler;
@@ -101,7 +130,7 @@ absl::StatusOr<PosedQueries> GripperGraspQueries::Sample(const Scene& scene, uin
       X_MH = Pose(Eigen::Translation3d(dt)) * X_MH;
       X_MH.linear() = AxisAngle(axis, rng.Normal() * o.jitter_rotation) * X_MH.linear();
     }
-    SetPoseRow(X_MH * Pose(Eigen::Translation3d(c_H)), i, &out.poses_MQ);
+    SetPoseRow(X_MH * X_HQ, i, &out.poses_MQ);
   }
   return out;
 }

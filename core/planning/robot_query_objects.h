@@ -42,6 +42,13 @@ class RobotQueryObjects : public QueryObjectSampler {
 // jittered (translation and rotation) so the model also sees the poses
 // around a grasp. Labels come from the pair generator's FCL oracle on the
 // gripper mesh, table and every object included.
+//
+// part_share > 0: that share of draws asks about one part of the gripper
+// alone at the same poses, the hand link or a finger, with the cloud the
+// engine's configuration queries use for that link
+// (panda::SampleLinkPointClouds): the arm check grasp selection makes at
+// the grasp and pre-grasp configurations, where the hand is the link that
+// decides most plans.
 struct GripperGraspQueryOptions {
   double min_opening = 0.07;  // m; the opening is uniform in [min, panda::kMaxOpening]
   int grasps_per_object = 12;
@@ -49,6 +56,8 @@ struct GripperGraspQueryOptions {
   double jitter_share = 0.5;
   double jitter_translation = 0.01;  // m, std-dev per axis
   double jitter_rotation = 0.08;     // rad, std-dev of the axis-angle
+  double part_share = 0;             // of draws: one part alone (see above)
+  double hand_part_share = 0.5;      // of part draws: the hand; the rest a finger, evenly
 };
 
 class GripperGraspQueries : public GraspQuerySampler {
@@ -58,8 +67,11 @@ class GripperGraspQueries : public GraspQuerySampler {
       panda::LinkCollisionModel links, GripperGraspQueryOptions options = {});
 
   // object: the gripper in its cloud-centroid frame Q, category kRobot,
-  // name "panda-gripper-grasp-<opening>"; poses X_MQ, num_poses of them
-  // (cycling through the grasps), or none when no object gave a grasp.
+  // name "panda-gripper-grasp-<opening>" (a part alone:
+  // "panda-<link>-grasp-<opening>", Q the centroid frame of the link's
+  // cloud); poses X_MQ, num_poses of them (cycling through the grasps), or
+  // none when no object gave a grasp. The part draw has a stream of its own:
+  // with part_share 0 the queries are what they were before it existed.
   absl::StatusOr<PosedQueries> Sample(const Scene& scene, uint64_t seed, int points, int num_poses,
                                       int only_object) const override;
 

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "core/world/collision.h"
@@ -302,6 +303,80 @@ TEST(PairMixTest, TargetFreeGraspPairsLeaveTheGraspedObjectOut) {
   PairOptions bad = opt;
   bad.mix.target_free_share = 1.5;
   EXPECT_EQ(PairGenerator::ValidateOptions(bad).code(), absl::StatusCode::kInvalidArgument);
+}
+
+// Part queries (the planner's arm check at a grasp): the hand link or a
+// finger alone, with the engine's link cloud, at the very poses the whole
+// gripper gets from the same seed (one fixed offset between the two), and
+// their pairs labelled by FCL on the part's own mesh.
+TEST(PairMixTest, GripperPartsAloneSitWhereTheGripperWould) {
+  GripperGraspQueryOptions parts;
+  parts.part_share = 1.0;
+  auto part_sampler = GripperGraspQueries::Create(panda::LinkCollisionModel::BuiltIn(), parts);
+  ASSERT_TRUE(part_sampler.ok()) << part_sampler.status();
+  auto whole_sampler = BuiltInGrasps();
+  auto source = ObjectSource::Create({});
+  ASSERT_TRUE(source.ok());
+  Rng rng(1009);
+  SceneOptions so;
+  so.min_objects = 3;
+  so.max_objects = 4;
+  auto scene = GenerateScene(**source, rng, so);
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  std::set<std::string> kinds;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    auto part = (*part_sampler)->Sample(*scene, seed, 256, 24, -1);
+    auto whole = whole_sampler->Sample(*scene, seed, 256, 24, -1);
+    ASSERT_TRUE(part.ok() && whole.ok());
+    ASSERT_EQ(part->poses_MQ.rows(), whole->poses_MQ.rows());
+    if (part->poses_MQ.rows() == 0) continue;
+    const std::string& name = part->object.name;
+    kinds.insert(name.substr(0, name.find("-grasp-")));
+    EXPECT_NE(name.find("-grasp-"), std::string::npos) << name;
+    EXPECT_NEAR(part->object.cloud_Q.colwise().mean().norm(), 0, 1e-4) << name;
+    const Pose offset = PoseFromRow(whole->poses_MQ, 0).inverse() * PoseFromRow(part->poses_MQ, 0);
+    // The part's points, carried into the whole gripper's frame, lie on the
+    // whole gripper's surface (within the triangulation of its primitives).
+    const TriangleMesh& gripper = whole->object.mesh_Q;
+    for (int64_t k = 0; k < part->object.cloud_Q.rows(); k += 16) {
+      const Vec3 p = offset * part->object.cloud_Q.row(k).transpose().cast<double>();
+      double d = 1e9;
+      for (int64_t f = 0; f < gripper.num_faces(); ++f) {
+        d = std::min(d,
+                     PointTriangleDistance(p, gripper.vertices.row(gripper.faces(f, 0)).transpose(),
+                                           gripper.vertices.row(gripper.faces(f, 1)).transpose(),
+                                           gripper.vertices.row(gripper.faces(f, 2)).transpose()));
+      }
+      EXPECT_LT(d, 2e-3) << name << " point " << k;
+    }
+    // The left finger on hand +y, the right on -y, some 4 cm out (the
+    // whole gripper is symmetric in y: its sampled centroid lies within
+    // about a centimetre of the hand's y = 0 plane).
+    const double y = offset.translation().y();
+    if (name.rfind("panda-leftfinger", 0) == 0) EXPECT_GT(y, 0.02) << name;
+    if (name.rfind("panda-rightfinger", 0) == 0) EXPECT_LT(y, -0.02) << name;
+    if (name.rfind("panda-hand", 0) == 0) EXPECT_LT(std::abs(y), 0.015) << name;
+    for (int64_t i = 1; i < part->poses_MQ.rows(); ++i) {
+      const Pose d = PoseFromRow(whole->poses_MQ, i).inverse() * PoseFromRow(part->poses_MQ, i);
+      EXPECT_LT((d.translation() - offset.translation()).norm(), 1e-5) << name << " pose " << i;
+      EXPECT_LT((d.linear() - offset.linear()).norm(), 1e-5) << name << " pose " << i;
+    }
+  }
+  EXPECT_TRUE(kinds.count("panda-hand") && kinds.count("panda-leftfinger") &&
+              kinds.count("panda-rightfinger"))
+      << kinds.size() << " kinds";
+  PairOptions opt = GraspPairOptions();
+  opt.mix.grasp_queries = *part_sampler;
+  auto gen = Generator(opt, 1010);
+  for (uint64_t i = 0; i < 2; ++i) {
+    auto g = gen->Generate(i);
+    ASSERT_TRUE(g.ok()) << g.status();
+    ExpectLabelsFromMesh(g->sample, opt);
+  }
+  parts.part_share = 1.5;
+  EXPECT_EQ(
+      GripperGraspQueries::Create(panda::LinkCollisionModel::BuiltIn(), parts).status().code(),
+      absl::StatusCode::kInvalidArgument);
 }
 
 // A mixed pair's bytes are pinned: new kinds of pair draw from streams of

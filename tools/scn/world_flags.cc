@@ -35,8 +35,10 @@ void AddWorldFlags(CLI::App* cmd, WorldFlags* f) {
                   "head/wrist cameras 30%) or v3 (v2, and the open gripper at grasps of the "
                   "scene's objects for 20% of the other pairs, half of those without the "
                   "table's points) or v4 (v3 with every grasp pair asking about everything "
-                  "but the grasped object, which leaves the scene cloud and the labels)")
-      ->check(CLI::IsMember({"v1", "v2", "v3", "v4"}));
+                  "but the grasped object, which leaves the scene cloud and the labels) or v5 "
+                  "(v4 with grasp pairs 30% of the other pairs, half of them the hand link or "
+                  "a finger alone, as the arm check at a grasp asks)")
+      ->check(CLI::IsMember({"v1", "v2", "v3", "v4", "v5"}));
   auto share = [&](const char* name, double* value, const char* what) {
     cmd->add_option(name, *value, std::string(what) + " (overrides --mix)")
         ->check(CLI::Range(0.0, 1.0));
@@ -57,28 +59,36 @@ void AddWorldFlags(CLI::App* cmd, WorldFlags* f) {
   share("--target-free-share", &f->target_free_share,
         "of grasp pairs: the grasped object out of the scene cloud and the labels (the planner's "
         "gripper check leaves the target out)");
+  share("--grasp-part-share", &f->grasp_part_share,
+        "of grasp pairs: the hand link or a finger alone at the grasp, with the link cloud of "
+        "the engine's configuration queries (the planner's arm check)");
   cmd->add_option("--robot-meshes", f->robot_meshes,
                   "robot link meshes laid out like franka_description (default: built-in model)");
 }
 
 absl::StatusOr<MixShares> ResolveMix(const WorldFlags& f) {
   MixShares m;
-  if (f.mix == "v2" || f.mix == "v3" || f.mix == "v4") {
+  if (f.mix == "v2" || f.mix == "v3" || f.mix == "v4" || f.mix == "v5") {
     m.robot = 0.25;
     m.full_cloud = 0.25;
     m.noise = 0.3;
     m.robot_camera = 0.3;
   } else if (f.mix != "v1") {
-    return absl::InvalidArgumentError("--mix must be v1, v2, v3 or v4, got " + f.mix);
+    return absl::InvalidArgumentError("--mix must be v1, v2, v3, v4 or v5, got " + f.mix);
   }
-  if (f.mix == "v3" || f.mix == "v4") {
+  if (f.mix == "v3" || f.mix == "v4" || f.mix == "v5") {
     m.grasp = 0.2;
     m.table_free = 0.5;
   }
-  if (f.mix == "v4") m.target_free = 1.0;
+  if (f.mix == "v4" || f.mix == "v5") m.target_free = 1.0;
+  if (f.mix == "v5") {
+    m.grasp = 0.3;
+    m.grasp_part = 0.5;
+  }
   if (f.grasp_share >= 0) m.grasp = f.grasp_share;
   if (f.table_free_share >= 0) m.table_free = f.table_free_share;
   if (f.target_free_share >= 0) m.target_free = f.target_free_share;
+  if (f.grasp_part_share >= 0) m.grasp_part = f.grasp_part_share;
   if (f.robot_share >= 0) m.robot = f.robot_share;
   if (f.hand_share >= 0) m.hand = f.hand_share;
   if (f.full_cloud_share >= 0) m.full_cloud = f.full_cloud_share;
@@ -128,7 +138,9 @@ absl::StatusOr<std::shared_ptr<PairGenerator>> MakeGenerator(const WorldFlags& f
       links = *std::move(loaded);
     }
     if (mix->grasp > 0) {
-      auto grasps = planning::GripperGraspQueries::Create(links);
+      planning::GripperGraspQueryOptions grasp_options;
+      grasp_options.part_share = mix->grasp_part;
+      auto grasps = planning::GripperGraspQueries::Create(links, grasp_options);
       if (!grasps.ok()) return grasps.status();
       po.mix.grasp_queries = *std::move(grasps);
     }
@@ -169,6 +181,7 @@ std::string WorldFlagsJson(const WorldFlags& f) {
       j["mix"]["table_free_share"] = mix->table_free;
       // Absent when 0, so v3 manifests are unchanged.
       if (mix->target_free > 0) j["mix"]["target_free_share"] = mix->target_free;
+      if (mix->grasp_part > 0) j["mix"]["grasp_part_share"] = mix->grasp_part;  // likewise v4
     }
   }
   return j.dump();

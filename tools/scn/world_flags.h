@@ -24,14 +24,15 @@ struct WorldFlags {
   // planner's queries too); a share given explicitly (>= 0) overrides it.
   std::string mix = "v1";
   double robot_share = -1, hand_share = -1, full_cloud_share = -1, noise_share = -1,
-         robot_camera_share = -1, grasp_share = -1, table_free_share = -1, target_free_share = -1;
+         robot_camera_share = -1, grasp_share = -1, table_free_share = -1, target_free_share = -1,
+         grasp_part_share = -1;
   std::string robot_meshes;  // robot link meshes (default the built-in model)
 };
 
 // The shares --mix NAME stands for (before explicit overrides).
 struct MixShares {
   double robot = 0, hand = 0.3, full_cloud = 0, noise = 0, robot_camera = 0, grasp = 0,
-         table_free = 0, target_free = 0;
+         table_free = 0, target_free = 0, grasp_part = 0;
 };
 absl::StatusOr<MixShares> ResolveMix(const WorldFlags& flags);
 
