@@ -4,6 +4,7 @@
 #include <fcl/geometry/shape/box.h>
 #include <fcl/math/bv/OBBRSS.h>
 #include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
 
 #include <cmath>
 #include <numeric>
@@ -29,6 +30,16 @@ bool FclCollide(const fcl::CollisionGeometryd* a, const Pose& X_Wa,
   fcl::CollisionResultd result;
   fcl::collide(a, ToFcl(X_Wa), b, ToFcl(X_Wb), request, result);
   return result.isCollision();
+}
+
+// Distance between two geometries that do not collide (FCL's value for
+// colliding ones is not a penetration depth).
+double FclDistance(const fcl::CollisionGeometryd* a, const Pose& X_Wa,
+                   const fcl::CollisionGeometryd* b, const Pose& X_Wb) {
+  fcl::DistanceRequestd request;
+  fcl::DistanceResultd result;
+  fcl::distance(a, ToFcl(X_Wa), b, ToFcl(X_Wb), request, result);
+  return result.min_distance;
 }
 
 bool Overlaps(const Aabb& a, const Aabb& b) {
@@ -195,6 +206,34 @@ bool CollisionScene::CollidesWithObjects(const CollisionMesh& query, const Pose&
 
 bool CollisionScene::Collides(const CollisionMesh& query, const Pose& X_WQ, int skip_object) const {
   return CollidesWithTable(query, X_WQ) || CollidesWithObjects(query, X_WQ, skip_object);
+}
+
+bool CollisionScene::WithinClearance(const CollisionMesh& query, const Pose& X_WQ,
+                                     double clearance_m, int skip_object) const {
+  if (Collides(query, X_WQ, skip_object)) return true;
+  if (!(clearance_m > 0)) return false;
+  // Only what the query's bounds, grown by the clearance, reach can be near.
+  Aabb near_W = TransformBounds(X_WQ, query.bounds());
+  near_W.min -= Vec3::Constant(clearance_m);
+  near_W.max += Vec3::Constant(clearance_m);
+  const fcl::CollisionGeometryd* q = query.impl().bvh.get();
+  if (has_table_) {
+    Aabb table;
+    table.min = Vec3(-0.5 * table_size_x_, -0.5 * table_size_y_, -table_thickness_);
+    table.max = Vec3(0.5 * table_size_x_, 0.5 * table_size_y_, 0.0);
+    if (Overlaps(near_W, table)) {
+      fcl::Boxd box(table_size_x_, table_size_y_, table_thickness_);
+      Pose X_WB = Pose::Identity();
+      X_WB.translation() = Vec3(0, 0, -0.5 * table_thickness_);
+      if (FclDistance(&box, X_WB, q, X_WQ) < clearance_m) return true;
+    }
+  }
+  for (size_t k = 0; k < objects_.size(); ++k) {
+    const Object& o = objects_[k];
+    if (static_cast<int>(k) == skip_object || !Overlaps(o.bounds_W, near_W)) continue;
+    if (FclDistance(o.mesh->impl().bvh.get(), o.X_WO, q, X_WQ) < clearance_m) return true;
+  }
+  return false;
 }
 
 namespace internal {

@@ -61,6 +61,12 @@ class CollisionScene {
   bool CollidesWithObjects(const CollisionMesh& query, const Pose& X_WQ,
                            int skip_object = -1) const;
   bool CollidesWithTable(const CollisionMesh& query, const Pose& X_WQ) const;
+  // Collides, or nearer than clearance_m (metres) to the table or an object
+  // (FCL's distance query): labels that ask for a margin, as an arm
+  // executing a plan made from a one-view cloud needs one. clearance_m <= 0
+  // is Collides.
+  bool WithinClearance(const CollisionMesh& query, const Pose& X_WQ, double clearance_m,
+                       int skip_object = -1) const;
 
  private:
   struct Object {

@@ -100,6 +100,8 @@ absl::Status PairGenerator::ValidateOptions(const PairOptions& options) {
     return absl::InvalidArgumentError("pair mix: robot_share > 0 needs a robot query sampler");
   if (m.grasp_share > 0 && !m.grasp_queries)
     return absl::InvalidArgumentError("pair mix: grasp_share > 0 needs a grasp query sampler");
+  if (!(m.label_clearance >= 0 && m.label_clearance < 0.05))
+    return absl::InvalidArgumentError("pair mix: label_clearance must lie in [0, 0.05) m");
   if (!(m.table_point_height >= 0 && m.table_point_height < 0.05))
     return absl::InvalidArgumentError("pair mix: table_point_height must lie in [0, 0.05) m");
   return absl::OkStatus();
@@ -238,9 +240,15 @@ absl::StatusOr<GeneratedPair> PairGenerator::Generate(uint64_t index) const {
   s.poses = posed.rows() > 0 ? std::move(posed)
                             : GenerateTrajectoryQueries(options_.scene.volume, options_.queries, rng);
   const auto query = CollisionMesh::Create(s.object_mesh_Q);
+  const double clearance = kind.robot || kind.grasp ? options_.mix.label_clearance : 0.0;
   s.labels.resize(s.poses.rows());
   for (int64_t i = 0; i < s.poses.rows(); ++i) {
-    s.labels[i] = scene.collision.Collides(*query, PoseFromRow(s.poses, i), skip_object) ? 1 : 0;
+    const Pose X = PoseFromRow(s.poses, i);
+    s.labels[i] =
+        (clearance > 0 ? scene.collision.WithinClearance(*query, X, clearance, skip_object)
+                       : scene.collision.Collides(*query, X, skip_object))
+            ? 1
+            : 0;
   }
   out.seconds_labels = clock.LapSeconds();
   return out;

@@ -61,6 +61,10 @@ struct PairMix {
   // object it grasps, as grasp selection asks with the target taken out.
   // Object name "panda-gripper-grasp-<opening>-without-<object index>".
   double target_free_share = 0;
+  // Labels of the robot and grasp pairs with a margin: a pose nearer than
+  // this (metres) to the table or an object counts as colliding
+  // (CollisionScene::WithinClearance). 0: contact, as every other pair.
+  double label_clearance = 0;
   double table_point_height = 0.003;  // m above the table top
   std::shared_ptr<const GraspQuerySampler> grasp_queries;
   RobotCameraRange robot_camera;

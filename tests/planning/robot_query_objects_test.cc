@@ -51,12 +51,20 @@ std::shared_ptr<PairGenerator> Generator(const PairOptions& opt, uint64_t seed,
   return std::make_shared<PairGenerator>(*source, opt, seed);
 }
 
+// The ground truth of a pair rebuilt from what it stores: the table and its
+// scene meshes (kept with keep_scene_meshes), in the model frame.
+CollisionScene StoredScene(const PairSample& s, const PairOptions& opt) {
+  CollisionScene scene;
+  scene.SetTable(opt.scene.table_size_x, opt.scene.table_size_y);
+  for (const TriangleMesh& m : s.scene_meshes_M)
+    scene.AddObject(CollisionMesh::Create(m), Pose::Identity());
+  return scene;
+}
+
 // The labels a pair carries equal FCL on its stored query mesh against the
 // stored scene meshes and the table.
 void ExpectLabelsFromMesh(const PairSample& s, const PairOptions& opt) {
-  CollisionScene scene;
-  scene.SetTable(opt.scene.table_size_x, opt.scene.table_size_y);
-  for (const TriangleMesh& m : s.scene_meshes_M) scene.AddObject(CollisionMesh::Create(m), Pose::Identity());
+  const CollisionScene scene = StoredScene(s, opt);
   const auto query = CollisionMesh::Create(s.object_mesh_Q);
   int64_t collisions = 0;
   for (int64_t i = 0; i < s.poses.rows(); ++i) {
@@ -288,10 +296,7 @@ TEST(PairMixTest, TargetFreeGraspPairsLeaveTheGraspedObjectOut) {
       }
       EXPECT_GT(d, 1e-3) << "pair " << i << ": scene point " << k << " on the grasped object";
     }
-    CollisionScene all;
-    all.SetTable(opt.scene.table_size_x, opt.scene.table_size_y);
-    for (const TriangleMesh& m : s.scene_meshes_M)
-      all.AddObject(CollisionMesh::Create(m), Pose::Identity());
+    const CollisionScene all = StoredScene(s, opt);
     const auto query = CollisionMesh::Create(s.object_mesh_Q);
     for (int64_t k = 0; k < s.poses.rows(); ++k) {
       const Pose X = PoseFromRow(s.poses, k);
@@ -377,6 +382,49 @@ TEST(PairMixTest, GripperPartsAloneSitWhereTheGripperWould) {
   EXPECT_EQ(
       GripperGraspQueries::Create(panda::LinkCollisionModel::BuiltIn(), parts).status().code(),
       absl::StatusCode::kInvalidArgument);
+}
+
+// Clearance labels: the same grasp and robot pairs (same poses, clouds),
+// each contact label kept and some free poses now colliding, every label
+// FCL's margin test on the stored meshes; the method's pairs keep contact
+// labels.
+TEST(PairMixTest, LabelClearanceOnlyAddsCollisionsToRobotAndGraspPairs) {
+  PairOptions exact = GraspPairOptions();
+  exact.mix.robot_share = 0.5;
+  exact.mix.robot_queries = BuiltInRobot();
+  PairOptions margin = exact;
+  margin.mix.label_clearance = 0.005;
+  auto a = Generator(exact, 1011), b = Generator(margin, 1011);
+  int64_t added = 0;
+  for (uint64_t i = 0; i < 3; ++i) {
+    auto ga = a->Generate(i), gb = b->Generate(i);
+    ASSERT_TRUE(ga.ok() && gb.ok());
+    const PairSample &sa = ga->sample, &sb = gb->sample;
+    ASSERT_EQ(sa.object_name, sb.object_name);
+    ASSERT_TRUE(sa.poses.isApprox(sb.poses));
+    const CollisionScene scene = StoredScene(sb, exact);
+    const auto query = CollisionMesh::Create(sb.object_mesh_Q);
+    for (int64_t k = 0; k < sb.poses.rows(); ++k) {
+      EXPECT_GE(sb.labels[k], sa.labels[k]) << sb.object_name << " pose " << k;
+      added += sb.labels[k] > sa.labels[k];
+      if (k % 8 == 0)
+        EXPECT_EQ(sb.labels[k], scene.WithinClearance(*query, PoseFromRow(sb.poses, k), 0.005))
+            << sb.object_name << " pose " << k;
+    }
+  }
+  EXPECT_GT(added, 0);
+  PairOptions method = SmallOptions();
+  method.mix.label_clearance = 0.005;
+  method.mix.full_cloud_share = 1.0;  // a mix, but no robot or grasp pair
+  auto c = Generator(method, 1012)->Generate(0);
+  PairOptions method_exact = method;
+  method_exact.mix.label_clearance = 0;
+  auto d = Generator(method_exact, 1012)->Generate(0);
+  ASSERT_TRUE(c.ok() && d.ok());
+  EXPECT_EQ(EncodePair(c->sample), EncodePair(d->sample));
+  PairOptions bad = exact;
+  bad.mix.label_clearance = 0.06;
+  EXPECT_EQ(PairGenerator::ValidateOptions(bad).code(), absl::StatusCode::kInvalidArgument);
 }
 
 // A mixed pair's bytes are pinned: new kinds of pair draw from streams of

@@ -68,6 +68,26 @@ TEST_F(CollisionTest, WindingNumberInsideOutside) {
   EXPECT_NEAR(cube_->WindingNumber(Vec3(0.2, 0.0, 0.0)), 0.0, 1e-9);
 }
 
+// Clearance labels: a pose free by contact collides once the margin asked
+// for exceeds its gap, to the table and to objects alike; a skipped object
+// asks no margin; zero clearance is the contact test.
+TEST_F(CollisionTest, ClearanceCountsPosesNearerThanTheMargin) {
+  const Pose above_cube = At(0, 0, 0.115);       // 5 mm over the cube's top face
+  const Pose beside_cube = At(0.0, 0.063, 0.1);  // 3 mm off its side face
+  const Pose above_table = At(0.3, 0.3, 0.014);  // 4 mm over the table
+  for (const Pose& X : {above_cube, beside_cube, above_table}) {
+    EXPECT_FALSE(scene_.Collides(*small_, X));
+    EXPECT_FALSE(scene_.WithinClearance(*small_, X, 0.0));
+    EXPECT_FALSE(scene_.WithinClearance(*small_, X, 0.002));
+    EXPECT_TRUE(scene_.WithinClearance(*small_, X, 0.006));
+  }
+  EXPECT_FALSE(scene_.WithinClearance(*small_, above_cube, 0.0045));
+  EXPECT_TRUE(scene_.WithinClearance(*small_, above_cube, 0.0055));
+  EXPECT_FALSE(scene_.WithinClearance(*small_, above_cube, 0.006, /*skip_object=*/0));
+  EXPECT_TRUE(scene_.WithinClearance(*small_, At(0, 0, 0.11), 0.0));        // touching
+  EXPECT_FALSE(scene_.WithinClearance(*small_, At(0.3, 0.3, 0.05), 0.03));  // 4 cm clear
+}
+
 TEST(TransformBoundsTest, RotatedBoxBoundsContainCorners) {
   Aabb b;
   b.min = Vec3(-0.1, -0.2, -0.3);

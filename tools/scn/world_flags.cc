@@ -62,6 +62,10 @@ void AddWorldFlags(CLI::App* cmd, WorldFlags* f) {
   share("--grasp-part-share", &f->grasp_part_share,
         "of grasp pairs: the hand link or a finger alone at the grasp, with the link cloud of "
         "the engine's configuration queries (the planner's arm check)");
+  cmd->add_option("--label-clearance", f->label_clearance,
+                  "robot and grasp pairs: a pose nearer than this (m) to the table or an object "
+                  "is labelled colliding (default 0: contact)")
+      ->check(CLI::Range(0.0, 0.049));
   cmd->add_option("--robot-meshes", f->robot_meshes,
                   "robot link meshes laid out like franka_description (default: built-in model)");
 }
@@ -130,6 +134,7 @@ absl::StatusOr<std::shared_ptr<PairGenerator>> MakeGenerator(const WorldFlags& f
   po.mix.grasp_share = mix->grasp;
   po.mix.table_free_share = mix->table_free;
   po.mix.target_free_share = mix->target_free;
+  po.mix.label_clearance = f.label_clearance;
   if (mix->robot > 0 || mix->grasp > 0) {
     panda::LinkCollisionModel links = panda::LinkCollisionModel::BuiltIn();
     if (!f.robot_meshes.empty()) {
@@ -183,6 +188,7 @@ std::string WorldFlagsJson(const WorldFlags& f) {
       if (mix->target_free > 0) j["mix"]["target_free_share"] = mix->target_free;
       if (mix->grasp_part > 0) j["mix"]["grasp_part_share"] = mix->grasp_part;  // likewise v4
     }
+    if (f.label_clearance > 0) j["mix"]["label_clearance"] = f.label_clearance;  // likewise
   }
   return j.dump();
 }

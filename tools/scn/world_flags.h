@@ -27,6 +27,7 @@ struct WorldFlags {
          robot_camera_share = -1, grasp_share = -1, table_free_share = -1, target_free_share = -1,
          grasp_part_share = -1;
   std::string robot_meshes;  // robot link meshes (default the built-in model)
+  double label_clearance = 0;  // m, robot and grasp pairs (PairMix::label_clearance)
 };
 
 // The shares --mix NAME stands for (before explicit overrides).
