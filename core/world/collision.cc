@@ -42,6 +42,17 @@ double FclDistance(const fcl::CollisionGeometryd* a, const Pose& X_Wa,
   return result.min_distance;
 }
 
+// The table as FCL sees it: a solid box whose top face is z = 0.
+struct TableBox {
+  fcl::Boxd box;
+  Pose X_WB;
+};
+TableBox MakeTableBox(double size_x, double size_y, double thickness) {
+  Pose X_WB = Pose::Identity();
+  X_WB.translation() = Vec3(0, 0, -0.5 * thickness);
+  return {fcl::Boxd(size_x, size_y, thickness), X_WB};
+}
+
 bool Overlaps(const Aabb& a, const Aabb& b) {
   return (a.min.array() <= b.max.array()).all() && (b.min.array() <= a.max.array()).all();
 }
@@ -152,12 +163,17 @@ int CollisionScene::AddObject(std::shared_ptr<const CollisionMesh> mesh, const P
   return static_cast<int>(objects_.size()) - 1;
 }
 
-bool CollisionScene::CollidesWithTable(const CollisionMesh& query, const Pose& X_WQ) const {
-  if (!has_table_) return false;
-  const Aabb qb = TransformBounds(X_WQ, query.bounds());
+Aabb CollisionScene::TableBounds() const {
   Aabb table;
   table.min = Vec3(-0.5 * table_size_x_, -0.5 * table_size_y_, -table_thickness_);
   table.max = Vec3(0.5 * table_size_x_, 0.5 * table_size_y_, 0.0);
+  return table;
+}
+
+bool CollisionScene::CollidesWithTable(const CollisionMesh& query, const Pose& X_WQ) const {
+  if (!has_table_) return false;
+  const Aabb qb = TransformBounds(X_WQ, query.bounds());
+  const Aabb table = TableBounds();
   if (!Overlaps(qb, table)) return false;
   // Fast exact answers: a vertex inside the (solid) box collides.
   const Mat3 R = X_WQ.linear();
@@ -169,10 +185,8 @@ bool CollisionScene::CollidesWithTable(const CollisionMesh& query, const Pose& X
   }
   // No vertex inside: a triangle may still cross the box (edges of the
   // table); FCL decides.
-  fcl::Boxd box(table_size_x_, table_size_y_, table_thickness_);
-  Pose X_WB = Pose::Identity();
-  X_WB.translation() = Vec3(0, 0, -0.5 * table_thickness_);
-  return FclCollide(&box, X_WB, query.impl().bvh.get(), X_WQ);
+  const TableBox box = MakeTableBox(table_size_x_, table_size_y_, table_thickness_);
+  return FclCollide(&box.box, box.X_WB, query.impl().bvh.get(), X_WQ);
 }
 
 bool CollisionScene::CollidesWithObject(const Object& object, const CollisionMesh& query,
@@ -217,16 +231,9 @@ bool CollisionScene::WithinClearance(const CollisionMesh& query, const Pose& X_W
   near_W.min -= Vec3::Constant(clearance_m);
   near_W.max += Vec3::Constant(clearance_m);
   const fcl::CollisionGeometryd* q = query.impl().bvh.get();
-  if (has_table_) {
-    Aabb table;
-    table.min = Vec3(-0.5 * table_size_x_, -0.5 * table_size_y_, -table_thickness_);
-    table.max = Vec3(0.5 * table_size_x_, 0.5 * table_size_y_, 0.0);
-    if (Overlaps(near_W, table)) {
-      fcl::Boxd box(table_size_x_, table_size_y_, table_thickness_);
-      Pose X_WB = Pose::Identity();
-      X_WB.translation() = Vec3(0, 0, -0.5 * table_thickness_);
-      if (FclDistance(&box, X_WB, q, X_WQ) < clearance_m) return true;
-    }
+  if (has_table_ && Overlaps(near_W, TableBounds())) {
+    const TableBox box = MakeTableBox(table_size_x_, table_size_y_, table_thickness_);
+    if (FclDistance(&box.box, box.X_WB, q, X_WQ) < clearance_m) return true;
   }
   for (size_t k = 0; k < objects_.size(); ++k) {
     const Object& o = objects_[k];

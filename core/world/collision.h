@@ -76,6 +76,8 @@ class CollisionScene {
   };
   bool CollidesWithObject(const Object& object, const CollisionMesh& query, const Pose& X_WQ,
                           const Aabb& query_bounds_W) const;
+  // The table's solid box in W.
+  Aabb TableBounds() const;
 
   std::vector<Object> objects_;
   bool has_table_ = false;

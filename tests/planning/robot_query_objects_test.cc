@@ -61,6 +61,18 @@ CollisionScene StoredScene(const PairSample& s, const PairOptions& opt) {
   return scene;
 }
 
+// Distance from p to the nearest face of `mesh`, or a value at most
+// `enough` once one face is that near.
+double DistanceToMesh(const Vec3& p, const TriangleMesh& mesh, double enough = 0) {
+  double d = 1e9;
+  for (int64_t f = 0; f < mesh.num_faces() && d > enough; ++f) {
+    d = std::min(d, PointTriangleDistance(p, mesh.vertices.row(mesh.faces(f, 0)).transpose(),
+                                          mesh.vertices.row(mesh.faces(f, 1)).transpose(),
+                                          mesh.vertices.row(mesh.faces(f, 2)).transpose()));
+  }
+  return d;
+}
+
 // The labels a pair carries equal FCL on its stored query mesh against the
 // stored scene meshes and the table.
 void ExpectLabelsFromMesh(const PairSample& s, const PairOptions& opt) {
@@ -287,13 +299,7 @@ TEST(PairMixTest, TargetFreeGraspPairsLeaveTheGraspedObjectOut) {
     for (int64_t k = 0; k < s.scene_cloud_M.rows(); ++k) {
       const Vec3 p = s.scene_cloud_M.row(k).transpose().cast<double>();
       if (p.z() < 0.003) continue;  // the table around the object's footprint
-      double d = 1e9;
-      for (int64_t f = 0; f < target.num_faces() && d > 1e-3; ++f) {
-        d = std::min(d,
-                     PointTriangleDistance(p, target.vertices.row(target.faces(f, 0)).transpose(),
-                                           target.vertices.row(target.faces(f, 1)).transpose(),
-                                           target.vertices.row(target.faces(f, 2)).transpose()));
-      }
+      const double d = DistanceToMesh(p, target, 1e-3);
       EXPECT_GT(d, 1e-3) << "pair " << i << ": scene point " << k << " on the grasped object";
     }
     const CollisionScene all = StoredScene(s, opt);
@@ -345,13 +351,7 @@ TEST(PairMixTest, GripperPartsAloneSitWhereTheGripperWould) {
     const TriangleMesh& gripper = whole->object.mesh_Q;
     for (int64_t k = 0; k < part->object.cloud_Q.rows(); k += 16) {
       const Vec3 p = offset * part->object.cloud_Q.row(k).transpose().cast<double>();
-      double d = 1e9;
-      for (int64_t f = 0; f < gripper.num_faces(); ++f) {
-        d = std::min(d,
-                     PointTriangleDistance(p, gripper.vertices.row(gripper.faces(f, 0)).transpose(),
-                                           gripper.vertices.row(gripper.faces(f, 1)).transpose(),
-                                           gripper.vertices.row(gripper.faces(f, 2)).transpose()));
-      }
+      const double d = DistanceToMesh(p, gripper);
       EXPECT_LT(d, 2e-3) << name << " point " << k;
     }
     // The left finger on hand +y, the right on -y, some 4 cm out (the
