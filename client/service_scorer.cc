@@ -20,6 +20,10 @@ absl::Status Named(const absl::Status& s, const char* call) {
 absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
     CollisionClient* client, const ServiceScorerOptions& options) {
   if (client == nullptr) return absl::InvalidArgumentError("ServiceScorer: no client");
+  if (!(options.threshold >= 0 && options.threshold < 1)) {
+    return absl::InvalidArgumentError(absl::StrCat("ServiceScorer: threshold ", options.threshold,
+                                                   " is not in [0, 1) (0: the checker's)"));
+  }
   absl::StatusOr<ServerInfo> info = client->GetServerInfo();
   if (!info.ok()) return Named(info.status(), "Create (GetServerInfo)");
   const std::string name = options.checker.empty() ? info->default_checker : options.checker;
@@ -29,10 +33,9 @@ absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
       return absl::FailedPreconditionError(absl::StrCat(
           "ServiceScorer: checker '", name, "' answers no robot queries (start the server with --robot)"));
     }
-    return std::unique_ptr<ServiceScorer>(new ServiceScorer(client, options, name,
-                                                            c.default_threshold,
-                                                            info->max_configs_per_request,
-                                                            info->max_poses_per_request));
+    return std::unique_ptr<ServiceScorer>(new ServiceScorer(
+        client, options, name, options.threshold > 0 ? options.threshold : c.default_threshold,
+        info->max_configs_per_request, info->max_poses_per_request));
   }
   std::string names;
   for (const CheckerSummary& c : info->checkers) absl::StrAppend(&names, names.empty() ? "" : ", ", c.name);

@@ -32,6 +32,11 @@ namespace scn::client {
 struct ServiceScorerOptions {
   std::string checker;            // "" : the server's default checker
   Pose X_BM = Pose::Identity();   // the checker's scene volume in the base frame
+  // Collision iff probability > threshold, for every check the planner
+  // makes; 0: the checker's own (the server's default for it). An operating
+  // point chosen on the planner's own episodes (scn_bench_rearrange
+  // --thresholds) rather than the one stored with the model.
+  double threshold = 0;
 };
 
 struct ServiceScorerStats {
@@ -44,7 +49,8 @@ class ServiceScorer : public planning::ConfigurationScorer {
   // Asks the server which checker answers (and its threshold) and that it
   // answers robot queries. `client` must outlive the scorer. Errors:
   // the server's (UNAVAILABLE when it cannot be reached), NotFound for an
-  // unknown checker, FailedPrecondition when it has no robot queries.
+  // unknown checker, FailedPrecondition when it has no robot queries,
+  // InvalidArgument for a threshold outside [0, 1).
   static absl::StatusOr<std::unique_ptr<ServiceScorer>> Create(
       CollisionClient* client, const ServiceScorerOptions& options = {});
 

@@ -68,6 +68,14 @@ int main(int argc, char** argv) {
                  "and placement selection)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  double threshold = 0;
+  app.add_option("--threshold", threshold,
+                 "probability above which the checker's answers collide, for every check: "
+                 "object and gripper poses and robot configurations (0: the checker's own; "
+                 "--robot-threshold, --grasp-gripper-threshold and --mppi-threshold override "
+                 "theirs)")
+      ->check(CLI::Range(0.0, 0.999))
+      ->capture_default_str();
   double robot_threshold = 0;
   app.add_option("--robot-threshold", robot_threshold,
                  "probability above which a robot configuration (arm, hand, held object) "
@@ -228,6 +236,7 @@ int main(int argc, char** argv) {
   client::ServiceScorerOptions scorer_options;
   scorer_options.checker = checker;
   scorer_options.X_BM = Pose(Eigen::Translation3d(v[0], v[1], v[2]));
+  scorer_options.threshold = threshold;
   auto scorer = client::ServiceScorer::Create(collision->get(), scorer_options);
   if (!scorer.ok()) {
     spdlog::critical("planner: {}", scorer.status().ToString());

@@ -125,11 +125,15 @@ void ReadReport(const std::string& path, EpisodeResult* r,
 }
 
 absl::Status WriteResults(const scn::planner::RearrangeRun& run, const std::string& markdown_path,
-                          const std::string& json_path, const std::string& png_path) {
+                          const std::string& json_path, const std::string& png_path,
+                          const std::string& sweep_png_path) {
   std::ofstream md(markdown_path);
   md << scn::planner::RearrangeMarkdown(run);
   if (!md) return absl::InternalError("cannot write " + markdown_path);
   if (auto st = scn::planner::WriteRearrangeJson(json_path, run); !st.ok()) return st;
+  if (scn::planner::HasThresholdSweep(run)) {
+    if (auto st = scn::planner::WriteThresholdSweepPng(sweep_png_path, run); !st.ok()) return st;
+  }
   return scn::planner::WriteRearrangePng(png_path, run);
 }
 
@@ -161,6 +165,11 @@ int main(int argc, char** argv) {
   app.add_option("--methods", methods_arg,
                  "explicit CHECKER/VARIANT list instead of --checkers x --variants "
                  "(e.g. learned/default,learned/weighted,mc-fcl/default)");
+  std::string thresholds;
+  app.add_option("--thresholds", thresholds,
+                 "run every method at each of these thresholds (e.g. 0.4,0.45,0.5): the "
+                 "planner's every check collides above it; a sweep also writes "
+                 "OUT/threshold_sweep.png (default: each checker's own)");
   app.add_option("--model", model, "model file for the learned checker")->capture_default_str();
   app.add_option("--objects", objects_dir, "directory of object meshes (default: procedural)");
   app.add_flag("--noise", noise, "noisy depth (the simulator's noise model)");
@@ -216,6 +225,12 @@ int main(int argc, char** argv) {
   }
   if (methods.empty()) {
     std::fprintf(stderr, "no methods: give --checkers and --variants\n");
+    return 2;
+  }
+  if (auto swept = scn::planner::WithThresholds(methods, thresholds); swept.ok()) {
+    methods = *std::move(swept);
+  } else {
+    std::fprintf(stderr, "%s\n", std::string(swept.status().message()).c_str());
     return 2;
   }
   const bool learned = checkers.find("learned") != std::string::npos;
@@ -284,7 +299,9 @@ int main(int argc, char** argv) {
       }
       r.objects = *placed;
       const std::string dir =
-          absl::StrCat(out_dir, "/", method.checker, "-", method.variant, "/scene-", s);
+          absl::StrCat(out_dir, "/", method.checker, "-", method.variant,
+                       method.threshold > 0 ? absl::StrCat("-t", method.threshold) : std::string(),
+                       "/scene-", s);
       fs::create_directories(dir);
       std::vector<std::string> cmd = {planner_bin,        "--service",
                                       (*server)->target(), "--driver",
@@ -299,6 +316,7 @@ int main(int argc, char** argv) {
       // the checkers (an explicit --planner-arg=--rpc-deadline-ms overrides).
       cmd.push_back("--rpc-deadline-ms=60000");
       if (method.variant == "weighted") cmd.push_back("--weighted");
+      if (method.threshold > 0) cmd.push_back(absl::StrCat("--threshold=", method.threshold));
       if (noise) cmd.push_back("--sim-depth-noise");
       if (!pictures) cmd.push_back("--no-pictures");
       cmd.insert(cmd.end(), planner_args.begin(), planner_args.end());
@@ -353,7 +371,9 @@ int main(int argc, char** argv) {
       bar.Advance();
     }
     run.scenes = s + 1;
-    if (const absl::Status st = WriteResults(run, markdown_path, json_path, png_path); !st.ok()) {
+    if (const absl::Status st =
+            WriteResults(run, markdown_path, json_path, png_path, out_dir + "/threshold_sweep.png");
+        !st.ok()) {
       std::fprintf(stderr, "\n%s\n", st.ToString().c_str());
       return 1;
     }

@@ -1,13 +1,17 @@
 #include "planner/bench/rearrange_results.h"
 
 #include <algorithm>
+#include <array>
 #include <fstream>
 #include <iterator>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
 #include "core/common/bar_chart.h"
+#include "core/common/plot.h"
 #include "nlohmann/json.hpp"
 
 namespace scn::planner {
@@ -16,7 +20,66 @@ namespace {
 constexpr const char* kCollisionTypes[] = {"ROBOT_OBJECT", "ROBOT_TABLE", "SELF", "HELD_OBJECT",
                                            "HELD_TABLE"};
 
+int RobotSceneContacts(const MethodSummary& m) {
+  return m.Collisions("ROBOT_OBJECT") + m.Collisions("ROBOT_TABLE");
+}
+
+// The checker/variant groups in first-seen order, each with its methods'
+// indices sorted by threshold.
+std::vector<std::vector<size_t>> SweepGroups(const RearrangeRun& run) {
+  std::vector<std::string> names;
+  std::vector<std::vector<size_t>> groups;
+  for (size_t i = 0; i < run.methods.size(); ++i) {
+    const std::string g = run.methods[i].method.Group();
+    const auto it = std::find(names.begin(), names.end(), g);
+    if (it == names.end()) {
+      names.push_back(g);
+      groups.push_back({i});
+    } else {
+      groups[it - names.begin()].push_back(i);
+    }
+  }
+  for (auto& g : groups) {
+    std::stable_sort(g.begin(), g.end(), [&](size_t a, size_t b) {
+      return run.methods[a].method.threshold < run.methods[b].method.threshold;
+    });
+  }
+  return groups;
+}
+
 }  // namespace
+
+std::string RearrangeMethod::Name() const {
+  std::string name = checker + "/" + variant;
+  if (threshold > 0) absl::StrAppend(&name, "@", threshold);
+  return name;
+}
+
+absl::StatusOr<std::vector<RearrangeMethod>> WithThresholds(
+    const std::vector<RearrangeMethod>& methods, const std::string& thresholds) {
+  std::vector<double> values;
+  for (absl::string_view t : absl::StrSplit(thresholds, ',', absl::SkipWhitespace())) {
+    double v = 0;
+    if (!absl::SimpleAtod(t, &v) || !(v > 0 && v < 1)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--thresholds: '", t, "' is not a probability in (0, 1)"));
+    }
+    if (std::find(values.begin(), values.end(), v) != values.end()) {
+      return absl::InvalidArgumentError(absl::StrCat("--thresholds: ", t, " is given twice"));
+    }
+    values.push_back(v);
+  }
+  if (values.empty()) return methods;
+  std::vector<RearrangeMethod> out;
+  for (const RearrangeMethod& m : methods) {
+    for (double v : values) {
+      RearrangeMethod with = m;
+      with.threshold = v;
+      out.push_back(with);
+    }
+  }
+  return out;
+}
 
 int MethodSummary::Sum(int EpisodeResult::*field) const {
   int s = 0;
@@ -85,6 +148,7 @@ absl::Status WriteRearrangeJson(const std::string& path, const RearrangeRun& run
     nlohmann::json jm;
     jm["checker"] = m.method.checker;
     jm["variant"] = m.method.variant;
+    jm["threshold"] = m.method.threshold;  // 0: the checker's own
     for (const EpisodeResult& e : m.episodes) {
       jm["episodes"].push_back({
           {"scene", e.scene},
@@ -180,6 +244,26 @@ std::string RearrangeMarkdown(const RearrangeRun& run) {
     md += absl::StrFormat("- %s: %s\n", m.method.Name(),
                           parts.empty() ? std::string("none") : absl::StrJoin(parts, ", "));
   }
+  if (HasThresholdSweep(run)) {
+    md +=
+        "\nThreshold sweep (the planner's every check at that threshold; choose the operating "
+        "point on scenes of its own, then measure it on others):\n\n"
+        "| checker/variant | threshold | grasps tried | grasped | placed | robot-scene contacts "
+        "| > 1 cm | contacts per placed object |\n|---|---|---|---|---|---|---|---|\n";
+    for (const auto& g : SweepGroups(run)) {
+      if (g.size() < 2) continue;
+      for (size_t i : g) {
+        const MethodSummary& m = run.methods[i];
+        const int placed = m.Sum(&EpisodeResult::placements_succeeded);
+        md += absl::StrFormat(
+            "| %s | %g | %d | %d | %d | %d | %d | %s |\n", m.method.Group(), m.method.threshold,
+            m.Sum(&EpisodeResult::grasps_attempted), m.Sum(&EpisodeResult::grasps_succeeded),
+            placed, RobotSceneContacts(m), m.Sum(&EpisodeResult::robot_scene_deeper_than_1cm),
+            placed > 0 ? absl::StrFormat("%.2f", double(RobotSceneContacts(m)) / placed)
+                       : std::string("-"));
+      }
+    }
+  }
   return md;
 }
 
@@ -206,6 +290,55 @@ absl::Status WriteRearrangePng(const std::string& path, const RearrangeRun& run)
     groups[7].values.push_back(m.Sum(&EpisodeResult::drops));
   }
   return WriteBarChart(path, groups, o);
+}
+
+bool HasThresholdSweep(const RearrangeRun& run) {
+  for (const auto& g : SweepGroups(run))
+    if (g.size() >= 2) return true;
+  return false;
+}
+
+absl::Status WriteThresholdSweepPng(const std::string& path, const RearrangeRun& run) {
+  std::vector<PlotSeries> placed, contacts;
+  int color = 0;
+  for (const auto& g : SweepGroups(run)) {
+    if (g.size() < 2) continue;
+    const std::string name = run.methods[g[0]].method.Group();
+    const auto rgb = PaletteColor(color++);
+    const std::array<int, 3> c = {rgb[0], rgb[1], rgb[2]};
+    PlotSeries p{name, {}, {}, c, 2, true};
+    PlotSeries all{name + " all", {}, {}, c, 2, true};
+    PlotSeries deep{name + " > 1 cm", {}, {}, c, 1, true};
+    for (size_t i : g) {
+      const MethodSummary& m = run.methods[i];
+      p.x.push_back(m.method.threshold);
+      p.y.push_back(m.Sum(&EpisodeResult::placements_succeeded));
+      all.x.push_back(m.method.threshold);
+      all.y.push_back(RobotSceneContacts(m));
+      deep.x.push_back(m.method.threshold);
+      deep.y.push_back(m.Sum(&EpisodeResult::robot_scene_deeper_than_1cm));
+    }
+    placed.push_back(p);
+    contacts.push_back(all);
+    contacts.push_back(deep);
+  }
+  if (placed.empty()) return absl::FailedPreconditionError("no checker ran at two thresholds");
+  PlotOptions o;
+  o.width = 640;
+  o.height = 440;
+  o.x_label = "threshold (collision iff p > threshold)";
+  o.title =
+      absl::StrFormat("Objects placed (%d scenes x %d objects)", run.scenes, run.objects_per_scene);
+  o.y_label = "objects placed";
+  o.y_min = 0;
+  o.legend_position = LegendPosition::kBottomRight;
+  RgbImage image(2 * o.width, o.height);
+  DrawLinePlot(placed, o, &image, 0, 0);
+  o.title = "Robot-scene contacts (the simulator's)";
+  o.y_label = "contacts";
+  o.legend_position = LegendPosition::kTopLeft;
+  DrawLinePlot(contacts, o, &image, o.width, 0);
+  return WritePng(path, image);
 }
 
 }  // namespace scn::planner

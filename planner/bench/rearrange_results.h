@@ -10,15 +10,26 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 
 namespace scn::planner {
 
-// A method: a checker served by the service and an MPPI variant.
+// A method: a checker served by the service, an MPPI variant and the
+// threshold the planner applies to the checker's probabilities.
 struct RearrangeMethod {
   std::string checker;  // the service's checker name
   std::string variant;  // "default" (the paper's sampler) or "weighted"
-  std::string Name() const { return checker + "/" + variant; }
+  double threshold = 0;  // 0: the checker's own (the model file's)
+  // "checker/variant", with "@threshold" when one is set.
+  std::string Name() const;
+  // The checker and variant alone: the methods a threshold sweep draws as one curve.
+  std::string Group() const { return checker + "/" + variant; }
 };
+
+// Every method at every threshold (each in (0, 1)), methods outer; no
+// thresholds: the methods unchanged. InvalidArgument names a bad value.
+absl::StatusOr<std::vector<RearrangeMethod>> WithThresholds(
+    const std::vector<RearrangeMethod>& methods, const std::string& thresholds);
 
 struct EpisodeResult {
   int scene = 0;
@@ -83,5 +94,10 @@ struct RearrangeRun {
 absl::Status WriteRearrangeJson(const std::string& path, const RearrangeRun& run);
 std::string RearrangeMarkdown(const RearrangeRun& run);
 absl::Status WriteRearrangePng(const std::string& path, const RearrangeRun& run);
+// True when some checker/variant ran at two thresholds or more.
+bool HasThresholdSweep(const RearrangeRun& run);
+// The sweep as curves against the threshold, one per checker/variant:
+// objects placed, and robot-scene contacts (all, and deeper than 1 cm).
+absl::Status WriteThresholdSweepPng(const std::string& path, const RearrangeRun& run);
 
 }  // namespace scn::planner

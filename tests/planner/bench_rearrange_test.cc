@@ -141,5 +141,62 @@ TEST(RearrangeResults, ContactsGoToTheCommandRunningWhenTheyBegan) {
       << md;
 }
 
+TEST(RearrangeResults, AThresholdSweepRunsEveryMethodAtEachThreshold) {
+  const std::vector<RearrangeMethod> methods = {{"learned", "default"}, {"mc-fcl", "default"}};
+  auto none = WithThresholds(methods, "");
+  ASSERT_TRUE(none.ok());
+  ASSERT_EQ(none->size(), 2u);
+  EXPECT_EQ((*none)[0].Name(), "learned/default");  // the checker's own threshold
+  auto swept = WithThresholds(methods, "0.4, 0.45");
+  ASSERT_TRUE(swept.ok()) << swept.status();
+  ASSERT_EQ(swept->size(), 4u);
+  EXPECT_EQ((*swept)[0].Name(), "learned/default@0.4");
+  EXPECT_EQ((*swept)[1].Name(), "learned/default@0.45");
+  EXPECT_EQ((*swept)[2].Name(), "mc-fcl/default@0.4");
+  EXPECT_EQ((*swept)[1].Group(), "learned/default");
+  for (const char* bad : {"0", "1", "0.4,x", "-0.2", "0.5,0.5", "nan"}) {
+    auto refused = WithThresholds(methods, bad);
+    ASSERT_FALSE(refused.ok()) << bad;
+    EXPECT_NE(refused.status().message().find("--thresholds"), absl::string_view::npos);
+  }
+
+  // Two thresholds of one method make a sweep: its rows, in threshold order.
+  RearrangeRun run;
+  run.scenes = 1;
+  run.objects_per_scene = 4;
+  for (double t : {0.5, 0.4}) {
+    MethodSummary m;
+    m.method = {"learned", "default", t};
+    EpisodeResult e;
+    e.objects = 4;
+    e.grasps_attempted = 4;
+    e.grasps_succeeded = t < 0.45 ? 2 : 4;
+    e.placements_succeeded = t < 0.45 ? 2 : 3;
+    e.collisions["ROBOT_OBJECT"] = t < 0.45 ? 1 : 5;
+    e.collisions["ROBOT_TABLE"] = 1;
+    e.robot_scene_deeper_than_1cm = t < 0.45 ? 0 : 2;
+    m.episodes = {e};
+    run.methods.push_back(m);
+  }
+  EXPECT_FALSE(HasThresholdSweep(RearrangeRun{1, 4, 0, "", {}, {run.methods[0]}}));
+  ASSERT_TRUE(HasThresholdSweep(run));
+  const std::string md = RearrangeMarkdown(run);
+  const size_t low = md.find("| learned/default | 0.4 | 4 | 2 | 2 | 2 | 0 | 1.00 |");
+  const size_t high = md.find("| learned/default | 0.5 | 4 | 4 | 3 | 6 | 2 | 2.00 |");
+  ASSERT_NE(low, std::string::npos) << md;
+  ASSERT_NE(high, std::string::npos) << md;
+  EXPECT_LT(low, high);
+  const std::string png = ::testing::TempDir() + "/threshold_sweep.png";
+  ASSERT_TRUE(WriteThresholdSweepPng(png, run).ok());
+  EXPECT_EQ(Slurp(png).substr(1, 3), "PNG");
+  run.methods.pop_back();
+  EXPECT_FALSE(WriteThresholdSweepPng(png, run).ok());
+
+  const std::string json = ::testing::TempDir() + "/sweep.json";
+  ASSERT_TRUE(WriteRearrangeJson(json, run).ok());
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(Slurp(json))["methods"][0]["threshold"].get<double>(),
+                   0.5);
+}
+
 }  // namespace
 }  // namespace scn::planner

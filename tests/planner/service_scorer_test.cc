@@ -5,14 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
 #include "client/collision_client.h"
-#include "core/robot/link_geometry.h"
-#include "core/robot/panda_model.h"
 #include "core/baselines/point_distance_checker.h"
 #include "core/checkers/catalogue.h"
+#include "core/robot/link_geometry.h"
+#include "core/robot/panda_model.h"
 #include "server/service.h"
 
 namespace scn::client {
@@ -241,6 +242,24 @@ TEST_F(ServiceScorerTest, UploadsAgainWhatTheServiceLost) {
   auto missing = ServiceScorer::Create(client_.get(), bad);
   ASSERT_FALSE(missing.ok());
   EXPECT_TRUE(absl::IsNotFound(missing.status())) << missing.status();
+}
+
+TEST_F(ServiceScorerTest, AThresholdOfItsOwnOverridesTheCheckers) {
+  auto served = ServiceScorer::Create(client_.get(), {});
+  ASSERT_TRUE(served.ok()) << served.status();
+  EXPECT_DOUBLE_EQ((*served)->threshold(), local_->threshold());
+  ServiceScorerOptions o;
+  o.threshold = 0.3;
+  ASSERT_NE(o.threshold, local_->threshold());
+  auto own = ServiceScorer::Create(client_.get(), o);
+  ASSERT_TRUE(own.ok()) << own.status();
+  EXPECT_DOUBLE_EQ((*own)->threshold(), 0.3);
+  for (double bad : {-0.1, 1.0, 2.0, std::nan("")}) {
+    o.threshold = bad;
+    auto refused = ServiceScorer::Create(client_.get(), o);
+    ASSERT_FALSE(refused.ok()) << bad;
+    EXPECT_TRUE(absl::IsInvalidArgument(refused.status())) << refused.status();
+  }
 }
 
 // A server with small request limits: the scorer splits larger queries into
