@@ -126,13 +126,15 @@ void ReadReport(const std::string& path, EpisodeResult* r,
 
 absl::Status WriteResults(const scn::planner::RearrangeRun& run, const std::string& markdown_path,
                           const std::string& json_path, const std::string& png_path,
-                          const std::string& sweep_png_path) {
+                          const std::string& sweep_png_path,
+                          const std::vector<scn::planner::RearrangeRun>& compared) {
   std::ofstream md(markdown_path);
   md << scn::planner::RearrangeMarkdown(run);
   if (!md) return absl::InternalError("cannot write " + markdown_path);
   if (auto st = scn::planner::WriteRearrangeJson(json_path, run); !st.ok()) return st;
   if (scn::planner::HasThresholdSweep(run)) {
-    if (auto st = scn::planner::WriteThresholdSweepPng(sweep_png_path, run); !st.ok()) return st;
+    if (auto st = scn::planner::WriteThresholdSweepPng(sweep_png_path, run, compared); !st.ok())
+      return st;
   }
   return scn::planner::WriteRearrangePng(png_path, run);
 }
@@ -170,6 +172,14 @@ int main(int argc, char** argv) {
                  "run every method at each of these thresholds (e.g. 0.4,0.45,0.5): the "
                  "planner's every check collides above it; a sweep also writes "
                  "OUT/threshold_sweep.png (default: each checker's own)");
+  std::string from_json;
+  app.add_option("--from-json", from_json,
+                 "run nothing: write an earlier run's results (its rearrange.json) again into "
+                 "--out, with --compare's sweeps on its trade-off panel");
+  std::vector<std::string> compare_paths;
+  app.add_option("--compare", compare_paths,
+                 "an earlier run's rearrange.json (repeat): its sweep joins the trade-off panel "
+                 "of threshold_sweep.png (run it on the same --seed and --scenes)");
   app.add_option("--model", model, "model file for the learned checker")->capture_default_str();
   app.add_option("--objects", objects_dir, "directory of object meshes (default: procedural)");
   app.add_flag("--noise", noise, "noisy depth (the simulator's noise model)");
@@ -234,12 +244,37 @@ int main(int argc, char** argv) {
     return 2;
   }
   const bool learned = checkers.find("learned") != std::string::npos;
+  std::vector<scn::planner::RearrangeRun> compared;
+  for (const std::string& p : compare_paths) {
+    auto r = scn::planner::ReadRearrangeJson(p);
+    if (!r.ok()) {
+      std::fprintf(stderr, "--compare: %s\n", std::string(r.status().message()).c_str());
+      return 2;
+    }
+    compared.push_back(*std::move(r));
+  }
+  fs::create_directories(out_dir);
+  if (!from_json.empty()) {
+    auto earlier = scn::planner::ReadRearrangeJson(from_json);
+    if (!earlier.ok()) {
+      std::fprintf(stderr, "--from-json: %s\n", std::string(earlier.status().message()).c_str());
+      return 2;
+    }
+    if (const absl::Status st = WriteResults(*earlier, markdown_path, json_path, png_path,
+                                             out_dir + "/threshold_sweep.png", compared);
+        !st.ok()) {
+      std::fprintf(stderr, "%s\n", st.ToString().c_str());
+      return 1;
+    }
+    std::printf("%s\nwrote %s, %s, %s\n", scn::planner::RearrangeMarkdown(*earlier).c_str(),
+                markdown_path.c_str(), json_path.c_str(), png_path.c_str());
+    return 0;
+  }
   if (learned && !fs::exists(model)) {
     std::fprintf(stderr, "--model %s: no such file (the learned checker needs it)\n",
                  model.c_str());
     return 2;
   }
-  fs::create_directories(out_dir);
 
   // One service for every checker, one workcell for every episode.
   std::vector<std::string> server_cmd = {server_bin, "--listen", "127.0.0.1:0", "--metrics-listen",
@@ -371,8 +406,8 @@ int main(int argc, char** argv) {
       bar.Advance();
     }
     run.scenes = s + 1;
-    if (const absl::Status st =
-            WriteResults(run, markdown_path, json_path, png_path, out_dir + "/threshold_sweep.png");
+    if (const absl::Status st = WriteResults(run, markdown_path, json_path, png_path,
+                                             out_dir + "/threshold_sweep.png", compared);
         !st.ok()) {
       std::fprintf(stderr, "\n%s\n", st.ToString().c_str());
       return 1;

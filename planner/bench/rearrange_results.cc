@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -187,6 +188,73 @@ absl::Status WriteRearrangeJson(const std::string& path, const RearrangeRun& run
   return out ? absl::OkStatus() : absl::InternalError(absl::StrCat("cannot write ", path));
 }
 
+absl::StatusOr<RearrangeRun> ReadRearrangeJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(absl::StrCat("cannot read ", path));
+  RearrangeRun run;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    run.scenes = j.at("scenes").get<int>();
+    run.objects_per_scene = j.at("objects_per_scene").get<int>();
+    run.seed = j.at("seed").get<uint64_t>();
+    run.model = j.value("model", "");
+    run.planner_args = j.value("planner_args", std::vector<std::string>{});
+    for (const auto& jm : j.at("methods")) {
+      MethodSummary m;
+      m.method.checker = jm.at("checker").get<std::string>();
+      m.method.variant = jm.at("variant").get<std::string>();
+      m.method.threshold = jm.value("threshold", 0.0);  // runs before sweeps have none
+      for (const auto& je : jm.value("episodes", nlohmann::json::array())) {
+        EpisodeResult e;
+        e.scene = je.at("scene").get<int>();
+        e.objects = je.at("objects").get<int>();
+        e.planner_exit = je.at("planner_exit").get<int>();
+        e.outcome = je.at("outcome").get<std::string>();
+        e.grasps_attempted = je.at("grasps_attempted").get<int>();
+        e.grasps_succeeded = je.at("grasps_succeeded").get<int>();
+        e.placements_attempted = je.at("placements_attempted").get<int>();
+        e.placements_succeeded = je.at("placements_succeeded").get<int>();
+        e.placements_in_zone = je.at("placements_in_zone").get<int>();
+        e.drops = je.at("drops").get<int>();
+        e.toppled = je.at("toppled").get<int>();
+        e.collisions = je.at("collisions").get<std::map<std::string, int>>();
+        e.max_depth_m = je.at("max_depth_m").get<std::map<std::string, double>>();
+        e.robot_scene_deeper_than_1cm = je.at("robot_scene_deeper_than_1cm").get<int>();
+        e.collision_list = je.at("collision_list").get<std::vector<std::string>>();
+        e.contacts_by_purpose = je.at("contacts_by_purpose").get<std::map<std::string, int>>();
+        e.deep_contacts_by_purpose =
+            je.at("deep_contacts_by_purpose").get<std::map<std::string, int>>();
+        e.wall_s = je.at("wall_s").get<double>();
+        e.planning_s = je.at("planning_s").get<double>();
+        e.perception_s = je.at("perception_s").get<double>();
+        e.policy_calls = je.at("policy_calls").get<int>();
+        e.mppi_call_median_s = je.at("mppi_call_median_s").get<double>();
+        const auto& lost = je.at("lost");
+        e.no_grasp_found = lost.at("no_grasp_found").get<int>();
+        e.grasp_missed = lost.at("grasp_missed").get<int>();
+        e.no_placement_found = lost.at("no_placement_found").get<int>();
+        e.no_progress = lost.at("no_progress").get<int>();
+        m.episodes.push_back(std::move(e));
+      }
+      run.methods.push_back(std::move(m));
+    }
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": not a scn_bench_rearrange result (", e.what(), ")"));
+  }
+  return run;
+}
+
+std::string ModelLabel(const std::string& model_path) {
+  if (model_path.empty()) return "";
+  const std::filesystem::path p(model_path);
+  if (p.filename() == "model.scnmodel" && p.has_parent_path() &&
+      !p.parent_path().filename().empty()) {
+    return p.parent_path().filename().string();
+  }
+  return p.stem().string();
+}
+
 std::string RearrangeMarkdown(const RearrangeRun& run) {
   std::string md = absl::StrFormat(
       "Rearrangement benchmark: %d scenes x %d objects (seed %d), each object tried up to "
@@ -298,46 +366,68 @@ bool HasThresholdSweep(const RearrangeRun& run) {
   return false;
 }
 
-absl::Status WriteThresholdSweepPng(const std::string& path, const RearrangeRun& run) {
-  std::vector<PlotSeries> placed, contacts;
+absl::Status WriteThresholdSweepPng(const std::string& path, const RearrangeRun& run,
+                                    const std::vector<RearrangeRun>& compared) {
+  std::vector<PlotSeries> placed, contacts, tradeoff;
   int color = 0;
-  for (const auto& g : SweepGroups(run)) {
-    if (g.size() < 2) continue;
-    const std::string name = run.methods[g[0]].method.Group();
-    const auto rgb = PaletteColor(color++);
-    const std::array<int, 3> c = {rgb[0], rgb[1], rgb[2]};
-    PlotSeries p{name, {}, {}, c, 2, true};
-    PlotSeries all{name + " all", {}, {}, c, 2, true};
-    PlotSeries deep{name + " > 1 cm", {}, {}, c, 1, true};
-    for (size_t i : g) {
-      const MethodSummary& m = run.methods[i];
-      p.x.push_back(m.method.threshold);
-      p.y.push_back(m.Sum(&EpisodeResult::placements_succeeded));
-      all.x.push_back(m.method.threshold);
-      all.y.push_back(RobotSceneContacts(m));
-      deep.x.push_back(m.method.threshold);
-      deep.y.push_back(m.Sum(&EpisodeResult::robot_scene_deeper_than_1cm));
+  // The run's own curves in every panel; the compared runs' in the trade-off.
+  const auto add = [&](const RearrangeRun& r, bool own) {
+    for (const auto& g : SweepGroups(r)) {
+      if (g.size() < 2) continue;
+      std::string name = r.methods[g[0]].method.Group();
+      if (!compared.empty() && !r.model.empty()) name = ModelLabel(r.model) + " " + name;
+      // Runs on other scenes say so (a fair comparison has none).
+      if (r.seed != run.seed) absl::StrAppend(&name, " seed ", r.seed);
+      const auto rgb = PaletteColor(color++);
+      const std::array<int, 3> c = {rgb[0], rgb[1], rgb[2]};
+      PlotSeries p{name, {}, {}, c, 2, true};
+      PlotSeries all{name + " all", {}, {}, c, 2, true};
+      PlotSeries deep{name + " > 1 cm", {}, {}, c, 1, true};
+      PlotSeries trade{name, {}, {}, c, own ? 2 : 1, true};
+      for (size_t i : g) {
+        const MethodSummary& m = r.methods[i];
+        const double t = m.method.threshold;
+        const double n_placed = m.Sum(&EpisodeResult::placements_succeeded);
+        p.x.push_back(t);
+        p.y.push_back(n_placed);
+        all.x.push_back(t);
+        all.y.push_back(RobotSceneContacts(m));
+        deep.x.push_back(t);
+        deep.y.push_back(m.Sum(&EpisodeResult::robot_scene_deeper_than_1cm));
+        trade.x.push_back(RobotSceneContacts(m));
+        trade.y.push_back(n_placed);
+      }
+      if (own) {
+        placed.push_back(p);
+        contacts.push_back(all);
+        contacts.push_back(deep);
+      }
+      tradeoff.push_back(trade);
     }
-    placed.push_back(p);
-    contacts.push_back(all);
-    contacts.push_back(deep);
-  }
+  };
+  add(run, true);
   if (placed.empty()) return absl::FailedPreconditionError("no checker ran at two thresholds");
+  for (const RearrangeRun& r : compared) add(r, false);
   PlotOptions o;
-  o.width = 640;
+  o.width = 560;
   o.height = 440;
   o.x_label = "threshold (collision iff p > threshold)";
-  o.title =
-      absl::StrFormat("Objects placed (%d scenes x %d objects)", run.scenes, run.objects_per_scene);
+  o.title = absl::StrFormat("Placed (%d scenes x %d objects)", run.scenes, run.objects_per_scene);
   o.y_label = "objects placed";
   o.y_min = 0;
   o.legend_position = LegendPosition::kBottomRight;
-  RgbImage image(2 * o.width, o.height);
+  RgbImage image(3 * o.width, o.height);
   DrawLinePlot(placed, o, &image, 0, 0);
-  o.title = "Robot-scene contacts (the simulator's)";
+  o.title = "Robot-scene contacts (simulator)";
   o.y_label = "contacts";
   o.legend_position = LegendPosition::kTopLeft;
   DrawLinePlot(contacts, o, &image, o.width, 0);
+  o.title = "Trade-off: up and left is better";
+  o.x_label = "robot-scene contacts (all)";
+  o.y_label = "objects placed";
+  o.x_min = 0;
+  o.legend_position = LegendPosition::kBottomRight;
+  DrawLinePlot(tradeoff, o, &image, 2 * o.width, 0);
   return WritePng(path, image);
 }
 

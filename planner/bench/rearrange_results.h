@@ -92,12 +92,22 @@ struct RearrangeRun {
 };
 
 absl::Status WriteRearrangeJson(const std::string& path, const RearrangeRun& run);
+// Reads what WriteRearrangeJson wrote (an earlier run, to compare with);
+// InvalidArgument names the file for a malformed one, NotFound for none.
+absl::StatusOr<RearrangeRun> ReadRearrangeJson(const std::string& path);
+// A short name for a run's model in legends: the folder of ".../NAME/model.scnmodel",
+// else the file's stem; "" without a model.
+std::string ModelLabel(const std::string& model_path);
 std::string RearrangeMarkdown(const RearrangeRun& run);
 absl::Status WriteRearrangePng(const std::string& path, const RearrangeRun& run);
 // True when some checker/variant ran at two thresholds or more.
 bool HasThresholdSweep(const RearrangeRun& run);
-// The sweep as curves against the threshold, one per checker/variant:
-// objects placed, and robot-scene contacts (all, and deeper than 1 cm).
-absl::Status WriteThresholdSweepPng(const std::string& path, const RearrangeRun& run);
+// The sweep, one curve per checker/variant through its thresholds: objects
+// placed and robot-scene contacts (all, and deeper than 1 cm) against the
+// threshold, and objects placed against contacts, the trade-off on which
+// models compare whatever their thresholds mean. `compared` (earlier runs'
+// sweeps, on the same scenes for a fair picture) join the trade-off panel.
+absl::Status WriteThresholdSweepPng(const std::string& path, const RearrangeRun& run,
+                                    const std::vector<RearrangeRun>& compared = {});
 
 }  // namespace scn::planner

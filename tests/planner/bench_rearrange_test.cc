@@ -198,5 +198,65 @@ TEST(RearrangeResults, AThresholdSweepRunsEveryMethodAtEachThreshold) {
                    0.5);
 }
 
+TEST(RearrangeResults, AnEarlierRunReadsBackAsWritten) {
+  RearrangeRun run;
+  run.scenes = 1;
+  run.objects_per_scene = 3;
+  run.seed = 101;
+  run.model = "models/compact-v1/model.scnmodel";
+  run.planner_args = {"--rollouts=40"};
+  for (double t : {0.4, 0.5}) {
+    MethodSummary m;
+    m.method = {"learned", "default", t};
+    EpisodeResult e;
+    e.objects = 3;
+    e.outcome = "done";
+    e.planner_exit = 0;
+    e.grasps_attempted = 4;
+    e.grasps_succeeded = 2;
+    e.placements_succeeded = t < 0.45 ? 1 : 2;
+    e.collisions["ROBOT_OBJECT"] = t < 0.45 ? 1 : 3;
+    e.max_depth_m["ROBOT_OBJECT"] = 0.0125;
+    e.robot_scene_deeper_than_1cm = 1;
+    e.collision_list = {"ROBOT_OBJECT panda_hand object 2 depth 12.5 mm at 3.00 s during approach"};
+    e.contacts_by_purpose = {{"approach", 1}};
+    e.deep_contacts_by_purpose = {{"approach", 1}};
+    e.wall_s = 12.5;
+    e.grasp_missed = 2;
+    m.episodes = {e};
+    run.methods.push_back(m);
+  }
+  const std::string json = ::testing::TempDir() + "/earlier.json";
+  ASSERT_TRUE(WriteRearrangeJson(json, run).ok());
+  auto back = ReadRearrangeJson(json);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->seed, 101u);
+  EXPECT_EQ(back->planner_args, run.planner_args);
+  EXPECT_EQ(RearrangeMarkdown(*back), RearrangeMarkdown(run));
+  const std::string again = ::testing::TempDir() + "/again.json";
+  ASSERT_TRUE(WriteRearrangeJson(again, *back).ok());
+  EXPECT_EQ(Slurp(again), Slurp(json));
+
+  // Its sweep joins another run's trade-off panel.
+  RearrangeRun other = run;
+  other.model = "runs/x/best.scnmodel";
+  const std::string png = ::testing::TempDir() + "/compared_sweep.png";
+  ASSERT_TRUE(WriteThresholdSweepPng(png, other, {*back}).ok());
+  EXPECT_EQ(Slurp(png).substr(1, 3), "PNG");
+  EXPECT_EQ(ModelLabel(run.model), "compact-v1");
+  EXPECT_EQ(ModelLabel(other.model), "best");
+  EXPECT_EQ(ModelLabel(""), "");
+
+  // Not a result: a clear error naming the file.
+  EXPECT_TRUE(absl::IsNotFound(ReadRearrangeJson(::testing::TempDir() + "/none.json").status()));
+  const std::string bad = ::testing::TempDir() + "/bad.json";
+  std::ofstream(bad) << "{\"scenes\": 1}";
+  auto refused = ReadRearrangeJson(bad);
+  ASSERT_TRUE(absl::IsInvalidArgument(refused.status())) << refused.status();
+  EXPECT_NE(refused.status().message().find(bad), absl::string_view::npos);
+  std::ofstream(bad) << "not json";
+  EXPECT_TRUE(absl::IsInvalidArgument(ReadRearrangeJson(bad).status()));
+}
+
 }  // namespace
 }  // namespace scn::planner
