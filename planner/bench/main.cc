@@ -175,11 +175,11 @@ int main(int argc, char** argv) {
   std::string from_json;
   app.add_option("--from-json", from_json,
                  "run nothing: write an earlier run's results (its rearrange.json) again into "
-                 "--out, with --compare's sweeps on its trade-off panel");
+                 "--out, with --compare's sweeps beside its own");
   std::vector<std::string> compare_paths;
   app.add_option("--compare", compare_paths,
-                 "an earlier run's rearrange.json (repeat): its sweep joins the trade-off panel "
-                 "of threshold_sweep.png (run it on the same --seed and --scenes)");
+                 "an earlier run's rearrange.json (repeat): its sweep joins threshold_sweep.png's "
+                 "panels (run it on the same --seed and --scenes)");
   app.add_option("--model", model, "model file for the learned checker")->capture_default_str();
   app.add_option("--objects", objects_dir, "directory of object meshes (default: procedural)");
   app.add_flag("--noise", noise, "noisy depth (the simulator's noise model)");

@@ -370,7 +370,7 @@ absl::Status WriteThresholdSweepPng(const std::string& path, const RearrangeRun&
                                     const std::vector<RearrangeRun>& compared) {
   std::vector<PlotSeries> placed, contacts, tradeoff;
   int color = 0;
-  // The run's own curves in every panel; the compared runs' in the trade-off.
+  // The compared runs' curves thinner, without their deeper-than-1-cm line.
   const auto add = [&](const RearrangeRun& r, bool own) {
     for (const auto& g : SweepGroups(r)) {
       if (g.size() < 2) continue;
@@ -380,8 +380,8 @@ absl::Status WriteThresholdSweepPng(const std::string& path, const RearrangeRun&
       if (r.seed != run.seed) absl::StrAppend(&name, " seed ", r.seed);
       const auto rgb = PaletteColor(color++);
       const std::array<int, 3> c = {rgb[0], rgb[1], rgb[2]};
-      PlotSeries p{name, {}, {}, c, 2, true};
-      PlotSeries all{name + " all", {}, {}, c, 2, true};
+      PlotSeries p{name, {}, {}, c, own ? 2 : 1, true};
+      PlotSeries all{name + " all", {}, {}, c, own ? 2 : 1, true};
       PlotSeries deep{name + " > 1 cm", {}, {}, c, 1, true};
       PlotSeries trade{name, {}, {}, c, own ? 2 : 1, true};
       for (size_t i : g) {
@@ -397,11 +397,9 @@ absl::Status WriteThresholdSweepPng(const std::string& path, const RearrangeRun&
         trade.x.push_back(RobotSceneContacts(m));
         trade.y.push_back(n_placed);
       }
-      if (own) {
-        placed.push_back(p);
-        contacts.push_back(all);
-        contacts.push_back(deep);
-      }
+      placed.push_back(p);
+      contacts.push_back(all);
+      if (own) contacts.push_back(deep);  // the compared runs' would crowd the panel
       tradeoff.push_back(trade);
     }
   };

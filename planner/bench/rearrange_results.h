@@ -106,7 +106,7 @@ bool HasThresholdSweep(const RearrangeRun& run);
 // placed and robot-scene contacts (all, and deeper than 1 cm) against the
 // threshold, and objects placed against contacts, the trade-off on which
 // models compare whatever their thresholds mean. `compared` (earlier runs'
-// sweeps, on the same scenes for a fair picture) join the trade-off panel.
+// sweeps, on the same scenes for a fair picture) join every panel, thinner.
 absl::Status WriteThresholdSweepPng(const std::string& path, const RearrangeRun& run,
                                     const std::vector<RearrangeRun>& compared = {});
 
