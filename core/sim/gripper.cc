@@ -68,8 +68,13 @@ absl::StatusOr<GripperResult> Workcell::GripperMove(double width, double speed) 
   if (motion_) return absl::FailedPreconditionError("GripperMove: the arm is moving");
   GripperResult r;
   const double before = finger_left_ + finger_right_;
-  if (held_ >= 0 && width > before) {
-    // Opening releases: the fingers leave the object, which then falls.
+  // Within this of the held width counts as no narrower (the widths are sums of finger positions).
+  constexpr double kSameWidth = 1e-9;
+  if (held_ >= 0 && width >= before - kSameWidth) {
+    // A move to the held width or wider releases: a move is position
+    // control, it ends the grasp's squeeze (as libfranka's move after a
+    // grasp), so the object falls. An object held at the full opening
+    // could otherwise never be let go.
     finger_left_ = finger_right_ = 0.5 * width;
     r.release = Release();
     r.reason = "released";

@@ -104,8 +104,8 @@ class Workcell {
 
   // ---- Gripper ------------------------------------------------------------
   // libfranka's Gripper::move: fingers to `width` (m, total) at `speed`
-  // (m/s); closing fingers stop at contact. Opening while holding releases
-  // the object (see docs/sim.md). InvalidArgument for width outside
+  // (m/s); closing fingers stop at contact. A move to the held width or
+  // wider releases a held object (see docs/sim.md). InvalidArgument for width outside
   // [0, 0.08], speed outside (0, 0.2], NaN; FailedPrecondition while moving.
   absl::StatusOr<GripperResult> GripperMove(double width, double speed);
   // libfranka's Gripper::grasp: fingers close until they touch; held when

@@ -40,6 +40,29 @@ TEST(ReleaseTest, ObjectReleasedAboveTheTableDropsAndSettles) {
   EXPECT_FALSE(wc->Objects()[0].held);
 }
 
+TEST(ReleaseTest, AMoveToTheHeldWidthReleasesAndANarrowerOneKeepsHolding) {
+  auto wc = EmptyWorkcell();
+  wc->AddObject(BoxModel(Vec3(0.05, 0.05, 0.05)), wc->TcpPose_W());
+  auto g = wc->GripperGrasp(0.05, 0.1, 40);
+  ASSERT_TRUE(g.ok() && g->held) << (g.ok() ? g->reason : g.status().ToString());
+  auto squeeze = wc->GripperMove(g->width - 0.005, 0.1);
+  ASSERT_TRUE(squeeze.ok());
+  EXPECT_TRUE(squeeze->held);
+  EXPECT_FALSE(squeeze->release.released);
+  EXPECT_EQ(wc->state().held_object, 0);
+  // The same width the fingers hold it at: the grasp ends, as at the full
+  // opening, where no wider move exists.
+  auto same = wc->GripperMove(g->width, 0.1);
+  ASSERT_TRUE(same.ok());
+  EXPECT_FALSE(same->held);
+  EXPECT_TRUE(same->release.released);
+  EXPECT_EQ(wc->state().held_object, -1);
+  EXPECT_EQ(wc->metrics().placements_attempted, 1);
+  // Free again: the next grasp is allowed.
+  EXPECT_TRUE(wc->GripperMove(0.08, 0.1).ok());
+  EXPECT_TRUE(wc->GripperGrasp(0.05, 0.1, 40).ok());
+}
+
 TEST(ReleaseTest, ObjectReleasedOverAnEdgeToppledAndIsCounted) {
   auto wc = EmptyWorkcell();
   const Pose X_WT = wc->TcpPose_W();
