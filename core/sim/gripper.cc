@@ -17,6 +17,7 @@ constexpr double kMaxFingerSpeed = 0.2;       // m/s, total width
 constexpr double kMaxGraspForce = 140.0;      // N, the Franka Hand's peak force
 constexpr double kSupportTolerance = 0.0015;  // m: vertices this close to a support carry it
 constexpr double kRestResolution = 0.0005;  // m: how close a dropped object ends above its support
+constexpr double kSameWidth = 1e-9;  // m: a move this much under the held width still releases
 
 absl::Status CheckWidthSpeed(const char* what, double width, double speed) {
   if (!std::isfinite(width) || width < 0 || width > panda::kMaxOpening) {
@@ -68,8 +69,6 @@ absl::StatusOr<GripperResult> Workcell::GripperMove(double width, double speed) 
   if (motion_) return absl::FailedPreconditionError("GripperMove: the arm is moving");
   GripperResult r;
   const double before = finger_left_ + finger_right_;
-  // Within this of the held width counts as no narrower (the widths are sums of finger positions).
-  constexpr double kSameWidth = 1e-9;
   if (held_ >= 0 && width >= before - kSameWidth) {
     // A move to the held width or wider releases: a move is position
     // control, it ends the grasp's squeeze (as libfranka's move after a

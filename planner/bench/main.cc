@@ -205,6 +205,7 @@ int main(int argc, char** argv) {
   if (json_path.empty()) json_path = out_dir + "/rearrange.json";
   if (markdown_path.empty()) markdown_path = out_dir + "/rearrange.md";
   if (png_path.empty()) png_path = out_dir + "/rearrange.png";
+  const std::string sweep_png_path = out_dir + "/threshold_sweep.png";
 
   std::vector<scn::planner::RearrangeMethod> methods;
   if (!methods_arg.empty()) {
@@ -253,15 +254,15 @@ int main(int argc, char** argv) {
     }
     compared.push_back(*std::move(r));
   }
-  fs::create_directories(out_dir);
   if (!from_json.empty()) {
     auto earlier = scn::planner::ReadRearrangeJson(from_json);
     if (!earlier.ok()) {
       std::fprintf(stderr, "--from-json: %s\n", std::string(earlier.status().message()).c_str());
       return 2;
     }
-    if (const absl::Status st = WriteResults(*earlier, markdown_path, json_path, png_path,
-                                             out_dir + "/threshold_sweep.png", compared);
+    fs::create_directories(out_dir);
+    if (const absl::Status st =
+            WriteResults(*earlier, markdown_path, json_path, png_path, sweep_png_path, compared);
         !st.ok()) {
       std::fprintf(stderr, "%s\n", st.ToString().c_str());
       return 1;
@@ -275,6 +276,7 @@ int main(int argc, char** argv) {
                  model.c_str());
     return 2;
   }
+  fs::create_directories(out_dir);
 
   // One service for every checker, one workcell for every episode.
   std::vector<std::string> server_cmd = {server_bin, "--listen", "127.0.0.1:0", "--metrics-listen",
@@ -406,8 +408,8 @@ int main(int argc, char** argv) {
       bar.Advance();
     }
     run.scenes = s + 1;
-    if (const absl::Status st = WriteResults(run, markdown_path, json_path, png_path,
-                                             out_dir + "/threshold_sweep.png", compared);
+    if (const absl::Status st =
+            WriteResults(run, markdown_path, json_path, png_path, sweep_png_path, compared);
         !st.ok()) {
       std::fprintf(stderr, "\n%s\n", st.ToString().c_str());
       return 1;

@@ -25,9 +25,10 @@ int RobotSceneContacts(const MethodSummary& m) {
   return m.Collisions("ROBOT_OBJECT") + m.Collisions("ROBOT_TABLE");
 }
 
-// The checker/variant groups in first-seen order, each with its methods'
-// indices sorted by threshold.
-std::vector<std::vector<size_t>> SweepGroups(const RearrangeRun& run) {
+// The threshold sweeps: the checker/variant groups that ran at two
+// thresholds or more, in first-seen order, each with its methods' indices
+// sorted by threshold.
+std::vector<std::vector<size_t>> Sweeps(const RearrangeRun& run) {
   std::vector<std::string> names;
   std::vector<std::vector<size_t>> groups;
   for (size_t i = 0; i < run.methods.size(); ++i) {
@@ -40,12 +41,15 @@ std::vector<std::vector<size_t>> SweepGroups(const RearrangeRun& run) {
       groups[it - names.begin()].push_back(i);
     }
   }
+  std::vector<std::vector<size_t>> sweeps;
   for (auto& g : groups) {
+    if (g.size() < 2) continue;
     std::stable_sort(g.begin(), g.end(), [&](size_t a, size_t b) {
       return run.methods[a].method.threshold < run.methods[b].method.threshold;
     });
+    sweeps.push_back(std::move(g));
   }
-  return groups;
+  return sweeps;
 }
 
 }  // namespace
@@ -318,8 +322,7 @@ std::string RearrangeMarkdown(const RearrangeRun& run) {
         "point on scenes of its own, then measure it on others):\n\n"
         "| checker/variant | threshold | grasps tried | grasped | placed | robot-scene contacts "
         "| > 1 cm | contacts per placed object |\n|---|---|---|---|---|---|---|---|\n";
-    for (const auto& g : SweepGroups(run)) {
-      if (g.size() < 2) continue;
+    for (const auto& g : Sweeps(run)) {
       for (size_t i : g) {
         const MethodSummary& m = run.methods[i];
         const int placed = m.Sum(&EpisodeResult::placements_succeeded);
@@ -360,11 +363,7 @@ absl::Status WriteRearrangePng(const std::string& path, const RearrangeRun& run)
   return WriteBarChart(path, groups, o);
 }
 
-bool HasThresholdSweep(const RearrangeRun& run) {
-  for (const auto& g : SweepGroups(run))
-    if (g.size() >= 2) return true;
-  return false;
-}
+bool HasThresholdSweep(const RearrangeRun& run) { return !Sweeps(run).empty(); }
 
 absl::Status WriteThresholdSweepPng(const std::string& path, const RearrangeRun& run,
                                     const std::vector<RearrangeRun>& compared) {
@@ -372,8 +371,7 @@ absl::Status WriteThresholdSweepPng(const std::string& path, const RearrangeRun&
   int color = 0;
   // The compared runs' curves thinner, without their deeper-than-1-cm line.
   const auto add = [&](const RearrangeRun& r, bool own) {
-    for (const auto& g : SweepGroups(r)) {
-      if (g.size() < 2) continue;
+    for (const auto& g : Sweeps(r)) {
       std::string name = r.methods[g[0]].method.Group();
       if (!compared.empty() && !r.model.empty()) name = ModelLabel(r.model) + " " + name;
       // Runs on other scenes say so (a fair comparison has none).
