@@ -67,6 +67,15 @@ elseif(SCN_LIBTORCH_CHECKER AND NOT SCN_LIBTORCH_CHECKER STREQUAL "AUTO")
 endif()
 message(STATUS "scn_server links the libtorch learned checker: ${SCN_SERVER_LIBTORCH}")
 
+# The model the project ships (models/ holds it alone; git history keeps the
+# earlier ones). Tools default to it and tests load it through the generated
+# header scn_shipped_model.h (target scn_shipped_model), so shipping a new
+# model changes this line, the scripts' and deployment defaults, and the docs.
+set(SCN_SHIPPED_MODEL "models/compact-v1/model.scnmodel")
+configure_file(cmake/shipped_model.h.in ${PROJECT_BINARY_DIR}/generated/scn_shipped_model.h @ONLY)
+add_library(scn_shipped_model INTERFACE)
+target_include_directories(scn_shipped_model INTERFACE ${PROJECT_BINARY_DIR}/generated)
+
 add_subdirectory(core)
 add_subdirectory(tools)
 if(SCN_BUILD_SERVICE)

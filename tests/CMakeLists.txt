@@ -6,7 +6,8 @@ include(GoogleTest)
 function(scn_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main scn_warnings)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main scn_warnings
+                        scn_shipped_model)
   target_compile_definitions(${name} PRIVATE
     SCN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SCN_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")

@@ -29,6 +29,7 @@
 #include "core/common/progress.h"
 #include "nlohmann/json.hpp"
 #include "planner/bench/rearrange_results.h"
+#include "scn_shipped_model.h"
 
 namespace {
 
@@ -147,7 +148,7 @@ int main(int argc, char** argv) {
   int scenes = 10, objects = 10;
   uint64_t seed = 1;
   std::string checkers = "learned,mc-fcl,mc-sdf-scene", variants = "default";
-  std::string model = "models/compact-v1/model.scnmodel", objects_dir, out_dir = "rearrange-out";
+  std::string model = SCN_SHIPPED_MODEL_PATH, objects_dir, out_dir = "rearrange-out";
   std::string json_path, markdown_path, png_path;
   double episode_limit_s = 600, max_object_width = 0.075;
   bool noise = false, pictures = false;

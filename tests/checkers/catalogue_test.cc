@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "scn_shipped_model.h"
 #include "tests/baselines/test_scene.h"
 
 namespace scn::checkers {
@@ -14,7 +15,7 @@ namespace {
 using baselines::testing::Expect;
 using baselines::testing::GetTestScene;
 
-const std::string kModel = SCN_SOURCE_DIR "/models/compact-v1/model.scnmodel";
+const std::string kModel = SCN_SOURCE_DIR "/" SCN_SHIPPED_MODEL_PATH;
 
 bool Has(const absl::Status& s, const std::string& text) {
   return std::string(s.message()).find(text) != std::string::npos;

@@ -11,6 +11,7 @@
 #include "core/baselines/mesh_checker.h"
 #include "core/checkers/catalogue.h"
 #include "core/geometry/pose_rows.h"
+#include "scn_shipped_model.h"
 #include "tests/baselines/test_scene.h"
 
 namespace scn::checkers {
@@ -76,7 +77,7 @@ TEST(VolumeRule, EveryCheckerFlagsTheSameBoundaryPoses) {
   for (const std::string& name : c.Names()) {
     ParamMap params;
     if (name == "learned") {
-      const std::string model = SCN_SOURCE_DIR "/models/compact-v1/model.scnmodel";
+      const std::string model = SCN_SOURCE_DIR "/" SCN_SHIPPED_MODEL_PATH;
       if (!std::filesystem::exists(model)) continue;
       params["model"] = model;
     }

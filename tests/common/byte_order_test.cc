@@ -5,9 +5,12 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <string>
+
+#include "scn_shipped_model.h"
 
 namespace scn {
 namespace {
@@ -65,13 +68,13 @@ TEST(ByteOrderTest, RoundTripsExtremesBitForBit) {
   EXPECT_TRUE(std::signbit(LoadLittleEndian<double>(out.data() + 12)));
 }
 
-// The header of the model shipped in the repository (written by the model
-// writer before this codec): it decodes to its known fields and encodes back
-// to the same 40 bytes.
+// The header of the model shipped in the repository (compact-v1's was written
+// by the model writer before this codec): it decodes to fields that agree with
+// the file and encodes back to the same 40 bytes.
 TEST(ByteOrderTest, ShippedModelHeaderDecodesAndReencodes) {
-  std::ifstream in(std::string(SCN_SOURCE_DIR) + "/models/compact-v1/model.scnmodel",
-                   std::ios::binary);
-  if (!in) GTEST_SKIP() << "models/compact-v1/model.scnmodel is not in this checkout";
+  const std::string path = SCN_SOURCE_DIR "/" SCN_SHIPPED_MODEL_PATH;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) GTEST_SKIP() << SCN_SHIPPED_MODEL_PATH " is not in this checkout";
   std::string head(40, '\0');
   ASSERT_TRUE(in.read(head.data(), 40));
   if (head.compare(0, 8, "SCNMODEL") != 0) GTEST_SKIP() << "model file is a placeholder";
@@ -83,9 +86,9 @@ TEST(ByteOrderTest, ShippedModelHeaderDecodesAndReencodes) {
   const uint32_t flags = LoadLittleEndian<uint32_t>(p + 24);
   const uint32_t crc = LoadLittleEndian<uint32_t>(p + 28);
   EXPECT_EQ(version, 1u);
-  EXPECT_EQ(num_tensors, 32u);
-  EXPECT_EQ(total, 26150920u);  // the file's size
-  EXPECT_EQ(flags, 0u);
+  EXPECT_EQ(num_tensors, 32u);  // the compact configuration's parameter tensors
+  EXPECT_EQ(total, std::filesystem::file_size(path));
+  EXPECT_LT(meta, total);
   std::string again = "SCNMODEL";
   AppendLittleEndian(&again, version);
   AppendLittleEndian(&again, num_tensors);

@@ -17,6 +17,7 @@
 #include "core/world/renderer.h"
 #include "core/world/scene.h"
 #include "core/world/shapes.h"
+#include "scn_shipped_model.h"
 
 namespace scn {
 namespace {
@@ -217,7 +218,7 @@ TEST(RobotCheckerTest, BadQueriesAreRejectedAndLeaveResultUnchanged) {
 class LearnedRobotTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    auto learned = LearnedChecker::Load(SCN_SOURCE_DIR "/models/compact-v1/model.scnmodel");
+    auto learned = LearnedChecker::Load(SCN_SOURCE_DIR "/" SCN_SHIPPED_MODEL_PATH);
     ASSERT_TRUE(learned.ok()) << learned.status();
     checker_ = new std::shared_ptr<const CollisionChecker>(*std::move(learned));
     auto robot = RobotCollisionChecker::Create(*checker_, panda::LinkCollisionModel::BuiltIn());

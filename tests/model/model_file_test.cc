@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -164,6 +165,26 @@ TEST(ModelFileTest, ShippedModelsRead) {
     ++read;
   }
   if (read == 0) GTEST_SKIP() << "no models/*/model.scnmodel in this checkout";
+}
+
+// compact-v1 left models/ when compact-v2 shipped; git history keeps it, and
+// the reader keeps reading it (float32 storage, the table CRC-32). Skipped
+// where the checkout has no history (an exported tree, a shallow clone).
+TEST(ModelFileTest, CompactV1FromHistoryReads) {
+  const std::string path = TempPath("compact-v1.scnmodel");
+  const std::string cmd = "git -C '" SCN_SOURCE_DIR
+                          "' show 01aa0d3fc99a53a31f1664b16b39572bed25e845:"
+                          "models/compact-v1/model.scnmodel > '" +
+                          path + "' 2>/dev/null";
+  if (std::system(cmd.c_str()) != 0 || fs::file_size(path) == 0) {
+    GTEST_SKIP() << "compact-v1 is not in this checkout's history";
+  }
+  auto m = LoadModel(path);
+  ASSERT_TRUE(m.ok()) << m.status();
+  EXPECT_EQ(fs::file_size(path), 26150920u);
+  EXPECT_EQ(m->file.storage, TensorStorage::kFloat32);
+  EXPECT_EQ(m->config.name, "compact");
+  EXPECT_DOUBLE_EQ(m->config.default_threshold, 0.45);
 }
 
 TEST(ModelFileTest, MissingFileIsNotFound) {

@@ -10,11 +10,12 @@
 #include "core/planning/mppi.h"
 #include "core/robot/ik.h"
 #include "core/robot/link_geometry.h"
+#include "scn_shipped_model.h"
 
 namespace scn::planning {
 namespace {
 
-constexpr const char* kModel = SCN_SOURCE_DIR "/models/compact-v1/model.scnmodel";
+constexpr const char* kModel = SCN_SOURCE_DIR "/" SCN_SHIPPED_MODEL_PATH;
 
 TEST(LearnedPlanningTest, MppiPlanIsFreeWhenScoredAgain) {
   if (!std::filesystem::exists(kModel)) GTEST_SKIP() << "no model at " << kModel;

@@ -24,6 +24,7 @@
 #include "core/geometry/pose.h"
 #include "core/robot/panda_model.h"
 #include "nlohmann/json.hpp"
+#include "scn_shipped_model.h"
 #include "tests/common/spawn.h"
 
 namespace scn::client {
@@ -307,7 +308,7 @@ TEST(EndToEnd, HelpListsCheckersAndTheirParameters) {
 // The example client against a server with four checkers: one scene and
 // one object per checker, pose and robot answers from each.
 TEST(EndToEnd, PythonClientQueriesEveryServedChecker) {
-  const std::string model = SCN_SOURCE_DIR "/models/compact-v1/model.scnmodel";
+  const std::string model = SCN_SOURCE_DIR "/" SCN_SHIPPED_MODEL_PATH;
   ServerProcess server({"--checkers", "learned,mc-sdf-scene,mc-fcl,point-distance", "--model",
                         model, "--no-log-requests"});
   ASSERT_TRUE(server.ok()) << server.log();

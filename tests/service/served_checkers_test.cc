@@ -13,6 +13,7 @@
 #include "client/collision_client.h"
 #include "core/checkers/catalogue.h"
 #include "core/robot/ik.h"
+#include "scn_shipped_model.h"
 #include "server/service.h"
 #include "tests/baselines/test_scene.h"
 
@@ -23,7 +24,7 @@ using namespace std::chrono_literals;
 using baselines::testing::At;
 using baselines::testing::GetTestScene;
 
-const std::string kModel = SCN_SOURCE_DIR "/models/compact-v1/model.scnmodel";
+const std::string kModel = SCN_SOURCE_DIR "/" SCN_SHIPPED_MODEL_PATH;
 
 // The Panda on the table 45 cm from the box with its TCP pointing down at
 // the box centre, `height` above the table.

@@ -5,4 +5,4 @@ add_test(NAME ScnSubcommandsStartAndPrintHelp
 # An operating point set by hand is stored and marked; a bad one writes nothing.
 add_test(NAME ScnStoreModelSetsThreshold
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/store_model_threshold_test.sh $<TARGET_FILE:scn>
-                 ${PROJECT_SOURCE_DIR}/models/compact-v1/model.scnmodel)
+                 ${PROJECT_SOURCE_DIR}/${SCN_SHIPPED_MODEL})

@@ -2,7 +2,8 @@ add_executable(scn main.cc world_flags.cc cmd_data.cc cmd_robot.cc cmd_bench_tra
   cmd_bench_robot.cc)
 target_include_directories(scn PRIVATE ${PROJECT_SOURCE_DIR})
 # world_flags.cc builds robot query objects (scn_planning) for the v2 pair mix.
-target_link_libraries(scn PRIVATE scn_world scn_planning scn_robot CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json scn_warnings)
+target_link_libraries(scn PRIVATE scn_world scn_planning scn_robot CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json scn_warnings
+                      scn_shipped_model)
 # Module targets that exist are linked in below by their CMakeLists.
 if(TARGET scn_robot)
   target_link_libraries(scn PRIVATE scn_robot)

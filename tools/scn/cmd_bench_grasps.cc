@@ -16,6 +16,7 @@
 #include "core/engine/random_model.h"
 #include "core/model/openmp_env.h"
 #include "core/planning/grasp_benchmark.h"
+#include "scn_shipped_model.h"
 #include "tools/scn/commands.h"
 
 namespace scn::tools {
@@ -28,7 +29,7 @@ struct GraspArgs {
   planning::GraspBenchmarkOptions options;
   std::string categories = "mug,cylinder,box,bowl";
   std::string methods = "learned,mc-fcl,mc-sdf-scene";
-  std::string model = "models/compact-v1/model.scnmodel";
+  std::string model = SCN_SHIPPED_MODEL_PATH;
   std::string config = "compact";
   int checker_threads = 0;
   std::string json, markdown;

@@ -21,6 +21,7 @@
 #include "core/planning/mppi.h"
 #include "core/robot/ik.h"
 #include "core/robot/link_geometry.h"
+#include "scn_shipped_model.h"
 #include "tools/scn/commands.h"
 
 namespace scn::tools {
@@ -30,7 +31,7 @@ using json = nlohmann::json;
 using Clock = SteadyClock;
 
 struct BenchMppiArgs {
-  std::string model = "models/compact-v1/model.scnmodel";
+  std::string model = SCN_SHIPPED_MODEL_PATH;
   std::string precision = "float32";
   int threads = 0;
   int points_per_link = 1024;

@@ -16,6 +16,7 @@
 #include "core/checkers/catalogue.h"
 #include "core/common/file_io.h"
 #include "core/model/openmp_env.h"
+#include "scn_shipped_model.h"
 #include "tools/scn/commands.h"
 #include "tools/scn/world_flags.h"
 
@@ -27,7 +28,7 @@ struct RobotArgs {
   int ik_configs = 64, random_configs = 64;
   double held_fraction = 0.5;
   uint64_t seed = 2000;
-  std::string model = "models/compact-v1/model.scnmodel";
+  std::string model = SCN_SHIPPED_MODEL_PATH;
   std::string methods = "learned,mc-fcl,mc-sdf-scene,mc-sdf-object";
   std::string learned_device = "cpu";
   double learned_threshold = benchmarks::kLearnedRobotLinkThreshold;

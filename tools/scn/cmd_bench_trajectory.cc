@@ -16,6 +16,7 @@
 #include "core/common/file_io.h"
 #include "core/model/openmp_env.h"
 #include "core/world/dataset.h"
+#include "scn_shipped_model.h"
 #include "tools/scn/commands.h"
 #include "tools/scn/world_flags.h"
 
@@ -27,7 +28,7 @@ struct TrajectoryArgs {
   int64_t pairs = 200;
   uint64_t seed = 1000;
   int generator_threads = 2;
-  std::string model = "models/compact-v1/model.scnmodel";
+  std::string model = SCN_SHIPPED_MODEL_PATH;
   std::string methods = absl::StrJoin(benchmarks::TrajectoryMethodNames(), ",");
   int threads = 0;
   int sparse_scene_points = 4096;
