@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <limits>
+#include <string>
 #include <utility>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "core/common/status.h"
 
@@ -13,6 +15,30 @@ namespace {
 absl::Status Named(const absl::Status& s, const char* call) {
   if (s.ok()) return s;
   return absl::Status(s.code(), absl::StrCat("ServiceScorer::", call, ": ", s.message()));
+}
+
+struct ChosenThreshold {
+  double value;
+  std::string source;  // ServiceScorer::threshold_source()
+};
+
+// The options' threshold, else the model's planner operating point, else
+// the checker's default. A planner_threshold the server reports but that
+// does not parse, or lies outside (0, 1), is an error rather than a silent
+// fallback: the planner would run at another operating point than the
+// model card chose.
+absl::StatusOr<ChosenThreshold> ChooseThreshold(const ServiceScorerOptions& options,
+                                                const CheckerSummary& c) {
+  if (options.threshold > 0) return ChosenThreshold{options.threshold, "options"};
+  auto it = c.metadata.find("planner_threshold");
+  if (it == c.metadata.end()) return ChosenThreshold{c.default_threshold, "default_threshold"};
+  double t = 0;
+  if (!absl::SimpleAtod(it->second, &t) || !(t > 0 && t < 1)) {
+    return absl::InvalidArgumentError(absl::StrCat("ServiceScorer: checker '", c.name,
+                                                   "' reports planner_threshold '", it->second,
+                                                   "', not a number in (0, 1)"));
+  }
+  return ChosenThreshold{t, "planner_threshold"};
 }
 
 }  // namespace
@@ -33,9 +59,10 @@ absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
       return absl::FailedPreconditionError(absl::StrCat(
           "ServiceScorer: checker '", name, "' answers no robot queries (start the server with --robot)"));
     }
-    return std::unique_ptr<ServiceScorer>(new ServiceScorer(
-        client, options, name, options.threshold > 0 ? options.threshold : c.default_threshold,
-        info->max_configs_per_request, info->max_poses_per_request));
+    SCN_ASSIGN_OR_RETURN(ChosenThreshold threshold, ChooseThreshold(options, c));
+    return std::unique_ptr<ServiceScorer>(
+        new ServiceScorer(client, options, name, threshold.value, std::move(threshold.source),
+                          info->max_configs_per_request, info->max_poses_per_request));
   }
   std::string names;
   for (const CheckerSummary& c : info->checkers) absl::StrAppend(&names, names.empty() ? "" : ", ", c.name);
@@ -44,12 +71,13 @@ absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
 }
 
 ServiceScorer::ServiceScorer(CollisionClient* client, const ServiceScorerOptions& options,
-                             std::string checker, double threshold,
+                             std::string checker, double threshold, std::string threshold_source,
                              int64_t max_configs_per_request, int64_t max_poses_per_request)
     : client_(client),
       options_(options),
       checker_(std::move(checker)),
       threshold_(threshold),
+      threshold_source_(std::move(threshold_source)),
       // A server that reports no limit (0) gets every query whole.
       max_configs_per_request_(max_configs_per_request > 0 ? max_configs_per_request
                                                            : std::numeric_limits<int64_t>::max()),

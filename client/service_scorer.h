@@ -33,9 +33,10 @@ struct ServiceScorerOptions {
   std::string checker;            // "" : the server's default checker
   Pose X_BM = Pose::Identity();   // the checker's scene volume in the base frame
   // Collision iff probability > threshold, for every check the planner
-  // makes; 0: the checker's own (the server's default for it). An operating
-  // point chosen on the planner's own episodes (scn_bench_rearrange
-  // --thresholds) rather than the one stored with the model.
+  // makes; 0: the checker's planner operating point when its model carries
+  // one (metadata "planner_threshold", chosen on the episodes), else the
+  // checker's default threshold. An operating point of the user's own
+  // (e.g. read off scn_bench_rearrange --thresholds).
   double threshold = 0;
 };
 
@@ -63,13 +64,17 @@ class ServiceScorer : public planning::ConfigurationScorer {
                                 int64_t n, float* probabilities,
                                 uint8_t* out_of_volume) const override;
   double threshold() const override { return threshold_; }
+  // Where threshold() came from: "options", "planner_threshold" (the
+  // model's planner operating point) or "default_threshold".
+  const std::string& threshold_source() const { return threshold_source_; }
 
   const std::string& checker() const { return checker_; }
   ServiceScorerStats stats() const;
 
  private:
   ServiceScorer(CollisionClient* client, const ServiceScorerOptions& options, std::string checker,
-                double threshold, int64_t max_configs_per_request, int64_t max_poses_per_request);
+                double threshold, std::string threshold_source, int64_t max_configs_per_request,
+                int64_t max_poses_per_request);
   // query(scene id); on NOT_FOUND (a restart, an eviction) the scene and
   // `object_id` (when not empty) are uploaded again and the query repeated
   // once with the scene's id then.
@@ -85,6 +90,7 @@ class ServiceScorer : public planning::ConfigurationScorer {
   ServiceScorerOptions options_;
   std::string checker_;
   double threshold_;
+  std::string threshold_source_;
   // The server's limits (ServerInfo): larger queries are split into
   // requests of at most these, so a planner's batch size never depends on
   // how the server was started.

@@ -64,14 +64,15 @@ int main(int argc, char** argv) {
   app.add_option("--checks-per-segment", mppi.checks_per_segment, "MPPI checks per segment")
       ->capture_default_str();
   app.add_option("--mppi-threshold", mppi.collision_threshold,
-                 "MPPI: probability above which a check collides (0: the checker's, as grasp "
+                 "MPPI: probability above which a check collides (0: --threshold's, as grasp "
                  "and placement selection)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   double threshold = 0;
   app.add_option("--threshold", threshold,
                  "probability above which the checker's answers collide, for every check: "
-                 "object and gripper poses and robot configurations (0: the checker's own; "
+                 "object and gripper poses and robot configurations (0: the model's planner "
+                 "operating point when it carries one, else the checker's threshold; "
                  "--robot-threshold, --grasp-gripper-threshold and --mppi-threshold override "
                  "theirs)")
       ->check(CLI::Range(0.0, 0.999))
@@ -80,7 +81,7 @@ int main(int argc, char** argv) {
   app.add_option("--robot-threshold", robot_threshold,
                  "probability above which a robot configuration (arm, hand, held object) "
                  "collides in MPPI and in grasp and placement selection's arm checks; object "
-                 "and gripper poses keep the checker's (0: the checker's; the method's "
+                 "and gripper poses keep --threshold's (0: --threshold's; the method's "
                  "reference policy uses 0.4 for robot links; --mppi-threshold overrides MPPI's)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
@@ -126,7 +127,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 0.05))
       ->capture_default_str();
   app.add_option("--grasp-gripper-threshold", policy_options.grasp.gripper_threshold,
-                 "grasp selection: threshold of the gripper-pose check (0: the checker's)")
+                 "grasp selection: threshold of the gripper-pose check (0: --threshold's)")
       ->capture_default_str();
   app.add_option("--grasp-max-ik", policy_options.grasp.max_ik,
                  "grasp selection: gripper-free candidates given to IK, best first")
@@ -247,9 +248,10 @@ int main(int argc, char** argv) {
     spdlog::critical("planner: {}", policy.status().ToString());
     return 1;
   }
-  spdlog::info("planner: service {} (checker {}, threshold {}), driver {}, MPPI {} x {} x {}",
-               service, (*scorer)->checker(), (*scorer)->threshold(), driver_target,
-               mppi.rollouts, mppi.horizon, mppi.checks_per_segment);
+  spdlog::info(
+      "planner: service {} (checker {}, threshold {} from {}), driver {}, MPPI {} x {} x {}",
+      service, (*scorer)->checker(), (*scorer)->threshold(), (*scorer)->threshold_source(),
+      driver_target, mppi.rollouts, mppi.horizon, mppi.checks_per_segment);
 
   client::RobotDriverClient* driver_ptr = driver->get();
   std::atomic<bool> finished{false};

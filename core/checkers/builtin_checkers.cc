@@ -283,12 +283,17 @@ std::map<std::string, std::string> LearnedModelMetadata(const ModelConfig& mc,
                                                         uint32_t fingerprint,
                                                         int64_t scene_point_budget,
                                                         const std::string& source) {
-  return {{"model", source},
-          {"model_preset", mc.name},
-          {"fingerprint", absl::StrFormat("%08x", fingerprint)},
-          {"scene_points", absl::StrFormat("%d", scene_point_budget)},
-          {"object_points", absl::StrFormat("%d", mc.object_points)},
-          {"default_threshold", absl::StrFormat("%g", mc.default_threshold)}};
+  std::map<std::string, std::string> m = {
+      {"model", source},
+      {"model_preset", mc.name},
+      {"fingerprint", absl::StrFormat("%08x", fingerprint)},
+      {"scene_points", absl::StrFormat("%d", scene_point_budget)},
+      {"object_points", absl::StrFormat("%d", mc.object_points)},
+      {"default_threshold", absl::StrFormat("%g", mc.default_threshold)}};
+  // The planner reads it from ServerInfo (client/service_scorer.cc).
+  if (mc.planner_threshold > 0)
+    m["planner_threshold"] = absl::StrFormat("%g", mc.planner_threshold);
+  return m;
 }
 
 void InstallLearnedDeviceFactory(LearnedDeviceFactory factory) {

@@ -147,7 +147,8 @@ using LearnedDeviceFactory =
 void InstallLearnedDeviceFactory(LearnedDeviceFactory factory);
 
 // The metadata every learned checker reports, whatever runs it: model
-// source, preset, fingerprint, point budgets and default threshold.
+// source, preset, fingerprint, point budgets, default threshold, and the
+// planner threshold when the model carries one.
 std::map<std::string, std::string> LearnedModelMetadata(const ModelConfig& config,
                                                         uint32_t fingerprint,
                                                         int64_t scene_point_budget,

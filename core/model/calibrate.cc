@@ -60,6 +60,30 @@ absl::Status SetModelThreshold(ModelFile* file, double threshold,
   return absl::OkStatus();
 }
 
+absl::Status SetModelPlannerThreshold(ModelFile* file, double threshold,
+                                      const std::string& note_json) {
+  if (!(threshold >= 0.0 && threshold < 1.0))
+    return absl::InvalidArgumentError(
+        absl::StrCat("planner threshold ", threshold, " outside [0, 1) (0: none)"));
+  using Json = nlohmann::ordered_json;
+  try {
+    Json meta = Json::parse(file->metadata_json);
+    if (!meta.is_object() || !meta.contains("config") || !meta["config"].is_object())
+      return absl::InvalidArgumentError("model metadata has no config");
+    if (threshold > 0) {
+      meta["config"]["planner_threshold"] = threshold;
+      meta["planner_operating_point"] = Json::parse(note_json.empty() ? "{}" : note_json);
+    } else {
+      meta["config"].erase("planner_threshold");
+      meta.erase("planner_operating_point");
+    }
+    file->metadata_json = meta.dump(2);
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat("model metadata: ", e.what()));
+  }
+  return absl::OkStatus();
+}
+
 absl::Status WriteThresholdCurvePng(const std::string& path, const ThresholdCalibration& c,
                                     const std::string& title) {
   PlotSeries accuracy, precision, recall, chosen;

@@ -34,6 +34,13 @@ absl::StatusOr<ThresholdCalibration> CalibrateThreshold(const EvalReport& report
 absl::Status SetModelThreshold(ModelFile* file, double threshold,
                                const std::string& calibration_json);
 
+// Sets config.planner_threshold of a model file to `threshold` (in (0, 1);
+// 0 removes it) and records `note_json` (a JSON object: where the point was
+// read) under metadata["planner_operating_point"]. The default threshold and
+// its calibration stay as they are.
+absl::Status SetModelPlannerThreshold(ModelFile* file, double threshold,
+                                      const std::string& note_json);
+
 // Accuracy (and precision, recall) against threshold, the chosen threshold
 // marked.
 absl::Status WriteThresholdCurvePng(const std::string& path, const ThresholdCalibration& c,

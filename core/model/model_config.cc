@@ -138,6 +138,9 @@ absl::Status ValidateModelConfig(const ModelConfig& c) {
   if (!(c.default_threshold >= 0 && c.default_threshold <= 1)) {
     return absl::InvalidArgumentError("default threshold must lie in [0, 1]");
   }
+  if (!(c.planner_threshold >= 0 && c.planner_threshold < 1)) {
+    return absl::InvalidArgumentError("planner threshold must lie in [0, 1) (0: none)");
+  }
   const Mat3 R = c.X_MW.linear();
   if (!ValidateRotation(R).ok() || !c.X_MW.translation().allFinite()) {
     return absl::InvalidArgumentError("X_MW is not a rigid transform");
@@ -165,6 +168,8 @@ std::string ModelConfigToJson(const ModelConfig& c, int indent) {
   j["object_points"] = c.object_points;
   j["scene_points"] = c.scene_points;
   j["default_threshold"] = c.default_threshold;
+  // Written only when set, so that configs without one keep their bytes.
+  if (c.planner_threshold > 0) j["planner_threshold"] = c.planner_threshold;
   return j.dump(indent);
 }
 
@@ -192,6 +197,7 @@ absl::StatusOr<ModelConfig> ModelConfigFromJson(const std::string& json_text) {
     c.object_points = j.at("object_points").get<int>();
     c.scene_points = j.at("scene_points").get<int>();
     c.default_threshold = j.at("default_threshold").get<double>();
+    c.planner_threshold = j.value("planner_threshold", 0.0);
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(absl::StrCat("bad model config JSON: ", e.what()));
   }

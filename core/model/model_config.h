@@ -49,6 +49,12 @@ struct ModelConfig {
   int object_points = 1024;         // object cloud resampled to exactly this many
   int scene_points = 32768;         // scene cloud capped at this many (in-volume)
   double default_threshold = 0.45;  // collision iff probability > threshold
+  // The planner's operating point, when the model card chose one from the
+  // rearrangement episodes (0: none, the planner uses default_threshold).
+  // default_threshold maximises per-query accuracy on validation pairs; a
+  // planner trades objects placed for contacts, and reads its point off a
+  // threshold sweep of the episodes (scn_bench_rearrange --thresholds).
+  double planner_threshold = 0;
 
   // Derived sizes.
   std::array<int, 3> GridDims() const;        // fine grid, e.g. 8 x 16 x 4

@@ -63,5 +63,33 @@ TEST(CalibrateTest, ThresholdIsStoredInTheModelFile) {
   EXPECT_GT(std::filesystem::file_size(png), 1000u);
 }
 
+// The planner's operating point travels with the model beside the
+// calibrated threshold, which it leaves alone; 0 removes it.
+TEST(CalibrateTest, PlannerThresholdIsStoredBesideTheCalibratedOne) {
+  const ModelConfig config = testing::TinyConfig();
+  ModelFile file = RandomModelFile(config, 3);
+  ASSERT_TRUE(SetModelThreshold(&file, 0.54, R"({"data": "val"})").ok());
+  ASSERT_TRUE(SetModelPlannerThreshold(&file, 0.45, R"({"note": "sweep"})").ok());
+  auto loaded = LoadModelFromFile(file, "test");
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_DOUBLE_EQ(loaded->config.default_threshold, 0.54);
+  EXPECT_DOUBLE_EQ(loaded->config.planner_threshold, 0.45);
+  auto meta = nlohmann::json::parse(file.metadata_json);
+  EXPECT_EQ(meta["planner_operating_point"]["note"], "sweep");
+  EXPECT_EQ(meta["calibration"]["data"], "val");
+  for (double bad : {-0.1, 1.0, std::nan("")}) {
+    const std::string before = file.metadata_json;
+    EXPECT_TRUE(absl::IsInvalidArgument(SetModelPlannerThreshold(&file, bad, "{}"))) << bad;
+    EXPECT_EQ(file.metadata_json, before);
+  }
+  ASSERT_TRUE(SetModelPlannerThreshold(&file, 0, "").ok());
+  loaded = LoadModelFromFile(file, "test");
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_DOUBLE_EQ(loaded->config.planner_threshold, 0);
+  meta = nlohmann::json::parse(file.metadata_json);
+  EXPECT_FALSE(meta.contains("planner_operating_point"));
+  EXPECT_FALSE(meta["config"].contains("planner_threshold"));
+}
+
 }  // namespace
 }  // namespace scn

@@ -52,6 +52,22 @@ TEST(ModelConfigTest, PresetsValidateAndRoundTripThroughJson) {
   EXPECT_EQ(paper.ClassifierInputWidth(), 2057);
 }
 
+// A config without a planner threshold writes none (older files keep their
+// bytes) and reads back 0; one with it round-trips; outside [0, 1) fails.
+TEST(ModelConfigTest, PlannerThresholdIsOptional) {
+  ModelConfig c = *ModelConfigPreset("compact");
+  EXPECT_EQ(ModelConfigToJson(c).find("planner_threshold"), std::string::npos);
+  EXPECT_DOUBLE_EQ(ModelConfigFromJson(ModelConfigToJson(c))->planner_threshold, 0);
+  c.planner_threshold = 0.45;
+  auto back = ModelConfigFromJson(ModelConfigToJson(c));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_DOUBLE_EQ(back->planner_threshold, 0.45);
+  for (double bad : {-0.2, 1.0, std::nan("")}) {
+    c.planner_threshold = bad;
+    EXPECT_TRUE(absl::IsInvalidArgument(ValidateModelConfig(c))) << bad;
+  }
+}
+
 TEST(ModelConfigTest, RejectsInconsistentConfigs) {
   ModelConfig c;
   c.voxel_size.x() = 0.3;  // 1.0 m is not a whole number of 0.3 m voxels

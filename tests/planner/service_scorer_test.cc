@@ -12,6 +12,8 @@
 #include "client/collision_client.h"
 #include "core/baselines/point_distance_checker.h"
 #include "core/checkers/catalogue.h"
+#include "core/model/model_config.h"
+#include "core/model/model_file.h"
 #include "core/robot/link_geometry.h"
 #include "core/robot/panda_model.h"
 #include "server/service.h"
@@ -248,6 +250,7 @@ TEST_F(ServiceScorerTest, AThresholdOfItsOwnOverridesTheCheckers) {
   auto served = ServiceScorer::Create(client_.get(), {});
   ASSERT_TRUE(served.ok()) << served.status();
   EXPECT_DOUBLE_EQ((*served)->threshold(), local_->threshold());
+  EXPECT_EQ((*served)->threshold_source(), "default_threshold");
   ServiceScorerOptions o;
   o.threshold = 0.3;
   ASSERT_NE(o.threshold, local_->threshold());
@@ -260,6 +263,36 @@ TEST_F(ServiceScorerTest, AThresholdOfItsOwnOverridesTheCheckers) {
     ASSERT_FALSE(refused.ok()) << bad;
     EXPECT_TRUE(absl::IsInvalidArgument(refused.status())) << refused.status();
   }
+}
+
+// A learned checker whose model carries a planner operating point: the
+// scorer uses it for every check, the options' threshold still wins, and
+// each says where it came from.
+class PlannerThresholdScorerTest : public ServiceScorerTest {
+ protected:
+  void Configure(service::ServerConfig* c) override {
+    ModelConfig config = *ModelConfigPreset("compact");
+    config.default_threshold = 0.54;
+    config.planner_threshold = 0.45;
+    model_path_ = ::testing::TempDir() + "/planner_threshold.scnmodel";
+    ASSERT_TRUE(WriteModelFile(model_path_, RandomModelFile(config, 5)).ok());
+    c->checkers = {"learned"};
+    c->model_path = model_path_;
+  }
+  std::string model_path_;
+};
+
+TEST_F(PlannerThresholdScorerTest, TheModelsPlannerThresholdIsTheDefault) {
+  auto served = ServiceScorer::Create(client_.get(), {});
+  ASSERT_TRUE(served.ok()) << served.status();
+  EXPECT_DOUBLE_EQ((*served)->threshold(), 0.45);
+  EXPECT_EQ((*served)->threshold_source(), "planner_threshold");
+  ServiceScorerOptions o;
+  o.threshold = 0.6;
+  auto own = ServiceScorer::Create(client_.get(), o);
+  ASSERT_TRUE(own.ok()) << own.status();
+  EXPECT_DOUBLE_EQ((*own)->threshold(), 0.6);
+  EXPECT_EQ((*own)->threshold_source(), "options");
 }
 
 // A server with small request limits: the scorer splits larger queries into

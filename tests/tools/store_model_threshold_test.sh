@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # store-model --threshold rewrites the operating point and keeps the
-# calibration it replaces; a threshold outside (0, 1) fails and writes
-# nothing.
+# calibration it replaces; --planner-threshold stores the planner's beside
+# it; a threshold outside (0, 1) fails and writes nothing.
 set -euo pipefail
 scn="$1"; model="$2"
 dir=$(mktemp -d); trap 'rm -rf "$dir"' EXIT
@@ -13,4 +13,14 @@ if "$scn" store-model --model "$model" --out "$dir/bad.scnmodel" --threshold 1 2
   echo "threshold 1 accepted" >&2; exit 1
 fi
 [ ! -e "$dir/bad.scnmodel" ] || { echo "a rejected threshold wrote a file" >&2; exit 1; }
-echo "store-model --threshold ok"
+"$scn" store-model --model "$dir/m.scnmodel" --out "$dir/p.scnmodel" --planner-threshold 0.42 \
+  --planner-note "sweep on scenes 101-130" > /dev/null
+info=$("$scn" model-info --model "$dir/p.scnmodel")
+echo "$info" | grep -q '"planner_threshold": 0.42' || { echo "planner threshold not stored" >&2; exit 1; }
+echo "$info" | grep -q '"default_threshold": 0.37' || { echo "default threshold moved" >&2; exit 1; }
+echo "$info" | grep -q '"note": "sweep on scenes 101-130"' || { echo "planner note not stored" >&2; exit 1; }
+if "$scn" store-model --model "$model" --out "$dir/bad2.scnmodel" --planner-threshold 1 2> "$dir/err"; then
+  echo "planner threshold 1 accepted" >&2; exit 1
+fi
+[ ! -e "$dir/bad2.scnmodel" ] || { echo "a rejected planner threshold wrote a file" >&2; exit 1; }
+echo "store-model --threshold and --planner-threshold ok"

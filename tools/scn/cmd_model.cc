@@ -270,30 +270,44 @@ int RunCalibrate(const CalibrateArgs& a) {
 }
 
 // ---- store-model ------------------------------------------------------------
-// threshold <= 0 keeps the file's; otherwise it replaces the default
-// threshold, recorded as set by hand so the card can tell it from a
-// calibrated one.
-int RunStoreModel(const std::string& in, const std::string& out, const std::string& storage_name,
-                  double threshold) {
-  auto model = LoadModel(in);
+struct StoreModelArgs {
+  std::string in, out, storage = "float16";
+  // <= 0 keeps the file's; otherwise it replaces the default threshold,
+  // recorded as set by hand so the card can tell it from a calibrated one.
+  double threshold = 0;
+  // <= 0 keeps the file's; otherwise the planner's operating point, with
+  // `planner_note` (where it was read) recorded beside it.
+  double planner_threshold = 0;
+  std::string planner_note;
+};
+
+int RunStoreModel(const StoreModelArgs& a) {
+  auto model = LoadModel(a.in);
   if (!model.ok()) return Fail(model.status());
-  auto storage = TensorStorageFromName(storage_name);
+  auto storage = TensorStorageFromName(a.storage);
   if (!storage.ok()) return Fail(storage.status());
   model->file.storage = *storage;
-  if (threshold > 0) {
+  if (a.threshold > 0) {
     nlohmann::json j{{"set_by_hand", true},
-                     {"threshold", threshold},
+                     {"threshold", a.threshold},
                      {"previous_threshold", model->config.default_threshold}};
     const auto meta = nlohmann::json::parse(model->file.metadata_json, nullptr, false);
     if (meta.is_object() && meta.contains("calibration")) {
       j["previous_calibration"] = meta["calibration"];
     }
-    if (auto st = SetModelThreshold(&model->file, threshold, j.dump()); !st.ok()) return Fail(st);
+    if (auto st = SetModelThreshold(&model->file, a.threshold, j.dump()); !st.ok()) return Fail(st);
   }
-  if (auto st = WriteModelFile(out, model->file); !st.ok()) return Fail(st);
+  if (a.planner_threshold > 0) {
+    nlohmann::json j{{"threshold", a.planner_threshold}, {"note", a.planner_note}};
+    if (auto st = SetModelPlannerThreshold(&model->file, a.planner_threshold, j.dump()); !st.ok())
+      return Fail(st);
+  }
+  // The result must load as a model (config and tensors), not only parse.
+  if (auto check = LoadModelFromFile(model->file, a.out); !check.ok()) return Fail(check.status());
+  if (auto st = WriteModelFile(a.out, model->file); !st.ok()) return Fail(st);
   std::error_code ec;
-  std::printf("wrote %s (%s, %lld bytes)\n", out.c_str(), storage_name.c_str(),
-              static_cast<long long>(std::filesystem::file_size(out, ec)));
+  std::printf("wrote %s (%s, %lld bytes)\n", a.out.c_str(), a.storage.c_str(),
+              static_cast<long long>(std::filesystem::file_size(a.out, ec)));
   return kExitOk;
 }
 
@@ -412,23 +426,24 @@ void RegisterModelCommands(CLI::App& app) {
     });
   }
   {
-    auto in = std::make_shared<std::string>();
-    auto out = std::make_shared<std::string>();
-    auto storage = std::make_shared<std::string>("float16");
-    auto threshold = std::make_shared<double>(0);
+    auto a = std::make_shared<StoreModelArgs>();
     CLI::App* cmd = app.add_subcommand(
         "store-model", "rewrite a model file with float16 (or float32) weight storage");
-    cmd->add_option("--model", *in, "model file to read")->required();
-    cmd->add_option("--out", *out, "model file to write")->required();
-    cmd->add_option("--storage", *storage, "float16 or float32")
+    cmd->add_option("--model", a->in, "model file to read")->required();
+    cmd->add_option("--out", a->out, "model file to write")->required();
+    cmd->add_option("--storage", a->storage, "float16 or float32")
         ->check(CLI::IsMember({"float32", "float16"}))
         ->capture_default_str();
-    cmd->add_option("--threshold", *threshold,
+    cmd->add_option("--threshold", a->threshold,
                     "replace the default threshold (an operating point set by hand; 0: keep)")
         ->check(CLI::Range(0.0, 1.0));
-    cmd->callback([in, out, storage, threshold]() {
-      std::exit(RunStoreModel(*in, *out, *storage, *threshold));
-    });
+    cmd->add_option("--planner-threshold", a->planner_threshold,
+                    "the planner's operating point, read off a threshold sweep of the episodes "
+                    "(scn_planner uses it for every check unless --threshold; 0: keep)")
+        ->check(CLI::Range(0.0, 0.999));
+    cmd->add_option("--planner-note", a->planner_note,
+                    "where the planner threshold was read (stored beside it)");
+    cmd->callback([a]() { std::exit(RunStoreModel(*a)); });
   }
   {
     auto path = std::make_shared<std::string>();
