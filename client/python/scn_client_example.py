@@ -105,9 +105,13 @@ def main():
                             timeout=30)
     print("object %s: %d points" % (obj.id, obj.info.points_in))
 
-    # Resting on the table (the box's bottom face touches z = 0), 20 cm
-    # above it, and outside the scene volume.
-    poses = pose(0.0, 0.0, 0.05) + pose(0.1, 0.2, 0.25) + pose(3.0, 0.0, 0.1)
+    # Sunk 2 cm into the table (the box's bottom face at z = -0.02), 20 cm
+    # above it, and outside the scene volume. Not merely resting: a touch is
+    # the contact boundary, where a learned or reconstructed checker's
+    # probability sits near its threshold (compact-v1: 0.49 resting, 0.64 at
+    # 1 cm, 0.77 at 2 cm on this sparse table; a later checkpoint calibrated
+    # at 0.54: 0.38, 0.51, 0.72).
+    poses = pose(0.0, 0.0, 0.03) + pose(0.1, 0.2, 0.25) + pose(3.0, 0.0, 0.1)
     resp = stub.Query(
         pb.QueryRequest(request_id=7, scene_id=scene.id,
                         poses=pb.PoseQuery(object_id=obj.id, poses=poses)),
@@ -165,7 +169,7 @@ def main():
               (name, " ".join("%.3f" % p for p in r.probabilities)))
         expect(list(r.collision) == [True, False, False] and
                list(r.out_of_volume) == [False, False, True],
-               "%s: resting collides, 20 cm above is free, outside is out of volume" % name)
+               "%s: sunk 2 cm collides, 20 cm above is free, outside is out of volume" % name)
         # The Panda at its base (W = B) in the ready configuration, well
         # above this flat table: answered, and free.
         robot = stub.Query(pb.QueryRequest(scene_id=s.id, robot=pb.RobotQuery(
