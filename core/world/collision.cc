@@ -223,15 +223,17 @@ bool CollisionScene::Collides(const CollisionMesh& query, const Pose& X_WQ, int 
 }
 
 bool CollisionScene::WithinClearance(const CollisionMesh& query, const Pose& X_WQ,
-                                     double clearance_m, int skip_object) const {
-  if (Collides(query, X_WQ, skip_object)) return true;
+                                     double clearance_m, int skip_object, bool with_table) const {
+  if (with_table ? Collides(query, X_WQ, skip_object)
+                 : CollidesWithObjects(query, X_WQ, skip_object))
+    return true;
   if (!(clearance_m > 0)) return false;
   // Only what the query's bounds, grown by the clearance, reach can be near.
   Aabb near_W = TransformBounds(X_WQ, query.bounds());
   near_W.min -= Vec3::Constant(clearance_m);
   near_W.max += Vec3::Constant(clearance_m);
   const fcl::CollisionGeometryd* q = query.impl().bvh.get();
-  if (has_table_ && Overlaps(near_W, TableBounds())) {
+  if (with_table && has_table_ && Overlaps(near_W, TableBounds())) {
     const TableBox box = MakeTableBox(table_size_x_, table_size_y_, table_thickness_);
     if (FclDistance(&box.box, box.X_WB, q, X_WQ) < clearance_m) return true;
   }

@@ -64,9 +64,10 @@ class CollisionScene {
   // Collides, or nearer than clearance_m (metres) to the table or an object
   // (FCL's distance query): labels that ask for a margin, as an arm
   // executing a plan made from a one-view cloud needs one. clearance_m <= 0
-  // is Collides.
+  // is Collides. with_table = false leaves the table out (contact and
+  // distance alike): the question of a check that tests the table itself.
   bool WithinClearance(const CollisionMesh& query, const Pose& X_WQ, double clearance_m,
-                       int skip_object = -1) const;
+                       int skip_object = -1, bool with_table = true) const;
 
  private:
   struct Object {

@@ -241,14 +241,12 @@ absl::StatusOr<GeneratedPair> PairGenerator::Generate(uint64_t index) const {
                             : GenerateTrajectoryQueries(options_.scene.volume, options_.queries, rng);
   const auto query = CollisionMesh::Create(s.object_mesh_Q);
   const double clearance = kind.robot || kind.grasp ? options_.mix.label_clearance : 0.0;
+  const bool with_table = !(kind.table_free && options_.mix.table_free_labels_without_table);
   s.labels.resize(s.poses.rows());
   for (int64_t i = 0; i < s.poses.rows(); ++i) {
     const Pose X = PoseFromRow(s.poses, i);
     s.labels[i] =
-        (clearance > 0 ? scene.collision.WithinClearance(*query, X, clearance, skip_object)
-                       : scene.collision.Collides(*query, X, skip_object))
-            ? 1
-            : 0;
+        scene.collision.WithinClearance(*query, X, clearance, skip_object, with_table) ? 1 : 0;
   }
   out.seconds_labels = clock.LapSeconds();
   return out;

@@ -65,6 +65,12 @@ struct PairMix {
   // this (metres) to the table or an object counts as colliding
   // (CollisionScene::WithinClearance). 0: contact, as every other pair.
   double label_clearance = 0;
+  // Table-free grasp pairs labelled without the table too. Grasp selection
+  // scores the gripper and the arm at a grasp in a scene without the
+  // table's points and tests the table itself, as a plane, exactly; labels
+  // that count the table teach the model the table from the pose alone (it
+  // always lies at z = 0 in M), and grasps near it then fail twice.
+  bool table_free_labels_without_table = false;
   double table_point_height = 0.003;  // m above the table top
   std::shared_ptr<const GraspQuerySampler> grasp_queries;
   RobotCameraRange robot_camera;

@@ -427,6 +427,48 @@ TEST(PairMixTest, LabelClearanceOnlyAddsCollisionsToRobotAndGraspPairs) {
   EXPECT_EQ(PairGenerator::ValidateOptions(bad).code(), absl::StatusCode::kInvalidArgument);
 }
 
+// Table-free grasp pairs labelled without the table (the planner tests it
+// as a plane): the same pairs, poses and clouds; labels differ only where
+// the table decided them, and only on table-free pairs.
+TEST(PairMixTest, TableFreeLabelsWithoutTheTableDropOnlyTableContacts) {
+  PairOptions with = GraspPairOptions();
+  with.mix.table_free_share = 0.5;
+  PairOptions without = with;
+  without.mix.table_free_labels_without_table = true;
+  auto a = Generator(with, 1006), b = Generator(without, 1006);
+  int64_t dropped = 0;
+  int table_free = 0, kept_table = 0;
+  for (uint64_t i = 0; i < 6; ++i) {
+    auto ga = a->Generate(i), gb = b->Generate(i);
+    ASSERT_TRUE(ga.ok() && gb.ok());
+    const PairSample &sa = ga->sample, &sb = gb->sample;
+    ASSERT_EQ(sa.object_name, sb.object_name);
+    ASSERT_TRUE(sa.poses.isApprox(sb.poses));
+    ASSERT_TRUE(sa.scene_cloud_M.isApprox(sb.scene_cloud_M));
+    int64_t low = 0;
+    for (int64_t k = 0; k < sb.scene_cloud_M.rows(); ++k) low += sb.scene_cloud_M(k, 2) < 0.003f;
+    if (low > 0) {  // the table is in the cloud: the labels keep it
+      ++kept_table;
+      EXPECT_EQ(EncodePair(sa), EncodePair(sb)) << "pair " << i;
+      continue;
+    }
+    ++table_free;
+    const CollisionScene scene = StoredScene(sb, with);
+    const auto query = CollisionMesh::Create(sb.object_mesh_Q);
+    for (int64_t k = 0; k < sb.poses.rows(); ++k) {
+      EXPECT_LE(sb.labels[k], sa.labels[k]) << "pair " << i << " pose " << k;
+      dropped += sb.labels[k] < sa.labels[k];
+      if (sb.labels[k] < sa.labels[k]) {
+        const Pose X = PoseFromRow(sb.poses, k);
+        EXPECT_FALSE(scene.CollidesWithObjects(*query, X)) << "pair " << i << " pose " << k;
+      }
+    }
+  }
+  EXPECT_GT(table_free, 0);
+  EXPECT_GT(kept_table, 0);
+  EXPECT_GT(dropped, 0);
+}
+
 // A mixed pair's bytes are pinned: new kinds of pair draw from streams of
 // their own, so datasets made before them (v2) regenerate byte for byte.
 // If this fails, a change moved an existing kind's random draws.

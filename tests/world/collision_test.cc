@@ -88,6 +88,22 @@ TEST_F(CollisionTest, ClearanceCountsPosesNearerThanTheMargin) {
   EXPECT_FALSE(scene_.WithinClearance(*small_, At(0.3, 0.3, 0.05), 0.03));  // 4 cm clear
 }
 
+// Without the table: a pose that touches or nears only the table is free,
+// one that touches or nears an object still collides.
+TEST_F(CollisionTest, ClearanceWithoutTheTableAsksAboutObjectsOnly) {
+  const Pose into_table = At(0.3, 0.3, 0.005);   // 5 mm into the table top
+  const Pose above_table = At(0.3, 0.3, 0.014);  // 4 mm over it
+  const Pose above_cube = At(0, 0, 0.115);       // 5 mm over the cube
+  ASSERT_TRUE(scene_.Collides(*small_, into_table));
+  for (double clearance : {0.0, 0.006}) {
+    EXPECT_FALSE(scene_.WithinClearance(*small_, into_table, clearance, -1, false)) << clearance;
+    EXPECT_FALSE(scene_.WithinClearance(*small_, above_table, clearance, -1, false)) << clearance;
+  }
+  EXPECT_TRUE(scene_.WithinClearance(*small_, above_table, 0.006, -1, true));
+  EXPECT_TRUE(scene_.WithinClearance(*small_, above_cube, 0.006, -1, false));
+  EXPECT_TRUE(scene_.WithinClearance(*small_, At(0, 0, 0.11), 0.0, -1, false));  // touching
+}
+
 TEST(TransformBoundsTest, RotatedBoxBoundsContainCorners) {
   Aabb b;
   b.min = Vec3(-0.1, -0.2, -0.3);

@@ -37,8 +37,10 @@ void AddWorldFlags(CLI::App* cmd, WorldFlags* f) {
                   "table's points) or v4 (v3 with every grasp pair asking about everything "
                   "but the grasped object, which leaves the scene cloud and the labels) or v5 "
                   "(v4 with grasp pairs 30% of the other pairs, half of them the hand link or "
-                  "a finger alone, as the arm check at a grasp asks)")
-      ->check(CLI::IsMember({"v1", "v2", "v3", "v4", "v5"}));
+                  "a finger alone, as the arm check at a grasp asks) or v6 (v5 with the "
+                  "table-free grasp pairs labelled without the table, which grasp selection "
+                  "tests as a plane)")
+      ->check(CLI::IsMember({"v1", "v2", "v3", "v4", "v5", "v6"}));
   auto share = [&](const char* name, double* value, const char* what) {
     cmd->add_option(name, *value, std::string(what) + " (overrides --mix)")
         ->check(CLI::Range(0.0, 1.0));
@@ -66,29 +68,34 @@ void AddWorldFlags(CLI::App* cmd, WorldFlags* f) {
                   "robot and grasp pairs: a pose nearer than this (m) to the table or an object "
                   "is labelled colliding (default 0: contact)")
       ->check(CLI::Range(0.0, 0.049));
+  cmd->add_flag("--table-free-labels-without-table", f->table_free_labels_without_table,
+                "table-free grasp pairs: labels without the table too (grasp selection tests the "
+                "table as a plane; --mix v6 sets it)");
   cmd->add_option("--robot-meshes", f->robot_meshes,
                   "robot link meshes laid out like franka_description (default: built-in model)");
 }
 
 absl::StatusOr<MixShares> ResolveMix(const WorldFlags& f) {
   MixShares m;
-  if (f.mix == "v2" || f.mix == "v3" || f.mix == "v4" || f.mix == "v5") {
+  const bool v6 = f.mix == "v6";
+  if (f.mix == "v2" || f.mix == "v3" || f.mix == "v4" || f.mix == "v5" || v6) {
     m.robot = 0.25;
     m.full_cloud = 0.25;
     m.noise = 0.3;
     m.robot_camera = 0.3;
   } else if (f.mix != "v1") {
-    return absl::InvalidArgumentError("--mix must be v1, v2, v3, v4 or v5, got " + f.mix);
+    return absl::InvalidArgumentError("--mix must be v1, v2, v3, v4, v5 or v6, got " + f.mix);
   }
-  if (f.mix == "v3" || f.mix == "v4" || f.mix == "v5") {
+  if (f.mix == "v3" || f.mix == "v4" || f.mix == "v5" || v6) {
     m.grasp = 0.2;
     m.table_free = 0.5;
   }
-  if (f.mix == "v4" || f.mix == "v5") m.target_free = 1.0;
-  if (f.mix == "v5") {
+  if (f.mix == "v4" || f.mix == "v5" || v6) m.target_free = 1.0;
+  if (f.mix == "v5" || v6) {
     m.grasp = 0.3;
     m.grasp_part = 0.5;
   }
+  m.table_free_labels_without_table = v6 || f.table_free_labels_without_table;
   if (f.grasp_share >= 0) m.grasp = f.grasp_share;
   if (f.table_free_share >= 0) m.table_free = f.table_free_share;
   if (f.target_free_share >= 0) m.target_free = f.target_free_share;
@@ -135,6 +142,7 @@ absl::StatusOr<std::shared_ptr<PairGenerator>> MakeGenerator(const WorldFlags& f
   po.mix.table_free_share = mix->table_free;
   po.mix.target_free_share = mix->target_free;
   po.mix.label_clearance = f.label_clearance;
+  po.mix.table_free_labels_without_table = mix->table_free_labels_without_table;
   if (mix->robot > 0 || mix->grasp > 0) {
     panda::LinkCollisionModel links = panda::LinkCollisionModel::BuiltIn();
     if (!f.robot_meshes.empty()) {
@@ -189,6 +197,8 @@ std::string WorldFlagsJson(const WorldFlags& f) {
       if (mix->grasp_part > 0) j["mix"]["grasp_part_share"] = mix->grasp_part;  // likewise v4
     }
     if (f.label_clearance > 0) j["mix"]["label_clearance"] = f.label_clearance;  // likewise
+    if (mix->table_free_labels_without_table)                                    // likewise v5
+      j["mix"]["table_free_labels_without_table"] = true;
   }
   return j.dump();
 }

@@ -28,12 +28,15 @@ struct WorldFlags {
          grasp_part_share = -1;
   std::string robot_meshes;  // robot link meshes (default the built-in model)
   double label_clearance = 0;  // m, robot and grasp pairs (PairMix::label_clearance)
+  // Table-free grasp pairs labelled without the table (--mix v6 sets it).
+  bool table_free_labels_without_table = false;
 };
 
 // The shares --mix NAME stands for (before explicit overrides).
 struct MixShares {
   double robot = 0, hand = 0.3, full_cloud = 0, noise = 0, robot_camera = 0, grasp = 0,
          table_free = 0, target_free = 0, grasp_part = 0;
+  bool table_free_labels_without_table = false;
 };
 absl::StatusOr<MixShares> ResolveMix(const WorldFlags& flags);
 
