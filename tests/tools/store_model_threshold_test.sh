@@ -7,8 +7,11 @@ scn="$1"; model="$2"
 dir=$(mktemp -d); trap 'rm -rf "$dir"' EXIT
 "$scn" store-model --model "$model" --out "$dir/m.scnmodel" --threshold 0.37 > /dev/null
 info=$("$scn" model-info --model "$dir/m.scnmodel")
-echo "$info" | grep -q '"default_threshold": 0.37' || { echo "threshold not stored" >&2; exit 1; }
-echo "$info" | grep -q '"set_by_hand": true' || { echo "not marked as set by hand" >&2; exit 1; }
+# Here-strings, not `echo | grep -q`: grep -q exits at its first match, and
+# under pipefail the echo it leaves writing dies of SIGPIPE and fails the
+# check now and then.
+grep -q '"default_threshold": 0.37' <<< "$info" || { echo "threshold not stored" >&2; exit 1; }
+grep -q '"set_by_hand": true' <<< "$info" || { echo "not marked as set by hand" >&2; exit 1; }
 if "$scn" store-model --model "$model" --out "$dir/bad.scnmodel" --threshold 1 2> "$dir/err"; then
   echo "threshold 1 accepted" >&2; exit 1
 fi
@@ -16,9 +19,9 @@ fi
 "$scn" store-model --model "$dir/m.scnmodel" --out "$dir/p.scnmodel" --planner-threshold 0.42 \
   --planner-note "sweep on scenes 101-130" > /dev/null
 info=$("$scn" model-info --model "$dir/p.scnmodel")
-echo "$info" | grep -q '"planner_threshold": 0.42' || { echo "planner threshold not stored" >&2; exit 1; }
-echo "$info" | grep -q '"default_threshold": 0.37' || { echo "default threshold moved" >&2; exit 1; }
-echo "$info" | grep -q '"note": "sweep on scenes 101-130"' || { echo "planner note not stored" >&2; exit 1; }
+grep -q '"planner_threshold": 0.42' <<< "$info" || { echo "planner threshold not stored" >&2; exit 1; }
+grep -q '"default_threshold": 0.37' <<< "$info" || { echo "default threshold moved" >&2; exit 1; }
+grep -q '"note": "sweep on scenes 101-130"' <<< "$info" || { echo "planner note not stored" >&2; exit 1; }
 if "$scn" store-model --model "$model" --out "$dir/bad2.scnmodel" --planner-threshold 1 2> "$dir/err"; then
   echo "planner threshold 1 accepted" >&2; exit 1
 fi
