@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -80,9 +81,17 @@ TEST(ParallelForTest, ErrorStopsHandingOutChunksAndIsReturned) {
 TEST(ParallelForTest, ErrorStopsEarlyWithWorkers) {
   ThreadPool pool(3);
   std::atomic<int64_t> ran{0};
+  std::atomic<bool> failed{false};
   const absl::Status st = pool.ParallelFor(100000, 1, [&](int64_t b, int64_t) {
     ran++;
-    if (b == 0) return absl::NotFoundError("first");
+    if (b == 0) {
+      failed = true;
+      return absl::NotFoundError("first");
+    }
+    // The other chunks take a millisecond each, so that a loaded machine
+    // descheduling the failing thread lets only a few run before its error
+    // is recorded (the bound below is on the pool, not on the scheduler).
+    std::this_thread::sleep_for(std::chrono::milliseconds(failed ? 0 : 1));
     return absl::OkStatus();
   });
   EXPECT_EQ(st.code(), absl::StatusCode::kNotFound);
