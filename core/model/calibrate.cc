@@ -1,6 +1,7 @@
 #include "core/model/calibrate.h"
 
 #include <cmath>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
@@ -41,18 +42,18 @@ absl::StatusOr<ThresholdCalibration> CalibrateThreshold(const EvalReport& report
   return c;
 }
 
-absl::Status SetModelThreshold(ModelFile* file, double threshold,
-                               const std::string& calibration_json) {
-  if (!(threshold > 0.0 && threshold < 1.0))
-    return absl::InvalidArgumentError(absl::StrCat("threshold ", threshold, " outside (0, 1)"));
-  using Json = nlohmann::ordered_json;
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// Parses a model file's metadata, lets `edit` change it (it holds an object
+// "config"), and writes it back; the file is unchanged on any error.
+absl::Status EditModelMetadata(ModelFile* file, const std::function<void(Json&)>& edit) {
   try {
     Json meta = Json::parse(file->metadata_json);
     if (!meta.is_object() || !meta.contains("config") || !meta["config"].is_object())
       return absl::InvalidArgumentError("model metadata has no config");
-    meta["config"]["default_threshold"] = threshold;
-    meta["default_threshold"] = threshold;
-    meta["calibration"] = Json::parse(calibration_json.empty() ? "{}" : calibration_json);
+    edit(meta);
     file->metadata_json = meta.dump(2);
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(absl::StrCat("model metadata: ", e.what()));
@@ -60,16 +61,25 @@ absl::Status SetModelThreshold(ModelFile* file, double threshold,
   return absl::OkStatus();
 }
 
+}  // namespace
+
+absl::Status SetModelThreshold(ModelFile* file, double threshold,
+                               const std::string& calibration_json) {
+  if (!(threshold > 0.0 && threshold < 1.0))
+    return absl::InvalidArgumentError(absl::StrCat("threshold ", threshold, " outside (0, 1)"));
+  return EditModelMetadata(file, [&](Json& meta) {
+    meta["config"]["default_threshold"] = threshold;
+    meta["default_threshold"] = threshold;
+    meta["calibration"] = Json::parse(calibration_json.empty() ? "{}" : calibration_json);
+  });
+}
+
 absl::Status SetModelPlannerThreshold(ModelFile* file, double threshold,
                                       const std::string& note_json) {
   if (!(threshold >= 0.0 && threshold < 1.0))
     return absl::InvalidArgumentError(
         absl::StrCat("planner threshold ", threshold, " outside [0, 1) (0: none)"));
-  using Json = nlohmann::ordered_json;
-  try {
-    Json meta = Json::parse(file->metadata_json);
-    if (!meta.is_object() || !meta.contains("config") || !meta["config"].is_object())
-      return absl::InvalidArgumentError("model metadata has no config");
+  return EditModelMetadata(file, [&](Json& meta) {
     if (threshold > 0) {
       meta["config"]["planner_threshold"] = threshold;
       meta["planner_operating_point"] = Json::parse(note_json.empty() ? "{}" : note_json);
@@ -77,11 +87,7 @@ absl::Status SetModelPlannerThreshold(ModelFile* file, double threshold,
       meta["config"].erase("planner_threshold");
       meta.erase("planner_operating_point");
     }
-    file->metadata_json = meta.dump(2);
-  } catch (const std::exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat("model metadata: ", e.what()));
-  }
-  return absl::OkStatus();
+  });
 }
 
 absl::Status WriteThresholdCurvePng(const std::string& path, const ThresholdCalibration& c,
