@@ -71,7 +71,7 @@ message(STATUS "scn_server links the libtorch learned checker: ${SCN_SERVER_LIBT
 # earlier ones). Tools default to it and tests load it through the generated
 # header scn_shipped_model.h (target scn_shipped_model), so shipping a new
 # model changes this line, the scripts' and deployment defaults, and the docs.
-set(SCN_SHIPPED_MODEL "models/compact-v1/model.scnmodel")
+set(SCN_SHIPPED_MODEL "models/compact-v2/model.scnmodel")
 configure_file(cmake/shipped_model.h.in ${PROJECT_BINARY_DIR}/generated/scn_shipped_model.h @ONLY)
 add_library(scn_shipped_model INTERFACE)
 target_include_directories(scn_shipped_model INTERFACE ${PROJECT_BINARY_DIR}/generated)

@@ -30,7 +30,7 @@ COPY models /models
 ENV OMP_NUM_THREADS=2
 EXPOSE 50051 9090
 ENTRYPOINT ["scn_server"]
-CMD ["--checkers", "learned,point-distance", "--model", "/models/compact-v1/model.scnmodel"]
+CMD ["--checkers", "learned,point-distance", "--model", "/models/compact-v2/model.scnmodel"]
 
 # The default image: the offline tool, the service and every dependency
 # (training needs libtorch).
@@ -39,4 +39,4 @@ ENV OMP_NUM_THREADS=2
 ENTRYPOINT ["scn"]
 CMD ["demo", "--out", "/tmp/demo"]
 # The service from this image: docker run -p 50051:50051 -p 9090:9090 --entrypoint scn_server \
-#   IMAGE --checkers learned --model /src/models/compact-v1/model.scnmodel
+#   IMAGE --checkers learned --model /src/models/compact-v2/model.scnmodel

@@ -33,7 +33,7 @@ services:
       SCN_LISTEN: "0.0.0.0:50051"
       SCN_METRICS_LISTEN: "0.0.0.0:9090"
       SCN_CHECKERS: "${SCN_CHECKERS:-learned,point-distance}"   # the first is the planner's
-      SCN_MODEL: "${SCN_MODEL:-/models/compact-v1/model.scnmodel}"   # the shipped model
+      SCN_MODEL: "${SCN_MODEL:-/models/compact-v2/model.scnmodel}"   # the shipped model
       SCN_ROBOT: "true"                # robot configuration queries: the planner's MPPI needs them
       SCN_WORKERS: "2"
       SCN_CACHE_BYTES: "2147483648"

@@ -22,7 +22,7 @@ SCENES=40
 ROBOT_SCENES=256
 REARRANGE_SCENES=10
 ROBOT_MESHES=../shared/assets/franka_panda
-MODEL=models/compact-v1/model.scnmodel
+MODEL=models/compact-v2/model.scnmodel
 while [ $# -gt 0 ]; do
   case "$1" in
     --pairs) PAIRS="$2"; shift 2 ;;

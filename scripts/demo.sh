@@ -31,7 +31,7 @@ done
 bash scripts/install_deps.sh
 bash scripts/build.sh
 
-MODEL="${SCN_MODEL:-models/compact-v1/model.scnmodel}"
+MODEL="${SCN_MODEL:-models/compact-v2/model.scnmodel}"
 OUT=demo
 rm -rf "$OUT/$CHECKER-default"
 ./build/planner/scn_bench_rearrange --scenes 1 --objects-per-scene "$OBJECTS" --seed "$SEED" \

@@ -18,12 +18,12 @@
 #
 # LIBTORCH: an unpacked libtorch-cxx11-abi-shared-with-deps-<ver>+cu<ver>
 # archive (any libtorch whose TorchConfig.cmake finds CUDA). The model file
-# defaults to the shipped models/compact-v1/model.scnmodel. Nothing in the
+# defaults to the shipped models/compact-v2/model.scnmodel. Nothing in the
 # repository's build or tests needs this script or a GPU.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 : "${LIBTORCH:?set LIBTORCH to a CUDA libtorch (unpacked archive folder)}"
-MODEL=${1:-models/compact-v1/model.scnmodel}
+MODEL=${1:-models/compact-v2/model.scnmodel}
 BUILD=${BUILD:-build-gpu}
 command -v nvidia-smi >/dev/null && nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader
 

@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
 bash scripts/build.sh
 
-MODEL="${SCN_MODEL:-models/compact-v1/model.scnmodel}"
+MODEL="${SCN_MODEL:-models/compact-v2/model.scnmodel}"
 OUT=demo
 mkdir -p "$OUT"
 ./build/tools/scn/scn demo --out "$OUT"

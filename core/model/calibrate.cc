@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/common/plot.h"
+#include "core/common/status.h"
 
 namespace scn {
 
@@ -88,6 +89,37 @@ absl::Status SetModelPlannerThreshold(ModelFile* file, double threshold,
       meta.erase("planner_operating_point");
     }
   });
+}
+
+namespace {
+
+// Strips `prefix` (ending in '/') from every string in `j` that starts with it.
+void RelativizeStrings(Json& j, const std::string& prefix, int* count) {
+  if (j.is_string()) {
+    const std::string& s = j.get_ref<const std::string&>();
+    if (s.size() > prefix.size() && s.compare(0, prefix.size(), prefix) == 0) {
+      j = s.substr(prefix.size());
+      ++*count;
+    }
+  } else if (j.is_structured()) {
+    for (auto& child : j) RelativizeStrings(child, prefix, count);
+  }
+}
+
+}  // namespace
+
+absl::Status RelativizeModelPaths(ModelFile* file, const std::string& base_dir, int* rewritten) {
+  if (base_dir.empty() || base_dir.front() != '/')
+    return absl::InvalidArgumentError(
+        absl::StrCat("paths relative to '", base_dir, "': need an absolute folder"));
+  std::string prefix = base_dir;
+  while (prefix.size() > 1 && prefix.back() == '/') prefix.pop_back();
+  prefix += '/';
+  int count = 0;
+  SCN_RETURN_IF_ERROR(
+      EditModelMetadata(file, [&](Json& meta) { RelativizeStrings(meta, prefix, &count); }));
+  if (rewritten != nullptr) *rewritten = count;
+  return absl::OkStatus();
 }
 
 absl::Status WriteThresholdCurvePng(const std::string& path, const ThresholdCalibration& c,

@@ -41,6 +41,15 @@ absl::Status SetModelThreshold(ModelFile* file, double threshold,
 absl::Status SetModelPlannerThreshold(ModelFile* file, double threshold,
                                       const std::string& note_json);
 
+// Rewrites every metadata string that names a path under `base_dir` (an
+// absolute folder) relative to it, so that a published model file records
+// where its data came from without naming the machine it was trained on.
+// Other strings, and the weights, stay as they are. Sets `*rewritten` (when
+// given) to the number of strings changed. InvalidArgument for a relative or
+// empty `base_dir`, or metadata without a config.
+absl::Status RelativizeModelPaths(ModelFile* file, const std::string& base_dir,
+                                  int* rewritten = nullptr);
+
 // Accuracy (and precision, recall) against threshold, the chosen threshold
 // marked.
 absl::Status WriteThresholdCurvePng(const std::string& path, const ThresholdCalibration& c,

@@ -91,5 +91,31 @@ TEST(CalibrateTest, PlannerThresholdIsStoredBesideTheCalibratedOne) {
   EXPECT_FALSE(meta["config"].contains("planner_threshold"));
 }
 
+TEST(CalibrateTest, MetadataPathsBecomeRelativeToTheRunFolder) {
+  const ModelConfig config = testing::TinyConfig();
+  ModelFile file = RandomModelFile(config, 4);
+  ASSERT_TRUE(SetModelThreshold(&file, 0.5,
+                                R"({"data": "/runs/here/data/val", "grid": "/runs/here",
+                                    "other": "/runs/hereafter/x", "list": ["/runs/here/a", 3]})")
+                  .ok());
+  const auto weights = file.tensors;
+  int n = -1;
+  ASSERT_TRUE(RelativizeModelPaths(&file, "/runs/here/", &n).ok());
+  EXPECT_EQ(n, 2);
+  auto meta = nlohmann::json::parse(file.metadata_json);
+  EXPECT_EQ(meta["calibration"]["data"], "data/val");
+  EXPECT_EQ(meta["calibration"]["grid"], "/runs/here");  // the folder itself is no path under it
+  EXPECT_EQ(meta["calibration"]["other"], "/runs/hereafter/x");  // a sibling with a longer name
+  EXPECT_EQ(meta["calibration"]["list"][0], "a");
+  EXPECT_EQ(meta["calibration"]["list"][1], 3);
+  ASSERT_TRUE(LoadModelFromFile(file, "test").ok());
+  ASSERT_EQ(file.tensors.size(), weights.size());
+  for (const std::string bad : {"", "relative/dir"}) {
+    const std::string before = file.metadata_json;
+    EXPECT_TRUE(absl::IsInvalidArgument(RelativizeModelPaths(&file, bad))) << bad;
+    EXPECT_EQ(file.metadata_json, before);
+  }
+}
+
 }  // namespace
 }  // namespace scn

@@ -279,6 +279,8 @@ struct StoreModelArgs {
   // `planner_note` (where it was read) recorded beside it.
   double planner_threshold = 0;
   std::string planner_note;
+  // Non-empty: metadata paths under this folder become relative to it.
+  std::string paths_relative_to;
 };
 
 int RunStoreModel(const StoreModelArgs& a) {
@@ -301,6 +303,12 @@ int RunStoreModel(const StoreModelArgs& a) {
     nlohmann::json j{{"threshold", a.planner_threshold}, {"note", a.planner_note}};
     if (auto st = SetModelPlannerThreshold(&model->file, a.planner_threshold, j.dump()); !st.ok())
       return Fail(st);
+  }
+  if (!a.paths_relative_to.empty()) {
+    int n = 0;
+    if (auto st = RelativizeModelPaths(&model->file, a.paths_relative_to, &n); !st.ok())
+      return Fail(st);
+    std::printf("%d metadata paths made relative to %s\n", n, a.paths_relative_to.c_str());
   }
   // The result must load as a model (config and tensors), not only parse.
   if (auto check = LoadModelFromFile(model->file, a.out); !check.ok()) return Fail(check.status());
@@ -443,6 +451,10 @@ void RegisterModelCommands(CLI::App& app) {
         ->check(CLI::Range(0.0, 0.999));
     cmd->add_option("--planner-note", a->planner_note,
                     "where the planner threshold was read (stored beside it)");
+    cmd->add_option("--paths-relative-to", a->paths_relative_to,
+                    "absolute folder: metadata paths under it (training data, warm start, "
+                    "calibration set) are stored relative to it, so a published file names no "
+                    "local folder");
     cmd->callback([a]() { std::exit(RunStoreModel(*a)); });
   }
   {
