@@ -109,8 +109,8 @@ def main():
     # above it, and outside the scene volume. Not merely resting: a touch is
     # the contact boundary, where a learned or reconstructed checker's
     # probability sits near its threshold (compact-v1: 0.49 resting, 0.64 at
-    # 1 cm, 0.77 at 2 cm on this sparse table; a later checkpoint calibrated
-    # at 0.54: 0.38, 0.51, 0.72).
+    # 1 cm, 0.77 at 2 cm on this sparse table; compact-v2, threshold 0.50:
+    # 0.62 at 2 cm).
     poses = pose(0.0, 0.0, 0.03) + pose(0.1, 0.2, 0.25) + pose(3.0, 0.0, 0.1)
     resp = stub.Query(
         pb.QueryRequest(request_id=7, scene_id=scene.id,
