@@ -11,7 +11,7 @@ target_link_libraries(scn_planner PRIVATE scn_planner_episode scn_service_scorer
                       scn_warnings)
 
 # scn_bench_rearrange: the rearrangement benchmark over the three processes.
-add_library(scn_rearrange_results bench/rearrange_results.cc)
+add_library(scn_rearrange_results bench/rearrange_results.cc bench/paired.cc)
 target_link_libraries(scn_rearrange_results
   PUBLIC absl::status
   PRIVATE scn_common absl::strings absl::str_format nlohmann_json::nlohmann_json scn_warnings)

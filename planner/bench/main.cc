@@ -28,10 +28,39 @@
 #include "core/common/contact_sheet.h"
 #include "core/common/progress.h"
 #include "nlohmann/json.hpp"
+#include "planner/bench/paired.h"
 #include "planner/bench/rearrange_results.h"
 #include "scn_shipped_model.h"
 
 namespace {
+
+// --paired A.json ... --against B.json ...: no episodes run.
+int RunPaired(const std::vector<std::string>& paired_paths,
+              const std::vector<std::string>& against_paths) {
+  if (paired_paths.empty() || against_paths.empty()) {
+    std::fprintf(stderr, "--paired and --against go together\n");
+    return 2;
+  }
+  std::vector<scn::planner::RearrangeRun> runs, reference;
+  for (auto [paths, out] :
+       {std::pair{&paired_paths, &runs}, std::pair{&against_paths, &reference}}) {
+    for (const std::string& p : *paths) {
+      auto r = scn::planner::ReadRearrangeJson(p);
+      if (!r.ok()) {
+        std::fprintf(stderr, "%s\n", std::string(r.status().message()).c_str());
+        return 2;
+      }
+      out->push_back(*std::move(r));
+    }
+  }
+  auto rows = scn::planner::PairEpisodes(runs, reference);
+  if (!rows.ok()) {
+    std::fprintf(stderr, "%s\n", std::string(rows.status().message()).c_str());
+    return 2;
+  }
+  std::printf("%s", scn::planner::PairedMarkdown(*rows).c_str());
+  return 0;
+}
 
 namespace fs = std::filesystem;
 using scn::client::ChildProcess;
@@ -181,6 +210,13 @@ int main(int argc, char** argv) {
   app.add_option("--compare", compare_paths,
                  "an earlier run's rearrange.json (repeat): its sweep joins threshold_sweep.png's "
                  "panels (run it on the same --seed and --scenes)");
+  std::vector<std::string> paired_paths, against_paths;
+  app.add_option("--paired", paired_paths,
+                 "run nothing: pair these runs' episodes (rearrange.json, repeat to pool scene "
+                 "sets) with --against's, scene by scene, and print the differences in objects "
+                 "placed and contacts with 90% intervals over resampled scenes");
+  app.add_option("--against", against_paths,
+                 "the reference runs for --paired (rearrange.json, repeat), on the same scenes");
   app.add_option("--model", model, "model file for the learned checker")->capture_default_str();
   app.add_option("--objects", objects_dir, "directory of object meshes (default: procedural)");
   app.add_flag("--noise", noise, "noisy depth (the simulator's noise model)");
@@ -207,6 +243,8 @@ int main(int argc, char** argv) {
   if (markdown_path.empty()) markdown_path = out_dir + "/rearrange.md";
   if (png_path.empty()) png_path = out_dir + "/rearrange.png";
   const std::string sweep_png_path = out_dir + "/threshold_sweep.png";
+  if (!paired_paths.empty() || !against_paths.empty())
+    return RunPaired(paired_paths, against_paths);
 
   std::vector<scn::planner::RearrangeMethod> methods;
   if (!methods_arg.empty()) {

@@ -13,7 +13,7 @@ if(SCN_BUILD_SERVICE)
   # The rearrangement benchmark's tool over the three processes (tiny run),
   # and its result tables and chart.
   scn_add_test(scn_bench_rearrange_test
-    SOURCES bench_rearrange_test.cc
+    SOURCES bench_rearrange_test.cc paired_test.cc
     LIBS scn_rearrange_results scn_child_process scn_common nlohmann_json::nlohmann_json)
   target_compile_definitions(scn_bench_rearrange_test PRIVATE
     SCN_BENCH_REARRANGE_BIN="$<TARGET_FILE:scn_bench_rearrange>")
