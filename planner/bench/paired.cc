@@ -16,41 +16,33 @@ struct SceneCounts {
   int placed = 0, contacts = 0;
 };
 
-// One method's episodes over a side's runs, keyed by scene seed.
-using Episodes = std::map<uint64_t, SceneCounts>;
-
-int RobotSceneContacts(const EpisodeResult& e) {
-  int n = 0;
-  for (const char* type : {"ROBOT_OBJECT", "ROBOT_TABLE"}) {
-    const auto it = e.collisions.find(type);
-    if (it != e.collisions.end()) n += it->second;
-  }
-  return n;
-}
+// One method of one side, its episodes pooled over that side's runs and
+// keyed by scene seed.
+struct PooledMethod {
+  RearrangeMethod method;
+  std::string label;  // "MODEL checker/variant@threshold"
+  std::map<uint64_t, SceneCounts> scenes;
+};
 
 std::string Label(const RearrangeRun& run, const RearrangeMethod& m) {
   const std::string model = ModelLabel(run.model);
   return model.empty() ? m.Name() : absl::StrCat(model, " ", m.Name());
 }
 
-// Methods by label, in first-seen order, with their pooled episodes.
-absl::StatusOr<std::vector<std::pair<RearrangeMethod, std::pair<std::string, Episodes>>>> Collect(
-    const std::vector<RearrangeRun>& runs, const char* side) {
-  std::vector<std::pair<RearrangeMethod, std::pair<std::string, Episodes>>> out;
+// A side's methods by label, in first-seen order.
+absl::StatusOr<std::vector<PooledMethod>> Collect(const std::vector<RearrangeRun>& runs,
+                                                  const char* side) {
+  std::vector<PooledMethod> out;
   for (const RearrangeRun& run : runs) {
     for (const MethodSummary& m : run.methods) {
       const std::string label = Label(run, m.method);
       auto it = std::find_if(out.begin(), out.end(),
-                             [&](const auto& x) { return x.second.first == label; });
-      if (it == out.end()) {
-        out.push_back({m.method, {label, {}}});
-        it = out.end() - 1;
-      }
+                             [&](const PooledMethod& x) { return x.label == label; });
+      if (it == out.end()) it = out.insert(out.end(), PooledMethod{m.method, label, {}});
       for (const EpisodeResult& e : m.episodes) {
         const uint64_t scene_seed = run.seed + static_cast<uint64_t>(e.scene);
-        if (!it->second.second
-                 .emplace(scene_seed, SceneCounts{e.placements_succeeded, RobotSceneContacts(e)})
-                 .second) {
+        const SceneCounts counts{e.placements_succeeded, e.RobotSceneContacts()};
+        if (!it->scenes.emplace(scene_seed, counts).second) {
           return absl::InvalidArgumentError(absl::StrCat(side, ": ", label, " ran scene seed ",
                                                          scene_seed, " twice; pairing needs one"));
         }
@@ -91,16 +83,16 @@ absl::StatusOr<std::vector<PairedDifference>> PairEpisodes(
   auto theirs = Collect(reference, "reference");
   if (!theirs.ok()) return theirs.status();
   std::vector<PairedDifference> rows;
-  for (const auto& [m, named] : *mine) {
-    for (const auto& [r, rnamed] : *theirs) {
-      if (m.Group() != r.Group()) continue;
+  for (const PooledMethod& m : *mine) {
+    for (const PooledMethod& r : *theirs) {
+      if (m.method.Group() != r.method.Group()) continue;
       PairedDifference row;
-      row.method = named.first;
-      row.reference = rnamed.first;
+      row.method = m.label;
+      row.reference = r.label;
       std::vector<int> dp, dc;
-      for (const auto& [scene, c] : named.second) {
-        const auto it = rnamed.second.find(scene);
-        if (it == rnamed.second.end()) continue;
+      for (const auto& [scene, c] : m.scenes) {
+        const auto it = r.scenes.find(scene);
+        if (it == r.scenes.end()) continue;
         row.placed += c.placed;
         row.reference_placed += it->second.placed;
         row.contacts += c.contacts;

@@ -22,7 +22,9 @@ constexpr const char* kCollisionTypes[] = {"ROBOT_OBJECT", "ROBOT_TABLE", "SELF"
                                            "HELD_TABLE"};
 
 int RobotSceneContacts(const MethodSummary& m) {
-  return m.Collisions("ROBOT_OBJECT") + m.Collisions("ROBOT_TABLE");
+  int n = 0;
+  for (const EpisodeResult& e : m.episodes) n += e.RobotSceneContacts();
+  return n;
 }
 
 // The threshold sweeps: the checker/variant groups that ran at two
@@ -53,6 +55,15 @@ std::vector<std::vector<size_t>> Sweeps(const RearrangeRun& run) {
 }
 
 }  // namespace
+
+int EpisodeResult::RobotSceneContacts() const {
+  int n = 0;
+  for (const char* type : {"ROBOT_OBJECT", "ROBOT_TABLE"}) {
+    const auto it = collisions.find(type);
+    if (it != collisions.end()) n += it->second;
+  }
+  return n;
+}
 
 std::string RearrangeMethod::Name() const {
   std::string name = checker + "/" + variant;

@@ -55,6 +55,9 @@ struct EpisodeResult {
   double mppi_call_median_s = 0;
   // Where objects were lost (from the planner's transitions).
   int no_grasp_found = 0, grasp_missed = 0, no_placement_found = 0, no_progress = 0;
+
+  // Robot-scene contacts: ROBOT_OBJECT and ROBOT_TABLE, as the sweeps count them.
+  int RobotSceneContacts() const;
 };
 
 // A command the planner issued, on the robot's clock (the planner

@@ -151,10 +151,9 @@ TEST(CheckerCatalogue, EveryCloudCheckerAnswersTheBoxScene) {
       if (name == "learned" && poses[i].second == Expect::kCollides) {
         // This hand-made scene (every box side sampled, a grid-like table,
         // a whole-surface cube) is unlike the rendered views the model
-        // learned from: compact-v1 and a later checkpoint both put the cube
-        // sunk into the box top at 0.46-0.50, about their thresholds (0.45,
-        // 0.54). The
-        // learned checker is judged here on order, colliding well above
+        // learned from: compact-v1 and later checkpoints put the cube sunk
+        // into the box top at 0.46-0.50, about their thresholds (0.45-0.54).
+        // The learned checker is judged here on order, colliding well above
         // free; its thresholded accuracy is measured on held-out data.
         EXPECT_GT(p[i], p[2] + 0.25) << name << " pose " << i << " p " << p[i];
         continue;

@@ -110,6 +110,10 @@ TEST(CalibrateTest, MetadataPathsBecomeRelativeToTheRunFolder) {
   EXPECT_EQ(meta["calibration"]["list"][1], 3);
   ASSERT_TRUE(LoadModelFromFile(file, "test").ok());
   ASSERT_EQ(file.tensors.size(), weights.size());
+  for (size_t t = 0; t < weights.size(); ++t) {
+    EXPECT_EQ(file.tensors[t].name, weights[t].name);
+    EXPECT_EQ(file.tensors[t].data, weights[t].data) << weights[t].name;
+  }
   for (const std::string bad : {"", "relative/dir"}) {
     const std::string before = file.metadata_json;
     EXPECT_TRUE(absl::IsInvalidArgument(RelativizeModelPaths(&file, bad))) << bad;
