@@ -12,20 +12,28 @@ RUN bash scripts/install_deps.sh && rm -rf /var/lib/apt/lists/*
 COPY . .
 RUN bash scripts/build.sh -DSCN_BUILD_TESTS=OFF \
  && install -m 755 build/tools/scn/scn build/server/scn_server build/client/scn_client \
-      build/client/scn_loadtest /usr/local/bin/
+      build/client/scn_loadtest /usr/local/bin/ \
+ && mkdir -p /usr/local/share/scn \
+ && bash scripts/runtime_packages.sh /usr/local/bin/scn_server /usr/local/bin/scn_client \
+      /usr/local/bin/scn_loadtest > /usr/local/share/scn/service-packages.txt
 
 # The service alone. scn_server, scn_client and scn_loadtest link no
 # libtorch (checked by ctest), so this stage carries only their run-time
-# libraries: 20 packages, 54 MB installed, against 408 packages and 1,197 MB
-# with libtorch (scripts/package_closure_size.sh; docs/service.md).
+# libraries. The package list is derived in the build stage from what the
+# binaries load (scripts/runtime_packages.sh: ldd, then dpkg -S), not
+# written by hand: a hand-written list once lacked prometheus-cpp and the
+# image could not start.
 FROM debian:12 AS service
+COPY --from=build /usr/local/share/scn/service-packages.txt /usr/local/share/scn/
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-      libabsl20220623 libfcl0.7 libfmt9 libgomp1 libgrpc++1.51 libgrpc29 libprotobuf32 \
-      libqhull-r8.0 libspdlog1.10 \
+      $(cat /usr/local/share/scn/service-packages.txt) \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /usr/local/bin/scn_server /usr/local/bin/scn_client /usr/local/bin/scn_loadtest \
      /usr/local/bin/
+# The image refuses to build when a binary would not start.
+RUN if ldd /usr/local/bin/scn_server /usr/local/bin/scn_client /usr/local/bin/scn_loadtest \
+        | grep 'not found'; then echo "service image: libraries missing" >&2; exit 1; fi
 COPY models /models
 ENV OMP_NUM_THREADS=2
 EXPOSE 50051 9090
