@@ -3,6 +3,10 @@ add_library(scn_geometry
   pose_rows.cc
   polygon2d.cc
   mesh_io.cc
+  internal/mesh_formats.cc
+  internal/obj_io.cc
+  internal/stl_io.cc
+  internal/ply_io.cc
   mesh_properties.cc
 )
 target_include_directories(scn_geometry PRIVATE ${QHULL_INCLUDE_DIR})
