@@ -1,10 +1,12 @@
 # The core library: no gRPC, no proto. One target per module. Everything
-# builds without libtorch except scn_model (network, trainer, evaluation).
+# builds without libtorch except scn_training (network, trainer, evaluation)
+# and scn_checkers_torch (the learned checker on a libtorch device).
 add_subdirectory(common)
 add_subdirectory(geometry)
 add_subdirectory(world)
 add_subdirectory(robot)
 add_subdirectory(model)
+add_subdirectory(training)
 add_subdirectory(engine)
 add_subdirectory(planning)
 add_subdirectory(baselines)

@@ -4,7 +4,7 @@
 # Builds in build-gpu/ against that libtorch, without tests: the `scn` tool
 # and `scn_server` with the libtorch learned checker (SCN_LIBTORCH_CHECKER,
 # on by itself when libtorch has CUDA). Then, in one run on one machine:
-#   1. the device checker's own tests (scn_engine_torch_test, CUDA included);
+#   1. the device checker's own tests (scn_checkers_torch_test, CUDA included);
 #   2. `scn bench-engine --libtorch`: the network forward on libtorch CPU and
 #      CUDA next to the torch-free CPU engine;
 #   3. `scn bench-robot --methods learned`: Panda configurations scored by
@@ -31,12 +31,12 @@ cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_PREFIX_PATH="$LIBTORCH" -DSCN_BUILD_TESTS=ON -DSCN_LIBTORCH_CHECKER=ON \
   >"$BUILD.configure.log" 2>&1 \
   || { tail -30 "$BUILD.configure.log"; exit 1; }
-ninja -C "$BUILD" -j"$(nproc)" scn scn_server scn_loadtest scn_engine_torch_test
+ninja -C "$BUILD" -j"$(nproc)" scn scn_server scn_loadtest scn_checkers_torch_test
 export LD_LIBRARY_PATH="$LIBTORCH/lib:${LD_LIBRARY_PATH:-}"
 scn="$BUILD/tools/scn/scn"
 
 echo "== 1. device checker tests (CUDA must run, not skip)"
-"$BUILD/tests/engine/scn_engine_torch_test" --gtest_filter='TorchChecker*'
+"$BUILD/tests/checkers/scn_checkers_torch_test" --gtest_filter='TorchChecker*'
 
 echo "== 2. network forward"
 common=(bench-engine --model "$MODEL" --libtorch --precision float32 --max-batch 65536

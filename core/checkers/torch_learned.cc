@@ -1,7 +1,7 @@
 #include "core/checkers/torch_learned.h"
 
 #include "core/checkers/catalogue.h"
-#include "core/model/torch_checker.h"
+#include "core/checkers/torch_checker.h"
 
 namespace scn::checkers {
 

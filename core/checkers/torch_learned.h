@@ -1,4 +1,4 @@
-// Installs the libtorch learned checker (core/model/torch_checker.h) as the
+// Installs the libtorch learned checker (core/checkers/torch_checker.h) as the
 // catalogue's factory for "learned" on devices other than the CPU engine
 // (device=cuda, cuda:N, torch-cpu). Call once at the start of main, before
 // any catalogue is used; processes built without libtorch cannot call it

@@ -6,6 +6,7 @@ add_library(scn_common
   bar_chart.cc
   contact_sheet.cc
   file_io.cc
+  openmp_env.cc
 )
 target_include_directories(scn_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(scn_common

@@ -14,9 +14,10 @@ target_link_libraries(scn_engine
   PUBLIC scn_geometry scn_robot scn_common absl::status absl::statusor
   PRIVATE scn_warnings absl::str_format)
 
-# scn_model_format gives the model file reader and the input grouping.
+# scn_model_format gives the model file reader and the input grouping;
+# scn_world the synthetic pair random_model.cc calibrates on.
 target_link_libraries(scn_engine PUBLIC scn_model_format
-                      PRIVATE Threads::Threads absl::strings absl::inlined_vector)
+                      PRIVATE scn_world Threads::Threads absl::strings absl::inlined_vector)
 
 # The portable kernels are the fallback on CPUs without AVX-512: -O3 lets
 # the compiler vectorise them for the baseline target.

@@ -24,7 +24,7 @@
 //     input is); it is out of volume unless lower <= t_MQ < upper on every
 //     axis (CentroidInVolume, core/geometry/pose_rows.h: every checker's rule). Out-of-volume poses are flagged and get probability 0; they are
 //     never run through the network.
-//   - Probabilities equal core/model's libtorch forward (CollisionNet) within
+//   - Probabilities equal core/training's libtorch forward (CollisionNet) within
 //     1e-4 in float32. bf16 (opt-in) runs the classifier's layers 2+ with
 //     bf16 weights and activations (float accumulation), about 1.8x faster;
 //     probabilities move by up to about 0.013, and queries near the refine

@@ -1,7 +1,7 @@
 // What the learned checker feeds its network, in one place: the scene
 // points it keeps, the object cloud it resamples and the 9 pose features of
 // a query. The torch-free CPU engine (learned_checker.cc) and the libtorch
-// device checker (core/model/torch_checker.cc) both call these, so that on
+// device checker (core/checkers/torch_checker.cc) both call these, so that on
 // the same model they see the same points and poses and their answers agree
 // to float rounding.
 //

@@ -9,7 +9,7 @@
 #include "core/common/status.h"
 #include "core/engine/learned_checker.h"
 #include "core/geometry/pose.h"
-#include "core/model/synthetic.h"
+#include "core/world/synthetic.h"
 
 namespace scn {
 

@@ -42,7 +42,7 @@ Aabb ModelVolume();
 bool CentroidInVolume(const float* pose_row, const Vec3& centroid_O, const Aabb& volume_M,
                       double* t_M = nullptr);
 // The same rule for a position already computed: min <= t < max on every
-// axis (core/model's training inputs use it for their X_MQ positions).
+// axis (core/training's pair inputs use it for their X_MQ positions).
 inline bool PointInVolume(const double* t_M, const Aabb& volume_M) {
   for (int r = 0; r < 3; ++r)
     if (!(t_M[r] >= volume_M.min[r] && t_M[r] < volume_M.max[r])) return false;

@@ -7,6 +7,7 @@ add_library(scn_world
   scene.cc
   queries.cc
   pair_generator.cc
+  synthetic.cc
   query_object.cc
   dataset.cc
   pictures.cc

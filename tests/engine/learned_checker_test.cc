@@ -13,9 +13,9 @@
 #include "core/common/random.h"
 #include "core/engine/random_model.h"
 #include "core/geometry/pose.h"
-#include "core/model/collision_net.h"
 #include "core/model/model_file.h"
-#include "core/model/synthetic.h"
+#include "core/training/collision_net.h"
+#include "core/world/synthetic.h"
 #include "tests/engine/learned_test_util.h"
 
 namespace scn {

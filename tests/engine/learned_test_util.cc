@@ -9,7 +9,7 @@
 #include "core/engine/random_model.h"
 #include "core/geometry/pose.h"
 #include "core/model/model_file.h"
-#include "core/model/synthetic.h"
+#include "core/world/synthetic.h"
 
 namespace scn::testing_util {
 

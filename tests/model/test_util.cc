@@ -1,6 +1,6 @@
 #include "tests/model/test_util.h"
 
-#include "core/model/synthetic.h"
+#include "core/world/synthetic.h"
 
 namespace scn::testing {
 
@@ -41,10 +41,10 @@ std::vector<PairSample> SyntheticPairs(int count, uint64_t first_seed, int scene
 }  // namespace scn::testing
 
 // The test binary's main (replaces gtest_main, which the linker then leaves
-// out): set a passive OpenMP wait policy first; see core/model/openmp_env.h.
+// out): set a passive OpenMP wait policy first; see core/common/openmp_env.h.
 #include <gtest/gtest.h>
 
-#include "core/model/openmp_env.h"
+#include "core/common/openmp_env.h"
 
 int main(int argc, char** argv) {
   scn::EnsurePassiveOpenMpWait();

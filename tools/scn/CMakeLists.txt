@@ -10,9 +10,9 @@ if(TARGET scn_robot)
 endif()
 # train, eval, model info and the engine benchmark (which times libtorch
 # beside the engine) need libtorch; the rest of the tool does not.
-if(TARGET scn_model)
+if(TARGET scn_training)
   target_sources(scn PRIVATE cmd_model.cc cmd_engine.cc)
-  target_link_libraries(scn PRIVATE scn_model scn_checkers_torch)
+  target_link_libraries(scn PRIVATE scn_training scn_checkers_torch)
   target_compile_definitions(scn PRIVATE SCN_HAVE_TORCH=1)
 endif()
 target_link_libraries(scn PRIVATE scn_model_format scn_checkers)

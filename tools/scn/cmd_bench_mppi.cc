@@ -12,15 +12,15 @@
 
 #include "absl/strings/str_format.h"
 #include "core/common/file_io.h"
+#include "core/common/openmp_env.h"
 #include "core/common/stopwatch.h"
 #include "core/engine/learned_checker.h"
 #include "core/engine/robot_checker.h"
-#include "core/model/openmp_env.h"
-#include "core/model/synthetic.h"
 #include "core/planning/configuration_scorer.h"
 #include "core/planning/mppi.h"
 #include "core/robot/ik.h"
 #include "core/robot/link_geometry.h"
+#include "core/world/synthetic.h"
 #include "scn_shipped_model.h"
 #include "tools/scn/commands.h"
 
@@ -91,7 +91,7 @@ int RunBenchMppi(const BenchMppiArgs& a) {
                                              a.points_per_link);
   if (!robot.ok()) return Fail(std::string(robot.status().message()));
 
-  // The table scene (a table and boxes, core/model/synthetic.h) in M, the
+  // The table scene (a table and boxes, core/world/synthetic.h) in M, the
   // robot base at the table's -x edge; the planner works in B.
   const Pose X_MB(Eigen::Translation3d(-0.55, 0.0, 0.0));
   const PairSample pair = MakeSyntheticPair(a.seed);

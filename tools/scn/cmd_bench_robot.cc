@@ -15,7 +15,7 @@
 #include "core/benchmarks/robot_benchmark.h"
 #include "core/checkers/catalogue.h"
 #include "core/common/file_io.h"
-#include "core/model/openmp_env.h"
+#include "core/common/openmp_env.h"
 #include "scn_shipped_model.h"
 #include "tools/scn/commands.h"
 #include "tools/scn/world_flags.h"

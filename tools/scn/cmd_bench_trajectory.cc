@@ -14,7 +14,7 @@
 #include "core/benchmarks/trajectory_benchmark.h"
 #include "core/checkers/catalogue.h"
 #include "core/common/file_io.h"
-#include "core/model/openmp_env.h"
+#include "core/common/openmp_env.h"
 #include "core/world/dataset.h"
 #include "scn_shipped_model.h"
 #include "tools/scn/commands.h"

@@ -14,15 +14,15 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/common/file_io.h"
+#include "core/common/openmp_env.h"
 #include "core/common/random.h"
 #include "core/common/stopwatch.h"
 #include "core/engine/learned_checker.h"
 #include "core/engine/random_model.h"
 #include "core/geometry/pose.h"
-#include "core/model/collision_net.h"
 #include "core/model/model_file.h"
-#include "core/model/openmp_env.h"
-#include "core/model/synthetic.h"
+#include "core/training/collision_net.h"
+#include "core/world/synthetic.h"
 #include "tools/scn/commands.h"
 
 namespace scn::tools {

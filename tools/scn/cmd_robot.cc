@@ -13,12 +13,12 @@
 #include "core/common/stopwatch.h"
 #include "core/engine/learned_checker.h"
 #include "core/engine/robot_checker.h"
-#include "core/model/synthetic.h"
 #include "core/robot/ik.h"
 #include "core/robot/kinematics.h"
 #include "core/robot/link_geometry.h"
 #include "core/robot/panda_model.h"
 #include "core/robot/self_collision.h"
+#include "core/world/synthetic.h"
 #include "tools/scn/commands.h"
 
 namespace scn::tools {

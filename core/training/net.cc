@@ -9,9 +9,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/common/status.h"
-#include "core/model/collision_net.h"
-#include "core/model/cpu_allocator.h"
-#include "core/model/net_torch.h"
+#include "core/training/collision_net.h"
+#include "core/training/cpu_allocator.h"
+#include "core/training/net_torch.h"
 
 namespace scn {
 namespace internal {

@@ -1,4 +1,4 @@
-#include "core/model/trainer.h"
+#include "core/training/trainer.h"
 
 #include <gtest/gtest.h>
 
@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/model/collision_net.h"
-#include "core/model/evaluate.h"
 #include "core/model/model_file.h"
-#include "core/model/synthetic.h"
+#include "core/training/collision_net.h"
+#include "core/training/evaluate.h"
+#include "core/world/synthetic.h"
 #include "tests/model/test_util.h"
 
 namespace scn {
@@ -197,7 +197,7 @@ TEST(TrainerTest, ProfileStepReportsTimes) {
 }
 
 // The numbers quoted in the report: run with
-//   scn_model_test --gtest_also_run_disabled_tests --gtest_filter='*Benchmark*'
+//   scn_training_test --gtest_also_run_disabled_tests --gtest_filter='*Benchmark*'
 TEST(TrainerTest, DISABLED_BenchmarkPaperAndCompact) {
   SyntheticPairOptions so;  // 32768 scene points, 1024 object points, 2048 queries
   const PairSample pair = MakeSyntheticPair(1, so);

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "core/model/collision_net.h"
 #include "core/model/metrics.h"
+#include "core/training/collision_net.h"
 #include "core/world/pair.h"
 
 namespace scn {

@@ -1,4 +1,4 @@
-#include "core/model/openmp_env.h"
+#include "core/common/openmp_env.h"
 
 #include <unistd.h>
 

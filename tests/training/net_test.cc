@@ -4,9 +4,9 @@
 #include <cstring>
 #include <filesystem>
 
-#include "core/model/collision_net.h"
-#include "core/model/net_torch.h"
-#include "core/model/synthetic.h"
+#include "core/training/collision_net.h"
+#include "core/training/net_torch.h"
+#include "core/world/synthetic.h"
 #include "tests/model/test_util.h"
 
 namespace scn {

@@ -1,4 +1,4 @@
-#include "core/model/calibrate.h"
+#include "core/training/calibrate.h"
 
 #include <cmath>
 #include <functional>

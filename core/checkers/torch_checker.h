@@ -2,7 +2,7 @@
 // ("a planner process talking to a GPU server"). Same model file, same
 // inputs as the torch-free CPU engine (core/engine/learned_inputs.h: the
 // scene points kept, the object resampling, the pose features and the
-// out-of-volume rule), with core/model's libtorch modules running the
+// out-of-volume rule), with core/training's libtorch modules running the
 // network's three stages on the device:
 //   - a scene encodes to W_vox f_vox per coarse voxel (Vc x h1, on the
 //     device), an object to W_obj f_obj + b1 (h1) and its centroid: the
@@ -36,7 +36,7 @@
 namespace scn {
 
 namespace internal {
-struct NetState;  // core/model/net_torch.h
+struct NetState;  // core/training/net_torch.h
 }  // namespace internal
 
 struct TorchCheckerOptions {

@@ -21,7 +21,7 @@
 namespace scn {
 
 namespace internal {
-struct NetState;  // libtorch module and device; core/model/net_torch.h
+struct NetState;  // libtorch module and device; core/training/net_torch.h
 }  // namespace internal
 
 // Sets libtorch's intra-op thread count (process-wide; libtorch starts with

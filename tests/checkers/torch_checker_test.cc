@@ -2,7 +2,7 @@
 // same model file, same inputs, so the same answers. These run on libtorch's
 // CPU device here; on a machine whose libtorch has CUDA the CUDA test runs
 // too (elsewhere it checks the clear refusal).
-#include "core/model/torch_checker.h"
+#include "core/checkers/torch_checker.h"
 
 #include <gtest/gtest.h>
 

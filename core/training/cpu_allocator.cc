@@ -1,4 +1,4 @@
-#include "core/model/cpu_allocator.h"
+#include "core/training/cpu_allocator.h"
 
 #include <c10/core/Allocator.h>
 #include <c10/core/CPUAllocator.h>

@@ -1,6 +1,6 @@
-// Internal to core/model (and its tests): the libtorch modules of
-// SceneCollisionNet. This header includes <torch/torch.h>; never include it
-// from a public header or from code outside core/model.
+// Internal to core/training (its tests, and the libtorch checker
+// core/checkers/torch_checker.cc): the libtorch modules of SceneCollisionNet.
+// This header includes <torch/torch.h>; never include it from a public header.
 #pragma once
 
 #include <torch/torch.h>
@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "core/model/inputs.h"
 #include "core/model/model_config.h"
 #include "core/model/model_file.h"
+#include "core/training/pair_inputs.h"
 
 namespace scn::internal {
 

@@ -1,4 +1,4 @@
-#include "core/model/evaluate.h"
+#include "core/training/evaluate.h"
 
 #include <cmath>
 #include <cstdio>

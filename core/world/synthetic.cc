@@ -1,4 +1,4 @@
-#include "core/model/synthetic.h"
+#include "core/world/synthetic.h"
 
 #include <cmath>
 #include <vector>

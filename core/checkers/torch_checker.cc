@@ -1,4 +1,4 @@
-#include "core/model/torch_checker.h"
+#include "core/checkers/torch_checker.h"
 
 #include <torch/torch.h>
 
@@ -10,9 +10,10 @@
 #include "core/common/status.h"
 #include "core/common/stopwatch.h"
 #include "core/engine/learned_inputs.h"
-#include "core/model/collision_net.h"
 #include "core/model/inputs.h"
-#include "core/model/net_torch.h"
+#include "core/training/collision_net.h"
+#include "core/training/net_torch.h"
+#include "core/training/pair_inputs.h"
 
 namespace scn {
 namespace {

@@ -1,5 +1,5 @@
 // The training loop (libtorch). See trainer.h for the run directory layout.
-#include "core/model/trainer.h"
+#include "core/training/trainer.h"
 
 #include <spdlog/spdlog.h>
 #include <torch/torch.h>
@@ -24,12 +24,12 @@
 #include "core/common/random.h"
 #include "core/common/status.h"
 #include "core/common/stopwatch.h"
-#include "core/model/collision_net.h"
-#include "core/model/cpu_allocator.h"
-#include "core/model/inputs.h"
 #include "core/model/metrics.h"
 #include "core/model/model_file.h"
-#include "core/model/net_torch.h"
+#include "core/training/collision_net.h"
+#include "core/training/cpu_allocator.h"
+#include "core/training/net_torch.h"
+#include "core/training/pair_inputs.h"
 
 namespace scn {
 namespace {

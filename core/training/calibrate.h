@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "absl/status/status.h"
-#include "core/model/evaluate.h"
 #include "core/model/model_file.h"
+#include "core/training/evaluate.h"
 
 namespace scn {
 
