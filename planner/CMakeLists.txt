@@ -1,10 +1,17 @@
+# The episode report (report.json): scn_planner writes it, scn_bench_rearrange
+# reads it.
+add_library(scn_episode_report episode_report.cc)
+target_link_libraries(scn_episode_report
+  PUBLIC scn_planning absl::status absl::statusor
+  PRIVATE scn_common absl::strings nlohmann_json::nlohmann_json scn_warnings)
+
 # scn_planner: a thin process over core/perception and core/planning, wired
 # to a robot driver and the collision service through client/.
 add_library(scn_planner_episode observe.cc episode.cc pictures.cc)
 target_link_libraries(scn_planner_episode
-  PUBLIC scn_robot_driver_client scn_perception scn_planning absl::status absl::statusor
-  PRIVATE scn_common absl::strings absl::str_format nlohmann_json::nlohmann_json spdlog::spdlog
-          scn_warnings)
+  PUBLIC scn_episode_report scn_robot_driver_client scn_perception scn_planning absl::status
+         absl::statusor
+  PRIVATE scn_common absl::strings absl::str_format spdlog::spdlog scn_warnings)
 add_executable(scn_planner main.cc)
 target_link_libraries(scn_planner PRIVATE scn_planner_episode scn_service_scorer scn_client
                       scn_robot_driver_client CLI11::CLI11 spdlog::spdlog Threads::Threads
@@ -13,11 +20,11 @@ target_link_libraries(scn_planner PRIVATE scn_planner_episode scn_service_scorer
 # scn_bench_rearrange: the rearrangement benchmark over the three processes.
 add_library(scn_rearrange_results bench/rearrange_results.cc bench/paired.cc)
 target_link_libraries(scn_rearrange_results
-  PUBLIC absl::status
+  PUBLIC scn_episode_report absl::status
   PRIVATE scn_common absl::strings absl::str_format nlohmann_json::nlohmann_json scn_warnings)
 target_include_directories(scn_rearrange_results PUBLIC ${PROJECT_SOURCE_DIR})
 add_executable(scn_bench_rearrange bench/main.cc)
 target_link_libraries(scn_bench_rearrange PRIVATE scn_rearrange_results scn_child_process
                       scn_robot_driver_client scn_common CLI11::CLI11 absl::strings
-                      absl::str_format nlohmann_json::nlohmann_json scn_warnings scn_shipped_model)
+                      absl::str_format scn_warnings scn_shipped_model)
 add_dependencies(scn_bench_rearrange scn_server scn_sim_driver scn_planner)

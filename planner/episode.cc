@@ -1,16 +1,13 @@
 #include "planner/episode.h"
 
-#include <algorithm>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/common/png_writer.h"
 #include "core/common/status.h"
 #include "core/perception/label_image.h"
-#include "nlohmann/json.hpp"
 #include "planner/observe.h"
 #include "planner/pictures.h"
 #include "core/planning/gripper.h"
@@ -125,7 +122,7 @@ absl::Status Episode::Loop(EpisodeReport* report) {
         command->type == planning::PolicyCommand::Type::kTrajectory &&
         mppi->trajectory.size() == command->trajectory.size())
       rec.mppi_configurations = mppi->configurations_checked;
-    report->calls.push_back(rec);
+    report->policy_calls.push_back(rec);
     if (options_.pictures && !options_.output_dir.empty()) DrawDecision(call, *command, state.q);
     spdlog::info("planner: call {} in {} took {:.3f} s -> {}{}", call, state_name, rec.seconds,
                  rec.command,
@@ -248,7 +245,7 @@ absl::Status Episode::Execute(const planning::PolicyCommand& command, EpisodeRep
     case T::kGripperMove: {
       SCN_ASSIGN_OR_RETURN(client::GripperOutcome g,
                            driver_->GripperMove(command.width, command.speed));
-      if (command.width > 0.01) ++report->releases;
+      if (command.width > 0.01) ++report->gripper_opens;
       spdlog::info("planner: gripper to {:.3f} m -> {:.3f} m", command.width, g.width);
       grasp_verdict_.reset();
       break;
@@ -269,51 +266,6 @@ absl::Status Episode::Execute(const planning::PolicyCommand& command, EpisodeRep
   }
   if (command.id > 0) completed_id_ = command.id;
   return absl::OkStatus();
-}
-
-absl::Status WriteReport(const std::string& path, const EpisodeReport& r) {
-  nlohmann::json j;
-  j["outcome"] = r.outcome;
-  j["objects_moved"] = r.objects_moved;
-  j["grasps_attempted"] = r.grasps_attempted;
-  j["grasps_succeeded"] = r.grasps_succeeded;
-  j["gripper_opens"] = r.releases;
-  j["perceptions"] = r.perceptions;
-  j["objects_seen"] = r.objects_seen;
-  j["trajectories"] = r.trajectories;
-  j["collided_motions"] = r.collided_motions;
-  j["wall_s"] = r.wall_s;
-  j["perception_s"] = r.perception_s;
-  j["execution_s"] = r.execution_s;
-  j["state_seconds"] = r.state_seconds;
-  std::vector<double> mppi;
-  for (const PolicyCallRecord& c : r.calls) {
-    j["policy_calls"].push_back({{"index", c.index}, {"state", c.state}, {"time_s", c.time_s},
-                                 {"seconds", c.seconds}, {"command", c.command},
-                                 {"purpose", c.purpose}, {"robot_time_s", c.robot_time_s},
-                                 {"waypoints", c.waypoints},
-                                 {"mppi_configurations", c.mppi_configurations}});
-    // MPPI calls (their time includes a grasp or placement selection made
-    // in the same call).
-    if (c.mppi_configurations > 0) mppi.push_back(c.seconds);
-  }
-  if (!mppi.empty()) {
-    std::sort(mppi.begin(), mppi.end());
-    j["mppi_call_seconds"] = {{"count", mppi.size()},
-                              {"median", mppi[mppi.size() / 2]},
-                              {"max", mppi.back()}};
-  }
-  for (const planning::PolicyTransition& t : r.transitions) {
-    j["transitions"].push_back({{"from", planning::PolicyStateName(t.from)},
-                                {"to", planning::PolicyStateName(t.to)},
-                                {"reason", t.reason},
-                                {"time_s", t.time_s},
-                                {"object", t.object}});
-  }
-  std::ofstream out(path);
-  if (!out) return absl::InternalError(absl::StrCat("cannot write ", path));
-  out << j.dump(2) << "\n";
-  return out ? absl::OkStatus() : absl::InternalError(absl::StrCat("cannot write ", path));
 }
 
 }  // namespace scn::planner

@@ -15,7 +15,6 @@
 #pragma once
 
 #include <atomic>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -24,6 +23,7 @@
 #include "client/robot_driver_client.h"
 #include "core/perception/perceive.h"
 #include "core/planning/rearrangement_policy.h"
+#include "planner/episode_report.h"
 
 namespace scn::planner {
 
@@ -44,29 +44,6 @@ struct EpisodeOptions {
   std::string output_dir;  // "" : no report, no pictures
   bool pictures = true;    // a PNG of perception's pixel labels per perception
   perception::PerceptionOptions perception;
-};
-
-struct PolicyCallRecord {
-  int index = 0;
-  std::string state;  // before the call
-  double time_s = 0;  // episode time at the call
-  double seconds = 0; // the call itself
-  std::string command;
-  std::string purpose;        // the command's (PolicyCommand::purpose)
-  double robot_time_s = 0;    // the robot's clock (joint state stamp) at the call
-  int waypoints = 0;
-  int64_t mppi_configurations = 0;  // checked by the MPPI plan this call returned
-};
-
-struct EpisodeReport {
-  std::string outcome;  // "done", "time limit", "stopped", "error: ..."
-  int objects_moved = 0, grasps_attempted = 0, grasps_succeeded = 0, releases = 0;
-  int perceptions = 0, trajectories = 0, collided_motions = 0;
-  double wall_s = 0, perception_s = 0, execution_s = 0;
-  std::vector<PolicyCallRecord> calls;
-  std::map<std::string, double> state_seconds;  // wall time per policy state
-  std::vector<planning::PolicyTransition> transitions;
-  std::vector<int> objects_seen;  // clusters per perception
 };
 
 class Episode {
@@ -101,8 +78,5 @@ class Episode {
   PointCloud gripper_H_;
   size_t drawn_transitions_ = 0;
 };
-
-// The report as JSON (report.json in the output folder).
-absl::Status WriteReport(const std::string& path, const EpisodeReport& report);
 
 }  // namespace scn::planner

@@ -277,7 +277,8 @@ int main(int argc, char** argv) {
       "planner: {} after {:.1f} s: {} objects moved, {} of {} grasps held, {} policy calls, "
       "{} service queries ({} configurations), {} re-uploads",
       report.outcome, report.wall_s, report.objects_moved, report.grasps_succeeded,
-      report.grasps_attempted, report.calls.size(), st.queries, st.configurations, st.reuploads);
+      report.grasps_attempted, report.policy_calls.size(), st.queries, st.configurations,
+      st.reuploads);
   for (const auto& [state, seconds] : report.state_seconds)
     spdlog::info("planner: {:8s} {:.2f} s", state, seconds);
   if (!output.empty()) {

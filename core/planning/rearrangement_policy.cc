@@ -47,24 +47,6 @@ Pose HandPose(const panda::JointVector& q, double opening) {
 
 }  // namespace
 
-const char* PolicyStateName(PolicyState state) {
-  switch (state) {
-    case PolicyState::kReach:
-      return "reach";
-    case PolicyState::kGrasp:
-      return "grasp";
-    case PolicyState::kLift:
-      return "lift";
-    case PolicyState::kPlace:
-      return "place";
-    case PolicyState::kRelease:
-      return "release";
-    case PolicyState::kDone:
-      return "done";
-  }
-  return "?";
-}
-
 Vec3 ObservedObject::Centroid() const {
   Vec3 c = Vec3::Zero();
   const size_t n = points_B.size() / 3;
@@ -105,17 +87,19 @@ RearrangementPolicy::RearrangementPolicy(ConfigurationScorer* scorer, const Poli
                                          MppiPlanner mppi, GraspSelector grasps)
     : scorer_(scorer), options_(options), mppi_(std::move(mppi)), grasps_(std::move(grasps)) {}
 
-void RearrangementPolicy::Transition(PolicyState to, const std::string& reason, double time_s) {
-  transitions_.push_back({state_, to, reason, time_s, object_index_});
+void RearrangementPolicy::Transition(PolicyState to, TransitionCause cause,
+                                     const std::string& detail, double time_s) {
+  transitions_.push_back({state_, to, cause, detail, time_s, object_index_});
   spdlog::info("policy: object {} {} -> {} at {:.3f} s: {}", object_index_, PolicyStateName(state_),
-               PolicyStateName(to), time_s, reason);
+               PolicyStateName(to), time_s, detail);
   state_ = to;
-  phase_ = 0;
+  phases_ = {};
   no_progress_ = 0;
   mppi_.Reset();
 }
 
-void RearrangementPolicy::NextObject(const std::string& reason, double time_s) {
+void RearrangementPolicy::NextObject(TransitionCause cause, const std::string& detail,
+                                     double time_s) {
   if (target_) done_places_B_.push_back(target_->Centroid());
   target_.reset();
   grasp_plans_.clear();
@@ -124,7 +108,7 @@ void RearrangementPolicy::NextObject(const std::string& reason, double time_s) {
   placements_.clear();
   grasp_attempts_ = 0;
   missed_axes_B_.clear();
-  Transition(PolicyState::kReach, reason, time_s);  // recorded for the object left
+  Transition(PolicyState::kReach, cause, detail, time_s);  // recorded for the object left
   ++object_index_;
 }
 
@@ -234,7 +218,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     bool found = false;
     SCN_RETURN_IF_ERROR(SelectTarget(*obs.perception, obs.time_s, &found));
     if (!found) {
-      Transition(PolicyState::kDone,
+      Transition(PolicyState::kDone, TransitionCause::kNoObjectsLeft,
                  absl::StrCat("no objects left (", objects_done_, " moved, ", object_index_,
                               " attempted)"),
                  obs.time_s);
@@ -301,7 +285,8 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     if (!other_axis.empty()) grasp_plans_ = std::move(other_axis);
     if (grasp_plans_.empty()) {
       // The counts per stage say which check removed every candidate.
-      NextObject(absl::StrCat("no grasp found (", n, " object points: ", stats.candidates,
+      NextObject(TransitionCause::kNoGraspFound,
+                 absl::StrCat("no grasp found (", n, " object points: ", stats.candidates,
                               " candidates, ", stats.gripper_free, " gripper-free, ",
                               stats.ik_pairs, " IK pairs, ", stats.arm_free, " arm-free)"),
                  obs.time_s);
@@ -309,8 +294,8 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     }
     mppi_.Reset();
   }
-  if (phase_ == 0) {
-    phase_ = 1;
+  if (phases_.reach == ReachPhase::kOpenGripper) {
+    phases_.reach = ReachPhase::kMppiToPregrasp;
     if (obs.finger_width < options_.open_width - 0.005) {
       PolicyCommand open;
       open.type = PolicyCommand::Type::kGripperMove;
@@ -339,7 +324,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
                              p.y(), p.z());
     };
     Transition(
-        PolicyState::kGrasp,
+        PolicyState::kGrasp, TransitionCause::kPregraspReached,
         absl::StrFormat("pre-grasp %d reached: width %.4f m, antipodal %.1f deg, collision "
                         "p %.3f (gripper %.3f, arm %.3f at %s), left %s, right %s in B",
                         goal, g.width, g.antipodal_angle * 180 / M_PI, grasp_->max_probability,
@@ -350,7 +335,8 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     return StepGrasp(obs);
   }
   if (no_progress_ >= options_.max_no_progress) {
-    NextObject(absl::StrCat("no progress for ", no_progress_, " MPPI calls toward the pre-grasp"),
+    NextObject(TransitionCause::kNoProgress,
+               absl::StrCat("no progress for ", no_progress_, " MPPI calls toward the pre-grasp"),
                obs.time_s);
     return None();
   }
@@ -358,33 +344,34 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
 }
 
 absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObservation& obs) {
-  if (phase_ == 0) {  // the straight approach, precise
+  if (phases_.grasp == GraspPhase::kApproach) {  // the straight approach, precise
     PolicyCommand cmd;
     cmd.type = PolicyCommand::Type::kTrajectory;
     cmd.trajectory = ApproachLine(obs.q, /*reverse=*/false);
     cmd.purpose = "approach";
-    phase_ = 1;
+    phases_.grasp = GraspPhase::kClose;
     return Discrete(std::move(cmd));
   }
   if (Waiting(obs)) return None();
-  if (phase_ == 1) {
+  if (phases_.grasp == GraspPhase::kClose) {
     PolicyCommand close;
     close.type = PolicyCommand::Type::kGripperGrasp;
     close.width = grasp_->grasp.width;
     close.speed = options_.gripper_speed;
     close.force = options_.grasp_force;
     close.purpose = "close";
-    phase_ = 2;
+    phases_.grasp = GraspPhase::kCheckHeld;
     return Discrete(close);
   }
-  if (phase_ >= 3) return StepMissedGrasp(obs);
+  if (phases_.grasp == GraspPhase::kBackOut || phases_.grasp == GraspPhase::kRetryOrGiveUp)
+    return StepMissedGrasp(obs);
   const bool held = obs.grasp_succeeded.value_or(true) && obs.finger_width >= options_.empty_width;
   if (!held) {
     // A miss leaves the fingers around the target, which is not in the
     // scene the MPPI checks (the hand must reach it): open and back out
     // along the approach before planning again.
     missed_width_ = obs.finger_width;
-    phase_ = 3;
+    phases_.grasp = GraspPhase::kBackOut;
     PolicyCommand open;
     open.type = PolicyCommand::Type::kGripperMove;
     open.width = options_.open_width;
@@ -401,14 +388,15 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObserva
       held_, scorer_->AddObject(cloud_O.data(), static_cast<int64_t>(cloud_O.size() / 3)));
   X_BO_rest_ = Pose(Eigen::Translation3d(c));
   X_HO_ = HandPose(obs.q, obs.finger_width).inverse() * X_BO_rest_;
-  Transition(PolicyState::kLift, absl::StrFormat("grasped at width %.4f m", obs.finger_width),
-             obs.time_s);
+  Transition(PolicyState::kLift, TransitionCause::kGrasped,
+             absl::StrFormat("grasped at width %.4f m", obs.finger_width), obs.time_s);
   return StepLift(obs);
 }
 
 absl::StatusOr<PolicyCommand> RearrangementPolicy::StepMissedGrasp(const PolicyObservation& obs) {
-  if (phase_ == 3) {  // open: back to the pre-grasp on the approach's line
-    phase_ = 4;
+  // Open: back to the pre-grasp on the approach's line.
+  if (phases_.grasp == GraspPhase::kBackOut) {
+    phases_.grasp = GraspPhase::kRetryOrGiveUp;
     PolicyCommand back;
     back.type = PolicyCommand::Type::kTrajectory;
     back.trajectory = ApproachLine(obs.q, /*reverse=*/true);
@@ -418,13 +406,14 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepMissedGrasp(const PolicyO
   ++grasp_attempts_;
   missed_axes_B_.push_back(grasp_->grasp.X_BH.linear().col(1));
   if (grasp_attempts_ >= options_.max_grasp_attempts) {
-    NextObject(absl::StrFormat("fingers closed on nothing (width %.4f m), %d attempts used",
+    NextObject(TransitionCause::kGraspMissed,
+               absl::StrFormat("fingers closed on nothing (width %.4f m), %d attempts used",
                                missed_width_, grasp_attempts_),
                obs.time_s);
   } else {
     grasp_plans_.clear();  // select again from the same observation
     grasp_.reset();
-    Transition(PolicyState::kReach,
+    Transition(PolicyState::kReach, TransitionCause::kGraspMissed,
                absl::StrFormat("fingers closed on nothing (width %.4f m)", missed_width_),
                obs.time_s);
   }
@@ -432,8 +421,8 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepMissedGrasp(const PolicyO
 }
 
 absl::StatusOr<PolicyCommand> RearrangementPolicy::StepLift(const PolicyObservation& obs) {
-  if (phase_ == 0) {
-    phase_ = 1;
+  if (phases_.lift == LiftPhase::kLift) {
+    phases_.lift = LiftPhase::kSelectPlacements;
     auto lift =
         TcpMove(obs.q, Vec3(0, 0, options_.lift_height), options_.straight_waypoints);
     if (lift.ok()) {
@@ -454,23 +443,24 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepLift(const PolicyObservat
                        options_.placement, Rng::Mix(options_.seed, 1000 + object_index_), &stats));
   if (placements_.empty()) {
     RememberDroppedHere(obs);
-    Transition(PolicyState::kRelease,
+    Transition(PolicyState::kRelease, TransitionCause::kNoPlacementFound,
                absl::StrCat("no placement found (", stats.samples, " samples, ", stats.object_free,
                             " free, ", stats.ik_solutions, " IK solutions)"),
                obs.time_s);
     return StepRelease(obs);
   }
-  Transition(PolicyState::kPlace, absl::StrCat("lifted; ", placements_.size(), " placements"),
-             obs.time_s);
+  Transition(PolicyState::kPlace, TransitionCause::kLifted,
+             absl::StrCat("lifted; ", placements_.size(), " placements"), obs.time_s);
   return StepPlace(obs);
 }
 
 absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObservation& obs) {
   if (obs.finger_width < options_.empty_width) {
-    const std::string reason =
+    const std::string detail =
         absl::StrFormat("object dropped (fingers at %.4f m)", obs.finger_width);
     if (++grasp_attempts_ >= options_.max_grasp_attempts) {
-      NextObject(absl::StrCat(reason, ", ", grasp_attempts_, " attempts used"), obs.time_s);
+      NextObject(TransitionCause::kObjectDropped,
+                 absl::StrCat(detail, ", ", grasp_attempts_, " attempts used"), obs.time_s);
       return None();
     }
     target_.reset();  // its cloud is stale: select it again from the next perception
@@ -478,7 +468,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObserva
     grasp_.reset();
     held_ = {};
     placements_.clear();
-    Transition(PolicyState::kReach, reason, obs.time_s);
+    Transition(PolicyState::kReach, TransitionCause::kObjectDropped, detail, obs.time_s);
     return None();
   }
   std::vector<panda::JointVector> goals;
@@ -490,12 +480,13 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObserva
   if (reached) {
     done_places_B_.push_back(placements_[goal].X_BO.translation());
     ++objects_done_;
-    Transition(PolicyState::kRelease, absl::StrCat("placement ", goal, " reached"), obs.time_s);
+    Transition(PolicyState::kRelease, TransitionCause::kPlacementReached,
+               absl::StrCat("placement ", goal, " reached"), obs.time_s);
     return StepRelease(obs);
   }
   if (no_progress_ >= options_.max_no_progress) {
     RememberDroppedHere(obs);
-    Transition(PolicyState::kRelease,
+    Transition(PolicyState::kRelease, TransitionCause::kNoProgress,
                absl::StrCat("no progress for ", no_progress_, " MPPI calls toward a placement"),
                obs.time_s);
     return StepRelease(obs);
@@ -527,18 +518,18 @@ void RearrangementPolicy::RememberDroppedHere(const PolicyObservation& obs) {
 }
 
 absl::StatusOr<PolicyCommand> RearrangementPolicy::StepRelease(const PolicyObservation& obs) {
-  if (phase_ == 0) {
+  if (phases_.release == ReleasePhase::kOpen) {
     PolicyCommand open;
     open.type = PolicyCommand::Type::kGripperMove;
     open.width = options_.open_width;
     open.speed = options_.gripper_speed;
     open.purpose = "release";
-    phase_ = 1;
+    phases_.release = ReleasePhase::kRetreat;
     return Discrete(open);
   }
   if (Waiting(obs)) return None();
-  if (phase_ == 1) {
-    phase_ = 2;
+  if (phases_.release == ReleasePhase::kRetreat) {
+    phases_.release = ReleasePhase::kForgetObject;
     const Vec3 approach_B = HandPose(obs.q, obs.finger_width).linear().col(2);
     auto retreat =
         TcpMove(obs.q, -options_.retreat_distance * approach_B, options_.straight_waypoints);
@@ -556,7 +547,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepRelease(const PolicyObser
     const absl::Status st = scorer_->ReleaseObject(held_);
     if (!st.ok()) spdlog::warn("policy: releasing the held object: {}", std::string(st.message()));
   }
-  NextObject("released", obs.time_s);
+  NextObject(TransitionCause::kReleased, "released", obs.time_s);
   return None();
 }
 

@@ -16,7 +16,8 @@
 // without progress for max_no_progress consecutive calls -> the next
 // object (from kReach) or kRelease (from kPlace, as the reference gives up);
 // no grasp or no placement found -> the next object / kRelease. Every
-// transition is recorded with its reason and the observation's time.
+// transition is recorded with its cause (policy_transition.h), the prose
+// detail and the observation's time.
 //
 // Commands: MPPI states emit a trajectory every call (it replaces the last
 // one; execute it until the next call). Discrete steps (gripper moves, the
@@ -47,11 +48,9 @@
 #include "core/planning/grasp_selection.h"
 #include "core/planning/mppi.h"
 #include "core/planning/placement.h"
+#include "core/planning/policy_transition.h"
 
 namespace scn::planning {
-
-enum class PolicyState { kReach, kGrasp, kLift, kPlace, kRelease, kDone };
-const char* PolicyStateName(PolicyState state);
 
 // One segmented object: points and outward normals in B (n x 3 each).
 struct ObservedObject {
@@ -101,14 +100,6 @@ struct PolicyCommand {
   // What the command is for ("reach", "approach", "close", "lift", ...):
   // reports attribute what happens while it runs (e.g. a contact) to it.
   const char* purpose = "";
-};
-
-struct PolicyTransition {
-  PolicyState from;
-  PolicyState to;
-  std::string reason;
-  double time_s = 0;
-  int object = 0;  // index of the object being worked on (0, 1, ...)
 };
 
 struct PolicyOptions {
@@ -172,8 +163,8 @@ class RearrangementPolicy {
  private:
   RearrangementPolicy(ConfigurationScorer* scorer, const PolicyOptions& options, MppiPlanner mppi,
                       GraspSelector grasps);
-  void Transition(PolicyState to, const std::string& reason, double time_s);
-  void NextObject(const std::string& reason, double time_s);
+  void Transition(PolicyState to, TransitionCause cause, const std::string& detail, double time_s);
+  void NextObject(TransitionCause cause, const std::string& detail, double time_s);
   PolicyCommand Discrete(PolicyCommand command);
   bool Waiting(const PolicyObservation& obs) const { return obs.completed_command_id < pending_; }
   absl::StatusOr<PolicyCommand> StepReach(const PolicyObservation& obs);
@@ -206,8 +197,23 @@ class RearrangementPolicy {
   PolicyOptions options_;
   MppiPlanner mppi_;
   GraspSelector grasps_;
+  // The steps within the states that take several calls, each named for
+  // what its call does next (the discrete command issued by the step
+  // before, if any, has completed by then). Every transition starts the
+  // new state at its first step.
+  enum class ReachPhase { kOpenGripper, kMppiToPregrasp };
+  enum class GraspPhase { kApproach, kClose, kCheckHeld, kBackOut, kRetryOrGiveUp };
+  enum class LiftPhase { kLift, kSelectPlacements };
+  enum class ReleasePhase { kOpen, kRetreat, kForgetObject };
+  struct Phases {
+    ReachPhase reach = ReachPhase::kOpenGripper;
+    GraspPhase grasp = GraspPhase::kApproach;
+    LiftPhase lift = LiftPhase::kLift;
+    ReleasePhase release = ReleasePhase::kOpen;
+  };
+
   PolicyState state_ = PolicyState::kReach;
-  int phase_ = 0;  // step within the state
+  Phases phases_;
   uint64_t next_id_ = 1, pending_ = 0;
   int no_progress_ = 0;
   int grasp_attempts_ = 0;

@@ -26,8 +26,8 @@
 #include "client/child_process.h"
 #include "client/robot_driver_client.h"
 #include "core/common/contact_sheet.h"
+#include "core/common/file_io.h"
 #include "core/common/progress.h"
-#include "nlohmann/json.hpp"
 #include "planner/bench/paired.h"
 #include "planner/bench/rearrange_results.h"
 #include "scn_shipped_model.h"
@@ -74,16 +74,6 @@ std::string Sibling(const std::string& rel) {
   return (self.parent_path() / ".." / rel).lexically_normal().string();
 }
 
-int CountPrefix(const nlohmann::json& report, const std::string& prefix) {
-  int n = 0;
-  if (!report.contains("transitions")) return 0;
-  for (const auto& t : report["transitions"]) {
-    const std::string reason = t.value("reason", "");
-    if (reason.rfind(prefix, 0) == 0) ++n;
-  }
-  return n;
-}
-
 // The simulator's ground-truth picture (for people; the planner never sees it).
 void SavePicture(scn::client::RobotDriverClient& control, const std::string& path) {
   auto png = control.SimRenderPicture(800, 600);
@@ -117,41 +107,23 @@ void WriteSheet(const std::string& dir) {
   if (!images.empty()) (void)scn::WritePng(dir + "/sheet.png", scn::ContactSheet(images, captions, 3, 400));
 }
 
-// Reads the planner's report into `r` (times, policy calls, losses).
+// Reads the planner's report into `r` (outcome, times, policy calls,
+// losses) and the commands it issued into `commands`.
 void ReadReport(const std::string& path, EpisodeResult* r,
                 std::vector<scn::planner::IssuedCommand>* commands) {
-  std::ifstream in(path);
-  if (!in) {
+  const absl::StatusOr<std::string> text = scn::ReadFile(path);
+  if (!text.ok()) {
     r->outcome = "no report";
     return;
   }
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const std::exception& e) {
-    r->outcome = std::string("bad report: ") + e.what();
+  const absl::StatusOr<scn::planner::EpisodeReport> report =
+      scn::planner::ParseEpisodeReportJson(*text);
+  if (!report.ok()) {
+    r->outcome = absl::StrCat("bad report: ", report.status().message());
     return;
   }
-  r->outcome = j.value("outcome", "");
-  r->wall_s = j.value("wall_s", 0.0);
-  r->perception_s = j.value("perception_s", 0.0);
-  if (j.contains("policy_calls")) {
-    r->policy_calls = static_cast<int>(j["policy_calls"].size());
-    for (const auto& c : j["policy_calls"]) {
-      r->planning_s += c.value("seconds", 0.0);
-      if (c.value("command", "none") != "none" && c.value("command", "") != "done")
-        commands->push_back({c.value("robot_time_s", 0.0), c.value("purpose", "")});
-    }
-    std::stable_sort(commands->begin(), commands->end(),
-                     [](const auto& a, const auto& b) { return a.robot_time_s < b.robot_time_s; });
-  }
-  if (j.contains("mppi_call_seconds")) r->mppi_call_median_s = j["mppi_call_seconds"].value("median", 0.0);
-  r->no_grasp_found = CountPrefix(j, "no grasp found");
-  // A miss that used the last attempt, and ones retried: every closing on
-  // nothing or on a non-antipodal pair counts.
-  r->grasp_missed = CountPrefix(j, "fingers closed on nothing");
-  r->no_placement_found = CountPrefix(j, "no placement found");
-  r->no_progress = CountPrefix(j, "no progress");
+  scn::planner::AddPlannerReport(*report, r);
+  *commands = scn::planner::IssuedCommands(*report);
 }
 
 absl::Status WriteResults(const scn::planner::RearrangeRun& run, const std::string& markdown_path,

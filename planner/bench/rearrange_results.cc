@@ -136,6 +136,32 @@ double MethodSummary::MedianMppiCall() const {
   return v[v.size() / 2];
 }
 
+void AddPlannerReport(const EpisodeReport& report, EpisodeResult* r) {
+  r->outcome = report.outcome;
+  r->wall_s = report.wall_s;
+  r->perception_s = report.perception_s;
+  r->policy_calls = static_cast<int>(report.policy_calls.size());
+  for (const PolicyCallRecord& c : report.policy_calls) r->planning_s += c.seconds;
+  r->mppi_call_median_s = report.MppiCalls().median;
+  using planning::TransitionCause;
+  r->no_grasp_found = report.CountTransitions(TransitionCause::kNoGraspFound);
+  // A miss that used the last attempt, and ones retried: every grasp that
+  // did not hold counts.
+  r->grasp_missed = report.CountTransitions(TransitionCause::kGraspMissed);
+  r->no_placement_found = report.CountTransitions(TransitionCause::kNoPlacementFound);
+  // Toward a pre-grasp (the object left) or a placement (released there).
+  r->no_progress = report.CountTransitions(TransitionCause::kNoProgress);
+}
+
+std::vector<IssuedCommand> IssuedCommands(const EpisodeReport& report) {
+  std::vector<IssuedCommand> commands;
+  for (const PolicyCallRecord& c : report.policy_calls)
+    if (c.command != "none" && c.command != "done") commands.push_back({c.robot_time_s, c.purpose});
+  std::stable_sort(commands.begin(), commands.end(),
+                   [](const auto& a, const auto& b) { return a.robot_time_s < b.robot_time_s; });
+  return commands;
+}
+
 std::string PurposeAt(const std::vector<IssuedCommand>& commands, double t) {
   const auto after = std::upper_bound(
       commands.begin(), commands.end(), t,

@@ -11,6 +11,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "planner/episode_report.h"
 
 namespace scn::planner {
 
@@ -53,7 +54,7 @@ struct EpisodeResult {
   double perception_s = 0;
   int policy_calls = 0;
   double mppi_call_median_s = 0;
-  // Where objects were lost (from the planner's transitions).
+  // Where objects were lost (the planner's transitions by cause).
   int no_grasp_found = 0, grasp_missed = 0, no_placement_found = 0, no_progress = 0;
 
   // Robot-scene contacts: ROBOT_OBJECT and ROBOT_TABLE, as the sweeps count them.
@@ -66,6 +67,14 @@ struct IssuedCommand {
   double robot_time_s = 0;
   std::string purpose;
 };
+
+// The planner report's share of an episode's result: the outcome, times,
+// policy calls and where objects were lost (transitions counted by cause).
+void AddPlannerReport(const EpisodeReport& report, EpisodeResult* result);
+
+// The commands the report's policy calls issued (not "none", not "done"),
+// sorted by robot time (for PurposeAt).
+std::vector<IssuedCommand> IssuedCommands(const EpisodeReport& report);
 
 // The purpose of the command running at robot time t: the last one issued
 // at or before t ("before the first command" when none was). The planner

@@ -19,6 +19,16 @@ if(SCN_BUILD_SERVICE)
     SCN_BENCH_REARRANGE_BIN="$<TARGET_FILE:scn_bench_rearrange>")
   add_dependencies(scn_bench_rearrange_test scn_bench_rearrange)
 
+  # The planner's config: flags, environment mirror, aliases, finalizing.
+  scn_add_test(scn_planner_config_test
+    SOURCES config_test.cc
+    LIBS scn_planner_config scn_world CLI11::CLI11)
+
+  # The planner's report.json: written and read through one type.
+  scn_add_test(scn_episode_report_test
+    SOURCES episode_report_test.cc
+    LIBS scn_episode_report scn_common nlohmann_json::nlohmann_json)
+
   scn_add_test(scn_service_scorer_test
     SOURCES service_scorer_test.cc
     LIBS scn_service_scorer scn_service scn_client scn_checkers scn_baselines scn_planning scn_engine

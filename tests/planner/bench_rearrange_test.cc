@@ -141,6 +141,55 @@ TEST(RearrangeResults, ContactsGoToTheCommandRunningWhenTheyBegan) {
       << md;
 }
 
+// Where objects were lost comes from the transitions' causes, whatever
+// their prose says.
+TEST(RearrangeResults, ThePlannerReportsLossesAreCountedByCause) {
+  using planning::PolicyState;
+  using planning::TransitionCause;
+  EpisodeReport report;
+  report.outcome = "time limit";
+  report.wall_s = 42.5;
+  report.perception_s = 3.25;
+  report.policy_calls = {{0, "reach", 0, 0.5, "trajectory", "reach", 7.0, 30, 1000},
+                         {1, "reach", 1, 0.25, "none", "", 6.0, 0, 0},
+                         {2, "grasp", 2, 0.125, "trajectory", "approach", 5.0, 11, 0},
+                         {3, "reach", 3, 1.5, "trajectory", "reach", 8.0, 30, 1000},
+                         {4, "reach", 4, 0.75, "trajectory", "reach", 9.0, 30, 1000},
+                         {5, "reach", 5, 0.0625, "done", "", 10.0, 0, 0}};
+  const auto add = [&](PolicyState from, PolicyState to, TransitionCause cause) {
+    report.transitions.push_back({from, to, cause, "prose that no count reads", 0, 0});
+  };
+  add(PolicyState::kReach, PolicyState::kReach, TransitionCause::kNoGraspFound);
+  add(PolicyState::kReach, PolicyState::kReach, TransitionCause::kNoGraspFound);
+  add(PolicyState::kGrasp, PolicyState::kReach, TransitionCause::kGraspMissed);  // retried
+  add(PolicyState::kGrasp, PolicyState::kReach, TransitionCause::kGraspMissed);  // given up
+  add(PolicyState::kGrasp, PolicyState::kReach, TransitionCause::kGraspMissed);
+  add(PolicyState::kLift, PolicyState::kRelease, TransitionCause::kNoPlacementFound);
+  add(PolicyState::kReach, PolicyState::kReach, TransitionCause::kNoProgress);
+  add(PolicyState::kPlace, PolicyState::kRelease, TransitionCause::kNoProgress);
+  add(PolicyState::kPlace, PolicyState::kReach, TransitionCause::kObjectDropped);
+  add(PolicyState::kRelease, PolicyState::kReach, TransitionCause::kReleased);
+
+  EpisodeResult r;
+  AddPlannerReport(report, &r);
+  EXPECT_EQ(r.outcome, "time limit");
+  EXPECT_EQ(r.wall_s, 42.5);
+  EXPECT_EQ(r.perception_s, 3.25);
+  EXPECT_EQ(r.policy_calls, 6);
+  EXPECT_EQ(r.planning_s, 3.1875);
+  EXPECT_EQ(r.mppi_call_median_s, 0.75);
+  EXPECT_EQ(r.no_grasp_found, 2);
+  EXPECT_EQ(r.grasp_missed, 3);
+  EXPECT_EQ(r.no_placement_found, 1);
+  EXPECT_EQ(r.no_progress, 2);
+
+  const std::vector<IssuedCommand> commands = IssuedCommands(report);
+  ASSERT_EQ(commands.size(), 4u);  // not "none", not "done"; by robot time
+  EXPECT_EQ(commands[0].purpose, "approach");
+  EXPECT_EQ(commands[1].robot_time_s, 7.0);
+  EXPECT_EQ(commands[3].robot_time_s, 9.0);
+}
+
 TEST(RearrangeResults, AThresholdSweepRunsEveryMethodAtEachThreshold) {
   const std::vector<RearrangeMethod> methods = {{"learned", "default"}, {"mc-fcl", "default"}};
   auto none = WithThresholds(methods, "");

@@ -4,6 +4,7 @@ scn_add_test(scn_planning_test
     grasp_sampler_test.cc
     grasp_benchmark_test.cc
     robot_query_objects_test.cc
+    policy_transition_test.cc
   LIBS scn_planning)
 # The rearrangement planning algorithms against fake scorers (planning_fakes.h).
 scn_add_test(scn_planning_algorithms_test

@@ -132,6 +132,12 @@ std::vector<std::string> States(const RearrangementPolicy& policy) {
   return s;
 }
 
+std::vector<TransitionCause> Causes(const RearrangementPolicy& policy) {
+  std::vector<TransitionCause> c;
+  for (const auto& t : policy.transitions()) c.push_back(t.cause);
+  return c;
+}
+
 TEST(RearrangementPolicyTest, MovesOneObjectThroughAllStates) {
   testing::FakeScorer scorer;
   auto policy = RearrangementPolicy::Create(&scorer, TestOptions());
@@ -144,9 +150,14 @@ TEST(RearrangementPolicyTest, MovesOneObjectThroughAllStates) {
   const std::vector<std::string> expected = {"reach>grasp",   "grasp>lift",    "lift>place",
                                              "place>release", "release>reach", "reach>done"};
   EXPECT_EQ(States(*policy), expected);
+  using C = TransitionCause;
+  const std::vector<TransitionCause> causes = {C::kPregraspReached, C::kGrasped,
+                                               C::kLifted,          C::kPlacementReached,
+                                               C::kReleased,        C::kNoObjectsLeft};
+  EXPECT_EQ(Causes(*policy), causes);
   double t = -1;
   for (const auto& tr : policy->transitions()) {
-    EXPECT_FALSE(tr.reason.empty());
+    EXPECT_FALSE(tr.detail.empty());
     EXPECT_GE(tr.time_s, t);
     t = tr.time_s;
   }
@@ -216,7 +227,8 @@ TEST(RearrangementPolicyTest, ClosedOnNothingGoesBackToReach) {
   ASSERT_GE(s.size(), 3u);
   EXPECT_EQ(s[0], "reach>grasp");
   EXPECT_EQ(s[1], "grasp>reach");
-  EXPECT_NE(policy->transitions()[1].reason.find("closed on nothing"), std::string::npos);
+  EXPECT_EQ(policy->transitions()[1].cause, TransitionCause::kGraspMissed);
+  EXPECT_NE(policy->transitions()[1].detail.find("closed on nothing"), std::string::npos);
   // The miss: open, then straight back to the pre-grasp (a discrete
   // trajectory ending precisely) before any MPPI plan.
   size_t grasp = 0;
@@ -247,9 +259,11 @@ TEST(RearrangementPolicyTest, DroppedWhilePlacingGoesBackToReach) {
   ASSERT_GE(drops.size(), 2u);
   const auto& first = policy->transitions()[drops[0]];
   const auto& second = policy->transitions()[drops[1]];
-  EXPECT_NE(first.reason.find("dropped"), std::string::npos);
-  EXPECT_EQ(first.reason.find("attempts used"), std::string::npos);
-  EXPECT_NE(second.reason.find("2 attempts used"), std::string::npos);
+  EXPECT_EQ(first.cause, TransitionCause::kObjectDropped);
+  EXPECT_EQ(second.cause, TransitionCause::kObjectDropped);
+  EXPECT_NE(first.detail.find("dropped"), std::string::npos);
+  EXPECT_EQ(first.detail.find("attempts used"), std::string::npos);
+  EXPECT_NE(second.detail.find("2 attempts used"), std::string::npos);
   EXPECT_EQ(first.object, 0);
   EXPECT_EQ(second.object, 0);
   EXPECT_EQ(s[drops[0] + 1], "reach>grasp");
@@ -269,11 +283,29 @@ TEST(RearrangementPolicyTest, NoProgressMovesToTheNextObject) {
   const auto s = States(*policy);
   ASSERT_EQ(s.size(), 2u);
   EXPECT_EQ(s[0], "reach>reach");
-  EXPECT_NE(policy->transitions()[0].reason.find("no progress for 5"), std::string::npos);
+  EXPECT_EQ(policy->transitions()[0].cause, TransitionCause::kNoProgress);
+  EXPECT_NE(policy->transitions()[0].detail.find("no progress for 5"), std::string::npos);
   EXPECT_EQ(s[1], "reach>done");
   EXPECT_EQ(policy->objects_done(), 0);
   ASSERT_TRUE(policy->last_mppi().has_value());
   EXPECT_TRUE(policy->last_mppi()->trajectory.empty());
+}
+
+TEST(RearrangementPolicyTest, NoGraspFoundMovesToTheNextObject) {
+  testing::FakeScorer scorer;
+  // Every gripper pose collides: grasp selection keeps no plan.
+  scorer.pose_probability = [](const Pose&, const ObjectHandle&) { return 1.f; };
+  auto policy = RearrangementPolicy::Create(&scorer, TestOptions());
+  ASSERT_TRUE(policy.ok()) << policy.status();
+  FakeWorkcell cell;
+  RunPolicy(*policy, cell, 20);
+  const std::vector<std::string> expected = {"reach>reach", "reach>done"};
+  EXPECT_EQ(States(*policy), expected);
+  const std::vector<TransitionCause> causes = {TransitionCause::kNoGraspFound,
+                                               TransitionCause::kNoObjectsLeft};
+  EXPECT_EQ(Causes(*policy), causes);
+  EXPECT_EQ(policy->transitions()[0].detail.rfind("no grasp found (", 0), 0u);
+  EXPECT_EQ(policy->objects_done(), 0);
 }
 
 TEST(RearrangementPolicyTest, RejectsBadInput) {
