@@ -3,6 +3,7 @@
 # build time, from proto/ with the system protoc and grpc_python_plugin).
 add_library(scn_client
   collision_client.cc
+  collision_service.cc
   cloud_io.cc
   hash_ring.cc
   replicated_client.cc
@@ -13,14 +14,9 @@ target_link_libraries(scn_client
   PRIVATE scn_proto gRPC::grpc++ nlohmann_json::nlohmann_json absl::strings
           spdlog::spdlog scn_warnings)
 
-# Project binaries as child processes, for orchestrating tools.
-add_library(scn_child_process child_process.cc)
-target_link_libraries(scn_child_process PUBLIC absl::status absl::statusor
-                      PRIVATE absl::strings scn_warnings)
-target_include_directories(scn_child_process PUBLIC ${PROJECT_SOURCE_DIR})
-
-# The robot driver client (scn.robot.v1), for planners.
-add_library(scn_robot_driver_client robot_driver_client.cc)
+# The robot driver's clients (scn.robot.v1): RobotDriver, for planners, and
+# the simulator's SimControl, for evaluation harnesses.
+add_library(scn_robot_driver_client robot_driver_client.cc robot_proto.cc sim_control_client.cc)
 target_link_libraries(scn_robot_driver_client
   PUBLIC scn_world scn_robot scn_geometry scn_common absl::status absl::statusor
   PRIVATE scn_proto gRPC::grpc++ absl::strings scn_warnings)

@@ -247,14 +247,14 @@ CollisionClient::~CollisionClient() = default;
 const ClientOptions& CollisionClient::options() const { return impl_->options; }
 std::shared_ptr<grpc::Channel> CollisionClient::channel() const { return impl_->channel; }
 
-absl::StatusOr<UploadResult> CollisionClient::UploadScene(const float* cloud_W, int64_t n,
-                                                          const Pose* X_WM,
-                                                          const std::string& checker) {
+absl::StatusOr<UploadResult> CollisionClient::DoUploadScene(const float* cloud_W, int64_t n,
+                                                            const Pose* X_WM,
+                                                            const std::string& checker) {
   return impl_->Upload<v1::UploadSceneRequest>(true, cloud_W, n, X_WM, checker);
 }
 
-absl::StatusOr<UploadResult> CollisionClient::UploadObject(const float* cloud_O, int64_t n,
-                                                           const std::string& checker) {
+absl::StatusOr<UploadResult> CollisionClient::DoUploadObject(const float* cloud_O, int64_t n,
+                                                             const std::string& checker) {
   return impl_->Upload<v1::UploadObjectRequest>(false, cloud_O, n, nullptr, checker);
 }
 
@@ -263,6 +263,7 @@ absl::StatusOr<QueryResult> CollisionClient::QueryPoses(const std::string& scene
                                                         const float* poses_W, int64_t n,
                                                         std::optional<float> threshold,
                                                         uint64_t request_id) {
+  if (absl::Status s = CheckArray("QueryPoses", "poses", poses_W, n); !s.ok()) return s;
   v1::QueryRequest req;
   BuildPoseRequest(request_id, scene_id, object_id, poses_W, n, threshold, &req);
   v1::QueryResponse resp;
@@ -289,8 +290,21 @@ absl::StatusOr<QueryResult> CollisionClient::QueryRobot(const std::string& scene
   return out;
 }
 
-absl::StatusOr<int> CollisionClient::Release(const std::vector<std::string>& ids,
-                                             std::vector<std::string>* not_found) {
+absl::StatusOr<QueryResult> CollisionClient::DoQueryPoses(const std::string& scene_id,
+                                                          const std::string& object_id,
+                                                          const float* poses_W, int64_t n,
+                                                          std::optional<float> threshold) {
+  return QueryPoses(scene_id, object_id, poses_W, n, threshold, 0);
+}
+
+absl::StatusOr<QueryResult> CollisionClient::DoQueryRobot(const std::string& scene_id,
+                                                          const RobotQuery& query,
+                                                          std::optional<float> threshold) {
+  return QueryRobot(scene_id, query, threshold, 0);
+}
+
+absl::StatusOr<int> CollisionClient::DoRelease(const std::vector<std::string>& ids,
+                                               std::vector<std::string>* not_found) {
   v1::ReleaseRequest req;
   for (const auto& id : ids) req.add_ids(id);
   v1::ReleaseResponse resp;
@@ -301,7 +315,7 @@ absl::StatusOr<int> CollisionClient::Release(const std::vector<std::string>& ids
   return resp.released();
 }
 
-absl::StatusOr<ServerInfo> CollisionClient::GetServerInfo() {
+absl::StatusOr<ServerInfo> CollisionClient::DoGetServerInfo() {
   v1::GetServerInfoRequest req;
   v1::ServerInfo r;
   absl::Status st = impl_->WithRetries(

@@ -1,23 +1,20 @@
-// C++ client for the collision service (scn.collision.v1). No proto or gRPC
-// types in this header: clouds and poses go in as packed float arrays, the
-// layouts of core/engine/collision_checker.h.
+// C++ client for the collision service (scn.collision.v1) over one
+// channel: the CollisionService interface (client/collision_service.h,
+// where the frames, layouts, units and errors are written), plus what only
+// one channel has: request ids, streams and the health check. No proto or
+// gRPC types in this header.
 //
-// Frames: W is the caller's world frame. A scene uploaded with X_WM (the
-// pose of the checker's scene volume in W) takes query poses X_WO in W;
-// without it W is the model frame M. Object clouds are in the object's own
-// frame O. Robot configurations put the Panda base at X_WB (identity: W is
-// the base frame).
-//
-// Errors come back as absl::Status with the server's code and message.
 // Unary calls are retried on UNAVAILABLE with jittered exponential backoff
 // within one overall deadline (every call here is idempotent: ids are
-// content hashes). Thread-safety: a CollisionClient may be shared by
-// threads; a QueryStream takes one writer and one reader thread at a time.
+// content hashes). A NOT_FOUND (a restarted server) comes back to the
+// caller: ReplicatedClient, even with one target, is the client that
+// uploads lost clouds again. Thread-safety: a CollisionClient may be shared
+// by threads; a QueryStream takes one writer and one reader thread at a
+// time.
 #pragma once
 
 #include <chrono>
 #include <cstdint>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -25,7 +22,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "core/engine/robot_query.h"
+#include "client/collision_service.h"
 #include "core/geometry/types.h"
 
 namespace grpc {
@@ -58,92 +55,19 @@ struct ClientOptions {
   int64_t stream_chunk_points = 65536;
 };
 
-struct UploadResult {
-  std::string id;
-  bool cache_hit = false;
-  std::string checker;
-  int64_t points_in = 0;
-  int64_t points_kept = 0;
-  int64_t points_outside = 0;
-  double encode_seconds = 0;
-  int64_t bytes = 0;
-  Vec3 centroid_O = Vec3::Zero();  // objects
-};
-
-struct QueryTiming {
-  int64_t queue_us = 0;
-  int64_t compute_us = 0;
-  int64_t batch_rows = 0;
-  int batch_requests = 0;
-};
-
-// One response: the engine's scores (core/engine/robot_query.h; pose
-// queries: n probabilities and out_of_volume flags; robot queries: Q values,
-// plus Q x num_links link values when asked for) and what the service adds.
-struct QueryResult : RobotResult {
-  absl::Status status;  // streams: this request's status
-  uint64_t request_id = 0;
-  std::vector<uint8_t> collision;  // probability above the threshold (robot: or self-collision)
-  float threshold = 0;
-  QueryTiming timing;
-};
-
-// A robot query as the client sends it. It owns its arrays (a stream or a
-// retry on another replica sends them again) and sends them as given, so the
-// server's checks of their counts hold for every client; the server decodes
-// it into the engine's RobotConfigurations (core/engine/robot_query.h).
-struct RobotQuery {
-  std::vector<double> joints;    // Q x 7, radians
-  std::vector<double> openings;  // none (fully open), one, or Q; metres
-  std::optional<Pose> X_WB;      // robot base in W; none: identity
-  std::string attached_object_id;
-  Pose X_HO = Pose::Identity();  // attached object in the hand frame
-  bool self_collision = true;
-  bool return_links = false;
-};
-
-struct CheckerSummary {
-  std::string name;
-  std::string description;
-  bool exact = false;
-  bool probabilistic = false;
-  float default_threshold = 0.5f;
-  bool robot_queries = false;
-  std::map<std::string, std::string> metadata;
-};
-
-struct ServerInfo {
-  std::string server_version, api_version, grpc_version, protobuf_version;
-  std::string default_checker;
-  std::vector<CheckerSummary> checkers;
-  int64_t max_cloud_points = 0, max_poses_per_request = 0, max_configs_per_request = 0;
-  int64_t max_message_bytes = 0, max_batch_poses = 0, max_batch_delay_us = 0;
-  int64_t cache_entries = 0, cache_bytes = 0, cache_budget_bytes = 0;
-  int64_t cache_hits = 0, cache_misses = 0, cache_evictions = 0;
-  bool auth_required = false, tls = false;
-  double uptime_seconds = 0;
-  std::string replica_name;  // the server's --replica-name
-};
-
 class QueryStream;
 
-class CollisionClient {
+class CollisionClient : public CollisionService {
  public:
   // Creates the channel (TLS per options); does not wait for a connection.
   static absl::StatusOr<std::unique_ptr<CollisionClient>> Connect(const ClientOptions& options);
   // Uses an existing channel (in-process servers, custom channel arguments).
   CollisionClient(std::shared_ptr<grpc::Channel> channel, const ClientOptions& options);
-  ~CollisionClient();
+  ~CollisionClient() override;
 
-  // cloud_W: n x 3. X_WM: the scene volume's pose in W, or null for W = M.
-  // An empty checker means the server's default.
-  absl::StatusOr<UploadResult> UploadScene(const float* cloud_W, int64_t n,
-                                           const Pose* X_WM = nullptr,
-                                           const std::string& checker = "");
-  absl::StatusOr<UploadResult> UploadObject(const float* cloud_O, int64_t n,
-                                            const std::string& checker = "");
-
-  // poses_W: n x 12 poses X_WO.
+  // UploadScene, UploadObject, Release and GetServerInfo: CollisionService's.
+  // The queries take a request id as well, echoed in the result (the
+  // interface's calls send 0).
   absl::StatusOr<QueryResult> QueryPoses(const std::string& scene_id, const std::string& object_id,
                                          const float* poses_W, int64_t n,
                                          std::optional<float> threshold = std::nullopt,
@@ -152,10 +76,6 @@ class CollisionClient {
                                          std::optional<float> threshold = std::nullopt,
                                          uint64_t request_id = 0);
 
-  // Number released; ids that were not cached go to `not_found`.
-  absl::StatusOr<int> Release(const std::vector<std::string>& ids,
-                              std::vector<std::string>* not_found = nullptr);
-  absl::StatusOr<ServerInfo> GetServerInfo();
   // grpc.health.v1 status name ("SERVING", "NOT_SERVING", ...).
   absl::StatusOr<std::string> Health(const std::string& service = "");
 
@@ -163,10 +83,27 @@ class CollisionClient {
   absl::StatusOr<std::unique_ptr<QueryStream>> OpenStream(
       std::optional<std::chrono::milliseconds> deadline = std::nullopt);
 
+  // One channel neither re-uploads nor fails over: zeros.
+  CollisionServiceStats stats() const override { return {}; }
+
   const ClientOptions& options() const;
   std::shared_ptr<grpc::Channel> channel() const;
 
   struct Impl;
+
+ protected:
+  absl::StatusOr<UploadResult> DoUploadScene(const float* cloud_W, int64_t n, const Pose* X_WM,
+                                             const std::string& checker) override;
+  absl::StatusOr<UploadResult> DoUploadObject(const float* cloud_O, int64_t n,
+                                              const std::string& checker) override;
+  absl::StatusOr<QueryResult> DoQueryPoses(const std::string& scene_id,
+                                           const std::string& object_id, const float* poses_W,
+                                           int64_t n, std::optional<float> threshold) override;
+  absl::StatusOr<QueryResult> DoQueryRobot(const std::string& scene_id, const RobotQuery& query,
+                                           std::optional<float> threshold) override;
+  absl::StatusOr<int> DoRelease(const std::vector<std::string>& ids,
+                                std::vector<std::string>* not_found) override;
+  absl::StatusOr<ServerInfo> DoGetServerInfo() override;
 
  private:
   std::unique_ptr<Impl> impl_;

@@ -197,21 +197,56 @@ struct ReplicatedClient::Impl {
   }
 };
 
-absl::StatusOr<std::unique_ptr<ReplicatedClient>> ReplicatedClient::Create(
-    const ReplicatedClientOptions& options) {
-  auto impl = std::make_unique<Impl>();
-  impl->options = options;
+namespace {
+
+// The targets Create connects to, in order: every replica, or client.target.
+absl::StatusOr<std::vector<std::string>> Targets(const ReplicatedClientOptions& options) {
   std::vector<std::string> targets = options.replicas;
   if (targets.empty()) targets.push_back(options.client.target);
   std::set<std::string> seen;
   for (const auto& t : targets) {
     if (!seen.insert(t).second)
       return absl::InvalidArgumentError(absl::StrCat("replica ", t, " is listed twice"));
+  }
+  return targets;
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<ReplicatedClient>> ReplicatedClient::Create(
+    const ReplicatedClientOptions& options) {
+  absl::StatusOr<std::vector<std::string>> targets = Targets(options);
+  if (!targets.ok()) return targets.status();
+  std::vector<std::shared_ptr<grpc::Channel>> channels;
+  for (const auto& t : *targets) {
     ClientOptions o = options.client;
     o.target = t;
-    auto c = CollisionClient::Connect(o);
-    if (!c.ok()) return c.status();
-    impl->backends.push_back(Backend{t, std::move(*c), {}});
+    auto channel = MakeChannel(o);
+    if (!channel.ok()) return channel.status();
+    channels.push_back(std::move(*channel));
+  }
+  return Create(options, channels);
+}
+
+absl::StatusOr<std::unique_ptr<ReplicatedClient>> ReplicatedClient::Create(
+    const ReplicatedClientOptions& options,
+    const std::vector<std::shared_ptr<grpc::Channel>>& channels) {
+  absl::StatusOr<std::vector<std::string>> targets = Targets(options);
+  if (!targets.ok()) return targets.status();
+  if (channels.size() != targets->size()) {
+    return absl::InvalidArgumentError(absl::StrCat("ReplicatedClient: ", channels.size(),
+                                                   " channels for ", targets->size(), " targets"));
+  }
+  auto impl = std::make_unique<Impl>();
+  impl->options = options;
+  for (size_t i = 0; i < channels.size(); ++i) {
+    if (channels[i] == nullptr)
+      return absl::InvalidArgumentError(
+          absl::StrCat("ReplicatedClient: no channel for ", (*targets)[i]));
+    ClientOptions o = options.client;
+    o.target = (*targets)[i];
+    impl->backends.push_back(
+        Backend{(*targets)[i], std::make_unique<CollisionClient>(channels[i], o), {}});
   }
   if (!options.replicas.empty())
     impl->ring = std::make_unique<HashRing>(options.replicas, options.ring_points_per_replica);
@@ -221,36 +256,36 @@ absl::StatusOr<std::unique_ptr<ReplicatedClient>> ReplicatedClient::Create(
 ReplicatedClient::ReplicatedClient(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 ReplicatedClient::~ReplicatedClient() = default;
 
-absl::StatusOr<UploadResult> ReplicatedClient::UploadScene(const float* cloud_W, int64_t n,
-                                                           const Pose* X_WM,
-                                                           const std::string& checker) {
+absl::StatusOr<UploadResult> ReplicatedClient::DoUploadScene(const float* cloud_W, int64_t n,
+                                                             const Pose* X_WM,
+                                                             const std::string& checker) {
   auto r = impl_->OnReplica<UploadResult>(
       [&](CollisionClient& c) { return c.UploadScene(cloud_W, n, X_WM, checker); });
   if (r.ok()) impl_->Hold(r->id, true, cloud_W, n, X_WM, checker);
   return r;
 }
 
-absl::StatusOr<UploadResult> ReplicatedClient::UploadObject(const float* cloud_O, int64_t n,
-                                                            const std::string& checker) {
+absl::StatusOr<UploadResult> ReplicatedClient::DoUploadObject(const float* cloud_O, int64_t n,
+                                                              const std::string& checker) {
   auto r = impl_->OnReplica<UploadResult>(
       [&](CollisionClient& c) { return c.UploadObject(cloud_O, n, checker); });
   if (r.ok()) impl_->Hold(r->id, false, cloud_O, n, nullptr, checker);
   return r;
 }
 
-absl::StatusOr<QueryResult> ReplicatedClient::QueryPoses(const std::string& scene_id,
-                                                         const std::string& object_id,
-                                                         const float* poses_W, int64_t n,
-                                                         std::optional<float> threshold) {
+absl::StatusOr<QueryResult> ReplicatedClient::DoQueryPoses(const std::string& scene_id,
+                                                           const std::string& object_id,
+                                                           const float* poses_W, int64_t n,
+                                                           std::optional<float> threshold) {
   return impl_->WithReuploads(
       {scene_id, object_id},
       [&](CollisionClient& c) { return c.QueryPoses(scene_id, object_id, poses_W, n, threshold); },
       *this);
 }
 
-absl::StatusOr<QueryResult> ReplicatedClient::QueryRobot(const std::string& scene_id,
-                                                         const RobotQuery& query,
-                                                         std::optional<float> threshold) {
+absl::StatusOr<QueryResult> ReplicatedClient::DoQueryRobot(const std::string& scene_id,
+                                                           const RobotQuery& query,
+                                                           std::optional<float> threshold) {
   return impl_->WithReuploads(
       {scene_id, query.attached_object_id},
       [&](CollisionClient& c) { return c.QueryRobot(scene_id, query, threshold); }, *this);
@@ -363,15 +398,18 @@ absl::StatusOr<std::vector<QueryResult>> ReplicatedClient::QueryBatch(
   return results;
 }
 
-absl::StatusOr<int> ReplicatedClient::Release(const std::vector<std::string>& ids) {
-  {
-    std::lock_guard<std::mutex> lock(impl_->mu);
-    for (const auto& id : ids) impl_->held.erase(id);
-  }
-  return impl_->OnReplica<int>([&](CollisionClient& c) { return c.Release(ids); });
+absl::StatusOr<int> ReplicatedClient::DoRelease(const std::vector<std::string>& ids,
+                                                std::vector<std::string>* not_found) {
+  Forget(ids);
+  return impl_->OnReplica<int>([&](CollisionClient& c) { return c.Release(ids, not_found); });
 }
 
-absl::StatusOr<ServerInfo> ReplicatedClient::GetServerInfo() {
+void ReplicatedClient::Forget(const std::vector<std::string>& ids) {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  for (const auto& id : ids) impl_->held.erase(id);
+}
+
+absl::StatusOr<ServerInfo> ReplicatedClient::DoGetServerInfo() {
   return impl_->OnReplica<ServerInfo>([](CollisionClient& c) { return c.GetServerInfo(); });
 }
 

@@ -18,8 +18,18 @@
 // calls `reupload` for ids it does not hold), uploads again to the
 // replica now serving the key, logs one warning and repeats the query; ids
 // are content hashes, so the re-upload returns the same id and the caller
-// sees only the right answer. Frames, layouts and units are those of
-// client/collision_client.h. Thread-safe: calls may come from any threads.
+// sees only the right answer.
+//
+// One server is the same class with one target: `replicas` empty and
+// client.target the server. A restart is then ridden out as the planner
+// needs: CollisionClient retries UNAVAILABLE (max_attempts, with backoff,
+// within the deadline) while the server is down, a call that still finds it
+// gone (UNAVAILABLE, or CANCELLED from its shutdown) is sent again twice
+// more after initial_backoff, and the NOT_FOUND the restarted server
+// answers is met by uploading the held clouds again.
+//
+// The CollisionService interface (client/collision_service.h: frames,
+// layouts, units, errors); thread-safe: calls may come from any threads.
 #pragma once
 
 #include <chrono>
@@ -33,6 +43,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "client/collision_client.h"
+#include "client/collision_service.h"
 
 namespace scn::client {
 
@@ -40,7 +51,7 @@ class ReplicatedClient;
 
 struct ReplicatedClientOptions {
   // Per-channel settings; client.route_key is the key every call routes by.
-  // With `replicas` empty, client.target is the balancer.
+  // With `replicas` empty, client.target is the balancer (or the one server).
   ClientOptions client;
   // host:port of every replica: client-side ring instead of a balancer.
   std::vector<std::string> replicas;
@@ -75,23 +86,25 @@ struct StreamRequest {
   std::optional<float> threshold;
 };
 
-class ReplicatedClient {
+class ReplicatedClient : public CollisionService {
  public:
+  // One channel per target (options.replicas, or client.target alone);
+  // does not wait for connections. InvalidArgument for a replica listed
+  // twice.
   static absl::StatusOr<std::unique_ptr<ReplicatedClient>> Create(
       const ReplicatedClientOptions& options);
-  ~ReplicatedClient();
+  // Over existing channels (in-process servers, custom channel arguments):
+  // channels[i] reaches the i-th target, in the order above.
+  static absl::StatusOr<std::unique_ptr<ReplicatedClient>> Create(
+      const ReplicatedClientOptions& options,
+      const std::vector<std::shared_ptr<grpc::Channel>>& channels);
+  ~ReplicatedClient() override;
 
-  // As CollisionClient's; the cloud is remembered under the returned id.
-  absl::StatusOr<UploadResult> UploadScene(const float* cloud_W, int64_t n,
-                                           const Pose* X_WM = nullptr,
-                                           const std::string& checker = "");
-  absl::StatusOr<UploadResult> UploadObject(const float* cloud_O, int64_t n,
-                                            const std::string& checker = "");
-  absl::StatusOr<QueryResult> QueryPoses(const std::string& scene_id, const std::string& object_id,
-                                         const float* poses_W, int64_t n,
-                                         std::optional<float> threshold = std::nullopt);
-  absl::StatusOr<QueryResult> QueryRobot(const std::string& scene_id, const RobotQuery& query,
-                                         std::optional<float> threshold = std::nullopt);
+  // UploadScene, UploadObject, QueryPoses, QueryRobot, Release and
+  // GetServerInfo: CollisionService's, on the replica serving the key. An
+  // uploaded cloud is held under its id (keep_clouds) until Release or
+  // Forget; queries answered NOT_FOUND upload their ids again and repeat.
+
   // Streams `requests` over one StreamQuery call on the key's replica and
   // returns one result per request, in the order given (each result's
   // `status` is that request's). Failover as for the unary calls, per
@@ -106,21 +119,30 @@ class ReplicatedClient {
   absl::StatusOr<std::vector<QueryResult>> QueryBatch(
       const std::vector<StreamRequest>& requests,
       std::optional<std::chrono::milliseconds> deadline = std::nullopt);
-  // Releases on the replica serving the key and forgets the clouds.
-  absl::StatusOr<int> Release(const std::vector<std::string>& ids);
-  // ServerInfo of the replica now serving the key (replica_name says which).
-  absl::StatusOr<ServerInfo> GetServerInfo();
 
-  struct Stats {
-    int64_t reuploads = 0;  // ids uploaded again after NOT_FOUND
-    int64_t failovers = 0;  // ring mode: calls moved off an UNAVAILABLE replica
-    int64_t resent = 0;     // streamed requests sent again after a broken stream
-  };
-  Stats stats() const;
+  // Drops the held clouds of `ids`; the replicas keep them cached.
+  void Forget(const std::vector<std::string>& ids) override;
+
+  using Stats = CollisionServiceStats;
+  Stats stats() const override;
   // Ring mode: the target the key goes to now; balancer mode: client.target.
   std::string CurrentTarget() const;
 
   struct Impl;
+
+ protected:
+  absl::StatusOr<UploadResult> DoUploadScene(const float* cloud_W, int64_t n, const Pose* X_WM,
+                                             const std::string& checker) override;
+  absl::StatusOr<UploadResult> DoUploadObject(const float* cloud_O, int64_t n,
+                                              const std::string& checker) override;
+  absl::StatusOr<QueryResult> DoQueryPoses(const std::string& scene_id,
+                                           const std::string& object_id, const float* poses_W,
+                                           int64_t n, std::optional<float> threshold) override;
+  absl::StatusOr<QueryResult> DoQueryRobot(const std::string& scene_id, const RobotQuery& query,
+                                           std::optional<float> threshold) override;
+  absl::StatusOr<int> DoRelease(const std::vector<std::string>& ids,
+                                std::vector<std::string>* not_found) override;
+  absl::StatusOr<ServerInfo> DoGetServerInfo() override;
 
  private:
   explicit ReplicatedClient(std::unique_ptr<Impl> impl);

@@ -11,6 +11,7 @@
 
 #include "CLI/CLI.hpp"
 #include "client/robot_driver_client.h"
+#include "client/sim_control_client.h"
 #include "core/common/png_writer.h"
 #include "core/world/camera.h"
 
@@ -58,13 +59,44 @@ int main(int argc, char** argv) {
   move->add_option("--velocity-scale", scale, "(0, 1]");
   CLI11_PARSE(app, argc, argv);
 
+  // The simulator's SimControl service, on the driver's address.
+  if (*metrics || *picture || *reset) {
+    scn::client::SimControlClientOptions sim_options;
+    sim_options.target = options.target;
+    auto control = scn::client::SimControlClient::Connect(sim_options);
+    if (!control.ok()) return Fail(control.status());
+    auto& sim = **control;
+    if (*metrics) {
+      auto m = sim.SimGetMetrics();
+      if (!m.ok()) return Fail(m.status());
+      std::printf(
+          "grasps %d/%d placements %d/%d (in zone %d) toppled %d drops %d sim %.2f s wall %.2f s "
+          "checks %lld\n",
+          m->grasps_succeeded, m->grasps_attempted, m->placements_succeeded,
+          m->placements_attempted, m->placements_in_zone, m->toppled, m->drops, m->sim_time_s,
+          m->wall_time_s, static_cast<long long>(m->collision_checks));
+      for (const auto& [type, count] : m->collisions_by_type)
+        std::printf("  %s: %d\n", type.c_str(), count);
+    } else if (*picture) {
+      auto png = sim.SimRenderPicture();
+      if (!png.ok()) return Fail(png.status());
+      std::ofstream(out, std::ios::binary) << *png;
+      std::printf("wrote %s\n", out.c_str());
+    } else {
+      auto n = sim.SimReset(scene);
+      if (!n.ok()) return Fail(n.status());
+      std::printf("%d objects\n", *n);
+    }
+    return 0;
+  }
+
   auto client = scn::client::RobotDriverClient::Connect(options);
   if (!client.ok()) return Fail(client.status());
   auto& c = **client;
   if (*info) {
     auto r = c.GetRobotInfo();
     if (!r.ok()) return Fail(r.status());
-    auto cam = c.GetCameraInfo();
+    auto cam = c.GetCameraInfo(/*camera=*/"");
     if (!cam.ok()) return Fail(cam.status());
     std::printf("%s, %d joints, %.0f Hz, geometry %s, simulated %d\n", r->arm_model.c_str(), r->dof,
                 r->control_rate_hz, r->robot_geometry.c_str(), r->simulated);
@@ -75,38 +107,21 @@ int main(int argc, char** argv) {
     auto s = c.GetJointState();
     if (!s.ok()) return Fail(s.status());
     PrintState(*s);
-  } else if (*metrics) {
-    auto m = c.SimGetMetrics();
-    if (!m.ok()) return Fail(m.status());
-    std::printf(
-        "grasps %d/%d placements %d/%d (in zone %d) toppled %d drops %d sim %.2f s wall %.2f s "
-        "checks %lld\n",
-        m->grasps_succeeded, m->grasps_attempted, m->placements_succeeded, m->placements_attempted,
-        m->placements_in_zone, m->toppled, m->drops, m->sim_time_s, m->wall_time_s,
-        static_cast<long long>(m->collision_checks));
-    for (const auto& [type, count] : m->collisions_by_type)
-      std::printf("  %s: %d\n", type.c_str(), count);
   } else if (*depth) {
-    auto f = c.CaptureDepth(noise, 0, false, camera);
+    scn::client::DepthCaptureRequest capture;
+    capture.camera = camera;
+    capture.sim_noise = noise;
+    auto f = c.CaptureDepth(capture);
     if (!f.ok()) return Fail(f.status());
     if (auto s = scn::WritePng(out, scn::DepthToImage(f->image)); !s.ok()) return Fail(s);
     std::printf("wrote %s (%dx%d) at t=%.3f s\n", out.c_str(), f->image.width, f->image.height,
                 f->state.stamp_s);
-  } else if (*picture) {
-    auto png = c.SimRenderPicture();
-    if (!png.ok()) return Fail(png.status());
-    std::ofstream(out, std::ios::binary) << *png;
-    std::printf("wrote %s\n", out.c_str());
-  } else if (*reset) {
-    auto n = c.SimReset(scene);
-    if (!n.ok()) return Fail(n.status());
-    std::printf("%d objects\n", *n);
   } else if (*move) {
     scn::client::RobotWaypoint w;
     std::istringstream in(q_text);
     for (int i = 0; i < 7; ++i) in >> w.q[i];
     if (!in) return Fail(absl::InvalidArgumentError("--q needs 7 numbers"));
-    auto r = c.ExecuteTrajectory({w}, scale);
+    auto r = c.ExecuteTrajectory({w}, scale, /*on_progress=*/nullptr);
     if (!r.ok()) return Fail(r.status());
     PrintState(r->final_state);
     for (const auto& contact : r->contacts)

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "absl/strings/str_cat.h"
+#include "client/robot_proto.h"
 #include "scn/health/v1/health.grpc.pb.h"
 #include "scn/robot/v1/robot_driver.grpc.pb.h"
 
@@ -13,71 +14,9 @@ namespace {
 
 namespace pb = ::scn::robot::v1;
 namespace health = ::grpc::health::v1;
-
-absl::Status FromGrpc(const grpc::Status& s, const char* call) {
-  if (s.ok()) return absl::OkStatus();
-  return absl::Status(static_cast<absl::StatusCode>(s.error_code()),
-                      absl::StrCat(call, ": ", s.error_message()));
-}
-
-Pose FromProto(const pb::Pose& p) {
-  Pose X = Pose::Identity();
-  if (p.translation_size() == 3)
-    X.translation() = Vec3(p.translation(0), p.translation(1), p.translation(2));
-  if (p.quaternion_size() == 4) {
-    X.linear() =
-        Eigen::Quaterniond(p.quaternion(0), p.quaternion(1), p.quaternion(2), p.quaternion(3))
-            .normalized()
-            .toRotationMatrix();
-  }
-  return X;
-}
-
-RobotMotionStatus FromProto(pb::MotionStatus s) {
-  switch (s) {
-    case pb::IDLE:
-      return RobotMotionStatus::kIdle;
-    case pb::MOVING:
-      return RobotMotionStatus::kMoving;
-    case pb::REACHED:
-      return RobotMotionStatus::kReached;
-    case pb::STOPPED:
-      return RobotMotionStatus::kStopped;
-    case pb::COLLIDED:
-      return RobotMotionStatus::kCollided;
-    default:
-      return RobotMotionStatus::kUnknown;
-  }
-}
-
-panda::JointVector Joints(const google::protobuf::RepeatedField<double>& v) {
-  panda::JointVector q = panda::JointVector::Zero();
-  for (int i = 0; i < std::min<int>(v.size(), panda::kNumJoints); ++i) q[i] = v[i];
-  return q;
-}
-
-RobotJointState FromProto(const pb::JointState& s) {
-  RobotJointState out;
-  out.stamp_s = s.stamp_s();
-  out.wall_time_ns = s.wall_time_ns();
-  out.sequence = s.sequence();
-  out.q = Joints(s.q());
-  out.dq = Joints(s.dq());
-  out.finger_width = s.finger_width();
-  out.status = FromProto(s.motion_status());
-  out.waypoint_index = s.waypoint_index();
-  out.gripper_is_grasped = s.gripper_is_grasped();
-  return out;
-}
-
-SimContact FromProto(const pb::Contact& c) {
-  return {pb::ContactType_Name(c.type()),
-          c.link(),
-          c.other_link(),
-          c.object_id(),
-          c.depth_m(),
-          c.time_s()};
-}
+using internal::FromGrpc;
+using internal::FromProto;
+using internal::Joints;
 
 GripperOutcome FromProto(const pb::GripperResponse& r) {
   GripperOutcome out;
@@ -98,7 +37,6 @@ struct RobotDriverClient::Impl {
   RobotDriverClientOptions options;
   std::shared_ptr<grpc::Channel> channel;
   std::unique_ptr<pb::RobotDriver::Stub> driver;
-  std::unique_ptr<pb::SimControl::Stub> control;
   std::unique_ptr<health::Health::Stub> health;
 
   void Deadline(grpc::ClientContext* ctx, std::chrono::milliseconds d) const {
@@ -107,9 +45,7 @@ struct RobotDriverClient::Impl {
   // One unary call with the options' deadline.
   template <typename Req, typename Resp, typename Fn>
   absl::Status Call(const char* name, const Req& req, Resp* resp, Fn fn) const {
-    grpc::ClientContext ctx;
-    Deadline(&ctx, options.deadline);
-    return FromGrpc(fn(&ctx, req, resp), name);
+    return internal::UnaryCall(name, options.deadline, req, resp, fn);
   }
 };
 
@@ -118,22 +54,13 @@ RobotDriverClient::~RobotDriverClient() = default;
 
 absl::StatusOr<std::unique_ptr<RobotDriverClient>> RobotDriverClient::Connect(
     const RobotDriverClientOptions& options) {
-  if (options.target.empty()) return absl::InvalidArgumentError("RobotDriverClient: empty target");
   auto impl = std::make_unique<Impl>();
   impl->options = options;
-  grpc::ChannelArguments args;
-  args.SetInt(GRPC_ARG_MAX_RECEIVE_MESSAGE_LENGTH, 64 << 20);
-  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 100);
-  args.SetInt("grpc.initial_reconnect_backoff_ms", 100);
-  impl->channel =
-      grpc::CreateCustomChannel(options.target, grpc::InsecureChannelCredentials(), args);
-  if (!impl->channel->WaitForConnected(std::chrono::system_clock::now() +
-                                       options.connect_timeout)) {
-    return absl::UnavailableError(
-        absl::StrCat("RobotDriverClient: cannot reach the driver at ", options.target));
-  }
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel =
+      internal::ConnectDriverChannel("RobotDriverClient", options.target, options.connect_timeout);
+  if (!channel.ok()) return channel.status();
+  impl->channel = std::move(*channel);
   impl->driver = pb::RobotDriver::NewStub(impl->channel);
-  impl->control = pb::SimControl::NewStub(impl->channel);
   impl->health = health::Health::NewStub(impl->channel);
   return std::unique_ptr<RobotDriverClient>(new RobotDriverClient(std::move(impl)));
 }
@@ -257,15 +184,13 @@ absl::StatusOr<GripperOutcome> RobotDriverClient::GripperMove(double width, doub
   return FromProto(r);
 }
 
-absl::StatusOr<GripperOutcome> RobotDriverClient::GripperGrasp(double width, double speed,
-                                                               double force, double epsilon_inner,
-                                                               double epsilon_outer) {
+absl::StatusOr<GripperOutcome> RobotDriverClient::GripperGrasp(const GripperGraspRequest& request) {
   pb::GripperGraspRequest req;
-  req.set_width(width);
-  req.set_speed(speed);
-  req.set_force(force);
-  req.set_epsilon_inner(epsilon_inner);
-  req.set_epsilon_outer(epsilon_outer);
+  req.set_width(request.width);
+  req.set_speed(request.speed);
+  req.set_force(request.force);
+  req.set_epsilon_inner(request.epsilon_inner);
+  req.set_epsilon_outer(request.epsilon_outer);
   pb::GripperResponse r;
   absl::Status s = impl_->Call("GripperGrasp", req, &r, [&](auto* c, auto& q, auto* p) {
     return impl_->driver->GripperGrasp(c, q, p);
@@ -298,14 +223,12 @@ absl::StatusOr<RobotCameraInfo> RobotDriverClient::GetCameraInfo(const std::stri
   return out;
 }
 
-absl::StatusOr<DepthFrame> RobotDriverClient::CaptureDepth(bool sim_noise, uint64_t noise_seed,
-                                                           bool sim_segments,
-                                                           const std::string& camera) {
+absl::StatusOr<DepthFrame> RobotDriverClient::CaptureDepth(const DepthCaptureRequest& request) {
   pb::CaptureDepthRequest req;
-  req.set_camera(camera);
-  req.set_noise(sim_noise);
-  req.set_noise_seed(noise_seed);
-  req.set_sim_segments(sim_segments);
+  req.set_camera(request.camera);
+  req.set_noise(request.sim_noise);
+  req.set_noise_seed(request.sim_noise_seed);
+  req.set_sim_segments(request.sim_segments);
   pb::DepthFrame r;
   absl::Status s = impl_->Call("CaptureDepth", req, &r, [&](auto* c, auto& q, auto* p) {
     return impl_->driver->CaptureDepth(c, q, p);
@@ -327,93 +250,6 @@ absl::StatusOr<DepthFrame> RobotDriverClient::CaptureDepth(bool sim_noise, uint6
   out.state = FromProto(r.state());
   out.X_BC = FromProto(r.x_bc());
   return out;
-}
-
-absl::StatusOr<int> RobotDriverClient::SimReset(const SimSceneRequest& request) {
-  pb::ResetRequest req;
-  req.set_scene(request.scene);
-  req.set_seed(request.seed);
-  req.set_num_objects(request.num_objects);
-  for (const std::string& c : request.categories) req.add_categories(c);
-  req.set_max_object_width(request.max_object_width);
-  pb::ResetResponse r;
-  absl::Status s = impl_->Call(
-      "Reset", req, &r, [&](auto* c, auto& q, auto* p) { return impl_->control->Reset(c, q, p); });
-  if (!s.ok()) return s;
-  return r.num_objects();
-}
-
-absl::Status RobotDriverClient::SimSetPlacementZone(double min_x, double min_y, double max_x,
-                                                    double max_y) {
-  pb::SetPlacementZoneRequest req;
-  req.set_min_x(min_x);
-  req.set_min_y(min_y);
-  req.set_max_x(max_x);
-  req.set_max_y(max_y);
-  pb::SetPlacementZoneResponse r;
-  return impl_->Call("SetPlacementZone", req, &r, [&](auto* c, auto& q, auto* p) {
-    return impl_->control->SetPlacementZone(c, q, p);
-  });
-}
-
-absl::StatusOr<SimMetrics> RobotDriverClient::SimGetMetrics() {
-  pb::EpisodeMetrics r;
-  absl::Status s = impl_->Call(
-      "GetEpisodeMetrics", pb::GetEpisodeMetricsRequest(), &r,
-      [&](auto* c, auto& q, auto* p) { return impl_->control->GetEpisodeMetrics(c, q, p); });
-  if (!s.ok()) return s;
-  SimMetrics out;
-  out.grasps_attempted = r.grasps_attempted();
-  out.grasps_succeeded = r.grasps_succeeded();
-  out.placements_attempted = r.placements_attempted();
-  out.placements_succeeded = r.placements_succeeded();
-  out.placements_in_zone = r.placements_in_zone();
-  out.toppled = r.toppled();
-  out.drops = r.drops();
-  for (const auto& c : r.collisions()) out.collisions.push_back(FromProto(c));
-  for (const auto& c : r.collisions_by_type())
-    out.collisions_by_type.emplace_back(pb::ContactType_Name(c.type()), c.count());
-  out.sim_time_s = r.sim_time_s();
-  out.wall_time_s = r.wall_time_s();
-  out.compute_time_s = r.compute_time_s();
-  out.collision_checks = r.collision_checks();
-  return out;
-}
-
-absl::StatusOr<std::vector<SimObjectTruth>> RobotDriverClient::SimGetGroundTruth() {
-  pb::GroundTruth r;
-  absl::Status s = impl_->Call(
-      "GetGroundTruth", pb::GetGroundTruthRequest(), &r,
-      [&](auto* c, auto& q, auto* p) { return impl_->control->GetGroundTruth(c, q, p); });
-  if (!s.ok()) return s;
-  std::vector<SimObjectTruth> out;
-  for (const auto& o : r.objects()) {
-    SimObjectTruth t;
-    t.id = o.id();
-    t.name = o.name();
-    t.category = o.category();
-    t.X_WO = FromProto(o.x_wo());
-    for (int i = 0; i < 3 && o.bounds_min_o_size() == 3 && o.bounds_max_o_size() == 3; ++i) {
-      t.bounds_O.min[i] = o.bounds_min_o(i);
-      t.bounds_O.max[i] = o.bounds_max_o(i);
-    }
-    t.held = o.held();
-    t.on_floor = o.on_floor();
-    out.push_back(t);
-  }
-  return out;
-}
-
-absl::StatusOr<std::string> RobotDriverClient::SimRenderPicture(int width, int height) {
-  pb::RenderPictureRequest req;
-  req.set_width(width);
-  req.set_height(height);
-  pb::Picture r;
-  absl::Status s = impl_->Call("RenderPicture", req, &r, [&](auto* c, auto& q, auto* p) {
-    return impl_->control->RenderPicture(c, q, p);
-  });
-  if (!s.ok()) return s;
-  return r.png();
 }
 
 }  // namespace scn::client

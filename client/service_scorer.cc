@@ -7,6 +7,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "client/replicated_client.h"
 #include "core/common/status.h"
 
 namespace scn::client {
@@ -44,13 +45,13 @@ absl::StatusOr<ChosenThreshold> ChooseThreshold(const ServiceScorerOptions& opti
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
-    CollisionClient* client, const ServiceScorerOptions& options) {
-  if (client == nullptr) return absl::InvalidArgumentError("ServiceScorer: no client");
+    CollisionService* service, const ServiceScorerOptions& options) {
+  if (service == nullptr) return absl::InvalidArgumentError("ServiceScorer: no service");
   if (!(options.threshold >= 0 && options.threshold < 1)) {
     return absl::InvalidArgumentError(absl::StrCat("ServiceScorer: threshold ", options.threshold,
                                                    " is not in [0, 1) (0: the checker's)"));
   }
-  absl::StatusOr<ServerInfo> info = client->GetServerInfo();
+  absl::StatusOr<ServerInfo> info = service->GetServerInfo();
   if (!info.ok()) return Named(info.status(), "Create (GetServerInfo)");
   const std::string name = options.checker.empty() ? info->default_checker : options.checker;
   for (const CheckerSummary& c : info->checkers) {
@@ -61,7 +62,7 @@ absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
     }
     SCN_ASSIGN_OR_RETURN(ChosenThreshold threshold, ChooseThreshold(options, c));
     return std::unique_ptr<ServiceScorer>(
-        new ServiceScorer(client, options, name, threshold.value, std::move(threshold.source),
+        new ServiceScorer(service, options, name, threshold.value, std::move(threshold.source),
                           info->max_configs_per_request, info->max_poses_per_request));
   }
   std::string names;
@@ -70,10 +71,24 @@ absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
       absl::StrCat("ServiceScorer: the server has no checker '", name, "' (loaded: ", names, ")"));
 }
 
-ServiceScorer::ServiceScorer(CollisionClient* client, const ServiceScorerOptions& options,
+absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
+    CollisionClient* client, const ServiceScorerOptions& options) {
+  if (client == nullptr) return absl::InvalidArgumentError("ServiceScorer: no client");
+  ReplicatedClientOptions one;
+  one.client = client->options();
+  absl::StatusOr<std::unique_ptr<ReplicatedClient>> service =
+      ReplicatedClient::Create(one, {client->channel()});
+  if (!service.ok()) return Named(service.status(), "Create (ReplicatedClient)");
+  SCN_ASSIGN_OR_RETURN(std::unique_ptr<ServiceScorer> scorer, Create(service->get(), options));
+  scorer->owned_service_ = std::move(*service);
+  return scorer;
+}
+
+ServiceScorer::ServiceScorer(CollisionService* service, const ServiceScorerOptions& options,
                              std::string checker, double threshold, std::string threshold_source,
                              int64_t max_configs_per_request, int64_t max_poses_per_request)
-    : client_(client),
+    : service_(service),
+      reuploads_at_create_(service->stats().reuploads),
       options_(options),
       checker_(std::move(checker)),
       threshold_(threshold),
@@ -88,12 +103,19 @@ absl::Status ServiceScorer::SetScene(const float* cloud_B, int64_t n) {
   if (cloud_B == nullptr || n <= 0) {
     return absl::InvalidArgumentError("ServiceScorer::SetScene: empty scene cloud");
   }
-  absl::StatusOr<UploadResult> r = client_->UploadScene(cloud_B, n, &options_.X_BM, checker_);
+  absl::StatusOr<UploadResult> r = service_->UploadScene(cloud_B, n, &options_.X_BM, checker_);
   if (!r.ok()) return Named(r.status(), "SetScene (UploadScene)");
-  std::lock_guard<std::mutex> lock(mu_);
-  scene_B_.assign(cloud_B, cloud_B + 3 * n);
-  scene_id_ = r->id;
-  ++stats_.scene_uploads;
+  std::string replaced;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (scene_id_ != r->id) replaced = std::move(scene_id_);
+    scene_id_ = r->id;
+    ++stats_.scene_uploads;
+  }
+  // The replaced scene is not queried again: the service need not keep its
+  // cloud for re-uploads (the server's cache keeps it until evicted, as
+  // other planners may share it).
+  if (!replaced.empty()) service_->Forget({replaced});
   return absl::OkStatus();
 }
 
@@ -101,10 +123,10 @@ absl::StatusOr<planning::ObjectHandle> ServiceScorer::AddObject(const float* clo
   if (cloud_O == nullptr || n <= 0) {
     return absl::InvalidArgumentError("ServiceScorer::AddObject: empty object cloud");
   }
-  absl::StatusOr<UploadResult> r = client_->UploadObject(cloud_O, n, checker_);
+  absl::StatusOr<UploadResult> r = service_->UploadObject(cloud_O, n, checker_);
   if (!r.ok()) return Named(r.status(), "AddObject (UploadObject)");
   std::lock_guard<std::mutex> lock(mu_);
-  objects_O_[r->id].assign(cloud_O, cloud_O + 3 * n);
+  object_ids_.insert(r->id);
   ++stats_.object_uploads;
   return planning::ObjectHandle{r->id};
 }
@@ -112,43 +134,19 @@ absl::StatusOr<planning::ObjectHandle> ServiceScorer::AddObject(const float* clo
 absl::Status ServiceScorer::ReleaseObject(const planning::ObjectHandle& object) {
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (objects_O_.erase(object.id) == 0) {
+    if (object_ids_.erase(object.id) == 0) {
       return absl::NotFoundError(
           absl::StrCat("ServiceScorer::ReleaseObject: unknown object '", object.id, "'"));
     }
   }
   // The service may have dropped it already (a restart): not an error here.
-  absl::StatusOr<int> r = client_->Release({object.id});
+  absl::StatusOr<int> r = service_->Release({object.id});
   return r.ok() ? absl::OkStatus() : Named(r.status(), "ReleaseObject (Release)");
 }
 
 std::string ServiceScorer::SceneId() const {
   std::lock_guard<std::mutex> lock(mu_);
   return scene_id_;
-}
-
-absl::Status ServiceScorer::ReuploadSceneLocked() const {
-  absl::StatusOr<UploadResult> r =
-      client_->UploadScene(scene_B_.data(), static_cast<int64_t>(scene_B_.size() / 3),
-                           &options_.X_BM, checker_);
-  if (!r.ok()) return Named(r.status(), "re-upload of the scene");
-  scene_id_ = r->id;
-  ++stats_.reuploads;
-  return absl::OkStatus();
-}
-
-absl::Status ServiceScorer::ReuploadObjectLocked(const std::string& id) const {
-  const auto it = objects_O_.find(id);
-  if (it == objects_O_.end()) return absl::OkStatus();
-  absl::StatusOr<UploadResult> r = client_->UploadObject(
-      it->second.data(), static_cast<int64_t>(it->second.size() / 3), checker_);
-  if (!r.ok()) return Named(r.status(), "re-upload of an object");
-  if (r->id != id) {
-    return absl::InternalError(absl::StrCat("ServiceScorer: object re-upload gave id '", r->id,
-                                            "' instead of '", id, "'"));
-  }
-  ++stats_.reuploads;
-  return absl::OkStatus();
 }
 
 absl::Status ServiceScorer::ScoreConfigurations(const planning::ConfigurationQuery& query,
@@ -158,12 +156,13 @@ absl::Status ServiceScorer::ScoreConfigurations(const planning::ConfigurationQue
   }
   if (query.held.valid()) {
     std::lock_guard<std::mutex> lock(mu_);
-    if (objects_O_.count(query.held.id) == 0) {
+    if (object_ids_.count(query.held.id) == 0) {
       return absl::NotFoundError(absl::StrCat(
           "ServiceScorer::ScoreConfigurations: unknown held object '", query.held.id, "'"));
     }
   }
-  if (SceneId().empty()) {
+  const std::string scene_id = SceneId();
+  if (scene_id.empty()) {
     return absl::FailedPreconditionError(
         "ServiceScorer::ScoreConfigurations: no scene (call SetScene first)");
   }
@@ -183,9 +182,7 @@ absl::Status ServiceScorer::ScoreConfigurations(const planning::ConfigurationQue
     rq.X_HO = query.X_HO;
     rq.self_collision = query.self_collision;
     rq.return_links = query.return_links;
-    absl::StatusOr<QueryResult> r =
-        WithReupload(query.held.valid() ? query.held.id : "",
-                     [&](const std::string& scene_id) { return client_->QueryRobot(scene_id, rq); });
+    absl::StatusOr<QueryResult> r = service_->QueryRobot(scene_id, rq);
     if (!r.ok()) return Named(r.status(), "ScoreConfigurations (QueryRobot)");
     if (r->probabilities.size() != static_cast<size_t>(n)) {
       return absl::InternalError(absl::StrCat("ServiceScorer: the service answered ",
@@ -207,44 +204,25 @@ absl::Status ServiceScorer::ScoreConfigurations(const planning::ConfigurationQue
   return absl::OkStatus();
 }
 
-absl::StatusOr<QueryResult> ServiceScorer::WithReupload(
-    const std::string& object_id,
-    const std::function<absl::StatusOr<QueryResult>(const std::string& scene_id)>& query) const {
-  absl::StatusOr<QueryResult> r = query(SceneId());
-  if (!r.ok() && absl::IsNotFound(r.status())) {
-    // The service lost the scene or the object (a restart, an eviction).
-    std::string scene;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      SCN_RETURN_IF_ERROR(ReuploadSceneLocked());
-      if (!object_id.empty()) SCN_RETURN_IF_ERROR(ReuploadObjectLocked(object_id));
-      scene = scene_id_;
-    }
-    r = query(scene);
-  }
-  return r;
-}
-
 absl::Status ServiceScorer::ScoreObjectPoses(const planning::ObjectHandle& object,
                                              const float* poses_B, int64_t n, float* probabilities,
                                              uint8_t* out_of_volume) const {
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (objects_O_.count(object.id) == 0) {
+    if (object_ids_.count(object.id) == 0) {
       return absl::NotFoundError(
           absl::StrCat("ServiceScorer::ScoreObjectPoses: unknown object '", object.id, "'"));
     }
   }
-  if (SceneId().empty()) {
+  const std::string scene_id = SceneId();
+  if (scene_id.empty()) {
     return absl::FailedPreconditionError(
         "ServiceScorer::ScoreObjectPoses: no scene (call SetScene first)");
   }
   for (int64_t begin = 0; begin < n; begin += max_poses_per_request_) {
     const int64_t m = std::min(max_poses_per_request_, n - begin);
     const float* chunk = poses_B + 12 * begin;
-    absl::StatusOr<QueryResult> r = WithReupload(object.id, [&](const std::string& scene_id) {
-      return client_->QueryPoses(scene_id, object.id, chunk, m);
-    });
+    absl::StatusOr<QueryResult> r = service_->QueryPoses(scene_id, object.id, chunk, m);
     if (!r.ok()) return Named(r.status(), "ScoreObjectPoses (QueryPoses)");
     if (r->probabilities.size() != static_cast<size_t>(m) ||
         r->out_of_volume.size() != static_cast<size_t>(m)) {
@@ -261,8 +239,13 @@ absl::Status ServiceScorer::ScoreObjectPoses(const planning::ObjectHandle& objec
 }
 
 ServiceScorerStats ServiceScorer::stats() const {
-  std::lock_guard<std::mutex> lock(mu_);
-  return stats_;
+  ServiceScorerStats out;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    out = stats_;
+  }
+  out.reuploads = service_->stats().reuploads - reuploads_at_create_;
+  return out;
 }
 
 }  // namespace scn::client

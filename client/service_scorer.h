@@ -6,25 +6,28 @@
 // of the checker's scene volume in B (InProcessScorer takes its inverse,
 // X_MB); robot queries put the base at the identity; object poses are X_BO.
 //
-// Faults: every call goes through CollisionClient, which has a deadline per
-// call and retries UNAVAILABLE with backoff. A NOT_FOUND for the scene or a
-// held object (the service restarted, or evicted it from its cache) makes
-// this adapter upload the clouds it keeps again and repeat the query once;
-// every other error comes back with the call named.
+// Faults are the service's to handle (client/collision_service.h): over a
+// ReplicatedClient, with one target or a ring of replicas, UNAVAILABLE is
+// retried and failed over, and a NOT_FOUND for the scene or a held object
+// (a restart, an eviction, a key that moved) is met by the service
+// uploading the cloud again there and repeating the query; over a bare
+// CollisionClient the NOT_FOUND comes back. This adapter keeps no clouds,
+// only the ids it issued: an id it did not issue is NotFound before
+// anything is sent. Every error comes back with the call named.
 //
 // Thread safety: Score* calls may run concurrently (the ids are guarded);
 // SetScene, AddObject and ReleaseObject must not run concurrently with
 // anything, as the interface says.
 #pragma once
 
-#include <functional>
-#include <map>
+#include <cstdint>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
-#include <vector>
 
 #include "client/collision_client.h"
+#include "client/collision_service.h"
 #include "core/planning/configuration_scorer.h"
 
 namespace scn::client {
@@ -41,17 +44,28 @@ struct ServiceScorerOptions {
 };
 
 struct ServiceScorerStats {
-  int scene_uploads = 0, object_uploads = 0, reuploads = 0;
+  int scene_uploads = 0, object_uploads = 0;
+  // The service's CollisionServiceStats::reuploads since the scorer was
+  // created (ids it uploaded again after NOT_FOUND, for every caller of it).
+  int64_t reuploads = 0;
   int64_t queries = 0, configurations = 0, poses = 0;
 };
 
 class ServiceScorer : public planning::ConfigurationScorer {
  public:
   // Asks the server which checker answers (and its threshold) and that it
-  // answers robot queries. `client` must outlive the scorer. Errors:
+  // answers robot queries. `service` must outlive the scorer. Errors:
   // the server's (UNAVAILABLE when it cannot be reached), NotFound for an
   // unknown checker, FailedPrecondition when it has no robot queries,
   // InvalidArgument for a threshold outside [0, 1).
+  static absl::StatusOr<std::unique_ptr<ServiceScorer>> Create(
+      CollisionService* service, const ServiceScorerOptions& options = {});
+  // Transitional, for callers that still hand over one CollisionClient
+  // (scn_planner's main): the scorer runs over a one-target ReplicatedClient
+  // on that client's channel and options, which it owns, so that a restart
+  // is still ridden out. `client` must outlive the scorer. Remove once every
+  // caller builds its ReplicatedClient; a scorer over a bare CollisionClient
+  // (no re-uploads) is Create(static_cast<CollisionService*>(client)).
   static absl::StatusOr<std::unique_ptr<ServiceScorer>> Create(
       CollisionClient* client, const ServiceScorerOptions& options = {});
 
@@ -72,21 +86,15 @@ class ServiceScorer : public planning::ConfigurationScorer {
   ServiceScorerStats stats() const;
 
  private:
-  ServiceScorer(CollisionClient* client, const ServiceScorerOptions& options, std::string checker,
+  ServiceScorer(CollisionService* service, const ServiceScorerOptions& options, std::string checker,
                 double threshold, std::string threshold_source, int64_t max_configs_per_request,
                 int64_t max_poses_per_request);
-  // query(scene id); on NOT_FOUND (a restart, an eviction) the scene and
-  // `object_id` (when not empty) are uploaded again and the query repeated
-  // once with the scene's id then.
-  absl::StatusOr<QueryResult> WithReupload(
-      const std::string& object_id,
-      const std::function<absl::StatusOr<QueryResult>(const std::string& scene_id)>& query) const;
-  // Uploads the kept scene cloud again; the caller holds mu_.
-  absl::Status ReuploadSceneLocked() const;
-  absl::Status ReuploadObjectLocked(const std::string& id) const;
   std::string SceneId() const;
 
-  CollisionClient* client_;
+  CollisionService* service_;
+  // Set by the transitional Create: the ReplicatedClient service_ points to.
+  std::unique_ptr<CollisionService> owned_service_;
+  int64_t reuploads_at_create_ = 0;
   ServiceScorerOptions options_;
   std::string checker_;
   double threshold_;
@@ -97,9 +105,8 @@ class ServiceScorer : public planning::ConfigurationScorer {
   int64_t max_configs_per_request_;
   int64_t max_poses_per_request_;
   mutable std::mutex mu_;
-  std::vector<float> scene_B_;  // kept for re-uploads
-  mutable std::string scene_id_;
-  std::map<std::string, std::vector<float>> objects_O_;  // content id -> cloud
+  std::string scene_id_;
+  std::set<std::string> object_ids_;  // issued by AddObject, not yet released
   mutable ServiceScorerStats stats_;
 };
 

@@ -36,7 +36,7 @@ const char* CommandName(planning::PolicyCommand::Type type) {
 
 }  // namespace
 
-Episode::Episode(client::RobotDriverClient* driver, planning::RearrangementPolicy* policy,
+Episode::Episode(client::RobotDriver* driver, planning::RearrangementPolicy* policy,
                  const EpisodeOptions& options, const std::atomic<bool>* stop)
     : driver_(driver),
       policy_(policy),
@@ -144,10 +144,11 @@ absl::Status Episode::Loop(EpisodeReport* report) {
 
 absl::Status Episode::Perceive(planning::Perception* perception, EpisodeReport* report) {
   const Clock::time_point t0 = Clock::now();
-  SCN_ASSIGN_OR_RETURN(client::DepthFrame frame,
-                       driver_->CaptureDepth(options_.sim_depth_noise,
-                                             options_.noise_seed + report->perceptions, false,
-                                             options_.camera));
+  client::DepthCaptureRequest capture;
+  capture.camera = options_.camera;
+  capture.sim_noise = options_.sim_depth_noise;
+  capture.sim_noise_seed = options_.noise_seed + report->perceptions;
+  SCN_ASSIGN_OR_RETURN(client::DepthFrame frame, driver_->CaptureDepth(capture));
   SCN_ASSIGN_OR_RETURN(Observation obs,
                        Observe(frame, intrinsics_, links_, options_.perception));
   const double seconds = Since(t0);
@@ -230,7 +231,8 @@ absl::Status Episode::Execute(const planning::PolicyCommand& command, EpisodeRep
         waypoints.push_back(rw);
       }
       SCN_ASSIGN_OR_RETURN(client::TrajectoryResult r,
-                           driver_->ExecuteTrajectory(waypoints, options_.velocity_scale));
+                           driver_->ExecuteTrajectory(waypoints, options_.velocity_scale,
+                                                      /*on_progress=*/nullptr));
       ++report->trajectories;
       if (r.status == client::RobotMotionStatus::kCollided) {
         ++report->collided_motions;
@@ -251,10 +253,13 @@ absl::Status Episode::Execute(const planning::PolicyCommand& command, EpisodeRep
       break;
     }
     case T::kGripperGrasp: {
-      SCN_ASSIGN_OR_RETURN(client::GripperOutcome g,
-                           driver_->GripperGrasp(command.width, command.speed, command.force,
-                                                options_.grasp_epsilon_inner,
-                                                options_.grasp_epsilon_outer));
+      client::GripperGraspRequest grasp;
+      grasp.width = command.width;
+      grasp.speed = command.speed;
+      grasp.force = command.force;
+      grasp.epsilon_inner = options_.grasp_epsilon_inner;
+      grasp.epsilon_outer = options_.grasp_epsilon_outer;
+      SCN_ASSIGN_OR_RETURN(client::GripperOutcome g, driver_->GripperGrasp(grasp));
       ++report->grasps_attempted;
       if (g.grasped) ++report->grasps_succeeded;
       grasp_verdict_ = g.grasped;

@@ -20,7 +20,7 @@
 
 #include "absl/status/status.h"
 #include "core/common/png_writer.h"
-#include "client/robot_driver_client.h"
+#include "client/robot_driver.h"
 #include "core/perception/perceive.h"
 #include "core/planning/rearrangement_policy.h"
 #include "planner/episode_report.h"
@@ -48,7 +48,7 @@ struct EpisodeOptions {
 
 class Episode {
  public:
-  Episode(client::RobotDriverClient* driver, planning::RearrangementPolicy* policy,
+  Episode(client::RobotDriver* driver, planning::RearrangementPolicy* policy,
           const EpisodeOptions& options, const std::atomic<bool>* stop);
   // Runs to the end; the report is filled either way. The status is the
   // first error (the report's outcome names it too).
@@ -63,7 +63,7 @@ class Episode {
   // each state.
   void DrawDecision(int call, const planning::PolicyCommand& command, const panda::JointVector& q);
 
-  client::RobotDriverClient* driver_;
+  client::RobotDriver* driver_;
   planning::RearrangementPolicy* policy_;
   EpisodeOptions options_;
   const std::atomic<bool>* stop_;

@@ -9,7 +9,7 @@
 #pragma once
 
 #include "absl/status/statusor.h"
-#include "client/robot_driver_client.h"
+#include "client/robot_driver.h"
 #include "core/perception/perceive.h"
 #include "core/planning/rearrangement_policy.h"
 

@@ -24,7 +24,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "client/child_process.h"
-#include "client/robot_driver_client.h"
+#include "client/sim_control_client.h"
 #include "core/common/contact_sheet.h"
 #include "core/common/file_io.h"
 #include "core/common/progress.h"
@@ -75,7 +75,7 @@ std::string Sibling(const std::string& rel) {
 }
 
 // The simulator's ground-truth picture (for people; the planner never sees it).
-void SavePicture(scn::client::RobotDriverClient& control, const std::string& path) {
+void SavePicture(scn::client::SimControlClient& control, const std::string& path) {
   auto png = control.SimRenderPicture(800, 600);
   if (png.ok()) std::ofstream(path, std::ios::binary) << *png;
 }
@@ -311,9 +311,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "scn_sim_driver: %s\n", driver.status().ToString().c_str());
     return 1;
   }
-  scn::client::RobotDriverClientOptions driver_options;
+  scn::client::SimControlClientOptions driver_options;
   driver_options.target = (*driver)->target();
-  auto control = scn::client::RobotDriverClient::Connect(driver_options);
+  auto control = scn::client::SimControlClient::Connect(driver_options);
   if (!control.ok()) {
     std::fprintf(stderr, "driver: %s\n", control.status().ToString().c_str());
     return 1;

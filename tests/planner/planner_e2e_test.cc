@@ -18,8 +18,9 @@
 #include <vector>
 
 #include "client/robot_driver_client.h"
+#include "client/sim_control_client.h"
+#include "core/common/child_process.h"
 #include "nlohmann/json.hpp"
-#include "tests/common/spawn.h"
 
 namespace scn::client {
 namespace {
@@ -41,59 +42,30 @@ class Process {
   Process(const std::string& dir, const std::string& name, std::vector<std::string> args,
           const std::string& port_file = "")
       : log_(dir + "/" + name + ".log") {
-    pid_ = scn::testing::SpawnLogged(std::move(args), log_);
-    if (port_file.empty()) return;
-    const auto deadline = Clock::now() + 60s;
-    while (Clock::now() < deadline && port_ == 0) {
-      std::ifstream in(port_file);
-      std::string line;
-      if (std::getline(in, line) && line.rfind("grpc=", 0) == 0) port_ = std::stoi(line.substr(5));
-      if (Exited()) break;
-      std::this_thread::sleep_for(20ms);
-    }
+    auto started = ChildProcess::Start(std::move(args), log_, port_file, 60s);
+    if (started.ok()) child_ = std::move(*started);
   }
-  Process(const Process&) = delete;  // one owner kills the child
-  Process& operator=(const Process&) = delete;
   ~Process() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
+    if (child_) child_->Kill();
   }
-  bool Exited() {
-    if (pid_ <= 0) return true;
-    int status = 0;
-    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-      pid_ = -1;
-      code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      return true;
-    }
-    return false;
-  }
+  bool Exited() { return !child_ || !child_->Running(); }
   // Waits for the exit; -1 (and a kill) after `timeout`.
   int Wait(std::chrono::seconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    while (Clock::now() < deadline) {
-      if (Exited()) return code_;
-      std::this_thread::sleep_for(50ms);
-    }
-    ::kill(pid_, SIGKILL);
-    ::waitpid(pid_, nullptr, 0);
-    pid_ = -1;
-    return -1;
+    if (!child_) return -1;
+    const absl::StatusOr<int> code = child_->Wait(timeout);
+    if (!code.ok()) child_->Kill();
+    return code.value_or(-1);
   }
   void Signal(int sig) {
-    if (pid_ > 0) ::kill(pid_, sig);
+    if (child_) child_->Signal(sig);
   }
-  std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
-  bool listening() const { return pid_ > 0 && port_ > 0; }
+  std::string target() const { return child_ ? child_->target() : ""; }
+  bool listening() const { return child_ && child_->port() > 0; }
   std::string log() const { return ReadAll(log_); }
 
  private:
   std::string log_;
-  pid_t pid_ = -1;
-  int port_ = 0;
-  int code_ = -1;
+  std::unique_ptr<ChildProcess> child_;  // one owner kills the child
 };
 
 std::string MakeTempDir() {
@@ -148,11 +120,11 @@ TEST(PlannerEndToEnd, MovesOneObjectWithoutCollisions) {
   const std::string log = planner.log();
   EXPECT_EQ(code, 0) << log;
 
-  RobotDriverClientOptions options;
+  SimControlClientOptions options;
   options.target = driver.target();
-  auto client = RobotDriverClient::Connect(options);
-  ASSERT_TRUE(client.ok()) << client.status();
-  auto metrics = (*client)->SimGetMetrics();
+  auto sim = SimControlClient::Connect(options);
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  auto metrics = (*sim)->SimGetMetrics();
   ASSERT_TRUE(metrics.ok()) << metrics.status();
   std::string collisions;
   for (const SimContact& c : metrics->collisions)

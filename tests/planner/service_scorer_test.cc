@@ -1,15 +1,19 @@
 // ServiceScorer against an in-process scn_server: the same clouds give the
 // same answers as InProcessScorer over the same checker (point-distance,
-// exact and deterministic), and a lost scene or object is uploaded again.
+// exact and deterministic), and a lost scene or object is uploaded again by
+// the service under it (a one-target ReplicatedClient), also across a real
+// restart of the server; a bare CollisionClient gives the loss back.
 #include "client/service_scorer.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "client/collision_client.h"
+#include "client/replicated_client.h"
 #include "core/baselines/point_distance_checker.h"
 #include "core/checkers/catalogue.h"
 #include "core/model/model_config.h"
@@ -17,6 +21,7 @@
 #include "core/robot/link_geometry.h"
 #include "core/robot/panda_model.h"
 #include "server/service.h"
+#include "tests/planner/scorer_scene.h"
 
 namespace scn::client {
 namespace {
@@ -25,32 +30,14 @@ using namespace std::chrono_literals;
 
 constexpr int kPointsPerLink = 64;
 
-// A table top (z = 0) over x in [0.2, 1.0], y in [-0.4, 0.4] in B, with a
-// 10 cm cube standing at (0.5, 0.1).
-std::vector<float> SceneCloud_B() {
-  std::vector<float> c;
-  for (double x = 0.2; x <= 1.0; x += 0.02)
-    for (double y = -0.4; y <= 0.4; y += 0.02) c.insert(c.end(), {float(x), float(y), 0.f});
-  for (double x = 0.45; x <= 0.55; x += 0.01)
-    for (double y = 0.05; y <= 0.15; y += 0.01)
-      for (double z = 0.0; z <= 0.10; z += 0.05) c.insert(c.end(), {float(x), float(y), float(z)});
-  return c;
-}
-
-// A 4 cm cube about its centre.
-std::vector<float> ObjectCloud_O() {
-  std::vector<float> c;
-  for (double x = -0.02; x <= 0.02; x += 0.01)
-    for (double y = -0.02; y <= 0.02; y += 0.01)
-      for (double z = -0.02; z <= 0.02; z += 0.01) c.insert(c.end(), {float(x), float(y), float(z)});
-  return c;
-}
+using scorer_testing::ObjectCloud_O;
+using scorer_testing::SceneCloud_B;
 
 class ServiceScorerTest : public ::testing::Test {
  protected:
   void SetUp() override {
     checkers::RegisterBuiltinCheckers(&registry_);
-    service::ServerConfig c;
+    service::ServerConfig& c = config_;
     c.listen = "127.0.0.1:0";
     c.metrics_listen = "";
     c.checkers = {"point-distance"};
@@ -65,6 +52,12 @@ class ServiceScorerTest : public ::testing::Test {
     ClientOptions o;
     o.deadline = 20s;
     client_ = std::make_unique<CollisionClient>(server_->InProcessChannel(), o);
+    // The planner's service: one target, re-uploads on NOT_FOUND.
+    ReplicatedClientOptions ro;
+    ro.client = o;
+    auto service = ReplicatedClient::Create(ro, {server_->InProcessChannel()});
+    ASSERT_TRUE(service.ok()) << service.status();
+    service_ = std::move(*service);
 
     // The same checker in process, with the server's defaults.
     baselines::PointDistanceOptions pd;
@@ -83,20 +76,17 @@ class ServiceScorerTest : public ::testing::Test {
   // Changes to the server's configuration before it starts.
   virtual void Configure(service::ServerConfig*) {}
 
-  // Configurations about the ready pose, some reaching down to the table.
-  std::vector<double> Configurations(int n) const {
-    std::mt19937 rng(7);
-    std::normal_distribution<double> noise(0.0, 0.4);
-    panda::JointVector ready;
-    ready << 0, -0.785, 0, -2.356, 0, 1.571, 0.785;
-    std::vector<double> q;
-    std::uniform_real_distribution<double> lean(0.0, 1.4);  // shoulder forward, down to the table
-    for (int i = 0; i < n; ++i) {
-      const double forward = lean(rng);
-      for (int j = 0; j < 7; ++j) q.push_back(ready[j] + noise(rng) + (j == 1 ? forward : 0.0));
-    }
-    return q;
+  // The server forgets `scene` as set by a scorer with the default options
+  // (X_BM identity), as after a restart: released behind the scorer's back.
+  void LoseTheScene(const std::vector<float>& scene) {
+    const Pose identity = Pose::Identity();
+    auto up = client_->UploadScene(scene.data(), scene.size() / 3, &identity, "point-distance");
+    ASSERT_TRUE(up.ok()) << up.status();
+    ASSERT_TRUE(client_->Release({up->id}).ok());
   }
+
+  // Configurations about the ready pose, some reaching down to the table.
+  std::vector<double> Configurations(int n) const { return scorer_testing::ReadyConfigurations(n); }
 
   // A ServiceScorer on the server, with the test scene set and the test
   // object added on it and on the in-process scorer alike.
@@ -104,7 +94,7 @@ class ServiceScorerTest : public ::testing::Test {
                    planning::ObjectHandle* local_object) {
     ServiceScorerOptions o;
     o.X_BM = X_BM_;
-    auto r = ServiceScorer::Create(client_.get(), o);
+    auto r = ServiceScorer::Create(service_.get(), o);
     ASSERT_TRUE(r.ok()) << r.status();
     *remote = std::move(*r);
     const std::vector<float> scene = SceneCloud_B();
@@ -143,8 +133,12 @@ class ServiceScorerTest : public ::testing::Test {
 
   const Pose X_BM_ = Pose(Eigen::Translation3d(0.55, 0.0, 0.0));
   checkers::CheckerCatalogue registry_;
+  service::ServerConfig config_;
   std::unique_ptr<service::CollisionServer> server_;
+  // client_ reaches the server behind the scorer's back (to make it lose
+  // clouds); service_ is what the scorers run over.
   std::unique_ptr<CollisionClient> client_;
+  std::unique_ptr<ReplicatedClient> service_;
   std::unique_ptr<planning::InProcessScorer> local_;
 };
 
@@ -208,7 +202,7 @@ TEST_F(ServiceScorerTest, AnswersAsInProcess) {
 }
 
 TEST_F(ServiceScorerTest, UploadsAgainWhatTheServiceLost) {
-  auto remote = ServiceScorer::Create(client_.get(), {});
+  auto remote = ServiceScorer::Create(service_.get(), {});
   ASSERT_TRUE(remote.ok()) << remote.status();
   const std::vector<float> scene = SceneCloud_B();
   const std::vector<float> object = ObjectCloud_O();
@@ -234,32 +228,119 @@ TEST_F(ServiceScorerTest, UploadsAgainWhatTheServiceLost) {
   ASSERT_TRUE(client_->Release({up->id, handle->id}).ok());
   ASSERT_TRUE((*remote)->ScoreConfigurations(query, &r).ok());
   EXPECT_EQ(r.probabilities, before);
-  EXPECT_GE((*remote)->stats().reuploads, 1);
+  // The service uploaded the scene and the held object again, once each.
+  EXPECT_EQ((*remote)->stats().reuploads, 2);
+  EXPECT_EQ(service_->stats().reuploads, 2);
 
   // An unknown held handle and an unknown checker are clear errors.
   query.held = planning::ObjectHandle{"no-such-object"};
   EXPECT_TRUE(absl::IsNotFound((*remote)->ScoreConfigurations(query, &r)));
   ServiceScorerOptions bad;
   bad.checker = "no-such-checker";
-  auto missing = ServiceScorer::Create(client_.get(), bad);
+  auto missing = ServiceScorer::Create(service_.get(), bad);
   ASSERT_FALSE(missing.ok());
   EXPECT_TRUE(absl::IsNotFound(missing.status())) << missing.status();
 }
 
+// The scorer keeps no clouds, so what a lost scene costs is the service's
+// to say. Over a bare CollisionClient (no re-uploads) the server's NOT_FOUND
+// comes back with the call named. A caller that still hands over a
+// CollisionClient (the planner's main today) gets a scorer over a
+// one-target ReplicatedClient on that client's channel, which uploads the
+// scene again.
+TEST_F(ServiceScorerTest, ALostSceneOverOneChannel) {
+  const std::vector<float> scene = SceneCloud_B();
+  const std::vector<double> q = Configurations(4);
+  planning::ConfigurationQuery query;
+  query.joints = q.data();
+  query.num_configs = 4;
+  for (bool bare : {true, false}) {
+    auto remote = bare ? ServiceScorer::Create(static_cast<CollisionService*>(client_.get()), {})
+                       : ServiceScorer::Create(client_.get(), {});
+    ASSERT_TRUE(remote.ok()) << remote.status();
+    ASSERT_TRUE((*remote)->SetScene(scene.data(), scene.size() / 3).ok());
+    RobotResult before, after;
+    ASSERT_TRUE((*remote)->ScoreConfigurations(query, &before).ok());
+    ASSERT_NO_FATAL_FAILURE(LoseTheScene(scene));
+    const absl::Status st = (*remote)->ScoreConfigurations(query, &after);
+    if (bare) {
+      EXPECT_TRUE(absl::IsNotFound(st)) << st;
+      EXPECT_NE(st.message().find("ScoreConfigurations (QueryRobot)"), absl::string_view::npos)
+          << st;
+      EXPECT_EQ((*remote)->stats().reuploads, 0);
+    } else {
+      ASSERT_TRUE(st.ok()) << st;
+      EXPECT_EQ(after.probabilities, before.probabilities);
+      EXPECT_EQ((*remote)->stats().reuploads, 1);
+    }
+  }
+}
+
+// The server restarts mid-episode (stopped, its cache gone, started again
+// on the same port a moment later) under a scorer over one target, as the
+// planner runs: the query waits out the restart in CollisionClient's
+// UNAVAILABLE retries, the restarted server answers NOT_FOUND, and the
+// service uploads the scene and the held object again; same answers.
+TEST_F(ServiceScorerTest, RidesOutARestartOfItsServer) {
+  const std::string target = "127.0.0.1:" + std::to_string(server_->port());
+  ReplicatedClientOptions ro;
+  ro.client.target = target;
+  ro.client.deadline = 20s;
+  ro.client.max_attempts = 40;
+  ro.client.initial_backoff = 50ms;
+  ro.client.max_backoff = 200ms;
+  auto service = ReplicatedClient::Create(ro);
+  ASSERT_TRUE(service.ok()) << service.status();
+  ServiceScorerOptions so;
+  so.X_BM = X_BM_;
+  auto remote = ServiceScorer::Create(service->get(), so);
+  ASSERT_TRUE(remote.ok()) << remote.status();
+  const std::vector<float> scene = SceneCloud_B();
+  const std::vector<float> object = ObjectCloud_O();
+  ASSERT_TRUE((*remote)->SetScene(scene.data(), scene.size() / 3).ok());
+  auto held = (*remote)->AddObject(object.data(), object.size() / 3);
+  ASSERT_TRUE(held.ok()) << held.status();
+  const std::vector<double> q = Configurations(32);
+  planning::ConfigurationQuery query;
+  query.joints = q.data();
+  query.num_configs = 32;
+  query.held = *held;
+  query.X_HO = Pose(Eigen::Translation3d(0, 0, 0.12));
+  RobotResult before, after;
+  ASSERT_TRUE((*remote)->ScoreConfigurations(query, &before).ok());
+
+  server_.reset();
+  service::ServerConfig again = config_;
+  again.listen = target;
+  std::unique_ptr<service::CollisionServer> restarted;
+  std::thread restarter([&] {
+    std::this_thread::sleep_for(300ms);
+    auto s = service::CollisionServer::Start(again, registry_);
+    if (s.ok()) restarted = std::move(*s);
+  });
+  const absl::Status st = (*remote)->ScoreConfigurations(query, &after);
+  restarter.join();
+  ASSERT_NE(restarted, nullptr) << "the server did not start again on " << target;
+  ASSERT_TRUE(st.ok()) << st;
+  EXPECT_EQ(after.probabilities, before.probabilities);
+  EXPECT_EQ(after.self_collision, before.self_collision);
+  EXPECT_EQ((*remote)->stats().reuploads, 2);  // the scene and the held object
+}
+
 TEST_F(ServiceScorerTest, AThresholdOfItsOwnOverridesTheCheckers) {
-  auto served = ServiceScorer::Create(client_.get(), {});
+  auto served = ServiceScorer::Create(service_.get(), {});
   ASSERT_TRUE(served.ok()) << served.status();
   EXPECT_DOUBLE_EQ((*served)->threshold(), local_->threshold());
   EXPECT_EQ((*served)->threshold_source(), "default_threshold");
   ServiceScorerOptions o;
   o.threshold = 0.3;
   ASSERT_NE(o.threshold, local_->threshold());
-  auto own = ServiceScorer::Create(client_.get(), o);
+  auto own = ServiceScorer::Create(service_.get(), o);
   ASSERT_TRUE(own.ok()) << own.status();
   EXPECT_DOUBLE_EQ((*own)->threshold(), 0.3);
   for (double bad : {-0.1, 1.0, 2.0, std::nan("")}) {
     o.threshold = bad;
-    auto refused = ServiceScorer::Create(client_.get(), o);
+    auto refused = ServiceScorer::Create(service_.get(), o);
     ASSERT_FALSE(refused.ok()) << bad;
     EXPECT_TRUE(absl::IsInvalidArgument(refused.status())) << refused.status();
   }
@@ -283,13 +364,13 @@ class PlannerThresholdScorerTest : public ServiceScorerTest {
 };
 
 TEST_F(PlannerThresholdScorerTest, TheModelsPlannerThresholdIsTheDefault) {
-  auto served = ServiceScorer::Create(client_.get(), {});
+  auto served = ServiceScorer::Create(service_.get(), {});
   ASSERT_TRUE(served.ok()) << served.status();
   EXPECT_DOUBLE_EQ((*served)->threshold(), 0.45);
   EXPECT_EQ((*served)->threshold_source(), "planner_threshold");
   ServiceScorerOptions o;
   o.threshold = 0.6;
-  auto own = ServiceScorer::Create(client_.get(), o);
+  auto own = ServiceScorer::Create(service_.get(), o);
   ASSERT_TRUE(own.ok()) << own.status();
   EXPECT_DOUBLE_EQ((*own)->threshold(), 0.6);
   EXPECT_EQ((*own)->threshold_source(), "options");

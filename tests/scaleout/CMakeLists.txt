@@ -1,14 +1,14 @@
 # Scale-out: the client's hash ring, and three real scn_server replicas on
 # loopback behind nginx (deploy/nginx; skipped when nginx is absent) and
-# behind the client's own ring.
+# behind the client's own ring, also with the planner's scorer over it.
 find_program(SCN_NGINX NAMES nginx PATHS /usr/sbin /usr/local/sbin)
 if(NOT SCN_NGINX)
   set(SCN_NGINX /usr/sbin/nginx)
 endif()
 
 scn_add_test(scn_scaleout_test
-  SOURCES hash_ring_test.cc scaleout_test.cc
-  LIBS scn_client scn_geometry absl::status)
+  SOURCES hash_ring_test.cc scaleout_test.cc scorer_ring_test.cc
+  LIBS scn_client scn_service_scorer scn_geometry absl::status)
 target_compile_definitions(scn_scaleout_test PRIVATE
   SCN_SERVER_BIN="$<TARGET_FILE:scn_server>"
   SCN_NGINX_BIN="${SCN_NGINX}"

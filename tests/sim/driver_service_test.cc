@@ -16,11 +16,12 @@
 #include <thread>
 
 #include "client/robot_driver_client.h"
+#include "client/sim_control_client.h"
+#include "core/common/child_process.h"
 #include "core/geometry/pose.h"
 #include "core/robot/ik.h"
 #include "core/robot/kinematics.h"
 #include "scn/robot/v1/robot_driver.grpc.pb.h"
-#include "tests/common/spawn.h"
 
 namespace scn::client {
 namespace {
@@ -38,27 +39,11 @@ class DriverProcess {
         SCN_SIM_DRIVER_BIN, "--listen", "127.0.0.1:0", "--port-file", port_file,
         "--num-objects",    "3"};
     args.insert(args.end(), extra.begin(), extra.end());
-    pid_ = scn::testing::SpawnLogged(std::move(args), dir_ + "/driver.log");
-    const auto deadline = std::chrono::steady_clock::now() + 60s;
-    while (std::chrono::steady_clock::now() < deadline && port_ == 0) {
-      std::ifstream in(port_file);
-      std::string line;
-      if (std::getline(in, line) && line.rfind("grpc=", 0) == 0) port_ = std::stoi(line.substr(5));
-      if (::waitpid(pid_, nullptr, WNOHANG) == pid_) {
-        pid_ = -1;
-        break;
-      }
-      std::this_thread::sleep_for(20ms);
-    }
+    auto started = ChildProcess::Start(std::move(args), dir_ + "/driver.log", port_file, 60s);
+    if (started.ok()) process_ = std::move(*started);
   }
-  ~DriverProcess() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
-  bool ok() const { return pid_ > 0 && port_ > 0; }
+  std::string target() const { return ok() ? process_->target() : ""; }
+  bool ok() const { return process_ != nullptr; }
   std::string log() const {
     std::ifstream in(dir_ + "/driver.log");
     std::stringstream ss;
@@ -68,8 +53,7 @@ class DriverProcess {
 
  private:
   std::string dir_;
-  pid_t pid_ = -1;
-  int port_ = 0;
+  std::unique_ptr<ChildProcess> process_;  // SIGTERM when the suite ends
 };
 
 class DriverServiceTest : public ::testing::Test {
@@ -83,9 +67,15 @@ class DriverServiceTest : public ::testing::Test {
     auto c = RobotDriverClient::Connect(options);
     ASSERT_TRUE(c.ok()) << c.status();
     client_ = std::move(*c);
+    SimControlClientOptions sim_options;
+    sim_options.target = driver_->target();
+    auto s = SimControlClient::Connect(sim_options);
+    ASSERT_TRUE(s.ok()) << s.status();
+    sim_ = std::move(*s);
   }
   static DriverProcess* driver_;
   std::unique_ptr<RobotDriverClient> client_;
+  std::unique_ptr<SimControlClient> sim_;
 };
 DriverProcess* DriverServiceTest::driver_ = nullptr;
 
@@ -130,15 +120,17 @@ TEST_F(DriverServiceTest, HealthAndRobotInfo) {
 }
 
 TEST_F(DriverServiceTest, CameraAndDepthWithTheRobotInView) {
-  ASSERT_TRUE(client_->SimReset({"procedural", 5, 4, {}}).ok());
-  auto cam = client_->GetCameraInfo();
+  ASSERT_TRUE(sim_->SimReset({"procedural", 5, 4, {}}).ok());
+  auto cam = client_->GetCameraInfo("");
   ASSERT_TRUE(cam.ok()) << cam.status();
   EXPECT_EQ(cam->intrinsics.width, 640);
   EXPECT_EQ(cam->depth_encoding, "32FC1");
   auto info = client_->GetRobotInfo();
   ASSERT_TRUE(info.ok());
   EXPECT_TRUE((info->X_WB * cam->X_BC).isApprox(cam->X_WC, 1e-9));
-  auto frame = client_->CaptureDepth(false, 0, /*sim_segments=*/true);
+  DepthCaptureRequest segmented;
+  segmented.sim_segments = true;
+  auto frame = client_->CaptureDepth(segmented);
   ASSERT_TRUE(frame.ok()) << frame.status();
   ASSERT_EQ(frame->image.depth.size(), 640u * 480u);
   int robot = 0, valid = 0;
@@ -156,7 +148,9 @@ TEST_F(DriverServiceTest, CameraAndDepthWithTheRobotInView) {
   auto wrist_info = client_->GetCameraInfo("wrist");
   ASSERT_TRUE(wrist_info.ok()) << wrist_info.status();
   EXPECT_EQ(wrist_info->attached_to, "hand");
-  auto wrist = client_->CaptureDepth(false, 0, true, "wrist");
+  DepthCaptureRequest wrist_request = segmented;
+  wrist_request.camera = "wrist";
+  auto wrist = client_->CaptureDepth(wrist_request);
   ASSERT_TRUE(wrist.ok()) << wrist.status();
   EXPECT_EQ(wrist->image.width, wrist_info->intrinsics.width);
   const Pose X_BH = panda::ForwardKinematics(wrist->state.q)[static_cast<int>(panda::Frame::kHand)];
@@ -167,10 +161,11 @@ TEST_F(DriverServiceTest, CameraAndDepthWithTheRobotInView) {
     table += s >= 0 && wrist->sim_label_kinds[s] == "table";
   }
   EXPECT_GT(table, 1000);  // looking down at the table
-  EXPECT_EQ(client_->CaptureDepth(false, 0, false, "ceiling").status().code(),
-            absl::StatusCode::kInvalidArgument);
+  DepthCaptureRequest ceiling;
+  ceiling.camera = "ceiling";
+  EXPECT_EQ(client_->CaptureDepth(ceiling).status().code(), absl::StatusCode::kInvalidArgument);
   // Without segments a real driver's frame: depth only.
-  auto plain = client_->CaptureDepth();
+  auto plain = client_->CaptureDepth(DepthCaptureRequest());
   ASSERT_TRUE(plain.ok());
   EXPECT_TRUE(plain->image.segment.empty());
   EXPECT_EQ(plain->image.depth, frame->image.depth);
@@ -180,14 +175,14 @@ TEST_F(DriverServiceTest, ExecuteGraspReleaseAndMetrics) {
   // A seeded one-box scene whose box fits the open fingers.
   std::optional<SimObjectTruth> box;
   for (uint64_t seed = 1; seed < 40 && !box; ++seed) {
-    auto n = client_->SimReset({"procedural", seed, 1, {"box"}});
+    auto n = sim_->SimReset({"procedural", seed, 1, {"box"}});
     ASSERT_TRUE(n.ok()) << n.status();
-    auto truth = client_->SimGetGroundTruth();
+    auto truth = sim_->SimGetGroundTruth();
     ASSERT_TRUE(truth.ok());
-    ASSERT_EQ(truth->size(), 1u);
-    const BoxGrasp g = TopDownGrasp((*truth)[0]);
-    if (g.width < 0.065 && g.width > 0.015 && (*truth)[0].bounds_O.extent().minCoeff() > 0.02)
-      box = (*truth)[0];
+    ASSERT_EQ(truth->objects.size(), 1u);
+    const SimObjectTruth& only = truth->objects[0];
+    const BoxGrasp g = TopDownGrasp(only);
+    if (g.width < 0.065 && g.width > 0.015 && only.bounds_O.extent().minCoeff() > 0.02) box = only;
   }
   ASSERT_TRUE(box.has_value()) << "no seed gave a graspable box";
   auto info = client_->GetRobotInfo();
@@ -211,25 +206,32 @@ TEST_F(DriverServiceTest, ExecuteGraspReleaseAndMetrics) {
   EXPECT_GT(progress, 1);
   EXPECT_TRUE(reach->contacts.empty()) << reach->contacts[0].link;
 
-  auto grasp = client_->GripperGrasp(g.width, 0.1, 40, 0.01, 0.01);
+  GripperGraspRequest grasp_request;
+  grasp_request.width = g.width;
+  grasp_request.speed = 0.1;
+  grasp_request.force = 40;
+  grasp_request.epsilon_inner = 0.01;
+  grasp_request.epsilon_outer = 0.01;
+  auto grasp = client_->GripperGrasp(grasp_request);
   ASSERT_TRUE(grasp.ok()) << grasp.status();
   EXPECT_TRUE(grasp->grasped) << grasp->sim_reason;
   EXPECT_NEAR(grasp->width, g.width, 0.002);
-  auto lift = client_->ExecuteTrajectory({{pre->q, 0.0, true}});
+  auto lift = client_->ExecuteTrajectory({{pre->q, 0.0, true}}, 1.0, nullptr);
   ASSERT_TRUE(lift.ok());
   EXPECT_EQ(lift->status, RobotMotionStatus::kReached);
   EXPECT_TRUE(lift->final_state.gripper_is_grasped);
-  auto truth = client_->SimGetGroundTruth();
+  auto truth = sim_->SimGetGroundTruth();
   ASSERT_TRUE(truth.ok());
-  EXPECT_TRUE((*truth)[0].held);
-  EXPECT_GT((*truth)[0].X_WO.translation().z(), box->X_WO.translation().z() + 0.1);
+  ASSERT_EQ(truth->objects.size(), 1u);
+  EXPECT_TRUE(truth->objects[0].held);
+  EXPECT_GT(truth->objects[0].X_WO.translation().z(), box->X_WO.translation().z() + 0.1);
 
   auto release = client_->GripperMove(0.08, 0.1);
   ASSERT_TRUE(release.ok());
   EXPECT_TRUE(release->released);
   EXPECT_FALSE(release->grasped);
 
-  auto m = client_->SimGetMetrics();
+  auto m = sim_->SimGetMetrics();
   ASSERT_TRUE(m.ok()) << m.status();
   EXPECT_EQ(m->grasps_attempted, 1);
   EXPECT_EQ(m->grasps_succeeded, 1);
@@ -237,9 +239,37 @@ TEST_F(DriverServiceTest, ExecuteGraspReleaseAndMetrics) {
   EXPECT_EQ(m->placements_succeeded, release->placement_succeeded ? 1 : 0);
   EXPECT_GT(m->sim_time_s, 0);
   EXPECT_GT(m->collision_checks, 10);
-  auto png = client_->SimRenderPicture(320, 240);
+  auto png = sim_->SimRenderPicture(320, 240);
   ASSERT_TRUE(png.ok());
   EXPECT_EQ(png->substr(1, 3), "PNG");
+}
+
+// Ground truth carries the table (top face at z = 0 in W, its thickness)
+// and the base pose that RobotInfo reports.
+TEST_F(DriverServiceTest, GroundTruthHasTheTableAndTheBase) {
+  ASSERT_TRUE(sim_->SimReset({"procedural", 3, 2, {}}).ok());
+  auto truth = sim_->SimGetGroundTruth();
+  ASSERT_TRUE(truth.ok()) << truth.status();
+  EXPECT_EQ(truth->objects.size(), 2u);
+  ASSERT_TRUE(truth->table.has_value());
+  EXPECT_GT(truth->table->size_x, 0.3);
+  EXPECT_GT(truth->table->size_y, 0.3);
+  EXPECT_GT(truth->table->thickness, 0.0);
+  for (const SimObjectTruth& o : truth->objects) {
+    // Resting objects stand on the table top.
+    EXPECT_LT(std::abs(o.X_WO.translation().x() - truth->table->center_x_W),
+              0.5 * truth->table->size_x)
+        << o.name;
+    EXPECT_LT(std::abs(o.X_WO.translation().y() - truth->table->center_y_W),
+              0.5 * truth->table->size_y)
+        << o.name;
+  }
+  auto info = client_->GetRobotInfo();
+  ASSERT_TRUE(info.ok()) << info.status();
+  EXPECT_TRUE(truth->X_WB.isApprox(info->X_WB, 1e-9));
+  auto state = client_->GetJointState();
+  ASSERT_TRUE(state.ok()) << state.status();
+  EXPECT_EQ(truth->state.q, state->q);
 }
 
 TEST_F(DriverServiceTest, StreamJointState) {
@@ -255,9 +285,9 @@ TEST_F(DriverServiceTest, StreamJointState) {
 }
 
 TEST_F(DriverServiceTest, BadRequestsAreInvalidArgumentAndChangeNothing) {
-  ASSERT_TRUE(client_->SimReset({"procedural", 9, 3, {}}).ok());
+  ASSERT_TRUE(sim_->SimReset({"procedural", 9, 3, {}}).ok());
   auto before = client_->GetJointState();
-  auto truth_before = client_->SimGetGroundTruth();
+  auto truth_before = sim_->SimGetGroundTruth();
   ASSERT_TRUE(before.ok() && truth_before.ok());
   auto expect_invalid = [](const absl::Status& s) {
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << s;
@@ -267,25 +297,32 @@ TEST_F(DriverServiceTest, BadRequestsAreInvalidArgumentAndChangeNothing) {
   nan.q[1] = NAN;
   RobotWaypoint beyond{before->q};
   beyond.q[0] = 3.5;
-  expect_invalid(client_->ExecuteTrajectory({nan}).status());
-  expect_invalid(client_->ExecuteTrajectory({beyond}).status());
-  expect_invalid(client_->ExecuteTrajectory({}).status());
-  expect_invalid(client_->ExecuteTrajectory({{before->q}}, 2.0).status());
+  expect_invalid(client_->ExecuteTrajectory({nan}, 1.0, nullptr).status());
+  expect_invalid(client_->ExecuteTrajectory({beyond}, 1.0, nullptr).status());
+  expect_invalid(client_->ExecuteTrajectory({}, 1.0, nullptr).status());
+  expect_invalid(client_->ExecuteTrajectory({{before->q}}, 2.0, nullptr).status());
   expect_invalid(client_->GripperMove(0.5, 0.1).status());
-  expect_invalid(client_->GripperGrasp(0.04, 0.1, -3).status());
-  expect_invalid(client_->SimReset({"moon-base", 1, 3, {}}).status());
-  expect_invalid(client_->SimReset({"procedural", 1, 3, {"spaceship"}}).status());
-  expect_invalid(client_->SimReset({"user", 1, 3, {}}).status());  // started without --objects
-  expect_invalid(client_->SimSetPlacementZone(1, 1, 0, 0));
+  GripperGraspRequest pulling;
+  pulling.width = 0.04;
+  pulling.speed = 0.1;
+  pulling.force = -3;
+  expect_invalid(client_->GripperGrasp(pulling).status());
+  expect_invalid(sim_->SimReset({"moon-base", 1, 3, {}}).status());
+  expect_invalid(sim_->SimReset({"procedural", 1, 3, {"spaceship"}}).status());
+  expect_invalid(sim_->SimReset({"user", 1, 3, {}}).status());  // started without --objects
+  SimPlacementZone inverted;                                    // min > max on both axes
+  inverted.min_x_W = 1;
+  inverted.min_y_W = 1;
+  expect_invalid(sim_->SimSetPlacementZone(inverted));
   auto after = client_->GetJointState();
-  auto truth_after = client_->SimGetGroundTruth();
+  auto truth_after = sim_->SimGetGroundTruth();
   ASSERT_TRUE(after.ok() && truth_after.ok());
   EXPECT_EQ(after->q, before->q);
   EXPECT_EQ(after->finger_width, before->finger_width);
-  ASSERT_EQ(truth_after->size(), truth_before->size());
-  for (size_t i = 0; i < truth_after->size(); ++i)
-    EXPECT_EQ((*truth_after)[i].name, (*truth_before)[i].name);
-  auto m = client_->SimGetMetrics();
+  ASSERT_EQ(truth_after->objects.size(), truth_before->objects.size());
+  for (size_t i = 0; i < truth_after->objects.size(); ++i)
+    EXPECT_EQ(truth_after->objects[i].name, truth_before->objects[i].name);
+  auto m = sim_->SimGetMetrics();
   ASSERT_TRUE(m.ok());
   EXPECT_EQ(m->grasps_attempted, 0);
 }
@@ -339,7 +376,7 @@ TEST(DriverRealTimeTest, StopAndCancelEndTheMotionAtOnce) {
   goal.q[0] += 1.5;  // 0.69 s at joint 1's velocity limit
 
   absl::StatusOr<TrajectoryResult> result;
-  std::thread mover([&] { result = (*client)->ExecuteTrajectory({goal}); });
+  std::thread mover([&] { result = (*client)->ExecuteTrajectory({goal}, 1.0, nullptr); });
   std::this_thread::sleep_for(200ms);
   auto stopped = (*client)->Stop();
   mover.join();
@@ -359,7 +396,7 @@ TEST(DriverRealTimeTest, StopAndCancelEndTheMotionAtOnce) {
   ASSERT_TRUE(from.ok());
   RobotWaypoint further{from->q};
   further.q[0] += 1.2;  // 0.55 s of motion, the deadline is 0.15 s
-  auto gave_up = (*quick)->ExecuteTrajectory({further});
+  auto gave_up = (*quick)->ExecuteTrajectory({further}, 1.0, nullptr);
   EXPECT_EQ(gave_up.status().code(), absl::StatusCode::kDeadlineExceeded) << gave_up.status();
   std::this_thread::sleep_for(100ms);
   auto after = (*quick)->GetJointState();
