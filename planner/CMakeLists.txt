@@ -24,7 +24,7 @@ target_link_libraries(scn_rearrange_results
   PRIVATE scn_common absl::strings absl::str_format nlohmann_json::nlohmann_json scn_warnings)
 target_include_directories(scn_rearrange_results PUBLIC ${PROJECT_SOURCE_DIR})
 add_executable(scn_bench_rearrange bench/main.cc)
-target_link_libraries(scn_bench_rearrange PRIVATE scn_rearrange_results scn_child_process
+target_link_libraries(scn_bench_rearrange PRIVATE scn_rearrange_results
                       scn_robot_driver_client scn_common CLI11::CLI11 absl::strings
                       absl::str_format scn_warnings scn_shipped_model)
 add_dependencies(scn_bench_rearrange scn_server scn_sim_driver scn_planner)

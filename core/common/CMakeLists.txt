@@ -7,6 +7,7 @@ add_library(scn_common
   contact_sheet.cc
   file_io.cc
   openmp_env.cc
+  child_process.cc
 )
 target_include_directories(scn_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(scn_common

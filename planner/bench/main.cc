@@ -23,8 +23,8 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
-#include "client/child_process.h"
 #include "client/sim_control_client.h"
+#include "core/common/child_process.h"
 #include "core/common/contact_sheet.h"
 #include "core/common/file_io.h"
 #include "core/common/progress.h"
@@ -63,7 +63,7 @@ int RunPaired(const std::vector<std::string>& paired_paths,
 }
 
 namespace fs = std::filesystem;
-using scn::client::ChildProcess;
+using scn::ChildProcess;
 using scn::planner::EpisodeResult;
 
 // The project's binaries sit beside this one in the build tree (and in the

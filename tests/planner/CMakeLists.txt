@@ -3,7 +3,7 @@
 if(SCN_BUILD_SERVICE)
   scn_add_test(scn_planner_e2e_test
     SOURCES planner_e2e_test.cc
-    LIBS scn_robot_driver_client nlohmann_json::nlohmann_json)
+    LIBS scn_robot_driver_client scn_common nlohmann_json::nlohmann_json)
   target_compile_definitions(scn_planner_e2e_test PRIVATE
     SCN_SERVER_BIN="$<TARGET_FILE:scn_server>"
     SCN_SIM_DRIVER_BIN="$<TARGET_FILE:scn_sim_driver>"
@@ -14,7 +14,7 @@ if(SCN_BUILD_SERVICE)
   # and its result tables and chart.
   scn_add_test(scn_bench_rearrange_test
     SOURCES bench_rearrange_test.cc paired_test.cc
-    LIBS scn_rearrange_results scn_child_process scn_common nlohmann_json::nlohmann_json)
+    LIBS scn_rearrange_results scn_common nlohmann_json::nlohmann_json)
   target_compile_definitions(scn_bench_rearrange_test PRIVATE
     SCN_BENCH_REARRANGE_BIN="$<TARGET_FILE:scn_bench_rearrange>")
   add_dependencies(scn_bench_rearrange_test scn_bench_rearrange)

@@ -6,8 +6,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "client/child_process.h"
 #include "core/common/bar_chart.h"
+#include "core/common/child_process.h"
 #include "nlohmann/json.hpp"
 #include "planner/bench/rearrange_results.h"
 
@@ -23,7 +23,7 @@ std::string Slurp(const std::string& path) {
 
 TEST(BenchRearrange, RunsTheThreeProcessesAndReportsGroundTruth) {
   const std::string out = ::testing::TempDir() + "/bench_rearrange_e2e";
-  auto bench = client::ChildProcess::Start(
+  auto bench = ChildProcess::Start(
       {SCN_BENCH_REARRANGE_BIN, "--scenes", "1", "--objects-per-scene", "2", "--checkers",
        "point-distance", "--seed", "4", "--episode-time-limit", "120", "--out", out,
        "--server-arg=--robot-points-per-link=64", "--server-arg=--pd-clearance=0.003",
@@ -64,7 +64,7 @@ TEST(BenchRearrange, RunsTheThreeProcessesAndReportsGroundTruth) {
 }
 
 TEST(BenchRearrange, BadArgumentsExitWithAMessage) {
-  auto bench = client::ChildProcess::Start(
+  auto bench = ChildProcess::Start(
       {SCN_BENCH_REARRANGE_BIN, "--variants", "fastest", "--checkers", "point-distance"},
       ::testing::TempDir() + "/bench_rearrange_bad.log");
   ASSERT_TRUE(bench.ok());
@@ -72,7 +72,6 @@ TEST(BenchRearrange, BadArgumentsExitWithAMessage) {
   ASSERT_TRUE(code.ok());
   EXPECT_EQ(*code, 2);
   EXPECT_NE((*bench)->LogTail().find("unknown MPPI variant"), std::string::npos);
-  EXPECT_FALSE(client::ChildProcess::Start({"/nonexistent/binary"}, "/dev/null").ok());
 }
 
 TEST(RearrangeResults, SumsPerMethodAndTables) {

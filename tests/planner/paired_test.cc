@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "client/child_process.h"
+#include "core/common/child_process.h"
 
 namespace scn::planner {
 namespace {
@@ -103,8 +103,7 @@ TEST(PairedTest, TheToolPrintsThePairedTable) {
       WriteRearrangeJson(dir + "/paired_a.json", MakeRun("new", 7, 0.4, {2, 3}, {1, 1})).ok());
   ASSERT_TRUE(
       WriteRearrangeJson(dir + "/paired_b.json", MakeRun("old", 7, 0.45, {1, 3}, {2, 0})).ok());
-  auto tool =
-      client::ChildProcess::Start({SCN_BENCH_REARRANGE_BIN, "--paired", dir + "/paired_a.json",
+  auto tool = ChildProcess::Start({SCN_BENCH_REARRANGE_BIN, "--paired", dir + "/paired_a.json",
                                    "--against", dir + "/paired_b.json"},
                                   dir + "/paired_tool.log");
   ASSERT_TRUE(tool.ok()) << tool.status();
@@ -117,8 +116,8 @@ TEST(PairedTest, TheToolPrintsThePairedTable) {
   EXPECT_NE(ss.str().find("| new learned/default@0.4 | old learned/default@0.45 | 2 | 5 vs 4 | +1"),
             std::string::npos)
       << ss.str();
-  auto alone = client::ChildProcess::Start(
-      {SCN_BENCH_REARRANGE_BIN, "--paired", dir + "/paired_a.json"}, dir + "/paired_alone.log");
+  auto alone = ChildProcess::Start({SCN_BENCH_REARRANGE_BIN, "--paired", dir + "/paired_a.json"},
+                                   dir + "/paired_alone.log");
   ASSERT_TRUE(alone.ok());
   auto alone_code = (*alone)->Wait(std::chrono::seconds(60));
   ASSERT_TRUE(alone_code.ok());

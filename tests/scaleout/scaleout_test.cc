@@ -19,7 +19,7 @@
 #include "client/replicated_client.h"
 #include "core/geometry/pose.h"
 #include "core/geometry/pose_rows.h"
-#include "tests/scaleout/processes.h"
+#include "tests/scaleout/replicas.h"
 
 namespace scn::client {
 namespace {
@@ -136,7 +136,7 @@ class ScaleOut : public ::testing::Test {
   std::map<std::string, int64_t> Lookups() {
     std::map<std::string, int64_t> out;
     for (size_t i = 0; i < replicas_.size(); ++i) {
-      if (!replicas_[i]->process().running()) continue;
+      if (!replicas_[i]->process().Running()) continue;
       auto info = direct_[i]->GetServerInfo();
       EXPECT_TRUE(info.ok()) << info.status();
       if (info.ok()) out[info->replica_name] = info->cache_hits + info->cache_misses;
@@ -215,7 +215,7 @@ class ScaleOut : public ::testing::Test {
       });
     std::this_thread::sleep_for(50ms);
     stopped->process().Signal(SIGTERM);
-    EXPECT_EQ(stopped->process().Wait(20s), 0) << stopped->log();
+    EXPECT_EQ(stopped->process().Wait(20s).value_or(-1), 0) << stopped->log();
     exited = true;
     for (auto& t : threads) t.join();
     EXPECT_EQ(wrong.load(), 0) << "over " << calls.load() << " queries";
@@ -334,8 +334,7 @@ TEST_F(ScaleOut, StreamedBatchesFailOverWithNothingLost) {
     });
   }
   std::this_thread::sleep_for(100ms);
-  killed->process().Signal(SIGKILL);
-  killed->process().Wait(10s);
+  killed->process().Kill();
   exited = true;
   for (auto& t : threads) t.join();
   EXPECT_EQ(wrong.load(), 0);

@@ -17,7 +17,7 @@
 #include "core/geometry/pose.h"
 #include "core/geometry/pose_rows.h"
 #include "tests/planner/scorer_scene.h"
-#include "tests/scaleout/processes.h"
+#include "tests/scaleout/replicas.h"
 
 namespace scn::client {
 namespace {
@@ -118,8 +118,7 @@ TEST(ScorerOverTheRing, FailsOverAndAnswersTheSameAfterTheKeysReplicaIsKilled) {
   ASSERT_NE(killed, nullptr) << victim;
   EXPECT_EQ(killed->target(), victim_target);
   EXPECT_EQ((*scorer)->stats().reuploads, 0);
-  killed->process().Signal(SIGKILL);
-  killed->process().Wait(std::chrono::milliseconds(10000));
+  killed->process().Kill();
 
   Answers after;
   ASSERT_NO_FATAL_FAILURE(answer(&after));

@@ -24,7 +24,7 @@ scn_add_test(scn_served_checkers_test
 
 scn_add_test(scn_service_e2e_test
   SOURCES e2e_test.cc
-  LIBS scn_client scn_proto gRPC::grpc++ nlohmann_json::nlohmann_json)
+  LIBS scn_client scn_common scn_proto gRPC::grpc++ nlohmann_json::nlohmann_json)
 target_compile_definitions(scn_service_e2e_test PRIVATE
   SCN_SERVER_BIN="$<TARGET_FILE:scn_server>"
   SCN_CLIENT_BIN="$<TARGET_FILE:scn_client_cli>"

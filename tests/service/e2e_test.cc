@@ -19,13 +19,13 @@
 
 #include "client/collision_client.h"
 #include "client/synthetic.h"
+#include "core/common/child_process.h"
 #include "core/engine/collision_checker.h"
 #include "core/geometry/mesh_io.h"
 #include "core/geometry/pose.h"
 #include "core/robot/panda_model.h"
 #include "nlohmann/json.hpp"
 #include "scn_shipped_model.h"
-#include "tests/common/spawn.h"
 
 namespace scn::client {
 namespace {
@@ -48,7 +48,7 @@ std::string MakeTempDir() {
   return d ? std::string(d) : ::testing::TempDir();
 }
 
-// The server as a child process.
+// The server as a child process, killed (not drained) when a test ends.
 class ServerProcess {
  public:
   explicit ServerProcess(std::vector<std::string> extra) : dir_(MakeTempDir()) {
@@ -65,56 +65,24 @@ class ServerProcess {
                                      "--workers",
                                      "2"};
     args.insert(args.end(), extra.begin(), extra.end());
-    pid_ = scn::testing::SpawnLogged(std::move(args), dir_ + "/server.log");
-    const auto deadline = Clock::now() + 30s;
-    while (Clock::now() < deadline) {
-      const std::string ports = ReadAll(port_file);
-      if (ports.find("metrics=") != std::string::npos) {
-        std::sscanf(ports.c_str(), "grpc=%d\nmetrics=%d", &port_, &metrics_port_);
-        break;
-      }
-      int status;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        break;
-      }
-      std::this_thread::sleep_for(20ms);
-    }
+    auto started = ChildProcess::Start(std::move(args), dir_ + "/server.log", port_file, 30s);
+    if (started.ok()) process_ = std::move(*started);
   }
   ~ServerProcess() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
+    if (process_) process_->Kill();
   }
-  bool ok() const { return pid_ > 0 && port_ > 0; }
-  std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
-  std::string metrics() const { return "127.0.0.1:" + std::to_string(metrics_port_); }
+  bool ok() const { return process_ != nullptr; }
+  std::string target() const { return ok() ? process_->target() : ""; }
+  std::string metrics() const {
+    return ok() ? "127.0.0.1:" + std::to_string(process_->port("metrics")) : "";
+  }
   std::string log() const { return ReadAll(dir_ + "/server.log"); }
   const std::string& dir() const { return dir_; }
-  pid_t pid() const { return pid_; }
-
-  // Sends `sig` and waits up to `timeout` for the exit; the exit code, or
-  // -1 on timeout (then the process is killed).
-  int Signal(int sig, std::chrono::milliseconds timeout) {
-    ::kill(pid_, sig);
-    const auto deadline = Clock::now() + timeout;
-    while (Clock::now() < deadline) {
-      int status;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(10ms);
-    }
-    return -1;
-  }
+  ChildProcess& process() { return *process_; }
 
  private:
   std::string dir_;
-  pid_t pid_ = -1;
-  int port_ = 0;
-  int metrics_port_ = 0;
+  std::unique_ptr<ChildProcess> process_;
 };
 
 // Runs a shell command; returns the exit code, output (stdout + stderr) in `out`.
@@ -414,7 +382,7 @@ TEST(EndToEnd, SigtermDrainsInFlightStreamsAndExits) {
   }
   std::this_thread::sleep_for(20ms);
   const auto t0 = Clock::now();
-  ::kill(server.pid(), SIGTERM);
+  server.process().Signal(SIGTERM);
   std::this_thread::sleep_for(50ms);
   // During the grace period: NOT_SERVING, but still answering.
   auto health = client->Health();
@@ -430,8 +398,8 @@ TEST(EndToEnd, SigtermDrainsInFlightStreamsAndExits) {
   stream->reset();
   EXPECT_EQ(ok, kRequests);  // all accepted work answered
   EXPECT_EQ(fin.code(), absl::StatusCode::kUnavailable) << fin;
-  const int code = server.Signal(0, 8s);  // already signalled; wait for the exit
-  EXPECT_EQ(code, 0) << server.log();
+  auto code = server.process().Wait(8s);  // already signalled; wait for the exit
+  EXPECT_EQ(code.value_or(-1), 0) << server.log();
   EXPECT_LT(Clock::now() - t0, 3s);  // grace 0.3 s + the work, not the 5 s timeout
   const std::string log = server.log();
   EXPECT_NE(log.find("shutdown: done"), std::string::npos) << log;

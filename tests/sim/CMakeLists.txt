@@ -11,7 +11,7 @@ if(SCN_BUILD_SERVICE)
   # The driver process on loopback, through the client library.
   scn_add_test(scn_sim_driver_test
     SOURCES driver_service_test.cc
-    LIBS scn_robot_driver_client scn_robot scn_geometry scn_proto gRPC::grpc++)
+    LIBS scn_robot_driver_client scn_robot scn_geometry scn_common scn_proto gRPC::grpc++)
   target_compile_definitions(scn_sim_driver_test PRIVATE
     SCN_SIM_DRIVER_BIN="$<TARGET_FILE:scn_sim_driver>"
     SCN_PYTHON="${SCN_PYTHON3}"

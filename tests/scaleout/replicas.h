@@ -1,19 +1,16 @@
-// Child processes for the loopback scale-out test: scn_server replicas
-// (ports picked by the server, read back from --port-file) and an nginx
-// balancer run as the current user from a config rendered from
-// deploy/nginx/scn-balancer.conf.in into a temporary prefix.
+// The loopback scale-out tests' processes (core/common/child_process.h):
+// scn_server replicas (ports picked by the server, read back from
+// --port-file) and an nginx balancer run as the current user from a config
+// rendered from deploy/nginx/scn-balancer.conf.in into a temporary prefix.
+// Both are killed (not drained) when they go.
 #pragma once
 
-#include <fcntl.h>
 #include <netinet/in.h>
-#include <signal.h>
 #include <stdlib.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
-#include <cstdio>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -21,8 +18,8 @@
 #include <thread>
 #include <vector>
 
+#include "core/common/child_process.h"
 #include "tests/service/loopback.h"
-#include "tests/common/spawn.h"
 
 namespace scn::scaleout_testing {
 
@@ -69,46 +66,6 @@ inline bool Accepts(int port) {
   return fd >= 0;
 }
 
-// fork + exec of args, stdout and stderr to log_path; killed (SIGKILL) on
-// destruction unless it already exited.
-class ChildProcess {
- public:
-  ChildProcess(std::vector<std::string> args, const std::string& log_path) {
-    pid_ = scn::testing::SpawnLogged(std::move(args), log_path);
-  }
-  ~ChildProcess() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  ChildProcess(const ChildProcess&) = delete;
-  ChildProcess& operator=(const ChildProcess&) = delete;
-
-  bool running() {
-    if (pid_ <= 0) return false;
-    int status;
-    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-      pid_ = -1;
-      exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    }
-    return pid_ > 0;
-  }
-  void Signal(int sig) {
-    if (pid_ > 0) ::kill(pid_, sig);
-  }
-  // Waits up to `timeout` for the exit; the exit code, or -1 on timeout.
-  int Wait(std::chrono::milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    while (running() && Clock::now() < deadline) std::this_thread::sleep_for(10ms);
-    return running() ? -1 : exit_code_;
-  }
-
- private:
-  pid_t pid_ = -1;
-  int exit_code_ = -1;
-};
-
 // One scn_server replica with the point-distance checker on loopback.
 class Replica {
  public:
@@ -130,28 +87,22 @@ class Replica {
                                      "point-distance",
                                      "--no-robot"};
     args.insert(args.end(), extra.begin(), extra.end());
-    process_ = std::make_unique<ChildProcess>(args, dir_ + "/server.log");
-    const auto deadline = Clock::now() + 30s;
-    while (Clock::now() < deadline && process_->running()) {
-      const std::string ports = ReadFile(port_file);
-      if (ports.find("metrics=") != std::string::npos) {
-        std::sscanf(ports.c_str(), "grpc=%d\nmetrics=%d", &port_, &metrics_port_);
-        break;
-      }
-      std::this_thread::sleep_for(20ms);
-    }
+    auto started = ChildProcess::Start(std::move(args), dir_ + "/server.log", port_file, 30s);
+    if (started.ok()) process_ = std::move(*started);
   }
-  bool ok() { return port_ > 0 && process_->running(); }
+  ~Replica() {
+    if (process_) process_->Kill();
+  }
+  bool ok() { return process_ && process_->Running(); }
   const std::string& name() const { return name_; }
-  int port() const { return port_; }
-  std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
+  int port() const { return process_ ? process_->port() : 0; }
+  std::string target() const { return "127.0.0.1:" + std::to_string(port()); }
   std::string log() const { return ReadFile(dir_ + "/server.log"); }
   ChildProcess& process() { return *process_; }
 
  private:
   std::string name_, dir_;
   std::unique_ptr<ChildProcess> process_;
-  int port_ = 0, metrics_port_ = 0;
 };
 
 // nginx in the foreground (daemon off) with its prefix, pid file, logs and
@@ -170,15 +121,19 @@ class Balancer {
       port_ = 0;
       return;
     }
-    process_ = std::make_unique<ChildProcess>(
-        std::vector<std::string>{SCN_NGINX_BIN, "-p", dir_, "-c", dir_ + "/nginx.conf", "-e",
-                                 dir_ + "/error.log", "-g", "daemon off;"},
-        dir_ + "/stdout.log");
+    auto started = ChildProcess::Start({SCN_NGINX_BIN, "-p", dir_, "-c", dir_ + "/nginx.conf", "-e",
+                                        dir_ + "/error.log", "-g", "daemon off;"},
+                                       dir_ + "/stdout.log");
+    if (!started.ok()) return;
+    process_ = std::move(*started);
     const auto deadline = Clock::now() + 10s;
-    while (Clock::now() < deadline && process_->running() && !Accepts(port_))
+    while (Clock::now() < deadline && process_->Running() && !Accepts(port_))
       std::this_thread::sleep_for(20ms);
   }
-  bool ok() { return port_ > 0 && process_ && process_->running() && Accepts(port_); }
+  ~Balancer() {
+    if (process_) process_->Kill();
+  }
+  bool ok() { return port_ > 0 && process_ && process_->Running() && Accepts(port_); }
   std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
   std::string log() const {
     return ReadFile(dir_ + "/stdout.log") + ReadFile(dir_ + "/error.log") +
