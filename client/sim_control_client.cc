@@ -113,12 +113,12 @@ absl::StatusOr<SimGroundTruth> SimControlClient::SimGetGroundTruth() {
   }
   // The proto leaves the table's fields empty when the scene has none.
   if (r.table_center_size() == 2 && r.table_size_size() == 2) {
-    SimTableTruth table;
-    table.center_x_W = r.table_center(0);
-    table.center_y_W = r.table_center(1);
-    table.size_x = r.table_size(0);
-    table.size_y = r.table_size(1);
-    table.thickness = r.table_thickness();
+    TableLayout table;
+    table.center_x_W_m = r.table_center(0);
+    table.center_y_W_m = r.table_center(1);
+    table.size_x_m = r.table_size(0);
+    table.size_y_m = r.table_size(1);
+    table.thickness_m = r.table_thickness();
     out.table = table;
   }
   out.X_WB = FromProto(r.x_wb());

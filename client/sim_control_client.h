@@ -29,6 +29,7 @@
 #include "absl/status/statusor.h"
 #include "client/robot_driver.h"
 #include "core/geometry/types.h"
+#include "core/world/workcell_layout.h"
 
 namespace scn::client {
 
@@ -71,17 +72,9 @@ struct SimObjectTruth {
   bool held = false, on_floor = false;
 };
 
-// The table: a box whose top face (z = 0 in W) is centred at
-// (center_x_W, center_y_W), `thickness` deep below it.
-struct SimTableTruth {
-  double center_x_W = 0, center_y_W = 0;  // m
-  double size_x = 0, size_y = 0;          // m
-  double thickness = 0;                   // m
-};
-
 struct SimGroundTruth {
   std::vector<SimObjectTruth> objects;
-  std::optional<SimTableTruth> table;  // none: the scene has no table
+  std::optional<TableLayout> table;  // in W; none: the scene has no table
   Pose X_WB = Pose::Identity();        // the robot base in W
   RobotJointState state;               // the robot at the time of the call
 };

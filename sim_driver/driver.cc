@@ -342,6 +342,14 @@ class SimControlImpl final : public pb::SimControl::Service {
     }
     ToProto(wc.state(), out->mutable_state());
     ToProto(wc.X_WB(), out->mutable_x_wb());
+    const sim::TableSpec& table = wc.table();
+    if (table.present) {
+      out->add_table_center(table.center_x);
+      out->add_table_center(table.center_y);
+      out->add_table_size(table.size_x);
+      out->add_table_size(table.size_y);
+      out->set_table_thickness(table.thickness);
+    }
     return grpc::Status::OK;
   }
 

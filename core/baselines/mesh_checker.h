@@ -43,6 +43,7 @@
 #include "core/baselines/point_field.h"
 #include "core/engine/collision_checker.h"
 #include "core/geometry/types.h"
+#include "core/world/workcell_layout.h"
 
 namespace scn::baselines {
 
@@ -109,13 +110,13 @@ class GroundTruthChecker final : public CollisionChecker {
 
   // Scene from true meshes in M (table excluded) plus the table box the
   // data generator labels with: top face at z = 0 centred at the origin,
-  // table_size_x by table_size_y (datasets: 1.0 x 1.6 m), `table_thickness`
-  // below z = 0 (CollisionScene's and the generator's 0.1 m). Sizes of 0
+  // table_size_x by table_size_y (datasets: the workcell layout's table),
+  // `table_thickness` below z = 0 (the layout's, as CollisionScene's). Sizes of 0
   // mean no table. InvalidArgument for non-finite or out-of-range vertices,
   // bad face indices, or negative/non-finite table sizes.
   absl::StatusOr<std::shared_ptr<const SceneEncoding>> EncodeSceneMeshes(
       const std::vector<TriangleMesh>& meshes_M, double table_size_x, double table_size_y,
-      double table_thickness = 0.1) const;
+      double table_thickness = TableLayout().thickness_m) const;
   // Object from its true mesh in O. `centroid_O` feeds the out-of-volume
   // rule (the cloud checkers use the object cloud's centroid); when absent
   // the mesh's centre of mass is used. For dataset meshes in Q pass

@@ -28,8 +28,10 @@ namespace scn::benchmarks {
 
 struct BaselineSetOptions {
   int threads = 0;  // per call; 0 = every core
-  // The table the ground truth labels with (the data generator's table).
-  double table_size_x = 1.0, table_size_y = 1.6, table_thickness = 0.1;
+  // The table the ground truth labels with (the data generator's: the
+  // workcell layout's).
+  double table_size_x = TableLayout().size_x_m, table_size_y = TableLayout().size_y_m;
+  double table_thickness = TableLayout().thickness_m;
 };
 
 // The baselines by their catalogue names (core/checkers/catalogue.h), on

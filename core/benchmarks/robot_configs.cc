@@ -45,11 +45,7 @@ Pose RandomTcpPose(const Aabb& volume, double max_tilt_rad, Rng& rng) {
 
 }  // namespace
 
-Pose DefaultRobotBasePose() {
-  Pose X_MB = Pose::Identity();
-  X_MB.translation() = Vec3(-0.6, 0, 0);
-  return X_MB;
-}
+Pose DefaultRobotBasePose() { return RobotBenchmarkLayout().X_BM().inverse(); }
 
 const char* ConfigKindName(ConfigKind kind) { return kind == ConfigKind::kIk ? "ik" : "random"; }
 

@@ -28,15 +28,16 @@
 #include "core/robot/panda_model.h"
 #include "core/robot/self_collision.h"
 #include "core/world/collision.h"
+#include "core/world/workcell_layout.h"
 
 namespace scn::benchmarks {
 
-// The default base pose X_MB: beside the table's -x edge (the camera's side,
-// so the camera looks over the robot's shoulder as a head camera would),
-// 0.1 m clear of it (link0's collision shape stays off the table), at the
-// table-top height, base x axis facing +x (the table centre):
-// translation (-0.6, 0, 0), no rotation. From there the arm reaches the
-// near 0.8 m of the table.
+// The default base pose X_MB, RobotBenchmarkLayout's
+// (core/world/workcell_layout.h): beside the table's -x edge (the camera's
+// side, so the camera looks over the robot's shoulder as a head camera
+// would), 0.1 m clear of it (link0's collision shape stays off the table),
+// at the table-top height, base x axis facing +x (the table centre). From
+// there the arm reaches the near 0.8 m of the table.
 Pose DefaultRobotBasePose();
 
 enum class ConfigKind : uint8_t { kIk = 0, kRandom = 1 };

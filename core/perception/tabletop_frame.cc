@@ -15,7 +15,7 @@ namespace scn::perception {
 namespace {
 
 constexpr int kMaxObjects = 12;
-// Slots on the 1.0 x 1.6 m table: three rows (x) by four columns (y), clear
+// Slots on the layout's 1.0 x 1.6 m table: three rows (x) by four columns (y), clear
 // of the strip y ~ 0 under the robot's arm so the arm hides no object.
 constexpr double kSlotX[3] = {-0.3, -0.05, 0.2};
 constexpr double kSlotY[4] = {-0.55, -0.27, 0.27, 0.55};
@@ -80,7 +80,9 @@ absl::StatusOr<TabletopFrame> RenderTabletopFrame(const ObjectSource& source,
   }
 
   DepthRenderer renderer;
-  out.table_segment = renderer.AddMesh(MakeTableMesh(1.0, 1.6));
+  const TableLayout table = DefaultWorkcellLayout().table;
+  out.table_segment =
+      renderer.AddMesh(MakeTableMesh(table.size_x_m, table.size_y_m, table.thickness_m));
   out.floor_segment = renderer.AddMesh(
       TransformMesh(Pose(Eigen::Translation3d(0, 0, -0.76)), MakeBoxMesh(Vec3(6, 6, 0.02))));
   for (size_t i = 0; i < out.objects.size(); ++i) {

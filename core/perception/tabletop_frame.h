@@ -17,6 +17,7 @@
 #include "core/robot/link_geometry.h"
 #include "core/world/camera.h"
 #include "core/world/shapes.h"
+#include "core/world/workcell_layout.h"
 
 namespace scn::perception {
 
@@ -26,10 +27,9 @@ struct TabletopFrameOptions {
   // Camera looking at the table centre (core/world MakeCamera's arguments).
   double camera_azimuth = 0.0, camera_elevation = 0.8, camera_distance = 1.7;
   CameraIntrinsics intrinsics;  // 640 x 480 by default
-  // The robot base B in the world W (table top z = 0): at the table's far
-  // edge, facing the camera.
-  Pose X_WB = Pose(Eigen::Translation3d(0.62, 0.0, 0.0) *
-                   Eigen::AngleAxisd(3.141592653589793, Vec3::UnitZ()));
+  // The robot base B in the world W (table top z = 0): the workcell
+  // layout's, at the table's far edge, facing the camera.
+  Pose X_WB = DefaultWorkcellLayout().X_WB;
   // Joint state; unset: IK for the TCP pointing straight down at tcp_target_W.
   std::optional<panda::JointVector> q;
   Vec3 tcp_target_W{0.2, 0.0, 0.2};

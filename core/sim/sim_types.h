@@ -13,6 +13,7 @@
 #include "core/world/camera.h"
 #include "core/world/scene.h"
 #include "core/world/shapes.h"
+#include "core/world/workcell_layout.h"
 
 namespace scn::sim {
 
@@ -32,7 +33,7 @@ struct WorkcellOptions {
   // Robot geometry: empty for the built-in link model, else a directory laid
   // out like franka_description (see panda::LinkCollisionModel).
   std::string robot_meshes_dir;
-  Pose X_WB = Pose::Identity();  // set by Workcell::DefaultBasePose() unless overridden
+  Pose X_WB = Pose::Identity();  // the workcell layout's (DefaultWorkcellLayout) unless overridden
   bool base_pose_set = false;
   Camera camera;  // Workcell::DefaultCamera() unless camera_set
   bool camera_set = false;
@@ -54,11 +55,19 @@ struct SceneSpec {
   double max_footprint_width = 0;
 };
 
+// The simulated table (in W); by default the workcell layout's.
 struct TableSpec {
+  TableSpec() : TableSpec(TableLayout()) {}
+  explicit TableSpec(const TableLayout& t)
+      : center_x(t.center_x_W_m),
+        center_y(t.center_y_W_m),
+        size_x(t.size_x_m),
+        size_y(t.size_y_m),
+        thickness(t.thickness_m) {}
   bool present = true;
-  double center_x = 0, center_y = 0;
-  double size_x = 1.0, size_y = 1.6;
-  double thickness = 0.05;
+  double center_x, center_y;
+  double size_x, size_y;
+  double thickness;
 };
 
 enum class MotionStatus : int {

@@ -54,14 +54,7 @@ const char* ContactTypeName(ContactType type) {
   return "unknown";
 }
 
-Pose Workcell::DefaultBasePose() {
-  // Beside the table's +x edge (the table spans x in [-0.5, 0.5]), facing -x
-  // toward the table, link0 on a stand flush with the table top.
-  Pose X_WB = Pose::Identity();
-  X_WB.linear() = AxisAngle(Vec3::UnitZ(), M_PI);
-  X_WB.translation() = Vec3(0.62, 0.0, 0.0);
-  return X_WB;
-}
+Pose Workcell::DefaultBasePose() { return DefaultWorkcellLayout().X_WB; }
 
 SceneVolume Workcell::ReachableRegion() {
   // 0.32 to 0.78 m from the base in the plane: top-down grasps reach it.
@@ -155,8 +148,9 @@ absl::Status Workcell::Reset(const SceneSpec& spec) {
   }
   SCN_ASSIGN_OR_RETURN(auto source, ObjectSource::Create(source_options));
   SceneOptions scene_options;
-  scene_options.table_size_x = 1.0;
-  scene_options.table_size_y = 1.6;
+  const TableLayout layout_table = DefaultWorkcellLayout().table;
+  scene_options.table_size_x = layout_table.size_x_m;
+  scene_options.table_size_y = layout_table.size_y_m;
   scene_options.volume = ReachableRegion();
   if (!(spec.max_footprint_width >= 0) || !std::isfinite(spec.max_footprint_width)) {
     return absl::InvalidArgumentError("Reset: max_footprint_width must be >= 0 m");
@@ -172,9 +166,7 @@ absl::Status Workcell::Reset(const SceneSpec& spec) {
   }
   // Everything validated: commit.
   objects_ = std::move(objects);
-  table_ = TableSpec();
-  table_.size_x = scene_options.table_size_x;
-  table_.size_y = scene_options.table_size_y;
+  table_ = TableSpec(layout_table);
   zone_set_ = false;
   q_ = StartConfiguration();
   dq_.setZero();

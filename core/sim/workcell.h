@@ -50,6 +50,7 @@ class Workcell {
   const WorkcellOptions& options() const { return options_; }
   const Pose& X_WB() const { return options_.X_WB; }
   const Camera& camera() const { return options_.camera; }
+  const TableSpec& table() const { return table_; }
   const panda::LinkCollisionModel& robot_model() const { return robot_model_; }
 
   // ---- Scene (simulation control; a planner never calls these) ----------
@@ -63,8 +64,8 @@ class Workcell {
   void ClearScene();
   // Adds an object at X_WO; returns its id (0, 1, ...).
   int AddObject(std::shared_ptr<const ObjectModel> model, const Pose& X_WO);
-  // The table: top at z = 0, centre (cx, cy), size_x by size_y, 5 cm thick.
-  // size 0 removes it.
+  // The table: top at z = 0, centre (cx, cy), size_x by size_y, the layout's
+  // thickness. size 0 removes it.
   void SetTable(double center_x, double center_y, double size_x, double size_y);
   // Placement zone (world xy box) that counts a placement as in the zone.
   // Default: the whole table.

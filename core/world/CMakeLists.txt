@@ -12,6 +12,7 @@ add_library(scn_world
   dataset.cc
   pictures.cc
   label_check.cc
+  workcell_layout.cc
 )
 target_link_libraries(scn_world
   PUBLIC scn_geometry scn_common

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/geometry/types.h"
+#include "core/world/workcell_layout.h"
 
 namespace scn {
 
@@ -46,7 +47,7 @@ class CollisionScene {
 
   // Table top centred at the world origin, size_x by size_y, extending
   // `thickness` below z = 0.
-  void SetTable(double size_x, double size_y, double thickness = 0.1);
+  void SetTable(double size_x, double size_y, double thickness = TableLayout().thickness_m);
   void ClearTable();
   // Adds an object; returns its index.
   int AddObject(std::shared_ptr<const CollisionMesh> mesh, const Pose& X_WO);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/world/pair.h"
+#include "core/world/workcell_layout.h"
 
 namespace scn {
 
@@ -18,7 +19,9 @@ struct LabelCheckOptions {
   double point_spacing = 0.002;  // metres between surface samples (about)
   int max_points = 40000;        // per surface
   double margin = 0.005;         // near-contact band, metres
-  double table_size_x = 1.0, table_size_y = 1.6, table_thickness = 0.1;
+  // The workcell layout's table.
+  double table_size_x = TableLayout().size_x_m, table_size_y = TableLayout().size_y_m;
+  double table_thickness = TableLayout().thickness_m;
 };
 
 struct LabelCheckResult {

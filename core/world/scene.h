@@ -23,8 +23,9 @@ struct SceneVolume {
 };
 
 struct SceneOptions {
-  double table_size_x = 1.0;
-  double table_size_y = 1.6;
+  // The workcell layout's table (core/world/workcell_layout.h).
+  double table_size_x = TableLayout().size_x_m;
+  double table_size_y = TableLayout().size_y_m;
   int min_objects = 10;
   int max_objects = 20;
   int placement_attempts = 30;  // per object before giving up on it
@@ -59,6 +60,7 @@ absl::StatusOr<Scene> GenerateScene(const ObjectSource& source, Rng& rng,
 Pose SampleRestingPose(const ObjectModel& model, double x, double y, Rng& rng);
 
 // The table top as a mesh (a thin box, top at z = 0) for rendering.
-TriangleMesh MakeTableMesh(double size_x, double size_y, double thickness = 0.05);
+TriangleMesh MakeTableMesh(double size_x, double size_y,
+                           double thickness = TableLayout().thickness_m);
 
 }  // namespace scn

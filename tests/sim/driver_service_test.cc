@@ -252,16 +252,16 @@ TEST_F(DriverServiceTest, GroundTruthHasTheTableAndTheBase) {
   ASSERT_TRUE(truth.ok()) << truth.status();
   EXPECT_EQ(truth->objects.size(), 2u);
   ASSERT_TRUE(truth->table.has_value());
-  EXPECT_GT(truth->table->size_x, 0.3);
-  EXPECT_GT(truth->table->size_y, 0.3);
-  EXPECT_GT(truth->table->thickness, 0.0);
+  EXPECT_GT(truth->table->size_x_m, 0.3);
+  EXPECT_GT(truth->table->size_y_m, 0.3);
+  EXPECT_GT(truth->table->thickness_m, 0.0);
   for (const SimObjectTruth& o : truth->objects) {
     // Resting objects stand on the table top.
-    EXPECT_LT(std::abs(o.X_WO.translation().x() - truth->table->center_x_W),
-              0.5 * truth->table->size_x)
+    EXPECT_LT(std::abs(o.X_WO.translation().x() - truth->table->center_x_W_m),
+              0.5 * truth->table->size_x_m)
         << o.name;
-    EXPECT_LT(std::abs(o.X_WO.translation().y() - truth->table->center_y_W),
-              0.5 * truth->table->size_y)
+    EXPECT_LT(std::abs(o.X_WO.translation().y() - truth->table->center_y_W_m),
+              0.5 * truth->table->size_y_m)
         << o.name;
   }
   auto info = client_->GetRobotInfo();

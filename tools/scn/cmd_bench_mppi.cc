@@ -21,6 +21,7 @@
 #include "core/robot/ik.h"
 #include "core/robot/link_geometry.h"
 #include "core/world/synthetic.h"
+#include "core/world/workcell_layout.h"
 #include "scn_shipped_model.h"
 #include "tools/scn/commands.h"
 
@@ -92,8 +93,8 @@ int RunBenchMppi(const BenchMppiArgs& a) {
   if (!robot.ok()) return Fail(std::string(robot.status().message()));
 
   // The table scene (a table and boxes, core/world/synthetic.h) in M, the
-  // robot base at the table's -x edge; the planner works in B.
-  const Pose X_MB(Eigen::Translation3d(-0.55, 0.0, 0.0));
+  // robot base where the workcell layout puts it; the planner works in B.
+  const Pose X_MB = DefaultWorkcellLayout().X_BM().inverse();
   const PairSample pair = MakeSyntheticPair(a.seed);
   PointCloud scene_B = pair.scene_cloud_M;
   for (Eigen::Index i = 0; i < scene_B.rows(); ++i)

@@ -32,7 +32,7 @@ struct RobotArgs {
   std::string methods = "learned,mc-fcl,mc-sdf-scene,mc-sdf-object";
   std::string learned_device = "cpu";
   double learned_threshold = benchmarks::kLearnedRobotLinkThreshold;
-  std::string base_pose = "-0.6,0,0,0";
+  std::string base_pose;  // empty: the robot benchmark layout's
   double joint_noise = 0.1, max_tilt_deg = 60;
   int points_per_link = 1024, held_object_points = 1024;
   int threads = 0;
@@ -84,7 +84,8 @@ int Run(RobotArgs& a) {
   // points and depth noise exactly as held-out pairs get them.
   auto generator = MakeGenerator(a.world, a.seed);
   if (!generator.ok()) return Fail(generator.status());
-  auto base = ParseBasePose(a.base_pose);
+  absl::StatusOr<Pose> base = benchmarks::DefaultRobotBasePose();
+  if (!a.base_pose.empty()) base = ParseBasePose(a.base_pose);
   if (!base.ok()) return Fail(base.status());
 
   benchmarks::RobotBenchmarkOptions o;
@@ -162,8 +163,8 @@ void RegisterBenchRobotCommand(CLI::App& app) {
   // same directory gives the ground-truth link meshes here.
   cmd->add_option("--base-pose", a->base_pose,
                   "robot base X_MB in the model frame as x,y,z,yaw_deg (table top z = 0, "
-                  "table x in [-0.5, 0.5], y in [-0.8, 0.8])")
-      ->capture_default_str();
+                  "table x in [-0.5, 0.5], y in [-0.8, 0.8]; default: the robot benchmark "
+                  "layout's, -0.6,0,0,0)");
   cmd->add_option("--joint-noise", a->joint_noise, "std of the noise on IK solutions, rad")
       ->check(CLI::Range(0.0, 3.0))
       ->capture_default_str();

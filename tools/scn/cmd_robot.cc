@@ -19,6 +19,7 @@
 #include "core/robot/panda_model.h"
 #include "core/robot/self_collision.h"
 #include "core/world/synthetic.h"
+#include "core/world/workcell_layout.h"
 #include "tools/scn/commands.h"
 
 namespace scn::tools {
@@ -180,7 +181,7 @@ json LearnedRobotBench(const RobotArgs& args, Rng& rng) {
   auto object = checker->EncodeObject(pair.object_cloud_Q.data(), pair.object_cloud_Q.rows());
   if (!scene.ok() || !object.ok()) Fail(kExitError, "encoding the benchmark scene failed");
 
-  const Pose X_MB(Eigen::Translation3d(-0.55, 0.0, 0.0));
+  const Pose X_MB = DefaultWorkcellLayout().X_BM().inverse();
   const JointVector home = Eigen::Map<const JointVector>(panda::kInitialConfiguration);
   std::vector<JointVector> reached;
   while (reached.size() < 256) {
