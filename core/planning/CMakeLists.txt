@@ -15,8 +15,13 @@ add_library(scn_planning
   rearrangement_policy.cc
   tcp_line.cc
   robot_query_objects.cc
+  query_log.cc
+  recording_scorer.cc
 )
 target_link_libraries(scn_planning
   PUBLIC scn_world scn_robot scn_geometry scn_common scn_engine absl::status absl::statusor
   PRIVATE scn_warnings absl::str_format spdlog::spdlog nlohmann_json::nlohmann_json
           Threads::Threads)
+# zlib: the query log's CRC-32 (query_log.cc).
+find_package(ZLIB REQUIRED)
+target_link_libraries(scn_planning PRIVATE ZLIB::ZLIB absl::strings)

@@ -19,3 +19,8 @@ scn_add_test(scn_planning_algorithms_test
     learned_planning_test.cc
   LIBS scn_planning)
 target_include_directories(scn_planning_algorithms_test PRIVATE ${PROJECT_SOURCE_DIR})
+# The recording scorer and its query log (the planner's questions on disk).
+scn_add_test(scn_recording_scorer_test
+  SOURCES recording_scorer_test.cc
+  LIBS scn_planning)
+target_include_directories(scn_recording_scorer_test PRIVATE ${PROJECT_SOURCE_DIR})
