@@ -8,6 +8,7 @@ add_library(scn_benchmarks
   robot_configs.cc
   robot_benchmark.cc
   robot_report.cc
+  query_labels.cc
 )
 target_link_libraries(scn_benchmarks
   PUBLIC scn_baselines scn_checkers scn_engine scn_world scn_robot scn_geometry scn_common
