@@ -86,6 +86,7 @@ if(SCN_BUILD_SERVICE)
   add_subdirectory(client)
   add_subdirectory(sim_driver)
   add_subdirectory(planner)
+  add_subdirectory(bench)
 endif()
 
 if(SCN_BUILD_TESTS)

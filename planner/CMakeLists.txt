@@ -16,15 +16,3 @@ add_executable(scn_planner main.cc)
 target_link_libraries(scn_planner PRIVATE scn_planner_episode scn_service_scorer scn_client
                       scn_robot_driver_client CLI11::CLI11 spdlog::spdlog Threads::Threads
                       scn_warnings)
-
-# scn_bench_rearrange: the rearrangement benchmark over the three processes.
-add_library(scn_rearrange_results bench/rearrange_results.cc bench/paired.cc)
-target_link_libraries(scn_rearrange_results
-  PUBLIC scn_episode_report absl::status
-  PRIVATE scn_common absl::strings absl::str_format nlohmann_json::nlohmann_json scn_warnings)
-target_include_directories(scn_rearrange_results PUBLIC ${PROJECT_SOURCE_DIR})
-add_executable(scn_bench_rearrange bench/main.cc)
-target_link_libraries(scn_bench_rearrange PRIVATE scn_rearrange_results
-                      scn_robot_driver_client scn_common CLI11::CLI11 absl::strings
-                      absl::str_format scn_warnings scn_shipped_model)
-add_dependencies(scn_bench_rearrange scn_server scn_sim_driver scn_planner)

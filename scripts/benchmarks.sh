@@ -58,7 +58,7 @@ ROBOT_CMD=(bench-robot --scenes "$ROBOT_SCENES" --ik-configs 64 --random-configs
 REARRANGE_CMD=(--scenes "$REARRANGE_SCENES" --objects-per-scene 10 --seed 1
   --methods learned/default,mc-fcl/default,mc-sdf-scene/default,learned/weighted --model "$MODEL"
   --out "$OUT/rearrange" --png docs/images/benchmark_rearrange.png)
-./build/planner/scn_bench_rearrange "${REARRANGE_CMD[@]}"
+./build/bench/rearrange/scn_bench_rearrange "${REARRANGE_CMD[@]}"
 
 CPU=$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')
 {

@@ -34,7 +34,7 @@ bash scripts/build.sh
 MODEL="${SCN_MODEL:-models/compact-v2/model.scnmodel}"
 OUT=demo
 rm -rf "$OUT/$CHECKER-default"
-./build/planner/scn_bench_rearrange --scenes 1 --objects-per-scene "$OBJECTS" --seed "$SEED" \
+./build/bench/rearrange/scn_bench_rearrange --scenes 1 --objects-per-scene "$OBJECTS" --seed "$SEED" \
   --checkers "$CHECKER" --model "$MODEL" --pictures --out "$OUT"
 EPISODE="$OUT/$CHECKER-default/scene-0"
 cp "$EPISODE/sheet.png" "$OUT/sheet.png"

@@ -33,7 +33,3 @@ if(SCN_SERVER_LIBTORCH)
   target_link_libraries(scn_server PRIVATE scn_checkers_torch)
   target_compile_definitions(scn_server PRIVATE SCN_HAVE_TORCH_CHECKER=1)
 endif()
-
-# In-process engine throughput, the reference for served throughput.
-add_executable(scn_engine_bench bench_engine.cc)
-target_link_libraries(scn_engine_bench PRIVATE scn_service scn_client CLI11::CLI11 scn_warnings)

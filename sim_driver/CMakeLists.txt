@@ -1,4 +1,7 @@
 # scn_sim_driver: the robot driver protocol over the simulated workcell.
+# bench.cc is scn_sim_driver --bench, the driver timing its own control step
+# on its own config: a mode of this binary, so it stays here rather than in
+# bench/ (the benchmarks' rule: bench/CMakeLists.txt).
 add_library(scn_sim_driver_lib
   convert.cc
   driver.cc

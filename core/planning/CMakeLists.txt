@@ -1,11 +1,10 @@
 # Grasp planning on the Franka hand (the gripper as one body, antipodal
-# grasp samplers, the grasp benchmark over any CollisionChecker) and the
-# rearrangement planning algorithms (configuration scoring, grasp and
-# placement selection, MPPI, the rearrangement policy).
+# grasp samplers) and the rearrangement planning algorithms (configuration
+# scoring, grasp and placement selection, MPPI, the rearrangement policy).
+# The grasp benchmark over them is in core/benchmarks.
 add_library(scn_planning
   gripper.cc
   grasp_sampler.cc
-  grasp_benchmark.cc
   configuration_scorer.cc
   cloud_grasps.cc
   grasp_selection.cc

@@ -1,5 +1,5 @@
 scn_add_test(scn_benchmarks_test
-  SOURCES trajectory_benchmark_test.cc robot_benchmark_test.cc
+  SOURCES trajectory_benchmark_test.cc grasp_benchmark_test.cc robot_benchmark_test.cc
   LIBS scn_benchmarks scn_world nlohmann_json::nlohmann_json)
 # Ground-truth labels of the planner's recorded questions.
 scn_add_test(scn_query_labels_test

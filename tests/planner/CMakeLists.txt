@@ -10,15 +10,6 @@ if(SCN_BUILD_SERVICE)
     SCN_PLANNER_BIN="$<TARGET_FILE:scn_planner>")
   add_dependencies(scn_planner_e2e_test scn_server scn_sim_driver scn_planner)
 
-  # The rearrangement benchmark's tool over the three processes (tiny run),
-  # and its result tables and chart.
-  scn_add_test(scn_bench_rearrange_test
-    SOURCES bench_rearrange_test.cc paired_test.cc
-    LIBS scn_rearrange_results scn_common nlohmann_json::nlohmann_json)
-  target_compile_definitions(scn_bench_rearrange_test PRIVATE
-    SCN_BENCH_REARRANGE_BIN="$<TARGET_FILE:scn_bench_rearrange>")
-  add_dependencies(scn_bench_rearrange_test scn_bench_rearrange)
-
   # The planner's config: flags, environment mirror, aliases, finalizing.
   scn_add_test(scn_planner_config_test
     SOURCES config_test.cc

@@ -1,5 +1,10 @@
+# scn, the offline tool. Its bench-* subcommands are thin: flags into the
+# options of a core/benchmarks entry point, its tables out (benchmark
+# algorithms live in core/benchmarks, benchmark processes in bench/:
+# bench/CMakeLists.txt). bench-mppi and bench-perception still hold their
+# timing loops.
 add_executable(scn main.cc world_flags.cc cmd_data.cc cmd_robot.cc cmd_bench_trajectory.cc
-  cmd_bench_robot.cc)
+  cmd_bench_robot.cc cmd_bench_grasps.cc)
 target_include_directories(scn PRIVATE ${PROJECT_SOURCE_DIR})
 # world_flags.cc builds robot query objects (scn_planning) for the v2 pair mix.
 target_link_libraries(scn PRIVATE scn_world scn_planning scn_robot CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json scn_warnings
@@ -23,7 +28,7 @@ if(TARGET scn_benchmarks)
   target_link_libraries(scn PRIVATE scn_benchmarks)
 endif()
 if(TARGET scn_planning)
-  target_sources(scn PRIVATE cmd_bench_grasps.cc cmd_bench_mppi.cc)
+  target_sources(scn PRIVATE cmd_bench_mppi.cc)
   target_link_libraries(scn PRIVATE scn_planning)
 endif()
 if(TARGET scn_perception)

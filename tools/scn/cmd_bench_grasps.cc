@@ -1,4 +1,4 @@
-// bench-grasps: the grasp benchmark (core/planning/grasp_benchmark.h) over
+// bench-grasps: the grasp benchmark (core/benchmarks/grasp_benchmark.h) over
 // the learned checker and the paper's baselines (core/benchmarks/methods.h),
 // every method scoring the same scene cloud, gripper cloud and poses.
 #include <algorithm>
@@ -11,11 +11,11 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "core/benchmarks/grasp_benchmark.h"
 #include "core/checkers/catalogue.h"
 #include "core/common/openmp_env.h"
 #include "core/engine/learned_checker.h"
 #include "core/engine/random_model.h"
-#include "core/planning/grasp_benchmark.h"
 #include "scn_shipped_model.h"
 #include "tools/scn/commands.h"
 
@@ -26,7 +26,7 @@ namespace {
 constexpr const char* kRandomModel = "random";
 
 struct GraspArgs {
-  planning::GraspBenchmarkOptions options;
+  benchmarks::GraspBenchmarkOptions options;
   std::string categories = "mug,cylinder,box,bowl";
   std::string methods = "learned,mc-fcl,mc-sdf-scene";
   std::string model = SCN_SHIPPED_MODEL_PATH;
@@ -114,10 +114,10 @@ int Run(GraspArgs a) {
     checkers.emplace_back(n, owned.back().get());
   }
 
-  auto result = planning::RunGraspBenchmark(a.options, checkers);
+  auto result = benchmarks::RunGraspBenchmark(a.options, checkers);
   if (!result.ok()) return Fail(result.status());
-  std::fputs(planning::GraspBenchmarkMarkdown(*result).c_str(), stdout);
-  const absl::Status written = planning::WriteGraspBenchmarkFiles(*result, a.json, a.markdown);
+  std::fputs(benchmarks::GraspBenchmarkMarkdown(*result).c_str(), stdout);
+  const absl::Status written = benchmarks::WriteGraspBenchmarkFiles(*result, a.json, a.markdown);
   return written.ok() ? kExitOk : Fail(written);
 }
 
@@ -125,7 +125,7 @@ int Run(GraspArgs a) {
 
 void RegisterBenchGraspsCommand(CLI::App& app) {
   auto a = std::make_shared<GraspArgs>();
-  planning::GraspBenchmarkOptions& o = a->options;
+  benchmarks::GraspBenchmarkOptions& o = a->options;
   CLI::App* cmd = app.add_subcommand(
       "bench-grasps", "grasp benchmark: FCL-labelled antipodal grasps vs the collision checkers");
   cmd->add_option("--scenes", o.scenes, "scenes")

@@ -23,13 +23,13 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "bench/rearrange/paired.h"
+#include "bench/rearrange/rearrange_results.h"
 #include "client/sim_control_client.h"
 #include "core/common/child_process.h"
 #include "core/common/contact_sheet.h"
 #include "core/common/file_io.h"
 #include "core/common/progress.h"
-#include "planner/bench/paired.h"
-#include "planner/bench/rearrange_results.h"
 #include "scn_shipped_model.h"
 
 namespace {
@@ -67,11 +67,11 @@ using scn::ChildProcess;
 using scn::planner::EpisodeResult;
 
 // The project's binaries sit beside this one in the build tree (and in the
-// image): build/planner/scn_bench_rearrange -> build/server/scn_server.
+// image): build/bench/rearrange/scn_bench_rearrange -> build/server/scn_server.
 std::string Sibling(const std::string& rel) {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  return (self.parent_path() / ".." / rel).lexically_normal().string();
+  return (self.parent_path() / "../.." / rel).lexically_normal().string();
 }
 
 // The simulator's ground-truth picture (for people; the planner never sees it).

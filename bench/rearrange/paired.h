@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "planner/bench/rearrange_results.h"
+#include "bench/rearrange/rearrange_results.h"
 
 namespace scn::planner {
 

@@ -6,10 +6,10 @@
 #include <fstream>
 #include <sstream>
 
+#include "bench/rearrange/rearrange_results.h"
 #include "core/common/bar_chart.h"
 #include "core/common/child_process.h"
 #include "nlohmann/json.hpp"
-#include "planner/bench/rearrange_results.h"
 
 namespace scn::planner {
 namespace {

@@ -34,7 +34,7 @@
 #include "core/world/pair_generator.h"
 #include "core/world/shapes.h"
 
-namespace scn::planning {
+namespace scn::benchmarks {
 
 struct GraspBenchmarkOptions {
   int scenes = 8;
@@ -68,7 +68,7 @@ struct GraspBenchmarkOptions {
   std::string robot_meshes_dir;                 // empty: built-in hand and finger shapes
   // Sampler settings; num_grasps is replaced by grasps_per_object. The
   // sampler's object-alone check uses the label gripper (gripper_opening).
-  AntipodalSamplerOptions sampler;
+  planning::AntipodalSamplerOptions sampler;
   // Table, scene volume, camera range, scene points and depth noise, used
   // exactly as the pair generator uses them; the object counts in
   // render.scene are replaced by min_objects / max_objects.
@@ -177,4 +177,4 @@ absl::Status WriteGraspBenchmarkFiles(const GraspBenchmarkResult& result,
                                       const std::string& json_path,
                                       const std::string& markdown_path);
 
-}  // namespace scn::planning
+}  // namespace scn::benchmarks

@@ -1,4 +1,4 @@
-#include "core/planning/grasp_benchmark.h"
+#include "core/benchmarks/grasp_benchmark.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 
 #include "core/geometry/pose.h"
 
-namespace scn::planning {
+namespace scn::benchmarks {
 namespace {
 
 // Test-only checker: every pose is free (probability 0); poses whose object
@@ -185,7 +185,7 @@ TEST(GraspBenchmarkTest, ApproachesFromBelowAreDroppedByDefault) {
     // (odd rows) sits 5 cm back along it.
     EXPECT_LE(poses[i].linear()(2, 2), 1e-12);
     if (i % 2 == 1) {
-      EXPECT_TRUE(poses[i].isApprox(PreGraspPose(poses[i - 1], o.pregrasp_offset), 1e-6));
+      EXPECT_TRUE(poses[i].isApprox(planning::PreGraspPose(poses[i - 1], o.pregrasp_offset), 1e-6));
     }
   }
   o.max_approach_angle_deg = 180;
@@ -238,4 +238,4 @@ TEST(GraspBenchmarkTest, RejectsBadOptions) {
 }
 
 }  // namespace
-}  // namespace scn::planning
+}  // namespace scn::benchmarks

@@ -1,6 +1,6 @@
 // Paired comparison of rearrangement runs: scene by scene, pooled over
 // runs, with resampled intervals; and the tool's --paired mode.
-#include "planner/bench/paired.h"
+#include "bench/rearrange/paired.h"
 
 #include <gtest/gtest.h>
 

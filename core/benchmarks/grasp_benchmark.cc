@@ -1,4 +1,4 @@
-#include "core/planning/grasp_benchmark.h"
+#include "core/benchmarks/grasp_benchmark.h"
 
 #include <spdlog/spdlog.h>
 
@@ -19,7 +19,16 @@
 #include "core/world/camera.h"
 #include "core/world/scene.h"
 
-namespace scn::planning {
+namespace scn::benchmarks {
+
+using planning::AboveTable;
+using planning::AntipodalSamplerOptions;
+using planning::Grasp;
+using planning::Gripper;
+using planning::PreGraspPose;
+using planning::SampleAntipodalGrasps;
+using planning::SampleGripperCloud;
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -547,4 +556,4 @@ absl::Status WriteGraspBenchmarkFiles(const GraspBenchmarkResult& result,
   return absl::OkStatus();
 }
 
-}  // namespace scn::planning
+}  // namespace scn::benchmarks

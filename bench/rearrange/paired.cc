@@ -1,4 +1,4 @@
-#include "planner/bench/paired.h"
+#include "bench/rearrange/paired.h"
 
 #include <algorithm>
 #include <map>

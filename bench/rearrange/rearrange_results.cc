@@ -1,4 +1,4 @@
-#include "planner/bench/rearrange_results.h"
+#include "bench/rearrange/rearrange_results.h"
 
 #include <algorithm>
 #include <array>
