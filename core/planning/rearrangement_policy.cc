@@ -11,6 +11,7 @@
 #include "core/common/random.h"
 #include "core/common/status.h"
 #include "core/planning/gripper.h"
+#include "core/planning/recording_scorer.h"
 #include "core/planning/tcp_line.h"
 #include "core/robot/ik.h"
 #include "core/robot/kinematics.h"
@@ -183,6 +184,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::MppiStep(
       return None();
     }
   }
+  TagQuestions(scorer_, QuestionKinds::All(QuestionKind::kMppiRollouts));
   SCN_ASSIGN_OR_RETURN(MppiResult plan, mppi_.Plan(*scorer_, obs.q, goals, opening, held_, X_HO_));
   no_progress_ = plan.trajectory.empty() ? no_progress_ + 1 : 0;
   PolicyCommand cmd;
@@ -260,6 +262,13 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     if (options_.gripper_check_with_target) {
       arm_scene = [this] { return SetSceneCloud(options_.gripper_check_with_table); };
     }
+    // Grasp selection's pose batch holds, per candidate, the grasp, the
+    // pre-grasp and approach_checks poses between them (grasp_selection.h).
+    QuestionKinds grasp_kinds;
+    grasp_kinds.poses.assign(2 + options_.grasp.approach_checks, QuestionKind::kGripperApproach);
+    grasp_kinds.poses[0] = QuestionKind::kGripperAtGrasp;
+    grasp_kinds.configurations = {QuestionKind::kArmAtGrasp};
+    TagQuestions(scorer_, std::move(grasp_kinds));
     absl::StatusOr<std::vector<GraspPlan>> plans = grasps_.Select(
         *scorer_, obs.q, surface, Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_),
         &stats, arm_scene);
@@ -437,6 +446,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepLift(const PolicyObservat
   }
   if (Waiting(obs)) return None();
   PlacementStats stats;
+  TagQuestions(scorer_, {{QuestionKind::kPlacementObjectPoses}, {QuestionKind::kPlacementArm}});
   SCN_ASSIGN_OR_RETURN(
       placements_,
       SelectPlacements(*scorer_, obs.q, held_, X_HO_, X_BO_rest_, obs.finger_width,

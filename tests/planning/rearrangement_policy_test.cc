@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <set>
 
 #include <string>
 
+#include "core/planning/recording_scorer.h"
 #include "core/robot/kinematics.h"
 #include "tests/planning/planning_fakes.h"
 
@@ -326,6 +329,46 @@ TEST(RearrangementPolicyTest, RejectsBadInput) {
   auto cmd = policy->Step(wait);
   ASSERT_TRUE(cmd.ok());
   EXPECT_EQ(cmd->type, Type::kNone);
+}
+
+// Through a recording scorer the episode is the same, and every question
+// the policy asks is recorded with the kind of the module that asked it.
+TEST(RearrangementPolicyTest, RecordedEpisodeIsUnchangedAndTagged) {
+  testing::FakeScorer plain_scorer, inner;
+  auto plain = RearrangementPolicy::Create(&plain_scorer, TestOptions());
+  ASSERT_TRUE(plain.ok());
+  FakeWorkcell plain_cell;
+  RunPolicy(*plain, plain_cell, 400);
+
+  RecordingOptions record;
+  record.dir = (std::filesystem::temp_directory_path() / "scn-policy-recording").string();
+  auto recorder = RecordingScorer::Create(&inner, record);
+  ASSERT_TRUE(recorder.ok());
+  auto policy = RearrangementPolicy::Create(recorder->get(), TestOptions());
+  ASSERT_TRUE(policy.ok());
+  FakeWorkcell cell;
+  RunPolicy(*policy, cell, 400);
+  EXPECT_EQ(States(*policy), States(*plain));
+  EXPECT_EQ(Causes(*policy), Causes(*plain));
+  EXPECT_EQ(cell.log.size(), plain_cell.log.size());
+  EXPECT_EQ(cell.box_center, plain_cell.box_center);
+  ASSERT_TRUE((*recorder)->Close().ok());
+
+  auto log = ReadQueryLog((*recorder)->path());
+  ASSERT_TRUE(log.ok()) << log.status();
+  std::set<int> pose_kinds, config_kinds;
+  for (const PoseQuestion& q : log->pose_questions)
+    pose_kinds.insert(q.kinds.begin(), q.kinds.end());
+  for (const ConfigQuestion& q : log->config_questions)
+    config_kinds.insert(q.kinds.begin(), q.kinds.end());
+  using K = QuestionKind;
+  EXPECT_EQ(pose_kinds, (std::set<int>{int(K::kGripperAtGrasp), int(K::kGripperApproach),
+                                       int(K::kPlacementObjectPoses)}));
+  EXPECT_EQ(config_kinds, (std::set<int>{int(K::kArmAtGrasp), int(K::kMppiRollouts),
+                                         int(K::kPlacementArm)}));
+  // The gripper first, then the held object.
+  EXPECT_EQ(log->objects.size(), 2u);
+  EXPECT_EQ(log->scenes.size(), static_cast<size_t>(inner.scene_calls));
 }
 
 }  // namespace
