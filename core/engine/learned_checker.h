@@ -26,9 +26,10 @@
 //     never run through the network.
 //   - Probabilities equal core/training's libtorch forward (CollisionNet) within
 //     1e-4 in float32. bf16 (opt-in) runs the classifier's layers 2+ with
-//     bf16 weights and activations (float accumulation), about 1.8x faster;
-//     probabilities move by up to about 0.013, and queries near the refine
-//     thresholds are re-scored in float32 (see LearnedCheckerOptions).
+//     bf16 weights and activations (float accumulation): faster, with
+//     probabilities moved a little (both measured in docs/engine.md,
+//     Precision); queries near the refine thresholds are re-scored in
+//     float32 (see LearnedCheckerOptions).
 //     bf16-full (opt-in) also runs the encoders' large products in bf16:
 //     the scene point-MLP layers after the first, both 3D convolutions and
 //     the object's set-abstraction MLP layers after the first (inputs
@@ -85,7 +86,8 @@ struct LearnedCheckerOptions {
   // bf16 only: a query whose bf16 probability lies within this margin of a
   // refine threshold is scored again in float32, so decisions at those
   // thresholds agree with float32 unless the bf16 error exceeds the margin
-  // (measured max |dp| about 0.013). 0 turns refinement off.
+  // (the largest measured error is below it: docs/engine.md, Precision). 0
+  // turns refinement off.
   double bf16_refine_margin = 0.02;
   std::vector<double> bf16_refine_thresholds;  // empty: the model's default threshold
 };
