@@ -23,14 +23,13 @@ struct ChosenThreshold {
   std::string source;  // ServiceScorer::threshold_source()
 };
 
-// The options' threshold, else the model's planner operating point, else
-// the checker's default. A planner_threshold the server reports but that
+// The model's planner operating point, else the checker's default (a
+// user's override is applied by planning::ResolveThresholds, above the
+// scorer). A planner_threshold the server reports but that
 // does not parse, or lies outside (0, 1), is an error rather than a silent
 // fallback: the planner would run at another operating point than the
 // model card chose.
-absl::StatusOr<ChosenThreshold> ChooseThreshold(const ServiceScorerOptions& options,
-                                                const CheckerSummary& c) {
-  if (options.threshold > 0) return ChosenThreshold{options.threshold, "options"};
+absl::StatusOr<ChosenThreshold> ChooseThreshold(const CheckerSummary& c) {
   auto it = c.metadata.find("planner_threshold");
   if (it == c.metadata.end()) return ChosenThreshold{c.default_threshold, "default_threshold"};
   double t = 0;
@@ -47,10 +46,6 @@ absl::StatusOr<ChosenThreshold> ChooseThreshold(const ServiceScorerOptions& opti
 absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
     CollisionService* service, const ServiceScorerOptions& options) {
   if (service == nullptr) return absl::InvalidArgumentError("ServiceScorer: no service");
-  if (!(options.threshold >= 0 && options.threshold < 1)) {
-    return absl::InvalidArgumentError(absl::StrCat("ServiceScorer: threshold ", options.threshold,
-                                                   " is not in [0, 1) (0: the checker's)"));
-  }
   absl::StatusOr<ServerInfo> info = service->GetServerInfo();
   if (!info.ok()) return Named(info.status(), "Create (GetServerInfo)");
   const std::string name = options.checker.empty() ? info->default_checker : options.checker;
@@ -60,7 +55,7 @@ absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
       return absl::FailedPreconditionError(absl::StrCat(
           "ServiceScorer: checker '", name, "' answers no robot queries (start the server with --robot)"));
     }
-    SCN_ASSIGN_OR_RETURN(ChosenThreshold threshold, ChooseThreshold(options, c));
+    SCN_ASSIGN_OR_RETURN(ChosenThreshold threshold, ChooseThreshold(c));
     return std::unique_ptr<ServiceScorer>(
         new ServiceScorer(service, options, name, threshold.value, std::move(threshold.source),
                           info->max_configs_per_request, info->max_poses_per_request));
@@ -69,19 +64,6 @@ absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
   for (const CheckerSummary& c : info->checkers) absl::StrAppend(&names, names.empty() ? "" : ", ", c.name);
   return absl::NotFoundError(
       absl::StrCat("ServiceScorer: the server has no checker '", name, "' (loaded: ", names, ")"));
-}
-
-absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
-    CollisionClient* client, const ServiceScorerOptions& options) {
-  if (client == nullptr) return absl::InvalidArgumentError("ServiceScorer: no client");
-  ReplicatedClientOptions one;
-  one.client = client->options();
-  absl::StatusOr<std::unique_ptr<ReplicatedClient>> service =
-      ReplicatedClient::Create(one, {client->channel()});
-  if (!service.ok()) return Named(service.status(), "Create (ReplicatedClient)");
-  SCN_ASSIGN_OR_RETURN(std::unique_ptr<ServiceScorer> scorer, Create(service->get(), options));
-  scorer->owned_service_ = std::move(*service);
-  return scorer;
 }
 
 ServiceScorer::ServiceScorer(CollisionService* service, const ServiceScorerOptions& options,

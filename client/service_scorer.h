@@ -35,12 +35,6 @@ namespace scn::client {
 struct ServiceScorerOptions {
   std::string checker;            // "" : the server's default checker
   Pose X_BM = Pose::Identity();   // the checker's scene volume in the base frame
-  // Collision iff probability > threshold, for every check the planner
-  // makes; 0: the checker's planner operating point when its model carries
-  // one (metadata "planner_threshold", chosen on the episodes), else the
-  // checker's default threshold. An operating point of the user's own
-  // (e.g. read off scn_bench_rearrange --thresholds).
-  double threshold = 0;
 };
 
 struct ServiceScorerStats {
@@ -57,17 +51,10 @@ class ServiceScorer : public planning::ConfigurationScorer {
   // answers robot queries. `service` must outlive the scorer. Errors:
   // the server's (UNAVAILABLE when it cannot be reached), NotFound for an
   // unknown checker, FailedPrecondition when it has no robot queries,
-  // InvalidArgument for a threshold outside [0, 1).
+  // InvalidArgument for a planner_threshold the model reports that is not
+  // a number in (0, 1).
   static absl::StatusOr<std::unique_ptr<ServiceScorer>> Create(
       CollisionService* service, const ServiceScorerOptions& options = {});
-  // Transitional, for callers that still hand over one CollisionClient
-  // (scn_planner's main): the scorer runs over a one-target ReplicatedClient
-  // on that client's channel and options, which it owns, so that a restart
-  // is still ridden out. `client` must outlive the scorer. Remove once every
-  // caller builds its ReplicatedClient; a scorer over a bare CollisionClient
-  // (no re-uploads) is Create(static_cast<CollisionService*>(client)).
-  static absl::StatusOr<std::unique_ptr<ServiceScorer>> Create(
-      CollisionClient* client, const ServiceScorerOptions& options = {});
 
   absl::Status SetScene(const float* cloud_B, int64_t n) override;
   absl::StatusOr<planning::ObjectHandle> AddObject(const float* cloud_O, int64_t n) override;
@@ -77,10 +64,13 @@ class ServiceScorer : public planning::ConfigurationScorer {
   absl::Status ScoreObjectPoses(const planning::ObjectHandle& object, const float* poses_B,
                                 int64_t n, float* probabilities,
                                 uint8_t* out_of_volume) const override;
+  // The checker's operating point for the planner: the model's
+  // "planner_threshold" metadata when it carries one (chosen on the
+  // episodes), else the checker's default threshold. A user's override
+  // comes on top (planning::ResolveThresholds).
   double threshold() const override { return threshold_; }
-  // Where threshold() came from: "options", "planner_threshold" (the
-  // model's planner operating point) or "default_threshold".
-  const std::string& threshold_source() const { return threshold_source_; }
+  // "planner_threshold" or "default_threshold".
+  std::string threshold_source() const override { return threshold_source_; }
 
   const std::string& checker() const { return checker_; }
   ServiceScorerStats stats() const;
@@ -92,8 +82,6 @@ class ServiceScorer : public planning::ConfigurationScorer {
   std::string SceneId() const;
 
   CollisionService* service_;
-  // Set by the transitional Create: the ReplicatedClient service_ points to.
-  std::unique_ptr<CollisionService> owned_service_;
   int64_t reuploads_at_create_ = 0;
   ServiceScorerOptions options_;
   std::string checker_;

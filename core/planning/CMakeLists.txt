@@ -11,6 +11,7 @@ add_library(scn_planning
   placement.cc
   mppi.cc
   policy_transition.cc
+  thresholds.cc
   rearrangement_policy.cc
   tcp_line.cc
   robot_query_objects.cc

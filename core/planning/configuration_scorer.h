@@ -78,8 +78,13 @@ class ConfigurationScorer {
   virtual absl::Status ScoreObjectPoses(const ObjectHandle& object, const float* poses_B, int64_t n,
                                         float* probabilities, uint8_t* out_of_volume) const = 0;
 
-  // Collision iff probability > threshold (the checker's default).
+  // The checker's own threshold: collision iff probability > it. The
+  // planner's checks take theirs from ResolveThresholds, which starts here.
   virtual double threshold() const = 0;
+  // Where threshold() comes from, for logs ("default_threshold": the
+  // checker's calibrated one; a service scorer may report the model's
+  // "planner_threshold").
+  virtual std::string threshold_source() const { return "default_threshold"; }
 };
 
 // The in-process adapter: one checker, one RobotCollisionChecker, the

@@ -14,13 +14,15 @@ absl::StatusOr<GraspSelector> GraspSelector::Create(ConfigurationScorer& scorer,
                                                     const GraspSelectionOptions& options) {
   if (options.max_ik < 1 || options.max_results < 1 || !(options.max_joint_delta > 0) ||
       options.gripper_points < 16 || options.approach_checks < 0 || options.approach_checks > 100 ||
-      !(options.gripper_threshold >= 0 && options.gripper_threshold <= 1) ||
-      !(options.configuration_threshold >= 0 && options.configuration_threshold <= 1) ||
       !(options.gripper_pad >= 0 && options.gripper_pad <= 0.05)) {
     return absl::InvalidArgumentError(
         "GraspSelector: max_ik and max_results >= 1, max_joint_delta > 0, gripper_points >= 16, "
-        "approach_checks in [0, 100], thresholds in [0, 1], gripper_pad in [0, 0.05] m");
+        "approach_checks in [0, 100], gripper_pad in [0, 0.05] m");
   }
+  SCN_RETURN_IF_ERROR(
+      ValidateThreshold(options.gripper_threshold, "GraspSelector", "gripper_threshold"));
+  SCN_RETURN_IF_ERROR(ValidateThreshold(options.configuration_threshold, "GraspSelector",
+                                        "configuration_threshold"));
   SCN_ASSIGN_OR_RETURN(Gripper gripper, Gripper::Create(panda::LinkCollisionModel::BuiltIn(),
                                                         options.sampler.opening));
   GraspSelector s;
@@ -47,10 +49,8 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
                        SampleCloudGrasps(target.points_B, target.normals_B, target.n,
                                          gripper_cloud_H_, sampler, seed));
   stats.candidates = static_cast<int>(candidates.size());
-  const double thr = scorer.threshold();
-  const double gripper_thr = options_.gripper_threshold > 0 ? options_.gripper_threshold : thr;
-  const double arm_thr =
-      options_.configuration_threshold > 0 ? options_.configuration_threshold : thr;
+  const double gripper_thr = options_.gripper_threshold;
+  const double arm_thr = options_.configuration_threshold;
   const double cone = std::max(options_.sampler.friction_cone_deg * M_PI / 180, 1e-9);
   auto shape_score = [&](const CloudGrasp& g) {
     return options_.antipodal_weight * g.antipodal_angle / cone +

@@ -34,6 +34,7 @@
 #include "absl/status/statusor.h"
 #include "core/planning/cloud_grasps.h"
 #include "core/planning/configuration_scorer.h"
+#include "core/planning/thresholds.h"
 #include "core/robot/ik.h"
 
 namespace scn::planning {
@@ -50,11 +51,12 @@ struct GraspSelectionOptions {
   // (shape completion's guess of the unseen side): the benchmark's missed
   // grasps were mostly such contacts landing off the friction cone.
   double inferred_contact_weight = 0.5;
-  // Threshold for the gripper-pose check (step 1); 0: the scorer's.
-  double gripper_threshold = 0;
-  // Threshold for the arm check at both solutions (step 3), a robot
-  // configuration query like MPPI's; 0: the scorer's.
-  double configuration_threshold = 0;
+  // Threshold of the gripper-pose check (step 1) and of the arm check at
+  // both solutions (step 3, a robot configuration query like MPPI's), both
+  // in (0, 1]: Thresholds::gripper_pose and ::configuration of
+  // ResolveThresholds (core/planning/thresholds.h). Unset: Create refuses.
+  double gripper_threshold = kUnsetThreshold;
+  double configuration_threshold = kUnsetThreshold;
   int gripper_points = 1024;  // gripper cloud size for the scorer and the table test
   // Clearance (m) asked of the gripper-pose check: the cloud given to the
   // scorer is the gripper grown by it (SampleGripperCloud's pad_m), so a

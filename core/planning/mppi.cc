@@ -25,12 +25,13 @@ absl::StatusOr<MppiPlanner> MppiPlanner::Create(const MppiOptions& o) {
         "MppiPlanner: rollouts, horizon and checks_per_segment must be >= 1");
   }
   if (!(o.step > 0) || !(o.noise >= 0) || !(o.lambda > 0) || !(o.control_noise >= 0) ||
-      !(o.collision_threshold >= 0 && o.collision_threshold <= 1) || !(o.collision_cost >= 0) ||
+      !(o.collision_cost >= 0) ||
       !(o.smoothness >= 0)) {
     return absl::InvalidArgumentError(
         "MppiPlanner: step and lambda must be > 0; noise, control_noise, collision_cost and "
-        "smoothness >= 0; collision_threshold in [0, 1] (0: the scorer's)");
+        "smoothness >= 0");
   }
+  SCN_RETURN_IF_ERROR(ValidateThreshold(o.collision_threshold, "MppiPlanner", "collision_threshold"));
   return MppiPlanner(o);
 }
 
@@ -92,8 +93,7 @@ absl::Status MppiPlanner::CheckRollouts(const ConfigurationScorer& scorer, int f
   SCN_RETURN_IF_ERROR(scorer.ScoreConfigurations(query, &scores_));
   result->configurations_checked += query.num_configs;
   ++result->scorer_calls;
-  const float thr = static_cast<float>(
-      options_.collision_threshold > 0 ? options_.collision_threshold : scorer.threshold());
+  const float thr = static_cast<float>(options_.collision_threshold);
   size_t r = 0;  // the rollout's first check in the packed results
   for (int i = first; i < end; ++i) {
     const int n = check_steps_[i];

@@ -38,6 +38,7 @@
 #include "absl/status/statusor.h"
 #include "core/common/random.h"
 #include "core/planning/configuration_scorer.h"
+#include "core/planning/thresholds.h"
 #include "core/robot/panda_model.h"
 
 namespace scn::planning {
@@ -51,11 +52,12 @@ struct MppiOptions {
   double step = 0.05;                 // rad between waypoints (joint-space L2)
   double noise = 0.08;                // best-of-N: std-dev of the direction perturbation
   int checks_per_segment = 10;        // C interpolated checks per segment
-  // Probability above which a check collides; 0: the scorer's threshold()
-  // (the checker's calibrated one). One threshold for the whole policy:
-  // placements selected at the scorer's threshold and planned toward at a
-  // lower one were unreachable (their goal configurations "collided").
-  double collision_threshold = 0;
+  // Probability above which a check collides, in (0, 1]
+  // (Thresholds::mppi of ResolveThresholds; unset: Create refuses). One
+  // threshold for the policy's arm checks: placements selected at one
+  // threshold and planned toward at a lower one were unreachable (their
+  // goal configurations "collided").
+  double collision_threshold = kUnsetThreshold;
   // Best-of-N only: check each rollout only up to its lowest-cost waypoint
   // (ignoring collisions). Exact: a rollout is cut at its lowest-cost free
   // waypoint, and nothing beyond the unconstrained lowest-cost one can be

@@ -18,12 +18,15 @@ absl::StatusOr<std::vector<Placement>> SelectPlacements(const ConfigurationScore
                                                         const PlacementOptions& o, uint64_t seed,
                                                         PlacementStats* stats_out) {
   if (o.num_samples < 1 || o.max_candidates < 1 || o.num_random_seeds < 0 || o.max_results < 1 ||
-      !(o.max_lift >= 0) || !(o.min_distance >= 0) || !(o.edge_margin >= 0) ||
-      !(o.configuration_threshold >= 0 && o.configuration_threshold <= 1)) {
+      !(o.max_lift >= 0) || !(o.min_distance >= 0) || !(o.edge_margin >= 0)) {
     return absl::InvalidArgumentError(
         "SelectPlacements: num_samples, max_candidates, max_results >= 1; seeds, lift, distance, "
-        "margin >= 0; configuration_threshold in [0, 1]");
+        "margin >= 0");
   }
+  SCN_RETURN_IF_ERROR(
+      ValidateThreshold(o.object_pose_threshold, "SelectPlacements", "object_pose_threshold"));
+  SCN_RETURN_IF_ERROR(
+      ValidateThreshold(o.configuration_threshold, "SelectPlacements", "configuration_threshold"));
   if (!held.valid()) return absl::InvalidArgumentError("SelectPlacements: no held object");
   if (!q_now.allFinite() || !X_HO.matrix().allFinite() || !X_BO_rest.matrix().allFinite()) {
     return absl::InvalidArgumentError("SelectPlacements: non-finite configuration or pose");
@@ -59,8 +62,8 @@ absl::StatusOr<std::vector<Placement>> SelectPlacements(const ConfigurationScore
   }
   if (N > 0)
     SCN_RETURN_IF_ERROR(scorer.ScoreObjectPoses(held, poses.data(), N, p.data(), oov.data()));
-  const double thr = scorer.threshold();
-  const double arm_thr = o.configuration_threshold > 0 ? o.configuration_threshold : thr;
+  const double thr = o.object_pose_threshold;
+  const double arm_thr = o.configuration_threshold;
 
   // IK for the lowest free samples, several seeds each.
   const Pose X_OH = X_HO.inverse();

@@ -22,15 +22,19 @@
 
 #include "absl/status/statusor.h"
 #include "core/planning/configuration_scorer.h"
+#include "core/planning/thresholds.h"
 #include "core/robot/ik.h"
+#include "core/world/workcell_layout.h"
 
 namespace scn::planning {
 
-// The table top in B: centre of its top face and its size (m).
+// The table top in B: centre of its top face and its size (m), by default
+// the workcell layout's seen from its base (the planner places it from the
+// driver's base pose: planner/config.h ApplyRobotBase).
 struct Table {
-  Vec3 center_B{0.55, 0.0, 0.0};  // the model frame's table with the base at its -x edge
-  double size_x = 1.0;
-  double size_y = 1.6;
+  Vec3 center_B = DefaultWorkcellLayout().TableCenter_B();
+  double size_x = DefaultWorkcellLayout().table.size_x_m;
+  double size_y = DefaultWorkcellLayout().table.size_y_m;
 };
 
 struct PlacementOptions {
@@ -46,10 +50,13 @@ struct PlacementOptions {
   int num_random_seeds = 4;    // IK seeds besides the current configuration
   int max_results = 20;
   double same_solution = 1e-3;  // rad: IK solutions closer than this are one
-  // Threshold of the arm-and-object check at the IK solutions (a robot
-  // configuration query like MPPI's, which must accept the goal it is
-  // given); 0: the scorer's. The object-pose samples use the scorer's.
-  double configuration_threshold = 0;
+  // Thresholds, in (0, 1]: of the object-pose samples (the held object
+  // alone; Thresholds::object_pose) and of the arm-and-object check at the
+  // IK solutions (a robot configuration query like MPPI's, which must
+  // accept the goal it is given; Thresholds::configuration). Unset:
+  // SelectPlacements refuses.
+  double object_pose_threshold = kUnsetThreshold;
+  double configuration_threshold = kUnsetThreshold;
   panda::IkOptions ik = [] {
     panda::IkOptions o;
     o.max_restarts = 0;  // the random seeds are the restarts

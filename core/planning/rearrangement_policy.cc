@@ -79,9 +79,20 @@ absl::StatusOr<RearrangementPolicy> RearrangementPolicy::Create(ConfigurationSco
         "RearrangementPolicy: reach_tolerance > 0; waypoint counts, max_no_progress and "
         "max_grasp_attempts >= 1; open_width in (0, 0.08]; lift, retreat, max_objects >= 0");
   }
-  SCN_ASSIGN_OR_RETURN(MppiPlanner mppi, MppiPlanner::Create(o.mppi));
-  SCN_ASSIGN_OR_RETURN(GraspSelector grasps, GraspSelector::Create(*scorer, o.grasp));
-  return RearrangementPolicy(scorer, o, std::move(mppi), std::move(grasps));
+  SCN_ASSIGN_OR_RETURN(
+      Thresholds thresholds,
+      ResolveThresholds(o.thresholds, scorer->threshold(), scorer->threshold_source()));
+  PolicyOptions resolved = o;
+  resolved.grasp.gripper_threshold = thresholds.gripper_pose;
+  resolved.grasp.configuration_threshold = thresholds.configuration;
+  resolved.placement.object_pose_threshold = thresholds.object_pose;
+  resolved.placement.configuration_threshold = thresholds.configuration;
+  resolved.mppi.collision_threshold = thresholds.mppi;
+  SCN_ASSIGN_OR_RETURN(MppiPlanner mppi, MppiPlanner::Create(resolved.mppi));
+  SCN_ASSIGN_OR_RETURN(GraspSelector grasps, GraspSelector::Create(*scorer, resolved.grasp));
+  RearrangementPolicy policy(scorer, resolved, std::move(mppi), std::move(grasps));
+  policy.thresholds_ = std::move(thresholds);
+  return policy;
 }
 
 RearrangementPolicy::RearrangementPolicy(ConfigurationScorer* scorer, const PolicyOptions& options,

@@ -49,6 +49,7 @@
 #include "core/planning/mppi.h"
 #include "core/planning/placement.h"
 #include "core/planning/policy_transition.h"
+#include "core/planning/thresholds.h"
 
 namespace scn::planning {
 
@@ -103,6 +104,10 @@ struct PolicyCommand {
 };
 
 struct PolicyOptions {
+  // Resolved once in Create against the scorer's threshold
+  // (ResolveThresholds); the result replaces the threshold fields of mppi,
+  // grasp and placement, whatever they held.
+  ThresholdOverrides thresholds;
   MppiOptions mppi;
   GraspSelectionOptions grasp;
   PlacementOptions placement;
@@ -150,6 +155,8 @@ class RearrangementPolicy {
   absl::StatusOr<PolicyCommand> Step(const PolicyObservation& observation);
 
   PolicyState state() const { return state_; }
+  // Every check's threshold, as Create resolved it.
+  const Thresholds& thresholds() const { return thresholds_; }
   const std::vector<PolicyTransition>& transitions() const { return transitions_; }
   int objects_done() const { return objects_done_; }
   // The last MPPI call's result (for pictures and logs), if any.
@@ -195,6 +202,7 @@ class RearrangementPolicy {
 
   ConfigurationScorer* scorer_;
   PolicyOptions options_;
+  Thresholds thresholds_;
   MppiPlanner mppi_;
   GraspSelector grasps_;
   // The steps within the states that take several calls, each named for

@@ -18,6 +18,7 @@
 #include "core/checkers/catalogue.h"
 #include "core/model/model_config.h"
 #include "core/model/model_file.h"
+#include "core/planning/thresholds.h"
 #include "core/robot/link_geometry.h"
 #include "core/robot/panda_model.h"
 #include "server/service.h"
@@ -244,19 +245,22 @@ TEST_F(ServiceScorerTest, UploadsAgainWhatTheServiceLost) {
 
 // The scorer keeps no clouds, so what a lost scene costs is the service's
 // to say. Over a bare CollisionClient (no re-uploads) the server's NOT_FOUND
-// comes back with the call named. A caller that still hands over a
-// CollisionClient (the planner's main today) gets a scorer over a
-// one-target ReplicatedClient on that client's channel, which uploads the
-// scene again.
+// comes back with the call named; over a one-target ReplicatedClient on the
+// same channel (what the planner runs on) the scene is uploaded again.
 TEST_F(ServiceScorerTest, ALostSceneOverOneChannel) {
   const std::vector<float> scene = SceneCloud_B();
   const std::vector<double> q = Configurations(4);
   planning::ConfigurationQuery query;
   query.joints = q.data();
   query.num_configs = 4;
+  ReplicatedClientOptions one;
+  one.client = client_->options();
+  auto replicated = ReplicatedClient::Create(one, {client_->channel()});
+  ASSERT_TRUE(replicated.ok()) << replicated.status();
   for (bool bare : {true, false}) {
-    auto remote = bare ? ServiceScorer::Create(static_cast<CollisionService*>(client_.get()), {})
-                       : ServiceScorer::Create(client_.get(), {});
+    CollisionService* service =
+        bare ? static_cast<CollisionService*>(client_.get()) : replicated->get();
+    auto remote = ServiceScorer::Create(service, {});
     ASSERT_TRUE(remote.ok()) << remote.status();
     ASSERT_TRUE((*remote)->SetScene(scene.data(), scene.size() / 3).ok());
     RobotResult before, after;
@@ -327,27 +331,25 @@ TEST_F(ServiceScorerTest, RidesOutARestartOfItsServer) {
   EXPECT_EQ((*remote)->stats().reuploads, 2);  // the scene and the held object
 }
 
-TEST_F(ServiceScorerTest, AThresholdOfItsOwnOverridesTheCheckers) {
+// The scorer reports the checker's threshold; a user's own comes on top
+// through the one resolver (planning::ResolveThresholds), as the policy
+// applies it.
+TEST_F(ServiceScorerTest, ReportsTheCheckersThresholdForTheResolver) {
   auto served = ServiceScorer::Create(service_.get(), {});
   ASSERT_TRUE(served.ok()) << served.status();
   EXPECT_DOUBLE_EQ((*served)->threshold(), local_->threshold());
   EXPECT_EQ((*served)->threshold_source(), "default_threshold");
-  ServiceScorerOptions o;
-  o.threshold = 0.3;
-  ASSERT_NE(o.threshold, local_->threshold());
-  auto own = ServiceScorer::Create(service_.get(), o);
+  planning::ThresholdOverrides o;
+  o.all = 0.3;
+  ASSERT_NE(o.all, local_->threshold());
+  auto own = planning::ResolveThresholds(o, (*served)->threshold(), (*served)->threshold_source());
   ASSERT_TRUE(own.ok()) << own.status();
-  EXPECT_DOUBLE_EQ((*own)->threshold(), 0.3);
-  for (double bad : {-0.1, 1.0, 2.0, std::nan("")}) {
-    o.threshold = bad;
-    auto refused = ServiceScorer::Create(service_.get(), o);
-    ASSERT_FALSE(refused.ok()) << bad;
-    EXPECT_TRUE(absl::IsInvalidArgument(refused.status())) << refused.status();
-  }
+  EXPECT_DOUBLE_EQ(own->object_pose, 0.3);
+  EXPECT_EQ(own->source, "options");
 }
 
 // A learned checker whose model carries a planner operating point: the
-// scorer uses it for every check, the options' threshold still wins, and
+// scorer reports it for every check, a user's override still wins, and
 // each says where it came from.
 class PlannerThresholdScorerTest : public ServiceScorerTest {
  protected:
@@ -368,12 +370,17 @@ TEST_F(PlannerThresholdScorerTest, TheModelsPlannerThresholdIsTheDefault) {
   ASSERT_TRUE(served.ok()) << served.status();
   EXPECT_DOUBLE_EQ((*served)->threshold(), 0.45);
   EXPECT_EQ((*served)->threshold_source(), "planner_threshold");
-  ServiceScorerOptions o;
-  o.threshold = 0.6;
-  auto own = ServiceScorer::Create(service_.get(), o);
-  ASSERT_TRUE(own.ok()) << own.status();
-  EXPECT_DOUBLE_EQ((*own)->threshold(), 0.6);
-  EXPECT_EQ((*own)->threshold_source(), "options");
+  auto resolved = planning::ResolveThresholds({}, (*served)->threshold(),
+                                              (*served)->threshold_source());
+  ASSERT_TRUE(resolved.ok());
+  EXPECT_DOUBLE_EQ(resolved->mppi, 0.45);
+  EXPECT_EQ(resolved->source, "planner_threshold");
+  planning::ThresholdOverrides o;
+  o.all = 0.6;
+  auto own = planning::ResolveThresholds(o, (*served)->threshold(), (*served)->threshold_source());
+  ASSERT_TRUE(own.ok());
+  EXPECT_DOUBLE_EQ(own->object_pose, 0.6);
+  EXPECT_EQ(own->source, "options");
 }
 
 // A server with small request limits: the scorer splits larger queries into

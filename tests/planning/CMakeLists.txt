@@ -13,6 +13,7 @@ scn_add_test(scn_planning_algorithms_test
     cloud_grasps_test.cc
     grasp_selection_test.cc
     placement_test.cc
+    thresholds_test.cc
     rearrangement_policy_test.cc
     tcp_line_test.cc
     learned_planning_test.cc

@@ -34,7 +34,7 @@ TEST(GraspSelectionTest, RankedReachablePairsInTwoBatches) {
   std::vector<float> pts, nrm;
   testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.08), 200, 5, &pts, &nrm);
   testing::FakeScorer scorer;
-  GraspSelectionOptions o;
+  GraspSelectionOptions o = testing::GraspAt();
   o.sampler.num_candidates = 60;
   auto selector = GraspSelector::Create(scorer, o);
   ASSERT_TRUE(selector.ok()) << selector.status();
@@ -74,7 +74,7 @@ TEST(GraspSelectionTest, CollidingGripperPosesAndArmsAreDropped) {
   scorer.pose_probability = [](const Pose& X, const ObjectHandle&) {
     return X.translation().y() < -0.03 ? 0.9f : 0.1f;
   };
-  GraspSelectionOptions o;
+  GraspSelectionOptions o = testing::GraspAt();
   o.sampler.num_candidates = 60;
   auto selector = GraspSelector::Create(scorer, o);
   auto all = selector->Select(scorer, Home(), Surface(pts, nrm), 3);
@@ -119,7 +119,7 @@ TEST(GraspSelectionTest, TheApproachBetweenPreGraspAndGraspIsChecked) {
     const double a = p.grasp.X_BH.translation().z(), b = p.grasp.X_BH_pregrasp.translation().z();
     return std::min(a, b) < 0.23 && std::max(a, b) > 0.19;
   };
-  GraspSelectionOptions o;
+  GraspSelectionOptions o = testing::GraspAt();
   o.sampler.num_candidates = 80;
   o.max_results = 50;
   o.approach_checks = 0;
@@ -145,21 +145,21 @@ TEST(GraspSelectionTest, GripperThresholdAppliesToTheGripperCheckOnly) {
   testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.08), 200, 5, &pts, &nrm);
   testing::FakeScorer scorer;  // threshold 0.5
   scorer.pose_probability = [](const Pose&, const ObjectHandle&) { return 0.6f; };
-  GraspSelectionOptions o;
+  GraspSelectionOptions o = testing::GraspAt();
   o.sampler.num_candidates = 40;
   GraspSelectionStats stats;
   auto strict = GraspSelector::Create(scorer, o);
   auto none = strict->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
   ASSERT_TRUE(none.ok());
   EXPECT_TRUE(none->empty());
-  EXPECT_EQ(stats.gripper_free, 0);  // 0.6 > the scorer's 0.5
+  EXPECT_EQ(stats.gripper_free, 0);  // 0.6 > 0.5
   o.gripper_threshold = 0.65;
   auto lenient = GraspSelector::Create(scorer, o);
   auto some = lenient->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
   ASSERT_TRUE(some.ok());
   EXPECT_GT(stats.gripper_free, 0);
   EXPECT_FALSE(some->empty());
-  // The arm check keeps the scorer's threshold.
+  // The arm check keeps its own threshold (0.5).
   scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.6f; };
   auto blocked = lenient->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
   ASSERT_TRUE(blocked.ok());
@@ -173,7 +173,7 @@ TEST(GraspSelectionTest, ConfigurationThresholdAppliesToTheArmCheckOnly) {
   const BoxTarget box;
   testing::FakeScorer scorer;  // threshold 0.5
   scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.45f; };
-  GraspSelectionOptions o;
+  GraspSelectionOptions o = testing::GraspAt();
   o.sampler.num_candidates = 40;
   GraspSelectionStats stats;
   auto plain = GraspSelector::Create(scorer, o);
@@ -187,7 +187,7 @@ TEST(GraspSelectionTest, ConfigurationThresholdAppliesToTheArmCheckOnly) {
   EXPECT_TRUE(none->empty());
   EXPECT_GT(stats.ik_pairs, 0);
   EXPECT_EQ(stats.arm_free, 0);
-  // Gripper poses at 0.45 still pass: their check is the scorer's.
+  // Gripper poses at 0.45 still pass: their check keeps 0.5.
   scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.1f; };
   scorer.pose_probability = [](const Pose&, const ObjectHandle&) { return 0.45f; };
   auto some = strict->Select(scorer, Home(), box.surface(), 3, &stats);
@@ -203,7 +203,7 @@ TEST(GraspSelectionTest, ConfigurationThresholdAppliesToTheArmCheckOnly) {
 TEST(GraspSelectionTest, TheArmSceneHookRunsBetweenTheBatches) {
   const BoxTarget box;
   testing::FakeScorer scorer;
-  GraspSelectionOptions o;
+  GraspSelectionOptions o = testing::GraspAt();
   o.sampler.num_candidates = 40;
   auto selector = GraspSelector::Create(scorer, o);
   ASSERT_TRUE(selector.ok());

@@ -52,6 +52,7 @@ TEST(LearnedPlanningTest, MppiPlanIsFreeWhenScoredAgain) {
   auto goal = panda::SolveIk(X_MB.inverse() * X_MT, q0);
   ASSERT_TRUE(goal.ok());
   MppiOptions o;
+  o.collision_threshold = scorer.threshold();
   o.rollouts = 50;
   o.seed = 2;
   auto mppi = MppiPlanner::Create(o);

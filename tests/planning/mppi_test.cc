@@ -47,7 +47,7 @@ TEST(MppiTest, StraightLineCollidesAndMppiGoesAround) {
     return box.Inside(q) ? 1.f : 0.f;
   };
   // The greedy line alone (no noise) stops at the wall.
-  MppiOptions greedy;
+  MppiOptions greedy = testing::MppiAt();
   greedy.noise = 0;
   auto straight = MppiPlanner::Create(greedy);
   ASSERT_TRUE(straight.ok());
@@ -59,7 +59,7 @@ TEST(MppiTest, StraightLineCollidesAndMppiGoesAround) {
 
   // The sampler finds a way past it; executing each plan fully, it reaches
   // the goal within a few calls and never enters the box.
-  auto mppi = MppiPlanner::Create(MppiOptions{});
+  auto mppi = MppiPlanner::Create(testing::MppiAt());
   ASSERT_TRUE(mppi.ok());
   JointVector q = q0;
   int calls = 0;
@@ -85,7 +85,7 @@ TEST(MppiTest, CutAtFirstCollidingSegment) {
   scorer.config_probability = [&](const double* q, const ConfigurationQuery&) {
     return q[0] > wall ? 0.9f : 0.f;
   };
-  MppiOptions o;
+  MppiOptions o = testing::MppiAt();
   o.noise = 0;
   o.rollouts = 3;
   auto mppi = MppiPlanner::Create(o);
@@ -105,35 +105,33 @@ TEST(MppiTest, CutAtFirstCollidingSegment) {
   EXPECT_EQ(through->trajectory.size(), 20u);
 }
 
-// By default the planner collides at the scorer's threshold (the one grasp
-// and placement selection use), not a constant of its own: a wall of 0.47
-// stops it under a scorer at 0.45 and not under one at 0.5.
-TEST(MppiTest, DefaultThresholdIsTheScorers) {
+// The planner collides at the threshold it is given (ResolveThresholds'),
+// not at the scorer's: a wall of 0.47 stops it at 0.45 and not at 0.5,
+// under the same scorer; an unset threshold is refused.
+TEST(MppiTest, CollidesAtTheGivenThreshold) {
   const JointVector q0 = Home();
   JointVector goal = q0;
   goal[0] += 1.0;
   const double wall = q0[0] + 0.23;
-  auto probability = [&](const double* q, const ConfigurationQuery&) {
+  testing::FakeScorer scorer;  // threshold 0.5, not consulted
+  scorer.config_probability = [&](const double* q, const ConfigurationQuery&) {
     return q[0] > wall ? 0.47f : 0.f;
   };
-  testing::FakeScorer lenient;  // threshold 0.5
-  lenient.config_probability = probability;
-  struct StrictScorer : testing::FakeScorer {
-    double threshold() const override { return 0.45; }
-  } strict;
-  strict.config_probability = probability;
-  MppiOptions o;
+  MppiOptions o = testing::MppiAt(0.5);
   o.noise = 0;
   o.rollouts = 3;
-  auto mppi = MppiPlanner::Create(o);
-  ASSERT_TRUE(mppi.ok());
-  auto through = mppi->Plan(lenient, q0, {goal}, 0.08);
-  auto stopped = mppi->Plan(strict, q0, {goal}, 0.08);
+  auto lenient = MppiPlanner::Create(o);
+  o.collision_threshold = 0.45;
+  auto strict = MppiPlanner::Create(o);
+  ASSERT_TRUE(lenient.ok() && strict.ok());
+  auto through = lenient->Plan(scorer, q0, {goal}, 0.08);
+  auto stopped = strict->Plan(scorer, q0, {goal}, 0.08);
   ASSERT_TRUE(through.ok() && stopped.ok());
   EXPECT_EQ(through->trajectory.size(), 20u);
   EXPECT_EQ(stopped->trajectory.size(), 4u);
   o.collision_threshold = 1.5;
   EXPECT_EQ(MppiPlanner::Create(o).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(MppiPlanner::Create(MppiOptions{}).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST(MppiTest, ClippedAtLowestCostWaypoint) {
@@ -142,7 +140,7 @@ TEST(MppiTest, ClippedAtLowestCostWaypoint) {
   near_goal[0] += 0.12;
   far_goal[2] += 1.5;
   FakeScorer scorer;
-  MppiOptions o;
+  MppiOptions o = testing::MppiAt();
   o.noise = 0;
   o.rollouts = 2;
   auto mppi = MppiPlanner::Create(o);
@@ -168,7 +166,7 @@ TEST(MppiTest, OneBatchedCallWithHeldObjectAndLimits) {
   FakeScorer scorer;
   auto held = scorer.AddObject(nullptr, 10);
   ASSERT_TRUE(held.ok());
-  MppiOptions o;
+  MppiOptions o = testing::MppiAt();
   o.noise = 0.3;
   o.skip_beyond_best = false;  // every segment of every rollout
   auto mppi = MppiPlanner::Create(o);
@@ -198,7 +196,7 @@ TEST(MppiTest, SkippingBeyondTheBestWaypointChangesNothing) {
       return box.Inside(q) ? 1.f : 0.f;
     };
   }
-  MppiOptions o;
+  MppiOptions o = testing::MppiAt();
   o.seed = 4;
   o.skip_beyond_best = false;
   auto full = MppiPlanner::Create(o);
@@ -231,7 +229,7 @@ TEST(MppiTest, DeterministicBySeed) {
     return box.Inside(q) ? 1.f : 0.f;
   };
   auto run = [&](uint64_t seed) {
-    MppiOptions o;
+    MppiOptions o = testing::MppiAt();
     o.seed = seed;
     auto mppi = MppiPlanner::Create(o);
     return mppi->Plan(scorer, q0, {goal}, 0.08)->trajectory;
@@ -254,7 +252,7 @@ TEST(MppiTest, WeightedReachesGoalAndAvoidsCollisions) {
   scorer.config_probability = [&](const double* q, const ConfigurationQuery&) {
     return box.Inside(q) ? 1.f : 0.f;
   };
-  MppiOptions o;
+  MppiOptions o = testing::MppiAt();
   o.method = MppiMethod::kWeighted;
   o.rollouts = 100;
   o.horizon = 20;
@@ -276,13 +274,13 @@ TEST(MppiTest, WeightedReachesGoalAndAvoidsCollisions) {
 }
 
 TEST(MppiTest, RejectsBadInput) {
-  MppiOptions o;
+  MppiOptions o = testing::MppiAt();
   o.rollouts = 0;
   EXPECT_EQ(MppiPlanner::Create(o).status().code(), absl::StatusCode::kInvalidArgument);
-  o = {};
+  o = testing::MppiAt();
   o.step = 0;
   EXPECT_FALSE(MppiPlanner::Create(o).ok());
-  auto mppi = MppiPlanner::Create(MppiOptions{});
+  auto mppi = MppiPlanner::Create(testing::MppiAt());
   FakeScorer scorer;
   EXPECT_EQ(mppi->Plan(scorer, Home(), {}, 0.08).status().code(),
             absl::StatusCode::kInvalidArgument);

@@ -28,7 +28,7 @@ TEST(PlacementTest, LowestFreePlacesAwayFromTheCurrentOne) {
   scorer.pose_probability = [](const Pose& X, const ObjectHandle&) {
     return X.translation().y() > 0 || X.translation().z() < 0.06 ? 0.9f : 0.f;
   };
-  PlacementOptions o;
+  PlacementOptions o = testing::PlacementAt();
   o.num_samples = 2000;
   o.max_candidates = 30;
   PlacementStats stats;
@@ -59,7 +59,7 @@ TEST(PlacementTest, LowestFreePlacesAwayFromTheCurrentOne) {
   ASSERT_TRUE(none.ok());
   EXPECT_TRUE(none->empty());
   // The arm check follows the configuration threshold (MPPI's, which must
-  // accept the goal), the object poses the scorer's 0.5.
+  // accept the goal), the object poses their own 0.5.
   scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.45f; };
   auto at_scorer = SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5);
   ASSERT_TRUE(at_scorer.ok());
@@ -77,17 +77,18 @@ TEST(PlacementTest, LowestFreePlacesAwayFromTheCurrentOne) {
 TEST(PlacementTest, RejectsBadInput) {
   testing::FakeScorer scorer;
   const JointVector q = Eigen::Map<const JointVector>(panda::kInitialConfiguration);
-  EXPECT_EQ(SelectPlacements(scorer, q, {}, Pose::Identity(), Pose::Identity(), 0.04, {}, 0)
+  EXPECT_EQ(SelectPlacements(scorer, q, {}, Pose::Identity(), Pose::Identity(), 0.04,
+                             testing::PlacementAt(), 0)
                 .status()
                 .code(),
             absl::StatusCode::kInvalidArgument);
   auto held = scorer.AddObject(nullptr, 1);
-  PlacementOptions o;
+  PlacementOptions o = testing::PlacementAt();
   o.num_samples = 0;
   EXPECT_FALSE(
       SelectPlacements(scorer, q, *held, Pose::Identity(), Pose::Identity(), 0.04, o, 0).ok());
   EXPECT_EQ(SelectPlacements(scorer, q, ObjectHandle{"x"}, Pose::Identity(), Pose::Identity(), 0.04,
-                             {}, 0)
+                             testing::PlacementAt(), 0)
                 .status()
                 .code(),
             absl::StatusCode::kNotFound);

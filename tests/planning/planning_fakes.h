@@ -12,6 +12,9 @@
 #include "core/common/random.h"
 #include "core/engine/collision_checker.h"
 #include "core/planning/configuration_scorer.h"
+#include "core/planning/grasp_selection.h"
+#include "core/planning/mppi.h"
+#include "core/planning/placement.h"
 
 namespace scn::planning::testing {
 
@@ -118,6 +121,24 @@ inline void BoxCloud(double x, double y, double table_z, const Vec3& size, int n
       }
     }
   }
+}
+
+// Module options with every threshold at `t` (FakeScorer's 0.5 by default),
+// as ResolveThresholds would set them without overrides.
+inline MppiOptions MppiAt(double t = 0.5) {
+  MppiOptions o;
+  o.collision_threshold = t;
+  return o;
+}
+inline GraspSelectionOptions GraspAt(double t = 0.5) {
+  GraspSelectionOptions o;
+  o.gripper_threshold = o.configuration_threshold = t;
+  return o;
+}
+inline PlacementOptions PlacementAt(double t = 0.5) {
+  PlacementOptions o;
+  o.object_pose_threshold = o.configuration_threshold = t;
+  return o;
 }
 
 }  // namespace scn::planning::testing

@@ -1,0 +1,44 @@
+#include "core/planning/thresholds.h"
+
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+
+namespace scn::planning {
+
+Thresholds Thresholds::Uniform(double threshold, std::string source) {
+  return Thresholds{threshold, threshold, threshold, threshold, std::move(source)};
+}
+
+absl::StatusOr<Thresholds> ResolveThresholds(const ThresholdOverrides& o, double scorer_threshold,
+                                             const std::string& scorer_source) {
+  for (const auto& [value, name] : {std::pair{o.all, "threshold"},
+                                    std::pair{o.gripper_pose, "gripper threshold"},
+                                    std::pair{o.configuration, "configuration threshold"},
+                                    std::pair{o.mppi, "MPPI threshold"}}) {
+    if (!(value >= 0 && value < 1)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("ResolveThresholds: ", name, " ", value, " is not in [0, 1) (0: inherit)"));
+    }
+  }
+  if (!(scorer_threshold > 0 && scorer_threshold < 1)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "ResolveThresholds: the scorer's threshold ", scorer_threshold, " is not in (0, 1)"));
+  }
+  Thresholds t;
+  t.object_pose = o.all > 0 ? o.all : scorer_threshold;
+  t.source = o.all > 0 ? "options" : scorer_source;
+  t.gripper_pose = o.gripper_pose > 0 ? o.gripper_pose : t.object_pose;
+  t.configuration = o.configuration > 0 ? o.configuration : t.object_pose;
+  t.mppi = o.mppi > 0 ? o.mppi : t.configuration;
+  return t;
+}
+
+absl::Status ValidateThreshold(double threshold, const char* who, const char* name) {
+  if (threshold > 0 && threshold <= 1) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrCat(
+      who, ": ", name, " ", threshold,
+      " is not in (0, 1] (planning::ResolveThresholds gives every check's threshold)"));
+}
+
+}  // namespace scn::planning
