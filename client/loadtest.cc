@@ -290,7 +290,8 @@ double ScrapeRss(const std::string& hostport) {
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{"scn_loadtest: load generator for the collision service"};
-  app.add_option("--target", o.client.target, "server host:port")
+  app.add_option("--service,--target", o.client.target,
+                 "collision service host:port (--target: the old spelling)")
       ->envname("SCN_TARGET")
       ->capture_default_str();
   app.add_option("--token", o.client.auth_token, "bearer token")->envname("SCN_TOKEN");

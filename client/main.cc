@@ -119,7 +119,8 @@ int main(int argc, char** argv) {
   scn::client::ClientOptions opt;
   int64_t deadline_ms = 30000;
   bool json = false;
-  app.add_option("--target", opt.target, "server host:port")
+  app.add_option("--service,--target", opt.target,
+                 "collision service host:port (--target: the old spelling)")
       ->envname("SCN_TARGET")
       ->capture_default_str();
   app.add_option("--token", opt.auth_token, "bearer token")->envname("SCN_TOKEN");

@@ -33,7 +33,8 @@ void PrintState(const scn::client::RobotJointState& s) {
 int main(int argc, char** argv) {
   CLI::App app{"scn_robot_client: talk to a robot driver (scn.robot.v1)"};
   scn::client::RobotDriverClientOptions options;
-  app.add_option("--target", options.target, "driver address host:port");
+  app.add_option("--driver,--target", options.target,
+                 "robot driver host:port (--target: the old spelling)");
   app.require_subcommand(1);
   auto* info = app.add_subcommand("info", "robot and camera facts");
   auto* state = app.add_subcommand("state", "the joint state");

@@ -12,7 +12,13 @@ target_link_libraries(scn_planner_episode
   PUBLIC scn_episode_report scn_robot_driver_client scn_perception scn_planning absl::status
          absl::statusor
   PRIVATE scn_common absl::strings absl::str_format spdlog::spdlog scn_warnings)
+# The planner's one config: flags, their SCN_ environment mirror, and the
+# options they become.
+add_library(scn_planner_config config.cc)
+target_link_libraries(scn_planner_config
+  PUBLIC scn_planner_episode scn_planning absl::status
+  PRIVATE scn_world CLI11::CLI11 absl::strings scn_warnings)
 add_executable(scn_planner main.cc)
-target_link_libraries(scn_planner PRIVATE scn_planner_episode scn_service_scorer scn_client
-                      scn_robot_driver_client CLI11::CLI11 spdlog::spdlog Threads::Threads
-                      scn_warnings)
+target_link_libraries(scn_planner PRIVATE scn_planner_config scn_planner_episode scn_service_scorer
+                      scn_client scn_robot_driver_client CLI11::CLI11 spdlog::spdlog
+                      Threads::Threads scn_warnings)

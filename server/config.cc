@@ -6,24 +6,16 @@
 #include <sstream>
 
 #include "CLI/CLI.hpp"
+#include "core/common/env_flags.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
 
 namespace scn::service {
 namespace {
 
-std::string EnvName(const std::string& flag) {
-  std::string e = "SCN_";
-  for (char c : flag.substr(2)) e.push_back(c == '-' ? '_' : static_cast<char>(std::toupper(c)));
-  return e;
-}
-
 template <typename T>
 CLI::Option* Opt(CLI::App* app, const std::string& flag, T& value, const std::string& help) {
-  return app->add_option(flag, value, help)
-      ->envname(EnvName(flag))
-      ->capture_default_str()
-      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  return EnvOption(app, flag, value, help);
 }
 
 }  // namespace

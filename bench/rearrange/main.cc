@@ -357,7 +357,7 @@ int main(int argc, char** argv) {
                                       method.checker,      "--targets",
                                       "0",                 "--seed",
                                       std::to_string(seed + s), "--time-limit",
-                                      std::to_string(episode_limit_s), "--output",
+                                      std::to_string(episode_limit_s), "--out",
                                       dir};
       // A loaded 2-core machine can take seconds for one 80,000-configuration
       // call of a slow checker: a generous deadline keeps the comparison about

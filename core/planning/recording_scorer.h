@@ -84,9 +84,7 @@ class RecordingScorer : public ConfigurationScorer {
   absl::Status ScoreObjectPoses(const ObjectHandle& object, const float* poses_B, int64_t n,
                                 float* probabilities, uint8_t* out_of_volume) const override;
   double threshold() const override { return inner_->threshold(); }
-  // The inner scorer's; declared without `override` so the decorator also
-  // builds against an interface that predates threshold_source.
-  std::string threshold_source() const { return inner_->threshold_source(); }
+  std::string threshold_source() const override { return inner_->threshold_source(); }
 
  private:
   RecordingScorer(ConfigurationScorer* inner, RecordingOptions options,

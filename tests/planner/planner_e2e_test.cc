@@ -81,13 +81,16 @@ std::string MakeTempDir() {
 // and perception, not a model's accuracy. 3 mm clearance: at 1 cm every
 // gripper pose of this scene touches the table or the object's edge
 // points. 64 points a link keep robot queries cheap on 2 cores.
+std::vector<std::string> ServerArgs(const std::string& port_file, const std::string& name) {
+  return {SCN_SERVER_BIN, "--listen", "127.0.0.1:0", "--metrics-listen", "",
+          "--port-file", port_file, "--checkers", "point-distance",
+          "--pd-clearance", "0.003", "--pd-max-object-points", "256",
+          "--robot-points-per-link", "64", "--workers", "2", "--no-log-requests",
+          "--replica-name", name};
+}
+
 Process StartServer(const std::string& dir) {
-  return Process(dir, "server",
-                 {SCN_SERVER_BIN, "--listen", "127.0.0.1:0", "--metrics-listen", "",
-                  "--port-file", dir + "/server.port", "--checkers", "point-distance",
-                  "--pd-clearance", "0.003", "--pd-max-object-points", "256",
-                  "--robot-points-per-link", "64", "--workers", "2", "--no-log-requests"},
-                 dir + "/server.port");
+  return Process(dir, "server", ServerArgs(dir + "/server.port", "server"), dir + "/server.port");
 }
 
 // Scene seed 4: one object (a bottle) the arm can reach.
@@ -97,6 +100,41 @@ Process StartDriver(const std::string& dir, const std::string& real_time_factor)
                   dir + "/driver.port", "--real-time-factor", real_time_factor, "--seed", "4",
                   "--num-objects", "1"},
                  dir + "/driver.port");
+}
+
+// The planner on a client-side ring of three replicas (--service-replicas,
+// --route-key): every call of the episode goes to the key's replica, whose
+// log shows the uploads, and the episode ends as over one target.
+TEST(PlannerEndToEnd, RunsOnARingOfThreeReplicas) {
+  const std::string dir = MakeTempDir();
+  std::vector<std::unique_ptr<Process>> replicas;
+  std::string list;
+  for (const char* name : {"replica-a", "replica-b", "replica-c"}) {
+    const std::string port_file = dir + "/" + name + ".port";
+    replicas.push_back(
+        std::make_unique<Process>(dir, name, ServerArgs(port_file, name), port_file));
+    ASSERT_TRUE(replicas.back()->listening()) << replicas.back()->log();
+    list += (list.empty() ? "" : ",") + replicas.back()->target();
+  }
+  Process driver = StartDriver(dir, "0");
+  ASSERT_TRUE(driver.listening()) << driver.log();
+  const std::string out = dir + "/planner";
+  Process planner(dir, "planner",
+                  {SCN_PLANNER_BIN, "--service-replicas", list, "--route-key", "planner-1",
+                   "--driver", driver.target(), "--targets", "1", "--rollouts", "40",
+                   "--horizon", "20", "--checks-per-segment", "3", "--seed", "1",
+                   "--time-limit", "150", "--out", out, "--no-pictures"});
+  const int code = planner.Wait(170s);
+  const std::string log = planner.log();
+  EXPECT_EQ(code, 0) << log;
+  EXPECT_NE(log.find("0 failovers"), std::string::npos) << log;
+  const nlohmann::json report = nlohmann::json::parse(ReadAll(out + "/report.json"));
+  EXPECT_EQ(report["outcome"], "done") << report.dump();
+  EXPECT_EQ(report["objects_moved"], 1) << report.dump();
+  // The ring named one replica, and that one is what the planner used.
+  int serving = 0;
+  for (const auto& r : replicas) serving += log.find(r->target()) != std::string::npos;
+  EXPECT_EQ(serving, 1) << log;
 }
 
 TEST(PlannerEndToEnd, MovesOneObjectWithoutCollisions) {

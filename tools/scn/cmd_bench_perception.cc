@@ -140,7 +140,10 @@ void RegisterBenchPerceptionCommand(CLI::App& app) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--seed", a->seed, "seed of the first frame")->capture_default_str();
-  cmd->add_option("--objects", a->objects, "objects per frame (1-12)")->capture_default_str();
+  cmd->add_option("--num-objects,--objects", a->objects,
+                  "objects per frame (1-12; --objects: the old spelling, a folder in every "
+                  "other tool)")
+      ->capture_default_str();
   cmd->add_flag("--noise", a->noise, "add the project's default depth noise");
   cmd->add_flag("--mesh-links", a->mesh_links, "render and remove the link meshes of --links-dir");
   cmd->add_option("--links-dir", a->links_dir, "franka_description-style collision meshes")

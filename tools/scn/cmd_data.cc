@@ -18,6 +18,7 @@
 #include "core/world/label_check.h"
 #include "core/world/pictures.h"
 #include "core/world/queries.h"
+#include "core/world/workcell_layout.h"
 #include "tools/scn/commands.h"
 #include "tools/scn/world_flags.h"
 
@@ -315,9 +316,10 @@ int RunDemo(const DemoArgs& a) {
   auto st = WritePictures(&*g, p, (fs::path(a.out) / "pair").string(), &written);
   if (!st.ok()) return Fail(st);
   const int64_t collisions = std::accumulate(p.labels.begin(), p.labels.end(), int64_t{0});
-  std::printf("scene: %d objects on a 1.0 x 1.6 m table, camera at (%.2f, %.2f, %.2f) m\n",
-              p.num_scene_objects, p.X_MC.translation().x(), p.X_MC.translation().y(),
-              p.X_MC.translation().z());
+  const TableLayout table;  // the dataset scenes' (SceneOptions' defaults)
+  std::printf("scene: %d objects on a %.1f x %.1f m table, camera at (%.2f, %.2f, %.2f) m\n",
+              p.num_scene_objects, table.size_x_m, table.size_y_m, p.X_MC.translation().x(),
+              p.X_MC.translation().y(), p.X_MC.translation().z());
   std::printf("scene cloud: %lld points; query object: %s (%s), %lld points\n",
               static_cast<long long>(p.scene_cloud_M.rows()), p.object_name.c_str(),
               CategoryName(p.object_category), static_cast<long long>(p.object_cloud_Q.rows()));

@@ -1,0 +1,209 @@
+#include "planner/config.h"
+
+#include <sstream>
+
+#include "CLI/CLI.hpp"
+#include "absl/strings/str_cat.h"
+#include "core/common/env_flags.h"
+#include "core/world/workcell_layout.h"
+
+namespace scn::planner {
+namespace {
+
+// "a b c ..." -> n doubles, or false.
+bool ParseDoubles(const std::string& text, int n, double* out) {
+  std::istringstream in(text);
+  for (int i = 0; i < n; ++i)
+    if (!(in >> out[i])) return false;
+  std::string rest;
+  return !(in >> rest);
+}
+
+void AddConnectionFlags(CLI::App* app, PlannerConfig* c) {
+  EnvOption(app, "--service", c->service, "collision service (or its balancer) HOST:PORT");
+  app->add_option("--service-replicas", c->service_replicas,
+                  "every collision service replica HOST:PORT (comma separated): a client-side "
+                  "consistent-hash ring on --route-key instead of --service")
+      ->envname("SCN_SERVICE_REPLICAS")
+      ->delimiter(',');
+  EnvOption(app, "--route-key", c->route_key,
+            "x-scn-route-key on every service call: behind a balancer that hashes on it "
+            "(deploy/), or on the client ring, one planner's scene and queries stay on one "
+            "replica");
+  EnvOption(app, "--driver", c->driver, "robot driver HOST:PORT");
+  EnvOption(app, "--checker", c->checker, "the service's checker (default: the server's default)");
+  EnvOption(app, "--deadline-ms,--rpc-deadline-ms", c->deadline_ms, "deadline of every RPC (ms)");
+  EnvOption(app, "--service-attempts", c->service_attempts,
+            "attempts per service call on UNAVAILABLE (backoff 50 ms doubling to 2 s, within the "
+            "deadline): enough to ride out a service restart");
+}
+
+void AddThresholdFlags(CLI::App* app, PlannerConfig* c) {
+  planning::ThresholdOverrides& t = c->policy.thresholds;
+  EnvOption(app, "--threshold", t.all,
+            "probability above which the checker's answers collide, for every check: object and "
+            "gripper poses and robot configurations (0: the model's planner operating point when "
+            "it carries one, else the checker's threshold; --robot-threshold, "
+            "--grasp-gripper-threshold and --mppi-threshold override theirs)")
+      ->check(CLI::Range(0.0, 0.999));
+  EnvOption(app, "--robot-threshold", t.configuration,
+            "probability above which a robot configuration (arm, hand, held object) collides in "
+            "MPPI and in grasp and placement selection's arm checks; object and gripper poses "
+            "keep --threshold's (0: --threshold's; the method's reference policy uses 0.4 for "
+            "robot links; --mppi-threshold overrides MPPI's)")
+      ->check(CLI::Range(0.0, 0.999));
+  EnvOption(app, "--grasp-gripper-threshold", t.gripper_pose,
+            "grasp selection: threshold of the gripper-pose check (0: --threshold's)")
+      ->check(CLI::Range(0.0, 0.999));
+  EnvOption(app, "--mppi-threshold", t.mppi,
+            "MPPI: probability above which a check collides (0: --robot-threshold's)")
+      ->check(CLI::Range(0.0, 0.999));
+}
+
+void AddMppiFlags(CLI::App* app, PlannerConfig* c) {
+  planning::MppiOptions& m = c->policy.mppi;
+  EnvOption(app, "--rollouts", m.rollouts, "MPPI rollouts T");
+  EnvOption(app, "--horizon", m.horizon, "MPPI horizon H");
+  EnvOption(app, "--step", m.step, "MPPI step (rad)");
+  // --noise is depth noise in every other tool: the MPPI one is named so.
+  EnvOption(app, "--mppi-noise,--noise", m.noise,
+            "MPPI direction noise (--noise: the old spelling, kept for a release)");
+  EnvOption(app, "--checks-per-segment", m.checks_per_segment, "MPPI checks per segment");
+  EnvFlag(app, "--weighted", c->weighted_mppi,
+          "weighted MPPI (Williams et al.) instead of best-of-N");
+  EnvOption(app, "--max-no-progress", c->policy.max_no_progress,
+            "MPPI calls without progress before giving up");
+  EnvFlag(app, "--reach-ignores-target", c->reach_ignores_target,
+          "MPPI's reach leaves the target out of its scene, as the reference does (default: it "
+          "avoids the target's observed and inferred points)");
+}
+
+void AddGraspFlags(CLI::App* app, PlannerConfig* c) {
+  planning::GraspSelectionOptions& g = c->policy.grasp;
+  EnvOption(app, "--friction-cone-deg", g.sampler.friction_cone_deg,
+            "grasp sampler: friction cone half-angle about the observed normals");
+  EnvOption(app, "--grasp-inferred-weight", g.inferred_contact_weight,
+            "grasp ranking: penalty for a contact on the inferred (unseen) side");
+  EnvFlag(app, "--grasp-check-with-table", c->policy.gripper_check_with_table,
+          "grasp selection: score the gripper against the scene with the table's points "
+          "(default: without, the table tested as a plane)");
+  EnvFlag(app, "--grasp-check-with-target", c->policy.gripper_check_with_target,
+          "grasp selection: score the gripper poses with the target's measured points in the "
+          "scene (for a checker trained on grippers around objects)");
+  EnvFlag(app, "--grasp-pad-contacts", g.sampler.predict_pad_contacts,
+          "grasp sampler: judge a grasp by where the pads will first touch the cloud when "
+          "closing (default: by its sampled contact pair)");
+  EnvFlag(app, "--grasp-no-approach-sweep", c->grasp_no_approach_sweep,
+          "grasp sampler: keep the target's points out of the gripper at the grasp only "
+          "(default: all along the approach from the pre-grasp)");
+  EnvOption(app, "--grasp-touch-tolerance", g.sampler.touch_tolerance,
+            "grasp sampler: points within this much (m) of a pad's first touch must face it "
+            "within the cone too");
+  EnvOption(app, "--grasp-measured-clearance", g.sampler.measured_side_clearance,
+            "grasp sampler: with an inferred far contact, shift the hand toward it until the "
+            "measured contact's pad clears it by this much (m; 0: centred on the contacts)");
+  EnvOption(app, "--grasp-approach-checks", g.approach_checks,
+            "grasp selection: gripper poses checked between the pre-grasp and the grasp");
+  EnvOption(app, "--grasp-gripper-pad", g.gripper_pad,
+            "grasp selection: clearance (m) the gripper-pose check asks of the scene (the scored "
+            "gripper cloud grown by it)")
+      ->check(CLI::Range(0.0, 0.05));
+  EnvOption(app, "--grasp-max-ik", g.max_ik,
+            "grasp selection: gripper-free candidates given to IK, best first");
+  EnvOption(app, "--grasp-ik-restarts", g.ik.max_restarts,
+            "grasp selection: IK restarts per pose after the seeded attempt");
+  EnvOption(app, "--grasp-max-joint-delta", g.max_joint_delta,
+            "grasp selection: largest joint change from pre-grasp to grasp (rad)");
+  EnvOption(app, "--grasp-epsilon-inner", c->episode.grasp_epsilon_inner,
+            "grasp holds down to width - this (m)");
+  EnvOption(app, "--grasp-epsilon-outer", c->episode.grasp_epsilon_outer,
+            "grasp holds up to width + this (m)");
+}
+
+void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
+  EnvOption(app, "--targets", c->targets, "objects to move (0: all)");
+  EnvOption(app, "--zone", c->zone_B,
+            "placement zone in the base frame: 'xmin xmax ymin ymax' (m; default: the table less "
+            "its edge margin)");
+  EnvOption(app, "--volume", c->volume_center_B,
+            "the checker's scene volume centre in the base frame 'x y z' (default: the table "
+            "centre, from the driver's base pose)");
+  EnvOption(app, "--seed", c->seed, "seed of every sampler");
+  EnvOption(app, "--record-queries", c->record_queries,
+            "record every collision question and its answer into DIR (questions.scnq, "
+            "docs/dataset_format.md), for labelling by ground truth");
+  EnvOption(app, "--record-max-poses", c->record_max_poses,
+            "recorded object poses per scoring call, drawn by --seed")
+      ->check(CLI::PositiveNumber);
+  EnvOption(app, "--record-max-configs", c->record_max_configurations,
+            "recorded configurations per scoring call (an MPPI call asks thousands)")
+      ->check(CLI::PositiveNumber);
+  EnvOption(app, "--out,--output", c->episode.output_dir,
+            "folder for report.json and pictures (--output: the old spelling)");
+  EnvFlag(app, "--pictures,!--no-pictures", c->episode.pictures,
+          "PNG of perception per perception");
+  EnvOption(app, "--camera", c->episode.camera, "driver camera ('' external, 'wrist')");
+  EnvFlag(app, "--sim-depth-noise", c->episode.sim_depth_noise,
+          "ask a simulated driver for noisy depth (its noise model, seeded by --seed)");
+  EnvOption(app, "--time-limit", c->episode.time_limit_s, "episode time limit (s)");
+  EnvOption(app, "--max-policy-calls", c->episode.max_policy_calls, "policy call limit");
+  EnvOption(app, "--velocity-scale", c->episode.velocity_scale, "trajectory velocity scale");
+  EnvOption(app, "--log-level", c->log_level, "trace, debug, info, warn, error");
+}
+
+}  // namespace
+
+void AddPlannerFlags(CLI::App* app, PlannerConfig* config) {
+  AddConnectionFlags(app, config);
+  AddThresholdFlags(app, config);
+  AddMppiFlags(app, config);
+  AddGraspFlags(app, config);
+  AddEpisodeFlags(app, config);
+}
+
+absl::Status FinalizePlannerConfig(PlannerConfig* c) {
+  planning::PolicyOptions& p = c->policy;
+  p.reach_avoids_target = !c->reach_ignores_target;
+  p.grasp.sampler.sweep_target = !c->grasp_no_approach_sweep;
+  p.mppi.method = c->weighted_mppi ? planning::MppiMethod::kWeighted : planning::MppiMethod::kBestOfN;
+  p.mppi.seed = c->seed;
+  p.seed = c->seed;
+  p.max_objects = c->targets;
+  c->episode.noise_seed = c->seed;
+  if (!c->zone_B.empty()) {
+    double z[4];
+    if (!ParseDoubles(c->zone_B, 4, z)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--zone wants 'xmin xmax ymin ymax', got '", c->zone_B, "'"));
+    }
+    p.placement.zone_x_min = z[0];
+    p.placement.zone_x_max = z[1];
+    p.placement.zone_y_min = z[2];
+    p.placement.zone_y_max = z[3];
+  }
+  c->volume_center_override_B.reset();
+  if (!c->volume_center_B.empty()) {
+    double v[3];
+    if (!ParseDoubles(c->volume_center_B, 3, v)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--volume wants 'x y z', got '", c->volume_center_B, "'"));
+    }
+    c->volume_center_override_B = Vec3(v[0], v[1], v[2]);
+  }
+  if (c->deadline_ms <= 0) return absl::InvalidArgumentError("--deadline-ms must be positive");
+  if (c->service_attempts < 1) return absl::InvalidArgumentError("--service-attempts must be >= 1");
+  return absl::OkStatus();
+}
+
+Pose ApplyRobotBase(const Pose& X_WB, PlannerConfig* c) {
+  WorkcellLayout layout = DefaultWorkcellLayout();
+  layout.X_WB = X_WB;
+  planning::Table& table = c->policy.placement.table;
+  table.center_B = layout.TableCenter_B();
+  table.size_x = layout.table.size_x_m;
+  table.size_y = layout.table.size_y_m;
+  if (c->volume_center_override_B) return Pose(Eigen::Translation3d(*c->volume_center_override_B));
+  return layout.X_BM();
+}
+
+}  // namespace scn::planner

@@ -1,0 +1,124 @@
+#include "planner/config.h"
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <string>
+#include <vector>
+
+#include "CLI/CLI.hpp"
+#include "core/world/workcell_layout.h"
+
+namespace scn::planner {
+namespace {
+
+// Parses `args` into a fresh config; false (with the parser's message) when
+// CLI11 refuses them.
+bool Parse(std::vector<std::string> args, PlannerConfig* config, std::string* error = nullptr) {
+  CLI::App app;
+  AddPlannerFlags(&app, config);
+  args.insert(args.begin(), "scn_planner");
+  std::vector<const char*> argv;
+  for (const std::string& a : args) argv.push_back(a.c_str());
+  try {
+    app.parse(static_cast<int>(argv.size()), argv.data());
+  } catch (const CLI::ParseError& e) {
+    if (error != nullptr) *error = e.what();
+    return false;
+  }
+  return true;
+}
+
+TEST(PlannerConfigTest, FlagsReachThePolicyAndTheEpisode) {
+  PlannerConfig c;
+  ASSERT_TRUE(Parse({"--service", "s:1", "--driver", "d:2", "--rollouts", "12", "--weighted",
+                     "--seed", "7", "--targets", "3", "--threshold", "0.3",
+                     "--robot-threshold", "0.2", "--reach-ignores-target",
+                     "--grasp-no-approach-sweep", "--out", "/tmp/x", "--no-pictures"},
+                    &c));
+  ASSERT_TRUE(FinalizePlannerConfig(&c).ok());
+  EXPECT_EQ(c.service, "s:1");
+  EXPECT_EQ(c.driver, "d:2");
+  EXPECT_EQ(c.policy.mppi.rollouts, 12);
+  EXPECT_EQ(c.policy.mppi.method, planning::MppiMethod::kWeighted);
+  EXPECT_EQ(c.policy.mppi.seed, 7u);
+  EXPECT_EQ(c.policy.seed, 7u);
+  EXPECT_EQ(c.episode.noise_seed, 7u);
+  EXPECT_EQ(c.policy.max_objects, 3);
+  EXPECT_EQ(c.policy.thresholds.all, 0.3);
+  EXPECT_EQ(c.policy.thresholds.configuration, 0.2);
+  EXPECT_FALSE(c.policy.reach_avoids_target);
+  EXPECT_FALSE(c.policy.grasp.sampler.sweep_target);
+  EXPECT_EQ(c.episode.output_dir, "/tmp/x");
+  EXPECT_FALSE(c.episode.pictures);
+}
+
+// Renamed flags keep their old spelling for a release (docs/flags.md).
+TEST(PlannerConfigTest, OldSpellingsAreAliases) {
+  PlannerConfig c;
+  ASSERT_TRUE(Parse({"--noise", "0.3", "--output", "/tmp/y", "--rpc-deadline-ms", "1234"}, &c));
+  EXPECT_EQ(c.policy.mppi.noise, 0.3);
+  EXPECT_EQ(c.episode.output_dir, "/tmp/y");
+  EXPECT_EQ(c.deadline_ms, 1234);
+  std::string error;
+  EXPECT_FALSE(Parse({"--table-center-x", "0.62"}, &c, &error));  // gone: the driver says
+}
+
+TEST(PlannerConfigTest, EveryFlagHasAnEnvironmentMirrorTheCommandLineBeats) {
+  ASSERT_EQ(setenv("SCN_ROLLOUTS", "33", 1), 0);
+  ASSERT_EQ(setenv("SCN_SERVICE_REPLICAS", "a:1,b:2,c:3", 1), 0);
+  ASSERT_EQ(setenv("SCN_MPPI_NOISE", "0.01", 1), 0);
+  PlannerConfig from_env;
+  ASSERT_TRUE(Parse({}, &from_env));
+  EXPECT_EQ(from_env.policy.mppi.rollouts, 33);
+  EXPECT_EQ(from_env.policy.mppi.noise, 0.01);
+  EXPECT_EQ(from_env.service_replicas, (std::vector<std::string>{"a:1", "b:2", "c:3"}));
+  PlannerConfig flag_wins;
+  ASSERT_TRUE(Parse({"--rollouts", "5"}, &flag_wins));
+  EXPECT_EQ(flag_wins.policy.mppi.rollouts, 5);
+  unsetenv("SCN_ROLLOUTS");
+  unsetenv("SCN_SERVICE_REPLICAS");
+  unsetenv("SCN_MPPI_NOISE");
+}
+
+TEST(PlannerConfigTest, ZoneAndVolumeParseOrAreRefused) {
+  PlannerConfig c;
+  ASSERT_TRUE(Parse({"--zone", "0.3 0.9 -0.5 0.5", "--volume", "0.6 0 0.1"}, &c));
+  ASSERT_TRUE(FinalizePlannerConfig(&c).ok());
+  EXPECT_EQ(c.policy.placement.zone_x_min, 0.3);
+  EXPECT_EQ(c.policy.placement.zone_y_max, 0.5);
+  ASSERT_TRUE(c.volume_center_override_B.has_value());
+  EXPECT_EQ(c.volume_center_override_B->x(), 0.6);
+  for (const std::vector<std::string>& bad :
+       {std::vector<std::string>{"--zone", "0.3 0.9 -0.5"}, {"--zone", "0.3 0.9 -0.5 0.5 7"},
+        {"--volume", "x y z"}}) {
+    PlannerConfig b;
+    ASSERT_TRUE(Parse(bad, &b));
+    EXPECT_EQ(FinalizePlannerConfig(&b).code(), absl::StatusCode::kInvalidArgument) << bad[1];
+  }
+  PlannerConfig threshold;
+  EXPECT_FALSE(Parse({"--threshold", "1.5"}, &threshold));
+}
+
+// The table and the scene volume come from the driver's base pose: the
+// simulated workcell's gives the table centre 0.62 m ahead of the base; a
+// base mounted elsewhere moves both.
+TEST(PlannerConfigTest, TheTableAndVolumeFollowTheDriversBase) {
+  PlannerConfig c;
+  ASSERT_TRUE(FinalizePlannerConfig(&c).ok());
+  const Pose X_BM = ApplyRobotBase(DefaultWorkcellLayout().X_WB, &c);
+  EXPECT_NEAR((c.policy.placement.table.center_B - Vec3(0.62, 0, 0)).norm(), 0, 1e-12);
+  EXPECT_NEAR((X_BM.translation() - Vec3(0.62, 0, 0)).norm(), 0, 1e-12);
+  EXPECT_EQ(c.policy.placement.table.size_x, DefaultWorkcellLayout().table.size_x_m);
+  const Pose X_WB_near(Eigen::Translation3d(-0.55, 0.0, 0.0));  // yaw 0, at the -x edge
+  const Pose X_BM_near = ApplyRobotBase(X_WB_near, &c);
+  EXPECT_NEAR((X_BM_near.translation() - Vec3(0.55, 0, 0)).norm(), 0, 1e-12);
+  PlannerConfig given;
+  ASSERT_TRUE(Parse({"--volume", "0.5 0.1 0"}, &given));
+  ASSERT_TRUE(FinalizePlannerConfig(&given).ok());
+  EXPECT_NEAR((ApplyRobotBase(X_WB_near, &given).translation() - Vec3(0.5, 0.1, 0)).norm(), 0,
+              1e-12);
+}
+
+}  // namespace
+}  // namespace scn::planner
