@@ -19,9 +19,4 @@ if(SCN_BUILD_SERVICE)
   scn_add_test(scn_episode_report_test
     SOURCES episode_report_test.cc
     LIBS scn_episode_report scn_common nlohmann_json::nlohmann_json)
-
-  scn_add_test(scn_service_scorer_test
-    SOURCES service_scorer_test.cc
-    LIBS scn_service_scorer scn_service scn_client scn_checkers scn_baselines scn_planning scn_engine
-         scn_robot)
 endif()

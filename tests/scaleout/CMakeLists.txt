@@ -7,7 +7,7 @@ if(NOT SCN_NGINX)
 endif()
 
 scn_add_test(scn_scaleout_test
-  SOURCES hash_ring_test.cc scaleout_test.cc scorer_ring_test.cc
+  SOURCES scaleout_test.cc scorer_ring_test.cc
   LIBS scn_client scn_service_scorer scn_geometry absl::status)
 target_compile_definitions(scn_scaleout_test PRIVATE
   SCN_SERVER_BIN="$<TARGET_FILE:scn_server>"

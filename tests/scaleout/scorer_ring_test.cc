@@ -16,7 +16,7 @@
 #include "client/service_scorer.h"
 #include "core/geometry/pose.h"
 #include "core/geometry/pose_rows.h"
-#include "tests/planner/scorer_scene.h"
+#include "tests/client/scorer_scene.h"
 #include "tests/scaleout/replicas.h"
 
 namespace scn::client {

@@ -3,7 +3,6 @@
 scn_add_test(scn_service_unit_test
   SOURCES
     batcher_test.cc
-    cloud_io_test.cc
     content_hash_test.cc
     encoding_cache_test.cc
     metrics_test.cc
@@ -12,7 +11,6 @@ scn_add_test(scn_service_unit_test
 
 scn_add_test(scn_service_test
   SOURCES
-    client_connection_test.cc
     service_hardening_test.cc
     service_test.cc
   LIBS scn_service scn_client scn_proto scn_robot gRPC::grpc++)

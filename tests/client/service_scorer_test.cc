@@ -22,7 +22,7 @@
 #include "core/robot/link_geometry.h"
 #include "core/robot/panda_model.h"
 #include "server/service.h"
-#include "tests/planner/scorer_scene.h"
+#include "tests/client/scorer_scene.h"
 
 namespace scn::client {
 namespace {
