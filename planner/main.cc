@@ -108,6 +108,7 @@ int main(int argc, char** argv) {
     record.max_poses_per_call = config.record_max_poses;
     record.max_configurations_per_call = config.record_max_configurations;
     record.seed = config.seed;
+    record.X_BM = X_BM;  // so the questions can become dataset pairs (in M)
     auto r = planning::RecordingScorer::Create(asked, record);
     if (!r.ok()) {
       spdlog::critical("planner: --record-queries: {}", r.status().ToString());

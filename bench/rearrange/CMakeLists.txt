@@ -10,6 +10,7 @@ target_link_libraries(scn_rearrange_results
 target_include_directories(scn_rearrange_results PUBLIC ${PROJECT_SOURCE_DIR})
 add_executable(scn_bench_rearrange main.cc)
 target_link_libraries(scn_bench_rearrange PRIVATE scn_rearrange_results
-                      scn_robot_driver_client scn_common CLI11::CLI11 absl::strings
+                      scn_robot_driver_client scn_common scn_benchmarks scn_sim CLI11::CLI11
+                      absl::strings
                       absl::str_format scn_warnings scn_shipped_model)
 add_dependencies(scn_bench_rearrange scn_server scn_sim_driver scn_planner)

@@ -30,6 +30,9 @@
 #include "core/common/contact_sheet.h"
 #include "core/common/file_io.h"
 #include "core/common/progress.h"
+#include "core/benchmarks/query_labels.h"
+#include "core/planning/gripper.h"
+#include "core/sim/workcell.h"
 #include "scn_shipped_model.h"
 
 namespace {
@@ -141,6 +144,38 @@ absl::Status WriteResults(const scn::planner::RearrangeRun& run, const std::stri
   return scn::planner::WriteRearrangePng(png_path, run);
 }
 
+// --record-queries: the truth at an episode's start. The driver serves the
+// objects' poses but not their meshes, so the meshes come from the scene
+// the driver's Reset generated, made again from the same SceneSpec
+// (sim::Workcell::GenerateEpisodeScene, a pure function of it); its poses
+// must be the driver's, or labels would be about another scene.
+absl::StatusOr<scn::benchmarks::EpisodeStartTruth> EpisodeStart(
+    const scn::sim::SceneSpec& spec, const scn::client::SimGroundTruth& truth) {
+  absl::StatusOr<scn::Scene> scene = scn::sim::Workcell::GenerateEpisodeScene(spec);
+  if (!scene.ok()) return scene.status();
+  if (scene->objects.size() != truth.objects.size()) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "the scene made again has ", scene->objects.size(), " objects, the driver ",
+        truth.objects.size()));
+  }
+  scn::benchmarks::EpisodeStartTruth start;
+  start.table_W = truth.table;
+  start.X_WB = truth.X_WB;
+  for (size_t i = 0; i < scene->objects.size(); ++i) {
+    const scn::Pose& X_WO = scene->objects[i].X_WO;
+    const scn::Pose& served = truth.objects[i].X_WO;
+    if ((X_WO.matrix() - served.matrix()).cwiseAbs().maxCoeff() > 1e-5) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("object ", i, " of the scene made again is not where the driver has it"));
+    }
+    start.objects_W.push_back({scene->objects[i].collision, served});
+  }
+  absl::StatusOr<scn::planning::Gripper> gripper = scn::planning::Gripper::Create();
+  if (!gripper.ok()) return gripper.status();
+  start.gripper_H = gripper->collision();
+  return start;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -154,6 +189,7 @@ int main(int argc, char** argv) {
   double episode_limit_s = 600, max_object_width = 0.075;
   bool noise = false, pictures = false;
   std::vector<std::string> planner_args, server_args;
+  std::string record_dir;
   std::string server_bin = Sibling("server/scn_server"),
               driver_bin = Sibling("sim_driver/scn_sim_driver"),
               planner_bin = Sibling("planner/scn_planner");
@@ -202,6 +238,10 @@ int main(int argc, char** argv) {
   app.add_option("--server-arg", server_args, "extra scn_server argument (repeat)");
   app.add_flag("--pictures", pictures,
                "pictures per episode: the planner's, the table before and after, sheet.png");
+  app.add_option("--record-queries", record_dir,
+                 "record every episode's collision questions into DIR/<method>/scene-<k> "
+                 "(the planner's --record-queries) and label those asked before the gripper "
+                 "first closes against the driver's ground truth (labels.scnq beside them)");
   app.add_option("--out", out_dir, "folder for logs, per-episode reports and the results")
       ->capture_default_str();
   app.add_option("--json", json_path, "results JSON (default OUT/rearrange.json)");
@@ -346,10 +386,15 @@ int main(int argc, char** argv) {
         return 1;
       }
       r.objects = *placed;
-      const std::string dir =
-          absl::StrCat(out_dir, "/", method.checker, "-", method.variant,
-                       method.threshold > 0 ? absl::StrCat("-t", method.threshold) : std::string(),
-                       "/scene-", s);
+      const std::string method_dir =
+          absl::StrCat(method.checker, "-", method.variant,
+                       method.threshold > 0 ? absl::StrCat("-t", method.threshold) : std::string());
+      const std::string dir = absl::StrCat(out_dir, "/", method_dir, "/scene-", s);
+      const std::string record =
+          record_dir.empty() ? "" : absl::StrCat(record_dir, "/", method_dir, "/scene-", s);
+      absl::StatusOr<scn::client::SimGroundTruth> start_truth =
+          absl::FailedPreconditionError("not recorded");
+      if (!record.empty()) start_truth = (*control)->SimGetGroundTruth();
       fs::create_directories(dir);
       std::vector<std::string> cmd = {planner_bin,        "--service",
                                       (*server)->target(), "--driver",
@@ -367,6 +412,7 @@ int main(int argc, char** argv) {
       if (method.threshold > 0) cmd.push_back(absl::StrCat("--threshold=", method.threshold));
       if (noise) cmd.push_back("--sim-depth-noise");
       if (!pictures) cmd.push_back("--no-pictures");
+      if (!record.empty()) cmd.push_back("--record-queries=" + record);
       cmd.insert(cmd.end(), planner_args.begin(), planner_args.end());
       if (pictures) SavePicture(**control, dir + "/start.png");
       auto planner = ChildProcess::Start(cmd, dir + "/planner.log");
@@ -412,6 +458,32 @@ int main(int argc, char** argv) {
         r.max_depth_m[c.type] = std::max(r.max_depth_m[c.type], c.depth_m);
         if ((c.type == "ROBOT_OBJECT" || c.type == "ROBOT_TABLE") && c.depth_m > 0.01)
           ++r.robot_scene_deeper_than_1cm;
+      }
+      if (!record.empty()) {
+        scn::sim::SceneSpec spec;
+        spec.seed = scene.seed;
+        spec.num_objects = scene.num_objects;
+        spec.max_footprint_width = scene.max_object_width;
+        spec.objects_dir = objects_dir;
+        absl::StatusOr<scn::benchmarks::LabelStats> labelled = absl::UnknownError("unset");
+        if (!start_truth.ok()) {
+          labelled = start_truth.status();
+        } else if (auto start = EpisodeStart(spec, *start_truth); !start.ok()) {
+          labelled = start.status();
+        } else {
+          labelled = scn::benchmarks::LabelEpisodeRecording(
+              record, *start, scn::panda::LinkCollisionModel::BuiltIn());
+        }
+        if (!labelled.ok()) {
+          std::fprintf(stderr, "\n%s: no labels: %s\n", record.c_str(),
+                       labelled.status().ToString().c_str());
+        } else {
+          std::ofstream(record + "/label_stats.json")
+              << absl::StrFormat("{\"questions\": %d, \"skipped\": %d, \"late\": %d, "
+                                 "\"items\": %d, \"collisions\": %d}\n",
+                                 labelled->questions, labelled->skipped, labelled->late,
+                                 labelled->items, labelled->collisions);
+        }
       }
       summary.episodes.push_back(r);
       bar.SetSuffix(absl::StrCat(method.Name(), " scene ", s, ": ", r.grasps_succeeded,

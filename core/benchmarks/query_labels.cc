@@ -1,12 +1,30 @@
 #include "core/benchmarks/query_labels.h"
 
+#include <algorithm>
+
 #include "absl/strings/str_cat.h"
 #include "core/benchmarks/robot_configs.h"
 #include "core/common/status.h"
+#include "core/geometry/mesh_properties.h"
 #include "core/geometry/pose_rows.h"
 #include "core/robot/panda_model.h"
 
 namespace scn::benchmarks {
+namespace internal {
+
+// Reads `dir`'s questions, labels them with `label` and writes the labels
+// beside them.
+template <typename Label>
+absl::StatusOr<LabelStats> LabelDirectory(const std::string& dir, const Label& label) {
+  SCN_ASSIGN_OR_RETURN(planning::QueryLog log,
+                       planning::ReadQueryLog(dir + "/" + planning::kQuestionsFile));
+  LabelStats stats;
+  SCN_ASSIGN_OR_RETURN(std::vector<planning::QuestionLabels> labels, label(log, &stats));
+  SCN_RETURN_IF_ERROR(WriteLabels(dir + "/" + planning::kLabelsFile, labels));
+  return stats;
+}
+
+}  // namespace internal
 
 using planning::QuestionLabels;
 
@@ -15,7 +33,6 @@ absl::StatusOr<std::vector<QuestionLabels>> LabelQuestions(const planning::Query
                                                            const panda::LinkCollisionModel& links,
                                                            LabelStats* stats_out) {
   if (truth.scene_W == nullptr) return absl::InvalidArgumentError("LabelQuestions: no scene");
-  const CollisionScene& scene = *truth.scene_W;
   LabelStats stats;
   std::vector<QuestionLabels> out;
   auto mesh_of = [&](int64_t id) -> const CollisionMesh* {
@@ -23,7 +40,17 @@ absl::StatusOr<std::vector<QuestionLabels>> LabelQuestions(const planning::Query
     return it == truth.meshes_O.end() ? nullptr : it->second.get();
   };
 
+  auto scene_of = [&](uint64_t scene_id) -> const CollisionScene& {
+    const auto it = truth.scenes_W.find(scene_id);
+    return it == truth.scenes_W.end() ? *truth.scene_W : *it->second;
+  };
+
   for (const planning::PoseQuestion& q : log.pose_questions) {
+    if (q.question_id >= truth.before_question) {
+      ++stats.late;
+      continue;
+    }
+    const CollisionScene& scene = scene_of(q.scene_id);
     const CollisionMesh* mesh = mesh_of(static_cast<int64_t>(q.object_id));
     if (mesh == nullptr) {
       ++stats.skipped;
@@ -44,6 +71,11 @@ absl::StatusOr<std::vector<QuestionLabels>> LabelQuestions(const planning::Query
 
   const RobotGroundTruth robot(links);
   for (const planning::ConfigQuestion& q : log.config_questions) {
+    if (q.question_id >= truth.before_question) {
+      ++stats.late;
+      continue;
+    }
+    const CollisionScene& scene = scene_of(q.scene_id);
     const CollisionMesh* held = nullptr;
     if (q.held_object_id >= 0) {
       held = mesh_of(q.held_object_id);
@@ -79,6 +111,65 @@ absl::StatusOr<std::vector<QuestionLabels>> LabelQuestions(const planning::Query
   return out;
 }
 
+absl::StatusOr<std::vector<QuestionLabels>> LabelEpisodeStart(
+    const planning::QueryLog& log, const EpisodeStartTruth& start,
+    const panda::LinkCollisionModel& links, LabelStats* stats) {
+  if (start.gripper_H == nullptr)
+    return absl::InvalidArgumentError("LabelEpisodeStart: no gripper mesh");
+  // CollisionScene's frame T: the table top centred at the origin.
+  Pose X_TW = Pose::Identity();
+  if (start.table_W)
+    X_TW = Pose(Eigen::Translation3d(-start.table_W->center_x_W_m, -start.table_W->center_y_W_m, 0));
+  auto make_scene = [&](bool with_table, int skip) {
+    auto scene = std::make_shared<CollisionScene>();
+    if (with_table && start.table_W)
+      scene->SetTable(start.table_W->size_x_m, start.table_W->size_y_m, start.table_W->thickness_m);
+    for (size_t i = 0; i < start.objects_W.size(); ++i) {
+      if (static_cast<int>(i) != skip)
+        scene->AddObject(start.objects_W[i].mesh_O, X_TW * start.objects_W[i].X_WO);
+    }
+    return scene;
+  };
+  // The true object a note's target centroid (the seen points') is nearest.
+  auto target_of = [&](const planning::SceneNote& note) {
+    const Vec3 p_W = start.X_WB * note.target_centroid_B;
+    int best = -1;
+    double best_d = 0;
+    for (size_t i = 0; i < start.objects_W.size(); ++i) {
+      const Aabb box = ComputeBounds(start.objects_W[i].mesh_O->mesh());
+      const Vec3 c_W = start.objects_W[i].X_WO * (0.5 * (box.min + box.max));
+      const double d = (c_W - p_W).norm();
+      if (best < 0 || d < best_d) best = static_cast<int>(i), best_d = d;
+    }
+    return best;
+  };
+
+  QuestionGroundTruth truth;
+  const std::shared_ptr<const CollisionScene> whole = make_scene(true, -1);
+  truth.scene_W = whole.get();
+  truth.X_WB = X_TW * start.X_WB;
+  truth.meshes_O[0] = start.gripper_H;
+  for (const planning::SceneNote& note : log.scene_notes) {
+    const int skip =
+        note.has_target && note.target == planning::SceneTarget::kNone ? target_of(note) : -1;
+    truth.scenes_W[note.scene_id] = make_scene(note.with_table, skip);
+  }
+  for (const planning::EventRecord& e : log.events) {
+    if (e.name == planning::kEventGripperClose) {
+      truth.before_question = std::min(truth.before_question, e.before_question_id);
+    }
+  }
+  return LabelQuestions(log, truth, links, stats);
+}
+
+absl::StatusOr<LabelStats> LabelEpisodeRecording(const std::string& dir,
+                                                 const EpisodeStartTruth& start,
+                                                 const panda::LinkCollisionModel& links) {
+  return internal::LabelDirectory(dir, [&](const planning::QueryLog& log, LabelStats* stats) {
+    return LabelEpisodeStart(log, start, links, stats);
+  });
+}
+
 absl::Status WriteLabels(const std::string& path, const std::vector<QuestionLabels>& labels) {
   SCN_ASSIGN_OR_RETURN(std::unique_ptr<planning::QueryLogWriter> writer,
                        planning::QueryLogWriter::Create(path));
@@ -93,13 +184,9 @@ absl::Status WriteLabels(const std::string& path, const std::vector<QuestionLabe
 
 absl::StatusOr<LabelStats> LabelRecording(const std::string& dir, const QuestionGroundTruth& truth,
                                           const panda::LinkCollisionModel& links) {
-  SCN_ASSIGN_OR_RETURN(planning::QueryLog log,
-                       planning::ReadQueryLog(dir + "/" + planning::kQuestionsFile));
-  LabelStats stats;
-  SCN_ASSIGN_OR_RETURN(std::vector<QuestionLabels> labels,
-                       LabelQuestions(log, truth, links, &stats));
-  SCN_RETURN_IF_ERROR(WriteLabels(dir + "/" + planning::kLabelsFile, labels));
-  return stats;
+  return internal::LabelDirectory(dir, [&](const planning::QueryLog& log, LabelStats* stats) {
+    return LabelQuestions(log, truth, links, stats);
+  });
 }
 
 }  // namespace scn::benchmarks

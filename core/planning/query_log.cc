@@ -177,6 +177,32 @@ absl::Status DecodeRecord(RecordType type, const std::string& payload, const std
       log->labels.push_back(std::move(r));
       break;
     }
+    case RecordType::kSceneNote: {
+      SceneNote r;
+      uint8_t table = 0, target = 0, has = 0;
+      SCN_RETURN_IF_ERROR(c.Get(&r.scene_id));
+      SCN_RETURN_IF_ERROR(c.Get(&table));
+      SCN_RETURN_IF_ERROR(c.Get(&target));
+      SCN_RETURN_IF_ERROR(c.Get(&has));
+      for (int i = 0; i < 3; ++i) SCN_RETURN_IF_ERROR(c.Get(&r.target_centroid_B[i]));
+      if (target > 2) return absl::DataLossError(absl::StrCat(where, ": bad target flag"));
+      r.with_table = table != 0;
+      r.target = static_cast<SceneTarget>(target);
+      r.has_target = has != 0;
+      log->scene_notes.push_back(r);
+      break;
+    }
+    case RecordType::kEvent: {
+      EventRecord r;
+      SCN_RETURN_IF_ERROR(c.Get(&r.before_question_id));
+      SCN_RETURN_IF_ERROR(c.GetString(&r.name));
+      log->events.push_back(std::move(r));
+      break;
+    }
+    case RecordType::kModelFrame:
+      SCN_RETURN_IF_ERROR(c.GetPose(&log->X_BM));
+      log->has_X_BM = true;
+      break;
     default:
       // A newer writer's record type: skipped, so readers stay compatible
       // within a version (the CRC already vouched for its bytes).
@@ -275,6 +301,29 @@ std::string EncodeLabels(const QuestionLabels& r) {
   Put<int32_t>(&out, r.num_links);
   PutArray(&out, r.labels);
   PutArray(&out, r.link_labels);
+  return out;
+}
+
+std::string EncodeSceneNote(const SceneNote& r) {
+  std::string out;
+  Put(&out, r.scene_id);
+  Put<uint8_t>(&out, r.with_table ? 1 : 0);
+  Put<uint8_t>(&out, static_cast<uint8_t>(r.target));
+  Put<uint8_t>(&out, r.has_target ? 1 : 0);
+  for (int i = 0; i < 3; ++i) Put<double>(&out, r.target_centroid_B[i]);
+  return out;
+}
+
+std::string EncodeEvent(const EventRecord& r) {
+  std::string out;
+  Put(&out, r.before_question_id);
+  PutString(&out, r.name);
+  return out;
+}
+
+std::string EncodeModelFrame(const Pose& X_BM) {
+  std::string out;
+  PutPose(&out, X_BM);
   return out;
 }
 

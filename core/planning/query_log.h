@@ -56,6 +56,35 @@ enum class RecordType : uint32_t {
   kPoseQuestion = 3,  // PoseQuestion
   kConfigQuestion = 4,
   kLabels = 5,  // QuestionLabels (labels file)
+  kSceneNote = 6,   // SceneNote: what the next scene left out
+  kEvent = 7,       // EventRecord: a point in the episode between questions
+  kModelFrame = 8,  // the checker's model frame: X_BM
+};
+
+// What a scene cloud holds besides the background and the non-target
+// objects, as its caller (the policy) says: labels that leave out what the
+// cloud left out ask the question the planner asked.
+enum class SceneTarget : uint8_t {
+  kNone = 0,      // the target is out (grasp selection, the reach, placement)
+  kSurface = 1,   // its completed surface is in
+  kMeasured = 2,  // its measured points are in
+};
+struct SceneNote {
+  uint64_t scene_id = 0;  // the scene it describes (the next SetScene's)
+  bool with_table = true;
+  SceneTarget target = SceneTarget::kNone;
+  bool has_target = false;
+  Vec3 target_centroid_B = Vec3::Zero();  // metres, B; valid when has_target
+};
+
+// An event the planner marks between questions: `before_question_id` is the
+// id the next question gets. "gripper-close": the gripper closes on the
+// target, so from there on objects may move (the world the earlier
+// questions were asked about may be gone).
+inline constexpr char kEventGripperClose[] = "gripper-close";
+struct EventRecord {
+  uint64_t before_question_id = 0;
+  std::string name;
 };
 
 struct SceneRecord {
@@ -119,6 +148,10 @@ struct QueryLog {
   std::vector<PoseQuestion> pose_questions;
   std::vector<ConfigQuestion> config_questions;
   std::vector<QuestionLabels> labels;
+  std::vector<SceneNote> scene_notes;
+  std::vector<EventRecord> events;
+  bool has_X_BM = false;
+  Pose X_BM = Pose::Identity();  // the checker's model frame M in B
   bool truncated = false;  // the file ended inside a record (a killed writer)
 };
 
@@ -130,6 +163,9 @@ std::string EncodeObject(const ObjectRecord& r);
 std::string EncodePoseQuestion(const PoseQuestion& r);
 std::string EncodeConfigQuestion(const ConfigQuestion& r);
 std::string EncodeLabels(const QuestionLabels& r);
+std::string EncodeSceneNote(const SceneNote& r);
+std::string EncodeEvent(const EventRecord& r);
+std::string EncodeModelFrame(const Pose& X_BM);
 
 // Appends framed records to a file: the header on open, then each record as
 // uint32 type, uint64 length, payload, uint32 CRC-32 of the three. Not

@@ -178,8 +178,8 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
   }
   table_B_ = perception.table_B;
   table_z_ = perception.table_z;
+  target_ = perception.objects[pick];  // before the scene: its note names the target
   SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/true));
-  target_ = perception.objects[pick];
   *found = true;
   return absl::OkStatus();
 }
@@ -380,6 +380,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObserva
     close.speed = options_.gripper_speed;
     close.force = options_.grasp_force;
     close.purpose = "close";
+    MarkEvent(scorer_, kEventGripperClose);  // objects may move from here on
     phases_.grasp = GraspPhase::kCheckHeld;
     return Discrete(close);
   }
@@ -525,7 +526,17 @@ absl::Status RearrangementPolicy::SetSceneCloud(bool with_table, TargetInScene t
   }
   // Without the table nothing may be left (a lone object on the table): a
   // scorer takes no empty scene, so the table stays in then.
-  if (with_table || all.empty()) all.insert(all.end(), table_B_.begin(), table_B_.end());
+  const bool table_in = with_table || all.empty();
+  if (table_in) all.insert(all.end(), table_B_.begin(), table_B_.end());
+  // What the cloud holds, for a recording scorer's labels.
+  SceneNote note;
+  note.with_table = table_in;
+  note.target = target == TargetInScene::kSurface && target_    ? SceneTarget::kSurface
+                : target == TargetInScene::kMeasured && target_ ? SceneTarget::kMeasured
+                                                                : SceneTarget::kNone;
+  note.has_target = target_.has_value();
+  if (target_) note.target_centroid_B = target_->Centroid();
+  NoteNextScene(scorer_, note);
   return scorer_->SetScene(all.data(), static_cast<int64_t>(all.size() / 3));
 }
 

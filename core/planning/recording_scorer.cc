@@ -40,6 +40,7 @@ absl::StatusOr<std::unique_ptr<RecordingScorer>> RecordingScorer::Create(Configu
                          {"seed", options.seed},
                          {"threshold", inner->threshold()}};
   s->Enqueue(RecordType::kInfo, info.dump());
+  if (options.X_BM) s->Enqueue(RecordType::kModelFrame, EncodeModelFrame(*options.X_BM));
   return s;
 }
 
@@ -59,6 +60,21 @@ void RecordingScorer::SetQuestionKinds(QuestionKinds kinds) {
   if (kinds.configurations.empty()) kinds.configurations = {QuestionKind::kOther};
   std::lock_guard<std::mutex> lock(mu_);
   kinds_ = std::move(kinds);
+}
+
+void RecordingScorer::NoteNextScene(SceneNote note) {
+  std::lock_guard<std::mutex> lock(mu_);
+  next_note_ = note;
+}
+
+void RecordingScorer::MarkEvent(const std::string& name) {
+  EventRecord r;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    r.before_question_id = next_question_id_;
+  }
+  r.name = name;
+  Enqueue(RecordType::kEvent, EncodeEvent(r));
 }
 
 absl::Status RecordingScorer::Close() {
@@ -140,6 +156,7 @@ std::vector<uint32_t> RecordingScorer::Subsample(int64_t n, int max, uint64_t qu
 absl::Status RecordingScorer::SetScene(const float* cloud_B, int64_t n) {
   SCN_RETURN_IF_ERROR(inner_->SetScene(cloud_B, n));
   uint64_t scene_id = 0;
+  std::optional<SceneNote> note;
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (closing_) return absl::OkStatus();
@@ -147,8 +164,13 @@ absl::Status RecordingScorer::SetScene(const float* cloud_B, int64_t n) {
     scene_id_ = scene_id;
     has_scene_ = true;
     ++counts_.scenes;
+    note.swap(next_note_);
   }
   Enqueue(RecordType::kScene, EncodeScene(scene_id, cloud_B, n));
+  if (note) {
+    note->scene_id = scene_id;
+    Enqueue(RecordType::kSceneNote, EncodeSceneNote(*note));
+  }
   return absl::OkStatus();
 }
 
@@ -261,6 +283,14 @@ void TagQuestions(ConfigurationScorer* scorer, QuestionKinds kinds) {
   if (auto* recording = dynamic_cast<RecordingScorer*>(scorer)) {
     recording->SetQuestionKinds(std::move(kinds));
   }
+}
+
+void NoteNextScene(ConfigurationScorer* scorer, SceneNote note) {
+  if (auto* recording = dynamic_cast<RecordingScorer*>(scorer)) recording->NoteNextScene(note);
+}
+
+void MarkEvent(ConfigurationScorer* scorer, const std::string& name) {
+  if (auto* recording = dynamic_cast<RecordingScorer*>(scorer)) recording->MarkEvent(name);
 }
 
 }  // namespace scn::planning

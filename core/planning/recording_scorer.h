@@ -27,6 +27,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -41,6 +42,9 @@ struct RecordingOptions {
   int max_poses_per_call = 512;          // >= 1
   int max_configurations_per_call = 64;  // >= 1 (an MPPI call asks thousands)
   uint64_t seed = 0;                     // the subsampling stream
+  // The checker's model frame M in B, recorded so the questions can become
+  // dataset pairs (which are in M); none: not recorded.
+  std::optional<Pose> X_BM;
 };
 
 // What the next Score* calls are asking, per recorded item: item i of a
@@ -64,6 +68,11 @@ class RecordingScorer : public ConfigurationScorer {
   // The kinds of the next calls (until changed). Empty patterns are kOther.
   void SetQuestionKinds(QuestionKinds kinds);
   void SetQuestionKind(QuestionKind kind) { SetQuestionKinds(QuestionKinds::All(kind)); }
+  // What the next SetScene's cloud holds (recorded with it; its scene_id is
+  // filled in then). One note per SetScene; a scene without one has none.
+  void NoteNextScene(SceneNote note);
+  // Records `name` between the questions asked so far and the next.
+  void MarkEvent(const std::string& name);
 
   // Writes what is buffered and closes the file; the first recording error,
   // if any. Calls after Close forward unrecorded. Idempotent.
@@ -101,6 +110,7 @@ class RecordingScorer : public ConfigurationScorer {
 
   mutable std::mutex mu_;  // everything below
   QuestionKinds kinds_;
+  std::optional<SceneNote> next_note_;
   uint64_t scene_id_ = 0;
   bool has_scene_ = false;
   uint64_t next_object_id_ = 0;
@@ -120,5 +130,8 @@ class RecordingScorer : public ConfigurationScorer {
 // Sets the kinds on `scorer` when it records (a RecordingScorer); a no-op
 // for any other scorer, so callers tag their questions unconditionally.
 void TagQuestions(ConfigurationScorer* scorer, QuestionKinds kinds);
+// The same for NoteNextScene and MarkEvent.
+void NoteNextScene(ConfigurationScorer* scorer, SceneNote note);
+void MarkEvent(ConfigurationScorer* scorer, const std::string& name);
 
 }  // namespace scn::planning

@@ -130,7 +130,7 @@ void Workcell::AddComputeTime(Clock::time_point since) {
   metrics_.compute_time_s += std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-absl::Status Workcell::Reset(const SceneSpec& spec) {
+absl::StatusOr<Scene> Workcell::GenerateEpisodeScene(const SceneSpec& spec) {
   if (spec.num_objects < 0 || spec.num_objects > 30) {
     return absl::InvalidArgumentError(
         absl::StrCat("Reset: num_objects must be in [0, 30], got ", spec.num_objects));
@@ -159,14 +159,18 @@ absl::Status Workcell::Reset(const SceneSpec& spec) {
   if (spec.num_objects > 0)
     scene_options.min_objects = scene_options.max_objects = spec.num_objects;
   Rng rng(spec.seed);
+  return GenerateScene(*source, rng, scene_options);
+}
+
+absl::Status Workcell::Reset(const SceneSpec& spec) {
+  SCN_ASSIGN_OR_RETURN(Scene scene, GenerateEpisodeScene(spec));
   std::vector<SimObject> objects;
-  SCN_ASSIGN_OR_RETURN(Scene scene, GenerateScene(*source, rng, scene_options));
   for (const SceneObject& o : scene.objects) {
     objects.push_back({o.model, internal::MakeBody(o.model->mesh_O), o.X_WO, false});
   }
   // Everything validated: commit.
   objects_ = std::move(objects);
-  table_ = TableSpec(layout_table);
+  table_ = TableSpec(DefaultWorkcellLayout().table);
   zone_set_ = false;
   q_ = StartConfiguration();
   dq_.setZero();

@@ -29,6 +29,7 @@
 #include "core/robot/self_collision.h"
 #include "core/sim/sim_types.h"
 #include "core/world/camera.h"
+#include "core/world/scene.h"
 #include "core/world/shapes.h"
 
 namespace scn::sim {
@@ -60,6 +61,11 @@ class Workcell {
   // a bad spec (unknown category, count outside [0, 30], a user-mesh scene
   // without an objects directory); the workcell is unchanged then.
   absl::Status Reset(const SceneSpec& spec);
+  // The scene Reset(spec) places, objects in W at their start poses: a pure
+  // function of spec, so an evaluation harness can rebuild the true meshes
+  // of an episode the driver ran (the driver serves their poses, not their
+  // meshes). Reset's errors.
+  static absl::StatusOr<Scene> GenerateEpisodeScene(const SceneSpec& spec);
   // Hand-made scenes: removes every object (the table stays), zeroes metrics.
   void ClearScene();
   // Adds an object at X_WO; returns its id (0, 1, ...).

@@ -9,6 +9,7 @@
 #include "bench/rearrange/rearrange_results.h"
 #include "core/common/bar_chart.h"
 #include "core/common/child_process.h"
+#include "core/planning/query_log.h"
 #include "nlohmann/json.hpp"
 
 namespace scn::planner {
@@ -28,7 +29,7 @@ TEST(BenchRearrange, RunsTheThreeProcessesAndReportsGroundTruth) {
        "point-distance", "--seed", "4", "--episode-time-limit", "120", "--out", out,
        "--server-arg=--robot-points-per-link=64", "--server-arg=--pd-clearance=0.003",
        "--planner-arg=--rollouts=40", "--planner-arg=--horizon=20",
-       "--planner-arg=--checks-per-segment=3"},
+       "--planner-arg=--checks-per-segment=3", "--record-queries", out + "/queries"},
       ::testing::TempDir() + "/bench_rearrange_e2e.log");
   ASSERT_TRUE(bench.ok()) << bench.status();
   auto code = (*bench)->Wait(std::chrono::seconds(240));
@@ -61,6 +62,28 @@ TEST(BenchRearrange, RunsTheThreeProcessesAndReportsGroundTruth) {
   EXPECT_NE(Slurp(out + "/rearrange.md").find("| point-distance/default | 2 |"),
             std::string::npos);
   EXPECT_EQ(Slurp(out + "/rearrange.png").substr(1, 3), "PNG");
+
+  // --record-queries: the episode's questions, and labels for those asked
+  // before the gripper first closed (the scene the episode began with).
+  const std::string rec = out + "/queries/point-distance-default/scene-0";
+  auto questions = planning::ReadQueryLog(rec + "/questions.scnq");
+  ASSERT_TRUE(questions.ok()) << questions.status();
+  EXPECT_TRUE(questions->has_X_BM);
+  EXPECT_FALSE(questions->scene_notes.empty());
+  EXPECT_EQ(questions->scene_notes.size(), questions->scenes.size());
+  const nlohmann::json stats = nlohmann::json::parse(Slurp(rec + "/label_stats.json"));
+  auto labels = planning::ReadQueryLog(rec + "/labels.scnq");
+  ASSERT_TRUE(labels.ok()) << labels.status();
+  EXPECT_GT(stats["questions"].get<int>(), 0) << stats.dump();
+  EXPECT_EQ(static_cast<int>(labels->labels.size()), stats["questions"].get<int>());
+  if (e["grasps_attempted"].get<int>() > 0) {
+    ASSERT_FALSE(questions->events.empty());
+    EXPECT_EQ(questions->events[0].name, planning::kEventGripperClose);
+    EXPECT_GT(stats["late"].get<int>(), 0) << stats.dump();
+    for (const planning::QuestionLabels& l : labels->labels) {
+      EXPECT_LT(l.question_id, questions->events[0].before_question_id);
+    }
+  }
 }
 
 TEST(BenchRearrange, BadArgumentsExitWithAMessage) {
