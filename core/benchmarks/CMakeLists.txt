@@ -14,6 +14,7 @@ add_library(scn_benchmarks
   robot_benchmark.cc
   robot_report.cc
   query_labels.cc
+  query_pairs.cc
 )
 target_link_libraries(scn_benchmarks
   PUBLIC scn_baselines scn_checkers scn_planning scn_engine scn_world scn_robot scn_geometry

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_format.h"
+#include "core/benchmarks/query_pairs.h"
 #include "core/common/parallel_for.h"
 #include "core/common/png_writer.h"
 #include "core/common/progress.h"
@@ -435,6 +436,38 @@ void RegisterCheckLabelsCommand(CLI::App& app) {
   cmd->add_option("--json", args->json, "also write the result to this file");
   AddWorldFlags(cmd, &args->world);
   cmd->callback([args]() { std::exit(RunCheckLabels(*args)); });
+}
+
+void RegisterQueriesToShardsCommand(CLI::App& app) {
+  struct Args {
+    std::string in, out;
+    int pairs_per_shard = 256;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "queries-to-shards",
+      "turn labelled planner questions (scn_bench_rearrange --record-queries) into dataset "
+      "shards for scn train: each labelled object-pose question one pair in M");
+  cmd->add_option("--in", args->in, "folder of recordings (questions.scnq + labels.scnq, any depth)")
+      ->required();
+  cmd->add_option("--out", args->out, "folder for queries-NNNNN.scnd and queries.json")->required();
+  cmd->add_option("--pairs-per-shard", args->pairs_per_shard, "pairs per shard")
+      ->check(CLI::Range(1, 1 << 20));
+  cmd->callback([args]() {
+    const absl::StatusOr<benchmarks::QueryPairStats> st =
+        benchmarks::ConvertRecordings(args->in, args->out, args->pairs_per_shard);
+    if (!st.ok()) {
+      std::fprintf(stderr, "queries-to-shards: %s\n", st.status().ToString().c_str());
+      std::exit(1);
+    }
+    std::printf("%lld pairs (%lld poses, %lld colliding) in %s; %lld unlabelled pose questions, "
+                "%lld configuration questions not converted\n",
+                static_cast<long long>(st->pairs), static_cast<long long>(st->poses),
+                static_cast<long long>(st->collisions), args->out.c_str(),
+                static_cast<long long>(st->unlabelled),
+                static_cast<long long>(st->configuration_questions));
+    std::exit(0);
+  });
 }
 
 void RegisterDemoCommand(CLI::App& app) {

@@ -12,6 +12,7 @@ void RegisterRenderCommand(CLI::App& app);    // pictures of pairs
 void RegisterDemoCommand(CLI::App& app);      // the main job on built-in defaults
 void RegisterBenchDataCommand(CLI::App& app); // generation speed
 void RegisterCheckLabelsCommand(CLI::App& app); // FCL labels vs signed distances
+void RegisterQueriesToShardsCommand(CLI::App& app);  // labelled planner questions as shards
 void RegisterRobotCommand(CLI::App& app);     // Franka FK / IK / self-collision as JSON
 void RegisterModelCommands(CLI::App& app);    // train, eval, model info
 void RegisterEngineCommands(CLI::App& app);   // learned checker benchmark

@@ -1,0 +1,50 @@
+// The planner's labelled questions as dataset pairs (the shard format
+// `scn train` reads, docs/dataset_format.md): the DAgger step that turns
+// what the planner asked its checker into training data.
+//
+// Object-pose questions become one pair each: the recorded scene cloud
+// moved from B into the model frame M by the log's X_BM, the object's
+// recorded cloud centred on its centroid (frame Q), the recorded poses as
+// X_MQ = X_MB * X_BO * X_OQ, and the ground-truth labels. Configuration
+// questions are not converted yet (they need per-link clouds and poses the
+// way pair_generator makes robot pairs) and are counted as such.
+//
+// Frames: B the robot base, M the model frame (table top at z = 0), O a
+// recorded object's cloud frame, Q its centroid frame. Units: metres.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/planning/query_log.h"
+#include "core/world/pair.h"
+
+namespace scn::benchmarks {
+
+struct QueryPairStats {
+  int64_t pairs = 0, poses = 0, collisions = 0;
+  int64_t unlabelled = 0;              // pose questions without labels
+  int64_t configuration_questions = 0;  // not converted
+};
+
+// The pairs of `questions`' labelled pose questions (labels from `labels`,
+// matched by question id), pair_index from `first_index` on.
+// FailedPrecondition without X_BM in the log; DataLoss when a label record
+// disagrees with its question's item count.
+absl::StatusOr<std::vector<PairSample>> QueryPairs(const planning::QueryLog& questions,
+                                                   const planning::QueryLog& labels,
+                                                   uint64_t first_index = 0,
+                                                   QueryPairStats* stats = nullptr);
+
+// Every recording under `in_dir` (each directory holding questions.scnq and
+// labels.scnq, at any depth, in sorted order) into shards
+// `out_dir`/queries-NNNNN.scnd of `pairs_per_shard` pairs, and
+// `out_dir`/queries.json (the recordings and counts). The reader's and
+// QueryPairs' errors; NotFound when no labelled recording is found.
+absl::StatusOr<QueryPairStats> ConvertRecordings(const std::string& in_dir,
+                                                 const std::string& out_dir,
+                                                 int pairs_per_shard = 256);
+
+}  // namespace scn::benchmarks
