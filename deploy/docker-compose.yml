@@ -1,12 +1,12 @@
 # The planning cell: the collision service, the simulated Franka workcell,
 # the planner that rearranges the workcell's objects over both, and
 # Prometheus.
-#   docker compose -f deploy/docker-compose.yml --profile sim up --build
+#   docker compose -f deploy/docker-compose.yml -f deploy/docker-compose.sim.yml --profile sim up --build
 # The planner runs one episode and exits; report.json and the perception
 # pictures land in out/planner (SCN_PLANNER_OUT). With a real arm,
-# leave the sim profile off and point the planner at the arm's driver (a
-# scn.robot.v1.RobotDriver server; deploy/README.md):
-#   SCN_DRIVER_ADDRESS=robot-pc:50061 docker compose -f deploy/docker-compose.yml up
+# leave the sim profile and docker-compose.sim.yml off and point the planner
+# at the arm's driver (a scn.robot.v1.RobotDriver server; deploy/README.md):
+#   SCN_DRIVER_ADDRESS=robot-pc:50061 docker compose -f deploy/docker-compose.yml up --build
 # One image for every service: the repository's Dockerfile, stage `tools`
 # (the whole build tree is in /src/build; the `service` stage has only
 # scn_server, scn_client and scn_loadtest). The server loads the shipped
@@ -14,10 +14,12 @@
 # others (a model file put in ./models is /models/<file>). Every command
 # and variable here is checked against the binaries' --help, and the same
 # commands run one episode on loopback, by ctest (scn_compose_check,
-# scn_compose_loopback; tests/scaleout/compose_check.py).
-# Needs Docker Compose 2.20 or later (`required: false` in depends_on).
-name: scenecollisionnet
-
+# scn_compose_loopback; tests/scaleout/compose_check.py); the containers
+# themselves by scripts/container_check.sh.
+# Read by Docker Compose v2 and by docker-compose 1.29 alike: no top-level
+# `name:` (the project name is COMPOSE_PROJECT_NAME in .env beside this
+# file) and no `required:` in depends_on (the planner's dependency on the
+# profiled simulator is in docker-compose.sim.yml).
 x-image: &image
   image: scenecollisionnet:latest
   build:
@@ -103,15 +105,14 @@ services:
     depends_on:
       scn-server:
         condition: service_healthy
-      sim-driver:
-        condition: service_healthy
-        required: false   # absent without the sim profile (a real driver)
     stop_signal: SIGTERM
     stop_grace_period: 10s
     restart: "no"
 
   prometheus:
-    image: prom/prometheus:latest
+    # Where prom/prometheus cannot be pulled: SCN_PROMETHEUS_IMAGE=scn-prometheus,
+    # built from prometheus.Dockerfile (Debian's package).
+    image: "${SCN_PROMETHEUS_IMAGE:-prom/prometheus:latest}"
     volumes:
       - ./prometheus.yml:/etc/prometheus/prometheus.yml:ro
     ports:

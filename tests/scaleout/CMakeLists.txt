@@ -34,6 +34,7 @@ set_tests_properties(scn_k8s_manifests_check PROPERTIES SKIP_RETURN_CODE 77 TIME
 # seed 4, one object, planner seed 1).
 set(SCN_COMPOSE_CHECK ${SCN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/compose_check.py
   --compose ${PROJECT_SOURCE_DIR}/deploy/docker-compose.yml
+  --override ${PROJECT_SOURCE_DIR}/deploy/docker-compose.sim.yml
   --dockerfile ${PROJECT_SOURCE_DIR}/Dockerfile
   --build-dir ${PROJECT_BINARY_DIR}
   --binary $<TARGET_FILE:scn_server> --binary $<TARGET_FILE:scn_sim_driver>

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""deploy/docker-compose.yml against the binaries it runs (no container
-runtime needed).
+"""deploy/docker-compose.yml (with its override files, --override) against
+the binaries it runs (no container runtime needed).
 
 Static (always): the file parses; the image is a Dockerfile stage that holds
 the build tree its paths name; every entrypoint and health-check binary is
@@ -10,11 +10,16 @@ one the binary reads (its (Env:NAME) markers); every ${VAR} has a default;
 each service's listen ports are its published ports, its health check's
 target and what Prometheus scrapes; the planner's --service and --driver
 name services in the file at their listen ports; depends_on targets exist
-(and have health checks where a healthy one is awaited; one in a profile
-is `required: false`); read-only mounts exist; the planner's --output is
-mounted; the server's stop grace covers its drain.
+(and have health checks where a healthy one is awaited); read-only mounts
+exist; the planner's --output is mounted; the server's stop grace covers its
+drain. Readable by docker-compose 1.29 as well as Compose v2: no top-level
+`name:`, no `required:` in depends_on, so a service outside a profile may
+not depend on a profiled one in the main file: that dependency lives in an
+override file used with the profile (docker-compose.sim.yml), which may
+only add depends_on to services of the main file, on services of a profile.
 
---loopback DIR also runs the file's own commands on loopback: hosts become
+--loopback DIR also runs the files' own commands (main file and overrides
+merged, as `-f main -f override` merges them) on loopback: hosts become
 127.0.0.1, listen ports free ones, mounts their host folders, with the
 compose variables of --set (a tiny episode): scn_server and scn_sim_driver
 start in depends_on order and must pass their health-check commands, the
@@ -23,6 +28,7 @@ SIGTERM must stop each service with exit 0 within its stop_grace_period.
 Exit 77 (skipped) without python3-yaml.
 """
 import argparse
+import copy
 import json
 import os
 import re
@@ -132,7 +138,7 @@ def check_image(compose, dockerfile):
           f"Dockerfile stage {targets} does not descend from the /src build stage (via {seen})")
 
 
-def check_static(compose, a):
+def check_static(compose, a, merged=None):
     services = compose["services"]
     image = {n: Service(n, s, a) for n, s in services.items() if "build" in s}
     for name in ("scn-server", "sim-driver", "planner"):
@@ -190,16 +196,23 @@ def check_static(compose, a):
           f"planner --output {out} is not a mounted folder")
 
     for name, spec in services.items():
-        deps = spec.get("depends_on", {})
-        for dep, cond in (deps.items() if isinstance(deps, dict) else ((d, {}) for d in deps)):
+        for dep, cond in depends(spec).items():
+            cond = cond or {}
             check(dep in services, f"{name} depends on a missing service {dep}")
             if dep not in services:
                 continue
             if cond.get("condition") == "service_healthy":
                 check("healthcheck" in services[dep], f"{name} awaits {dep} healthy; it has no health check")
             if services[dep].get("profiles") and not spec.get("profiles"):
-                check(cond.get("required") is False,
-                      f"{name} needs {dep}, which is only in profiles {services[dep]['profiles']}")
+                check(False, f"{name} needs {dep}, which is only in profiles "
+                      f"{services[dep]['profiles']}: without the profile Compose refuses to start "
+                      f"{name}; put the dependency in an override file used with the profile")
+
+    # With the overrides: what they add is awaited the same way.
+    for name, spec in (merged or {}).get("services", {}).items():
+        for dep, cond in depends(spec).items():
+            if (cond or {}).get("condition") == "service_healthy" and dep in services:
+                check("healthcheck" in services[dep], f"{name} awaits {dep} healthy; it has no health check")
 
     # Prometheus (the file it mounts) scrapes the server's metrics port.
     prom_files = [v.split(":")[0] for s in services.values() for v in s.get("volumes", [])
@@ -219,6 +232,39 @@ def check_static(compose, a):
         check(seconds(server.spec.get("stop_grace_period", "10s")) * 1000 > drain_ms,
               f"scn-server stop_grace_period does not cover drain + shutdown ({drain_ms} ms)")
     return image
+
+
+def depends(spec):
+    """depends_on in its long form: {service: {condition...}}."""
+    deps = spec.get("depends_on") or {}
+    return dict(deps) if isinstance(deps, dict) else {d: {} for d in deps}
+
+
+def check_portable(compose, label):
+    """Keys docker-compose 1.29 rejects (Compose 2.20 and later only)."""
+    check("name" not in compose, f"{label}: top-level `name:` (docker-compose 1.29 rejects it; "
+          "COMPOSE_PROJECT_NAME in .env names the project)")
+    for name, spec in (compose.get("services") or {}).items():
+        for dep, cond in depends(spec).items():
+            check("required" not in (cond or {}),
+                  f"{label}: {name} depends_on {dep} has `required:` (docker-compose 1.29 rejects it)")
+
+
+def merge_override(compose, override, label):
+    """`-f main -f override`: the override adds depends_on entries to services
+    of the main file, on services of a profile, and nothing else."""
+    check_portable(override, label)
+    services = compose["services"]
+    for name, spec in (override.get("services") or {}).items():
+        check(name in services, f"{label}: {name} is not a service of the main file")
+        extra = set(spec) - {"depends_on"}
+        check(not extra, f"{label}: {name} sets {sorted(extra)}; an override only adds depends_on")
+        if name not in services:
+            continue
+        for dep, cond in depends(spec).items():
+            check(dep in services and services[dep].get("profiles"),
+                  f"{label}: {name} depends on {dep}, which is not a profiled service of the main file")
+        services[name]["depends_on"] = dict(depends(services[name]), **depends(spec))
 
 
 def free_port():
@@ -377,6 +423,8 @@ def main():
     ap.add_argument("--dockerfile", required=True)
     ap.add_argument("--build-dir", required=True, help="the tree the image's /src/build holds")
     ap.add_argument("--binary", action="append", default=[], help="a built binary (repeat)")
+    ap.add_argument("--override", action="append", default=[], metavar="FILE",
+                    help="an override compose file, merged as -f main -f FILE (repeat)")
     ap.add_argument("--loopback", metavar="DIR", help="also run the services here")
     ap.add_argument("--set", action="append", default=[], metavar="VAR=VALUE",
                     help="compose variable for the loopback run (repeat)")
@@ -384,12 +432,18 @@ def main():
     a = Args(ap.parse_args())
     with open(a.ns.compose) as f:
         raw = yaml.safe_load(f)
+    check_portable(raw, os.path.basename(a.ns.compose))
+    merged_raw = copy.deepcopy(raw)
+    for path in a.ns.override:
+        with open(path) as f:
+            merge_override(merged_raw, yaml.safe_load(f) or {}, os.path.basename(path))
     used = {}
     compose = interpolate(raw, {}, used)
+    merged = interpolate(merged_raw, {}, used)
     for name, has_default in used.items():
         check(has_default, f"${{{name}}} has no default: `docker compose up` would need it set")
     check_image(compose, a.ns.dockerfile)
-    check_static(compose, a)
+    check_static(compose, a, merged)
     if a.ns.loopback and not failures:
         # A fresh folder each run, so an old report.json cannot pass for a
         # new one; only a folder this script made is emptied.
@@ -404,7 +458,7 @@ def main():
         open(marker, "w").close()
         # ctest's timeout sends SIGTERM: stop the services on the way out.
         signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
-        loopback(raw, a, dict(s.split("=", 1) for s in a.ns.set))
+        loopback(merged_raw, a, dict(s.split("=", 1) for s in a.ns.set))
     return summary("compose_check")
 
 
