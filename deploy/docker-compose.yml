@@ -83,15 +83,15 @@ services:
     restart: unless-stopped
 
   # One rearrangement episode over the collision service and a driver: the
-  # simulated one, or a real arm's at SCN_DRIVER_ADDRESS. It reads no
-  # environment either. SIGTERM stops the arm and still writes the report.
+  # simulated one, or a real arm's at SCN_DRIVER_ADDRESS. The base's pose
+  # comes from the driver (GetRobotInfo), the table top from perception.
+  # SIGTERM stops the arm and still writes the report.
   planner:
     <<: *image
     entrypoint: ["/src/build/planner/scn_planner"]
     command: ["--service", "scn-server:50051",
               "--driver", "${SCN_DRIVER_ADDRESS:-sim-driver:50061}",
               "--camera", "${SCN_PLANNER_CAMERA:-external}",
-              "--table-center-x", "${SCN_TABLE_CENTER_X:-0.62}",
               "--targets", "${SCN_PLANNER_TARGETS:-0}",
               "--rollouts", "${SCN_PLANNER_ROLLOUTS:-200}",
               "--horizon", "${SCN_PLANNER_HORIZON:-40}",
@@ -99,7 +99,7 @@ services:
               "--velocity-scale", "${SCN_PLANNER_VELOCITY_SCALE:-1}",
               "--time-limit", "${SCN_PLANNER_TIME_LIMIT_S:-600}",
               "--seed", "${SCN_PLANNER_SEED:-0}",
-              "--output", "/out", "--pictures"]
+              "--out", "/out", "--pictures"]
     volumes:
       - ${SCN_PLANNER_OUT:-../out/planner}:/out   # out/ is ignored by git
     depends_on:

@@ -11,7 +11,7 @@ each service's listen ports are its published ports, its health check's
 target and what Prometheus scrapes; the planner's --service and --driver
 name services in the file at their listen ports; depends_on targets exist
 (and have health checks where a healthy one is awaited); read-only mounts
-exist; the planner's --output is mounted; the server's stop grace covers its
+exist; the planner's --out is mounted; the server's stop grace covers its
 drain. Readable by docker-compose 1.29 as well as Compose v2: no top-level
 `name:`, no `required:` in depends_on, so a service outside a profile may
 not depend on a profiled one in the main file: that dependency lives in an
@@ -191,9 +191,9 @@ def check_static(compose, a, merged=None):
         host = addr.rsplit(":", 1)[0] if addr else None
         check(host == peer and image[peer].listen and port_of(addr) == port_of(image[peer].listen),
               f"planner {flag} {addr} is not {peer} at its listen port")
-    out = flag_value(planner.args, "--output") if planner else None
+    out = flag_value(planner.args, "--out") if planner else None
     check(out is not None and any(m[1] == out for m in planner.mounts),
-          f"planner --output {out} is not a mounted folder")
+          f"planner --out {out} is not a mounted folder")
 
     for name, spec in services.items():
         for dep, cond in depends(spec).items():
@@ -404,7 +404,7 @@ def start_order(services, names):
 
 def check_report(planner, local, min_moved, tail):
     """The planner's report.json: written, the episode done, enough moved."""
-    path = os.path.join(local(planner, flag_value(planner.args, "--output")), "report.json")
+    path = os.path.join(local(planner, flag_value(planner.args, "--out")), "report.json")
     if not os.path.exists(path):
         check(False, f"planner wrote no {path}:\n{tail('planner')}")
         return
