@@ -15,9 +15,10 @@ add_library(scn_benchmarks
   robot_report.cc
   query_labels.cc
   query_pairs.cc
+  query_report.cc
 )
 target_link_libraries(scn_benchmarks
   PUBLIC scn_baselines scn_checkers scn_planning scn_engine scn_world scn_robot scn_geometry
-         scn_common absl::status absl::statusor
-  PRIVATE scn_model_format scn_warnings nlohmann_json::nlohmann_json spdlog::spdlog
+         scn_common scn_model_format absl::status absl::statusor
+  PRIVATE scn_warnings nlohmann_json::nlohmann_json spdlog::spdlog
           absl::str_format absl::strings)

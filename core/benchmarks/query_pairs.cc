@@ -90,11 +90,7 @@ absl::StatusOr<std::vector<PairSample>> QueryPairs(const planning::QueryLog& que
   return pairs;
 }
 
-absl::StatusOr<QueryPairStats> ConvertRecordings(const std::string& in_dir,
-                                                 const std::string& out_dir,
-                                                 int pairs_per_shard) {
-  if (pairs_per_shard < 1)
-    return absl::InvalidArgumentError("ConvertRecordings: pairs_per_shard must be >= 1");
+absl::StatusOr<std::vector<std::string>> LabelledRecordingDirs(const std::string& in_dir) {
   std::error_code ec;
   std::vector<std::string> dirs;
   for (fs::recursive_directory_iterator it(in_dir, ec), end; !ec && it != end; it.increment(ec)) {
@@ -105,6 +101,16 @@ absl::StatusOr<QueryPairStats> ConvertRecordings(const std::string& in_dir,
   if (ec) return absl::NotFoundError(absl::StrCat("cannot read ", in_dir, ": ", ec.message()));
   if (dirs.empty()) return absl::NotFoundError(absl::StrCat("no labelled recording under ", in_dir));
   std::sort(dirs.begin(), dirs.end());
+  return dirs;
+}
+
+absl::StatusOr<QueryPairStats> ConvertRecordings(const std::string& in_dir,
+                                                 const std::string& out_dir,
+                                                 int pairs_per_shard) {
+  if (pairs_per_shard < 1)
+    return absl::InvalidArgumentError("ConvertRecordings: pairs_per_shard must be >= 1");
+  SCN_ASSIGN_OR_RETURN(const std::vector<std::string> dirs, LabelledRecordingDirs(in_dir));
+  std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) return absl::UnavailableError(absl::StrCat("cannot create ", out_dir));
 

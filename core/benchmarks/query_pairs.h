@@ -38,6 +38,11 @@ absl::StatusOr<std::vector<PairSample>> QueryPairs(const planning::QueryLog& que
                                                    uint64_t first_index = 0,
                                                    QueryPairStats* stats = nullptr);
 
+// The labelled recordings under `in_dir`: each directory holding
+// questions.scnq and labels.scnq, at any depth, sorted. NotFound when
+// `in_dir` cannot be read or holds none.
+absl::StatusOr<std::vector<std::string>> LabelledRecordingDirs(const std::string& in_dir);
+
 // Every recording under `in_dir` (each directory holding questions.scnq and
 // labels.scnq, at any depth, in sorted order) into shards
 // `out_dir`/queries-NNNNN.scnd of `pairs_per_shard` pairs, and

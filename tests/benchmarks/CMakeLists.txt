@@ -5,3 +5,7 @@ scn_add_test(scn_benchmarks_test
 scn_add_test(scn_query_labels_test
   SOURCES query_labels_test.cc query_pairs_test.cc
   LIBS scn_benchmarks scn_planning scn_world scn_robot)
+# The per-question report over labelled recordings.
+scn_add_test(scn_query_report_test
+  SOURCES query_report_test.cc
+  LIBS scn_benchmarks scn_planning)

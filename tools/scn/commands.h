@@ -13,6 +13,7 @@ void RegisterDemoCommand(CLI::App& app);      // the main job on built-in defaul
 void RegisterBenchDataCommand(CLI::App& app); // generation speed
 void RegisterCheckLabelsCommand(CLI::App& app); // FCL labels vs signed distances
 void RegisterQueriesToShardsCommand(CLI::App& app);  // labelled planner questions as shards
+void RegisterQueryReportCommand(CLI::App& app);  // checker answers vs labels, per kind
 void RegisterRobotCommand(CLI::App& app);     // Franka FK / IK / self-collision as JSON
 void RegisterModelCommands(CLI::App& app);    // train, eval, model info
 void RegisterEngineCommands(CLI::App& app);   // learned checker benchmark

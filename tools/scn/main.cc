@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   scn::tools::RegisterBenchDataCommand(app);
   scn::tools::RegisterCheckLabelsCommand(app);
   scn::tools::RegisterQueriesToShardsCommand(app);
+  scn::tools::RegisterQueryReportCommand(app);
   scn::tools::RegisterRobotCommand(app);
 #ifdef SCN_HAVE_TORCH
   scn::tools::RegisterModelCommands(app);
