@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "client/collision_client.h"
+#include "client/hash_ring.h"
 #include "client/replicated_client.h"
 #include "core/geometry/pose.h"
 #include "core/geometry/pose_rows.h"
@@ -29,7 +30,27 @@ using namespace scaleout_testing;
 constexpr int kKeys = 24;  // P(some replica gets no key) ~ 3 (2/3)^24 < 1e-3
 constexpr int kPoses = 64;
 
-std::string Key(int k) { return "planner-" + std::to_string(k); }
+// The route keys: "planner-K", or "planner-S-K" once SpreadKeysOver has
+// picked a salt S.
+int g_key_salt = 0;
+std::string Key(int k) {
+  return "planner-" + (g_key_salt > 0 ? std::to_string(g_key_salt) + "-" : "") + std::to_string(k);
+}
+
+// The client ring is a pure function of the replicas' addresses, which are
+// free ports: for about one port triple in 3,000 the kKeys keys all land
+// on two replicas (measured over random triples). Ring-mode tests need every
+// replica to serve a key, so the keys get a salt until they spread, as an
+// operator would choose keys for a test of failover; the spread itself is
+// the ring's, tested in hash_ring_test.
+void SpreadKeysOver(const std::vector<std::string>& targets) {
+  for (g_key_salt = 0;; ++g_key_salt) {
+    const HashRing ring(targets);
+    std::set<int> used;
+    for (int k = 0; k < kKeys; ++k) used.insert(ring.Lookup(Key(k)));
+    if (used.size() == targets.size()) return;
+  }
+}
 
 // A table plane z = 0 sampled every 5 mm over [-0.3, 0.3]^2 m, plus one
 // marker point far from the queried region that makes each key's scene
@@ -268,6 +289,7 @@ TEST_F(ScaleOut, NginxRoutesByKeyAndClientsSurviveAReplicaStopping) {
 TEST_F(ScaleOut, ClientRingRoutesByKeyAndFailsOverWithoutABalancer) {
   StartReplicas();
   const std::vector<std::string> targets = Targets();
+  SpreadKeysOver(targets);
   UploadAndQueryEveryKey([&](int k) { return RingOptions(targets, k); });
   // The ring's choice is the replica that answered.
   std::map<std::string, std::string> name_of;
@@ -288,6 +310,7 @@ TEST_F(ScaleOut, ClientRingRoutesByKeyAndFailsOverWithoutABalancer) {
 TEST_F(ScaleOut, StreamedBatchesFailOverWithNothingLost) {
   StartReplicas();
   const std::vector<std::string> targets = Targets();
+  SpreadKeysOver(targets);
   UploadAndQueryEveryKey([&](int k) { return RingOptions(targets, k); });
   const std::string victim = keys_[0].replica;
   Replica* killed = nullptr;
