@@ -19,7 +19,7 @@ RUN if [ -n "$SCN_CCACHE_DIR" ]; then export CCACHE_DIR="$SCN_CCACHE_DIR" CCACHE
     else export CCACHE_DISABLE=1; fi \
  && bash scripts/build.sh -DSCN_BUILD_TESTS=OFF \
  && install -m 755 build/tools/scn/scn build/server/scn_server build/client/scn_client \
-      build/client/scn_loadtest /usr/local/bin/ \
+      build/bench/load/scn_loadtest /usr/local/bin/ \
  && mkdir -p /usr/local/share/scn \
  && bash scripts/runtime_packages.sh /usr/local/bin/scn_server /usr/local/bin/scn_client \
       /usr/local/bin/scn_loadtest > /usr/local/share/scn/service-packages.txt

@@ -8,8 +8,9 @@
 #               scn_planner as processes, episodes scored by the simulator
 #   engine/     scn_engine_bench: in-process engine throughput, the
 #               reference for served throughput
+#   load/       scn_loadtest: the service's load generator
 # A binary's own timing mode stays with it (scn_sim_driver --bench times the
-# driver's control step on the driver's config). scn_loadtest, the service's
-# load generator, is still in client/.
+# driver's control step on the driver's config).
 add_subdirectory(rearrange)
 add_subdirectory(engine)
+add_subdirectory(load)

@@ -34,9 +34,6 @@ set_target_properties(scn_client_cli PROPERTIES OUTPUT_NAME scn_client)
 target_link_libraries(scn_client_cli PRIVATE scn_client scn_geometry CLI11::CLI11
                       nlohmann_json::nlohmann_json scn_warnings)
 
-add_executable(scn_loadtest loadtest.cc)
-target_link_libraries(scn_loadtest PRIVATE scn_client scn_proto gRPC::grpc++ CLI11::CLI11
-                      nlohmann_json::nlohmann_json absl::status scn_warnings)
 
 # Python stubs: <build>/client/python/gen/{scn/collision/v1,grpc/health/v1}/*_pb2*.py
 # Debian's python3-grpcio lives in the system interpreter; prefer it over

@@ -46,7 +46,7 @@ pids+=($!)
 for _ in $(seq 100); do (exec 3<>"/dev/tcp/127.0.0.1/$nginx_port") 2>/dev/null && break; sleep 0.1; done
 
 run() {  # run NAME TARGET
-  "$BUILD/client/scn_loadtest" --target "$2" --route-key bench --mode unary \
+  "$BUILD/bench/load/scn_loadtest" --target "$2" --route-key bench --mode unary \
     -c "$CONCURRENCY" -b "$BATCH" -z "$DURATION" --warmup 2 --checker "$checker" \
     --metrics "127.0.0.1:$metrics" --json "$work/$1.json" >"$work/$1.txt"
   python3 - "$work/$1.json" "$1" <<'PY'

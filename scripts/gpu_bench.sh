@@ -64,7 +64,7 @@ for device in cpu cuda; do
   addr="127.0.0.1:$(sed -n 's/^grpc=//p' "$ports")"
   for poses in 64 4096; do
     echo "-- device=$device, $poses poses a request"
-    "$BUILD/client/scn_loadtest" --target "$addr" -b "$poses" -z 10 -c 4 | tail -6
+    "$BUILD/bench/load/scn_loadtest" --target "$addr" -b "$poses" -z 10 -c 4 | tail -6
   done
   kill -TERM "$pid"; wait "$pid" || true
 done
