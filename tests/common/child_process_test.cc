@@ -14,19 +14,15 @@
 #include <thread>
 #include <vector>
 
+#include "tests/common/test_files.h"
+
 namespace scn {
 namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-std::string MakeTempDir() {
-  std::string tmpl = ::testing::TempDir() + "/scn_child_process_XXXXXX";
-  std::vector<char> buf(tmpl.begin(), tmpl.end());
-  buf.push_back('\0');
-  const char* d = ::mkdtemp(buf.data());
-  return d ? std::string(d) : ::testing::TempDir();
-}
+std::string MakeTempDir() { return testing::MakeTempDir("scn_child_process"); }
 
 // A shell command as a child; $0 in the command is `arg`.
 absl::StatusOr<std::unique_ptr<ChildProcess>> Shell(const std::string& command,

@@ -21,6 +21,7 @@
 #include "client/sim_control_client.h"
 #include "core/common/child_process.h"
 #include "nlohmann/json.hpp"
+#include "tests/common/test_files.h"
 
 namespace scn::client {
 namespace {
@@ -28,12 +29,7 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadAll(const std::string& path) { return testing::ReadFileOrEmpty(path); }
 
 // A child process with its output in dir/name.log; the port from a port
 // file ("grpc=PORT" on the first line) when asked.
@@ -68,13 +64,7 @@ class Process {
   std::unique_ptr<ChildProcess> child_;  // one owner kills the child
 };
 
-std::string MakeTempDir() {
-  std::string tmpl = ::testing::TempDir() + "/scn_planner_e2e_XXXXXX";
-  std::vector<char> buf(tmpl.begin(), tmpl.end());
-  buf.push_back('\0');
-  const char* d = ::mkdtemp(buf.data());
-  return d ? std::string(d) : ::testing::TempDir();
-}
+std::string MakeTempDir() { return testing::MakeTempDir("scn_planner_e2e"); }
 
 // The point-distance checker: exact on the observed clouds (no false
 // negatives from a network), so a zero-collision verdict tests the planner

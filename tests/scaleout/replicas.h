@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "core/common/child_process.h"
+#include "tests/common/test_files.h"
 #include "tests/service/loopback.h"
 
 namespace scn::scaleout_testing {
@@ -26,20 +27,7 @@ namespace scn::scaleout_testing {
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
-inline std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-inline std::string MakeTempDir(const std::string& stem) {
-  std::string tmpl = "/tmp/" + stem + "_XXXXXX";
-  std::vector<char> buf(tmpl.begin(), tmpl.end());
-  buf.push_back('\0');
-  const char* d = ::mkdtemp(buf.data());
-  return d ? std::string(d) : std::string("/tmp");
-}
+using testing::MakeTempDir;
 
 // A port on 127.0.0.1 that was free a moment ago (for nginx, which cannot
 // report a port it picked itself).
@@ -97,7 +85,7 @@ class Replica {
   const std::string& name() const { return name_; }
   int port() const { return process_ ? process_->port() : 0; }
   std::string target() const { return "127.0.0.1:" + std::to_string(port()); }
-  std::string log() const { return ReadFile(dir_ + "/server.log"); }
+  std::string log() const { return testing::ReadFileOrEmpty(dir_ + "/server.log"); }
   ChildProcess& process() { return *process_; }
 
  private:
@@ -136,8 +124,9 @@ class Balancer {
   bool ok() { return port_ > 0 && process_ && process_->Running() && Accepts(port_); }
   std::string target() const { return "127.0.0.1:" + std::to_string(port_); }
   std::string log() const {
-    return ReadFile(dir_ + "/stdout.log") + ReadFile(dir_ + "/error.log") +
-           ReadFile(dir_ + "/access.log");
+    return testing::ReadFileOrEmpty(dir_ + "/stdout.log") +
+           testing::ReadFileOrEmpty(dir_ + "/error.log") +
+           testing::ReadFileOrEmpty(dir_ + "/access.log");
   }
 
  private:

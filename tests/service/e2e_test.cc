@@ -26,6 +26,7 @@
 #include "core/robot/panda_model.h"
 #include "nlohmann/json.hpp"
 #include "scn_shipped_model.h"
+#include "tests/common/test_files.h"
 
 namespace scn::client {
 namespace {
@@ -33,20 +34,9 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadAll(const std::string& path) { return testing::ReadFileOrEmpty(path); }
 
-std::string MakeTempDir() {
-  std::string tmpl = ::testing::TempDir() + "/scn_e2e_XXXXXX";
-  std::vector<char> buf(tmpl.begin(), tmpl.end());
-  buf.push_back('\0');
-  const char* d = ::mkdtemp(buf.data());
-  return d ? std::string(d) : ::testing::TempDir();
-}
+std::string MakeTempDir() { return testing::MakeTempDir("scn_e2e"); }
 
 // The server as a child process, killed (not drained) when a test ends.
 class ServerProcess {

@@ -22,6 +22,7 @@
 #include "core/robot/ik.h"
 #include "core/robot/kinematics.h"
 #include "scn/robot/v1/robot_driver.grpc.pb.h"
+#include "tests/common/test_files.h"
 
 namespace scn::client {
 namespace {
@@ -32,8 +33,7 @@ using namespace std::chrono_literals;
 class DriverProcess {
  public:
   explicit DriverProcess(std::vector<std::string> extra = {"--real-time-factor", "0"}) {
-    char tmpl[] = "/tmp/scn_sim_driver_test_XXXXXX";
-    dir_ = ::mkdtemp(tmpl);
+    dir_ = testing::MakeTempDir("scn_sim_driver_test");
     const std::string port_file = dir_ + "/port";
     std::vector<std::string> args = {
         SCN_SIM_DRIVER_BIN, "--listen", "127.0.0.1:0", "--port-file", port_file,
