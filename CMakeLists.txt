@@ -12,10 +12,15 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
+# ccache with the source tree as its base directory: paths inside the tree
+# are hashed relative to the build folder, so a clone at another path (a
+# clean CI clone, the image's /src) reuses what any other clone compiled.
 find_program(CCACHE_PROGRAM ccache)
-if(CCACHE_PROGRAM)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
-  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+find_program(ENV_PROGRAM env)
+if(CCACHE_PROGRAM AND ENV_PROGRAM)
+  set(SCN_CCACHE_LAUNCHER ${ENV_PROGRAM} CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${SCN_CCACHE_LAUNCHER})
+  set(CMAKE_C_COMPILER_LAUNCHER ${SCN_CCACHE_LAUNCHER})
 endif()
 
 option(SCN_BUILD_TESTS "Build the test suite" ON)
