@@ -75,7 +75,11 @@ absl::Status FinalizePlannerConfig(PlannerConfig* config);
 
 // Places the table and the checker's scene volume from the driver's base
 // pose X_WB (RobotInfo): the workcell layout's table (W is the table frame)
-// seen from that base. Returns the scene volume's pose X_BM.
+// seen from that base. Returns the scene volume's pose X_BM. The placement
+// zone is an axis-aligned box in B, so the table's sizes are taken along
+// B's axes as they are along W's: right for a base facing along the
+// table's x axis (yaw 0 or pi, every layout here); a cell mounted at
+// another yaw sets --zone.
 Pose ApplyRobotBase(const Pose& X_WB, PlannerConfig* config);
 
 }  // namespace scn::planner
