@@ -1,0 +1,305 @@
+#include "core/record/mcap_writer.h"
+
+#include <zlib.h>
+#include <zstd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+
+#include "absl/strings/str_cat.h"
+#include "core/common/byte_order.h"
+#include "core/common/status.h"
+
+namespace scn::record {
+namespace {
+
+// Field encodings of the specification: strings and byte arrays carry a
+// uint32 length, maps and arrays a uint32 length in bytes.
+void PutString(std::string* out, std::string_view s) {
+  AppendLittleEndian<uint32_t>(out, static_cast<uint32_t>(s.size()));
+  out->append(s.data(), s.size());
+}
+
+// <opcode><uint64 content length><content>
+std::string Record(McapOp op, std::string_view content) {
+  std::string r;
+  r.reserve(9 + content.size());
+  r.push_back(static_cast<char>(op));
+  AppendLittleEndian<uint64_t>(&r, content.size());
+  r.append(content.data(), content.size());
+  return r;
+}
+
+uint32_t Crc32(uint32_t crc, std::string_view bytes) {
+  // zlib's crc32 takes a uInt length: feed large buffers in pieces.
+  const char* p = bytes.data();
+  size_t left = bytes.size();
+  while (left > 0) {
+    const uInt n = static_cast<uInt>(std::min<size_t>(left, 1u << 30));
+    crc = static_cast<uint32_t>(::crc32(crc, reinterpret_cast<const Bytef*>(p), n));
+    p += n;
+    left -= n;
+  }
+  return crc;
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<McapWriter>> McapWriter::Create(const std::string& path,
+                                                               const McapWriterOptions& options) {
+  if (options.chunk_size == 0)
+    return absl::InvalidArgumentError("McapWriter: chunk_size must be positive");
+  if (options.zstd_level < ZSTD_minCLevel() || options.zstd_level > ZSTD_maxCLevel())
+    return absl::InvalidArgumentError(absl::StrCat("McapWriter: zstd_level ", options.zstd_level,
+                                                   " is outside [", ZSTD_minCLevel(), ", ",
+                                                   ZSTD_maxCLevel(), "]"));
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr)
+    return absl::InternalError(
+        absl::StrCat("McapWriter: cannot create ", path, ": ", std::strerror(errno)));
+  std::unique_ptr<McapWriter> w(new McapWriter(f, path, options));
+  std::string header;
+  PutString(&header, options.profile);
+  PutString(&header, options.library);
+  SCN_RETURN_IF_ERROR(w->WriteOut(kMcapMagic));
+  SCN_RETURN_IF_ERROR(w->WriteOut(Record(McapOp::kHeader, header)));
+  return w;
+}
+
+McapWriter::McapWriter(std::FILE* file, const std::string& path, const McapWriterOptions& options)
+    : file_(file), path_(path), options_(options) {}
+
+McapWriter::~McapWriter() { (void)Close(); }
+
+absl::Status McapWriter::Fail(absl::Status status) {
+  if (error_.ok()) error_ = status;
+  return error_;
+}
+
+absl::Status McapWriter::WriteOut(std::string_view bytes) {
+  if (!error_.ok()) return error_;
+  if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
+    return Fail(absl::InternalError(
+        absl::StrCat("McapWriter: writing ", path_, ": ", std::strerror(errno))));
+  data_crc_ = Crc32(data_crc_, bytes);
+  position_ += bytes.size();
+  stats_.file_bytes = position_;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<uint16_t> McapWriter::AddSchema(const std::string& name,
+                                               const std::string& encoding,
+                                               std::string_view data) {
+  if (closed_) return absl::FailedPreconditionError("McapWriter: closed");
+  if (!error_.ok()) return error_;
+  if (name.empty() || encoding.empty())
+    return absl::InvalidArgumentError("McapWriter: a schema needs a name and an encoding");
+  if (schema_records_.size() >= UINT16_MAX)
+    return absl::ResourceExhaustedError("McapWriter: too many schemas");
+  const uint16_t id = static_cast<uint16_t>(schema_records_.size() + 1);
+  std::string content;
+  AppendLittleEndian<uint16_t>(&content, id);
+  PutString(&content, name);
+  PutString(&content, encoding);
+  PutString(&content, data);
+  schema_records_.push_back(Record(McapOp::kSchema, content));
+  chunk_ += schema_records_.back();
+  return id;
+}
+
+absl::StatusOr<uint16_t> McapWriter::AddChannel(
+    uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
+    const std::map<std::string, std::string>& metadata) {
+  if (closed_) return absl::FailedPreconditionError("McapWriter: closed");
+  if (!error_.ok()) return error_;
+  if (schema_id > schema_records_.size())
+    return absl::InvalidArgumentError(absl::StrCat("McapWriter: no schema ", schema_id));
+  if (topic.empty() || message_encoding.empty())
+    return absl::InvalidArgumentError("McapWriter: a channel needs a topic and an encoding");
+  if (topics_.count(topic))
+    return absl::InvalidArgumentError(absl::StrCat("McapWriter: topic ", topic, " exists"));
+  if (channel_records_.size() >= UINT16_MAX)
+    return absl::ResourceExhaustedError("McapWriter: too many channels");
+  const uint16_t id = static_cast<uint16_t>(channel_records_.size() + 1);
+  std::string content;
+  AppendLittleEndian<uint16_t>(&content, id);
+  AppendLittleEndian<uint16_t>(&content, schema_id);
+  PutString(&content, topic);
+  PutString(&content, message_encoding);
+  std::string map;
+  for (const auto& [k, v] : metadata) {  // std::map: keys sorted, as readers compare maps
+    PutString(&map, k);
+    PutString(&map, v);
+  }
+  PutString(&content, map);
+  channel_records_.push_back(Record(McapOp::kChannel, content));
+  chunk_ += channel_records_.back();
+  topics_[topic] = id;
+  sequence_.push_back(0);
+  return id;
+}
+
+absl::Status McapWriter::Write(uint16_t channel_id, uint64_t log_time_ns,
+                               uint64_t publish_time_ns, std::string_view data) {
+  if (closed_) return absl::FailedPreconditionError("McapWriter: closed");
+  if (!error_.ok()) return error_;
+  if (channel_id == 0 || channel_id > channel_records_.size())
+    return absl::InvalidArgumentError(absl::StrCat("McapWriter: no channel ", channel_id));
+  const uint64_t offset = chunk_.size();
+  chunk_.push_back(static_cast<char>(McapOp::kMessage));
+  AppendLittleEndian<uint64_t>(&chunk_, 2 + 4 + 8 + 8 + data.size());
+  AppendLittleEndian<uint16_t>(&chunk_, channel_id);
+  AppendLittleEndian<uint32_t>(&chunk_, sequence_[channel_id - 1]++);
+  AppendLittleEndian<uint64_t>(&chunk_, log_time_ns);
+  AppendLittleEndian<uint64_t>(&chunk_, publish_time_ns);
+  chunk_.append(data.data(), data.size());
+  chunk_index_[channel_id].emplace_back(log_time_ns, offset);
+  chunk_start_ns_ = std::min(chunk_start_ns_, log_time_ns);
+  chunk_end_ns_ = std::max(chunk_end_ns_, log_time_ns);
+  first_time_ns_ = std::min(first_time_ns_, log_time_ns);
+  last_time_ns_ = std::max(last_time_ns_, log_time_ns);
+  ++channel_counts_[channel_id];
+  ++stats_.messages;
+  if (chunk_.size() >= options_.chunk_size) return FlushChunk();
+  return absl::OkStatus();
+}
+
+absl::Status McapWriter::FlushChunk() {
+  if (chunk_.empty()) return absl::OkStatus();
+  std::string compressed(ZSTD_compressBound(chunk_.size()), '\0');
+  const size_t n = ZSTD_compress(compressed.data(), compressed.size(), chunk_.data(),
+                                 chunk_.size(), options_.zstd_level);
+  if (ZSTD_isError(n))
+    return Fail(absl::InternalError(
+        absl::StrCat("McapWriter: zstd: ", ZSTD_getErrorName(n))));
+  compressed.resize(n);
+  // A chunk of schemas and channels only has no messages: its times are 0.
+  const bool has_messages = !chunk_index_.empty();
+  const uint64_t start_ns = has_messages ? chunk_start_ns_ : 0;
+  const uint64_t end_ns = has_messages ? chunk_end_ns_ : 0;
+  std::string content;
+  AppendLittleEndian<uint64_t>(&content, start_ns);
+  AppendLittleEndian<uint64_t>(&content, end_ns);
+  AppendLittleEndian<uint64_t>(&content, chunk_.size());
+  AppendLittleEndian<uint32_t>(&content, Crc32(0, chunk_));
+  PutString(&content, "zstd");
+  AppendLittleEndian<uint64_t>(&content, compressed.size());
+  content += compressed;
+  const uint64_t chunk_start = position_;
+  SCN_RETURN_IF_ERROR(WriteOut(Record(McapOp::kChunk, content)));
+  const uint64_t chunk_length = position_ - chunk_start;
+
+  // One MessageIndex per channel, entries in log time order.
+  std::string offsets;  // Map<uint16 channel, uint64 offset of its MessageIndex>
+  const uint64_t index_start = position_;
+  for (auto& [channel, entries] : chunk_index_) {
+    std::stable_sort(entries.begin(), entries.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::string index;
+    AppendLittleEndian<uint16_t>(&index, channel);
+    AppendLittleEndian<uint32_t>(&index, static_cast<uint32_t>(entries.size() * 16));
+    for (const auto& [time_ns, offset] : entries) {
+      AppendLittleEndian<uint64_t>(&index, time_ns);
+      AppendLittleEndian<uint64_t>(&index, offset);
+    }
+    AppendLittleEndian<uint16_t>(&offsets, channel);
+    AppendLittleEndian<uint64_t>(&offsets, position_);
+    SCN_RETURN_IF_ERROR(WriteOut(Record(McapOp::kMessageIndex, index)));
+  }
+  std::string ci;
+  AppendLittleEndian<uint64_t>(&ci, start_ns);
+  AppendLittleEndian<uint64_t>(&ci, end_ns);
+  AppendLittleEndian<uint64_t>(&ci, chunk_start);
+  AppendLittleEndian<uint64_t>(&ci, chunk_length);
+  PutString(&ci, offsets);
+  AppendLittleEndian<uint64_t>(&ci, position_ - index_start);
+  PutString(&ci, "zstd");
+  AppendLittleEndian<uint64_t>(&ci, compressed.size());
+  AppendLittleEndian<uint64_t>(&ci, chunk_.size());
+  chunk_index_records_.push_back(Record(McapOp::kChunkIndex, ci));
+
+  ++stats_.chunks;
+  stats_.uncompressed_bytes += chunk_.size();
+  chunk_.clear();
+  chunk_index_.clear();
+  chunk_start_ns_ = UINT64_MAX;
+  chunk_end_ns_ = 0;
+  return absl::OkStatus();
+}
+
+absl::Status McapWriter::Close() {
+  if (closed_) return error_;
+  closed_ = true;
+  absl::Status status = FlushChunk();
+  if (status.ok()) {
+    std::string data_end;
+    AppendLittleEndian<uint32_t>(&data_end, data_crc_);
+    status = WriteOut(Record(McapOp::kDataEnd, data_end));
+  }
+  if (status.ok()) {
+    // The summary: one group per record kind, each with its SummaryOffset.
+    const uint64_t summary_start = position_;
+    uint32_t summary_crc = 0;
+    std::string summary_offsets;
+    auto group = [&](McapOp op, const std::vector<std::string>& records) -> absl::Status {
+      if (records.empty()) return absl::OkStatus();
+      const uint64_t start = position_;
+      for (const std::string& r : records) {
+        SCN_RETURN_IF_ERROR(WriteOut(r));
+        summary_crc = Crc32(summary_crc, r);
+      }
+      std::string so;
+      so.push_back(static_cast<char>(op));
+      AppendLittleEndian<uint64_t>(&so, start);
+      AppendLittleEndian<uint64_t>(&so, position_ - start);
+      summary_offsets += Record(McapOp::kSummaryOffset, so);
+      return absl::OkStatus();
+    };
+    std::string st;
+    AppendLittleEndian<uint64_t>(&st, stats_.messages);
+    AppendLittleEndian<uint16_t>(&st, static_cast<uint16_t>(schema_records_.size()));
+    AppendLittleEndian<uint32_t>(&st, static_cast<uint32_t>(channel_records_.size()));
+    AppendLittleEndian<uint32_t>(&st, 0);  // attachments
+    AppendLittleEndian<uint32_t>(&st, 0);  // metadata
+    AppendLittleEndian<uint32_t>(&st, static_cast<uint32_t>(chunk_index_records_.size()));
+    AppendLittleEndian<uint64_t>(&st, stats_.messages ? first_time_ns_ : 0);
+    AppendLittleEndian<uint64_t>(&st, stats_.messages ? last_time_ns_ : 0);
+    std::string counts;
+    for (const auto& [channel, count] : channel_counts_) {
+      AppendLittleEndian<uint16_t>(&counts, channel);
+      AppendLittleEndian<uint64_t>(&counts, count);
+    }
+    PutString(&st, counts);
+    status = group(McapOp::kSchema, schema_records_);
+    if (status.ok()) status = group(McapOp::kChannel, channel_records_);
+    if (status.ok()) status = group(McapOp::kStatistics, {Record(McapOp::kStatistics, st)});
+    if (status.ok()) status = group(McapOp::kChunkIndex, chunk_index_records_);
+    const uint64_t summary_offset_start = position_;
+    if (status.ok()) {
+      status = WriteOut(summary_offsets);
+      summary_crc = Crc32(summary_crc, summary_offsets);
+    }
+    if (status.ok()) {
+      // The footer's CRC covers the summary, the offsets and the footer up
+      // to the CRC field itself.
+      std::string footer;
+      footer.push_back(static_cast<char>(McapOp::kFooter));
+      AppendLittleEndian<uint64_t>(&footer, 8 + 8 + 4);
+      AppendLittleEndian<uint64_t>(&footer, summary_start);
+      AppendLittleEndian<uint64_t>(&footer, summary_offset_start);
+      summary_crc = Crc32(summary_crc, footer);
+      AppendLittleEndian<uint32_t>(&footer, summary_crc);
+      status = WriteOut(footer);
+    }
+    if (status.ok()) status = WriteOut(kMcapMagic);
+  }
+  if (std::fclose(file_) != 0 && status.ok())
+    status = absl::InternalError(
+        absl::StrCat("McapWriter: closing ", path_, ": ", std::strerror(errno)));
+  file_ = nullptr;
+  if (!status.ok()) return Fail(status);
+  return absl::OkStatus();
+}
+
+}  // namespace scn::record
