@@ -4,6 +4,7 @@
 #   scn/collision/v1/collision_service.proto  the collision service
 #   scn/health/v1/health.proto                the standard grpc.health.v1 protocol (client side)
 #   scn/robot/v1/robot_driver.proto           the robot driver and the simulation control services
+#   foxglove/*.proto                          Foxglove schemas of episode recordings (own target)
 set(SCN_PROTO_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "proto import root")
 set(SCN_PROTO_STEMS scn/collision/v1/collision_service scn/health/v1/health
     scn/robot/v1/robot_driver
@@ -35,3 +36,4 @@ add_library(scn_proto ${_gen_srcs})
 # Generated code is not ours to warn about.
 target_include_directories(scn_proto SYSTEM PUBLIC ${_gen_dir})
 target_link_libraries(scn_proto PUBLIC gRPC::grpc++ protobuf::libprotobuf)
+add_subdirectory(foxglove)
