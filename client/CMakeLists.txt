@@ -67,3 +67,40 @@ if(SCN_GRPC_PYTHON_PLUGIN)
 else()
   message(STATUS "grpc_python_plugin not found: no Python stubs (install protobuf-compiler-grpc)")
 endif()
+
+# The Python package scn_client: its sources copied next to stubs generated
+# from proto/ (gen_stubs.py, the generator pip's build runs too), so that
+# PYTHONPATH=<build>/client/python/pkg imports it from the build tree.
+set(SCN_PYTHON_PKG_DIR ${CMAKE_CURRENT_BINARY_DIR}/python/pkg CACHE INTERNAL "scn_client package")
+if(SCN_GRPC_PYTHON_PLUGIN)
+  set(_pkg_sources __init__.py arrays.py channel.py client.py convert.py errors.py pipeline.py
+      types.py wire.py py.typed)
+  set(_pkg_in)
+  set(_pkg_out)
+  foreach(_f ${_pkg_sources})
+    list(APPEND _pkg_in ${CMAKE_CURRENT_SOURCE_DIR}/python/scn_client/${_f})
+    list(APPEND _pkg_out ${SCN_PYTHON_PKG_DIR}/scn_client/${_f})
+  endforeach()
+  set(_pkg_protos)
+  foreach(_stem scn/collision/v1/collision_service scn/health/v1/health)
+    list(APPEND _pkg_protos ${SCN_PROTO_DIR}/${_stem}.proto)
+  endforeach()
+  set(_pkg_stamp ${SCN_PYTHON_PKG_DIR}/stubs.stamp)
+  add_custom_command(
+    OUTPUT ${_pkg_stamp}
+    COMMAND ${SCN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/python/gen_stubs.py
+      --proto-dir ${SCN_PROTO_DIR} --out ${SCN_PYTHON_PKG_DIR}/scn_client/_proto
+      --protoc $<TARGET_FILE:protobuf::protoc> --plugin ${SCN_GRPC_PYTHON_PLUGIN}
+      --stamp ${_pkg_stamp}
+    DEPENDS ${_pkg_protos} ${CMAKE_CURRENT_SOURCE_DIR}/python/gen_stubs.py protobuf::protoc
+    COMMENT "protoc: Python stubs for the scn_client package"
+    VERBATIM)
+  add_custom_command(
+    OUTPUT ${_pkg_out}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${SCN_PYTHON_PKG_DIR}/scn_client
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${_pkg_in} ${SCN_PYTHON_PKG_DIR}/scn_client/
+    DEPENDS ${_pkg_in}
+    COMMENT "scn_client: Python package sources into the build tree"
+    VERBATIM)
+  add_custom_target(scn_python_client ALL DEPENDS ${_pkg_stamp} ${_pkg_out})
+endif()

@@ -21,8 +21,10 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # fuzzing (scripts/fuzz.sh): clang with libFuzzer
   clang libfuzzer-14-dev
-  # python example client
-  python3 python3-grpcio python3-grpc-tools python3-protobuf
+  # the Python client package (client/python): its runtime, the example's
+  # chart and the pytest suite
+  python3 python3-grpcio python3-grpc-tools python3-protobuf python3-numpy
+  python3-matplotlib python3-pytest
   # scale-out: the nginx balancer (deploy/nginx, loopback test) and the
   # Kubernetes manifest check (tests/scaleout/k8s_check.py)
   nginx-light python3-yaml
