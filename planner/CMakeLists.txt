@@ -22,3 +22,11 @@ add_executable(scn_planner main.cc)
 target_link_libraries(scn_planner PRIVATE scn_planner_config scn_planner_episode scn_service_scorer
                       scn_client scn_robot_driver_client CLI11::CLI11 spdlog::spdlog
                       Threads::Threads scn_warnings)
+# --record FILE.mcap: the episode as MCAP with Foxglove schemas (recorder.h),
+# the scene clouds tapped on their way to the service (scene_tap.h).
+add_library(scn_planner_recorder recorder.cc mcap_protobuf.cc scene_tap.cc)
+target_link_libraries(scn_planner_recorder
+  PUBLIC scn_planner_episode scn_record scn_robot_driver_client scn_planning absl::status
+         absl::statusor
+  PRIVATE scn_foxglove_proto scn_robot absl::strings spdlog::spdlog scn_warnings)
+target_link_libraries(scn_planner PRIVATE scn_planner_recorder)

@@ -138,6 +138,9 @@ void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
   EnvOption(app, "--record-max-configs", c->record_max_configurations,
             "recorded configurations per scoring call (an MPPI call asks thousands)")
       ->check(CLI::PositiveNumber);
+  EnvOption(app, "--record", c->record,
+            "record the episode into FILE.mcap (Foxglove schemas: clouds, transforms, grasps, "
+            "rollouts, contacts, transitions; planner/recorder.h), for Foxglove or scn view");
   EnvOption(app, "--out,--output", c->episode.output_dir,
             "folder for report.json and pictures (--output: the old spelling)");
   EnvFlag(app, "--pictures,!--no-pictures", c->episode.pictures,

@@ -58,6 +58,8 @@ struct PlannerConfig {
   std::string record_queries;
   int record_max_poses = 512;
   int record_max_configurations = 64;
+  // The episode as an MCAP file (planner/recorder.h; empty: none).
+  std::string record;
   std::string log_level = "info";
 
   // Set by FinalizePlannerConfig from volume_center_B.

@@ -77,6 +77,7 @@ absl::Status Episode::Loop(EpisodeReport* report) {
       return absl::OkStatus();
     }
     SCN_ASSIGN_OR_RETURN(client::RobotJointState state, driver_->GetJointState());
+    if (observer_ != nullptr) observer_->OnJointState(state);
     planning::PolicyObservation obs;
     obs.time_s = now_s;
     obs.q = state.q;
@@ -123,6 +124,7 @@ absl::Status Episode::Loop(EpisodeReport* report) {
         mppi->trajectory.size() == command->trajectory.size())
       rec.mppi_configurations = mppi->configurations_checked;
     report->policy_calls.push_back(rec);
+    if (observer_ != nullptr) observer_->OnDecision(*policy_, *command, state.q);
     if (options_.pictures && !options_.output_dir.empty()) DrawDecision(call, *command, state.q);
     spdlog::info("planner: call {} in {} took {:.3f} s -> {}{}", call, state_name, rec.seconds,
                  rec.command,
@@ -153,6 +155,7 @@ absl::Status Episode::Perceive(planning::Perception* perception, EpisodeReport* 
                        Observe(frame, intrinsics_, links_, options_.perception));
   const double seconds = Since(t0);
   report->perception_s += seconds;
+  if (observer_ != nullptr) observer_->OnPerception(frame, obs.perception);
   std::string sizes;
   for (const perception::Cluster& c : obs.result.clusters)
     absl::StrAppend(&sizes, sizes.empty() ? "" : " ", c.index.size());
@@ -231,8 +234,12 @@ absl::Status Episode::Execute(const planning::PolicyCommand& command, EpisodeRep
         waypoints.push_back(rw);
       }
       SCN_ASSIGN_OR_RETURN(client::TrajectoryResult r,
-                           driver_->ExecuteTrajectory(waypoints, options_.velocity_scale,
-                                                      /*on_progress=*/nullptr));
+                           driver_->ExecuteTrajectory(
+                               waypoints, options_.velocity_scale,
+                               [this](const client::RobotJointState& progress) {
+                                 if (observer_ != nullptr) observer_->OnJointState(progress);
+                               }));
+      if (observer_ != nullptr) observer_->OnMotion(r);
       ++report->trajectories;
       if (r.status == client::RobotMotionStatus::kCollided) {
         ++report->collided_motions;

@@ -23,6 +23,7 @@
 #include "client/robot_driver.h"
 #include "core/perception/perceive.h"
 #include "core/planning/rearrangement_policy.h"
+#include "planner/episode_observer.h"
 #include "planner/episode_report.h"
 
 namespace scn::planner {
@@ -53,6 +54,9 @@ class Episode {
   // Runs to the end; the report is filled either way. The status is the
   // first error (the report's outcome names it too).
   absl::Status Run(EpisodeReport* report);
+  // Shows the episode as it runs to `observer` (e.g. the MCAP recorder;
+  // nullptr: none). It must outlive Run.
+  void SetObserver(EpisodeObserver* observer) { observer_ = observer; }
 
  private:
   absl::Status Loop(EpisodeReport* report);
@@ -67,6 +71,7 @@ class Episode {
   planning::RearrangementPolicy* policy_;
   EpisodeOptions options_;
   const std::atomic<bool>* stop_;
+  EpisodeObserver* observer_ = nullptr;
   CameraIntrinsics intrinsics_;
   panda::LinkCollisionModel links_;
   uint64_t completed_id_ = 0;

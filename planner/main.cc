@@ -16,9 +16,12 @@
 #include "client/replicated_client.h"
 #include "client/robot_driver_client.h"
 #include "client/service_scorer.h"
+#include "client/sim_control_client.h"
 #include "core/planning/recording_scorer.h"
 #include "planner/config.h"
 #include "planner/episode.h"
+#include "planner/recorder.h"
+#include "planner/scene_tap.h"
 #include "spdlog/spdlog.h"
 
 namespace {
@@ -98,9 +101,44 @@ int main(int argc, char** argv) {
     spdlog::critical("planner: {}", scorer.status().ToString());
     return 1;
   }
+  // --record: the episode into an MCAP file. Ground truth only from a
+  // driver that simulates, on /sim/ channels; the policy never sees it. The
+  // scene clouds are tapped on their way to the service.
+  std::unique_ptr<planner::EpisodeRecorder> episode_recorder;
+  std::unique_ptr<client::SimControlClient> sim_control;
+  planning::ConfigurationScorer* asked = scorer->get();
+  std::unique_ptr<planner::SceneTapScorer> scene_tap;
+  if (!config.record.empty()) {
+    planner::RecorderOptions record;
+    record.path = config.record;
+    record.X_WB = robot_info->X_WB;
+    record.placement = config.policy.placement;
+    if (robot_info->simulated) {
+      client::SimControlClientOptions sim;
+      sim.target = config.driver;
+      sim.deadline = std::chrono::milliseconds(config.deadline_ms);
+      auto control = client::SimControlClient::Connect(sim);
+      if (control.ok()) {
+        sim_control = *std::move(control);
+        record.sim_truth = [c = sim_control.get()] { return c->SimGetGroundTruth(); };
+      } else {
+        spdlog::warn("planner: --record: no ground truth: {}", control.status().ToString());
+      }
+    }
+    auto r = planner::EpisodeRecorder::Create(record, panda::LinkCollisionModel::BuiltIn());
+    if (!r.ok()) {
+      spdlog::critical("planner: --record: {}", r.status().ToString());
+      return 1;
+    }
+    episode_recorder = *std::move(r);
+    scene_tap = std::make_unique<planner::SceneTapScorer>(
+        asked, [rec = episode_recorder.get()](const float* cloud_B, int64_t n) {
+          rec->OnSceneSent(cloud_B, n);
+        });
+    asked = scene_tap.get();
+  }
   // --record-queries: the policy asks through a recorder that forwards
   // every call unchanged (before the policy exists: it adds the gripper).
-  planning::ConfigurationScorer* asked = scorer->get();
   std::unique_ptr<planning::RecordingScorer> recorder;
   if (!config.record_queries.empty()) {
     planning::RecordingOptions record;
@@ -144,6 +182,7 @@ int main(int argc, char** argv) {
   });
 
   planner::Episode episode(driver_ptr, &*policy, episode_options, &g_stop);
+  if (episode_recorder) episode.SetObserver(episode_recorder.get());
   planner::EpisodeReport report;
   const absl::Status status = episode.Run(&report);
   finished = true;
@@ -163,6 +202,17 @@ int main(int argc, char** argv) {
     spdlog::info("planner: recorded {} questions ({} of {} items), {} scenes, {} objects in {}{}",
                  rc.questions, rc.items_recorded, rc.items_asked, rc.scenes, rc.objects,
                  recorder->path(), closed.ok() ? "" : ": " + closed.ToString());
+  }
+  if (episode_recorder) {
+    // The recorder's own time beside the episode's: what recording costs.
+    const absl::Status closed = episode_recorder->Close();
+    const record::McapWriterStats rs = episode_recorder->stats();
+    spdlog::info(
+        "planner: recorded {} messages ({} chunks, {:.1f} MB) in {}; recording took {:.3f} s of "
+        "the episode's {:.1f} s ({:.2f}%){}",
+        rs.messages, rs.chunks, rs.file_bytes / 1e6, config.record, episode_recorder->seconds(),
+        report.wall_s, 100.0 * episode_recorder->seconds() / std::max(report.wall_s, 1e-9),
+        closed.ok() ? "" : ": " + closed.ToString());
   }
   if (!output.empty()) {
     const absl::Status w = planner::WriteReport(output + "/report.json", report);

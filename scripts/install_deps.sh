@@ -28,6 +28,9 @@ PACKAGES=(
   # scale-out: the nginx balancer (deploy/nginx, loopback test) and the
   # Kubernetes manifest check (tests/scaleout/k8s_check.py)
   nginx-light python3-yaml
+  # episode recordings: Node runs the independent MCAP reader test and
+  # esbuild bundles the viewer (viewer/); headless Chromium tests the viewer
+  nodejs esbuild chromium
 )
 
 missing=()
@@ -37,14 +40,27 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "install_deps: all ${#PACKAGES[@]} packages present"
-  exit 0
-fi
-
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-echo "install_deps: installing ${#missing[@]} packages: ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#PACKAGES[@]} packages present"
+else
+  echo "install_deps: installing ${#missing[@]} packages: ${missing[*]}"
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The viewer's and the reader test's npm packages, exactly as
+# viewer/package-lock.json pins them (Debian's npm where node came without
+# one); nothing is fetched at build or test time. Skipped where the script
+# runs without the tree (the Dockerfile's first layer).
+if ! command -v npm >/dev/null 2>&1; then
+  $SUDO apt-get install -y -qq --no-install-recommends npm
+fi
+viewer="$(dirname "$0")/../viewer"
+if [ -f "$viewer/package-lock.json" ] &&
+   [ ! "$viewer/node_modules/.package-lock.json" -nt "$viewer/package-lock.json" ]; then
+  echo "install_deps: npm ci in viewer/"
+  (cd "$viewer" && npm ci --no-audit --no-fund --loglevel=error)
+fi

@@ -190,6 +190,7 @@ int main(int argc, char** argv) {
   bool noise = false, pictures = false;
   std::vector<std::string> planner_args, server_args;
   std::string record_dir;
+  std::string mcap_dir;
   std::string server_bin = Sibling("server/scn_server"),
               driver_bin = Sibling("sim_driver/scn_sim_driver"),
               planner_bin = Sibling("planner/scn_planner");
@@ -242,6 +243,9 @@ int main(int argc, char** argv) {
                  "record every episode's collision questions into DIR/<method>/scene-<k> "
                  "(the planner's --record-queries) and label those asked before the gripper "
                  "first closes against the driver's ground truth (labels.scnq beside them)");
+  app.add_option("--record", mcap_dir,
+                 "record every episode as MCAP (the planner's --record) into "
+                 "DIR/<method>/scene-<k>.mcap, for Foxglove or scn view");
   app.add_option("--out", out_dir, "folder for logs, per-episode reports and the results")
       ->capture_default_str();
   app.add_option("--json", json_path, "results JSON (default OUT/rearrange.json)");
@@ -413,6 +417,10 @@ int main(int argc, char** argv) {
       if (noise) cmd.push_back("--sim-depth-noise");
       if (!pictures) cmd.push_back("--no-pictures");
       if (!record.empty()) cmd.push_back("--record-queries=" + record);
+      if (!mcap_dir.empty()) {
+        fs::create_directories(absl::StrCat(mcap_dir, "/", method_dir));
+        cmd.push_back(absl::StrCat("--record=", mcap_dir, "/", method_dir, "/scene-", s, ".mcap"));
+      }
       cmd.insert(cmd.end(), planner_args.begin(), planner_args.end());
       if (pictures) SavePicture(**control, dir + "/start.png");
       auto planner = ChildProcess::Start(cmd, dir + "/planner.log");

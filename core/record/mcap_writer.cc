@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "core/common/byte_order.h"
@@ -64,6 +65,12 @@ absl::StatusOr<std::unique_ptr<McapWriter>> McapWriter::Create(const std::string
   PutString(&header, options.library);
   SCN_RETURN_IF_ERROR(w->WriteOut(kMcapMagic));
   SCN_RETURN_IF_ERROR(w->WriteOut(Record(McapOp::kHeader, header)));
+  if (options.background) {
+    McapWriter* raw = w.get();
+    w->worker_ = std::thread([raw] {
+      while (std::optional<PendingChunk> chunk = raw->work_.Pop()) raw->WriteChunk(&*chunk);
+    });
+  }
   return w;
 }
 
@@ -73,17 +80,29 @@ McapWriter::McapWriter(std::FILE* file, const std::string& path, const McapWrite
 McapWriter::~McapWriter() { (void)Close(); }
 
 absl::Status McapWriter::Fail(absl::Status status) {
+  std::lock_guard<std::mutex> lock(mu_);
   if (error_.ok()) error_ = status;
   return error_;
 }
 
+absl::Status McapWriter::Error() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return error_;
+}
+
+McapWriterStats McapWriter::stats() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return stats_;
+}
+
 absl::Status McapWriter::WriteOut(std::string_view bytes) {
-  if (!error_.ok()) return error_;
+  SCN_RETURN_IF_ERROR(Error());
   if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
     return Fail(absl::InternalError(
         absl::StrCat("McapWriter: writing ", path_, ": ", std::strerror(errno))));
   data_crc_ = Crc32(data_crc_, bytes);
   position_ += bytes.size();
+  std::lock_guard<std::mutex> lock(mu_);
   stats_.file_bytes = position_;
   return absl::OkStatus();
 }
@@ -92,7 +111,7 @@ absl::StatusOr<uint16_t> McapWriter::AddSchema(const std::string& name,
                                                const std::string& encoding,
                                                std::string_view data) {
   if (closed_) return absl::FailedPreconditionError("McapWriter: closed");
-  if (!error_.ok()) return error_;
+  SCN_RETURN_IF_ERROR(Error());
   if (name.empty() || encoding.empty())
     return absl::InvalidArgumentError("McapWriter: a schema needs a name and an encoding");
   if (schema_records_.size() >= UINT16_MAX)
@@ -104,7 +123,7 @@ absl::StatusOr<uint16_t> McapWriter::AddSchema(const std::string& name,
   PutString(&content, encoding);
   PutString(&content, data);
   schema_records_.push_back(Record(McapOp::kSchema, content));
-  chunk_ += schema_records_.back();
+  chunk_.records += schema_records_.back();
   return id;
 }
 
@@ -112,7 +131,7 @@ absl::StatusOr<uint16_t> McapWriter::AddChannel(
     uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
     const std::map<std::string, std::string>& metadata) {
   if (closed_) return absl::FailedPreconditionError("McapWriter: closed");
-  if (!error_.ok()) return error_;
+  SCN_RETURN_IF_ERROR(Error());
   if (schema_id > schema_records_.size())
     return absl::InvalidArgumentError(absl::StrCat("McapWriter: no schema ", schema_id));
   if (topic.empty() || message_encoding.empty())
@@ -134,7 +153,7 @@ absl::StatusOr<uint16_t> McapWriter::AddChannel(
   }
   PutString(&content, map);
   channel_records_.push_back(Record(McapOp::kChannel, content));
-  chunk_ += channel_records_.back();
+  chunk_.records += channel_records_.back();
   topics_[topic] = id;
   sequence_.push_back(0);
   return id;
@@ -143,57 +162,80 @@ absl::StatusOr<uint16_t> McapWriter::AddChannel(
 absl::Status McapWriter::Write(uint16_t channel_id, uint64_t log_time_ns,
                                uint64_t publish_time_ns, std::string_view data) {
   if (closed_) return absl::FailedPreconditionError("McapWriter: closed");
-  if (!error_.ok()) return error_;
+  SCN_RETURN_IF_ERROR(Error());
   if (channel_id == 0 || channel_id > channel_records_.size())
     return absl::InvalidArgumentError(absl::StrCat("McapWriter: no channel ", channel_id));
-  const uint64_t offset = chunk_.size();
-  chunk_.push_back(static_cast<char>(McapOp::kMessage));
-  AppendLittleEndian<uint64_t>(&chunk_, 2 + 4 + 8 + 8 + data.size());
-  AppendLittleEndian<uint16_t>(&chunk_, channel_id);
-  AppendLittleEndian<uint32_t>(&chunk_, sequence_[channel_id - 1]++);
-  AppendLittleEndian<uint64_t>(&chunk_, log_time_ns);
-  AppendLittleEndian<uint64_t>(&chunk_, publish_time_ns);
-  chunk_.append(data.data(), data.size());
-  chunk_index_[channel_id].emplace_back(log_time_ns, offset);
-  chunk_start_ns_ = std::min(chunk_start_ns_, log_time_ns);
-  chunk_end_ns_ = std::max(chunk_end_ns_, log_time_ns);
+  std::string& out = chunk_.records;
+  const uint64_t offset = out.size();
+  out.push_back(static_cast<char>(McapOp::kMessage));
+  AppendLittleEndian<uint64_t>(&out, 2 + 4 + 8 + 8 + data.size());
+  AppendLittleEndian<uint16_t>(&out, channel_id);
+  AppendLittleEndian<uint32_t>(&out, sequence_[channel_id - 1]++);
+  AppendLittleEndian<uint64_t>(&out, log_time_ns);
+  AppendLittleEndian<uint64_t>(&out, publish_time_ns);
+  out.append(data.data(), data.size());
+  chunk_.index[channel_id].emplace_back(log_time_ns, offset);
+  chunk_.start_ns = std::min(chunk_.start_ns, log_time_ns);
+  chunk_.end_ns = std::max(chunk_.end_ns, log_time_ns);
   first_time_ns_ = std::min(first_time_ns_, log_time_ns);
   last_time_ns_ = std::max(last_time_ns_, log_time_ns);
   ++channel_counts_[channel_id];
-  ++stats_.messages;
-  if (chunk_.size() >= options_.chunk_size) return FlushChunk();
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    ++stats_.messages;
+  }
+  if (out.size() >= options_.chunk_size) return FlushChunk();
   return absl::OkStatus();
 }
 
 absl::Status McapWriter::FlushChunk() {
-  if (chunk_.empty()) return absl::OkStatus();
-  std::string compressed(ZSTD_compressBound(chunk_.size()), '\0');
-  const size_t n = ZSTD_compress(compressed.data(), compressed.size(), chunk_.data(),
-                                 chunk_.size(), options_.zstd_level);
-  if (ZSTD_isError(n))
-    return Fail(absl::InternalError(
-        absl::StrCat("McapWriter: zstd: ", ZSTD_getErrorName(n))));
-  compressed.resize(n);
+  if (chunk_.records.empty()) return absl::OkStatus();
+  PendingChunk full = std::move(chunk_);
+  chunk_ = PendingChunk();
+  if (std::optional<std::string> spare = spare_.TryPop()) chunk_.records = std::move(*spare);
+  chunk_.records.clear();  // keeps the buffer's memory
+  if (!options_.background) {
+    WriteChunk(&full);
+  } else if (!work_.Push(std::move(full))) {
+    return Fail(absl::InternalError("McapWriter: the writer thread has stopped"));
+  }
+  return Error();
+}
+
+void McapWriter::WriteChunk(PendingChunk* chunk) {
+  if (!Error().ok()) return;
+  const std::string& records = chunk->records;
+  compressed_.resize(ZSTD_compressBound(records.size()));
+  const size_t n = ZSTD_compress(compressed_.data(), compressed_.size(), records.data(),
+                                 records.size(), options_.zstd_level);
+  if (ZSTD_isError(n)) {
+    (void)Fail(absl::InternalError(absl::StrCat("McapWriter: zstd: ", ZSTD_getErrorName(n))));
+    return;
+  }
+  const std::string_view compressed(compressed_.data(), n);
   // A chunk of schemas and channels only has no messages: its times are 0.
-  const bool has_messages = !chunk_index_.empty();
-  const uint64_t start_ns = has_messages ? chunk_start_ns_ : 0;
-  const uint64_t end_ns = has_messages ? chunk_end_ns_ : 0;
+  const bool has_messages = !chunk->index.empty();
+  const uint64_t start_ns = has_messages ? chunk->start_ns : 0;
+  const uint64_t end_ns = has_messages ? chunk->end_ns : 0;
   std::string content;
   AppendLittleEndian<uint64_t>(&content, start_ns);
   AppendLittleEndian<uint64_t>(&content, end_ns);
-  AppendLittleEndian<uint64_t>(&content, chunk_.size());
-  AppendLittleEndian<uint32_t>(&content, Crc32(0, chunk_));
+  AppendLittleEndian<uint64_t>(&content, records.size());
+  AppendLittleEndian<uint32_t>(&content, Crc32(0, records));
   PutString(&content, "zstd");
   AppendLittleEndian<uint64_t>(&content, compressed.size());
-  content += compressed;
+  // The record's head, then the compressed bytes straight from their buffer.
+  std::string head;
+  head.push_back(static_cast<char>(McapOp::kChunk));
+  AppendLittleEndian<uint64_t>(&head, content.size() + compressed.size());
   const uint64_t chunk_start = position_;
-  SCN_RETURN_IF_ERROR(WriteOut(Record(McapOp::kChunk, content)));
+  if (!WriteOut(head).ok() || !WriteOut(content).ok() || !WriteOut(compressed).ok()) return;
   const uint64_t chunk_length = position_ - chunk_start;
 
   // One MessageIndex per channel, entries in log time order.
   std::string offsets;  // Map<uint16 channel, uint64 offset of its MessageIndex>
   const uint64_t index_start = position_;
-  for (auto& [channel, entries] : chunk_index_) {
+  for (auto& [channel, entries] : chunk->index) {
     std::stable_sort(entries.begin(), entries.end(),
                      [](const auto& a, const auto& b) { return a.first < b.first; });
     std::string index;
@@ -205,7 +247,7 @@ absl::Status McapWriter::FlushChunk() {
     }
     AppendLittleEndian<uint16_t>(&offsets, channel);
     AppendLittleEndian<uint64_t>(&offsets, position_);
-    SCN_RETURN_IF_ERROR(WriteOut(Record(McapOp::kMessageIndex, index)));
+    if (!WriteOut(Record(McapOp::kMessageIndex, index)).ok()) return;
   }
   std::string ci;
   AppendLittleEndian<uint64_t>(&ci, start_ns);
@@ -216,22 +258,25 @@ absl::Status McapWriter::FlushChunk() {
   AppendLittleEndian<uint64_t>(&ci, position_ - index_start);
   PutString(&ci, "zstd");
   AppendLittleEndian<uint64_t>(&ci, compressed.size());
-  AppendLittleEndian<uint64_t>(&ci, chunk_.size());
+  AppendLittleEndian<uint64_t>(&ci, records.size());
   chunk_index_records_.push_back(Record(McapOp::kChunkIndex, ci));
-
-  ++stats_.chunks;
-  stats_.uncompressed_bytes += chunk_.size();
-  chunk_.clear();
-  chunk_index_.clear();
-  chunk_start_ns_ = UINT64_MAX;
-  chunk_end_ns_ = 0;
-  return absl::OkStatus();
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    ++stats_.chunks;
+    stats_.uncompressed_bytes += records.size();
+  }
+  chunk->records.clear();
+  (void)spare_.TryPush(std::move(chunk->records));
 }
 
 absl::Status McapWriter::Close() {
-  if (closed_) return error_;
+  if (closed_) return Error();
   closed_ = true;
   absl::Status status = FlushChunk();
+  // The worker writes what is queued, then the summary follows here.
+  work_.Close();
+  if (worker_.joinable()) worker_.join();
+  if (status.ok()) status = Error();
   if (status.ok()) {
     std::string data_end;
     AppendLittleEndian<uint32_t>(&data_end, data_crc_);
@@ -257,14 +302,15 @@ absl::Status McapWriter::Close() {
       return absl::OkStatus();
     };
     std::string st;
-    AppendLittleEndian<uint64_t>(&st, stats_.messages);
+    const uint64_t messages = stats().messages;
+    AppendLittleEndian<uint64_t>(&st, messages);
     AppendLittleEndian<uint16_t>(&st, static_cast<uint16_t>(schema_records_.size()));
     AppendLittleEndian<uint32_t>(&st, static_cast<uint32_t>(channel_records_.size()));
     AppendLittleEndian<uint32_t>(&st, 0);  // attachments
     AppendLittleEndian<uint32_t>(&st, 0);  // metadata
     AppendLittleEndian<uint32_t>(&st, static_cast<uint32_t>(chunk_index_records_.size()));
-    AppendLittleEndian<uint64_t>(&st, stats_.messages ? first_time_ns_ : 0);
-    AppendLittleEndian<uint64_t>(&st, stats_.messages ? last_time_ns_ : 0);
+    AppendLittleEndian<uint64_t>(&st, messages ? first_time_ns_ : 0);
+    AppendLittleEndian<uint64_t>(&st, messages ? last_time_ns_ : 0);
     std::string counts;
     for (const auto& [channel, count] : channel_counts_) {
       AppendLittleEndian<uint16_t>(&counts, channel);

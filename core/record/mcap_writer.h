@@ -18,22 +18,31 @@
 // Integers are little-endian; times are nanoseconds (here since the Unix
 // epoch, as Foxglove expects).
 //
+// Compression and file writes run on a thread of the writer's own (unless
+// options.background is false), so that a caller's Write costs a copy into
+// the open chunk: at most two full chunks wait for it before Write blocks.
+// Chunk buffers are recycled (fresh memory is slow to touch).
+//
 // Errors: InvalidArgument for a bad call (an unknown schema or channel, a
 // second channel on one topic), which writes nothing; Internal for a failed
-// write or compression, after which every call fails. Not thread-safe: one
-// thread writes a file.
+// write or compression, after which every call fails (an error of the
+// background thread shows in the next call). Not thread-safe: one thread
+// calls a writer.
 #pragma once
 
 #include <cstdint>
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/common/bounded_queue.h"
 
 namespace scn::record {
 
@@ -63,6 +72,7 @@ struct McapWriterOptions {
   // seek finer; larger ones compress better.
   size_t chunk_size = 4 << 20;
   int zstd_level = 1;  // fast: recording must not slow an episode down
+  bool background = true;  // compress and write on the writer's thread
 };
 
 struct McapWriterStats {
@@ -98,33 +108,46 @@ class McapWriter {
   // A second call does nothing.
   absl::Status Close();
 
-  const McapWriterStats& stats() const { return stats_; }
+  McapWriterStats stats() const;
   const std::string& path() const { return path_; }
 
  private:
+  // A full chunk on its way to the file: its uncompressed records, its
+  // time span and, per channel, (log time, offset into the records) of
+  // each message.
+  struct PendingChunk {
+    std::string records;
+    std::map<uint16_t, std::vector<std::pair<uint64_t, uint64_t>>> index;
+    uint64_t start_ns = UINT64_MAX, end_ns = 0;
+  };
   McapWriter(std::FILE* file, const std::string& path, const McapWriterOptions& options);
   absl::Status WriteOut(std::string_view bytes);  // to the file, into the data CRC
-  absl::Status FlushChunk();
+  absl::Status FlushChunk();                      // hands the open chunk on
+  void WriteChunk(PendingChunk* chunk);           // compresses and writes it
   absl::Status Fail(absl::Status status);
+  absl::Status Error() const;
 
   std::FILE* file_;
   std::string path_;
   McapWriterOptions options_;
-  absl::Status error_;
   bool closed_ = false;
-  uint64_t position_ = 0;   // bytes written
-  uint32_t data_crc_ = 0;   // CRC-32 of every byte written until DataEnd
   std::vector<std::string> schema_records_, channel_records_;  // for the summary
   std::map<std::string, uint16_t> topics_;
   std::vector<uint32_t> sequence_;  // next sequence number per channel (index id - 1)
   std::map<uint16_t, uint64_t> channel_counts_;
   uint64_t first_time_ns_ = UINT64_MAX, last_time_ns_ = 0;
-  // The open chunk: its uncompressed records, its time span and, per
-  // channel, (log time, offset into the records) of each message.
-  std::string chunk_;
-  uint64_t chunk_start_ns_ = UINT64_MAX, chunk_end_ns_ = 0;
-  std::map<uint16_t, std::vector<std::pair<uint64_t, uint64_t>>> chunk_index_;
+  PendingChunk chunk_;  // the open chunk
+  // The file side: the caller's thread before the worker starts and after
+  // it ends, the worker's in between.
+  uint64_t position_ = 0;  // bytes written
+  uint32_t data_crc_ = 0;  // CRC-32 of every byte written until DataEnd
+  std::string compressed_;
   std::vector<std::string> chunk_index_records_;
+  BoundedQueue<PendingChunk> work_{2};
+  BoundedQueue<std::string> spare_{4};  // emptied chunk buffers
+  std::thread worker_;
+  mutable std::mutex mu_;  // error_, stats_
+  absl::Status error_;
   McapWriterStats stats_;
 };
 

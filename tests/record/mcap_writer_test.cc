@@ -67,6 +67,27 @@ TEST(McapWriter, WritesEveryMessageAndAnIndexedSummary) {
   EXPECT_EQ(f.summary_ops.at(0x08), f.chunks);
 }
 
+// The writer's thread changes when bytes are written, never which.
+TEST(McapWriter, BackgroundThreadWritesTheSameBytes) {
+  const std::string dir = testing::MakeTempDir("mcap");
+  std::string files[2];
+  for (int background = 0; background < 2; ++background) {
+    McapWriterOptions options;
+    options.chunk_size = 16 << 10;
+    options.background = background == 1;
+    const std::string path = dir + "/b" + std::to_string(background) + ".mcap";
+    auto w = McapWriter::Create(path, options);
+    ASSERT_TRUE(w.ok());
+    auto ch = (*w)->AddChannel(0, "/x", "json");
+    for (int i = 0; i < 200; ++i) ASSERT_TRUE((*w)->Write(*ch, 100 + i, 100 + i, Payload(i, 1500)).ok());
+    ASSERT_TRUE((*w)->Close().ok());
+    EXPECT_GE((*w)->stats().chunks, 10u);
+    files[background] = ReadFile(path).value();
+    EXPECT_TRUE(testing::ReadMcapForTest(files[background]).problems.empty());
+  }
+  EXPECT_EQ(files[0], files[1]);
+}
+
 TEST(McapWriter, EmptyFileIsValid) {
   const std::string path = testing::MakeTempDir("mcap") + "/empty.mcap";
   auto w = McapWriter::Create(path);
