@@ -82,6 +82,7 @@ add_library(scn_shipped_model INTERFACE)
 target_include_directories(scn_shipped_model INTERFACE ${PROJECT_BINARY_DIR}/generated)
 
 add_subdirectory(core)
+add_subdirectory(viewer)
 add_subdirectory(tools)
 if(SCN_BUILD_SERVICE)
   find_package(Protobuf REQUIRED)

@@ -41,3 +41,15 @@ if(SCN_BUILD_SERVICE)
   set_tests_properties(scn_record_node_reader PROPERTIES
     FIXTURES_REQUIRED scn_recorded_episode TIMEOUT 120)
 endif()
+
+# The viewer in headless Chromium (Debian chromium, software WebGL) on the
+# same recording, through `scn view` on loopback: the cloud and the robot
+# drawn, the timeline moving the robot (tests/record/viewer_browser_test.py).
+if(SCN_BUILD_SERVICE)
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  add_test(NAME scn_viewer_browser
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/viewer_browser_test.py
+                   $<TARGET_FILE:scn> ${SCN_RECORDED_EPISODE} ${CMAKE_CURRENT_BINARY_DIR}/viewer)
+  set_tests_properties(scn_viewer_browser PROPERTIES
+    FIXTURES_REQUIRED scn_recorded_episode TIMEOUT 300)
+endif()

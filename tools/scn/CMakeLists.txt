@@ -4,8 +4,11 @@
 # bench/CMakeLists.txt). bench-mppi and bench-perception still hold their
 # timing loops.
 add_executable(scn main.cc world_flags.cc cmd_data.cc cmd_robot.cc cmd_bench_trajectory.cc
-  cmd_bench_robot.cc cmd_bench_grasps.cc cmd_query_report.cc)
+  cmd_bench_robot.cc cmd_bench_grasps.cc cmd_query_report.cc cmd_view.cc http_server.cc)
 target_include_directories(scn PRIVATE ${PROJECT_SOURCE_DIR})
+# scn view serves the bundled viewer (viewer/CMakeLists.txt).
+target_compile_definitions(scn PRIVATE SCN_VIEWER_DIR="${SCN_VIEWER_DIR}")
+add_dependencies(scn scn_viewer)
 # world_flags.cc builds robot query objects (scn_planning) for the v2 pair mix.
 target_link_libraries(scn PRIVATE scn_world scn_planning scn_robot CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json scn_warnings
                       scn_shipped_model)

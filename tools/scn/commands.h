@@ -22,6 +22,7 @@ void RegisterBenchMppiCommand(CLI::App& app);    // MPPI policy-call time
 void RegisterBenchTrajectoryCommand(CLI::App& app);  // Table I: every checker side by side
 void RegisterBenchRobotCommand(CLI::App& app);  // Panda configurations: every checker
 void RegisterBenchPerceptionCommand(CLI::App& app);  // perception time per frame
+void RegisterViewCommand(CLI::App& app);  // the episode viewer on loopback
 
 // Exit codes shared by every subcommand.
 constexpr int kExitOk = 0;

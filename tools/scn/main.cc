@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   scn::tools::RegisterBenchTrajectoryCommand(app);
   scn::tools::RegisterBenchRobotCommand(app);
   scn::tools::RegisterBenchPerceptionCommand(app);
+  scn::tools::RegisterViewCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
