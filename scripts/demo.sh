@@ -7,7 +7,9 @@
 # planner rearranges the table. Progress and a summary (objects grasped and
 # placed, collisions the simulator counted, times) are printed; the run's
 # pictures go to demo/ (demo/sheet.png: the scene, the perceived cloud, the
-# chosen grasp, the MPPI rollouts, the table after).
+# chosen grasp, the MPPI rollouts, the table after), and the episode is
+# recorded as demo/episode.mcap (scn_planner --record, Foxglove schemas) for
+# Foxglove, Lichtblick or `build/tools/scn/scn view demo/episode.mcap`.
 #
 #   scripts/demo.sh [--objects N] [--seed S] [--checker NAME]
 #
@@ -33,11 +35,13 @@ bash scripts/build.sh
 
 MODEL="${SCN_MODEL:-models/compact-v2/model.scnmodel}"
 OUT=demo
-rm -rf "$OUT/$CHECKER-default"
+rm -rf "$OUT/$CHECKER-default" "$OUT/recordings/$CHECKER-default"
 ./build/bench/rearrange/scn_bench_rearrange --scenes 1 --objects-per-scene "$OBJECTS" --seed "$SEED" \
-  --checkers "$CHECKER" --model "$MODEL" --pictures --out "$OUT"
+  --checkers "$CHECKER" --model "$MODEL" --pictures --out "$OUT" --record "$OUT/recordings"
 EPISODE="$OUT/$CHECKER-default/scene-0"
 cp "$EPISODE/sheet.png" "$OUT/sheet.png"
+cp "$OUT/recordings/$CHECKER-default/scene-0.mcap" "$OUT/episode.mcap"
 echo
 echo "planner log and report: $EPISODE/planner.log, $EPISODE/report.json"
 echo "pictures: $OUT/sheet.png (and every step in $EPISODE/)"
+echo "recording: $OUT/episode.mcap (build/tools/scn/scn view $OUT/episode.mcap, or open it in Foxglove)"
