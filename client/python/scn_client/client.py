@@ -466,7 +466,7 @@ class Client:
         link_p: Optional[np.ndarray] = None
         link_oov: Optional[np.ndarray] = None
         threshold_used = float("nan")
-        for start, answer in self._answers(requests(), self._max_in_flight, handles):
+        for start, answer in self._answers(requests(), self._in_flight(chunk, None), handles):
             r = answer.message
             got = convert.answer_arrays(answer, _ROBOT_ARRAYS + (_LINK_ARRAYS if return_links
                                                                  else ()))
