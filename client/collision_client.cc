@@ -3,6 +3,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <climits>
 #include <cstring>
 #include <random>
@@ -10,6 +11,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/common/file_io.h"
+#include "core/common/status.h"
 #include "core/geometry/pose_rows.h"
 #include "scn/collision/v1/collision_service.grpc.pb.h"
 #include "scn/health/v1/health.grpc.pb.h"
@@ -31,6 +33,20 @@ void AddPose(const Pose& X, google::protobuf::RepeatedField<float>* out) {
   out->Add(row, row + 12);
 }
 
+int64_t MicrosBetween(std::chrono::steady_clock::time_point a,
+                      std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration_cast<std::chrono::microseconds>(b - a).count();
+}
+
+void FillTiming(const v1::Timing& t, QueryTiming* out) {
+  out->queue_us = t.queue_us();
+  out->compute_us = t.compute_us();
+  out->batch_rows = t.batch_rows();
+  out->batch_requests = t.batch_requests();
+  out->kinematics_us = t.kinematics_us();
+  out->scoring_us = t.scoring_us();
+}
+
 void FillQuery(const v1::QueryResponse& r, QueryResult* out) {
   *out = QueryResult();
   out->request_id = r.request_id();
@@ -45,10 +61,7 @@ void FillQuery(const v1::QueryResponse& r, QueryResult* out) {
   out->link_probabilities.assign(r.link_probabilities().begin(), r.link_probabilities().end());
   out->link_out_of_volume.assign(r.link_out_of_volume().begin(), r.link_out_of_volume().end());
   out->threshold = r.threshold();
-  out->timing.queue_us = r.timing().queue_us();
-  out->timing.compute_us = r.timing().compute_us();
-  out->timing.batch_rows = r.timing().batch_rows();
-  out->timing.batch_requests = r.timing().batch_requests();
+  FillTiming(r.timing(), &out->timing);
 }
 
 void BuildPoseRequest(uint64_t id, const std::string& scene, const std::string& object,
@@ -77,6 +90,47 @@ void BuildRobotRequest(uint64_t id, const std::string& scene, const RobotQuery& 
   }
   q->set_skip_self_collision(!rq.self_collision);
   q->set_return_links(rq.return_links);
+}
+
+// The request straight from the caller's arrays: one block copy per packed
+// field, no per-element work.
+void BuildTrajectoryRequest(uint64_t id, const std::string& scene, const TrajectoryRequest& tq,
+                            std::optional<float> threshold, v1::QueryRequest* req) {
+  req->set_request_id(id);
+  req->set_scene_id(scene);
+  if (threshold) req->set_threshold(*threshold);
+  const RobotTrajectories& t = tq.rollouts;
+  v1::TrajectoryQuery* q = req->mutable_trajectory();
+  int64_t rows = 0;
+  for (int64_t r = 0; r < t.num_rollouts; ++r) rows += 1 + t.waypoint_counts[r];
+  if (t.num_rollouts > 0) {
+    q->mutable_waypoint_counts()->Add(t.waypoint_counts, t.waypoint_counts + t.num_rollouts);
+    q->mutable_joints()->Add(t.joints, t.joints + 7 * rows);
+  }
+  q->set_checks_per_segment(t.checks_per_segment);
+  q->set_opening(static_cast<float>(t.opening));
+  if (tq.X_WB) AddPose(*tq.X_WB, q->mutable_x_wb());
+  if (!tq.attached_object_id.empty()) {
+    q->set_attached_object_id(tq.attached_object_id);
+    AddPose(t.X_HO, q->mutable_x_ho());
+  }
+  q->set_skip_self_collision(!t.self_collision);
+  q->set_return_step_probabilities(t.return_step_probabilities);
+}
+
+void FillTrajectories(const v1::QueryResponse& r, TrajectoryQueryResult* out) {
+  *out = TrajectoryQueryResult();
+  out->request_id = r.request_id();
+  out->threshold = r.threshold();
+  const v1::TrajectoryAnswer& a = r.trajectory();
+  out->first_collision.assign(a.first_collision().begin(), a.first_collision().end());
+  out->cause.assign(a.cause().begin(), a.cause().end());
+  out->max_probability.assign(a.max_probability().begin(), a.max_probability().end());
+  out->step_probabilities.assign(a.step_probabilities().begin(), a.step_probabilities().end());
+  out->checks_scored = a.checks_scored();
+  FillTiming(r.timing(), &out->timing);
+  out->kinematics_seconds = 1e-6 * static_cast<double>(r.timing().kinematics_us());
+  out->scoring_seconds = 1e-6 * static_cast<double>(r.timing().scoring_us());
 }
 
 void FillUpload(const v1::UploadResponse& r, UploadResult* out) {
@@ -275,19 +329,63 @@ absl::StatusOr<QueryResult> CollisionClient::QueryPoses(const std::string& scene
   return out;
 }
 
+// One unary Query: the request built, sent with retries, the answer read,
+// with the client's own encode and decode times in the answer's timing.
+template <typename Result, typename Build, typename Fill>
+absl::StatusOr<Result> TimedQuery(CollisionClient::Impl& impl, Build&& build, Fill&& fill) {
+  const auto t0 = std::chrono::steady_clock::now();
+  v1::QueryRequest req;
+  build(&req);
+  const auto t1 = std::chrono::steady_clock::now();
+  v1::QueryResponse resp;
+  absl::Status st = impl.WithRetries(
+      [&](grpc::ClientContext* ctx) { return impl.stub->Query(ctx, req, &resp); });
+  if (!st.ok()) return st;
+  const auto t2 = std::chrono::steady_clock::now();
+  Result out;
+  SCN_RETURN_IF_ERROR(fill(resp, &out));
+  out.timing.client_encode_us = MicrosBetween(t0, t1);
+  out.timing.client_decode_us = MicrosBetween(t2, std::chrono::steady_clock::now());
+  return out;
+}
+
 absl::StatusOr<QueryResult> CollisionClient::QueryRobot(const std::string& scene_id,
                                                         const RobotQuery& query,
                                                         std::optional<float> threshold,
                                                         uint64_t request_id) {
-  v1::QueryRequest req;
-  BuildRobotRequest(request_id, scene_id, query, threshold, &req);
-  v1::QueryResponse resp;
-  absl::Status st = impl_->WithRetries(
-      [&](grpc::ClientContext* ctx) { return impl_->stub->Query(ctx, req, &resp); });
-  if (!st.ok()) return st;
-  QueryResult out;
-  FillQuery(resp, &out);
-  return out;
+  return TimedQuery<QueryResult>(
+      *impl_,
+      [&](v1::QueryRequest* req) {
+        BuildRobotRequest(request_id, scene_id, query, threshold, req);
+      },
+      [](const v1::QueryResponse& resp, QueryResult* out) {
+        FillQuery(resp, out);
+        return absl::OkStatus();
+      });
+}
+
+absl::StatusOr<TrajectoryQueryResult> CollisionClient::QueryTrajectories(
+    const std::string& scene_id, const TrajectoryRequest& query, std::optional<float> threshold,
+    uint64_t request_id) {
+  return TimedQuery<TrajectoryQueryResult>(
+      *impl_,
+      [&](v1::QueryRequest* req) {
+        BuildTrajectoryRequest(request_id, scene_id, query, threshold, req);
+      },
+      [&](const v1::QueryResponse& resp, TrajectoryQueryResult* out) {
+        if (static_cast<int64_t>(resp.trajectory().first_collision_size()) !=
+            query.rollouts.num_rollouts)
+          return absl::InternalError(absl::StrCat("QueryTrajectories: the server answered ",
+                                                  resp.trajectory().first_collision_size(),
+                                                  " rollouts for ", query.rollouts.num_rollouts));
+        FillTrajectories(resp, out);
+        return absl::OkStatus();
+      });
+}
+
+absl::StatusOr<TrajectoryQueryResult> CollisionClient::DoQueryTrajectories(
+    const std::string& scene_id, const TrajectoryRequest& query, std::optional<float> threshold) {
+  return QueryTrajectories(scene_id, query, threshold, 0);
 }
 
 absl::StatusOr<QueryResult> CollisionClient::DoQueryPoses(const std::string& scene_id,
@@ -341,6 +439,7 @@ absl::StatusOr<ServerInfo> CollisionClient::DoGetServerInfo() {
   out.max_cloud_points = r.limits().max_cloud_points();
   out.max_poses_per_request = r.limits().max_poses_per_request();
   out.max_configs_per_request = r.limits().max_configs_per_request();
+  out.max_checks_per_request = r.limits().max_checks_per_request();
   out.max_message_bytes = r.limits().max_message_bytes();
   out.max_batch_poses = r.limits().max_batch_poses();
   out.max_batch_delay_us = r.limits().max_batch_delay_us();

@@ -75,6 +75,9 @@ class CollisionClient : public CollisionService {
   absl::StatusOr<QueryResult> QueryRobot(const std::string& scene_id, const RobotQuery& query,
                                          std::optional<float> threshold = std::nullopt,
                                          uint64_t request_id = 0);
+  absl::StatusOr<TrajectoryQueryResult> QueryTrajectories(
+      const std::string& scene_id, const TrajectoryRequest& query,
+      std::optional<float> threshold = std::nullopt, uint64_t request_id = 0);
 
   // grpc.health.v1 status name ("SERVING", "NOT_SERVING", ...).
   absl::StatusOr<std::string> Health(const std::string& service = "");
@@ -101,6 +104,9 @@ class CollisionClient : public CollisionService {
                                            int64_t n, std::optional<float> threshold) override;
   absl::StatusOr<QueryResult> DoQueryRobot(const std::string& scene_id, const RobotQuery& query,
                                            std::optional<float> threshold) override;
+  absl::StatusOr<TrajectoryQueryResult> DoQueryTrajectories(
+      const std::string& scene_id, const TrajectoryRequest& query,
+      std::optional<float> threshold) override;
   absl::StatusOr<int> DoRelease(const std::vector<std::string>& ids,
                                 std::vector<std::string>* not_found) override;
   absl::StatusOr<ServerInfo> DoGetServerInfo() override;

@@ -41,6 +41,22 @@ absl::StatusOr<QueryResult> CollisionService::QueryRobot(const std::string& scen
   return DoQueryRobot(scene_id, query, threshold);
 }
 
+absl::StatusOr<TrajectoryQueryResult> CollisionService::QueryTrajectories(
+    const std::string& scene_id, const TrajectoryRequest& query, std::optional<float> threshold) {
+  const RobotTrajectories& t = query.rollouts;
+  if (t.num_rollouts < 0)
+    return absl::InvalidArgumentError(
+        absl::StrCat("QueryTrajectories: a negative count of rollouts (", t.num_rollouts, ")"));
+  if (t.num_rollouts > 0 && (t.waypoint_counts == nullptr || t.joints == nullptr))
+    return absl::InvalidArgumentError(
+        absl::StrCat("QueryTrajectories: ", t.num_rollouts, " rollouts but no arrays"));
+  for (int64_t r = 0; r < t.num_rollouts; ++r)
+    if (t.waypoint_counts[r] < 0)
+      return absl::InvalidArgumentError(
+          absl::StrCat("QueryTrajectories: rollout ", r, " has a negative waypoint count"));
+  return DoQueryTrajectories(scene_id, query, threshold);
+}
+
 absl::StatusOr<int> CollisionService::Release(const std::vector<std::string>& ids,
                                               std::vector<std::string>* not_found) {
   return DoRelease(ids, not_found);

@@ -65,6 +65,13 @@ struct QueryTiming {
   int64_t compute_us = 0;
   int64_t batch_rows = 0;
   int batch_requests = 0;
+  // Robot and trajectory queries, within compute_us.
+  int64_t kinematics_us = 0;
+  int64_t scoring_us = 0;
+  // Measured by the client (CollisionClient): building the request message
+  // from the caller's arrays, and the answer from the response message.
+  int64_t client_encode_us = 0;
+  int64_t client_decode_us = 0;
 };
 
 // One response: the engine's scores (core/engine/robot_query.h; pose
@@ -92,6 +99,25 @@ struct RobotQuery {
   bool return_links = false;
 };
 
+// A trajectory query (core/engine/robot_query.h, RobotTrajectories: R
+// rollouts of float32 starts and waypoints, C checks a segment, cut at each
+// rollout's first collision). The arrays are the caller's and must stay
+// valid for the call; rollouts.threshold is not sent (the call's threshold
+// argument is).
+struct TrajectoryRequest {
+  RobotTrajectories rollouts;
+  std::optional<Pose> X_WB;  // robot base in W; none: identity
+  std::string attached_object_id;  // at rollouts.X_HO in the hand
+};
+
+// The answer: the engine's TrajectoryResult (R values per field; the
+// kinematics and scoring seconds are the server's) and what the service adds.
+struct TrajectoryQueryResult : TrajectoryResult {
+  uint64_t request_id = 0;
+  float threshold = 0;
+  QueryTiming timing;
+};
+
 struct CheckerSummary {
   std::string name;
   std::string description;
@@ -108,6 +134,7 @@ struct ServerInfo {
   std::vector<CheckerSummary> checkers;
   int64_t max_cloud_points = 0, max_poses_per_request = 0, max_configs_per_request = 0;
   int64_t max_message_bytes = 0, max_batch_poses = 0, max_batch_delay_us = 0;
+  int64_t max_checks_per_request = 0;  // trajectory queries (0: an older server)
   int64_t cache_entries = 0, cache_bytes = 0, cache_budget_bytes = 0;
   int64_t cache_hits = 0, cache_misses = 0, cache_evictions = 0;
   bool auth_required = false, tls = false;
@@ -145,6 +172,12 @@ class CollisionService {
   absl::StatusOr<QueryResult> QueryRobot(const std::string& scene_id, const RobotQuery& query,
                                          std::optional<float> threshold = std::nullopt);
 
+  // Checks query.rollouts.num_rollouts rollouts in `scene_id`, each cut at
+  // its first collision. threshold: none, the checker's.
+  absl::StatusOr<TrajectoryQueryResult> QueryTrajectories(
+      const std::string& scene_id, const TrajectoryRequest& query,
+      std::optional<float> threshold = std::nullopt);
+
   // Drops `ids` from the serving replica's cache (and the client's copies of
   // their clouds); the number released, ids it did not hold in `not_found`.
   absl::StatusOr<int> Release(const std::vector<std::string>& ids,
@@ -175,6 +208,9 @@ class CollisionService {
   virtual absl::StatusOr<QueryResult> DoQueryRobot(const std::string& scene_id,
                                                    const RobotQuery& query,
                                                    std::optional<float> threshold) = 0;
+  virtual absl::StatusOr<TrajectoryQueryResult> DoQueryTrajectories(
+      const std::string& scene_id, const TrajectoryRequest& query,
+      std::optional<float> threshold) = 0;
   virtual absl::StatusOr<int> DoRelease(const std::vector<std::string>& ids,
                                         std::vector<std::string>* not_found) = 0;
   virtual absl::StatusOr<ServerInfo> DoGetServerInfo() = 0;

@@ -167,11 +167,11 @@ struct ReplicatedClient::Impl {
 
   // query(client) with re-uploads of `ids` on NOT_FOUND, on the replica the
   // key goes to (re-upload and retry stay on that replica).
-  template <typename Query>
-  absl::StatusOr<QueryResult> WithReuploads(const std::vector<std::string>& ids, Query&& query,
-                                            ReplicatedClient& self) {
-    return OnReplica<QueryResult>([&](CollisionClient& c) -> absl::StatusOr<QueryResult> {
-      absl::StatusOr<QueryResult> r = query(c);
+  template <typename Query, typename Result = QueryResult>
+  absl::StatusOr<Result> WithReuploads(const std::vector<std::string>& ids, Query&& query,
+                                       ReplicatedClient& self) {
+    return OnReplica<Result>([&](CollisionClient& c) -> absl::StatusOr<Result> {
+      absl::StatusOr<Result> r = query(c);
       for (int k = 0; k < options.max_reuploads && r.status().code() == absl::StatusCode::kNotFound;
            ++k) {
         spdlog::warn("route key '{}': {} on {}; uploading again and retrying", key(),
@@ -289,6 +289,13 @@ absl::StatusOr<QueryResult> ReplicatedClient::DoQueryRobot(const std::string& sc
   return impl_->WithReuploads(
       {scene_id, query.attached_object_id},
       [&](CollisionClient& c) { return c.QueryRobot(scene_id, query, threshold); }, *this);
+}
+
+absl::StatusOr<TrajectoryQueryResult> ReplicatedClient::DoQueryTrajectories(
+    const std::string& scene_id, const TrajectoryRequest& query, std::optional<float> threshold) {
+  auto send = [&](CollisionClient& c) { return c.QueryTrajectories(scene_id, query, threshold); };
+  return impl_->WithReuploads<decltype(send)&, TrajectoryQueryResult>(
+      {scene_id, query.attached_object_id}, send, *this);
 }
 
 absl::StatusOr<std::vector<QueryResult>> ReplicatedClient::QueryBatch(

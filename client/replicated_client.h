@@ -100,7 +100,8 @@ class ReplicatedClient : public CollisionService {
       const std::vector<std::shared_ptr<grpc::Channel>>& channels);
   ~ReplicatedClient() override;
 
-  // UploadScene, UploadObject, QueryPoses, QueryRobot, Release and
+  // UploadScene, UploadObject, QueryPoses, QueryRobot, QueryTrajectories,
+  // Release and
   // GetServerInfo: CollisionService's, on the replica serving the key. An
   // uploaded cloud is held under its id (keep_clouds) until Release or
   // Forget; queries answered NOT_FOUND upload their ids again and repeat.
@@ -140,6 +141,9 @@ class ReplicatedClient : public CollisionService {
                                            int64_t n, std::optional<float> threshold) override;
   absl::StatusOr<QueryResult> DoQueryRobot(const std::string& scene_id, const RobotQuery& query,
                                            std::optional<float> threshold) override;
+  absl::StatusOr<TrajectoryQueryResult> DoQueryTrajectories(
+      const std::string& scene_id, const TrajectoryRequest& query,
+      std::optional<float> threshold) override;
   absl::StatusOr<int> DoRelease(const std::vector<std::string>& ids,
                                 std::vector<std::string>* not_found) override;
   absl::StatusOr<ServerInfo> DoGetServerInfo() override;

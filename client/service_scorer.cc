@@ -13,6 +13,17 @@
 namespace scn::client {
 namespace {
 
+void AddTiming(const QueryTiming& t, QueryTiming* sum) {
+  sum->queue_us += t.queue_us;
+  sum->compute_us += t.compute_us;
+  sum->kinematics_us += t.kinematics_us;
+  sum->scoring_us += t.scoring_us;
+  sum->client_encode_us += t.client_encode_us;
+  sum->client_decode_us += t.client_decode_us;
+  sum->batch_rows += t.batch_rows;
+  sum->batch_requests += t.batch_requests;
+}
+
 absl::Status Named(const absl::Status& s, const char* call) {
   if (s.ok()) return s;
   return absl::Status(s.code(), absl::StrCat("ServiceScorer::", call, ": ", s.message()));
@@ -58,7 +69,8 @@ absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
     SCN_ASSIGN_OR_RETURN(ChosenThreshold threshold, ChooseThreshold(c));
     return std::unique_ptr<ServiceScorer>(
         new ServiceScorer(service, options, name, threshold.value, std::move(threshold.source),
-                          info->max_configs_per_request, info->max_poses_per_request));
+                          info->max_configs_per_request, info->max_poses_per_request,
+                          info->max_checks_per_request));
   }
   std::string names;
   for (const CheckerSummary& c : info->checkers) absl::StrAppend(&names, names.empty() ? "" : ", ", c.name);
@@ -68,7 +80,8 @@ absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
 
 ServiceScorer::ServiceScorer(CollisionService* service, const ServiceScorerOptions& options,
                              std::string checker, double threshold, std::string threshold_source,
-                             int64_t max_configs_per_request, int64_t max_poses_per_request)
+                             int64_t max_configs_per_request, int64_t max_poses_per_request,
+                             int64_t max_checks_per_request)
     : service_(service),
       reuploads_at_create_(service->stats().reuploads),
       options_(options),
@@ -79,7 +92,9 @@ ServiceScorer::ServiceScorer(CollisionService* service, const ServiceScorerOptio
       max_configs_per_request_(max_configs_per_request > 0 ? max_configs_per_request
                                                            : std::numeric_limits<int64_t>::max()),
       max_poses_per_request_(max_poses_per_request > 0 ? max_poses_per_request
-                                                       : std::numeric_limits<int64_t>::max()) {}
+                                                       : std::numeric_limits<int64_t>::max()),
+      max_checks_per_request_(max_checks_per_request > 0 ? max_checks_per_request
+                                                         : std::numeric_limits<int64_t>::max()) {}
 
 absl::Status ServiceScorer::SetScene(const float* cloud_B, int64_t n) {
   if (cloud_B == nullptr || n <= 0) {
@@ -170,6 +185,10 @@ absl::Status ServiceScorer::ScoreConfigurations(const planning::ConfigurationQue
       return absl::InternalError(absl::StrCat("ServiceScorer: the service answered ",
                                               r->probabilities.size(), " configurations for ", n));
     }
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      AddTiming(r->timing, &stats_.timing);
+    }
     auto append = [](auto& to, const auto& from) { to.insert(to.end(), from.begin(), from.end()); };
     append(all.probabilities, r->probabilities);
     append(all.out_of_volume, r->out_of_volume);
@@ -183,6 +202,75 @@ absl::Status ServiceScorer::ScoreConfigurations(const planning::ConfigurationQue
   std::lock_guard<std::mutex> lock(mu_);
   ++stats_.queries;
   stats_.configurations += Q;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::string> ServiceScorer::QueryTarget(const planning::ObjectHandle& held,
+                                                      const char* call) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (held.valid() && object_ids_.count(held.id) == 0) {
+    return absl::NotFoundError(
+        absl::StrCat("ServiceScorer::", call, ": unknown held object '", held.id, "'"));
+  }
+  if (scene_id_.empty()) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("ServiceScorer::", call, ": no scene (call SetScene first)"));
+  }
+  return scene_id_;
+}
+
+absl::Status ServiceScorer::ScoreTrajectories(const planning::TrajectoryScoringQuery& query,
+                                              TrajectoryResult* result) const {
+  if (query.num_rollouts < 0 || (query.num_rollouts > 0 && (query.joints == nullptr ||
+                                                            query.waypoint_counts == nullptr))) {
+    return absl::InvalidArgumentError("ServiceScorer::ScoreTrajectories: no rollouts");
+  }
+  SCN_ASSIGN_OR_RETURN(const std::string scene_id, QueryTarget(query.held, "ScoreTrajectories"));
+  const int64_t R = query.num_rollouts;
+  const int64_t C = std::max(query.checks_per_segment, 1);
+  TrajectoryResult all;
+  const float* joints = query.joints;
+  for (int64_t begin = 0; begin < R;) {
+    // Whole rollouts while both of the server's limits hold (at least one).
+    int64_t end = begin, rows = 0, checks = 0;
+    while (end < R) {
+      const int64_t w = std::max<int32_t>(query.waypoint_counts[end], 0);
+      if (end > begin &&
+          (rows + 1 + w > max_configs_per_request_ || checks + w * C > max_checks_per_request_))
+        break;
+      rows += 1 + w;
+      checks += w * C;
+      ++end;
+    }
+    TrajectoryRequest request;
+    request.rollouts = query;
+    request.rollouts.joints = joints;
+    request.rollouts.waypoint_counts = query.waypoint_counts + begin;
+    request.rollouts.num_rollouts = end - begin;
+    request.attached_object_id = query.held.id;
+    absl::StatusOr<TrajectoryQueryResult> r =
+        service_->QueryTrajectories(scene_id, request, query.threshold);
+    if (!r.ok()) return Named(r.status(), "ScoreTrajectories (QueryTrajectories)");
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      AddTiming(r->timing, &stats_.timing);
+    }
+    auto append = [](auto& to, const auto& from) { to.insert(to.end(), from.begin(), from.end()); };
+    append(all.first_collision, r->first_collision);
+    append(all.cause, r->cause);
+    append(all.max_probability, r->max_probability);
+    append(all.step_probabilities, r->step_probabilities);
+    all.checks_scored += r->checks_scored;
+    all.kinematics_seconds += r->kinematics_seconds;
+    all.scoring_seconds += r->scoring_seconds;
+    joints += 7 * rows;
+    begin = end;
+  }
+  *result = std::move(all);
+  std::lock_guard<std::mutex> lock(mu_);
+  ++stats_.queries;
+  stats_.rollouts += R;
+  stats_.checks_scored += result->checks_scored;
   return absl::OkStatus();
 }
 

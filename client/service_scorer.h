@@ -43,6 +43,9 @@ struct ServiceScorerStats {
   // created (ids it uploaded again after NOT_FOUND, for every caller of it).
   int64_t reuploads = 0;
   int64_t queries = 0, configurations = 0, poses = 0;
+  int64_t rollouts = 0, checks_scored = 0;  // trajectory queries
+  // Robot and trajectory requests' timings (QueryTiming), summed, in us.
+  QueryTiming timing;
 };
 
 class ServiceScorer : public planning::ConfigurationScorer {
@@ -61,6 +64,11 @@ class ServiceScorer : public planning::ConfigurationScorer {
   absl::Status ReleaseObject(const planning::ObjectHandle& object) override;
   absl::Status ScoreConfigurations(const planning::ConfigurationQuery& query,
                                    RobotResult* result) const override;
+  // One trajectory request (TrajectoryQuery: float32 rows, the server
+  // interpolates and cuts each rollout at its first collision), split by
+  // whole rollouts only where the server's limits demand it.
+  absl::Status ScoreTrajectories(const planning::TrajectoryScoringQuery& query,
+                                 TrajectoryResult* result) const override;
   absl::Status ScoreObjectPoses(const planning::ObjectHandle& object, const float* poses_B,
                                 int64_t n, float* probabilities,
                                 uint8_t* out_of_volume) const override;
@@ -78,7 +86,10 @@ class ServiceScorer : public planning::ConfigurationScorer {
  private:
   ServiceScorer(CollisionService* service, const ServiceScorerOptions& options, std::string checker,
                 double threshold, std::string threshold_source, int64_t max_configs_per_request,
-                int64_t max_poses_per_request);
+                int64_t max_poses_per_request, int64_t max_checks_per_request);
+  // Checks the held handle and returns the scene id; `call` names the caller.
+  absl::StatusOr<std::string> QueryTarget(const planning::ObjectHandle& held,
+                                          const char* call) const;
   std::string SceneId() const;
 
   CollisionService* service_;
@@ -92,6 +103,7 @@ class ServiceScorer : public planning::ConfigurationScorer {
   // how the server was started.
   int64_t max_configs_per_request_;
   int64_t max_poses_per_request_;
+  int64_t max_checks_per_request_;
   mutable std::mutex mu_;
   std::string scene_id_;
   std::set<std::string> object_ids_;  // issued by AddObject, not yet released

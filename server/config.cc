@@ -92,6 +92,8 @@ void AddServerFlags(CLI::App* app, ServerConfig* c) {
   Opt(app, "--max-poses-per-request", c->max_poses_per_request, "largest pose batch");
   Opt(app, "--max-configs-per-request", c->max_configs_per_request,
       "largest robot configuration batch");
+  Opt(app, "--max-checks-per-request", c->max_checks_per_request,
+      "largest trajectory query, in interpolated checks");
   Opt(app, "--max-message-bytes", c->max_message_bytes, "largest gRPC message");
   Opt(app, "--cache-bytes", c->cache_bytes, "encoding cache budget in bytes");
 
@@ -145,6 +147,7 @@ absl::Status FinalizeConfig(ServerConfig* c) {
   if (c->max_cloud_points < 1) return bad("--max-cloud-points must be at least 1");
   if (c->max_poses_per_request < 1) return bad("--max-poses-per-request must be at least 1");
   if (c->max_configs_per_request < 1) return bad("--max-configs-per-request must be at least 1");
+  if (c->max_checks_per_request < 1) return bad("--max-checks-per-request must be at least 1");
   if (c->max_message_bytes < 1024 || c->max_message_bytes > (int64_t{1} << 31) - 1)
     return bad("--max-message-bytes must be in [1 KiB, 2 GiB)");
   if (c->cache_bytes < 0) return bad("--cache-bytes must be >= 0");

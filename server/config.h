@@ -59,6 +59,7 @@ struct ServerConfig {
   int64_t max_cloud_points = 2'000'000;
   int64_t max_poses_per_request = 1'000'000;
   int64_t max_configs_per_request = 100'000;
+  int64_t max_checks_per_request = 1'000'000;  // trajectory queries' interpolated checks
   int64_t max_message_bytes = 64 << 20;
 
   // HTTP/2, per client connection: streams open at once, and the keepalive

@@ -7,6 +7,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "core/common/status.h"
+#include "core/engine/robot_checker.h"
 #include "core/robot/panda_model.h"
 #include "server/content_hash.h"
 #include "server/proto_codec.h"
@@ -147,7 +148,7 @@ absl::StatusOr<QueryJob> EncodingStore::Resolve(const QuerySpec& spec, float* th
   SCN_ASSIGN_OR_RETURN(job.checker, FindChecker(job.scene->checker));
   *threshold = spec.threshold.has_value() ? *spec.threshold
                                           : static_cast<float>(job.checker->caps.default_threshold);
-  if (!spec.robot) {
+  if (!spec.robot && !spec.trajectory) {
     SCN_ASSIGN_OR_RETURN(job.object, LookupObject(spec.object_id, "poses.object_id", *job.scene));
     job.poses = spec.poses;
     job.rows = spec.poses.n;
@@ -160,11 +161,24 @@ absl::StatusOr<QueryJob> EncodingStore::Resolve(const QuerySpec& spec, float* th
         "' does not answer robot queries on this server (started with --no-robot?)"));
   if (!spec.object_id.empty()) {
     SCN_ASSIGN_OR_RETURN(job.object,
-                         LookupObject(spec.object_id, "robot.attached_object_id", *job.scene));
+                         LookupObject(spec.object_id,
+                                      spec.trajectory ? "trajectory.attached_object_id"
+                                                      : "robot.attached_object_id",
+                                      *job.scene));
+  }
+  const int links = panda::kNumLearnedLinks + (job.object ? 1 : 0);
+  if (spec.trajectory) {
+    // A trajectory query is one engine call sequence of its own (its waves
+    // already batch every rollout), so it is never merged: a unique key.
+    job.trajectory = true;
+    job.trajectory_input = spec.trajectory_input;
+    job.trajectory_input.rollouts.threshold = *threshold;
+    job.rows = RobotCollisionChecker::NumChecks(spec.trajectory_input.rollouts) * links;
+    job.key = absl::StrCat(job.scene->id, "|trajectory|", next_trajectory_key_.fetch_add(1));
+    return job;
   }
   job.robot = true;
   job.robot_input = spec.robot_input;
-  const int links = panda::kNumLearnedLinks + (job.object ? 1 : 0);
   job.rows = spec.robot_input.configs.num_configs * links;
   job.key = absl::StrCat(job.scene->id, "|robot|", job.object ? job.object->id : std::string());
   return job;

@@ -8,6 +8,7 @@
 // the cache locks itself.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -45,13 +46,15 @@ struct UploadResult {
 // A query as decoded at the edge, before the cache is consulted.
 struct QuerySpec {
   bool robot = false;
+  bool trajectory = false;
   std::string scene_id;
-  // Poses: the posed object (required). Robot: the attached object (may be
-  // empty).
+  // Poses: the posed object (required). Robot and trajectory: the attached
+  // object (may be empty).
   std::string object_id;
   std::optional<float> threshold;  // none: the checker's default
   PoseInput poses;
   RobotInput robot_input;
+  TrajectoryInput trajectory_input;
 };
 
 class EncodingStore {
@@ -93,6 +96,7 @@ class EncodingStore {
   EncodeObserver observer_;
   std::map<std::string, std::shared_ptr<const LoadedChecker>> checkers_;
   EncodingCache cache_;
+  std::atomic<uint64_t> next_trajectory_key_{0};
 };
 
 }  // namespace scn::service

@@ -51,6 +51,32 @@ absl::StatusOr<QuerySpec> DecodePoses(const v1::PoseQuery& q, const ServerConfig
   return spec;
 }
 
+// The base pose and the held object of a robot or trajectory query (both
+// messages name these fields alike); `prefix` names the message in errors.
+template <typename Message>
+absl::Status DecodeBaseAndHeld(const Message& q, const char* prefix, Pose* X_WB, Pose* X_HO,
+                               std::string* object_id) {
+  const std::string p(prefix);
+  if (q.x_wb_size() != 0) {
+    SCN_RETURN_IF_ERROR(ValidateFrame(q.x_wb().data(), q.x_wb_size(), (p + ".x_wb").c_str()));
+    *X_WB = PoseFromRow12(q.x_wb().data());
+  }
+  if (!q.attached_object_id().empty()) {
+    SCN_RETURN_IF_ERROR(
+        ValidateId(q.attached_object_id(), (p + ".attached_object_id").c_str()));
+    if (q.x_ho_size() == 0)
+      return absl::InvalidArgumentError(
+          absl::StrCat(p, ".attached_object_id needs ", p, ".x_ho, the object's pose in the hand"));
+    SCN_RETURN_IF_ERROR(ValidateFrame(q.x_ho().data(), q.x_ho_size(), (p + ".x_ho").c_str()));
+    *X_HO = PoseFromRow12(q.x_ho().data());
+    *object_id = q.attached_object_id();
+  } else if (q.x_ho_size() != 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(p, ".x_ho given without ", p, ".attached_object_id"));
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<QuerySpec> DecodeRobot(const v1::RobotQuery& q, const ServerConfig& config,
                                       RequestInfo* info, QuerySpec spec) {
   info->object_id = q.attached_object_id();
@@ -76,21 +102,7 @@ absl::StatusOr<QuerySpec> DecodeRobot(const v1::RobotQuery& q, const ServerConfi
   c.num_openings = q.openings_size();
   c.self_collision = !q.skip_self_collision();
   c.return_links = q.return_links();
-  if (q.x_wb_size() != 0) {
-    SCN_RETURN_IF_ERROR(ValidateFrame(q.x_wb().data(), q.x_wb_size(), "robot.x_wb"));
-    in.X_WB = PoseFromRow12(q.x_wb().data());
-  }
-  if (!q.attached_object_id().empty()) {
-    SCN_RETURN_IF_ERROR(ValidateId(q.attached_object_id(), "robot.attached_object_id"));
-    if (q.x_ho_size() == 0)
-      return absl::InvalidArgumentError(
-          "robot.attached_object_id needs robot.x_ho, the object's pose in the hand");
-    SCN_RETURN_IF_ERROR(ValidateFrame(q.x_ho().data(), q.x_ho_size(), "robot.x_ho"));
-    c.X_HO = PoseFromRow12(q.x_ho().data());
-    spec.object_id = q.attached_object_id();
-  } else if (q.x_ho_size() != 0) {
-    return absl::InvalidArgumentError("robot.x_ho given without robot.attached_object_id");
-  }
+  SCN_RETURN_IF_ERROR(DecodeBaseAndHeld(q, "robot", &in.X_WB, &c.X_HO, &spec.object_id));
   const int links = panda::kNumLearnedLinks + (spec.object_id.empty() ? 0 : 1);
   const int64_t bound = RobotResponseBytesBound(Q, links, c.return_links);
   if (bound > config.max_message_bytes)
@@ -98,6 +110,65 @@ absl::StatusOr<QuerySpec> DecodeRobot(const v1::RobotQuery& q, const ServerConfi
         "the answer to %d configurations%s could reach %d bytes, over this server's "
         "--max-message-bytes %d: split the request",
         Q, c.return_links ? " with return_links" : "", bound, config.max_message_bytes));
+  return spec;
+}
+
+absl::StatusOr<QuerySpec> DecodeTrajectory(const v1::TrajectoryQuery& q,
+                                           const ServerConfig& config, RequestInfo* info,
+                                           QuerySpec spec) {
+  info->object_id = q.attached_object_id();
+  spec.trajectory = true;
+  const int64_t R = q.waypoint_counts_size();
+  info->rollouts = R;
+  if (q.checks_per_segment() < 1)
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "trajectory.checks_per_segment is %d; give at least 1", q.checks_per_segment()));
+  // Rows and checks in int64 from int32 counts: no overflow for any message.
+  int64_t rows = 0, checks = 0;
+  for (int64_t r = 0; r < R; ++r) {
+    const int32_t w = q.waypoint_counts(static_cast<int>(r));
+    if (w < 0)
+      return absl::InvalidArgumentError(
+          absl::StrFormat("trajectory.waypoint_counts[%d] is %d; counts are >= 0", r, w));
+    rows += 1 + w;
+    checks += static_cast<int64_t>(w) * q.checks_per_segment();
+  }
+  info->n = checks;
+  if (q.joints_size() != rows * panda::kNumJoints)
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "trajectory.joints has %d values; %d rollouts with %d waypoints after their starts "
+        "need %d (7 per row)",
+        q.joints_size(), R, rows - R, rows * panda::kNumJoints));
+  if (rows > config.max_configs_per_request)
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "%d trajectory rows (starts and waypoints) in one request; the limit is %d "
+        "(--max-configs-per-request)",
+        rows, config.max_configs_per_request));
+  if (checks > config.max_checks_per_request)
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "%d interpolated checks in one request; the limit is %d (--max-checks-per-request): "
+        "split the rollouts",
+        checks, config.max_checks_per_request));
+  TrajectoryInput& in = spec.trajectory_input;
+  RobotTrajectories& t = in.rollouts;
+  // Views into the request: the engine interpolates from these in place.
+  t.joints = q.joints().data();
+  t.waypoint_counts = q.waypoint_counts().data();
+  t.num_rollouts = R;
+  t.checks_per_segment = q.checks_per_segment();
+  if (q.has_opening()) t.opening = q.opening();
+  t.self_collision = !q.skip_self_collision();
+  t.return_step_probabilities = q.return_step_probabilities();
+  SCN_RETURN_IF_ERROR(DecodeBaseAndHeld(q, "trajectory", &in.X_WB, &t.X_HO, &spec.object_id));
+  const int64_t bound = TrajectoryResponseBytesBound(R, t.return_step_probabilities ? checks : 0);
+  if (bound > config.max_message_bytes)
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "the answer to %d rollouts%s could reach %d bytes, over this server's "
+        "--max-message-bytes %d: split the request",
+        R, t.return_step_probabilities ? " with step probabilities" : "", bound,
+        config.max_message_bytes));
+  // Joint values, the opening and the threshold: the engine's
+  // ValidateTrajectories, on the worker, as for robot queries.
   return spec;
 }
 
@@ -135,9 +206,15 @@ absl::Status ValidateFrame(const float* values, int size, const char* field) {
 }
 
 std::string RequestInfo::Fields() const {
-  return absl::StrFormat("req=%d kind=%s scene=%s object=%s n=%d", request_id,
-                         robot ? "robot" : "poses", scene_id.empty() ? "-" : Echo(scene_id),
-                         object_id.empty() ? "-" : Echo(object_id), n);
+  std::string fields = absl::StrFormat("req=%d kind=%s scene=%s object=%s n=%d", request_id,
+                                       Kind(), scene_id.empty() ? "-" : Echo(scene_id),
+                                       object_id.empty() ? "-" : Echo(object_id), n);
+  if (trajectory) absl::StrAppend(&fields, " rollouts=", rollouts);
+  return fields;
+}
+
+const char* RequestInfo::Kind() const {
+  return trajectory ? "trajectory" : robot ? "robot" : "poses";
 }
 
 namespace {
@@ -172,6 +249,7 @@ absl::StatusOr<QuerySpec> DecodeQuery(const v1::QueryRequest& req, const ServerC
   info->request_id = req.request_id();
   info->scene_id = req.scene_id();
   info->robot = req.query_case() == v1::QueryRequest::kRobot;
+  info->trajectory = req.query_case() == v1::QueryRequest::kTrajectory;
   if (req.scene_id().empty()) return absl::InvalidArgumentError("scene_id is empty");
   SCN_RETURN_IF_ERROR(ValidateId(req.scene_id(), "scene_id"));
   QuerySpec spec;
@@ -188,10 +266,12 @@ absl::StatusOr<QuerySpec> DecodeQuery(const v1::QueryRequest& req, const ServerC
       return DecodePoses(req.poses(), config, info, std::move(spec));
     case v1::QueryRequest::kRobot:
       return DecodeRobot(req.robot(), config, info, std::move(spec));
+    case v1::QueryRequest::kTrajectory:
+      return DecodeTrajectory(req.trajectory(), config, info, std::move(spec));
     case v1::QueryRequest::QUERY_NOT_SET:
       break;
   }
-  return absl::InvalidArgumentError("the request sets neither poses nor robot");
+  return absl::InvalidArgumentError("the request sets neither poses nor robot nor trajectory");
 }
 
 void EncodeUploadResponse(const UploadResult& result, v1::UploadResponse* out) {
@@ -219,6 +299,28 @@ void EncodeQueryResponse(const RequestInfo& info, const QueryOutput& out,
                          v1::QueryResponse* resp) {
   resp->set_request_id(info.request_id);
   resp->set_threshold(info.threshold);
+  if (info.trajectory) {
+    // Packed fields copied as blocks: a few bytes per rollout.
+    const TrajectoryResult& t = out.trajectory;
+    v1::TrajectoryAnswer* a = resp->mutable_trajectory();
+    const int R = static_cast<int>(t.first_collision.size());
+    a->mutable_first_collision()->Resize(R, -1);
+    if (R > 0)
+      std::memcpy(a->mutable_first_collision()->mutable_data(), t.first_collision.data(),
+                  sizeof(int32_t) * R);
+    a->mutable_cause()->Reserve(R);
+    for (uint8_t c : t.cause) a->add_cause(c);
+    a->mutable_max_probability()->Resize(R, 0.f);
+    if (R > 0)
+      std::memcpy(a->mutable_max_probability()->mutable_data(), t.max_probability.data(),
+                  sizeof(float) * R);
+    const int S = static_cast<int>(t.step_probabilities.size());
+    a->mutable_step_probabilities()->Resize(S, 0.f);
+    if (S > 0)
+      std::memcpy(a->mutable_step_probabilities()->mutable_data(), t.step_probabilities.data(),
+                  sizeof(float) * S);
+    a->set_checks_scored(t.checks_scored);
+  }
   const int64_t n = static_cast<int64_t>(out.probabilities.size());
   auto* p = resp->mutable_probabilities();
   p->Resize(static_cast<int>(n), 0.f);
@@ -250,6 +352,8 @@ void EncodeQueryResponse(const RequestInfo& info, const QueryOutput& out,
   t->set_compute_us(Micros(out.compute_seconds));
   t->set_batch_rows(out.batch_rows);
   t->set_batch_requests(out.batch_requests);
+  t->set_kinematics_us(Micros(out.kinematics_seconds));
+  t->set_scoring_us(Micros(out.scoring_seconds));
 }
 
 void EncodeQueryError(uint64_t request_id, const absl::Status& st, v1::QueryResponse* resp) {
@@ -290,6 +394,7 @@ void EncodeServerInfo(const ServerFacts& facts, v1::ServerInfo* info) {
   l->set_max_queued_requests(config.max_queued_requests);
   l->set_max_queued_poses(config.max_queued_poses);
   l->set_max_inflight_per_stream(config.max_inflight_per_stream);
+  l->set_max_checks_per_request(config.max_checks_per_request);
   const CacheStats& s = facts.cache;
   v1::CacheStats* cs = info->mutable_cache();
   cs->set_entries(s.entries);
@@ -317,6 +422,10 @@ absl::Status ParseError(const google::protobuf::MessageLite& message, absl::stri
 
 int64_t PoseResponseBytesBound(int64_t poses) {
   return 128 + PackedBytes(poses, 4) + 2 * PackedBytes(poses, 1);
+}
+
+int64_t TrajectoryResponseBytesBound(int64_t rollouts, int64_t steps) {
+  return 128 + PackedBytes(rollouts, 10) + 2 * PackedBytes(rollouts, 4) + PackedBytes(steps, 4);
 }
 
 int64_t RobotResponseBytesBound(int64_t configs, int links, bool return_links) {

@@ -62,12 +62,15 @@ absl::Status ValidateFrame(const float* values, int size, const char* field);
 struct RequestInfo {
   uint64_t request_id = 0;
   bool robot = false;
+  bool trajectory = false;
   std::string scene_id;
   std::string object_id;
-  int64_t n = 0;  // poses or configurations
+  int64_t n = 0;  // poses, configurations or (trajectories) interpolated checks
+  int64_t rollouts = 0;  // trajectories
   float threshold = 0.5f;
 
   std::string Fields() const;
+  const char* Kind() const;  // "poses", "robot" or "trajectory" (metric labels)
 };
 
 // Request decoding. The decoded views point into the proto message, which
@@ -109,5 +112,7 @@ absl::Status ParseError(const google::protobuf::MessageLite& message, absl::stri
 // for refusing an answer larger than --max-message-bytes before the work.
 int64_t RobotResponseBytesBound(int64_t configs, int links, bool return_links);
 int64_t PoseResponseBytesBound(int64_t poses);
+// A trajectory answer of `rollouts` rollouts and `steps` step probabilities.
+int64_t TrajectoryResponseBytesBound(int64_t rollouts, int64_t steps);
 
 }  // namespace scn::service

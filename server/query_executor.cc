@@ -55,10 +55,44 @@ QueryExecutor::QueryExecutor(BatchObserver observer) : observer_(std::move(obser
 
 void QueryExecutor::Run(std::vector<QueryJob>* jobs) const {
   if (jobs->empty()) return;
-  if (jobs->front().robot)
+  if (jobs->front().trajectory)
+    RunTrajectories(jobs);
+  else if (jobs->front().robot)
     RunRobot(jobs);
   else
     RunPoses(jobs);
+}
+
+void QueryExecutor::RunTrajectories(std::vector<QueryJob>* jobs) const {
+  // Never merged (unique keys), but run each job of a group on its own all
+  // the same: a trajectory query is already one engine pass per wave.
+  for (QueryJob& job : *jobs) {
+    const RobotCollisionChecker& robot = *job.checker->robot;
+    const CacheEntry& scene = *job.scene;
+    TrajectoryQuery q;
+    static_cast<RobotTrajectories&>(q) = job.trajectory_input.rollouts;
+    q.X_MB = scene.X_MW * job.trajectory_input.X_WB;
+    q.attached = job.object ? job.object->object.get() : nullptr;
+    QueryOutput out;
+    const Clock::time_point t0 = Clock::now();
+    absl::Status st =
+        EngineCall([&] { return robot.CheckTrajectories(*scene.scene, q, &out.trajectory); });
+    const Clock::time_point t1 = Clock::now();
+    const int links = robot.NumLinks(RobotQuery{{}, q.X_MB, q.attached});
+    const int64_t rows = out.trajectory.checks_scored * links;
+    if (observer_) observer_(rows, 1, SecondsBetween(t0, t1));
+    if (!st.ok()) {
+      job.Complete(st, {});
+      continue;
+    }
+    out.queue_seconds = SecondsBetween(job.enqueued, t0);
+    out.compute_seconds = SecondsBetween(t0, t1);
+    out.kinematics_seconds = out.trajectory.kinematics_seconds;
+    out.scoring_seconds = out.trajectory.scoring_seconds;
+    out.batch_rows = rows;
+    out.batch_requests = 1;
+    job.Complete(absl::OkStatus(), std::move(out));
+  }
 }
 
 void QueryExecutor::RunPoses(std::vector<QueryJob>* jobs) const {
@@ -155,6 +189,7 @@ void QueryExecutor::RunRobot(std::vector<QueryJob>* jobs) const {
   RobotQuery probe;
   probe.attached = attached;
   const int L = robot.NumLinks(probe);
+  const Clock::time_point t_fk = Clock::now();
   if (static_cast<int64_t>(buf.poses.size()) < 12 * L * total) buf.poses.resize(12 * L * total);
   for (size_t j = 0; j < jobs->size(); ++j) {
     QueryJob& job = (*jobs)[j];
@@ -201,8 +236,12 @@ void QueryExecutor::RunRobot(std::vector<QueryJob>* jobs) const {
       continue;
     }
     QueryOutput out;  // a RobotResult: summarised in place
+    const Clock::time_point t_summary = Clock::now();
     robot.Summarize(queries[j], buf.probabilities.data() + offset[j] * L,
                     buf.out_of_volume.data() + offset[j] * L, &out);
+    // Kinematics: the group's link poses, and this job's self-collision.
+    out.kinematics_seconds = SecondsBetween(t_fk, t0) + SecondsBetween(t_summary, Clock::now());
+    out.scoring_seconds = SecondsBetween(t0, t_links);
     out.queue_seconds = SecondsBetween(job.enqueued, t0);
     out.compute_seconds = SecondsBetween(t0, Clock::now());
     out.batch_rows = rows;

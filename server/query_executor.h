@@ -9,6 +9,8 @@
 // checker's RobotCollisionChecker (with X_MB = X_MW * X_WB), the group is
 // one ScoreLinks call, and each job is summarised (per-configuration
 // probability, self-collision) by the same adapter.
+// Trajectory jobs run alone through RobotCollisionChecker::CheckTrajectories
+// (X_MB = X_MW * X_WB), which batches each wave of every rollout itself.
 // When a merged engine call fails (a status or an exception), its jobs run
 // again one by one: a request never fails for another's input.
 #pragma once
@@ -34,6 +36,7 @@ class QueryExecutor {
  private:
   void RunPoses(std::vector<QueryJob>* jobs) const;
   void RunRobot(std::vector<QueryJob>* jobs) const;
+  void RunTrajectories(std::vector<QueryJob>* jobs) const;
   // After a merged engine call failed: each job that reached it (offset
   // >= 0) runs again on its own, so one request's failure stays its own.
   void RunAlone(std::vector<QueryJob>* jobs, const std::vector<int64_t>& offset) const;

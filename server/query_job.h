@@ -36,11 +36,24 @@ struct RobotInput {
   Pose X_WB = Pose::Identity();
 };
 
+// R rollouts as the edge decodes them (core/engine/robot_query.h,
+// RobotTrajectories: the float32 joints and counts point into the request),
+// with the base X_WB in W; the executor completes the engine's
+// TrajectoryQuery as for RobotInput.
+struct TrajectoryInput {
+  RobotTrajectories rollouts;
+  Pose X_WB = Pose::Identity();
+};
+
 // The scores (pose queries: n probabilities and out_of_volume flags; robot
 // queries: every RobotResult field) and where the time went.
 struct QueryOutput : RobotResult {
+  TrajectoryResult trajectory;  // trajectory queries
   double queue_seconds = 0;
   double compute_seconds = 0;
+  // Robot and trajectory queries, within compute_seconds.
+  double kinematics_seconds = 0;
+  double scoring_seconds = 0;
   int64_t batch_rows = 0;
   int batch_requests = 0;
 };
@@ -50,12 +63,14 @@ struct QueryJob {
 
   std::shared_ptr<const LoadedChecker> checker;
   std::shared_ptr<const CacheEntry> scene;
-  // Pose queries: the posed object. Robot queries: the attached object, or
-  // null for none.
+  // Pose queries: the posed object. Robot and trajectory queries: the
+  // attached object, or null for none.
   std::shared_ptr<const CacheEntry> object;
   bool robot = false;
+  bool trajectory = false;  // a trajectory query (robot is then false)
   PoseInput poses;
   RobotInput robot_input;
+  TrajectoryInput trajectory_input;
   std::shared_ptr<const void> keepalive;  // owns what poses / robot_input point into
 
   Clock::time_point enqueued{};

@@ -108,7 +108,7 @@ void Core::RecordRpc(const char* rpc, const std::string& peer, const absl::Statu
 
 void Core::RecordQuery(const RequestInfo& info, const absl::Status& st, const QueryOutput* out,
                        double total_seconds) {
-  const char* kind = info.robot ? "robot" : "poses";
+  const char* kind = info.Kind();
   metrics
       .Counter("scn_query_requests_total", "query requests (unary and streamed), by status",
                {{"kind", kind}, {"code", CodeName(st)}})

@@ -4,6 +4,7 @@
 add_library(scn_engine
   collision_checker.cc
   robot_checker.cc
+  robot_trajectories.cc
   learned_checker.cc
   learned_inputs.cc
   random_model.cc

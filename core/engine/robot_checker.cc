@@ -106,14 +106,19 @@ absl::Status RobotCollisionChecker::ValidateQuery(const RobotQuery& query) const
 void RobotCollisionChecker::LinkPoses(const RobotQuery& query, float* poses) const {
   Scratch& s = ThreadScratch();
   const int64_t Q = query.num_configs;
-  const int L = NumLinks(query);
   if (static_cast<int64_t>(s.frames.size()) < Q * kNumFrames) s.frames.resize(Q * kNumFrames);
   s.openings.assign(Q, panda::kMaxOpening);
   for (int64_t i = 0; i < Q && query.num_openings > 0; ++i)
     s.openings[i] = query.openings[query.num_openings == 1 ? 0 : i];
   panda::ForwardKinematicsBatch(query.joints, s.openings.data(), Q, s.frames.data());
-  for (int64_t q = 0; q < Q; ++q) {
-    const Pose* X_BF = s.frames.data() + q * kNumFrames;
+  LinkPosesFromFrames(query, s.frames.data(), poses);
+}
+
+void RobotCollisionChecker::LinkPosesFromFrames(const RobotQuery& query, const Pose* X_BF_all,
+                                                float* poses) const {
+  const int L = NumLinks(query);
+  for (int64_t q = 0; q < query.num_configs; ++q) {
+    const Pose* X_BF = X_BF_all + q * kNumFrames;
     float* row = poses + 12 * L * q;
     for (int l = 0; l < kNumLearnedLinks; ++l) {
       const int f = panda::LinkFrameIndex(panda::kLearnedLinks[l]);
@@ -123,6 +128,23 @@ void RobotCollisionChecker::LinkPoses(const RobotQuery& query, float* poses) con
       const Pose& X_BH = X_BF[static_cast<int>(panda::Frame::kHand)];
       PoseToRow12(query.X_MB * X_BH * query.X_HO, row + 12 * kNumLearnedLinks);
     }
+  }
+}
+
+void RobotCollisionChecker::ReduceLinks(int64_t num_configs, int num_links,
+                                        const float* link_probabilities,
+                                        const uint8_t* link_out_of_volume, float* probabilities,
+                                        uint8_t* out_of_volume) {
+  for (int64_t q = 0; q < num_configs; ++q) {
+    float p = 0.f;
+    bool any_in = false;
+    for (int l = 0; l < num_links; ++l) {
+      if (link_out_of_volume[q * num_links + l]) continue;
+      any_in = true;
+      p = std::max(p, link_probabilities[q * num_links + l]);
+    }
+    probabilities[q] = p;
+    out_of_volume[q] = any_in ? 0 : 1;
   }
 }
 
@@ -144,17 +166,8 @@ void RobotCollisionChecker::Summarize(const RobotQuery& query, const float* link
   out.out_of_volume.assign(Q, 1);
   out.self_collision.assign(Q, 0);
   out.within_limits.assign(Q, 1);
-  for (int64_t q = 0; q < Q; ++q) {
-    float p = 0.f;
-    bool any_in = false;
-    for (int l = 0; l < L; ++l) {
-      if (link_out_of_volume[q * L + l]) continue;
-      any_in = true;
-      p = std::max(p, link_probabilities[q * L + l]);
-    }
-    out.probabilities[q] = p;
-    out.out_of_volume[q] = any_in ? 0 : 1;
-  }
+  ReduceLinks(Q, L, link_probabilities, link_out_of_volume, out.probabilities.data(),
+              out.out_of_volume.data());
   out.num_links = 0;
   out.link_probabilities.clear();
   out.link_out_of_volume.clear();

@@ -65,6 +65,21 @@ class RobotCollisionChecker {
   void Summarize(const RobotQuery& query, const float* link_probabilities,
                  const uint8_t* link_out_of_volume, RobotResult* result) const;
 
+  // Trajectory queries (robot_query.h, RobotTrajectories): interpolates
+  // each rollout's segments, places every link once per check, and scores
+  // the rollouts segment by segment (one engine call per wave: the next
+  // segment of every rollout that has not collided yet), so a rollout costs
+  // nothing after its first colliding segment. Answers equal Check's on the
+  // same configurations, reduced. InvalidArgument for bad counts, NaN
+  // joints, a bad opening or threshold, or non-finite frames;
+  // ResourceExhausted when one segment of every rollout exceeds the
+  // checker's max_poses_per_call link poses. `result` is unchanged on error.
+  absl::Status CheckTrajectories(const SceneEncoding& scene, const TrajectoryQuery& query,
+                                 TrajectoryResult* result) const;
+  absl::Status ValidateTrajectories(const TrajectoryQuery& query) const;
+  // sum W_r * C of a valid query.
+  static int64_t NumChecks(const RobotTrajectories& trajectories);
+
   // Links scored per configuration: the learned links, plus one when an
   // object is attached.
   int NumLinks(const RobotQuery& query) const;
@@ -76,6 +91,13 @@ class RobotCollisionChecker {
 
  private:
   RobotCollisionChecker() = default;
+  // LinkPoses from forward-kinematics frames X_BF (Q x panda::kNumFrames).
+  void LinkPosesFromFrames(const RobotQuery& query, const Pose* X_BF, float* poses) const;
+  // Per configuration: the largest probability over the links in the volume
+  // (0 and out_of_volume = 1 when none is).
+  static void ReduceLinks(int64_t num_configs, int num_links, const float* link_probabilities,
+                          const uint8_t* link_out_of_volume, float* probabilities,
+                          uint8_t* out_of_volume);
   std::shared_ptr<const CollisionChecker> checker_;
   std::vector<std::shared_ptr<const ObjectEncoding>> links_;
   std::unique_ptr<panda::SelfCollisionChecker> self_collision_;

@@ -64,4 +64,56 @@ struct RobotResult {
   std::vector<uint8_t> link_out_of_volume;
 };
 
+// R rollouts checked along straight joint-space segments, cut at their
+// first collision (RobotCollisionChecker::CheckTrajectories). Rollout r is a
+// start configuration and W_r >= 0 waypoints; segment k runs from waypoint
+// k - 1 (the start for k = 0) to waypoint k and is checked at C
+// configurations q = a + (s / C) (b - a), s = 1..C, computed in double from
+// the float32 values (its end included, its start not). Rollout r has
+// W_r * C checks numbered in order from 0. A check collides when its
+// probability exceeds `threshold`, it self-collides (with self_collision) or
+// it leaves the joint limits: RobotResult's per-configuration answers on the
+// same configurations, reduced.
+struct RobotTrajectories {
+  // (R + sum W_r) x 7 float32, radians: rollout 0's start and waypoints,
+  // then rollout 1's, ... (float32: the service's wire layout, so a decoded
+  // request is used in place).
+  const float* joints = nullptr;
+  const int32_t* waypoint_counts = nullptr;  // R values W_r >= 0
+  int64_t num_rollouts = 0;                  // R
+  int checks_per_segment = 1;                // C >= 1
+  double opening = 0.08;                     // finger opening for every check, m in [0, 0.08]
+  Pose X_HO = Pose::Identity();              // the attached object in the hand
+  bool self_collision = true;
+  float threshold = 0.5f;           // collision iff probability > threshold
+  bool return_step_probabilities = false;
+};
+
+// The engine's trajectory query: as RobotQuery, the base in the checker's
+// model frame and an optional attached encoding of the same checker.
+struct TrajectoryQuery : RobotTrajectories {
+  Pose X_MB = Pose::Identity();
+  const ObjectEncoding* attached = nullptr;
+};
+
+// Why a rollout's first colliding check collides (the first that applies).
+enum class CollisionCause : uint8_t { kNone = 0, kScene = 1, kSelf = 2, kLimits = 3 };
+
+// R values per field.
+struct TrajectoryResult {
+  std::vector<int32_t> first_collision;  // check index, -1 when none collides
+  std::vector<uint8_t> cause;            // CollisionCause
+  // The largest probability among the checks before the first collision
+  // (all checks when none collides); 0 for none.
+  std::vector<float> max_probability;
+  // With return_step_probabilities: rollout r's checks 0..first_collision[r]
+  // (all W_r * C when none collides), rollouts back to back.
+  std::vector<float> step_probabilities;
+  int64_t checks_scored = 0;  // configurations scored against the scene
+  // Where the engine's time went: interpolation, kinematics, self-collision
+  // and limits; and the checker's scoring.
+  double kinematics_seconds = 0;
+  double scoring_seconds = 0;
+};
+
 }  // namespace scn

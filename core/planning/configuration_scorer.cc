@@ -1,12 +1,95 @@
 #include "core/planning/configuration_scorer.h"
 
+#include <algorithm>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "core/common/status.h"
+#include "core/robot/panda_model.h"
 
 namespace scn::planning {
+
+absl::StatusOr<std::vector<double>> InterpolateTrajectories(const RobotTrajectories& query) {
+  if (query.num_rollouts < 0 || query.checks_per_segment < 1)
+    return absl::InvalidArgumentError("trajectories: negative rollout count or C < 1");
+  if (query.num_rollouts > 0 && (query.joints == nullptr || query.waypoint_counts == nullptr))
+    return absl::InvalidArgumentError("trajectories: joints or waypoint counts are missing");
+  constexpr int kJ = panda::kNumJoints;
+  const int C = query.checks_per_segment;
+  std::vector<double> checks;
+  const float* row = query.joints;
+  for (int64_t r = 0; r < query.num_rollouts; ++r) {
+    const int32_t W = query.waypoint_counts[r];
+    if (W < 0) return absl::InvalidArgumentError("trajectories: a negative waypoint count");
+    for (int32_t k = 0; k < W; ++k, row += kJ) {
+      for (int s = 1; s <= C; ++s) {
+        const double t = static_cast<double>(s) / C;
+        for (int j = 0; j < kJ; ++j) {
+          const double a = row[j], b = row[kJ + j];
+          checks.push_back(a + t * (b - a));
+        }
+      }
+    }
+    row += kJ;  // past the rollout's last waypoint
+  }
+  return checks;
+}
+
+TrajectoryResult ReduceTrajectories(const RobotTrajectories& query, const RobotResult& checks) {
+  TrajectoryResult out;
+  const int64_t R = query.num_rollouts;
+  out.first_collision.assign(R, -1);
+  out.cause.assign(R, static_cast<uint8_t>(CollisionCause::kNone));
+  out.max_probability.assign(R, 0.f);
+  out.checks_scored = static_cast<int64_t>(checks.probabilities.size());
+  size_t row = 0;
+  for (int64_t r = 0; r < R; ++r) {
+    const int64_t n = static_cast<int64_t>(query.waypoint_counts[r]) * query.checks_per_segment;
+    for (int64_t k = 0; k < n; ++k) {
+      const float p = checks.probabilities[row + k];
+      if (query.return_step_probabilities) out.step_probabilities.push_back(p);
+      CollisionCause cause = CollisionCause::kNone;
+      if (p > query.threshold)
+        cause = CollisionCause::kScene;
+      else if (!checks.self_collision.empty() && checks.self_collision[row + k] != 0)
+        cause = CollisionCause::kSelf;
+      else if (checks.within_limits[row + k] == 0)
+        cause = CollisionCause::kLimits;
+      if (cause != CollisionCause::kNone) {
+        out.first_collision[r] = static_cast<int32_t>(k);
+        out.cause[r] = static_cast<uint8_t>(cause);
+        break;
+      }
+      out.max_probability[r] = std::max(out.max_probability[r], p);
+    }
+    row += n;
+  }
+  return out;
+}
+
+absl::Status ConfigurationScorer::ScoreTrajectories(const TrajectoryScoringQuery& query,
+                                                    TrajectoryResult* result) const {
+  SCN_ASSIGN_OR_RETURN(std::vector<double> checks, InterpolateTrajectories(query));
+  TrajectoryResult out;
+  if (!checks.empty()) {
+    ConfigurationQuery c;
+    c.joints = checks.data();
+    c.num_configs = static_cast<int64_t>(checks.size()) / panda::kNumJoints;
+    c.openings = &query.opening;
+    c.num_openings = 1;
+    c.held = query.held;
+    c.X_HO = query.X_HO;
+    c.self_collision = query.self_collision;
+    RobotResult scores;
+    SCN_RETURN_IF_ERROR(ScoreConfigurations(c, &scores));
+    out = ReduceTrajectories(query, scores);
+  } else {
+    out = ReduceTrajectories(query, RobotResult{});
+  }
+  *result = std::move(out);
+  return absl::OkStatus();
+}
 
 InProcessScorer::InProcessScorer(std::shared_ptr<const RobotCollisionChecker> robot,
                                  const Pose& X_MB)
@@ -68,6 +151,20 @@ absl::Status InProcessScorer::ScoreConfigurations(const ConfigurationQuery& quer
   q.self_collision = query.self_collision;
   q.return_links = query.return_links;
   return robot_->Check(*scene_, q, result);
+}
+
+absl::Status InProcessScorer::ScoreTrajectories(const TrajectoryScoringQuery& query,
+                                                TrajectoryResult* result) const {
+  if (scene_ == nullptr) {
+    return absl::FailedPreconditionError("InProcessScorer: no scene (call SetScene first)");
+  }
+  TrajectoryQuery q;
+  static_cast<RobotTrajectories&>(q) = query;
+  q.X_MB = X_MB_;
+  if (query.held.valid()) {
+    SCN_ASSIGN_OR_RETURN(q.attached, Find(query.held));
+  }
+  return robot_->CheckTrajectories(*scene_, q, result);
 }
 
 absl::Status InProcessScorer::ScoreObjectPoses(const ObjectHandle& object, const float* poses_B,

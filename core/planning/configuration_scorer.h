@@ -22,6 +22,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -53,6 +54,14 @@ struct ConfigurationQuery {
   bool return_links = false;
 };
 
+// R rollouts to check along their segments, cut at the first collision
+// (core/engine/robot_query.h, RobotTrajectories: the layout, the
+// interpolation, the collision rule and the answer), with the held object
+// as a handle of this scorer.
+struct TrajectoryScoringQuery : RobotTrajectories {
+  ObjectHandle held;  // optional object in the hand, at X_HO
+};
+
 class ConfigurationScorer {
  public:
   virtual ~ConfigurationScorer() = default;
@@ -73,6 +82,14 @@ class ConfigurationScorer {
   // openings; `result` is unchanged on error.
   virtual absl::Status ScoreConfigurations(const ConfigurationQuery& query,
                                            RobotResult* result) const = 0;
+  // Checks R rollouts into `result` (R values per field). The default
+  // interpolates every check and asks ScoreConfigurations once, then
+  // reduces (a scorer that records questions keeps seeing configurations);
+  // the in-process and service scorers override it with the engine's
+  // cut-at-first-collision query, whose answers are the same. Errors as
+  // ScoreConfigurations', and InvalidArgument for bad counts.
+  virtual absl::Status ScoreTrajectories(const TrajectoryScoringQuery& query,
+                                         TrajectoryResult* result) const;
   // Scores n poses X_BO of `object` alone: probabilities and out_of_volume
   // (caller-owned, n each; out of volume scores 0).
   virtual absl::Status ScoreObjectPoses(const ObjectHandle& object, const float* poses_B, int64_t n,
@@ -98,6 +115,8 @@ class InProcessScorer : public ConfigurationScorer {
   absl::Status ReleaseObject(const ObjectHandle& object) override;
   absl::Status ScoreConfigurations(const ConfigurationQuery& query,
                                    RobotResult* result) const override;
+  absl::Status ScoreTrajectories(const TrajectoryScoringQuery& query,
+                                 TrajectoryResult* result) const override;
   absl::Status ScoreObjectPoses(const ObjectHandle& object, const float* poses_B, int64_t n,
                                 float* probabilities, uint8_t* out_of_volume) const override;
   double threshold() const override;
@@ -113,5 +132,13 @@ class InProcessScorer : public ConfigurationScorer {
   std::map<std::string, std::shared_ptr<const ObjectEncoding>> objects_;
   int64_t next_object_ = 1;
 };
+
+// The configurations a trajectory query checks, in order (sum W_r * C rows
+// of 7 doubles, the engine's interpolation), and the reduction of their
+// per-configuration answers to the trajectory answer: what the default
+// ScoreTrajectories does, and what tests compare the engine's query with.
+// InvalidArgument for negative counts or C < 1.
+absl::StatusOr<std::vector<double>> InterpolateTrajectories(const RobotTrajectories& query);
+TrajectoryResult ReduceTrajectories(const RobotTrajectories& query, const RobotResult& checks);
 
 }  // namespace scn::planning

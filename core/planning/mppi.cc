@@ -17,6 +17,19 @@ double Clip(double v, int j) {
 
 bool Finite(const panda::JointVector& q) { return q.allFinite(); }
 
+// A waypoint joint as the trajectory query's float32, rounded toward the
+// inside of the limits when the double was within them: a waypoint clipped
+// onto a limit must not land an ulp beyond it and read as a limit violation.
+float ToFloatWithinLimits(double v, int j) {
+  float f = static_cast<float>(v);
+  const double lo = panda::kLowerLimits[j], hi = panda::kUpperLimits[j];
+  if (v >= lo && v <= hi) {
+    if (f > hi) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+    if (f < lo) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  }
+  return f;
+}
+
 }  // namespace
 
 absl::StatusOr<MppiPlanner> MppiPlanner::Create(const MppiOptions& o) {
@@ -38,9 +51,10 @@ absl::StatusOr<MppiPlanner> MppiPlanner::Create(const MppiOptions& o) {
 MppiPlanner::MppiPlanner(const MppiOptions& o) : options_(o), rng_(o.seed) {
   // Every buffer sized once for the configured T, H, C: Plan allocates only
   // the returned trajectory.
-  const size_t T = o.rollouts, H = o.horizon, C = o.checks_per_segment;
+  const size_t T = o.rollouts, H = o.horizon;
   waypoints_.resize((T + 1) * (H + 1) * kJ);
-  checks_.resize((T + 1) * H * C * kJ);
+  rollout_joints_.resize((T + 1) * (H + 1) * kJ);
+  rollout_counts_.resize(T + 1);
   free_steps_.resize(T + 1);
   check_steps_.assign(T + 1, static_cast<int>(H));
   mean_.resize(H * kJ);
@@ -67,49 +81,38 @@ absl::Status MppiPlanner::CheckRollouts(const ConfigurationScorer& scorer, int f
                                         MppiResult* result) {
   const int H = options_.horizon, C = options_.checks_per_segment;
   const int end = first + count;
-  // Rollouts' checks packed one after another: rollout i's segments
-  // [0, check_steps_[i]).
-  double* const c0 = &checks_[static_cast<size_t>(first) * H * C * kJ];
-  double* c = c0;
+  // Rollout i is its start and its first check_steps_[i] waypoints, in the
+  // float32 layout of a trajectory query, rollouts back to back. The
+  // waypoints take the float values back, so that a plan is exactly the
+  // polyline that was checked (not one an ulp away, across an obstacle's
+  // boundary).
+  float* const row0 = &rollout_joints_[static_cast<size_t>(first) * (H + 1) * kJ];
+  float* row = row0;
   for (int i = first; i < end; ++i) {
-    const double* w = &waypoints_[static_cast<size_t>(i) * (H + 1) * kJ];
-    for (int k = 0; k < check_steps_[i]; ++k) {
-      const double* a = w + k * kJ;
-      const double* b = a + kJ;
-      for (int s = 1; s <= C; ++s, c += kJ) {
-        const double t = static_cast<double>(s) / C;
-        for (int j = 0; j < kJ; ++j) c[j] = a[j] + t * (b[j] - a[j]);
+    double* w = &waypoints_[static_cast<size_t>(i) * (H + 1) * kJ];
+    for (int k = 0; k <= check_steps_[i]; ++k, row += kJ)
+      for (int j = 0; j < kJ; ++j) {
+        row[j] = ToFloatWithinLimits(w[k * kJ + j], j);
+        if (k > 0) w[k * kJ + j] = row[j];  // q0 stays the caller's
       }
-    }
+    rollout_counts_[i] = check_steps_[i];
   }
-  ConfigurationQuery query;
-  query.joints = c0;
-  query.num_configs = (c - c0) / kJ;
-  query.openings = &opening;
-  query.num_openings = 1;
+  TrajectoryScoringQuery query;
+  query.joints = row0;
+  query.waypoint_counts = &rollout_counts_[first];
+  query.num_rollouts = count;
+  query.checks_per_segment = C;
+  query.opening = opening;
   query.held = held;
   query.X_HO = X_HO;
   query.self_collision = true;
-  SCN_RETURN_IF_ERROR(scorer.ScoreConfigurations(query, &scores_));
-  result->configurations_checked += query.num_configs;
+  query.threshold = static_cast<float>(options_.collision_threshold);
+  SCN_RETURN_IF_ERROR(scorer.ScoreTrajectories(query, &answers_));
+  result->configurations_checked += answers_.checks_scored;
   ++result->scorer_calls;
-  const float thr = static_cast<float>(options_.collision_threshold);
-  size_t r = 0;  // the rollout's first check in the packed results
   for (int i = first; i < end; ++i) {
-    const int n = check_steps_[i];
-    int free = n;
-    for (int k = 0; k < n && free == n; ++k) {
-      for (int s = 0; s < C; ++s) {
-        const size_t row = r + static_cast<size_t>(k) * C + s;
-        const bool self = !scores_.self_collision.empty() && scores_.self_collision[row] != 0;
-        if (scores_.probabilities[row] > thr || self || scores_.within_limits[row] == 0) {
-          free = k;
-          break;
-        }
-      }
-    }
-    free_steps_[i] = free;
-    r += static_cast<size_t>(n) * C;
+    const int32_t hit = answers_.first_collision[i - first];
+    free_steps_[i] = hit < 0 ? check_steps_[i] : hit / C;  // segments before the colliding one
   }
   return absl::OkStatus();
 }

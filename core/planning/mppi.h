@@ -7,7 +7,9 @@
 // nearest q0 (rollout 0 purely greedy, d_0 = d), `step` radians a waypoint,
 // each waypoint clipped to the joint limits. Every segment is checked at
 // `checks_per_segment` interpolated points (its end included) with the held
-// object attached, all T * H * C configurations in ONE scorer call; a check
+// object attached, all T rollouts in ONE trajectory query
+// (ConfigurationScorer::ScoreTrajectories: the scorer interpolates and
+// stops checking a rollout at its first collision); a check
 // collides when its probability exceeds the threshold (the scorer's, the
 // one grasp and placement selection use, unless collision_threshold is
 // set), it
@@ -80,7 +82,7 @@ struct MppiResult {
   double cost = 0;        // distance from the plan's end to the nearest goal
   int best_rollout = -1;  // the rollout returned; -1: the weighted method's mean
   int goal_index = -1;    // the goal nearest the plan's end
-  int64_t configurations_checked = 0;
+  int64_t configurations_checked = 0;  // scored by the scorer (cut at first collisions)
   int scorer_calls = 0;
   // Per rollout: waypoints before the first colliding segment among those
   // checked (T values; with skip_beyond_best at most the checked ones).
@@ -112,8 +114,9 @@ class MppiPlanner {
 
  private:
   explicit MppiPlanner(const MppiOptions& options);
-  // Fills checks_ for rollouts [first, first + count) from waypoints_, scores
-  // them in one call and sets their free_steps_ (leading collision-free
+  // Checks rollouts [first, first + count) of waypoints_ in one trajectory
+  // query (ConfigurationScorer::ScoreTrajectories, cut at each rollout's
+  // first collision) and sets their free_steps_ (leading collision-free
   // segments).
   absl::Status CheckRollouts(const ConfigurationScorer& scorer, int first, int count,
                              double opening, const ObjectHandle& held, const Pose& X_HO,
@@ -137,10 +140,14 @@ class MppiPlanner {
   Rng rng_;
   // Rollout slots: T samples, then (weighted) the updated mean in slot T.
   std::vector<double> waypoints_;  // (T + 1) x (H + 1) x 7
-  std::vector<double> checks_;     // (T + 1) x H x C x 7
+  // The rollouts as one trajectory query: (T + 1) x (H + 1) x 7 float32
+  // rows (each rollout's start and checked waypoints, packed) and T + 1
+  // waypoint counts; its answers reused across calls.
+  std::vector<float> rollout_joints_;
+  std::vector<int32_t> rollout_counts_;
+  TrajectoryResult answers_;
   std::vector<int> free_steps_;    // T + 1
   std::vector<int> check_steps_;   // T + 1: segments checked per rollout (H unless skipped)
-  RobotResult scores_;             // reused across calls
   // Weighted method state: mean H x 7, perturbations T x H x 7, costs T.
   std::vector<double> mean_, eps_, costs_;
   bool mean_valid_ = false;

@@ -165,6 +165,11 @@ void SelfCollisionChecker::CheckOne(const double* q, double margin,
                                     SelfCollisionResult* out) const {
   Pose X_BF[kNumFrames];
   ForwardKinematics(q, 0.0, X_BF);
+  CheckFrames(q, X_BF, margin, out);
+}
+
+void SelfCollisionChecker::CheckFrames(const double* q, const Pose* X_BF, double margin,
+                                       SelfCollisionResult* out) const {
   constexpr int kMaxCapsules = kNumSelfCollisionCapsules;
   Vec3 p0_B[kMaxCapsules], p1_B[kMaxCapsules];
   const int num_capsules = static_cast<int>(capsules_.size());
@@ -220,6 +225,15 @@ void SelfCollisionChecker::CheckBatch(const double* q, int64_t n, double margin,
   const int64_t grain = n < kParallelMinBatch ? n : GrainFor(n, 0, kParallelMinBatch / 4);
   ParallelFor(n, grain, 0, [&](int64_t b, int64_t e) {
     for (int64_t i = b; i < e; ++i) CheckOne(q + i * kNumJoints, margin, out + i);
+  });
+}
+
+void SelfCollisionChecker::CheckBatch(const double* q, const Pose* X_BF, int64_t n, double margin,
+                                      SelfCollisionResult* out) const {
+  const int64_t grain = n < kParallelMinBatch ? n : GrainFor(n, 0, kParallelMinBatch / 4);
+  ParallelFor(n, grain, 0, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i)
+      CheckFrames(q + i * kNumJoints, X_BF + i * kNumFrames, margin, out + i);
   });
 }
 

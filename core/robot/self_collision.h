@@ -69,6 +69,11 @@ class SelfCollisionChecker {
   // q: row-major n x 7; out: n results (caller-owned). Large batches run on
   // core/common's shared pool (parallel_for.h).
   void CheckBatch(const double* q, int64_t n, double margin, SelfCollisionResult* out) const;
+  // The same from frames the caller already has (X_BF: n x kNumFrames, as
+  // ForwardKinematicsBatch writes them; the fingers' frames are not read),
+  // so a caller that placed the links needs no second forward kinematics.
+  void CheckBatch(const double* q, const Pose* X_BF, int64_t n, double margin,
+                  SelfCollisionResult* out) const;
 
   // Distance between two capsules' surfaces (m), both in the same frame.
   static double Distance(const Capsule& a, const Capsule& b);
@@ -93,6 +98,8 @@ class SelfCollisionChecker {
   };
   explicit SelfCollisionChecker(std::vector<LinkPair> pairs);
   void CheckOne(const double* q, double margin, SelfCollisionResult* out) const;
+  void CheckFrames(const double* q, const Pose* X_BF, double margin,
+                   SelfCollisionResult* out) const;
 
   std::vector<LinkPair> pairs_;
   std::vector<Capsule> capsules_;   // link frames

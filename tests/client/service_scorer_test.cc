@@ -143,6 +143,42 @@ class ServiceScorerTest : public ::testing::Test {
   std::unique_ptr<planning::InProcessScorer> local_;
 };
 
+// Rollouts of consecutive configurations about the ready pose (some reach
+// the table), as a trajectory query of W waypoints each.
+struct TestRollouts {
+  std::vector<float> joints;
+  std::vector<int32_t> counts;
+  planning::TrajectoryScoringQuery Query(int checks_per_segment, float threshold) const {
+    planning::TrajectoryScoringQuery q;
+    q.joints = joints.data();
+    q.waypoint_counts = counts.data();
+    q.num_rollouts = static_cast<int64_t>(counts.size());
+    q.checks_per_segment = checks_per_segment;
+    q.opening = 0.04;
+    q.threshold = threshold;
+    q.return_step_probabilities = true;
+    q.X_HO = Pose(Eigen::Translation3d(0, 0, 0.12));
+    return q;
+  }
+};
+TestRollouts MakeRollouts(const std::vector<double>& q, int rollouts, int waypoints) {
+  TestRollouts t;
+  for (int r = 0; r < rollouts; ++r) {
+    for (int k = 0; k <= waypoints; ++k)
+      for (int j = 0; j < 7; ++j)
+        t.joints.push_back(static_cast<float>(q[(r * (waypoints + 1) + k) * 7 + j]));
+    t.counts.push_back(waypoints);
+  }
+  return t;
+}
+
+void ExpectSameTrajectories(const TrajectoryResult& a, const TrajectoryResult& b) {
+  EXPECT_EQ(a.first_collision, b.first_collision);
+  EXPECT_EQ(a.cause, b.cause);
+  EXPECT_EQ(a.max_probability, b.max_probability);
+  EXPECT_EQ(a.step_probabilities, b.step_probabilities);
+}
+
 TEST_F(ServiceScorerTest, AnswersAsInProcess) {
   std::unique_ptr<ServiceScorer> remote;
   planning::ObjectHandle remote_object, local_object;
@@ -200,6 +236,40 @@ TEST_F(ServiceScorerTest, AnswersAsInProcess) {
 
   ASSERT_TRUE(remote->ReleaseObject(remote_object).ok());
   EXPECT_TRUE(absl::IsNotFound(remote->ReleaseObject(remote_object)));
+}
+
+// The trajectory query through the service equals the in-process engine
+// call and the configuration query on the same scorer (the interface's
+// default, which interpolates and asks ScoreConfigurations).
+TEST_F(ServiceScorerTest, TrajectoriesAnswerAsInProcessAndAsConfigurations) {
+  std::unique_ptr<ServiceScorer> remote;
+  planning::ObjectHandle remote_object, local_object;
+  ASSERT_NO_FATAL_FAILURE(ConnectBoth(&remote, &remote_object, &local_object));
+  const TestRollouts t = MakeRollouts(Configurations(20 * 4), 20, 3);
+  const float thr = static_cast<float>(local_->threshold());
+  for (bool held : {false, true}) {
+    planning::TrajectoryScoringQuery q = t.Query(4, thr);
+    TrajectoryResult a, b, c;
+    if (held) q.held = remote_object;
+    ASSERT_TRUE(remote->ScoreTrajectories(q, &a).ok());
+    ASSERT_TRUE(remote->planning::ConfigurationScorer::ScoreTrajectories(q, &c).ok());
+    if (held) q.held = local_object;
+    ASSERT_TRUE(local_->ScoreTrajectories(q, &b).ok());
+    ASSERT_EQ(a.first_collision.size(), 20u);
+    ExpectSameTrajectories(a, b);
+    ExpectSameTrajectories(a, c);
+    int collided = 0;
+    for (int32_t f : a.first_collision) collided += f >= 0;
+    EXPECT_GT(collided, 0) << "held " << held;  // informative: some collide, some not
+    EXPECT_LT(collided, 20) << "held " << held;
+    EXPECT_LT(a.checks_scored, c.checks_scored);  // cut at first collisions
+  }
+  planning::TrajectoryScoringQuery q = t.Query(4, thr);
+  q.held = planning::ObjectHandle{"object-never-added"};
+  TrajectoryResult r;
+  EXPECT_TRUE(absl::IsNotFound(remote->ScoreTrajectories(q, &r)));
+  q = t.Query(0, thr);
+  EXPECT_TRUE(absl::IsInvalidArgument(remote->ScoreTrajectories(q, &r)));
 }
 
 TEST_F(ServiceScorerTest, UploadsAgainWhatTheServiceLost) {
@@ -391,6 +461,7 @@ class SmallLimitsScorerTest : public ServiceScorerTest {
   void Configure(service::ServerConfig* c) override {
     c->max_configs_per_request = 64;
     c->max_poses_per_request = 2;
+    c->max_checks_per_request = 50;
   }
 };
 
@@ -427,6 +498,18 @@ TEST_F(SmallLimitsScorerTest, SplitsQueriesOverTheServersLimits) {
   for (int i = 0; i < 5; ++i) translations.emplace_back(0.3 + 0.05 * i, 0.1, 0.05);
   ExpectSamePoseAnswers(*remote, remote_object, local_object, translations);
   EXPECT_EQ(remote->stats().queries, 2);  // one per call, however it was split
+
+  // 12 rollouts of 3 segments x 4 checks: 48 checks each, so one rollout a
+  // request under --max-checks-per-request 50; the answers are one call's.
+  const TestRollouts t = MakeRollouts(Configurations(12 * 4), 12, 3);
+  planning::TrajectoryScoringQuery tq = t.Query(4, static_cast<float>(local_->threshold()));
+  TrajectoryResult ta, tb;
+  tq.held = remote_object;
+  ASSERT_TRUE(remote->ScoreTrajectories(tq, &ta).ok());
+  tq.held = local_object;
+  ASSERT_TRUE(local_->ScoreTrajectories(tq, &tb).ok());
+  ASSERT_EQ(ta.first_collision.size(), 12u);
+  ExpectSameTrajectories(ta, tb);
 }
 
 }  // namespace

@@ -94,9 +94,10 @@ TEST(MppiTest, CutAtFirstCollidingSegment) {
   ASSERT_TRUE(plan.ok());
   // Waypoints at +0.05 ... +0.20 are free; the segment to +0.25 crosses the wall.
   ASSERT_EQ(plan->trajectory.size(), 4u);
-  EXPECT_NEAR(plan->trajectory.back()[0], q0[0] + 0.20, 1e-9);
+  // Waypoints are the float32 values the trajectory query checked.
+  EXPECT_NEAR(plan->trajectory.back()[0], q0[0] + 0.20, 1e-6);
   EXPECT_EQ(plan->collision_free_steps[0], 4);
-  EXPECT_NEAR(plan->cost, 0.8, 1e-9);
+  EXPECT_NEAR(plan->cost, 0.8, 1e-6);
   // A threshold above the wall's probability lets it through.
   o.collision_threshold = 0.95;
   auto lenient = MppiPlanner::Create(o);
@@ -149,7 +150,7 @@ TEST(MppiTest, ClippedAtLowestCostWaypoint) {
   // Toward the nearest goal: +0.05, +0.10 (0.02 from it); +0.15 is farther.
   ASSERT_EQ(plan->trajectory.size(), 2u);
   EXPECT_EQ(plan->goal_index, 1);
-  EXPECT_NEAR(plan->cost, 0.02, 1e-9);
+  EXPECT_NEAR(plan->cost, 0.02, 1e-6);  // float32 waypoints
   EXPECT_NEAR(plan->start_cost, 0.12, 1e-9);
   // At the goal already: an empty plan.
   auto at = mppi->Plan(scorer, near_goal, {near_goal}, 0.08);

@@ -659,6 +659,123 @@ TEST_F(ServiceTest, RobotConfigurationsScoreLinksAndSelfCollision) {
   EXPECT_NE(st.error_message().find("needs robot.x_ho"), std::string::npos);
 }
 
+// Rollouts of float32 rows: A swings the hand from away onto the scene
+// point (collides part-way), B stays away (free), C has no waypoints.
+TEST_F(ServiceTest, TrajectoriesAreCutAtTheirFirstCollisionAndAnswerAsRobotQueries) {
+  Start();
+  panda::JointVector q0;
+  for (int i = 0; i < 7; ++i) q0[i] = panda::kInitialConfiguration[i];
+  const auto frames = panda::ForwardKinematics(q0, 0.08);
+  const Vec3 p_BH = frames[static_cast<int>(panda::Frame::kHand)].translation();
+  const Pose X_WB = MakePose(Mat3::Identity(), Vec3(0.1, 0.1, 0.1) - p_BH);
+  const std::string scene = UploadScene({0.1f, 0.1f, 0.1f});
+  panda::JointVector away = q0;
+  away[1] += 0.8;
+  panda::JointVector away2 = away;
+  away2[0] += 0.3;
+  std::vector<float> joints;
+  auto add = [&](const panda::JointVector& q) {
+    for (int j = 0; j < 7; ++j) joints.push_back(static_cast<float>(q[j]));
+  };
+  add(away), add(0.5 * (away + q0)), add(q0), add(away);  // A: 3 waypoints
+  add(away), add(away2);                                  // B: 1 waypoint
+  add(away);                                              // C: none
+  const std::vector<int32_t> counts = {3, 1, 0};
+  const int C = 5;
+  client::TrajectoryRequest tq;
+  tq.rollouts.joints = joints.data();
+  tq.rollouts.waypoint_counts = counts.data();
+  tq.rollouts.num_rollouts = 3;
+  tq.rollouts.checks_per_segment = C;
+  tq.rollouts.return_step_probabilities = true;
+  tq.X_WB = X_WB;
+  auto t = client_->QueryTrajectories(scene, tq);
+  ASSERT_TRUE(t.ok()) << t.status();
+  ASSERT_EQ(t->first_collision.size(), 3u);
+
+  // The same configurations as one robot query, reduced here.
+  client::RobotQuery rq;
+  size_t row = 0;
+  for (int32_t W : counts) {
+    for (int32_t k = 0; k < W; ++k, ++row)
+      for (int s = 1; s <= C; ++s)
+        for (int j = 0; j < 7; ++j) {
+          const double a = joints[row * 7 + j], b = joints[(row + 1) * 7 + j];
+          rq.joints.push_back(a + (static_cast<double>(s) / C) * (b - a));
+        }
+    ++row;
+  }
+  rq.X_WB = X_WB;
+  auto r = client_->QueryRobot(scene, rq);
+  ASSERT_TRUE(r.ok()) << r.status();
+  size_t i = 0;
+  for (size_t k = 0; k < counts.size(); ++k) {
+    int first = -1;
+    for (int c = 0; c < counts[k] * C; ++c)
+      if (first < 0 && (r->collision[i + c] || !r->within_limits[i + c])) first = c;
+    EXPECT_EQ(t->first_collision[k], first) << "rollout " << k;
+    i += counts[k] * C;
+  }
+  EXPECT_GT(t->first_collision[0], 0);  // A collides, after some free checks
+  EXPECT_EQ(t->cause[0], static_cast<uint8_t>(CollisionCause::kScene));
+  EXPECT_LT(t->first_collision[0], 3 * C);
+  EXPECT_EQ(t->first_collision[1], -1);
+  EXPECT_EQ(t->first_collision[2], -1);
+  EXPECT_EQ(t->step_probabilities.size(), static_cast<size_t>(t->first_collision[0] + 1 + C));
+  EXPECT_LT(t->checks_scored, 4 * C);  // A's last segment was never scored
+  EXPECT_FLOAT_EQ(t->threshold, 0.5f);
+
+  // Bad input: clear errors, and the server goes on answering.
+  tq.attached_object_id = "object-missing";
+  ExpectCode(client_->QueryTrajectories(scene, tq).status(), absl::StatusCode::kNotFound,
+             "trajectory.attached_object_id");
+  tq.attached_object_id.clear();
+  tq.rollouts.opening = 0.5;
+  ExpectCode(client_->QueryTrajectories(scene, tq).status(), absl::StatusCode::kInvalidArgument,
+             "finger opening");
+  tq.rollouts.opening = 0.08;
+  std::vector<float> nan_joints = joints;
+  nan_joints[7 * 2 + 3] = std::nanf("");
+  tq.rollouts.joints = nan_joints.data();
+  ExpectCode(client_->QueryTrajectories(scene, tq).status(), absl::StatusCode::kInvalidArgument,
+             "NaN");
+  tq.rollouts.joints = joints.data();
+  ExpectCode(client_->QueryTrajectories("scene-missing", tq).status(),
+             absl::StatusCode::kNotFound, "not in the cache");
+  v1::QueryRequest req;
+  v1::QueryResponse resp;
+  req.set_scene_id(scene);
+  v1::TrajectoryQuery* raw = req.mutable_trajectory();
+  raw->add_waypoint_counts(1);
+  for (int k = 0; k < 14; ++k) raw->add_joints(0.f);
+  raw->set_checks_per_segment(0);
+  grpc::Status st = RawQuery(req, &resp);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(st.error_message().find("checks_per_segment"), std::string::npos) << st.error_message();
+  raw->set_checks_per_segment(1);
+  raw->set_waypoint_counts(0, 2);  // one row short
+  st = RawQuery(req, &resp);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(st.error_message().find("trajectory.joints has 14 values"), std::string::npos)
+      << st.error_message();
+  raw->set_waypoint_counts(0, -1);
+  st = RawQuery(req, &resp);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  raw->set_waypoint_counts(0, 1);
+  raw->set_checks_per_segment(2'000'000);  // 2M checks: over --max-checks-per-request
+  st = RawQuery(req, &resp);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << st.error_message();
+  raw->set_checks_per_segment(2);
+  raw->add_x_ho(1.f);
+  st = RawQuery(req, &resp);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  raw->clear_x_ho();
+  st = RawQuery(req, &resp);
+  EXPECT_TRUE(st.ok()) << st.error_message();
+  EXPECT_EQ(resp.trajectory().first_collision_size(), 1);
+  EXPECT_EQ(resp.probabilities_size(), 0);  // no per-configuration vectors
+}
+
 TEST_F(ServiceTest, RobotQueriesNeedRobotSupport) {
   Start([](ServerConfig* c) { c->robot = false; });
   const std::string scene = UploadScene();
