@@ -19,7 +19,7 @@ from .errors import (DeadlineExceededError, FailedPreconditionError, InvalidArgu
                      NotFoundError, ResourceExhaustedError, ScnError, UnauthenticatedError,
                      UnavailableError)
 from .types import (CacheStats, CheckerInfo, EncodingInfo, Held, Limits, Object, PoseResult,
-                    RobotResult, Scene, ServerInfo)
+                    RobotResult, Scene, ServerInfo, TrajectoryResult)
 
 __version__ = "1.0.0"
 
@@ -27,5 +27,5 @@ __all__ = [
     "CacheStats", "CheckerInfo", "Client", "DeadlineExceededError", "EncodingInfo",
     "FailedPreconditionError", "Held", "InvalidArgumentError", "Limits", "NotFoundError",
     "Object", "PoseResult", "ResourceExhaustedError", "RobotResult", "Scene", "ScnError",
-    "ServerInfo", "UnauthenticatedError", "UnavailableError", "matrices_from_rows",
+    "ServerInfo", "TrajectoryResult", "UnauthenticatedError", "UnavailableError", "matrices_from_rows",
 ]

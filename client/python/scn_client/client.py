@@ -22,13 +22,15 @@ from ._proto.scn.collision.v1 import collision_service_pb2_grpc as pb_grpc
 from ._proto.scn.health.v1 import health_pb2, health_pb2_grpc
 from .arrays import ArrayLike
 from .channel import TlsOption, call_metadata, make_channel
-from .types import Held, Limits, Object, PoseResult, RobotResult, Scene, ServerInfo
+from .types import (Held, Limits, Object, PoseResult, RobotResult, Scene, ServerInfo,
+                    TrajectoryResult)
 
 _SERVICE = "/scn.collision.v1.CollisionService/"
 # Field numbers of the sub-messages and packed arrays sent as raw bytes
 # (collision_service.proto).
 _F_QUERY_POSES, _F_POSES = 3, 2  # QueryRequest.poses, PoseQuery.poses
 _F_QUERY_ROBOT, _F_JOINTS, _F_OPENINGS = 4, 1, 2  # QueryRequest.robot, RobotQuery.*
+_F_QUERY_TRAJECTORY, _F_TRAJECTORY_JOINTS = 6, 2  # QueryRequest.trajectory, .joints
 _F_POINTS = 1  # Upload{Scene,Object}Request.points
 # Room for a request's or response's small fields within max_message_bytes.
 _MESSAGE_SLACK_BYTES = 4096
@@ -37,6 +39,8 @@ _POSE_RESPONSE_BYTES = 6   # probability, collision, out_of_volume
 _CONFIG_REQUEST_BYTES = 64  # 7 float64 joints and an opening
 _CONFIG_RESPONSE_BYTES = 8  # probability and four flags
 _LINK_RESPONSE_BYTES = 5    # probability and out_of_volume per link
+_TRAJECTORY_CONFIG_BYTES = 28  # 7 float32 joints a waypoint
+_STEP_RESPONSE_BYTES = 4       # a step probability
 
 _ROBOT_ARRAYS = ("probabilities", "collision", "out_of_volume", "self_collision", "within_limits")
 _LINK_ARRAYS = ("link_probabilities", "link_out_of_volume")
@@ -426,16 +430,7 @@ class Client:
             else:
                 raise errors.invalid_argument(
                     "openings: expected one value or (%d,), got shape %s" % (Q, o.shape))
-        x_wb = arrays.one_pose(X_WB, "X_WB")
-        if x_wb is not None:
-            robot.x_wb.extend(x_wb.tolist())
-        handles: List[Union[Scene, Object]] = [scene]
-        if held is not None:
-            held_object, X_HO = (held.object, held.X_HO) if isinstance(held, Held) else held
-            robot.attached_object_id = held_object.id
-            robot.x_ho.extend(arrays.one_pose(X_HO, "X_HO").tolist())
-            handles.append(held_object)
-        robot.skip_self_collision = skip_self_collision
+        handles = _set_arm(robot, scene, X_WB, held, skip_self_collision)
         robot.return_links = return_links
         if threshold is not None:
             header.threshold = threshold
@@ -497,7 +492,154 @@ class Client:
                            link_probability=link_p, link_out_of_volume=link_oov,
                            link_names=names, **out)
 
+    # -- trajectory queries -----------------------------------------------
+
+    def query_trajectory(self, scene: Scene, starts: ArrayLike,
+                         waypoints: Union[ArrayLike, Sequence[ArrayLike]],
+                         checks_per_segment: int, held: HeldLike = None, *,
+                         X_WB: Optional[ArrayLike] = None, opening: Optional[float] = None,
+                         return_steps: bool = False, skip_self_collision: bool = False,
+                         threshold: Optional[float] = None) -> TrajectoryResult:
+        """Checks R Panda rollouts along straight joint-space segments.
+
+        Rollout r starts at starts[r] and visits its W_r >= 1 waypoints;
+        segment k runs from waypoint k - 1 (the start for k = 0) to waypoint
+        k and is checked at C = checks_per_segment configurations
+        a + (s / C) (b - a), s = 1..C (its end included, its start not). The
+        server scores a rollout's checks in order and stops at its first
+        collision (scene probability above the threshold, self-collision
+        unless skipped, or outside the joint limits); its answers equal
+        query_robot's on the same configurations.
+
+        Args:
+          starts: (R, 7) joint angles, radians.
+          waypoints: (R, W, 7), or R arrays of (W_r, 7), radians.
+          checks_per_segment: C >= 1.
+          held, X_WB, skip_self_collision, threshold: as in query_robot.
+          opening: finger opening for every check, metres in [0, 0.08];
+            None: 0.08.
+          return_steps: also return each rollout's step probabilities.
+
+        Rollouts are grouped into requests within the server's
+        max_configs_per_request (starts and waypoints),
+        max_checks_per_request and message size. Sent as float32, as the
+        proto carries them.
+        """
+        if not hasattr(pb, "TrajectoryQuery"):
+            raise errors.make_error(grpc.StatusCode.FAILED_PRECONDITION,
+                                    "this scn_client was built from a proto without "
+                                    "TrajectoryQuery", "Query")
+        start_q = arrays.joints_q7(starts, "starts")
+        R = start_q.shape[0]
+        ways = list(waypoints)  # an (R, W, 7) array is R arrays of (W, 7)
+        if len(ways) != R:
+            raise errors.invalid_argument("waypoints: %d rollouts for %d starts" % (len(ways), R))
+        ways = [arrays.joints_q7(w, "waypoints[%d]" % r) for r, w in enumerate(ways)]
+        empty = [r for r, w in enumerate(ways) if len(w) == 0]
+        if empty:
+            raise errors.invalid_argument("waypoints[%d]: a rollout needs at least one waypoint"
+                                          % empty[0])
+        if checks_per_segment < 1:
+            raise errors.invalid_argument(
+                "checks_per_segment must be >= 1, not %d" % checks_per_segment)
+        C = int(checks_per_segment)
+        header = pb.QueryRequest(scene_id=scene.id)
+        traj = header.trajectory
+        traj.checks_per_segment = C
+        if opening is not None:
+            traj.opening = opening
+        handles = _set_arm(traj, scene, X_WB, held, skip_self_collision)
+        traj.return_step_probabilities = return_steps
+        if threshold is not None:
+            header.threshold = threshold
+
+        lim = self.limits
+        max_configs = lim.max_configs_per_request
+        max_checks = lim.max_checks_per_request or (1 << 62)
+        budget_bytes = lim.max_message_bytes - _MESSAGE_SLACK_BYTES
+        groups: List[Tuple[int, int]] = []  # [first, end) rollouts per request
+        first = configs = checks = 0
+        for r, w in enumerate(ways):
+            c_r, k_r = 1 + len(w), len(w) * C
+            size = (configs + c_r) * _TRAJECTORY_CONFIG_BYTES + (
+                (checks + k_r) * _STEP_RESPONSE_BYTES if return_steps else 0)
+            if r > first and (configs + c_r > max_configs or checks + k_r > max_checks or
+                              size > budget_bytes):
+                groups.append((first, r))
+                first, configs, checks = r, 0, 0
+            configs += c_r
+            checks += k_r
+        if R:
+            groups.append((first, R))
+
+        def requests() -> Iterator[pipeline.Request]:
+            for lo, hi in groups:
+                request_id = next(self._request_ids)
+                header.request_id = request_id
+                del traj.waypoint_counts[:]
+                traj.waypoint_counts.extend(len(w) for w in ways[lo:hi])
+                joints = np.concatenate([np.vstack([start_q[r:r + 1], ways[r]])
+                                         for r in range(lo, hi)]).astype(np.float32)
+                yield lo, request_id, wire.with_packed(header.SerializeToString(),
+                                                       _F_QUERY_TRAJECTORY,
+                                                       [(_F_TRAJECTORY_JOINTS, joints)])
+
+        first_collision = np.full(R, -1, np.int32)
+        cause = np.zeros(R, np.int32)
+        max_probability = np.zeros(R, np.float32)
+        steps: Optional[List[np.ndarray]] = [] if return_steps else None
+        by_start: Dict[int, List[np.ndarray]] = {}
+        checks_scored = 0
+        threshold_used = float("nan")
+        sizes = dict(groups)
+        for lo, answer in self._answers(requests(), self._in_flight(1, None), handles):
+            t = answer.message.trajectory
+            hi = sizes[lo]
+            if len(t.first_collision) != hi - lo or len(t.cause) != hi - lo:
+                raise errors.make_error(grpc.StatusCode.INTERNAL,
+                                        "trajectory answer for %d rollouts, sent %d"
+                                        % (len(t.first_collision), hi - lo), "Query")
+            first_collision[lo:hi] = np.asarray(t.first_collision, np.int32)
+            cause[lo:hi] = np.asarray(t.cause, np.int32)
+            max_probability[lo:hi] = convert.floats(t.max_probability)
+            checks_scored += t.checks_scored
+            threshold_used = answer.message.threshold
+            if return_steps:
+                flat = convert.floats(t.step_probabilities)
+                # Each rollout's checks up to its first collision, or all.
+                counts = [fc + 1 if fc >= 0 else len(ways[r]) * C
+                          for r, fc in zip(range(lo, hi), first_collision[lo:hi])]
+                if sum(counts) != len(flat):
+                    raise errors.make_error(grpc.StatusCode.INTERNAL,
+                                            "%d step probabilities, expected %d"
+                                            % (len(flat), sum(counts)), "Query")
+                by_start[lo] = np.split(flat, np.cumsum(counts)[:-1])
+        if steps is not None:
+            for lo, _ in groups:
+                steps += by_start[lo]
+        return TrajectoryResult(first_collision=first_collision, cause=cause,
+                                max_probability=max_probability, threshold=threshold_used,
+                                checks_scored=checks_scored, step_probability=steps)
+
     def _links(self) -> List[str]:
         with self._info_lock:
             info = self._info
         return (info or self.server_info()).robot_links
+
+
+def _set_arm(query: Any, scene: Scene, X_WB: Optional[ArrayLike], held: HeldLike,
+             skip_self_collision: bool) -> List[Union[Scene, Object]]:
+    """Sets the fields RobotQuery and TrajectoryQuery share (x_wb, the held
+    object and x_ho, skip_self_collision); returns the clouds a NOT_FOUND
+    would upload again."""
+    x_wb = arrays.one_pose(X_WB, "X_WB")
+    if x_wb is not None:
+        query.x_wb.extend(x_wb.tolist())
+    handles: List[Union[Scene, Object]] = [scene]
+    if held is not None:
+        held_object, X_HO = (held.object, held.X_HO) if isinstance(held, Held) else held
+        query.attached_object_id = held_object.id
+        query.x_ho.extend(arrays.one_pose(X_HO, "X_HO").tolist())
+        handles.append(held_object)
+    query.skip_self_collision = skip_self_collision
+    return handles

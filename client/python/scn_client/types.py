@@ -101,6 +101,32 @@ class RobotResult:
 
 
 @dataclass(frozen=True)
+class TrajectoryResult:
+    """Answers for R Panda rollouts (query_trajectory), R values per field.
+
+    `first_collision` int32: the first colliding check of each rollout
+    (checks numbered from 0 over its W_r * C interpolated configurations),
+    -1 when none collides. `cause` int32: CAUSE_NONE, CAUSE_SCENE (probability
+    above the threshold), CAUSE_SELF_COLLISION or CAUSE_JOINT_LIMITS.
+    `max_probability` float32: the largest probability before the first
+    collision (over all checks when none). With steps asked for,
+    `step_probability`: one float32 array per rollout, its checks 0 ..
+    first_collision (all W_r * C when none collides). `checks_scored`: checks
+    scored against the scene over all rollouts."""
+    CAUSE_NONE = 0
+    CAUSE_SCENE = 1
+    CAUSE_SELF_COLLISION = 2
+    CAUSE_JOINT_LIMITS = 3
+
+    first_collision: np.ndarray
+    cause: np.ndarray
+    max_probability: np.ndarray
+    threshold: float
+    checks_scored: int
+    step_probability: Optional[List[np.ndarray]] = None
+
+
+@dataclass(frozen=True)
 class Held:
     """An object held in the hand: the uploaded object and X_HO, its pose in
     the hand frame H ((4, 4) or 12 values, metres)."""
