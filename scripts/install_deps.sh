@@ -22,9 +22,9 @@ PACKAGES=(
   # fuzzing (scripts/fuzz.sh): clang with libFuzzer
   clang libfuzzer-14-dev
   # the Python client package (client/python): its runtime, the example's
-  # chart and the pytest suite
+  # chart, the pytest suite and its pip-install check (venv)
   python3 python3-grpcio python3-grpc-tools python3-protobuf python3-numpy
-  python3-matplotlib python3-pytest
+  python3-matplotlib python3-pytest python3-venv
   # scale-out: the nginx balancer (deploy/nginx, loopback test) and the
   # Kubernetes manifest check (tests/scaleout/k8s_check.py)
   nginx-light python3-yaml
