@@ -170,7 +170,7 @@ def test_query_robot(client, scene_and_object):
     assert deep.collides.tolist() == [False] and deep.out_of_volume[0]
 
 
-def test_release_and_reupload_on_not_found(server, scene_and_object):
+def test_release_and_reupload_on_not_found(server):
     with scn_client.Client(server.target) as c:
         scene = c.upload_scene(table_scene(seed=11))
         obj = c.upload_object(box_object(seed=12))

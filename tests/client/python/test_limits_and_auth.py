@@ -1,6 +1,5 @@
 """scn_client on servers with small limits, a bearer token, and TLS."""
 
-import os
 import shutil
 import subprocess
 
