@@ -129,6 +129,7 @@ struct DepthFrame {
   RobotJointState state;  // at capture
   Pose X_BC = Pose::Identity();              // the camera in the base frame at capture
   std::vector<std::string> sim_label_kinds;  // per segment id: "table", "object", "robot"
+  std::vector<int> sim_label_object_ids;     // per segment id: the object's id ("object")
 };
 
 class RobotDriver {

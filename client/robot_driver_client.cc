@@ -246,7 +246,10 @@ absl::StatusOr<DepthFrame> RobotDriverClient::CaptureDepth(const DepthCaptureReq
     out.image.segment.resize(n);
     std::memcpy(out.image.segment.data(), r.sim_segments().data(), r.sim_segments().size());
   }
-  for (const auto& l : r.sim_labels()) out.sim_label_kinds.push_back(l.kind());
+  for (const auto& l : r.sim_labels()) {
+    out.sim_label_kinds.push_back(l.kind());
+    out.sim_label_object_ids.push_back(l.object_id());
+  }
   out.state = FromProto(r.state());
   out.X_BC = FromProto(r.x_bc());
   return out;

@@ -138,4 +138,37 @@ absl::StatusOr<std::string> SimControlClient::SimRenderPicture(int width, int he
   return r.png();
 }
 
+absl::StatusOr<std::vector<SimObjectGrasps>> SimControlClient::SimGraspHints(
+    const SimGraspHintsRequest& request) {
+  pb::SimGraspHintsRequest req;
+  for (int id : request.object_ids) req.add_object_ids(id);
+  req.set_grasps_per_object(request.grasps_per_object);
+  req.set_seed(request.seed);
+  req.set_opening(request.opening);
+  req.set_pregrasp_offset(request.pregrasp_offset);
+  pb::SimGraspHintsResponse r;
+  absl::Status s = impl_->Call("SimGraspHints", req, &r, [&](auto* c, auto& q, auto* p) {
+    return impl_->control->SimGraspHints(c, q, p);
+  });
+  if (!s.ok()) return s;
+  std::vector<SimObjectGrasps> out;
+  for (const auto& o : r.objects()) {
+    SimObjectGrasps object;
+    object.object_id = o.object_id();
+    for (const auto& g : o.grasps()) {
+      if (g.contact1_w_size() != 3 || g.contact2_w_size() != 3)
+        return absl::DataLossError("SimGraspHints: a grasp without its two 3-vector contacts");
+      SimGrasp grasp;
+      grasp.X_WH = FromProto(g.x_wh());
+      grasp.width = g.width();
+      grasp.standoff = g.standoff();
+      grasp.contact1_W = Vec3(g.contact1_w(0), g.contact1_w(1), g.contact1_w(2));
+      grasp.contact2_W = Vec3(g.contact2_w(0), g.contact2_w(1), g.contact2_w(2));
+      object.grasps.push_back(std::move(grasp));
+    }
+    out.push_back(std::move(object));
+  }
+  return out;
+}
+
 }  // namespace scn::client

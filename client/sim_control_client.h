@@ -2,7 +2,9 @@
 // scn_sim_driver serves beside its RobotDriver: episodes, metrics, ground
 // truth and pictures, for evaluation harnesses (scn_bench_rearrange, the
 // tests). A planner under evaluation must not use it: it drives the robot
-// through client/robot_driver.h alone. No proto or gRPC types here.
+// through client/robot_driver.h alone; the one exception is SimGraspHints,
+// under the simulation-only given-grasps protocol. No proto or gRPC types
+// here.
 //
 // Every method carries the Sim prefix so that a call of one reads as
 // simulation-only where it is made.
@@ -79,6 +81,24 @@ struct SimGroundTruth {
   RobotJointState state;               // the robot at the time of the call
 };
 
+// SIMULATION ONLY, the given-grasps protocol (core/planning/given_grasps.h).
+struct SimGraspHintsRequest {
+  std::vector<int> object_ids;  // 1 to 30, as the depth frame's segment labels
+  int grasps_per_object = 0;    // [0, 1000]; 0: 100
+  uint64_t seed = 0;
+  double opening = 0;           // m; 0: fully open
+  double pregrasp_offset = 0.1;  // m, [0, 0.3]: the approach the grasp must clear
+};
+struct SimGrasp {
+  Pose X_WH = Pose::Identity();  // the hand in W
+  double width = 0, standoff = 0;  // m
+  Vec3 contact1_W = Vec3::Zero(), contact2_W = Vec3::Zero();
+};
+struct SimObjectGrasps {
+  int object_id = -1;
+  std::vector<SimGrasp> grasps;  // empty for a held or fallen object
+};
+
 class SimControlClient {
  public:
   // Waits up to options.connect_timeout for the channel to connect
@@ -99,6 +119,10 @@ class SimControlClient {
   // A PNG (its bytes) of the workcell from ground truth; width and height
   // in [16, 4096] pixels.
   absl::StatusOr<std::string> SimRenderPicture(int width = 800, int height = 600);
+  // SIMULATION ONLY, the given-grasps protocol: antipodal grasps on each
+  // object's true mesh at its current pose, in the request's order.
+  // InvalidArgument for bad options, NotFound for an unknown id.
+  absl::StatusOr<std::vector<SimObjectGrasps>> SimGraspHints(const SimGraspHintsRequest& request);
 
  private:
   struct Impl;

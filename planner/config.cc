@@ -120,6 +120,19 @@ void AddGraspFlags(CLI::App* app, PlannerConfig* c) {
             "grasp holds up to width + this (m)");
 }
 
+void AddProtocolFlags(CLI::App* app, PlannerConfig* c) {
+  EnvOption(app, "--protocol", c->protocol,
+            "benchmark protocol: perception (the default: perception segments the objects and "
+            "grasps are sampled on their clouds) or given-grasps (SIMULATION ONLY, the paper's "
+            "simulation protocol: the simulated driver's masks and antipodal grasps on the "
+            "target's true mesh; the checker still checks every grasp, pre-grasp, reach and "
+            "placement)")
+      ->check(CLI::IsMember({kProtocolPerception, kProtocolGivenGrasps}));
+  EnvOption(app, "--given-grasps-per-object", c->given_grasps.grasps_per_object,
+            "given-grasps protocol: grasps asked per object of the simulator")
+      ->check(CLI::Range(1, 1000));
+}
+
 void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
   EnvOption(app, "--targets", c->targets, "objects to move (0: all)");
   EnvOption(app, "--zone", c->zone_B,
@@ -162,6 +175,7 @@ void AddPlannerFlags(CLI::App* app, PlannerConfig* config) {
   AddMppiFlags(app, config);
   AddGraspFlags(app, config);
   AddEpisodeFlags(app, config);
+  AddProtocolFlags(app, config);
 }
 
 absl::Status FinalizePlannerConfig(PlannerConfig* c) {
@@ -173,6 +187,14 @@ absl::Status FinalizePlannerConfig(PlannerConfig* c) {
   p.seed = c->seed;
   p.max_objects = c->targets;
   c->episode.noise_seed = c->seed;
+  if (c->protocol != kProtocolPerception && c->protocol != kProtocolGivenGrasps) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--protocol: '", c->protocol, "' (perception, or given-grasps in simulation only)"));
+  }
+  p.given_grasps = c->protocol == kProtocolGivenGrasps;
+  c->given_grasps.opening = p.grasp.sampler.opening;
+  c->given_grasps.pregrasp_offset = p.grasp.sampler.pregrasp_offset;
+  c->given_grasps.seed = c->seed;
   if (!c->zone_B.empty()) {
     double z[4];
     if (!ParseDoubles(c->zone_B, 4, z)) {

@@ -18,6 +18,7 @@
 #include "core/geometry/types.h"
 #include "core/planning/rearrangement_policy.h"
 #include "planner/episode.h"
+#include "planner/given_grasps.h"
 
 namespace CLI {
 class App;
@@ -51,6 +52,12 @@ struct PlannerConfig {
   std::string volume_center_B;
 
   planner::EpisodeOptions episode;
+  // The benchmark protocol: "perception" (the default: grasps sampled on
+  // the perceived cloud) or, SIMULATION ONLY, "given-grasps"
+  // (planner/given_grasps.h: the simulator's masks and grasps on the true
+  // meshes, every collision check still the checker's).
+  std::string protocol = kProtocolPerception;
+  GivenGraspsOptions given_grasps;  // opening, pre-grasp and seed set by FinalizePlannerConfig
   uint64_t seed = 0;  // every sampler and the simulated depth noise
   // Every collision question into this directory (core/planning/
   // recording_scorer.h; empty: none), at most this many poses and

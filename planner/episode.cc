@@ -8,6 +8,7 @@
 #include "core/common/png_writer.h"
 #include "core/common/status.h"
 #include "core/perception/label_image.h"
+#include "planner/given_grasps.h"
 #include "planner/observe.h"
 #include "planner/pictures.h"
 #include "core/planning/gripper.h"
@@ -150,9 +151,14 @@ absl::Status Episode::Perceive(planning::Perception* perception, EpisodeReport* 
   capture.camera = options_.camera;
   capture.sim_noise = options_.sim_depth_noise;
   capture.sim_noise_seed = options_.noise_seed + report->perceptions;
+  capture.sim_segments = options_.given_grasps != nullptr;  // the masks it perceives from
   SCN_ASSIGN_OR_RETURN(client::DepthFrame frame, driver_->CaptureDepth(capture));
   SCN_ASSIGN_OR_RETURN(Observation obs,
-                       Observe(frame, intrinsics_, links_, options_.perception));
+                       options_.given_grasps != nullptr
+                           ? options_.given_grasps->Observe(frame, intrinsics_, links_,
+                                                            options_.perception,
+                                                            report->perceptions)
+                           : Observe(frame, intrinsics_, links_, options_.perception));
   const double seconds = Since(t0);
   report->perception_s += seconds;
   if (observer_ != nullptr) observer_->OnPerception(frame, obs.perception);

@@ -28,6 +28,8 @@
 
 namespace scn::planner {
 
+class GivenGrasps;
+
 struct EpisodeOptions {
   double time_limit_s = 600;
   int max_policy_calls = 2000;
@@ -45,6 +47,10 @@ struct EpisodeOptions {
   std::string output_dir;  // "" : no report, no pictures
   bool pictures = true;    // a PNG of perception's pixel labels per perception
   perception::PerceptionOptions perception;
+  // SIMULATION ONLY, the given-grasps protocol (planner/given_grasps.h):
+  // objects from the simulator's masks with grasps on their true meshes;
+  // null (the default): perception only. Must outlive the episode.
+  GivenGrasps* given_grasps = nullptr;
 };
 
 class Episode {

@@ -167,6 +167,23 @@ int main(int argc, char** argv) {
       policy->thresholds().source, config.driver, mppi.rollouts, mppi.horizon,
       mppi.checks_per_segment);
 
+  // --protocol given-grasps (SIMULATION ONLY): the simulated driver's masks
+  // and grasps on the true meshes, judged by the same checker.
+  std::unique_ptr<planner::GivenGrasps> given_grasps;
+  if (config.protocol == planner::kProtocolGivenGrasps) {
+    auto given = planner::ConnectGivenGrasps(*robot_info, config.driver,
+                                             std::chrono::milliseconds(config.deadline_ms),
+                                             config.given_grasps);
+    if (!given.ok()) {
+      spdlog::critical("planner: {}", given.status().ToString());
+      return 1;
+    }
+    given_grasps = *std::move(given);
+    config.episode.given_grasps = given_grasps.get();
+    spdlog::warn("planner: protocol given-grasps (SIMULATION ONLY): objects from the simulator's "
+                 "masks, grasps from their true meshes");
+  }
+
   client::RobotDriver* driver_ptr = driver->get();
   std::atomic<bool> finished{false};
   std::thread watcher([&] {

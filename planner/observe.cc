@@ -1,7 +1,9 @@
 #include "planner/observe.h"
 
+#include <map>
 #include <utility>
 
+#include "absl/strings/str_cat.h"
 #include "core/common/status.h"
 #include "core/perception/normals.h"
 #include "core/perception/shape_completion.h"
@@ -11,6 +13,40 @@ namespace {
 
 std::vector<float> Flatten(const PointCloud& cloud) {
   return std::vector<float>(cloud.data(), cloud.data() + cloud.size());
+}
+
+// One object from its points in B: normals toward the camera and the
+// hidden surface completed on the table.
+absl::StatusOr<planning::ObservedObject> ObjectFrom(const PointCloud& points_B,
+                                                    const Observation& obs,
+                                                    const perception::PerceptionOptions& options) {
+  const Vec3 viewpoint_B = obs.frame.X_BC.translation();
+  SCN_ASSIGN_OR_RETURN(perception::NormalResult normals,
+                       perception::EstimateNormals(points_B, viewpoint_B, options.target.normals));
+  SCN_ASSIGN_OR_RETURN(perception::CompletedSurface hidden,
+                       perception::CompleteOnTable(points_B, obs.result.table_B, options.completion));
+  planning::ObservedObject object;
+  object.points_B = Flatten(points_B);
+  object.normals_B = Flatten(normals.normals_B);
+  object.inferred_points_B = Flatten(hidden.points_B);
+  object.inferred_normals_B = Flatten(hidden.normals_B);
+  return object;
+}
+
+// Perception up to the clusters, and the table plane's height.
+absl::StatusOr<Observation> PerceiveFrame(const client::DepthFrame& frame,
+                                          const CameraIntrinsics& intrinsics,
+                                          const panda::LinkCollisionModel& links,
+                                          perception::PerceptionOptions* options) {
+  Observation obs;
+  obs.frame = ToPerceptionFrame(frame, intrinsics);
+  options->select_target = false;
+  SCN_ASSIGN_OR_RETURN(obs.result, perception::Perceive(obs.frame, links, *options));
+  // The plane's height under the workspace (a table tilted by the fit's
+  // tolerance differs by millimetres across it).
+  const Vec3& n = obs.result.table_B.normal_B;
+  obs.perception.table_z = std::abs(n.z()) > 1e-6 ? -obs.result.table_B.offset_m / n.z() : 0.0;
+  return obs;
 }
 
 }  // namespace
@@ -32,10 +68,7 @@ absl::StatusOr<Observation> Observe(const client::DepthFrame& frame,
                                     const CameraIntrinsics& intrinsics,
                                     const panda::LinkCollisionModel& links,
                                     perception::PerceptionOptions options) {
-  Observation obs;
-  obs.frame = ToPerceptionFrame(frame, intrinsics);
-  options.select_target = false;
-  SCN_ASSIGN_OR_RETURN(obs.result, perception::Perceive(obs.frame, links, options));
+  SCN_ASSIGN_OR_RETURN(Observation obs, PerceiveFrame(frame, intrinsics, links, &options));
   const perception::PerceptionResult& r = obs.result;
 
   // The background: the table and unclustered points above it, from the
@@ -51,24 +84,64 @@ absl::StatusOr<Observation> Observe(const client::DepthFrame& frame,
     if (to == nullptr) continue;
     for (int k = 0; k < 3; ++k) to->push_back(cloud.cloud_B(i, k));
   }
-  // The plane's height under the workspace (a table tilted by the fit's
-  // tolerance differs by millimetres across it).
-  const Vec3& n = r.table_B.normal_B;
-  obs.perception.table_z = std::abs(n.z()) > 1e-6 ? -r.table_B.offset_m / n.z() : 0.0;
-
-  const Vec3 viewpoint_B = obs.frame.X_BC.translation();
   for (const perception::Cluster& c : r.clusters) {
-    const PointCloud points_B = perception::SelectRows(r.objects_B, c.index);
-    SCN_ASSIGN_OR_RETURN(perception::NormalResult normals,
-                         perception::EstimateNormals(points_B, viewpoint_B, options.target.normals));
-    SCN_ASSIGN_OR_RETURN(perception::CompletedSurface hidden,
-                         perception::CompleteOnTable(points_B, r.table_B, options.completion));
-    planning::ObservedObject object;
-    object.points_B = Flatten(points_B);
-    object.normals_B = Flatten(normals.normals_B);
-    object.inferred_points_B = Flatten(hidden.points_B);
-    object.inferred_normals_B = Flatten(hidden.normals_B);
+    SCN_ASSIGN_OR_RETURN(planning::ObservedObject object,
+                         ObjectFrom(perception::SelectRows(r.objects_B, c.index), obs, options));
     obs.perception.objects.push_back(std::move(object));
+  }
+  return obs;
+}
+
+absl::StatusOr<Observation> ObserveWithMasks(const client::DepthFrame& frame,
+                                             const CameraIntrinsics& intrinsics,
+                                             const panda::LinkCollisionModel& links,
+                                             perception::PerceptionOptions options) {
+  const size_t pixels = static_cast<size_t>(frame.image.width) * frame.image.height;
+  if (frame.image.segment.size() != pixels || frame.sim_label_object_ids.size() !=
+                                                  frame.sim_label_kinds.size()) {
+    return absl::InvalidArgumentError(
+        "ObserveWithMasks: the frame carries no simulator segments (ask for sim_segments)");
+  }
+  SCN_ASSIGN_OR_RETURN(Observation obs, PerceiveFrame(frame, intrinsics, links, &options));
+  const perception::PerceptionResult& r = obs.result;
+  SCN_ASSIGN_OR_RETURN(perception::DepthToCloudResult cloud,
+                       perception::DepthToCloud(obs.frame, options.cloud));
+  // Every point perception kept (the table, clusters, unclustered points
+  // above the table) goes to the object its mask names, else to the table
+  // or the background as perception labelled it.
+  std::map<int, std::vector<int32_t>> rows_of_object;
+  std::vector<int64_t> unmasked;
+  for (int64_t i = 0; i < cloud.num_points(); ++i) {
+    const int64_t pixel = cloud.pixel_index[i];
+    const int32_t label = r.pixel_label[pixel];
+    if (label != perception::kLabelTable && label != perception::kLabelUnclustered && label < 0)
+      continue;  // the robot, outside the workspace, below the table, no return
+    const int32_t segment = frame.image.segment[pixel];
+    const bool object = segment >= 0 && segment < static_cast<int32_t>(frame.sim_label_kinds.size()) &&
+                        frame.sim_label_kinds[segment] == "object";
+    if (object) {
+      rows_of_object[frame.sim_label_object_ids[segment]].push_back(static_cast<int32_t>(i));
+    } else {
+      unmasked.push_back(i);
+    }
+  }
+  auto add = [&](int64_t i, std::vector<float>* to) {
+    for (int k = 0; k < 3; ++k) to->push_back(cloud.cloud_B(i, k));
+  };
+  for (int64_t i : unmasked) {
+    add(i, r.pixel_label[cloud.pixel_index[i]] == perception::kLabelTable
+               ? &obs.perception.table_B
+               : &obs.perception.background_B);
+  }
+  for (const auto& [id, rows] : rows_of_object) {
+    if (static_cast<int>(rows.size()) < options.clusters.min_points) {
+      for (int32_t i : rows) add(i, &obs.perception.background_B);  // a sliver: still an obstacle
+      continue;
+    }
+    SCN_ASSIGN_OR_RETURN(planning::ObservedObject object,
+                         ObjectFrom(perception::SelectRows(cloud.cloud_B, rows), obs, options));
+    obs.perception.objects.push_back(std::move(object));
+    obs.sim_object_ids.push_back(id);
   }
   return obs;
 }

@@ -1,7 +1,8 @@
 // What the planner process sees: a depth frame from the robot driver turned
 // into core/planning's Perception by core/perception (the robot removed by
 // its link geometry at the joint state stamped on the frame; no simulator
-// labels or ground truth are read).
+// labels or ground truth are read, except by ObserveWithMasks, which only
+// the simulation-only given-grasps protocol calls).
 //
 // Frames: B the robot base. Background = the table and the points above it
 // in no object cluster; objects = the clusters, each with normals towards
@@ -19,6 +20,9 @@ struct Observation {
   planning::Perception perception;
   perception::PerceptionResult result;  // stage counts, times and pixel labels
   perception::DepthFrame frame;
+  // SIMULATION ONLY (ObserveWithMasks): the simulator's id of each of
+  // perception.objects; empty otherwise.
+  std::vector<int> sim_object_ids;
 };
 
 // The driver's frame (depth in metres) with the camera's intrinsics as
@@ -32,5 +36,18 @@ absl::StatusOr<Observation> Observe(const client::DepthFrame& frame,
                                     const CameraIntrinsics& intrinsics,
                                     const panda::LinkCollisionModel& links,
                                     perception::PerceptionOptions options);
+
+// SIMULATION ONLY, the given-grasps protocol: the same pipeline (robot
+// removal, workspace crop, table plane, shape completion), but the objects
+// are the simulator's segmentation masks (frame.image.segment with its
+// labels) instead of perception's clusters: an object is the kept points
+// its mask covers, when there are at least options.clusters.min_points of
+// them; kept points under no object mask are background (or table). Sets
+// sim_object_ids. InvalidArgument for a frame without segments; Observe's
+// errors.
+absl::StatusOr<Observation> ObserveWithMasks(const client::DepthFrame& frame,
+                                             const CameraIntrinsics& intrinsics,
+                                             const panda::LinkCollisionModel& links,
+                                             perception::PerceptionOptions options);
 
 }  // namespace scn::planner

@@ -20,6 +20,7 @@
 #include "core/robot/panda_model.h"
 #include "scn/robot/v1/robot_driver.grpc.pb.h"
 #include "sim_driver/convert.h"
+#include "sim_driver/grasp_hints.h"
 #include "spdlog/spdlog.h"
 
 namespace scn::sim_driver {
@@ -351,6 +352,18 @@ class SimControlImpl final : public pb::SimControl::Service {
       out->set_table_thickness(table.thickness);
     }
     return grpc::Status::OK;
+  }
+
+  // SIMULATION ONLY: the given-grasps protocol (sim_driver/grasp_hints.h).
+  grpc::Status SimGraspHints(grpc::ServerContext*, const pb::SimGraspHintsRequest* req,
+                             pb::SimGraspHintsResponse* out) override {
+    std::vector<GraspHintTarget> targets;
+    {
+      std::lock_guard<std::mutex> lock(s_->mu);
+      if (auto st = CollectGraspHintTargets(*s_->workcell, *req, &targets); !st.ok())
+        return ToGrpc(st);
+    }
+    return ToGrpc(SampleGraspHints(targets, *req, out));
   }
 
   grpc::Status RenderPicture(grpc::ServerContext*, const pb::RenderPictureRequest* req,

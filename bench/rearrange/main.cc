@@ -7,6 +7,9 @@
 // collisions, drops) comes from the driver's metrics, which the planner
 // never sees; times from the planner's report. Writes markdown, JSON and a
 // PNG bar chart; also serves as the whole system's demo (README).
+// --protocol given-grasps (SIMULATION ONLY) runs the paper's simulation
+// protocol instead: the planner gets the simulator's masks and grasps on the
+// true meshes (planner/given_grasps.h), its checker still judging them.
 #include <unistd.h>
 
 #include <algorithm>
@@ -180,7 +183,8 @@ absl::StatusOr<scn::benchmarks::EpisodeStartTruth> EpisodeStart(
 
 int main(int argc, char** argv) {
   CLI::App app{"scn_bench_rearrange: seeded rearrangement episodes over scn_server, "
-               "scn_sim_driver and scn_planner (the paper's Table III protocol)"};
+               "scn_sim_driver and scn_planner (the paper's Table III benchmark; "
+               "--protocol given-grasps for its simulation-only protocol)"};
   int scenes = 10, objects = 10;
   uint64_t seed = 1;
   std::string checkers = "learned,mc-fcl,mc-sdf-scene", variants = "default";
@@ -246,6 +250,15 @@ int main(int argc, char** argv) {
   app.add_option("--record", mcap_dir,
                  "record every episode as MCAP (the planner's --record) into "
                  "DIR/<method>/scene-<k>.mcap, for Foxglove or scn view");
+  std::string protocol = "perception";
+  app.add_option("--protocol", protocol,
+                 "perception (the default: the planner perceives the objects and samples grasps "
+                 "on their clouds) or given-grasps (SIMULATION ONLY, the paper's simulation "
+                 "protocol: the simulated driver hands the planner each object's mask and "
+                 "antipodal grasps on its true mesh; the checker still checks every grasp, "
+                 "pre-grasp, reach and placement)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"perception", "given-grasps"}));
   app.add_option("--out", out_dir, "folder for logs, per-episode reports and the results")
       ->capture_default_str();
   app.add_option("--json", json_path, "results JSON (default OUT/rearrange.json)");
@@ -367,6 +380,7 @@ int main(int argc, char** argv) {
   run.scenes = 0;  // completed so far
   run.objects_per_scene = objects;
   run.seed = seed;
+  run.protocol = protocol;
   run.model = learned ? model : "";
   run.planner_args = planner_args;
   scn::ProgressBar bar(static_cast<int64_t>(methods.size()) * scenes, "episodes");
@@ -417,6 +431,7 @@ int main(int argc, char** argv) {
       if (noise) cmd.push_back("--sim-depth-noise");
       if (!pictures) cmd.push_back("--no-pictures");
       if (!record.empty()) cmd.push_back("--record-queries=" + record);
+      if (protocol != "perception") cmd.push_back("--protocol=" + protocol);
       if (!mcap_dir.empty()) {
         fs::create_directories(absl::StrCat(mcap_dir, "/", method_dir));
         cmd.push_back(absl::StrCat("--record=", mcap_dir, "/", method_dir, "/scene-", s, ".mcap"));

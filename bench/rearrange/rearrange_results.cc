@@ -184,6 +184,7 @@ absl::Status WriteRearrangeJson(const std::string& path, const RearrangeRun& run
   j["scenes"] = run.scenes;
   j["objects_per_scene"] = run.objects_per_scene;
   j["seed"] = run.seed;
+  j["protocol"] = run.protocol;
   j["model"] = run.model;
   j["planner_args"] = run.planner_args;
   for (const MethodSummary& m : run.methods) {
@@ -238,6 +239,7 @@ absl::StatusOr<RearrangeRun> ReadRearrangeJson(const std::string& path) {
     run.scenes = j.at("scenes").get<int>();
     run.objects_per_scene = j.at("objects_per_scene").get<int>();
     run.seed = j.at("seed").get<uint64_t>();
+    run.protocol = j.value("protocol", "perception");  // runs before the field were
     run.model = j.value("model", "");
     run.planner_args = j.value("planner_args", std::vector<std::string>{});
     for (const auto& jm : j.at("methods")) {
@@ -296,11 +298,23 @@ std::string ModelLabel(const std::string& model_path) {
   return p.stem().string();
 }
 
+// The protocol in titles: nothing for the default, a loud note otherwise.
+static std::string ProtocolTitle(const RearrangeRun& run) {
+  if (run.protocol == "perception") return "";
+  return absl::StrCat(" (", run.protocol, " protocol, simulation only)");
+}
+
 std::string RearrangeMarkdown(const RearrangeRun& run) {
   std::string md = absl::StrFormat(
-      "Rearrangement benchmark: %d scenes x %d objects (seed %d), each object tried up to "
+      "Rearrangement benchmark%s: %d scenes x %d objects (seed %d), each object tried up to "
       "twice; ground truth from the simulated workcell.\n\n",
-      run.scenes, run.objects_per_scene, run.seed);
+      ProtocolTitle(run), run.scenes, run.objects_per_scene, run.seed);
+  if (run.protocol == "given-grasps") {
+    md += "SIMULATION-ONLY PROTOCOL: the simulator handed the planner each object's mask and "
+          "antipodal grasps sampled on its true mesh (the paper's simulation protocol); the "
+          "collision checker still judged every grasp, pre-grasp, reach and placement. Not "
+          "comparable with the default perception protocol's rows.\n\n";
+  }
   md +=
       "| method | objects | grasped | placed | robot-scene collisions (max depth) | held-object "
       "| self | table | > 1 cm | drops | total time | planning time | median MPPI call |\n"
@@ -377,8 +391,8 @@ std::string RearrangeMarkdown(const RearrangeRun& run) {
 
 absl::Status WriteRearrangePng(const std::string& path, const RearrangeRun& run) {
   BarChartOptions o;
-  o.title = absl::StrFormat("Rearrangement: %d scenes x %d objects", run.scenes,
-                            run.objects_per_scene);
+  o.title = absl::StrFormat("Rearrangement%s: %d scenes x %d objects", ProtocolTitle(run),
+                            run.scenes, run.objects_per_scene);
   std::vector<BarGroup> groups = {{"objects grasped", {}},  {"objects placed", {}},
                                   {"robot-scene hits", {}}, {"other collisions", {}},
                                   {"total time (min)", {}}, {"planning time (min)", {}},

@@ -101,6 +101,9 @@ struct RearrangeRun {
   std::string model;
   std::vector<std::string> planner_args;
   std::vector<MethodSummary> methods;
+  // "perception" (the default) or "given-grasps" (SIMULATION ONLY: the
+  // simulator's masks and grasps on the true meshes; planner/given_grasps.h).
+  std::string protocol = "perception";
 };
 
 absl::Status WriteRearrangeJson(const std::string& path, const RearrangeRun& run);

@@ -8,6 +8,7 @@ add_library(scn_planning
   configuration_scorer.cc
   cloud_grasps.cc
   grasp_selection.cc
+  given_grasps.cc
   placement.cc
   mppi.cc
   policy_transition.cc

@@ -6,6 +6,7 @@
 
 #include "core/common/status.h"
 #include "core/engine/collision_checker.h"
+#include "core/planning/given_grasps.h"
 #include "core/planning/gripper.h"
 
 namespace scn::planning {
@@ -45,9 +46,13 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
   CloudGraspOptions sampler = options_.sampler;
   sampler.measured_points = target.n_measured;
   sampler.table_z = target.table_z;
-  SCN_ASSIGN_OR_RETURN(std::vector<CloudGrasp> candidates,
-                       SampleCloudGrasps(target.points_B, target.normals_B, target.n,
-                                         gripper_cloud_H_, sampler, seed));
+  std::vector<CloudGrasp> candidates;
+  if (target.given_candidates_B != nullptr) {
+    candidates = KeepReachableFromAbove(*target.given_candidates_B, gripper_cloud_H_, sampler);
+  } else {
+    SCN_ASSIGN_OR_RETURN(candidates, SampleCloudGrasps(target.points_B, target.normals_B, target.n,
+                                                       gripper_cloud_H_, sampler, seed));
+  }
   stats.candidates = static_cast<int>(candidates.size());
   const double gripper_thr = options_.gripper_threshold;
   const double arm_thr = options_.configuration_threshold;

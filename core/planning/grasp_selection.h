@@ -1,5 +1,6 @@
 // Grasp selection on a target's observed cloud: antipodal candidates
-// (cloud_grasps.h), then, in order,
+// (cloud_grasps.h; SIMULATION ONLY, the given-grasps protocol's instead,
+// given_grasps.h), then, in order,
 //  1. the gripper (hand and fingers at the approach opening, one object
 //     known to the scorer) at every grasp, pre-grasp and approach_checks
 //     poses between them on the approach line, (2 + approach_checks) N
@@ -86,6 +87,11 @@ struct TargetSurface {
   // The table plane's height in B (the perceived plane): the gripper's
   // clearance is tested against it exactly.
   double table_z = 0;
+  // SIMULATION ONLY (the given-grasps protocol, given_grasps.h): candidates
+  // handed over by the harness replace the cloud sampler's. The sampler's
+  // geometric rules still drop those from below or below the table plane
+  // (KeepReachableFromAbove), and every check below runs on the rest.
+  const std::vector<CloudGrasp>* given_candidates_B = nullptr;
 };
 
 struct GraspPlan {

@@ -252,6 +252,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     surface.n = n;
     surface.n_measured = static_cast<int64_t>(target_->points_B.size() / 3);
     surface.table_z = table_z_;
+    if (options_.given_grasps) surface.given_candidates_B = &target_->given_grasps_B;
     GraspSelectionStats stats;
     // The gripper is checked against the scene without the table: the
     // sampler tests it against the perceived plane exactly (table_clearance),

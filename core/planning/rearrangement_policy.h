@@ -62,6 +62,10 @@ struct ObservedObject {
   // cloud includes it.
   std::vector<float> inferred_points_B;
   std::vector<float> inferred_normals_B;
+  // SIMULATION ONLY, the given-grasps protocol (given_grasps.h): grasps the
+  // harness sampled on this object's true mesh, used only with
+  // PolicyOptions::given_grasps.
+  std::vector<CloudGrasp> given_grasps_B;
   Vec3 Centroid() const;  // of the observed points
   std::vector<float> SurfacePoints() const;   // observed then inferred
   std::vector<float> SurfaceNormals() const;  // in the same order
@@ -141,6 +145,11 @@ struct PolicyOptions {
   // After a missed grasp, plans whose closing axis lies within this angle of
   // a missed one's are tried only when no other plan is left (rad).
   double retry_axis_change_rad = 0.5;
+  // SIMULATION ONLY, the given-grasps protocol: grasp selection takes the
+  // target's given_grasps_B as its candidates instead of sampling them on
+  // the cloud (a target given none has no grasp); every collision check is
+  // the same.
+  bool given_grasps = false;
   uint64_t seed = 0;
 };
 

@@ -289,6 +289,11 @@ std::vector<ObjectState> Workcell::Objects() const {
   return out;
 }
 
+std::shared_ptr<const ObjectModel> Workcell::ObjectModelOf(int id) const {
+  if (id < 0 || id >= static_cast<int>(objects_.size())) return nullptr;
+  return objects_[id].model;
+}
+
 const EpisodeMetrics& Workcell::metrics() const {
   metrics_.sim_time_s = time_s_;
   metrics_.wall_time_s = std::chrono::duration<double>(Clock::now() - episode_start_).count();

@@ -143,6 +143,9 @@ class Workcell {
 
   // ---- Ground truth and metrics -------------------------------------------
   std::vector<ObjectState> Objects() const;
+  // An object's model (its true mesh in O), for simulation-only ground
+  // truth such as the given-grasps protocol's grasps; null for an unknown id.
+  std::shared_ptr<const ObjectModel> ObjectModelOf(int id) const;
   const EpisodeMetrics& metrics() const;
   // Contacts at the current state (no metrics change).
   std::vector<Contact> CurrentContacts() const;

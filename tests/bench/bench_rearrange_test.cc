@@ -86,6 +86,38 @@ TEST(BenchRearrange, RunsTheThreeProcessesAndReportsGroundTruth) {
   }
 }
 
+// --protocol given-grasps (simulation only): the planner takes the
+// simulator's masks and true-mesh grasps, and the run says so.
+TEST(BenchRearrange, GivenGraspsProtocolRunsAndIsMarkedSimulationOnly) {
+  const std::string out = ::testing::TempDir() + "/bench_rearrange_given";
+  auto bench = ChildProcess::Start(
+      {SCN_BENCH_REARRANGE_BIN, "--scenes", "1", "--objects-per-scene", "2", "--checkers",
+       "point-distance", "--seed", "4", "--episode-time-limit", "120", "--out", out,
+       "--protocol", "given-grasps", "--server-arg=--robot-points-per-link=64",
+       "--server-arg=--pd-clearance=0.003", "--planner-arg=--rollouts=40",
+       "--planner-arg=--horizon=20", "--planner-arg=--checks-per-segment=3"},
+      ::testing::TempDir() + "/bench_rearrange_given.log");
+  ASSERT_TRUE(bench.ok()) << bench.status();
+  auto code = (*bench)->Wait(std::chrono::seconds(240));
+  ASSERT_TRUE(code.ok()) << (*bench)->LogTail();
+  ASSERT_EQ(*code, 0) << (*bench)->LogTail();
+
+  const nlohmann::json j = nlohmann::json::parse(Slurp(out + "/rearrange.json"));
+  EXPECT_EQ(j["protocol"], "given-grasps");
+  const auto& e = j["methods"][0]["episodes"][0];
+  EXPECT_EQ(e["planner_exit"], 0) << e.dump();
+  EXPECT_EQ(e["outcome"], "done") << e.dump();
+  EXPECT_NE(Slurp(out + "/rearrange.md").find("(given-grasps protocol, simulation only)"),
+            std::string::npos);
+  // The planner perceived from the masks and was handed grasps on the true
+  // meshes, which its checker then judged.
+  const std::string log = Slurp(out + "/point-distance-default/scene-0/planner.log");
+  EXPECT_NE(log.find("protocol given-grasps (SIMULATION ONLY)"), std::string::npos) << log;
+  const size_t at = log.find("objects from masks, ");
+  ASSERT_NE(at, std::string::npos) << log;
+  EXPECT_GT(std::stoi(log.substr(at + 20)), 0) << log.substr(at, 80);
+}
+
 TEST(BenchRearrange, BadArgumentsExitWithAMessage) {
   auto bench = ChildProcess::Start(
       {SCN_BENCH_REARRANGE_BIN, "--variants", "fastest", "--checkers", "point-distance"},

@@ -120,5 +120,32 @@ TEST(PlannerConfigTest, TheTableAndVolumeFollowTheDriversBase) {
               1e-12);
 }
 
+TEST(PlannerConfigTest, TheGivenGraspsProtocolIsAnExplicitChoice) {
+  PlannerConfig perception;
+  ASSERT_TRUE(Parse({}, &perception));
+  ASSERT_TRUE(FinalizePlannerConfig(&perception).ok());
+  EXPECT_EQ(perception.protocol, kProtocolPerception);
+  EXPECT_FALSE(perception.policy.given_grasps);
+
+  PlannerConfig given;
+  ASSERT_TRUE(Parse({"--protocol", "given-grasps", "--given-grasps-per-object", "40", "--seed",
+                     "9"},
+                    &given));
+  ASSERT_TRUE(FinalizePlannerConfig(&given).ok());
+  EXPECT_TRUE(given.policy.given_grasps);
+  EXPECT_EQ(given.given_grasps.grasps_per_object, 40);
+  EXPECT_EQ(given.given_grasps.seed, 9u);
+  // The driver samples for the gripper and pre-grasp grasp selection uses.
+  EXPECT_EQ(given.given_grasps.opening, given.policy.grasp.sampler.opening);
+  EXPECT_EQ(given.given_grasps.pregrasp_offset, given.policy.grasp.sampler.pregrasp_offset);
+
+  PlannerConfig bad;
+  std::string error;
+  EXPECT_FALSE(Parse({"--protocol", "oracle"}, &bad, &error));
+  EXPECT_NE(error.find("--protocol"), std::string::npos) << error;
+  bad.protocol = "oracle";  // from code, past the parser
+  EXPECT_EQ(FinalizePlannerConfig(&bad).code(), absl::StatusCode::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace scn::planner

@@ -24,3 +24,7 @@ scn_add_test(scn_recording_scorer_test
   SOURCES recording_scorer_test.cc
   LIBS scn_planning)
 target_include_directories(scn_recording_scorer_test PRIVATE ${PROJECT_SOURCE_DIR})
+# The given-grasps protocol's grasps on true meshes, judged by a real checker.
+scn_add_test(scn_given_grasps_test
+  SOURCES given_grasps_test.cc
+  LIBS scn_planning scn_baselines scn_world)

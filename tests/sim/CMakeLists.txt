@@ -17,4 +17,9 @@ if(SCN_BUILD_SERVICE)
     SCN_PYTHON="${SCN_PYTHON3}"
     SCN_REFLECTION_CHECK="${PROJECT_SOURCE_DIR}/tests/service/reflection_check.py")
   add_dependencies(scn_sim_driver_test scn_sim_driver)
+  # SIMULATION ONLY: the given-grasps protocol's grasps from the driver's
+  # server in process, through the client.
+  scn_add_test(scn_grasp_hints_test
+    SOURCES grasp_hints_test.cc
+    LIBS scn_sim_driver_lib scn_robot_driver_client scn_sim scn_geometry)
 endif()
