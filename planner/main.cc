@@ -230,6 +230,10 @@ int main(int argc, char** argv) {
         rs.messages, rs.chunks, rs.file_bytes / 1e6, config.record, episode_recorder->seconds(),
         report.wall_s, 100.0 * episode_recorder->seconds() / std::max(report.wall_s, 1e-9),
         closed.ok() ? "" : ": " + closed.ToString());
+    std::string by_call;
+    for (const auto& [call, seconds] : episode_recorder->seconds_by_call())
+      by_call += fmt::format("{}{} {:.3f} s", by_call.empty() ? "" : ", ", call, seconds);
+    spdlog::info("planner: recording time by call: {}", by_call);
   }
   if (!output.empty()) {
     const absl::Status w = planner::WriteReport(output + "/report.json", report);

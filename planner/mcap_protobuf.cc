@@ -47,10 +47,11 @@ absl::Status ProtobufChannels::Write(const std::string& topic,
   if (t->second.second != type)
     return absl::InvalidArgumentError(
         absl::StrCat("recording: ", topic, " carries ", t->second.second, ", not ", type));
-  buffer_.clear();
-  if (!message.SerializeToString(&buffer_))
-    return absl::InternalError(absl::StrCat("recording: cannot serialize ", type));
-  return writer_->Write(t->second.first, log_time_ns, publish_time_ns, buffer_);
+  // Serialized straight into the writer's chunk.
+  const size_t size = message.ByteSizeLong();
+  return writer_->WriteWith(t->second.first, log_time_ns, publish_time_ns, size, [&](char* out) {
+    message.SerializeWithCachedSizesToArray(reinterpret_cast<uint8_t*>(out));
+  });
 }
 
 }  // namespace scn::planner

@@ -39,7 +39,6 @@ class ProtobufChannels {
   record::McapWriter* writer_;
   std::map<std::string, uint16_t> schemas_;                         // full name -> id
   std::map<std::string, std::pair<uint16_t, std::string>> topics_;  // topic -> channel, type
-  std::string buffer_;
 };
 
 }  // namespace scn::planner

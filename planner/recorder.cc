@@ -157,7 +157,9 @@ void EpisodeRecorder::Guarded(const char* what, const std::function<absl::Status
   if (closed_ || !error_.ok()) return;
   const Clock::time_point t0 = Clock::now();
   absl::Status s = body();
-  seconds_ += std::chrono::duration<double>(Clock::now() - t0).count();
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  seconds_ += seconds;
+  seconds_by_call_[what] += seconds;
   if (!s.ok()) {
     error_ = absl::Status(s.code(), absl::StrCat("recording ", what, ": ", s.message()));
     spdlog::error("planner: {}; the recording stops here", error_.ToString());
@@ -439,6 +441,11 @@ absl::Status EpisodeRecorder::Close() {
 double EpisodeRecorder::seconds() const {
   std::lock_guard<std::mutex> lock(mu_);
   return seconds_;
+}
+
+std::map<std::string, double> EpisodeRecorder::seconds_by_call() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return seconds_by_call_;
 }
 
 record::McapWriterStats EpisodeRecorder::stats() const {

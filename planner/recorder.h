@@ -38,6 +38,7 @@
 
 #include <chrono>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -82,8 +83,10 @@ class EpisodeRecorder : public EpisodeObserver {
 
   // Finishes the file; the first error of any call.
   absl::Status Close();
-  // Seconds spent inside the recorder's calls, and the file's statistics.
+  // Seconds spent inside the recorder's calls (in all, and per kind of
+  // call: "perception", "decision", ...), and the file's statistics.
   double seconds() const;
+  std::map<std::string, double> seconds_by_call() const;
   record::McapWriterStats stats() const;
 
  private:
@@ -105,6 +108,7 @@ class EpisodeRecorder : public EpisodeObserver {
   absl::Status error_;
   bool closed_ = false;
   double seconds_ = 0;
+  std::map<std::string, double> seconds_by_call_;
   std::chrono::steady_clock::time_point last_state_{};
   Pose X_BC_ = Pose::Identity();
   bool have_camera_ = false;

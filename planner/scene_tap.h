@@ -1,7 +1,10 @@
 // A ConfigurationScorer that forwards every call unchanged to another and
 // shows each scene cloud to a callback on its way (the recorder's
 // /service/scene: the cloud the collision service was given, not a
-// reconstruction of it). The inner scorer must outlive the tap.
+// reconstruction of it). The inner scorer must outlive the tap. It
+// overrides every virtual of ConfigurationScorer, so that the inner
+// scorer's own implementations (a service's) still answer: one added there
+// is forwarded here too.
 #pragma once
 
 #include <functional>

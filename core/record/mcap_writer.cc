@@ -161,6 +161,13 @@ absl::StatusOr<uint16_t> McapWriter::AddChannel(
 
 absl::Status McapWriter::Write(uint16_t channel_id, uint64_t log_time_ns,
                                uint64_t publish_time_ns, std::string_view data) {
+  return WriteWith(channel_id, log_time_ns, publish_time_ns, data.size(),
+                   [&](char* out) { std::memcpy(out, data.data(), data.size()); });
+}
+
+absl::Status McapWriter::WriteWith(uint16_t channel_id, uint64_t log_time_ns,
+                                   uint64_t publish_time_ns, size_t size,
+                                   const std::function<void(char* out)>& fill) {
   if (closed_) return absl::FailedPreconditionError("McapWriter: closed");
   SCN_RETURN_IF_ERROR(Error());
   if (channel_id == 0 || channel_id > channel_records_.size())
@@ -168,12 +175,13 @@ absl::Status McapWriter::Write(uint16_t channel_id, uint64_t log_time_ns,
   std::string& out = chunk_.records;
   const uint64_t offset = out.size();
   out.push_back(static_cast<char>(McapOp::kMessage));
-  AppendLittleEndian<uint64_t>(&out, 2 + 4 + 8 + 8 + data.size());
+  AppendLittleEndian<uint64_t>(&out, 2 + 4 + 8 + 8 + size);
   AppendLittleEndian<uint16_t>(&out, channel_id);
   AppendLittleEndian<uint32_t>(&out, sequence_[channel_id - 1]++);
   AppendLittleEndian<uint64_t>(&out, log_time_ns);
   AppendLittleEndian<uint64_t>(&out, publish_time_ns);
-  out.append(data.data(), data.size());
+  out.resize(out.size() + size);
+  if (size > 0) fill(out.data() + out.size() - size);
   chunk_.index[channel_id].emplace_back(log_time_ns, offset);
   chunk_.start_ns = std::min(chunk_.start_ns, log_time_ns);
   chunk_.end_ns = std::max(chunk_.end_ns, log_time_ns);

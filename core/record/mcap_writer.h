@@ -32,6 +32,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -104,6 +105,11 @@ class McapWriter {
   // the thing it describes happened (both ns since the Unix epoch).
   absl::Status Write(uint16_t channel_id, uint64_t log_time_ns, uint64_t publish_time_ns,
                      std::string_view data);
+  // The same for a message of `size` bytes that `fill` writes in place
+  // (straight into the open chunk: a serializer's output needs no buffer
+  // of its own).
+  absl::Status WriteWith(uint16_t channel_id, uint64_t log_time_ns, uint64_t publish_time_ns,
+                         size_t size, const std::function<void(char* out)>& fill);
   // Writes the last chunk, the summary and the footer, and closes the file.
   // A second call does nothing.
   absl::Status Close();
