@@ -32,6 +32,12 @@ class SceneTapScorer : public planning::ConfigurationScorer {
                                    RobotResult* result) const override {
     return inner_->ScoreConfigurations(query, result);
   }
+  // The inner scorer's trajectory query (a service's cut-at-first-collision
+  // one), not the default that interpolates here.
+  absl::Status ScoreTrajectories(const planning::TrajectoryScoringQuery& query,
+                                 ::scn::TrajectoryResult* result) const override {
+    return inner_->ScoreTrajectories(query, result);
+  }
   absl::Status ScoreObjectPoses(const planning::ObjectHandle& object, const float* poses_B,
                                 int64_t n, float* probabilities,
                                 uint8_t* out_of_volume) const override {

@@ -8,6 +8,9 @@ scn_add_test(scn_record_mcap_writer_test SOURCES mcap_writer_test.cc
 # viewer/package-lock.json, installed by scripts/install_deps.sh) then
 # checks every record, CRC and schema of that same file.
 if(SCN_BUILD_SERVICE)
+  # The scorer tap behind /service/scene forwards every call.
+  scn_add_test(scn_scene_tap_test SOURCES scene_tap_test.cc LIBS scn_planner_recorder)
+
   set(SCN_RECORDED_EPISODE ${CMAKE_CURRENT_BINARY_DIR}/recorded_episode.mcap)
   add_executable(scn_episode_recording_test episode_recording_test.cc)
   target_link_libraries(scn_episode_recording_test PRIVATE scn_common scn_foxglove_proto
