@@ -8,8 +8,10 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "core/record/mcap_writer.h"
 
 namespace google::protobuf {
@@ -35,9 +37,26 @@ class ProtobufChannels {
   absl::Status Write(const std::string& topic, const google::protobuf::Message& message,
                      uint64_t log_time_ns, uint64_t publish_time_ns);
 
+  // Large bytes without a copy of their own: writes `head` with its bytes
+  // field `field_number` (which head must leave empty) set to the
+  // concatenation of `pieces`, encoded as that field after head's others
+  // (a protobuf parser takes fields in any order). The pieces go straight
+  // into the file's chunk, once. InvalidArgument when the field is not a
+  // bytes field of head's type or head sets it.
+  struct Piece {
+    const void* data;
+    size_t size;
+  };
+  absl::Status WriteWithBytes(const std::string& topic, const google::protobuf::Message& head,
+                              int field_number, const std::vector<Piece>& pieces,
+                              uint64_t log_time_ns, uint64_t publish_time_ns);
+
  private:
   record::McapWriter* writer_;
   std::map<std::string, uint16_t> schemas_;                         // full name -> id
+  // The topic's channel, made on first use; InvalidArgument for another type.
+  absl::StatusOr<uint16_t> Channel(const std::string& topic, const google::protobuf::Message& message);
+
   std::map<std::string, std::pair<uint16_t, std::string>> topics_;  // topic -> channel, type
 };
 

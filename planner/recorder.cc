@@ -67,32 +67,31 @@ void AddTransform(foxglove::FrameTransforms* tfs, const std::string& parent,
   t->mutable_rotation()->set_w(q.w());
 }
 
-// x, y, z float32 points, 12 bytes apart, in `frame`, into `msg` (its
-// buffer kept). Pieces are appended in order.
-struct CloudBuilder {
-  foxglove::PointCloud& msg;
-  CloudBuilder(foxglove::PointCloud* cloud, const char* frame, uint64_t ns) : msg(*cloud) {
-    SetStamp(msg.mutable_timestamp(), ns);
-    msg.set_frame_id(frame);
-    SetPose(msg.mutable_pose(), Pose::Identity());
-    msg.set_point_stride(12);
-    msg.mutable_data()->clear();
-    if (msg.fields_size() == 3) return;
-    const char* names[3] = {"x", "y", "z"};
-    for (int i = 0; i < 3; ++i) {
-      foxglove::PackedElementField* f = msg.add_fields();
-      f->set_name(names[i]);
-      f->set_offset(4 * i);
-      f->set_type(foxglove::PackedElementField::FLOAT32);
-    }
+// A cloud's message but its points: x, y, z float32, 12 bytes apart, in
+// `frame`. The points follow as pieces (ProtobufChannels::WriteWithBytes),
+// straight from the caller's arrays.
+foxglove::PointCloud CloudHead(const char* frame, uint64_t ns) {
+  foxglove::PointCloud msg;
+  SetStamp(msg.mutable_timestamp(), ns);
+  msg.set_frame_id(frame);
+  SetPose(msg.mutable_pose(), Pose::Identity());
+  msg.set_point_stride(12);
+  const char* names[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    foxglove::PackedElementField* f = msg.add_fields();
+    f->set_name(names[i]);
+    f->set_offset(4 * i);
+    f->set_type(foxglove::PackedElementField::FLOAT32);
   }
-  void Add(const std::vector<float>& xyz) { Add(xyz.data(), static_cast<int64_t>(xyz.size() / 3)); }
-  void Add(const float* xyz, int64_t n) {
-    // float32 little-endian, as the field type says (the hosts here are).
-    static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "PointCloud data is little-endian");
-    msg.mutable_data()->append(reinterpret_cast<const char*>(xyz), static_cast<size_t>(n) * 12);
-  }
-};
+  return msg;
+}
+constexpr int kPointCloudDataField = foxglove::PointCloud::kDataFieldNumber;
+// float32 little-endian, as the fields say (the hosts here are).
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "PointCloud data is little-endian");
+
+ProtobufChannels::Piece Points(const std::vector<float>& xyz) {
+  return {xyz.data(), (xyz.size() / 3) * 12};
+}
 
 foxglove::SceneEntity* Entity(foxglove::SceneUpdate* u, const std::string& id, const char* frame,
                               uint64_t ns) {
@@ -127,11 +126,6 @@ std::string LinkFrame(panda::Link link) {
 
 }  // namespace
 
-struct EpisodeRecorder::Messages {
-  foxglove::RawImage depth;
-  foxglove::PointCloud scene, objects, completed, target, sent;
-};
-
 absl::StatusOr<std::unique_ptr<EpisodeRecorder>> EpisodeRecorder::Create(
     const RecorderOptions& options, const panda::LinkCollisionModel& links) {
   record::McapWriterOptions w;
@@ -145,10 +139,7 @@ absl::StatusOr<std::unique_ptr<EpisodeRecorder>> EpisodeRecorder::Create(
 
 EpisodeRecorder::EpisodeRecorder(const RecorderOptions& options,
                                  std::unique_ptr<record::McapWriter> writer)
-    : options_(options),
-      writer_(std::move(writer)),
-      messages_(std::make_unique<Messages>()),
-      channels_(writer_.get()) {}
+    : options_(options), writer_(std::move(writer)), channels_(writer_.get()) {}
 
 EpisodeRecorder::~EpisodeRecorder() { (void)Close(); }
 
@@ -224,29 +215,32 @@ void EpisodeRecorder::OnPerception(const client::DepthFrame& frame,
     have_camera_ = true;
     SCN_RETURN_IF_ERROR(
         WriteTransforms(frame.state.q, frame.state.finger_width, frame.state.wall_time_ns));
-    foxglove::RawImage& image = messages_->depth;
+    foxglove::RawImage image;
     SetStamp(image.mutable_timestamp(), ns);
     image.set_frame_id(kCamera);
     image.set_width(frame.image.width);
     image.set_height(frame.image.height);
     image.set_encoding("32FC1");
     image.set_step(4 * frame.image.width);
-    image.mutable_data()->assign(reinterpret_cast<const char*>(frame.image.depth.data()),
-                                 frame.image.depth.size() * sizeof(float));
-    SCN_RETURN_IF_ERROR(channels_.Write("/camera/depth", image, ns, ns));
+    SCN_RETURN_IF_ERROR(channels_.WriteWithBytes(
+        "/camera/depth", image, foxglove::RawImage::kDataFieldNumber,
+        {{frame.image.depth.data(), frame.image.depth.size() * sizeof(float)}}, ns, ns));
 
-    CloudBuilder scene(&messages_->scene, kBase, ns), objects(&messages_->objects, kBase, ns),
-        completed(&messages_->completed, kBase, ns);
-    scene.Add(perception.table_B);
-    scene.Add(perception.background_B);
+    std::vector<ProtobufChannels::Piece> scene = {Points(perception.table_B),
+                                                  Points(perception.background_B)};
+    std::vector<ProtobufChannels::Piece> objects, completed;
     for (const planning::ObservedObject& o : perception.objects) {
-      scene.Add(o.points_B);
-      objects.Add(o.points_B);
-      completed.Add(o.inferred_points_B);
+      scene.push_back(Points(o.points_B));
+      objects.push_back(Points(o.points_B));
+      completed.push_back(Points(o.inferred_points_B));
     }
-    SCN_RETURN_IF_ERROR(channels_.Write("/perception/scene", scene.msg, ns, ns));
-    SCN_RETURN_IF_ERROR(channels_.Write("/perception/objects", objects.msg, ns, ns));
-    SCN_RETURN_IF_ERROR(channels_.Write("/perception/completed", completed.msg, ns, ns));
+    const foxglove::PointCloud head = CloudHead(kBase, ns);
+    SCN_RETURN_IF_ERROR(
+        channels_.WriteWithBytes("/perception/scene", head, kPointCloudDataField, scene, ns, ns));
+    SCN_RETURN_IF_ERROR(channels_.WriteWithBytes("/perception/objects", head, kPointCloudDataField,
+                                                 objects, ns, ns));
+    SCN_RETURN_IF_ERROR(channels_.WriteWithBytes("/perception/completed", head,
+                                                 kPointCloudDataField, completed, ns, ns));
     objects_ = perception.objects;
     target_written_ = false;
     table_z_ = perception.table_z;
@@ -331,10 +325,9 @@ void EpisodeRecorder::OnDecision(const planning::RearrangementPolicy& policy,
           if (d < best) best = d, target = &o;
         }
         if (target != nullptr) {
-          CloudBuilder cloud(&messages_->target, kBase, ns);
-          cloud.Add(target->points_B);
-          cloud.Add(target->inferred_points_B);
-          SCN_RETURN_IF_ERROR(channels_.Write("/perception/target", cloud.msg, ns, ns));
+          SCN_RETURN_IF_ERROR(channels_.WriteWithBytes(
+              "/perception/target", CloudHead(kBase, ns), kPointCloudDataField,
+              {Points(target->points_B), Points(target->inferred_points_B)}, ns, ns));
           target_written_ = true;
         }
       }
@@ -398,9 +391,9 @@ void EpisodeRecorder::OnMotion(const client::TrajectoryResult& result) {
 void EpisodeRecorder::OnSceneSent(const float* cloud_B, int64_t n) {
   Guarded("service scene", [&]() -> absl::Status {
     const uint64_t ns = NowNs();
-    CloudBuilder cloud(&messages_->sent, kBase, ns);
-    cloud.Add(cloud_B, n);
-    return channels_.Write("/service/scene", cloud.msg, ns, ns);
+    return channels_.WriteWithBytes("/service/scene", CloudHead(kBase, ns), kPointCloudDataField,
+                                    {{cloud_B, static_cast<size_t>(std::max<int64_t>(n, 0)) * 12}},
+                                    ns, ns);
   });
 }
 

@@ -97,12 +97,8 @@ class EpisodeRecorder : public EpisodeObserver {
   absl::Status WriteTransforms(const panda::JointVector& q, double opening, int64_t stamp_ns);
   absl::Status WriteSimTruth();
 
-  // The large messages, kept from call to call so that their buffers are
-  // reused (fresh memory is slow to touch).
-  struct Messages;
   RecorderOptions options_;
   std::unique_ptr<record::McapWriter> writer_;
-  std::unique_ptr<Messages> messages_;
   ProtobufChannels channels_;
   mutable std::mutex mu_;
   absl::Status error_;

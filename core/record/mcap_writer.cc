@@ -65,6 +65,17 @@ absl::StatusOr<std::unique_ptr<McapWriter>> McapWriter::Create(const std::string
   PutString(&header, options.library);
   SCN_RETURN_IF_ERROR(w->WriteOut(kMcapMagic));
   SCN_RETURN_IF_ERROR(w->WriteOut(Record(McapOp::kHeader, header)));
+  // Every chunk buffer the writer will circulate (the open one, two queued,
+  // one being compressed), made and touched now: fresh memory is slow to
+  // touch, and the first chunks would otherwise pay for it in Write.
+  const size_t capacity = options.chunk_size + options.chunk_size / 2;
+  w->chunk_.records.resize(capacity);
+  w->chunk_.records.clear();
+  for (int i = 0; i < 3; ++i) {
+    std::string spare(capacity, '\0');
+    spare.clear();
+    (void)w->spare_.TryPush(std::move(spare));
+  }
   if (options.background) {
     McapWriter* raw = w.get();
     w->worker_ = std::thread([raw] {
