@@ -90,14 +90,12 @@ absl::StatusOr<SimMetrics> SimControlClient::SimGetMetrics() {
   return out;
 }
 
-absl::StatusOr<SimGroundTruth> SimControlClient::SimGetGroundTruth() {
-  pb::GroundTruth r;
-  absl::Status s = impl_->Call(
-      "GetGroundTruth", pb::GetGroundTruthRequest(), &r,
-      [&](auto* c, auto& q, auto* p) { return impl_->control->GetGroundTruth(c, q, p); });
-  if (!s.ok()) return s;
-  SimGroundTruth out;
-  for (const auto& o : r.objects()) {
+namespace {
+
+std::vector<SimObjectTruth> ObjectsFromProto(
+    const google::protobuf::RepeatedPtrField<pb::ObjectTruth>& objects) {
+  std::vector<SimObjectTruth> out;
+  for (const auto& o : objects) {
     SimObjectTruth t;
     t.id = o.id();
     t.name = o.name();
@@ -109,7 +107,29 @@ absl::StatusOr<SimGroundTruth> SimControlClient::SimGetGroundTruth() {
     }
     t.held = o.held();
     t.on_floor = o.on_floor();
-    out.objects.push_back(t);
+    out.push_back(t);
+  }
+  return out;
+}
+
+}  // namespace
+
+absl::StatusOr<SimGroundTruth> SimControlClient::SimGetGroundTruth() {
+  pb::GroundTruth r;
+  absl::Status s = impl_->Call(
+      "GetGroundTruth", pb::GetGroundTruthRequest(), &r,
+      [&](auto* c, auto& q, auto* p) { return impl_->control->GetGroundTruth(c, q, p); });
+  if (!s.ok()) return s;
+  SimGroundTruth out;
+  out.objects = ObjectsFromProto(r.objects());
+  for (const pb::WorldSnapshot& w : r.history()) {
+    SimWorldSnapshot snapshot;
+    snapshot.command = w.command();
+    snapshot.time_s = w.time_s();
+    snapshot.objects = ObjectsFromProto(w.objects());
+    snapshot.held_id = w.held_id();
+    snapshot.X_HO = FromProto(w.x_ho());
+    out.history.push_back(std::move(snapshot));
   }
   // The proto leaves the table's fields empty when the scene has none.
   if (r.table_center_size() == 2 && r.table_size_size() == 2) {

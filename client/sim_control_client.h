@@ -74,8 +74,20 @@ struct SimObjectTruth {
   bool held = false, on_floor = false;
 };
 
+// The world after one gripper command (GroundTruth.history).
+struct SimWorldSnapshot {
+  std::string command;  // "gripper-move" or "gripper-grasp"
+  double time_s = 0;    // sim time after it
+  std::vector<SimObjectTruth> objects;
+  int held_id = -1;              // the object in the hand, -1 none
+  Pose X_HO = Pose::Identity();  // it in the hand frame H
+};
+
 struct SimGroundTruth {
   std::vector<SimObjectTruth> objects;
+  // The world after each gripper command since the last Reset, in order
+  // (objects move only at those).
+  std::vector<SimWorldSnapshot> history;
   std::optional<TableLayout> table;  // in W; none: the scene has no table
   Pose X_WB = Pose::Identity();        // the robot base in W
   RobotJointState state;               // the robot at the time of the call

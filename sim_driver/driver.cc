@@ -13,6 +13,7 @@
 #include <fstream>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "core/common/status.h"
@@ -44,11 +45,51 @@ grpc::Status ParseCamera(const std::string& name, bool* wrist) {
   return Invalid("unknown camera \"" + name + "\" (external or wrist)");
 }
 
+// The objects' ground truth (GetGroundTruth's and each history snapshot's).
+void ObjectsToProto(const sim::Workcell& wc,
+                    google::protobuf::RepeatedPtrField<pb::ObjectTruth>* out) {
+  for (const sim::ObjectState& o : wc.Objects()) {
+    auto* t = out->Add();
+    t->set_id(o.id);
+    t->set_name(o.name);
+    t->set_category(CategoryName(o.category));
+    ToProto(o.X_WO, t->mutable_x_wo());
+    for (int i = 0; i < 3; ++i) {
+      t->add_bounds_min_o(o.bounds_O.min[i]);
+      t->add_bounds_max_o(o.bounds_O.max[i]);
+    }
+    t->set_held(o.held);
+    t->set_on_floor(o.on_floor);
+  }
+}
+
 // The one workcell; every call holds the mutex while it touches it.
 struct Shared {
   DriverConfig config;
   std::mutex mu;
   std::unique_ptr<sim::Workcell> workcell;
+  // The world after each gripper command since the last Reset
+  // (GroundTruth.history): objects move only at those.
+  std::vector<pb::WorldSnapshot> history;
+
+  // Appends the world as it is now; the caller holds `mu`. Every gripper
+  // call is recorded, refused ones too, so the n-th snapshot is the world
+  // after the caller's n-th gripper command.
+  void RecordWorld(const char* command) {
+    pb::WorldSnapshot& w = history.emplace_back();
+    w.set_command(command);
+    w.set_time_s(workcell->state().time_s);
+    ObjectsToProto(*workcell, w.mutable_objects());
+    w.set_held_id(-1);
+    Pose X_HO = Pose::Identity();
+    const Pose X_WH = workcell->LinkPoses()[static_cast<int>(panda::Link::kHand)];
+    for (const sim::ObjectState& o : workcell->Objects()) {
+      if (!o.held) continue;
+      w.set_held_id(o.id);
+      X_HO = X_WH.inverse() * o.X_WO;
+    }
+    ToProto(X_HO, w.mutable_x_ho());
+  }
   std::atomic<bool> shutting_down{false};
 
   // Sleeps until `simulated_s` of robot time is due at the real-time factor.
@@ -182,6 +223,7 @@ class RobotDriverImpl final : public pb::RobotDriver::Service {
     {
       std::lock_guard<std::mutex> lock(s_->mu);
       r = s_->workcell->GripperMove(req->width(), req->speed());
+      s_->RecordWorld("gripper-move");
     }
     if (!r.ok()) return ToGrpc(r.status());
     ToProto(*r, out);
@@ -198,6 +240,7 @@ class RobotDriverImpl final : public pb::RobotDriver::Service {
       r = s_->workcell->GripperGrasp(req->width(), req->speed(), req->force(), req->epsilon_inner(),
                                      req->epsilon_outer());
       t_s = s_->workcell->state().time_s;
+      s_->RecordWorld("gripper-grasp");
     }
     if (!r.ok()) return ToGrpc(r.status());
     ToProto(*r, out);
@@ -291,6 +334,7 @@ class SimControlImpl final : public pb::SimControl::Service {
     }
     std::lock_guard<std::mutex> lock(s_->mu);
     sim::Workcell& wc = *s_->workcell;
+    s_->history.clear();
     if (scene == "empty") {
       if (req->num_objects() < 0 || req->num_objects() > 30)
         return Invalid("Reset: num_objects must be in [0, 30]");
@@ -328,19 +372,8 @@ class SimControlImpl final : public pb::SimControl::Service {
                               pb::GroundTruth* out) override {
     std::lock_guard<std::mutex> lock(s_->mu);
     const sim::Workcell& wc = *s_->workcell;
-    for (const sim::ObjectState& o : wc.Objects()) {
-      auto* t = out->add_objects();
-      t->set_id(o.id);
-      t->set_name(o.name);
-      t->set_category(CategoryName(o.category));
-      ToProto(o.X_WO, t->mutable_x_wo());
-      for (int i = 0; i < 3; ++i) {
-        t->add_bounds_min_o(o.bounds_O.min[i]);
-        t->add_bounds_max_o(o.bounds_O.max[i]);
-      }
-      t->set_held(o.held);
-      t->set_on_floor(o.on_floor);
-    }
+    ObjectsToProto(wc, out->mutable_objects());
+    *out->mutable_history() = {s_->history.begin(), s_->history.end()};
     ToProto(wc.state(), out->mutable_state());
     ToProto(wc.X_WB(), out->mutable_x_wb());
     const sim::TableSpec& table = wc.table();

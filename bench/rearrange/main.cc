@@ -147,36 +147,54 @@ absl::Status WriteResults(const scn::planner::RearrangeRun& run, const std::stri
   return scn::planner::WriteRearrangePng(png_path, run);
 }
 
-// --record-queries: the truth at an episode's start. The driver serves the
-// objects' poses but not their meshes, so the meshes come from the scene
-// the driver's Reset generated, made again from the same SceneSpec
+// --record-queries: the truth of an episode. The driver serves the objects'
+// poses but not their meshes, so the meshes come from the scene the
+// driver's Reset generated, made again from the same SceneSpec
 // (sim::Workcell::GenerateEpisodeScene, a pure function of it); its poses
-// must be the driver's, or labels would be about another scene.
-absl::StatusOr<scn::benchmarks::EpisodeStartTruth> EpisodeStart(
-    const scn::sim::SceneSpec& spec, const scn::client::SimGroundTruth& truth) {
+// must be the driver's at the start, or labels would be about another
+// scene. `end` (the ground truth after the episode) brings the world after
+// each gripper command.
+absl::StatusOr<scn::benchmarks::EpisodeTruth> EpisodeTruthOf(
+    const scn::sim::SceneSpec& spec, const scn::client::SimGroundTruth& start_truth,
+    const scn::client::SimGroundTruth& end) {
   absl::StatusOr<scn::Scene> scene = scn::sim::Workcell::GenerateEpisodeScene(spec);
   if (!scene.ok()) return scene.status();
-  if (scene->objects.size() != truth.objects.size()) {
+  const size_t n = scene->objects.size();
+  if (n != start_truth.objects.size()) {
     return absl::FailedPreconditionError(absl::StrCat(
-        "the scene made again has ", scene->objects.size(), " objects, the driver ",
-        truth.objects.size()));
+        "the scene made again has ", n, " objects, the driver ", start_truth.objects.size()));
   }
-  scn::benchmarks::EpisodeStartTruth start;
-  start.table_W = truth.table;
-  start.X_WB = truth.X_WB;
-  for (size_t i = 0; i < scene->objects.size(); ++i) {
+  scn::benchmarks::EpisodeTruth truth;
+  truth.table_W = start_truth.table;
+  truth.X_WB = start_truth.X_WB;
+  for (size_t i = 0; i < n; ++i) {
     const scn::Pose& X_WO = scene->objects[i].X_WO;
-    const scn::Pose& served = truth.objects[i].X_WO;
-    if ((X_WO.matrix() - served.matrix()).cwiseAbs().maxCoeff() > 1e-5) {
+    const scn::client::SimObjectTruth& served = start_truth.objects[i];
+    if (served.id != static_cast<int>(i) ||
+        (X_WO.matrix() - served.X_WO.matrix()).cwiseAbs().maxCoeff() > 1e-5) {
       return absl::FailedPreconditionError(
           absl::StrCat("object ", i, " of the scene made again is not where the driver has it"));
     }
-    start.objects_W.push_back({scene->objects[i].collision, served});
+    truth.objects_W.push_back({scene->objects[i].collision, served.X_WO});
+  }
+  for (const scn::client::SimWorldSnapshot& w : end.history) {
+    if (w.objects.size() != n) {
+      return absl::FailedPreconditionError("a world snapshot lists another set of objects");
+    }
+    scn::benchmarks::EpisodeTruth::AfterCommand c;
+    c.grasp = w.command == "gripper-grasp";
+    for (const scn::client::SimObjectTruth& o : w.objects) {
+      c.X_WO.push_back(o.X_WO);
+      c.out.push_back(o.on_floor);
+    }
+    c.held = w.held_id;
+    c.X_HO = w.X_HO;
+    truth.history.push_back(std::move(c));
   }
   absl::StatusOr<scn::planning::Gripper> gripper = scn::planning::Gripper::Create();
   if (!gripper.ok()) return gripper.status();
-  start.gripper_H = gripper->collision();
-  return start;
+  truth.gripper_H = gripper->collision();
+  return truth;
 }
 
 }  // namespace
@@ -245,8 +263,8 @@ int main(int argc, char** argv) {
                "pictures per episode: the planner's, the table before and after, sheet.png");
   app.add_option("--record-queries", record_dir,
                  "record every episode's collision questions into DIR/<method>/scene-<k> "
-                 "(the planner's --record-queries) and label those asked before the gripper "
-                 "first closes against the driver's ground truth (labels.scnq beside them)");
+                 "(the planner's --record-queries) and label each against the driver's "
+                 "ground truth of the world it was asked about (labels.scnq beside them)");
   app.add_option("--record", mcap_dir,
                  "record every episode as MCAP (the planner's --record) into "
                  "DIR/<method>/scene-<k>.mcap, for Foxglove or scn view");
@@ -488,14 +506,18 @@ int main(int argc, char** argv) {
         spec.num_objects = scene.num_objects;
         spec.max_footprint_width = scene.max_object_width;
         spec.objects_dir = objects_dir;
-        absl::StatusOr<scn::benchmarks::LabelStats> labelled = absl::UnknownError("unset");
+        absl::StatusOr<scn::benchmarks::EpisodeLabelStats> labelled =
+            absl::UnknownError("unset");
+        absl::StatusOr<scn::client::SimGroundTruth> end_truth = (*control)->SimGetGroundTruth();
         if (!start_truth.ok()) {
           labelled = start_truth.status();
-        } else if (auto start = EpisodeStart(spec, *start_truth); !start.ok()) {
-          labelled = start.status();
+        } else if (!end_truth.ok()) {
+          labelled = end_truth.status();
+        } else if (auto truth = EpisodeTruthOf(spec, *start_truth, *end_truth); !truth.ok()) {
+          labelled = truth.status();
         } else {
           labelled = scn::benchmarks::LabelEpisodeRecording(
-              record, *start, scn::panda::LinkCollisionModel::BuiltIn());
+              record, *truth, scn::panda::LinkCollisionModel::BuiltIn());
         }
         if (!labelled.ok()) {
           std::fprintf(stderr, "\n%s: no labels: %s\n", record.c_str(),
@@ -503,9 +525,11 @@ int main(int argc, char** argv) {
         } else {
           std::ofstream(record + "/label_stats.json")
               << absl::StrFormat("{\"questions\": %d, \"skipped\": %d, \"late\": %d, "
-                                 "\"items\": %d, \"collisions\": %d}\n",
+                                 "\"items\": %d, \"collisions\": %d, \"worlds\": %d, "
+                                 "\"history_mismatch\": %s}\n",
                                  labelled->questions, labelled->skipped, labelled->late,
-                                 labelled->items, labelled->collisions);
+                                 labelled->items, labelled->collisions, labelled->segments,
+                                 labelled->history_mismatch ? "true" : "false");
         }
       }
       summary.episodes.push_back(r);

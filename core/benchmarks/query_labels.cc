@@ -6,6 +6,7 @@
 #include "core/benchmarks/robot_configs.h"
 #include "core/common/status.h"
 #include "core/geometry/mesh_properties.h"
+#include "core/geometry/pose.h"
 #include "core/geometry/pose_rows.h"
 #include "core/robot/panda_model.h"
 
@@ -111,63 +112,176 @@ absl::StatusOr<std::vector<QuestionLabels>> LabelQuestions(const planning::Query
   return out;
 }
 
-absl::StatusOr<std::vector<QuestionLabels>> LabelEpisodeStart(
-    const planning::QueryLog& log, const EpisodeStartTruth& start,
-    const panda::LinkCollisionModel& links, LabelStats* stats) {
-  if (start.gripper_H == nullptr)
-    return absl::InvalidArgumentError("LabelEpisodeStart: no gripper mesh");
-  // CollisionScene's frame T: the table top centred at the origin.
-  Pose X_TW = Pose::Identity();
-  if (start.table_W)
-    X_TW = Pose(Eigen::Translation3d(-start.table_W->center_x_W_m, -start.table_W->center_y_W_m, 0));
-  auto make_scene = [&](bool with_table, int skip) {
-    auto scene = std::make_shared<CollisionScene>();
-    if (with_table && start.table_W)
-      scene->SetTable(start.table_W->size_x_m, start.table_W->size_y_m, start.table_W->thickness_m);
-    for (size_t i = 0; i < start.objects_W.size(); ++i) {
-      if (static_cast<int>(i) != skip)
-        scene->AddObject(start.objects_W[i].mesh_O, X_TW * start.objects_W[i].X_WO);
-    }
-    return scene;
-  };
-  // The true object a note's target centroid (the seen points') is nearest.
-  auto target_of = [&](const planning::SceneNote& note) {
-    const Vec3 p_W = start.X_WB * note.target_centroid_B;
-    int best = -1;
-    double best_d = 0;
-    for (size_t i = 0; i < start.objects_W.size(); ++i) {
-      const Aabb box = ComputeBounds(start.objects_W[i].mesh_O->mesh());
-      const Vec3 c_W = start.objects_W[i].X_WO * (0.5 * (box.min + box.max));
-      const double d = (c_W - p_W).norm();
-      if (best < 0 || d < best_d) best = static_cast<int>(i), best_d = d;
-    }
-    return best;
-  };
+namespace {
 
-  QuestionGroundTruth truth;
-  const std::shared_ptr<const CollisionScene> whole = make_scene(true, -1);
-  truth.scene_W = whole.get();
-  truth.X_WB = X_TW * start.X_WB;
-  truth.meshes_O[0] = start.gripper_H;
-  for (const planning::SceneNote& note : log.scene_notes) {
-    const int skip =
-        note.has_target && note.target == planning::SceneTarget::kNone ? target_of(note) : -1;
-    truth.scenes_W[note.scene_id] = make_scene(note.with_table, skip);
-  }
-  for (const planning::EventRecord& e : log.events) {
-    if (e.name == planning::kEventGripperClose) {
-      truth.before_question = std::min(truth.before_question, e.before_question_id);
-    }
-  }
-  return LabelQuestions(log, truth, links, stats);
+// One world of an episode: every object's pose, which are out of the scene
+// (fallen, or in the hand), and the held one.
+struct World {
+  std::vector<Pose> X_WO;
+  std::vector<bool> out;
+  int held = -1;
+  Pose X_HO = Pose::Identity();
+};
+
+// The questions of `log` with ids in [from, to) (scenes, objects, notes and
+// the model frame kept whole).
+planning::QueryLog QuestionsBetween(const planning::QueryLog& log, uint64_t from, uint64_t to) {
+  planning::QueryLog part;
+  part.scenes = log.scenes;
+  part.objects = log.objects;
+  part.scene_notes = log.scene_notes;
+  part.has_X_BM = log.has_X_BM;
+  part.X_BM = log.X_BM;
+  for (const planning::PoseQuestion& q : log.pose_questions)
+    if (q.question_id >= from && q.question_id < to) part.pose_questions.push_back(q);
+  for (const planning::ConfigQuestion& q : log.config_questions)
+    if (q.question_id >= from && q.question_id < to) part.config_questions.push_back(q);
+  return part;
 }
 
-absl::StatusOr<LabelStats> LabelEpisodeRecording(const std::string& dir,
-                                                 const EpisodeStartTruth& start,
-                                                 const panda::LinkCollisionModel& links) {
-  return internal::LabelDirectory(dir, [&](const planning::QueryLog& log, LabelStats* stats) {
-    return LabelEpisodeStart(log, start, links, stats);
-  });
+}  // namespace
+
+absl::StatusOr<std::vector<QuestionLabels>> LabelEpisode(const planning::QueryLog& log,
+                                                         const EpisodeTruth& truth,
+                                                         const panda::LinkCollisionModel& links,
+                                                         EpisodeLabelStats* stats_out) {
+  if (truth.gripper_H == nullptr)
+    return absl::InvalidArgumentError("LabelEpisode: no gripper mesh");
+  const size_t n = truth.objects_W.size();
+  for (const EpisodeTruth::AfterCommand& c : truth.history) {
+    if (c.X_WO.size() != n || c.out.size() != n || c.held >= static_cast<int>(n)) {
+      return absl::InvalidArgumentError(
+          "LabelEpisode: a history entry does not list the episode's objects");
+    }
+  }
+  // CollisionScene's frame T: the table top centred at the origin.
+  Pose X_TW = Pose::Identity();
+  if (truth.table_W)
+    X_TW = Pose(Eigen::Translation3d(-truth.table_W->center_x_W_m, -truth.table_W->center_y_W_m, 0));
+
+  // The worlds, and the first question id of each: the start, then one per
+  // gripper event while the log and the history agree.
+  std::vector<World> worlds(1);
+  std::vector<uint64_t> first_question{0};
+  for (size_t i = 0; i < n; ++i) {
+    worlds[0].X_WO.push_back(truth.objects_W[i].X_WO);
+    worlds[0].out.push_back(false);
+  }
+  std::vector<const planning::EventRecord*> gripper_events;
+  for (const planning::EventRecord& e : log.events) {
+    if (e.name == planning::kEventGripperClose || e.name == planning::kEventGripperOpen)
+      gripper_events.push_back(&e);
+  }
+  EpisodeLabelStats stats;
+  // The events the history covers: a command the planner issued as the
+  // episode ended may never have reached the driver, so the history may be
+  // shorter; a kind that differs within it means the two do not line up.
+  const size_t common = std::min(gripper_events.size(), truth.history.size());
+  bool agree = true;
+  for (size_t k = 0; agree && k < common; ++k)
+    agree = (gripper_events[k]->name == planning::kEventGripperClose) == truth.history[k].grasp;
+  stats.history_mismatch = !agree;
+  const size_t known = agree ? common : 0;
+  for (size_t k = 0; k < known; ++k) {
+    const EpisodeTruth::AfterCommand& c = truth.history[k];
+    World w;
+    w.X_WO = c.X_WO;
+    w.out = c.out;
+    w.held = c.held;
+    w.X_HO = c.X_HO;
+    worlds.push_back(std::move(w));
+    first_question.push_back(gripper_events[k]->before_question_id);
+  }
+  const uint64_t last_known = gripper_events.size() > known
+                                  ? gripper_events[known]->before_question_id
+                                  : UINT64_MAX;
+
+  std::vector<QuestionLabels> out;
+  for (size_t k = 0; k < worlds.size(); ++k) {
+    const World& world = worlds[k];
+    const uint64_t from = first_question[k];
+    const uint64_t to = k + 1 < worlds.size() ? first_question[k + 1] : last_known;
+    if (to <= from) continue;
+    const planning::QueryLog part = QuestionsBetween(log, from, to);
+    if (part.pose_questions.empty() && part.config_questions.empty()) continue;
+
+    auto in_scene = [&](size_t i) { return !world.out[i] && static_cast<int>(i) != world.held; };
+    auto make_scene = [&](bool with_table, int skip) {
+      auto scene = std::make_shared<CollisionScene>();
+      if (with_table && truth.table_W)
+        scene->SetTable(truth.table_W->size_x_m, truth.table_W->size_y_m, truth.table_W->thickness_m);
+      for (size_t i = 0; i < n; ++i) {
+        if (static_cast<int>(i) != skip && in_scene(i))
+          scene->AddObject(truth.objects_W[i].mesh_O, X_TW * world.X_WO[i]);
+      }
+      return scene;
+    };
+    // The object in the scene a note's target centroid (the seen points')
+    // is nearest.
+    auto target_of = [&](const planning::SceneNote& note) {
+      const Vec3 p_W = truth.X_WB * note.target_centroid_B;
+      int best = -1;
+      double best_d = 0;
+      for (size_t i = 0; i < n; ++i) {
+        if (!in_scene(i)) continue;
+        const Aabb box = ComputeBounds(truth.objects_W[i].mesh_O->mesh());
+        const Vec3 c_W = world.X_WO[i] * (0.5 * (box.min + box.max));
+        const double d = (c_W - p_W).norm();
+        if (best < 0 || d < best_d) best = static_cast<int>(i), best_d = d;
+      }
+      return best;
+    };
+
+    QuestionGroundTruth segment;
+    const std::shared_ptr<const CollisionScene> whole = make_scene(true, -1);
+    segment.scene_W = whole.get();
+    segment.X_WB = X_TW * truth.X_WB;
+    segment.meshes_O[0] = truth.gripper_H;
+    for (const planning::SceneNote& note : log.scene_notes) {
+      const int skip =
+          note.has_target && note.target == planning::SceneTarget::kNone ? target_of(note) : -1;
+      segment.scenes_W[note.scene_id] = make_scene(note.with_table, skip);
+    }
+    if (world.held >= 0) {
+      // The true held object in each recorded held object's frame, from
+      // the first configuration that holds it (the planner's X_HO).
+      const TriangleMesh& held_mesh = truth.objects_W[world.held].mesh_O->mesh();
+      for (const planning::ConfigQuestion& q : part.config_questions) {
+        if (q.held_object_id < 0 || segment.meshes_O.count(q.held_object_id)) continue;
+        segment.meshes_O[static_cast<uint64_t>(q.held_object_id)] =
+            CollisionMesh::Create(TransformMesh(q.X_HO.inverse() * world.X_HO, held_mesh));
+      }
+    }
+    LabelStats part_stats;
+    SCN_ASSIGN_OR_RETURN(std::vector<QuestionLabels> labels,
+                         LabelQuestions(part, segment, links, &part_stats));
+    for (QuestionLabels& l : labels) out.push_back(std::move(l));
+    stats.questions += part_stats.questions;
+    stats.skipped += part_stats.skipped;
+    stats.items += part_stats.items;
+    stats.collisions += part_stats.collisions;
+    ++stats.segments;
+  }
+  for (const planning::PoseQuestion& q : log.pose_questions) stats.late += q.question_id >= last_known;
+  for (const planning::ConfigQuestion& q : log.config_questions)
+    stats.late += q.question_id >= last_known;
+  if (stats_out != nullptr) *stats_out = stats;
+  return out;
+}
+
+absl::StatusOr<EpisodeLabelStats> LabelEpisodeRecording(const std::string& dir,
+                                                        const EpisodeTruth& truth,
+                                                        const panda::LinkCollisionModel& links) {
+  EpisodeLabelStats stats;
+  SCN_ASSIGN_OR_RETURN(const LabelStats base,
+                       internal::LabelDirectory(dir, [&](const planning::QueryLog& log,
+                                                         LabelStats* s) {
+                         auto labels = LabelEpisode(log, truth, links, &stats);
+                         *s = stats;
+                         return labels;
+                       }));
+  (void)base;
+  return stats;
 }
 
 absl::Status WriteLabels(const std::string& path, const std::vector<QuestionLabels>& labels) {

@@ -57,12 +57,13 @@ absl::StatusOr<std::vector<planning::QuestionLabels>> LabelQuestions(
     const planning::QueryLog& log, const QuestionGroundTruth& truth,
     const panda::LinkCollisionModel& links, LabelStats* stats = nullptr);
 
-// The truth of a simulated episode at its start. The simulator moves an
-// object only when the gripper holds it (a grasp, a release, a drop), so
-// until the gripper first closes the scene is the one the episode began
-// with; the questions asked after that are about a world that is gone and
-// the driver serves no history to rebuild it.
-struct EpisodeStartTruth {
+// The truth of a simulated episode: the world it began with and the world
+// after each of its gripper commands. The simulator moves an object only at
+// those (a grasp takes it into the hand, a release lets it come to rest, a
+// drop or a fall off the table happen there too), so the world at a
+// question is the start, or the world after the last gripper command before
+// it.
+struct EpisodeTruth {
   std::optional<TableLayout> table_W;  // none: no table
   struct Object {
     std::shared_ptr<const CollisionMesh> mesh_O;
@@ -73,22 +74,48 @@ struct EpisodeStartTruth {
   // The gripper's mesh in the hand frame (recorded object 0, grasp
   // selection's, open at the sampler's opening).
   std::shared_ptr<const CollisionMesh> gripper_H;
+  // The world after one gripper command (the driver's GroundTruth.history).
+  struct AfterCommand {
+    bool grasp = false;      // a gripper grasp (else a move)
+    std::vector<Pose> X_WO;  // per object of objects_W, same order
+    std::vector<bool> out;   // per object: fallen off the table (out of the scene)
+    int held = -1;           // the object in the hand, -1 none
+    Pose X_HO = Pose::Identity();  // it in the hand frame H
+  };
+  // In command order; empty: only the start is known.
+  std::vector<AfterCommand> history;
 };
 
-// Labels `log`'s questions asked before its first gripper-close event (all
-// of them without one), each against the start scene less what its scene's
-// note says the cloud left out: the table, and the target (the true object
-// nearest the note's target centroid) when it was out. A scene without a
-// note is labelled whole. Questions past the close count as `late`.
-absl::StatusOr<std::vector<planning::QuestionLabels>> LabelEpisodeStart(
-    const planning::QueryLog& log, const EpisodeStartTruth& start,
-    const panda::LinkCollisionModel& links, LabelStats* stats = nullptr);
+struct EpisodeLabelStats : LabelStats {
+  int segments = 0;  // worlds questions were labelled against (the start is one)
+  // The recording's gripper events disagree with the history (count or
+  // kind): only the questions before the first of them are labelled.
+  bool history_mismatch = false;
+};
 
-// Reads `dir`/questions.scnq, labels it with LabelEpisodeStart and writes
+// Labels `log`'s questions, each against the world it was asked about: the
+// n-th gripper event of the log (gripper-close, gripper-open) is matched to
+// the n-th command of `truth.history`, and a question asked after it is
+// labelled against that command's world. Each scene is the world less what
+// its note says the cloud left out: the table, and the target (the true
+// object nearest the note's target centroid) when it was out; the object in
+// the hand is never in the scene. A held-object question (a configuration
+// holding recorded object r with the planner's X_HO, or object r's poses)
+// is labelled with the true held object's mesh in r's frame,
+// X_OrO = X_HOr^-1 X_HO (the planner's estimate against the truth), so a
+// held object that sits other than the planner believes is labelled where
+// it really is. Questions past the last world known (a history shorter
+// than the events: commands that never reached the driver) count as
+// `late`.
+absl::StatusOr<std::vector<planning::QuestionLabels>> LabelEpisode(
+    const planning::QueryLog& log, const EpisodeTruth& truth,
+    const panda::LinkCollisionModel& links, EpisodeLabelStats* stats = nullptr);
+
+// Reads `dir`/questions.scnq, labels it with LabelEpisode and writes
 // `dir`/labels.scnq.
-absl::StatusOr<LabelStats> LabelEpisodeRecording(const std::string& dir,
-                                                 const EpisodeStartTruth& start,
-                                                 const panda::LinkCollisionModel& links);
+absl::StatusOr<EpisodeLabelStats> LabelEpisodeRecording(const std::string& dir,
+                                                        const EpisodeTruth& truth,
+                                                        const panda::LinkCollisionModel& links);
 
 // Writes labels as a query log of label records (labels.scnq's format).
 absl::Status WriteLabels(const std::string& path,

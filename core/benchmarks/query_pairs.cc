@@ -4,20 +4,187 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <tuple>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/common/status.h"
 #include "core/geometry/pose_rows.h"
+#include "core/robot/kinematics.h"
+#include "core/robot/panda_model.h"
 #include "core/world/dataset.h"
 
 namespace scn::benchmarks {
 namespace fs = std::filesystem;
 
+namespace {
+
+// A recorded scene cloud moved from B into M.
+PointCloud SceneInM(const std::vector<float>& scene_B, const Pose& X_MB) {
+  PointCloud cloud_M(static_cast<Eigen::Index>(scene_B.size() / 3), 3);
+  for (Eigen::Index i = 0; i < cloud_M.rows(); ++i) {
+    const Vec3 p_B(scene_B[3 * i], scene_B[3 * i + 1], scene_B[3 * i + 2]);
+    cloud_M.row(i) = (X_MB * p_B).cast<float>().transpose();
+  }
+  return cloud_M;
+}
+
+// A cloud (n x 3 floats in its frame O) centred on its centroid: the pair's
+// query cloud in Q, and the offset c_O (X_OQ = Translation(c_O)).
+PointCloud CentredCloud(const float* cloud_O, Eigen::Index n, Vec3* c_O) {
+  Vec3 c = Vec3::Zero();
+  for (Eigen::Index i = 0; i < n; ++i) c += Vec3(cloud_O[3 * i], cloud_O[3 * i + 1], cloud_O[3 * i + 2]);
+  if (n > 0) c /= static_cast<double>(n);
+  PointCloud cloud_Q(n, 3);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    cloud_Q.row(i) =
+        (Vec3(cloud_O[3 * i], cloud_O[3 * i + 1], cloud_O[3 * i + 2]) - c).cast<float>().transpose();
+  }
+  *c_O = c;
+  return cloud_Q;
+}
+
+void SetPoseRow(const Pose& X_MQ, PoseArray* poses, Eigen::Index row) {
+  const Eigen::Quaterniond r(X_MQ.linear());
+  poses->row(row) << static_cast<float>(X_MQ.translation().x()),
+      static_cast<float>(X_MQ.translation().y()), static_cast<float>(X_MQ.translation().z()),
+      static_cast<float>(r.w()), static_cast<float>(r.x()), static_cast<float>(r.y()),
+      static_cast<float>(r.z());
+}
+
+bool InModelVolume(const Vec3& p_M) {
+  for (int a = 0; a < 3; ++a) {
+    if (!(p_M[a] >= kModelVolumeMin_M[a] && p_M[a] <= kModelVolumeMax_M[a])) return false;
+  }
+  return true;
+}
+
+// Configuration questions: one pair per (scene, link) over every labelled
+// configuration asked against that scene, the link's engine cloud as the
+// query object at X_MQ = X_MB * X_BL * X_LQ, labelled by its own link label;
+// a held object is one more link (its recorded cloud at X_BH * X_HO). A link
+// pose outside the model volume is left out (the engine scores it free
+// without asking the network). A pair keeps at most max_poses_per_pair
+// poses: colliding ones first, up to half, each class evenly strided.
+absl::Status AddConfigurationPairs(
+    const planning::QueryLog& questions,
+    const std::map<uint64_t, const planning::QuestionLabels*>& label_of,
+    const std::map<uint64_t, const planning::SceneRecord*>& scene_of,
+    const std::map<uint64_t, const planning::ObjectRecord*>& object_of, const Pose& X_MB,
+    const QueryPairOptions& options, uint64_t first_index, std::vector<PairSample>* pairs,
+    QueryPairStats* stats) {
+  // (scene, link slot, held object or -1) -> X_MQ poses and labels.
+  struct Group {
+    std::vector<Pose> X_MQ;
+    std::vector<uint8_t> labels;
+  };
+  std::map<std::tuple<uint64_t, int, int64_t>, Group> groups;
+  const panda::LinkPointClouds& clouds = *options.link_clouds;
+  std::map<int64_t, Vec3> held_centroid_O;
+  std::vector<Pose> X_BF(panda::kNumFrames);
+  for (const planning::ConfigQuestion& q : questions.config_questions) {
+    const auto l = label_of.find(q.question_id);
+    if (l == label_of.end() || scene_of.find(q.scene_id) == scene_of.end()) {
+      ++stats->unlabelled_configurations;
+      continue;
+    }
+    const planning::QuestionLabels& label = *l->second;
+    const size_t m = q.index.size();
+    const bool held = q.held_object_id >= 0;
+    if (label.labels.size() != m || label.num_links != panda::kNumLearnedLinks + (held ? 1 : 0) ||
+        label.link_labels.size() != m * static_cast<size_t>(label.num_links) ||
+        q.joints.size() != 7 * m || q.openings.size() != m) {
+      return absl::DataLossError(absl::StrCat("QueryPairs: configuration question ",
+                                              q.question_id, " disagrees with its labels"));
+    }
+    if (held && object_of.find(static_cast<uint64_t>(q.held_object_id)) == object_of.end()) {
+      ++stats->unlabelled_configurations;
+      continue;
+    }
+    ++stats->converted_configuration_questions;
+    for (size_t k = 0; k < m; ++k) {
+      panda::ForwardKinematics(&q.joints[7 * k], q.openings[k], X_BF.data());
+      Pose X_BQ[panda::kNumLearnedLinks];
+      panda::LinkQueryPoses(X_BF.data(), 1, clouds, X_BQ);
+      for (int j = 0; j < label.num_links; ++j) {
+        Pose X_MQ;
+        if (j < panda::kNumLearnedLinks) {
+          X_MQ = X_MB * X_BQ[j];
+        } else {
+          auto c = held_centroid_O.find(q.held_object_id);
+          if (c == held_centroid_O.end()) {
+            const std::vector<float>& cloud_O =
+                object_of.at(static_cast<uint64_t>(q.held_object_id))->cloud_O;
+            Vec3 c_O;
+            CentredCloud(cloud_O.data(), static_cast<Eigen::Index>(cloud_O.size() / 3), &c_O);
+            c = held_centroid_O.emplace(q.held_object_id, c_O).first;
+          }
+          X_MQ = X_MB * X_BF[static_cast<int>(panda::Frame::kHand)] * q.X_HO *
+                 Pose(Eigen::Translation3d(c->second));
+        }
+        if (!InModelVolume(X_MQ.translation())) continue;
+        Group& g = groups[{q.scene_id, j, j < panda::kNumLearnedLinks ? -1 : q.held_object_id}];
+        g.X_MQ.push_back(X_MQ);
+        g.labels.push_back(label.link_labels[k * label.num_links + j]);
+      }
+    }
+  }
+  const size_t cap = static_cast<size_t>(std::max(1, options.max_poses_per_pair));
+  for (const auto& [key, g] : groups) {
+    const auto& [scene_id, slot, held_id] = key;
+    std::vector<size_t> positive, negative;
+    for (size_t i = 0; i < g.labels.size(); ++i) (g.labels[i] ? positive : negative).push_back(i);
+    auto strided = [](const std::vector<size_t>& from, size_t n) {
+      std::vector<size_t> out;
+      for (size_t i = 0; i < n; ++i) out.push_back(from[i * from.size() / n]);
+      return out;
+    };
+    const size_t n_pos = std::min(positive.size(), std::max(cap / 2, cap - std::min(cap, negative.size())));
+    const size_t n_neg = std::min(negative.size(), cap - n_pos);
+    std::vector<size_t> keep = strided(positive, n_pos);
+    for (size_t i : strided(negative, n_neg)) keep.push_back(i);
+    std::sort(keep.begin(), keep.end());
+
+    PairSample pair;
+    pair.pair_index = first_index + pairs->size();
+    pair.seed = scene_id;
+    pair.object_category = slot < panda::kNumLearnedLinks ? ShapeCategory::kRobot : ShapeCategory::kUser;
+    pair.scene_cloud_M = SceneInM(scene_of.at(scene_id)->cloud_B, X_MB);
+    if (slot < panda::kNumLearnedLinks) {
+      const PointCloud& points_L = clouds[static_cast<size_t>(slot)].points_L;
+      pair.object_name = absl::StrCat("query-scene-", scene_id, "-",
+                                      panda::LinkName(panda::kLearnedLinks[slot]));
+      pair.object_cloud_Q = points_L;
+      pair.object_cloud_Q.rowwise() -=
+          clouds[static_cast<size_t>(slot)].centroid_L.cast<float>().transpose();
+    } else {
+      const std::vector<float>& cloud_O = object_of.at(static_cast<uint64_t>(held_id))->cloud_O;
+      Vec3 c_O;
+      pair.object_cloud_Q =
+          CentredCloud(cloud_O.data(), static_cast<Eigen::Index>(cloud_O.size() / 3), &c_O);
+      pair.object_name = absl::StrCat("query-scene-", scene_id, "-held-object-", held_id);
+    }
+    pair.poses.resize(static_cast<Eigen::Index>(keep.size()), 7);
+    pair.labels.resize(keep.size());
+    for (size_t i = 0; i < keep.size(); ++i) {
+      SetPoseRow(g.X_MQ[keep[i]], &pair.poses, static_cast<Eigen::Index>(i));
+      pair.labels[i] = g.labels[keep[i]];
+      stats->collisions += pair.labels[i];
+    }
+    stats->poses += static_cast<int64_t>(keep.size());
+    ++stats->configuration_pairs;
+    pairs->push_back(std::move(pair));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
 absl::StatusOr<std::vector<PairSample>> QueryPairs(const planning::QueryLog& questions,
                                                    const planning::QueryLog& labels,
                                                    uint64_t first_index,
-                                                   QueryPairStats* stats_out) {
+                                                   QueryPairStats* stats_out,
+                                                   const QueryPairOptions& options) {
   if (!questions.has_X_BM) {
     return absl::FailedPreconditionError(
         "QueryPairs: the log records no model frame X_BM (recorded before it was written)");
@@ -31,7 +198,9 @@ absl::StatusOr<std::vector<PairSample>> QueryPairs(const planning::QueryLog& que
   for (const planning::ObjectRecord& o : questions.objects) object_of[o.object_id] = &o;
 
   QueryPairStats stats;
-  stats.configuration_questions = static_cast<int64_t>(questions.config_questions.size());
+  if (options.link_clouds == nullptr) {
+    stats.configuration_questions = static_cast<int64_t>(questions.config_questions.size());
+  }
   std::vector<PairSample> pairs;
   for (const planning::PoseQuestion& q : questions.pose_questions) {
     const auto l = label_of.find(q.question_id);
@@ -51,39 +220,25 @@ absl::StatusOr<std::vector<PairSample>> QueryPairs(const planning::QueryLog& que
     pair.seed = q.question_id;
     pair.object_category = q.object_id == 0 ? ShapeCategory::kRobot : ShapeCategory::kUser;
     pair.object_name = absl::StrCat("query-", q.question_id, "-object-", q.object_id);
-    const std::vector<float>& scene_B = s->second->cloud_B;
-    pair.scene_cloud_M.resize(static_cast<Eigen::Index>(scene_B.size() / 3), 3);
-    for (Eigen::Index i = 0; i < pair.scene_cloud_M.rows(); ++i) {
-      const Vec3 p_B(scene_B[3 * i], scene_B[3 * i + 1], scene_B[3 * i + 2]);
-      pair.scene_cloud_M.row(i) = (X_MB * p_B).cast<float>().transpose();
-    }
+    pair.scene_cloud_M = SceneInM(s->second->cloud_B, X_MB);
     const std::vector<float>& cloud_O = o->second->cloud_O;
-    const Eigen::Index k = static_cast<Eigen::Index>(cloud_O.size() / 3);
-    Vec3 c_O = Vec3::Zero();
-    for (Eigen::Index i = 0; i < k; ++i)
-      c_O += Vec3(cloud_O[3 * i], cloud_O[3 * i + 1], cloud_O[3 * i + 2]);
-    if (k > 0) c_O /= static_cast<double>(k);
-    pair.object_cloud_Q.resize(k, 3);
-    for (Eigen::Index i = 0; i < k; ++i) {
-      pair.object_cloud_Q.row(i) =
-          (Vec3(cloud_O[3 * i], cloud_O[3 * i + 1], cloud_O[3 * i + 2]) - c_O)
-              .cast<float>()
-              .transpose();
-    }
+    Vec3 c_O;
+    pair.object_cloud_Q =
+        CentredCloud(cloud_O.data(), static_cast<Eigen::Index>(cloud_O.size() / 3), &c_O);
     const Pose X_OQ{Eigen::Translation3d(c_O)};
     pair.poses.resize(static_cast<Eigen::Index>(m), 7);
     for (size_t j = 0; j < m; ++j) {
-      const Pose X_MQ = X_MB * PoseFromRow12(&q.poses_B[12 * j]) * X_OQ;
-      const Eigen::Quaterniond r(X_MQ.linear());
-      pair.poses.row(static_cast<Eigen::Index>(j)) << static_cast<float>(X_MQ.translation().x()),
-          static_cast<float>(X_MQ.translation().y()), static_cast<float>(X_MQ.translation().z()),
-          static_cast<float>(r.w()), static_cast<float>(r.x()), static_cast<float>(r.y()),
-          static_cast<float>(r.z());
+      SetPoseRow(X_MB * PoseFromRow12(&q.poses_B[12 * j]) * X_OQ, &pair.poses,
+                 static_cast<Eigen::Index>(j));
     }
     pair.labels = l->second->labels;
     stats.poses += static_cast<int64_t>(m);
     for (uint8_t v : pair.labels) stats.collisions += v;
     pairs.push_back(std::move(pair));
+  }
+  if (options.link_clouds != nullptr) {
+    SCN_RETURN_IF_ERROR(AddConfigurationPairs(questions, label_of, scene_of, object_of, X_MB,
+                                              options, first_index, &pairs, &stats));
   }
   stats.pairs = static_cast<int64_t>(pairs.size());
   if (stats_out != nullptr) *stats_out = stats;
@@ -114,6 +269,10 @@ absl::StatusOr<QueryPairStats> ConvertRecordings(const std::string& in_dir,
   fs::create_directories(out_dir, ec);
   if (ec) return absl::UnavailableError(absl::StrCat("cannot create ", out_dir));
 
+  SCN_ASSIGN_OR_RETURN(const panda::LinkPointClouds clouds,
+                       panda::SampleLinkPointClouds(panda::LinkCollisionModel::BuiltIn()));
+  QueryPairOptions options;
+  options.link_clouds = &clouds;
   QueryPairStats total;
   std::vector<PairSample> pending;
   int shard = 0;
@@ -135,12 +294,15 @@ absl::StatusOr<QueryPairStats> ConvertRecordings(const std::string& in_dir,
                          planning::ReadQueryLog(dir + "/" + planning::kLabelsFile));
     QueryPairStats stats;
     SCN_ASSIGN_OR_RETURN(std::vector<PairSample> pairs,
-                         QueryPairs(questions, labels, static_cast<uint64_t>(total.pairs), &stats));
+                         QueryPairs(questions, labels, static_cast<uint64_t>(total.pairs), &stats, options));
     total.pairs += stats.pairs;
     total.poses += stats.poses;
     total.collisions += stats.collisions;
     total.unlabelled += stats.unlabelled;
     total.configuration_questions += stats.configuration_questions;
+    total.converted_configuration_questions += stats.converted_configuration_questions;
+    total.unlabelled_configurations += stats.unlabelled_configurations;
+    total.configuration_pairs += stats.configuration_pairs;
     absl::StrAppend(&listing, listing.empty() ? "" : ", ", "{\"dir\": \"", dir,
                     "\", \"pairs\": ", stats.pairs, "}");
     for (PairSample& p : pairs) pending.push_back(std::move(p));
@@ -150,10 +312,12 @@ absl::StatusOr<QueryPairStats> ConvertRecordings(const std::string& in_dir,
   std::ofstream(out_dir + "/queries.json")
       << absl::StrFormat(
              "{\"format\": \"scn-query-pairs\", \"pairs\": %d, \"poses\": %d, \"collisions\": %d, "
-             "\"unlabelled_pose_questions\": %d, \"configuration_questions_not_converted\": %d, "
+             "\"unlabelled_pose_questions\": %d, \"configuration_questions\": %d, "
+             "\"unlabelled_configuration_questions\": %d, \"configuration_pairs\": %d, "
              "\"recordings\": [%s]}\n",
              total.pairs, total.poses, total.collisions, total.unlabelled,
-             total.configuration_questions, listing);
+             total.converted_configuration_questions, total.unlabelled_configurations,
+             total.configuration_pairs, listing);
   return total;
 }
 

@@ -6,8 +6,9 @@
 // moved from B into the model frame M by the log's X_BM, the object's
 // recorded cloud centred on its centroid (frame Q), the recorded poses as
 // X_MQ = X_MB * X_BO * X_OQ, and the ground-truth labels. Configuration
-// questions are not converted yet (they need per-link clouds and poses the
-// way pair_generator makes robot pairs) and are counted as such.
+// questions become one pair per scene and link, the way the engine asks
+// about a configuration: each learned link's cloud at its forward-kinematics
+// pose (and a held object's cloud at the hand), labelled per link.
 //
 // Frames: B the robot base, M the model frame (table top at z = 0), O a
 // recorded object's cloud frame, Q its centroid frame. Units: metres.
@@ -19,6 +20,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/planning/query_log.h"
+#include "core/robot/link_geometry.h"
 #include "core/world/pair.h"
 
 namespace scn::benchmarks {
@@ -26,7 +28,19 @@ namespace scn::benchmarks {
 struct QueryPairStats {
   int64_t pairs = 0, poses = 0, collisions = 0;
   int64_t unlabelled = 0;              // pose questions without labels
-  int64_t configuration_questions = 0;  // not converted
+  int64_t configuration_questions = 0;  // not converted (no link clouds given)
+  int64_t converted_configuration_questions = 0;
+  int64_t unlabelled_configurations = 0;  // configuration questions without labels
+  int64_t configuration_pairs = 0;        // of `pairs`, made from configurations
+};
+
+struct QueryPairOptions {
+  // The engine's link clouds (panda::SampleLinkPointClouds, link frames):
+  // with them, configuration questions become per-link pairs; without, they
+  // are only counted.
+  const panda::LinkPointClouds* link_clouds = nullptr;
+  // Poses kept in one configuration pair (one scene and link).
+  int max_poses_per_pair = 2048;
 };
 
 // The pairs of `questions`' labelled pose questions (labels from `labels`,
@@ -36,7 +50,8 @@ struct QueryPairStats {
 absl::StatusOr<std::vector<PairSample>> QueryPairs(const planning::QueryLog& questions,
                                                    const planning::QueryLog& labels,
                                                    uint64_t first_index = 0,
-                                                   QueryPairStats* stats = nullptr);
+                                                   QueryPairStats* stats = nullptr,
+                                                   const QueryPairOptions& options = {});
 
 // The labelled recordings under `in_dir`: each directory holding
 // questions.scnq and labels.scnq, at any depth, sorted. NotFound when
@@ -46,8 +61,11 @@ absl::StatusOr<std::vector<std::string>> LabelledRecordingDirs(const std::string
 // Every recording under `in_dir` (each directory holding questions.scnq and
 // labels.scnq, at any depth, in sorted order) into shards
 // `out_dir`/queries-NNNNN.scnd of `pairs_per_shard` pairs, and
-// `out_dir`/queries.json (the recordings and counts). The reader's and
-// QueryPairs' errors; NotFound when no labelled recording is found.
+// `out_dir`/queries.json (the recordings and counts), configuration
+// questions converted with the built-in link model's engine clouds (1,024
+// points a link, seed 0, as RobotCollisionChecker samples them). The
+// reader's and QueryPairs' errors; NotFound when no labelled recording is
+// found.
 absl::StatusOr<QueryPairStats> ConvertRecordings(const std::string& in_dir,
                                                  const std::string& out_dir,
                                                  int pairs_per_shard = 256);

@@ -82,6 +82,9 @@ struct SceneNote {
 // target, so from there on objects may move (the world the earlier
 // questions were asked about may be gone).
 inline constexpr char kEventGripperClose[] = "gripper-close";
+// "gripper-open": a gripper move (open for the reach, after a miss, the
+// release). With the closes, one event per gripper command, in order.
+inline constexpr char kEventGripperOpen[] = "gripper-open";
 struct EventRecord {
   uint64_t before_question_id = 0;
   std::string name;

@@ -125,6 +125,14 @@ void RearrangementPolicy::NextObject(TransitionCause cause, const std::string& d
 }
 
 PolicyCommand RearrangementPolicy::Discrete(PolicyCommand command) {
+  // Every gripper command is an event in a recording: the simulator moves
+  // objects only at them, and a labeller matches the n-th one to the
+  // driver's n-th world snapshot.
+  if (command.type == PolicyCommand::Type::kGripperGrasp) {
+    MarkEvent(scorer_, kEventGripperClose);
+  } else if (command.type == PolicyCommand::Type::kGripperMove) {
+    MarkEvent(scorer_, kEventGripperOpen);
+  }
   command.id = next_id_++;
   pending_ = command.id;
   return command;
@@ -381,7 +389,6 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObserva
     close.speed = options_.gripper_speed;
     close.force = options_.grasp_force;
     close.purpose = "close";
-    MarkEvent(scorer_, kEventGripperClose);  // objects may move from here on
     phases_.grasp = GraspPhase::kCheckHeld;
     return Discrete(close);
   }

@@ -13,6 +13,7 @@ add_library(scn_world
   pictures.cc
   label_check.cc
   workcell_layout.cc
+  interleaved_pairs.cc
 )
 target_link_libraries(scn_world
   PUBLIC scn_geometry scn_common

@@ -63,8 +63,9 @@ TEST(BenchRearrange, RunsTheThreeProcessesAndReportsGroundTruth) {
             std::string::npos);
   EXPECT_EQ(Slurp(out + "/rearrange.png").substr(1, 3), "PNG");
 
-  // --record-queries: the episode's questions, and labels for those asked
-  // before the gripper first closed (the scene the episode began with).
+  // --record-queries: the episode's questions, each labelled against the
+  // world it was asked about (the start, then the driver's world after each
+  // gripper command).
   const std::string rec = out + "/queries/point-distance-default/scene-0";
   auto questions = planning::ReadQueryLog(rec + "/questions.scnq");
   ASSERT_TRUE(questions.ok()) << questions.status();
@@ -76,13 +77,18 @@ TEST(BenchRearrange, RunsTheThreeProcessesAndReportsGroundTruth) {
   ASSERT_TRUE(labels.ok()) << labels.status();
   EXPECT_GT(stats["questions"].get<int>(), 0) << stats.dump();
   EXPECT_EQ(static_cast<int>(labels->labels.size()), stats["questions"].get<int>());
+  EXPECT_FALSE(stats["history_mismatch"].get<bool>()) << stats.dump();
   if (e["grasps_attempted"].get<int>() > 0) {
     ASSERT_FALSE(questions->events.empty());
+    // The first gripper command is the first grasp's close (the fingers
+    // start open); a grasp is followed by an open (after a miss, or the
+    // release) unless the episode ended on it.
     EXPECT_EQ(questions->events[0].name, planning::kEventGripperClose);
-    EXPECT_GT(stats["late"].get<int>(), 0) << stats.dump();
-    for (const planning::QuestionLabels& l : labels->labels) {
-      EXPECT_LT(l.question_id, questions->events[0].before_question_id);
-    }
+    EXPECT_GT(stats["worlds"].get<int>(), 1) << stats.dump();
+    int after_first_close = 0;
+    for (const planning::QuestionLabels& l : labels->labels)
+      after_first_close += l.question_id >= questions->events[0].before_question_id;
+    EXPECT_GT(after_first_close, 0) << stats.dump();
   }
 }
 

@@ -10,6 +10,8 @@
 
 #include "core/benchmarks/query_labels.h"
 #include "core/geometry/pose_rows.h"
+#include "core/robot/kinematics.h"
+#include "core/robot/link_geometry.h"
 #include "core/world/dataset.h"
 #include "core/world/shapes.h"
 
@@ -96,6 +98,96 @@ TEST(QueryPairs, ALabelledPoseQuestionBecomesAPairInM) {
   EXPECT_NEAR(pair->poses(1, 0), 0.31, 1e-5);
   EXPECT_NEAR(pair->poses(1, 1), 0.5, 1e-5);
   EXPECT_EQ(pair->labels, (std::vector<uint8_t>{1, 0}));
+}
+
+TEST(QueryPairs, ConfigurationQuestionsBecomeOnePairPerSceneAndLink) {
+  const std::string root = ::testing::TempDir() + "/query_pairs_config_test";
+  fs::remove_all(root);
+  const std::string dir = root + "/mc-fcl-default/scene-0";
+  fs::create_directories(dir);
+  const Pose X_BM(Eigen::Translation3d(0.6, 0, 0));
+  const Pose X_MB = X_BM.inverse();
+  // Two configurations reaching low over the table, the hands some 22 cm
+  // apart: the second one's hand inside a box of the true scene.
+  const double ready[7] = {0, 0.6, 0, -1.8, 0, 2.4, 0.785};
+  const double forward[7] = {0, 0.2, 0, -2.6, 0, 2.8, 0.785};
+  planning::ConfigQuestion q;
+  q.num_asked = 2;
+  q.index = {0, 1};
+  q.kinds = {4, 4};
+  q.joints.assign(ready, ready + 7);
+  q.joints.insert(q.joints.end(), forward, forward + 7);
+  q.openings = {0.08, 0.08};
+  q.probabilities = {0.1f, 0.2f};
+  q.out_of_volume = {0, 0};
+  q.self_collides = {0, 0};
+  q.within_limits = {1, 1};
+  planning::SceneRecord scene;
+  scene.cloud_B = {0.6f, 0.0f, 0.0f, 0.7f, 0.1f, 0.0f};
+  {
+    auto w = planning::QueryLogWriter::Create(dir + "/" + planning::kQuestionsFile);
+    ASSERT_TRUE(w.ok()) << w.status();
+    ASSERT_TRUE((*w)->Append(RecordType::kModelFrame, planning::EncodeModelFrame(X_BM)).ok());
+    ASSERT_TRUE((*w)->Append(RecordType::kScene, planning::EncodeScene(scene)).ok());
+    ASSERT_TRUE((*w)->Append(RecordType::kConfigQuestion, planning::EncodeConfigQuestion(q)).ok());
+    ASSERT_TRUE((*w)->Close().ok());
+  }
+  const auto X_B_ready = panda::ForwardKinematics(Eigen::Map<const panda::JointVector>(ready), 0.08);
+  const auto X_B_forward =
+      panda::ForwardKinematics(Eigen::Map<const panda::JointVector>(forward), 0.08);
+  const int hand = static_cast<int>(panda::Frame::kHand);
+  ASSERT_GT((X_B_ready[hand].translation() - X_B_forward[hand].translation()).norm(), 0.2);
+  CollisionScene truth_scene;  // W = M, no table
+  truth_scene.AddObject(CollisionMesh::Create(MakeBoxMesh(Vec3(0.08, 0.08, 0.08))),
+                        Pose(Eigen::Translation3d(X_MB * X_B_forward[hand].translation())));
+  QuestionGroundTruth truth;
+  truth.scene_W = &truth_scene;
+  truth.X_WB = X_MB;
+  auto labelled = LabelRecording(dir, truth, panda::LinkCollisionModel::BuiltIn());
+  ASSERT_TRUE(labelled.ok()) << labelled.status();
+  ASSERT_EQ(labelled->questions, 1);
+
+  const std::string out = root + "/shards";
+  auto converted = ConvertRecordings(root, out, 64);
+  ASSERT_TRUE(converted.ok()) << converted.status();
+  EXPECT_EQ(converted->converted_configuration_questions, 1);
+  EXPECT_EQ(converted->configuration_pairs, converted->pairs);
+  EXPECT_EQ(converted->configuration_questions, 0);  // none left unconverted
+
+  auto clouds = panda::SampleLinkPointClouds(panda::LinkCollisionModel::BuiltIn());
+  ASSERT_TRUE(clouds.ok());
+  auto source = OpenDataset(out);
+  ASSERT_TRUE(source.ok()) << source.status();
+  bool saw_hand = false, saw_link1 = false;
+  for (int64_t i = 0; i < (*source)->size(); ++i) {
+    auto pair = (*source)->Next();
+    ASSERT_TRUE(pair.ok()) << pair.status();
+    EXPECT_EQ(pair->object_category, ShapeCategory::kRobot);
+    ASSERT_EQ(pair->scene_cloud_M.rows(), 2);
+    EXPECT_NEAR(pair->scene_cloud_M(0, 0), 0.0, 1e-5);
+    // link1 stands at B's origin, 0.6 m behind M's: outside the volume.
+    saw_link1 |= pair->object_name == "query-scene-0-link1";
+    if (pair->object_name != "query-scene-0-hand") continue;
+    saw_hand = true;
+    const panda::LinkPointCloud& hand_cloud = (*clouds)[7];
+    ASSERT_EQ(hand_cloud.link, panda::Link::kHand);
+    EXPECT_NEAR(pair->object_cloud_Q.col(2).mean(), 0.0, 1e-4);  // centred on the link's centroid
+    // Both hands are under the volume's 0.30 m top (a link above it would
+    // be left out).
+    const Pose X_MQ_ready = X_MB * panda::LinkQueryPose(X_B_ready[hand], hand_cloud.centroid_L);
+    const Pose X_MQ = X_MB * panda::LinkQueryPose(X_B_forward[hand], hand_cloud.centroid_L);
+    ASSERT_LT(X_MQ.translation().z(), kModelVolumeMax_M[2]);
+    const bool ready_in = X_MQ_ready.translation().z() <= kModelVolumeMax_M[2];
+    ASSERT_EQ(pair->poses.rows(), ready_in ? 2 : 1);
+    const std::vector<uint8_t> expected = ready_in ? std::vector<uint8_t>{0, 1} : std::vector<uint8_t>{1};
+    EXPECT_EQ(pair->labels, expected);
+    const Eigen::Index last = pair->poses.rows() - 1;
+    EXPECT_NEAR(pair->poses(last, 0), X_MQ.translation().x(), 1e-5);
+    EXPECT_NEAR(pair->poses(last, 1), X_MQ.translation().y(), 1e-5);
+    EXPECT_NEAR(pair->poses(last, 2), X_MQ.translation().z(), 1e-5);
+  }
+  EXPECT_TRUE(saw_hand);
+  EXPECT_FALSE(saw_link1);
 }
 
 TEST(QueryPairs, ALogWithoutTheModelFrameIsRefused) {

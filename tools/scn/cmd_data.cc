@@ -447,7 +447,8 @@ void RegisterQueriesToShardsCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "queries-to-shards",
       "turn labelled planner questions (scn_bench_rearrange --record-queries) into dataset "
-      "shards for scn train: each labelled object-pose question one pair in M");
+      "shards for scn train: each labelled object-pose question one pair in M, each scene's "
+      "labelled configurations one pair per link");
   cmd->add_option("--in", args->in, "folder of recordings (questions.scnq + labels.scnq, any depth)")
       ->required();
   cmd->add_option("--out", args->out, "folder for queries-NNNNN.scnd and queries.json")->required();
@@ -460,12 +461,14 @@ void RegisterQueriesToShardsCommand(CLI::App& app) {
       std::fprintf(stderr, "queries-to-shards: %s\n", st.status().ToString().c_str());
       std::exit(1);
     }
-    std::printf("%lld pairs (%lld poses, %lld colliding) in %s; %lld unlabelled pose questions, "
-                "%lld configuration questions not converted\n",
+    std::printf("%lld pairs (%lld poses, %lld colliding) in %s: %lld from %lld configuration "
+                "questions; %lld unlabelled pose and %lld unlabelled configuration questions\n",
                 static_cast<long long>(st->pairs), static_cast<long long>(st->poses),
                 static_cast<long long>(st->collisions), args->out.c_str(),
+                static_cast<long long>(st->configuration_pairs),
+                static_cast<long long>(st->converted_configuration_questions),
                 static_cast<long long>(st->unlabelled),
-                static_cast<long long>(st->configuration_questions));
+                static_cast<long long>(st->unlabelled_configurations));
     std::exit(0);
   });
 }

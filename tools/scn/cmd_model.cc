@@ -9,6 +9,7 @@
 #include "absl/strings/str_join.h"
 #include "core/common/file_io.h"
 #include "core/common/openmp_env.h"
+#include "core/common/random.h"
 #include "core/model/model_config.h"
 #include "core/model/model_file.h"
 #include "core/training/calibrate.h"
@@ -16,6 +17,7 @@
 #include "core/training/evaluate.h"
 #include "core/training/trainer.h"
 #include "core/world/dataset.h"
+#include "core/world/interleaved_pairs.h"
 #include "core/world/pair_generator.h"
 #include "core/world/synthetic.h"
 #include "tools/scn/commands.h"
@@ -52,6 +54,10 @@ struct TrainArgs {
   WorldFlags world;
   std::string val;
   int profile_steps = 0;
+  // Recorded planner questions (scn queries-to-shards) interleaved with
+  // --data or --stream at this share of the pairs.
+  std::string queries;
+  double queries_share = 0.3;
 };
 
 int RunTrain(TrainArgs& a) {
@@ -120,6 +126,39 @@ int RunTrain(TrainArgs& a) {
     factory = [gen, threads](int64_t first_pair) -> absl::StatusOr<std::unique_ptr<PairSource>> {
       return std::unique_ptr<PairSource>(
           new StreamingPairSource(gen, threads, static_cast<uint64_t>(first_pair)));
+    };
+  }
+  if (!a.queries.empty()) {
+    // Each pair index draws its source, so a resumed run reopens both at
+    // the counts the replayed draws give.
+    const std::string queries = a.queries;
+    const double share = a.queries_share;
+    const uint64_t seed = Rng::Mix(a.options.seed, 0x71756572ULL);
+    a.options.data_description =
+        absl::StrCat(a.options.data_description, " + ", queries, " at ", share);
+    nlohmann::json info = nlohmann::json::object();
+    if (!a.options.data_info_json.empty()) {
+      info["data"] = nlohmann::json::parse(a.options.data_info_json, nullptr, false);
+    }
+    auto queries_info = ScanDataset(queries);
+    if (!queries_info.ok()) return Fail(queries_info.status());
+    info["queries"] = {{"dir", queries},
+                       {"share", share},
+                       {"shards", queries_info->shards.size()}};
+    a.options.data_info_json = info.dump();
+    TrainSourceFactory base = std::move(factory);
+    factory = [base, queries, share,
+               seed](int64_t first_pair) -> absl::StatusOr<std::unique_ptr<PairSource>> {
+      // The base factory is asked for pair 0 and skipped by Create, which
+      // knows how many of the first pairs were its.
+      auto first = base(0);
+      if (!first.ok()) return first.status();
+      auto second = OpenPairs(queries);
+      if (!second.ok()) return second.status();
+      auto mixed = InterleavedPairSource::Create(*std::move(first), *std::move(second), share,
+                                                 seed, first_pair);
+      if (!mixed.ok()) return mixed.status();
+      return std::unique_ptr<PairSource>(*std::move(mixed));
     };
   }
   std::unique_ptr<PairSource> val;
@@ -347,6 +386,12 @@ void RegisterModelCommands(CLI::App& app) {
     cmd->add_option("--stream-seed", a->stream_seed, "generator seed for --stream");
     cmd->add_option("--stream-threads", a->stream_threads, "generator threads for --stream")
         ->check(CLI::Range(1, 256));
+    cmd->add_option("--queries", a->queries,
+                    "recorded planner questions (scn queries-to-shards) mixed into the pairs");
+    cmd->add_option("--queries-share", a->queries_share,
+                    "with --queries: share of pairs drawn from them")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
     cmd->add_option("--val", a->val, "validation dataset directory (evaluated every epoch)");
     cmd->add_option("--val-pairs", o.val_pairs, "validation pairs kept in memory")
         ->check(CLI::PositiveNumber);
