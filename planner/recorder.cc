@@ -364,14 +364,17 @@ void EpisodeRecorder::OnMotion(const client::TrajectoryResult& result) {
         d->set_id("contacts");
       } else {
         // A contact names its link, not its point: the sphere sits at the
-        // link frame's origin at the motion's end, its size grows with depth.
+        // link frame's origin at the motion's end (the held object's at the
+        // TCP), its size grows with depth.
         const std::array<Pose, panda::kNumFrames> X_BF =
             panda::ForwardKinematics(result.final_state.q, result.final_state.finger_width);
         foxglove::SceneEntity* e = Entity(&u, "contacts", kBase, ns);
         for (const client::SimContact& c : result.contacts) {
-          Vec3 p_B = Vec3::Zero();
+          // The held object's contacts sit at the TCP (it is between the fingers).
+          const std::string& link = c.link == "held" ? std::string("tcp") : c.link;
+          Vec3 p_B = Vec3::Zero();  // link0: the base
           for (int f = 0; f < panda::kNumFrames; ++f)
-            if (c.link == panda::FrameName(static_cast<panda::Frame>(f))) p_B = X_BF[f].translation();
+            if (link == panda::FrameName(static_cast<panda::Frame>(f))) p_B = X_BF[f].translation();
           foxglove::SpherePrimitive* s = e->add_spheres();
           SetPose(s->mutable_pose(), Pose(Eigen::Translation3d(p_B)));
           const double d = 0.02 + 4 * std::max(0.0, c.depth_m);

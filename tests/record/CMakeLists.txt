@@ -10,6 +10,10 @@ scn_add_test(scn_record_mcap_writer_test SOURCES mcap_writer_test.cc
 if(SCN_BUILD_SERVICE)
   # The scorer tap behind /service/scene forwards every call.
   scn_add_test(scn_scene_tap_test SOURCES scene_tap_test.cc LIBS scn_planner_recorder)
+  # The recorder alone: contacts, deletions, no /sim/ without ground truth.
+  scn_add_test(scn_recorder_test SOURCES recorder_test.cc
+               LIBS scn_planner_recorder scn_foxglove_proto scn_robot scn_common PkgConfig::ZSTD
+                    ZLIB::ZLIB)
   # Protobuf on MCAP: descriptor sets with their imports, bytes from pieces.
   scn_add_test(scn_mcap_protobuf_test SOURCES mcap_protobuf_test.cc
                LIBS scn_planner_recorder scn_foxglove_proto scn_common PkgConfig::ZSTD ZLIB::ZLIB)
