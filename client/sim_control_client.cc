@@ -87,6 +87,7 @@ absl::StatusOr<SimMetrics> SimControlClient::SimGetMetrics() {
   out.wall_time_s = r.wall_time_s();
   out.compute_time_s = r.compute_time_s();
   out.collision_checks = r.collision_checks();
+  out.watchdog_stops = r.watchdog_stops();
   return out;
 }
 

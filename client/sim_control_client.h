@@ -64,6 +64,7 @@ struct SimMetrics {
   std::vector<std::pair<std::string, int>> collisions_by_type;
   double sim_time_s = 0, wall_time_s = 0, compute_time_s = 0;
   int64_t collision_checks = 0;
+  int watchdog_stops = 0;  // motions stopped because their caller went away
 };
 
 struct SimObjectTruth {

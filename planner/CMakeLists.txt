@@ -7,7 +7,8 @@ target_link_libraries(scn_episode_report
 
 # scn_planner: a thin process over core/perception and core/planning, wired
 # to a robot driver and the collision service through client/.
-add_library(scn_planner_episode observe.cc episode.cc pictures.cc
+add_library(scn_planner_episode observe.cc episode.cc frame_check.cc plan_age.cc
+  driver_recovery.cc pictures.cc
   given_grasps.cc)
 target_link_libraries(scn_planner_episode
   PUBLIC scn_episode_report scn_robot_driver_client scn_perception scn_planning absl::status

@@ -33,6 +33,17 @@ void AddConnectionFlags(CLI::App* app, PlannerConfig* c) {
   EnvOption(app, "--driver", c->driver, "robot driver HOST:PORT");
   EnvOption(app, "--checker", c->checker, "the service's checker (default: the server's default)");
   EnvOption(app, "--deadline-ms,--rpc-deadline-ms", c->deadline_ms, "deadline of every RPC (ms)");
+  EnvOption(app, "--max-plan-age-ms", c->episode.max_plan_age_ms,
+            "do not execute a trajectory planned from an observation older than this (ms; a "
+            "late plan is planned again, 3 in a row end the episode; 0: no limit)")
+      ->check(CLI::NonNegativeNumber);
+  app->add_option_function<int>(
+         "--driver-reconnect-ms",
+         [c](int ms) { c->episode.driver_recovery.wait = std::chrono::milliseconds(ms); },
+         "a lost robot driver: wait this long for it to answer again and go on if the arm is "
+         "where it was, else end the episode (ms; 0: end the episode at once; default 10000)")
+      ->envname("SCN_DRIVER_RECONNECT_MS")
+      ->check(CLI::NonNegativeNumber);
   EnvOption(app, "--service-attempts", c->service_attempts,
             "attempts per service call on UNAVAILABLE (backoff 50 ms doubling to 2 s, within the "
             "deadline): enough to ride out a service restart");

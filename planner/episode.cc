@@ -8,6 +8,7 @@
 #include "core/common/png_writer.h"
 #include "core/common/status.h"
 #include "core/perception/label_image.h"
+#include "planner/frame_check.h"
 #include "planner/given_grasps.h"
 #include "planner/observe.h"
 #include "planner/pictures.h"
@@ -39,15 +40,24 @@ const char* CommandName(planning::PolicyCommand::Type type) {
 
 Episode::Episode(client::RobotDriver* driver, planning::RearrangementPolicy* policy,
                  const EpisodeOptions& options, const std::atomic<bool>* stop)
-    : driver_(driver),
+    : driver_(&tracked_),
       policy_(policy),
       options_(options),
       stop_(stop),
+      tracked_(driver),
+      plan_age_(std::chrono::milliseconds(options.max_plan_age_ms)),
       links_(panda::LinkCollisionModel::BuiltIn()) {}
 
 absl::Status Episode::Run(EpisodeReport* report) {
   const Clock::time_point t0 = Clock::now();
+  start_ = t0;
   absl::Status status = Loop(report);
+  // A driver that went away: wait for it and go on from where the arm is,
+  // if that is where it was (at most a few times an episode).
+  for (int recoveries = 0; !status.ok() && IsDriverLost(status) && recoveries < 3; ++recoveries) {
+    status = Recover(status, report);
+    if (status.ok()) status = Loop(report);
+  }
   report->wall_s = Since(t0);
   report->transitions = policy_->transitions();
   report->objects_moved = policy_->objects_done();
@@ -60,12 +70,15 @@ absl::Status Episode::Run(EpisodeReport* report) {
 }
 
 absl::Status Episode::Loop(EpisodeReport* report) {
-  SCN_ASSIGN_OR_RETURN(client::RobotCameraInfo camera, driver_->GetCameraInfo(options_.camera));
-  intrinsics_ = camera.intrinsics;
-  const Clock::time_point t0 = Clock::now();
+  SCN_ASSIGN_OR_RETURN(robot_info_, driver_->GetRobotInfo());
+  SCN_ASSIGN_OR_RETURN(camera_, driver_->GetCameraInfo(options_.camera));
+  intrinsics_ = camera_.intrinsics;
+  const Clock::time_point t0 = start_;
   size_t perceived_at_transitions = static_cast<size_t>(-1);
   int idle_calls = 0;
-  for (int call = 0; call < options_.max_policy_calls; ++call) {
+  // Numbered on across a driver recovery, which starts the loop again.
+  for (int call = static_cast<int>(report->policy_calls.size());
+       call < options_.max_policy_calls; ++call) {
     if (stop_ != nullptr && stop_->load()) {
       report->outcome = "stopped";
       return absl::OkStatus();
@@ -77,7 +90,10 @@ absl::Status Episode::Loop(EpisodeReport* report) {
                    planning::PolicyStateName(policy_->state()));
       return absl::OkStatus();
     }
+    const Clock::time_point observed = Clock::now();  // what the plan's age counts from
     SCN_ASSIGN_OR_RETURN(client::RobotJointState state, driver_->GetJointState());
+    // Nothing is planned from a state outside the arm's limits.
+    SCN_RETURN_IF_ERROR(ValidateJointState(state, robot_info_));
     if (observer_ != nullptr) observer_->OnJointState(state);
     planning::PolicyObservation obs;
     obs.time_s = now_s;
@@ -135,6 +151,19 @@ absl::Status Episode::Loop(EpisodeReport* report) {
       return absl::OkStatus();
     }
     idle_calls = command->type == planning::PolicyCommand::Type::kNone ? idle_calls + 1 : 0;
+    if (command->type == planning::PolicyCommand::Type::kTrajectory) {
+      double age_s = 0;
+      SCN_ASSIGN_OR_RETURN(const bool fresh,
+                           plan_age_.Admit(observed, /*discrete=*/command->id > 0, &age_s));
+      report->policy_calls.back().plan_age_s = age_s;
+      if (!fresh) {
+        ++report->late_plans;
+        spdlog::warn("planner: call {}'s plan is {:.0f} ms old, over --max-plan-age-ms {}: not "
+                     "executed; planning again",
+                     call, 1000 * age_s, options_.max_plan_age_ms);
+        continue;
+      }
+    }
     const Clock::time_point te = Clock::now();
     SCN_RETURN_IF_ERROR(Execute(*command, report));
     const double exec_s = Since(te);
@@ -142,6 +171,33 @@ absl::Status Episode::Loop(EpisodeReport* report) {
     report->state_seconds[state_name] += rec.seconds + exec_s;
   }
   report->outcome = "policy call limit";
+  return absl::OkStatus();
+}
+
+absl::Status Episode::Recover(const absl::Status& lost, EpisodeReport* report) {
+  if (options_.driver_recovery.wait.count() <= 0 || (stop_ != nullptr && stop_->load()))
+    return lost;
+  spdlog::warn("planner: the robot driver was lost ({}); waiting up to {} ms for it",
+               lost.ToString(), options_.driver_recovery.wait.count());
+  double waited_s = 0;
+  absl::StatusOr<client::RobotJointState> now = RecoverDriver(
+      tracked_.inner(), tracked_.last_state(), options_.driver_recovery, &waited_s);
+  ++report->driver_recoveries;
+  if (!now.ok()) {
+    return absl::Status(now.status().code(),
+                        absl::StrCat(now.status().message(), " [lost: ", lost.message(), "]"));
+  }
+  // Only a reach plans again from any state; every other state waits on a
+  // command the restarted driver no longer runs.
+  if (policy_->state() != planning::PolicyState::kReach) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "the robot driver restarted during ", planning::PolicyStateName(policy_->state()),
+        ": the command it ran is lost; ending the episode [lost: ", lost.message(), "]"));
+  }
+  tracked_.Rebase(*now);
+  spdlog::info("planner: the robot driver answered again after {:.2f} s with the arm where it "
+               "was: reading its facts, perceiving again and going on",
+               waited_s);
   return absl::OkStatus();
 }
 
@@ -153,6 +209,8 @@ absl::Status Episode::Perceive(planning::Perception* perception, EpisodeReport* 
   capture.sim_noise_seed = options_.noise_seed + report->perceptions;
   capture.sim_segments = options_.given_grasps != nullptr;  // the masks it perceives from
   SCN_ASSIGN_OR_RETURN(client::DepthFrame frame, driver_->CaptureDepth(capture));
+  // A corrupt frame ends the episode before anything is planned on it.
+  SCN_RETURN_IF_ERROR(ValidateDepthFrame(frame, camera_, robot_info_));
   SCN_ASSIGN_OR_RETURN(Observation obs,
                        options_.given_grasps != nullptr
                            ? options_.given_grasps->Observe(frame, intrinsics_, links_,

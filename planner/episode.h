@@ -23,8 +23,10 @@
 #include "client/robot_driver.h"
 #include "core/perception/perceive.h"
 #include "core/planning/rearrangement_policy.h"
+#include "planner/driver_recovery.h"
 #include "planner/episode_observer.h"
 #include "planner/episode_report.h"
+#include "planner/plan_age.h"
 
 namespace scn::planner {
 
@@ -47,6 +49,12 @@ struct EpisodeOptions {
   std::string output_dir;  // "" : no report, no pictures
   bool pictures = true;    // a PNG of perception's pixel labels per perception
   perception::PerceptionOptions perception;
+  // A trajectory planned from an observation older than this is not
+  // executed (planner/plan_age.h; 0: no limit).
+  int max_plan_age_ms = 0;
+  // A driver lost mid-episode: wait for it, go on only if the arm is where
+  // it was (planner/driver_recovery.h).
+  DriverRecoveryOptions driver_recovery;
   // SIMULATION ONLY, the given-grasps protocol (planner/given_grasps.h):
   // objects from the simulator's masks with grasps on their true meshes;
   // null (the default): perception only. Must outlive the episode.
@@ -66,6 +74,9 @@ class Episode {
 
  private:
   absl::Status Loop(EpisodeReport* report);
+  // After a lost driver: OK to go on (the arm is where it was, the policy
+  // in reach), else the error that ends the episode.
+  absl::Status Recover(const absl::Status& lost, EpisodeReport* report);
   absl::Status Perceive(planning::Perception* perception, EpisodeReport* report);
   absl::Status Execute(const planning::PolicyCommand& command, EpisodeReport* report);
   // A picture of the call's decision (grasp candidates, the chosen grasp,
@@ -77,7 +88,13 @@ class Episode {
   planning::RearrangementPolicy* policy_;
   EpisodeOptions options_;
   const std::atomic<bool>* stop_;
+  // driver_ points here: every driver answer passes the restart check.
+  TrackedDriver tracked_;
+  PlanAgeGuard plan_age_;
+  std::chrono::steady_clock::time_point start_;
   EpisodeObserver* observer_ = nullptr;
+  client::RobotInfo robot_info_;  // the joint limits the driver's states are checked against
+  client::RobotCameraInfo camera_;
   CameraIntrinsics intrinsics_;
   panda::LinkCollisionModel links_;
   uint64_t completed_id_ = 0;

@@ -22,6 +22,7 @@ PolicyCallRecord CallFromJson(const nlohmann::json& j) {
   c.robot_time_s = j.at("robot_time_s").get<double>();
   c.waypoints = j.at("waypoints").get<int>();
   c.mppi_configurations = j.at("mppi_configurations").get<int64_t>();
+  c.plan_age_s = j.value("plan_age_s", 0.0);  // absent from reports before plan ages
   return c;
 }
 
@@ -86,6 +87,8 @@ std::string EpisodeReportJson(const EpisodeReport& r) {
   j["objects_seen"] = r.objects_seen;
   j["trajectories"] = r.trajectories;
   j["collided_motions"] = r.collided_motions;
+  j["late_plans"] = r.late_plans;
+  j["driver_recoveries"] = r.driver_recoveries;
   j["wall_s"] = r.wall_s;
   j["perception_s"] = r.perception_s;
   j["execution_s"] = r.execution_s;
@@ -100,7 +103,8 @@ std::string EpisodeReportJson(const EpisodeReport& r) {
                                  {"purpose", c.purpose},
                                  {"robot_time_s", c.robot_time_s},
                                  {"waypoints", c.waypoints},
-                                 {"mppi_configurations", c.mppi_configurations}});
+                                 {"mppi_configurations", c.mppi_configurations},
+                                 {"plan_age_s", c.plan_age_s}});
   }
   if (const MppiCallSeconds mppi = r.MppiCalls(); mppi.count > 0) {
     j["mppi_call_seconds"] = {{"count", mppi.count}, {"median", mppi.median}, {"max", mppi.max}};
@@ -130,6 +134,9 @@ absl::StatusOr<EpisodeReport> ParseEpisodeReportJson(const std::string& text) {
     r.objects_seen = j.at("objects_seen").get<std::vector<int>>();
     r.trajectories = j.at("trajectories").get<int>();
     r.collided_motions = j.at("collided_motions").get<int>();
+    // Absent from reports before the fault handling: none happened.
+    r.late_plans = j.value("late_plans", 0);
+    r.driver_recoveries = j.value("driver_recoveries", 0);
     r.wall_s = j.at("wall_s").get<double>();
     r.perception_s = j.at("perception_s").get<double>();
     r.execution_s = j.at("execution_s").get<double>();

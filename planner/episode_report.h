@@ -25,6 +25,9 @@ struct PolicyCallRecord {
   double robot_time_s = 0;  // the robot's clock (joint state stamp) at the call
   int waypoints = 0;
   int64_t mppi_configurations = 0;  // checked by the MPPI plan this call returned
+  // A trajectory's age when it was sent or refused: since the joint state
+  // it was planned from was read (s; 0 for other commands).
+  double plan_age_s = 0;
 };
 
 // Durations of the policy calls that returned an MPPI plan (each includes a
@@ -39,6 +42,9 @@ struct EpisodeReport {
   int objects_moved = 0, grasps_attempted = 0, grasps_succeeded = 0;
   int gripper_opens = 0;  // gripper moves wider than 1 cm: for the reach, after a miss, releases
   int perceptions = 0, trajectories = 0, collided_motions = 0;
+  // Trajectories not executed for their age (--max-plan-age-ms), and
+  // driver recoveries tried after the driver went away.
+  int late_plans = 0, driver_recoveries = 0;
   double wall_s = 0, perception_s = 0, execution_s = 0;
   std::vector<PolicyCallRecord> policy_calls;
   std::map<std::string, double> state_seconds;  // wall time per policy state

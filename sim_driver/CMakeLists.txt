@@ -5,6 +5,7 @@
 add_library(scn_sim_driver_lib
   convert.cc
   driver.cc
+  faults.cc
   grasp_hints.cc
   bench.cc
 )

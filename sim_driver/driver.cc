@@ -21,6 +21,7 @@
 #include "core/robot/panda_model.h"
 #include "scn/robot/v1/robot_driver.grpc.pb.h"
 #include "sim_driver/convert.h"
+#include "sim_driver/faults.h"
 #include "sim_driver/grasp_hints.h"
 #include "spdlog/spdlog.h"
 
@@ -91,6 +92,21 @@ struct Shared {
     ToProto(X_HO, w.mutable_x_ho());
   }
   std::atomic<bool> shutting_down{false};
+  InjectedFault fault = InjectedFault::kNone;
+  // Motions stopped because their commander went away (cancelled call,
+  // failed keepalive, progress not read in time) since the last Reset.
+  int watchdog_stops = 0;
+
+  // The command watchdog's stop (libfranka stops on lost communication):
+  // the arm halts where it is; the call ends with `code`.
+  grpc::Status StopLostCommand(grpc::StatusCode code, const std::string& why) {
+    std::lock_guard<std::mutex> lock(mu);
+    workcell->Stop();
+    ++watchdog_stops;
+    spdlog::warn("ExecuteTrajectory: {}: the arm stopped at robot time {:.3f} s", why,
+                 workcell->state().time_s);
+    return grpc::Status(code, "ExecuteTrajectory: " + why + "; the arm stopped");
+  }
 
   // Sleeps until `simulated_s` of robot time is due at the real-time factor.
   void Pace(Clock::time_point start, double simulated_s, grpc::ServerContext* ctx) const {
@@ -140,6 +156,7 @@ class RobotDriverImpl final : public pb::RobotDriver::Service {
                              pb::JointState* out) override {
     std::lock_guard<std::mutex> lock(s_->mu);
     ToProto(s_->workcell->state(), out);
+    InjectIntoJointState(s_->fault, out);
     return grpc::Status::OK;
   }
 
@@ -157,6 +174,7 @@ class RobotDriverImpl final : public pb::RobotDriver::Service {
         std::lock_guard<std::mutex> lock(s_->mu);
         ToProto(s_->workcell->state(), &msg);
       }
+      InjectIntoJointState(s_->fault, &msg);
       if (!writer->Write(msg)) break;
       next += period;
       std::this_thread::sleep_until(next);
@@ -179,12 +197,17 @@ class RobotDriverImpl final : public pb::RobotDriver::Service {
     spdlog::info("ExecuteTrajectory: {} waypoints, velocity scale {}", waypoints.size(), scale);
     const auto start = Clock::now();
     double simulated = 0;
+    const auto command_timeout = std::chrono::milliseconds(s_->config.command_timeout_ms);
     while (true) {
-      if (ctx->IsCancelled() || s_->shutting_down) {
+      // The caller's process died, its connection dropped or stopped
+      // answering keepalive pings (a hung planner), or its deadline passed.
+      if (ctx->IsCancelled())
+        return s_->StopLostCommand(grpc::StatusCode::CANCELLED, "the call went away");
+      if (s_->shutting_down) {
         std::lock_guard<std::mutex> lock(s_->mu);
         s_->workcell->Stop();
         return grpc::Status(grpc::StatusCode::CANCELLED,
-                            "ExecuteTrajectory: cancelled; the arm stopped");
+                            "ExecuteTrajectory: the driver shuts down; the arm stopped");
       }
       pb::TrajectoryProgress msg;
       {
@@ -200,12 +223,21 @@ class RobotDriverImpl final : public pb::RobotDriver::Service {
       }
       simulated += period;
       const bool done = msg.status() != pb::MOVING;
-      if (!writer->Write(msg) && !done) {
-        std::lock_guard<std::mutex> lock(s_->mu);
-        s_->workcell->Stop();
-        return grpc::Status(grpc::StatusCode::CANCELLED, "ExecuteTrajectory: client went away");
-      }
+      // Write blocks while the caller does not read its progress (flow
+      // control). The simulated arm moves only between writes, so a stop
+      // after a write that took longer than the timeout is where a real
+      // controller's watchdog would have stopped it.
+      const auto write_start = Clock::now();
+      const bool written = writer->Write(msg);
+      if (!written && !done)
+        return s_->StopLostCommand(grpc::StatusCode::CANCELLED, "the caller went away");
       if (done) return grpc::Status::OK;
+      if (command_timeout.count() > 0 && Clock::now() - write_start > command_timeout) {
+        return s_->StopLostCommand(
+            grpc::StatusCode::ABORTED,
+            absl::StrCat("command watchdog: progress not read for over ",
+                         s_->config.command_timeout_ms, " ms"));
+      }
       s_->Pace(start, simulated, ctx);
     }
   }
@@ -304,6 +336,7 @@ class RobotDriverImpl final : public pb::RobotDriver::Service {
         label->set_link(l.link);
       }
     }
+    InjectIntoDepth(s_->fault, out);
     return grpc::Status::OK;
   }
 
@@ -334,6 +367,7 @@ class SimControlImpl final : public pb::SimControl::Service {
     }
     std::lock_guard<std::mutex> lock(s_->mu);
     sim::Workcell& wc = *s_->workcell;
+    s_->watchdog_stops = 0;
     s_->history.clear();
     if (scene == "empty") {
       if (req->num_objects() < 0 || req->num_objects() > 30)
@@ -365,6 +399,7 @@ class SimControlImpl final : public pb::SimControl::Service {
                                  pb::EpisodeMetrics* out) override {
     std::lock_guard<std::mutex> lock(s_->mu);
     ToProto(s_->workcell->metrics(), out);
+    out->set_watchdog_stops(s_->watchdog_stops);
     return grpc::Status::OK;
   }
 
@@ -443,6 +478,9 @@ absl::StatusOr<std::unique_ptr<SimDriverServer>> SimDriverServer::Start(
     const DriverConfig& config) {
   auto impl = std::make_unique<Impl>();
   impl->shared.config = config;
+  SCN_ASSIGN_OR_RETURN(impl->shared.fault, ParseInjectedFault(config.inject_fault));
+  if (config.command_timeout_ms < 0)
+    return absl::InvalidArgumentError("--command-timeout-ms must be >= 0 (0: no watchdog)");
   SCN_ASSIGN_OR_RETURN(impl->shared.workcell, sim::Workcell::Create(config.workcell));
   sim::SceneSpec spec;
   spec.seed = config.initial_seed;
@@ -460,6 +498,15 @@ absl::StatusOr<std::unique_ptr<SimDriverServer>> SimDriverServer::Start(
   builder.RegisterService(impl->driver.get());
   builder.RegisterService(impl->control.get());
   builder.SetMaxSendMessageSize(64 << 20);
+  if (config.command_timeout_ms > 0) {
+    // The watchdog for a caller that hangs with its connection open: HTTP/2
+    // pings during calls, the transport (and so the running motion) dropped
+    // when one is not answered within the command timeout.
+    builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, config.command_timeout_ms);
+    builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, config.command_timeout_ms);
+    builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 0);
+    builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
+  }
   impl->server = builder.BuildAndStart();
   if (impl->server == nullptr || impl->port == 0)
     return absl::UnavailableError(absl::StrCat("cannot listen on ", config.listen));

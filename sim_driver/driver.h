@@ -24,6 +24,14 @@ struct DriverConfig {
   // Scenes draw only objects a Franka hand can close on: narrower than its
   // 8 cm opening less 5 mm in some horizontal direction (0: any object).
   double max_object_width = 0.075;
+  // The command watchdog (libfranka stops on lost communication): a motion
+  // whose caller does not read its progress for this long, or whose
+  // connection stops answering keepalive pings for this long, is stopped
+  // (ms; 0: only a cancelled call stops it).
+  int command_timeout_ms = 200;
+  // A fault injected into what the driver reports (sim_driver/faults.h);
+  // "" none.
+  std::string inject_fault;
 };
 
 class SimDriverServer {

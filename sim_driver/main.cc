@@ -33,6 +33,13 @@ int main(int argc, char** argv) {
   app.add_option("--max-object-width", config.max_object_width,
                  "draw only objects narrower than this (m) some way at rest (0: any)")
       ->capture_default_str();
+  app.add_option("--command-timeout-ms", config.command_timeout_ms,
+                 "stop a motion whose caller has not read its progress or answered a keepalive "
+                 "ping for this long (0: only when the call is cancelled)")
+      ->capture_default_str();
+  app.add_option("--inject-fault", config.inject_fault,
+                 "TESTING: corrupt what the driver reports (depth-nan, depth-inf, depth-zero, "
+                 "depth-size, joint-limit)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
   app.add_flag("--bench", bench, "time execute+check of one 50 ms control step and exit");
   app.add_option("--bench-steps", bench_steps, "control steps the benchmark times");

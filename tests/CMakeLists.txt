@@ -1,18 +1,23 @@
 include(GoogleTest)
 
-# scn_add_test(NAME SOURCES ... LIBS ...): one GoogleTest executable; its
-# tests are discovered at test time and run from the source tree so they can
-# reach tests/data and the shared assets next to the checkout.
+# scn_add_test(NAME SOURCES ... LIBS ... [LABELS ...]): one GoogleTest
+# executable; its tests are discovered at test time and run from the source
+# tree so they can reach tests/data and the shared assets next to the
+# checkout. LABELS (e.g. faults: `ctest -L faults`) go on every test in it.
 function(scn_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main scn_warnings
                         scn_shipped_model)
   target_compile_definitions(${name} PRIVATE
     SCN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SCN_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  set(labels "")
+  if(ARG_LABELS)
+    set(labels LABELS "${ARG_LABELS}")
+  endif()
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_MODE PRE_TEST
-                       PROPERTIES TIMEOUT 600)
+                       PROPERTIES TIMEOUT 600 ${labels})
 endfunction()
 
 add_subdirectory(common)
@@ -35,5 +40,6 @@ if(SCN_BUILD_SERVICE)
   add_subdirectory(client)
   add_subdirectory(scaleout)
   add_subdirectory(planner)
+  add_subdirectory(faults)
   add_subdirectory(bench)
 endif()

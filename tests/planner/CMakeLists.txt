@@ -10,6 +10,13 @@ if(SCN_BUILD_SERVICE)
     SCN_PLANNER_BIN="$<TARGET_FILE:scn_planner>")
   add_dependencies(scn_planner_e2e_test scn_server scn_sim_driver scn_planner)
 
+  # The planner's fault handling (part of the fault suite): what it accepts
+  # from a driver, its stale-plan rule, its driver recovery.
+  scn_add_test(scn_planner_faults_unit_test
+    SOURCES frame_check_test.cc plan_age_test.cc driver_recovery_test.cc
+    LIBS scn_planner_episode
+    LABELS faults)
+
   # The planner's config: flags, environment mirror, aliases, finalizing.
   scn_add_test(scn_planner_config_test
     SOURCES config_test.cc

@@ -26,11 +26,13 @@ EpisodeReport FullReport() {
   r.perceptions = 5;
   r.trajectories = 17;
   r.collided_motions = 1;
+  r.late_plans = 2;
+  r.driver_recoveries = 1;
   r.wall_s = 61.0 / 3;
   r.perception_s = 0.1 + 0.2;
   r.execution_s = 1e-7;
   r.policy_calls = {{0, "reach", 0.0, 0.25, "gripper-move", "open for the reach", 12.5, 0, 0},
-                    {1, "reach", 0.3, 1.0 / 7, "trajectory", "reach", 13.0, 32, 80000},
+                    {1, "reach", 0.3, 1.0 / 7, "trajectory", "reach", 13.0, 32, 80000, 0.75},
                     {2, "grasp", 1.9, 0.002, "none", "", 14.25, 0, 0}};
   r.state_seconds = {{"reach", 2.0 / 3}, {"grasp", 0.5}};
   r.transitions = {{PolicyState::kReach, PolicyState::kGrasp, TransitionCause::kPregraspReached,
@@ -52,6 +54,8 @@ void ExpectSameReport(const EpisodeReport& a, const EpisodeReport& b) {
   EXPECT_EQ(a.perceptions, b.perceptions);
   EXPECT_EQ(a.trajectories, b.trajectories);
   EXPECT_EQ(a.collided_motions, b.collided_motions);
+  EXPECT_EQ(a.late_plans, b.late_plans);
+  EXPECT_EQ(a.driver_recoveries, b.driver_recoveries);
   // Exactly: the JSON keeps every double's shortest round-trip form.
   EXPECT_EQ(a.wall_s, b.wall_s);
   EXPECT_EQ(a.perception_s, b.perception_s);
@@ -68,6 +72,7 @@ void ExpectSameReport(const EpisodeReport& a, const EpisodeReport& b) {
     EXPECT_EQ(x.robot_time_s, y.robot_time_s) << i;
     EXPECT_EQ(x.waypoints, y.waypoints) << i;
     EXPECT_EQ(x.mppi_configurations, y.mppi_configurations) << i;
+    EXPECT_EQ(x.plan_age_s, y.plan_age_s) << i;
   }
   EXPECT_EQ(a.state_seconds, b.state_seconds);
   ASSERT_EQ(a.transitions.size(), b.transitions.size());
@@ -96,6 +101,20 @@ TEST(EpisodeReportTest, AReportWrittenThenReadIsTheSame) {
   }
 }
 
+// A report from a planner before the fault handling (no late_plans,
+// driver_recoveries or plan ages) reads with none of them.
+TEST(EpisodeReportTest, AReportWithoutTheFaultCountsReadsAsNone) {
+  nlohmann::json j = nlohmann::json::parse(EpisodeReportJson(FullReport()));
+  j.erase("late_plans");
+  j.erase("driver_recoveries");
+  for (auto& c : j["policy_calls"]) c.erase("plan_age_s");
+  const absl::StatusOr<EpisodeReport> read = ParseEpisodeReportJson(j.dump());
+  ASSERT_TRUE(read.ok()) << read.status();
+  EXPECT_EQ(read->late_plans, 0);
+  EXPECT_EQ(read->driver_recoveries, 0);
+  EXPECT_EQ(read->policy_calls[1].plan_age_s, 0.0);
+}
+
 // One key per field, named as the field; mppi_call_seconds is derived.
 TEST(EpisodeReportTest, TheKeysAreTheFieldNames) {
   const nlohmann::json j = nlohmann::json::parse(EpisodeReportJson(FullReport()));
@@ -105,7 +124,8 @@ TEST(EpisodeReportTest, TheKeysAreTheFieldNames) {
       "outcome",       "objects_moved", "grasps_attempted", "grasps_succeeded",
       "gripper_opens", "perceptions",   "trajectories",     "collided_motions",
       "wall_s",        "perception_s",  "execution_s",      "policy_calls",
-      "state_seconds", "transitions",   "objects_seen",     "mppi_call_seconds"};
+      "state_seconds", "transitions",   "objects_seen",     "mppi_call_seconds",
+      "late_plans",    "driver_recoveries"};
   EXPECT_EQ(keys, expected);
   const nlohmann::json& t = j["transitions"][1];
   EXPECT_EQ(t["from"], "grasp");
@@ -113,7 +133,7 @@ TEST(EpisodeReportTest, TheKeysAreTheFieldNames) {
   EXPECT_EQ(t["cause"], "grasp_missed");
   EXPECT_EQ(t["detail"], "fingers closed on nothing (width 0.0000 m), 2 attempts used");
   EXPECT_EQ(t.size(), 6u);
-  EXPECT_EQ(j["policy_calls"][0].size(), 9u);
+  EXPECT_EQ(j["policy_calls"][0].size(), 10u);
 }
 
 TEST(EpisodeReportTest, MppiCallsAreThePlanningCalls) {

@@ -22,6 +22,7 @@
 #include "core/common/child_process.h"
 #include "nlohmann/json.hpp"
 #include "tests/common/test_files.h"
+#include "tests/common/test_process.h"
 
 namespace scn::client {
 namespace {
@@ -31,38 +32,7 @@ using Clock = std::chrono::steady_clock;
 
 std::string ReadAll(const std::string& path) { return testing::ReadFileOrEmpty(path); }
 
-// A child process with its output in dir/name.log; the port from a port
-// file ("grpc=PORT" on the first line) when asked.
-class Process {
- public:
-  Process(const std::string& dir, const std::string& name, std::vector<std::string> args,
-          const std::string& port_file = "")
-      : log_(dir + "/" + name + ".log") {
-    auto started = ChildProcess::Start(std::move(args), log_, port_file, 60s);
-    if (started.ok()) child_ = std::move(*started);
-  }
-  ~Process() {
-    if (child_) child_->Kill();
-  }
-  bool Exited() { return !child_ || !child_->Running(); }
-  // Waits for the exit; -1 (and a kill) after `timeout`.
-  int Wait(std::chrono::seconds timeout) {
-    if (!child_) return -1;
-    const absl::StatusOr<int> code = child_->Wait(timeout);
-    if (!code.ok()) child_->Kill();
-    return code.value_or(-1);
-  }
-  void Signal(int sig) {
-    if (child_) child_->Signal(sig);
-  }
-  std::string target() const { return child_ ? child_->target() : ""; }
-  bool listening() const { return child_ && child_->port() > 0; }
-  std::string log() const { return ReadAll(log_); }
-
- private:
-  std::string log_;
-  std::unique_ptr<ChildProcess> child_;  // one owner kills the child
-};
+using Process = testing::TestProcess;
 
 std::string MakeTempDir() { return testing::MakeTempDir("scn_planner_e2e"); }
 
