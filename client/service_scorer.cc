@@ -220,7 +220,7 @@ absl::StatusOr<std::string> ServiceScorer::QueryTarget(const planning::ObjectHan
 }
 
 absl::Status ServiceScorer::ScoreTrajectories(const planning::TrajectoryScoringQuery& query,
-                                              TrajectoryResult* result) const {
+                                              ::scn::TrajectoryResult* result) const {
   if (query.num_rollouts < 0 || (query.num_rollouts > 0 && (query.joints == nullptr ||
                                                             query.waypoint_counts == nullptr))) {
     return absl::InvalidArgumentError("ServiceScorer::ScoreTrajectories: no rollouts");
@@ -228,7 +228,7 @@ absl::Status ServiceScorer::ScoreTrajectories(const planning::TrajectoryScoringQ
   SCN_ASSIGN_OR_RETURN(const std::string scene_id, QueryTarget(query.held, "ScoreTrajectories"));
   const int64_t R = query.num_rollouts;
   const int64_t C = std::max(query.checks_per_segment, 1);
-  TrajectoryResult all;
+  ::scn::TrajectoryResult all;
   const float* joints = query.joints;
   for (int64_t begin = 0; begin < R;) {
     // Whole rollouts while both of the server's limits hold (at least one).

@@ -68,7 +68,7 @@ class ServiceScorer : public planning::ConfigurationScorer {
   // interpolates and cuts each rollout at its first collision), split by
   // whole rollouts only where the server's limits demand it.
   absl::Status ScoreTrajectories(const planning::TrajectoryScoringQuery& query,
-                                 TrajectoryResult* result) const override;
+                                 ::scn::TrajectoryResult* result) const override;
   absl::Status ScoreObjectPoses(const planning::ObjectHandle& object, const float* poses_B,
                                 int64_t n, float* probabilities,
                                 uint8_t* out_of_volume) const override;
