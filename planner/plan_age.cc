@@ -16,9 +16,9 @@ absl::StatusOr<bool> PlanAgeGuard::Admit(Clock::time_point observed, bool discre
   const double limit_ms = static_cast<double>(max_age_.count());
   if (discrete) {
     return absl::DeadlineExceededError(absl::StrFormat(
-        "a %s motion planned %.0f ms ago, over --max-plan-age-ms %.0f: not executed (the "
+        "a discrete motion planned %.0f ms ago, over --max-plan-age-ms %.0f: not executed (the "
         "policy cannot plan it again)",
-        "discrete", 1000 * age, limit_ms));
+        1000 * age, limit_ms));
   }
   if (++late_in_a_row_ >= max_late_in_a_row_) {
     return absl::DeadlineExceededError(absl::StrFormat(
