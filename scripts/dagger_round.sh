@@ -9,6 +9,7 @@
 #   scripts/dagger_round.sh --round DIR [--model FILE] [--record-seed S]
 #       [--record-scenes N] [--val-seed S] [--val-scenes N]
 #       [--query-share F] [--train-minutes M] [--bin DIR]
+#       [--choose-scenes N] [--threshold T]
 #
 # Scene seeds: record on seeds no decision uses (5001 on, see
 # docs/benchmarks.md, "Choosing on one set, reporting on another"); the
@@ -30,6 +31,9 @@ VAL_SCENES=3
 QUERY_SHARE=0.3
 TRAIN_MINUTES=60
 BIN=
+CHOOSE_SEED=6001
+CHOOSE_SCENES=0
+THRESHOLD=0.4
 ROBOT_MESHES=../shared/assets/franka_panda
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -42,6 +46,8 @@ while [ $# -gt 0 ]; do
     --query-share) QUERY_SHARE="$2"; shift 2 ;;
     --train-minutes) TRAIN_MINUTES="$2"; shift 2 ;;
     --bin) BIN="$2"; shift 2 ;;
+    --choose-scenes) CHOOSE_SCENES="$2"; shift 2 ;;
+    --threshold) THRESHOLD="$2"; shift 2 ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -135,11 +141,47 @@ TRAIN=("$TRAINER" train --data data/train-v6 --queries "$ROUND/train/shards"
        --out "$ROUND/run" --config compact --epochs 300 --pairs-per-epoch 500
        --batch-pairs 4 --lr 5e-4 --seed 7 --threads 2 --checkpoint-minutes 5
        --max-minutes "$TRAIN_MINUTES" --no-progress)
-if [ -f "$ROUND/run/checkpoint.scnckpt" ] || [ -f "$ROUND/run/last.scnmodel" ]; then
-  log "training (resumed)"
-  nice -n 19 "${TRAIN[@]}" --resume 2>&1 | tee -a "$ROUND/train.log"
-else
-  log "training from $MODEL"
-  nice -n 19 "${TRAIN[@]}" --init-from "$MODEL" 2>&1 | tee -a "$ROUND/train.log"
+# --max-minutes ends a session's training at an epoch end; the marker says
+# the round trained its share, so a rerun goes on to the choosing set (rm
+# DIR/.done-train to train on).
+if ! done_step train; then
+  if [ -f "$ROUND/run/checkpoint.scnckpt" ]; then
+    log "training (resumed)"
+    nice -n 19 "${TRAIN[@]}" --resume 2>&1 | tee -a "$ROUND/train.log"
+  else
+    log "training from $MODEL"
+    nice -n 19 "${TRAIN[@]}" --init-from "$MODEL" 2>&1 | tee -a "$ROUND/train.log"
+  fi
+  [ -f "$ROUND/run/best.scnmodel" ] && mark train
 fi
-log "round done: $ROUND/run/best.scnmodel (calibrate and choose on the choosing set next)"
+log "trained: $ROUND/run/best.scnmodel"
+
+# 6. The choosing set (docs/benchmarks.md, "Choosing on one set"): the
+#    round's model against the one it started from, the learned checker at
+#    one operating point, scene by scene, then paired.
+if [ "$CHOOSE_SCENES" -gt 0 ]; then
+  choose() {  # name model
+    local name=$1 model=$2
+    for ((s = 0; s < CHOOSE_SCENES; ++s)); do
+      local k=$((CHOOSE_SEED + s))
+      done_step "choose-$name-$k" && continue
+      log "choosing set: $name on seed $k"
+      rm -rf "$ROUND/choose/$name/seed-$k"
+      nice -n 19 "${BENCH[@]/$MODEL/$model}" --scenes 1 --seed "$k" --methods learned/default \
+        --thresholds "$THRESHOLD" --out "$ROUND/choose/$name/seed-$k" \
+        > "$ROUND/choose/$name-seed-$k.log" 2>&1
+      mark "choose-$name-$k"
+    done
+  }
+  mkdir -p "$ROUND/choose"
+  choose start "$MODEL"
+  choose round "$ROUND/run/best.scnmodel"
+  paired=() against=()
+  for ((s = 0; s < CHOOSE_SCENES; ++s)); do
+    k=$((CHOOSE_SEED + s))
+    paired+=(--paired "$ROUND/choose/round/seed-$k/rearrange.json")
+    against+=(--against "$ROUND/choose/start/seed-$k/rearrange.json")
+  done
+  "$BIN/scn_bench_rearrange" "${paired[@]}" "${against[@]}" | tee "$ROUND/choose/paired.md"
+fi
+log "round done"
