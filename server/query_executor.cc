@@ -242,7 +242,7 @@ void QueryExecutor::RunRobot(std::vector<QueryJob>* jobs) const {
     // Kinematics: the group's link poses, and this job's self-collision.
     out.kinematics_seconds = SecondsBetween(t_fk, t0) + SecondsBetween(t_summary, Clock::now());
     out.scoring_seconds = SecondsBetween(t0, t_links);
-    out.queue_seconds = SecondsBetween(job.enqueued, t0);
+    out.queue_seconds = SecondsBetween(job.enqueued, t_fk);  // not its link poses
     out.compute_seconds = SecondsBetween(t0, Clock::now());
     out.batch_rows = rows;
     out.batch_requests = live;

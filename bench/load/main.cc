@@ -6,7 +6,14 @@
 //     the workers, whatever the responses do; latency is measured from each
 //     request's scheduled send time, so a slow server is not hidden by a
 //     slowed-down sender.
-// Prints requests/s, poses/s, latency percentiles, errors by code and the
+// --mode robot and --mode trajectory drive the planner's policy call instead
+// (unary, as the planner's scorer sends it): T rollouts of H waypoints
+// checked at C points a segment, as T * H * C configurations in one robot
+// query (7 float64 each) or as one trajectory query (the rollouts' float32
+// waypoints, interpolated and cut at first collisions by the server); the
+// rollouts are straight joint-space rays from the ready pose, some into the
+// table. Rows are the configurations asked for in both.
+// Prints requests/s, rows/s, latency percentiles, errors by code and the
 // server's own queue/compute split; --json FILE writes the same as JSON.
 // --metrics HOST:PORT samples the server's resident memory during the run.
 #include <arpa/inet.h>
@@ -18,6 +25,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <map>
@@ -33,6 +41,9 @@
 #include "client/latency_stats.h"
 #include "client/synthetic.h"
 #include "core/common/file_io.h"
+#include "core/common/random.h"
+#include "core/geometry/pose_rows.h"
+#include "core/robot/panda_model.h"
 #include "nlohmann/json.hpp"
 #include "scn/collision/v1/collision_service.grpc.pb.h"
 
@@ -60,7 +71,68 @@ struct Options {
   int variants = 16;  // distinct pose batches cycled through
   uint64_t seed = 7;
   int64_t deadline_ms = 30000;
+  // --mode robot / trajectory: the policy call's shape.
+  int rollouts = 200, horizon = 40, checks = 10;
 };
+
+bool PolicyMode(const Options& o) { return o.mode == "robot" || o.mode == "trajectory"; }
+
+// T rays of H waypoints from the ready pose, `step` rad apart along random
+// joint-space directions, clipped to the limits: T x (H + 1) x 7.
+std::vector<double> PolicyRollouts(int T, int H, uint64_t seed, double step = 0.05) {
+  scn::Rng rng(seed);
+  constexpr int kJ = scn::panda::kNumJoints;
+  std::vector<double> q(static_cast<size_t>(T) * (H + 1) * kJ);
+  for (int t = 0; t < T; ++t) {
+    double d[kJ], norm = 0;
+    for (int j = 0; j < kJ; ++j) {
+      d[j] = rng.Normal(0.0, 1.0);
+      norm += d[j] * d[j];
+    }
+    norm = std::sqrt(norm);
+    double* w = &q[static_cast<size_t>(t) * (H + 1) * kJ];
+    for (int j = 0; j < kJ; ++j) w[j] = scn::panda::kInitialConfiguration[j];
+    for (int k = 1; k <= H; ++k)
+      for (int j = 0; j < kJ; ++j)
+        w[k * kJ + j] = std::clamp(w[(k - 1) * kJ + j] + step * d[j] / norm,
+                                   scn::panda::kLowerLimits[j], scn::panda::kUpperLimits[j]);
+  }
+  return q;
+}
+
+// The same rollouts as one request of either kind, the base at X_WB.
+v1::QueryRequest PolicyRequest(const Options& o, const std::string& scene,
+                               const std::vector<double>& w, const scn::Pose& X_WB) {
+  constexpr int kJ = scn::panda::kNumJoints;
+  const int T = o.rollouts, H = o.horizon, C = o.checks;
+  v1::QueryRequest req;
+  req.set_scene_id(scene);
+  float x_wb[12];
+  scn::PoseToRow12(X_WB, x_wb);
+  if (o.mode == "trajectory") {
+    v1::TrajectoryQuery* q = req.mutable_trajectory();
+    for (int t = 0; t < T; ++t) q->add_waypoint_counts(H);
+    q->mutable_joints()->Reserve(static_cast<int>(w.size()));
+    for (double v : w) q->add_joints(static_cast<float>(v));
+    q->set_checks_per_segment(C);
+    q->set_opening(0.08f);
+    q->mutable_x_wb()->Add(x_wb, x_wb + 12);
+    return req;
+  }
+  v1::RobotQuery* q = req.mutable_robot();
+  q->mutable_joints()->Reserve(T * H * C * kJ);
+  for (int t = 0; t < T; ++t)
+    for (int k = 0; k < H; ++k)
+      for (int s = 1; s <= C; ++s)
+        for (int j = 0; j < kJ; ++j) {
+          const double a = w[(static_cast<size_t>(t) * (H + 1) + k) * kJ + j];
+          const double b = w[(static_cast<size_t>(t) * (H + 1) + k + 1) * kJ + j];
+          q->add_joints(a + (static_cast<double>(s) / C) * (b - a));
+        }
+  q->add_openings(0.08);
+  q->mutable_x_wb()->Add(x_wb, x_wb + 12);
+  return req;
+}
 
 struct WorkerStats {
   std::vector<double> latency_us;
@@ -80,6 +152,7 @@ struct Run {
   std::vector<std::shared_ptr<grpc::Channel>> channels;
   std::vector<v1::QueryRequest> requests;  // one per variant
   Clock::time_point measure_start, end;
+  int64_t rows_per_request = 0;  // policy modes: configurations asked for
 
   void Prepare(grpc::ClientContext* ctx) const {
     if (!o.client.auth_token.empty())
@@ -106,7 +179,7 @@ struct Run {
       return;
     }
     ++s->ok;
-    s->rows += r.probabilities_size();
+    s->rows += rows_per_request > 0 ? rows_per_request : r.probabilities_size();
     s->queue_us += static_cast<double>(r.timing().queue_us());
     s->compute_us += static_cast<double>(r.timing().compute_us());
     s->batch_rows += static_cast<double>(r.timing().batch_rows());
@@ -298,8 +371,15 @@ int main(int argc, char** argv) {
   app.add_option("--tls-ca", o.client.tls_ca_file, "PEM roots; enables TLS");
   app.add_option("--route-key", o.client.route_key, "x-scn-route-key metadata");
   app.add_option("--tls-server-name", o.client.tls_server_name, "certificate name to expect");
-  app.add_option("--mode", o.mode, "stream (StreamQuery) or unary (Query)")
-      ->check(CLI::IsMember({"stream", "unary"}))
+  app.add_option("--mode", o.mode,
+                 "stream (StreamQuery of poses), unary (Query of poses), robot (a policy call "
+                 "as configurations) or trajectory (the same call as a trajectory query)")
+      ->check(CLI::IsMember({"stream", "unary", "robot", "trajectory"}))
+      ->capture_default_str();
+  app.add_option("--rollouts", o.rollouts, "robot/trajectory modes: T")->capture_default_str();
+  app.add_option("--horizon", o.horizon, "robot/trajectory modes: H waypoints a rollout")
+      ->capture_default_str();
+  app.add_option("--checks", o.checks, "robot/trajectory modes: C checks a segment")
       ->capture_default_str();
   app.add_option("-c,--concurrency", o.concurrency, "workers (streams or unary callers)")
       ->capture_default_str();
@@ -324,7 +404,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   if (!o.client.tls_ca_file.empty()) o.client.tls = true;
   if (o.concurrency < 1 || o.connections < 1 || o.batch < 1 || o.pipeline < 1 || o.variants < 1 ||
-      o.duration_s <= 0 || o.rate < 0) {
+      o.duration_s <= 0 || o.rate < 0 || o.rollouts < 1 || o.horizon < 1 || o.checks < 1) {
     std::fprintf(stderr,
                  "error: concurrency, connections, batch, pipeline and variants must be "
                  ">= 1, duration > 0 and rate >= 0\n");
@@ -357,7 +437,15 @@ int main(int argc, char** argv) {
     }
     run.channels.push_back(*ch);
   }
-  for (int v = 0; v < o.variants; ++v) {
+  const scn::Pose X_WB(Eigen::Translation3d(-0.55, 0.0, 0.0));  // at the table's -x edge
+  if (PolicyMode(o)) {
+    o.batch = static_cast<int64_t>(o.rollouts) * o.horizon * o.checks;
+    run.rows_per_request = o.batch;
+  }
+  for (int v = 0; v < o.variants && PolicyMode(o); ++v)
+    run.requests.push_back(PolicyRequest(
+        o, s->id, PolicyRollouts(o.rollouts, o.horizon, o.seed * 1000 + v), X_WB));
+  for (int v = 0; v < o.variants && !PolicyMode(o); ++v) {
     v1::QueryRequest req;
     req.set_scene_id(s->id);
     const std::vector<float> poses = scn::client::RandomPoses(o.batch, o.seed * 1000 + v);
@@ -441,7 +529,8 @@ int main(int argc, char** argv) {
                   : (", pipeline " + std::to_string(o.pipeline)).c_str(),
               o.concurrency, o.connections, (long long)o.batch, secs);
   std::printf("  requests   %lld ok, %lld errors\n", (long long)all.ok, (long long)errors);
-  std::printf("  rate       %.1f requests/s, %.0f queries (poses)/s\n", rps, qps);
+  std::printf("  rate       %.1f requests/s, %.0f rows (%s)/s\n", rps, qps,
+              PolicyMode(o) ? "configurations" : "poses");
   std::printf(
       "  latency ms min %.3f  mean %.3f  p50 %.3f  p90 %.3f  p99 %.3f  p99.9 %.3f  max %.3f\n",
       lat.min / 1e3, lat.mean / 1e3, lat.p50 / 1e3, lat.p90 / 1e3, lat.p99 / 1e3, lat.p999 / 1e3,
@@ -469,6 +558,9 @@ int main(int argc, char** argv) {
         {"connections", o.connections},
         {"pipeline", o.pipeline},
         {"batch", o.batch},
+        {"rollouts", PolicyMode(o) ? o.rollouts : 0},
+        {"horizon", PolicyMode(o) ? o.horizon : 0},
+        {"checks_per_segment", PolicyMode(o) ? o.checks : 0},
         {"duration_s", secs},
         {"requests_ok", all.ok},
         {"errors", errors},

@@ -3,8 +3,24 @@
 #include <vector>
 
 #include "absl/strings/str_format.h"
+#include "core/common/status.h"
 
 namespace scn {
+namespace {
+
+// The link list and the configuration count of a ScoreLinks call.
+absl::Status CheckLinkCall(const ObjectEncoding* const* links, int num_links, int64_t num_configs,
+                           int64_t max_poses_per_call) {
+  if (num_links <= 0 || links == nullptr) return absl::InvalidArgumentError("no links given");
+  for (int l = 0; l < num_links; ++l)
+    if (links[l] == nullptr)
+      return absl::InvalidArgumentError(absl::StrFormat("link %d has no encoding", l));
+  if (num_configs < 0 || num_configs > max_poses_per_call / num_links)
+    return absl::InvalidArgumentError("too many configurations in one call");
+  return absl::OkStatus();
+}
+
+}  // namespace
 
 absl::StatusOr<std::shared_ptr<const SceneEncoding>> CollisionChecker::EncodeScene(
     const float* cloud_M, int64_t n) const {
@@ -43,14 +59,20 @@ absl::Status CollisionChecker::ScoreLinks(const SceneEncoding& scene,
                                           const ObjectEncoding* const* links, int num_links,
                                           const float* poses, int64_t num_configs,
                                           float* probabilities, uint8_t* out_of_volume) const {
-  if (num_links <= 0 || links == nullptr) return absl::InvalidArgumentError("no links given");
-  for (int l = 0; l < num_links; ++l)
-    if (links[l] == nullptr)
-      return absl::InvalidArgumentError(absl::StrFormat("link %d has no encoding", l));
-  if (num_configs < 0 || num_configs > limits_.max_poses_per_call / num_links)
-    return absl::InvalidArgumentError("too many configurations in one call");
+  SCN_RETURN_IF_ERROR(CheckLinkCall(links, num_links, num_configs, limits_.max_poses_per_call));
   auto st = ValidatePoses(poses, num_configs * num_links, limits_.max_poses_per_call);
   if (!st.ok()) return st;
+  return ScoreValidatedLinks(scene, links, num_links, poses, num_configs, probabilities,
+                             out_of_volume);
+}
+
+absl::Status CollisionChecker::ScoreValidatedLinks(const SceneEncoding& scene,
+                                                   const ObjectEncoding* const* links,
+                                                   int num_links, const float* poses,
+                                                   int64_t num_configs, float* probabilities,
+                                                   uint8_t* out_of_volume) const {
+  SCN_RETURN_IF_ERROR(CheckLinkCall(links, num_links, num_configs, limits_.max_poses_per_call));
+  if (num_configs > 0 && poses == nullptr) return absl::InvalidArgumentError("poses are null");
   if (num_configs > 0 && (probabilities == nullptr || out_of_volume == nullptr))
     return absl::InvalidArgumentError("output buffers are null");
   return DoScoreLinks(scene, links, num_links, poses, num_configs, probabilities, out_of_volume);

@@ -111,6 +111,14 @@ class CollisionChecker {
   absl::Status ScoreLinks(const SceneEncoding& scene, const ObjectEncoding* const* links,
                           int num_links, const float* poses, int64_t num_configs,
                           float* probabilities, uint8_t* out_of_volume) const;
+  // ScoreLinks for link poses that are valid by construction: a robot
+  // adapter that composed them from forward kinematics and frames it
+  // validated once (RobotCollisionChecker's trajectory query) skips the
+  // per-row rotation check, a sixth of a robot query's time in process.
+  // Counts, links and output buffers are still checked.
+  absl::Status ScoreValidatedLinks(const SceneEncoding& scene, const ObjectEncoding* const* links,
+                                   int num_links, const float* poses, int64_t num_configs,
+                                   float* probabilities, uint8_t* out_of_volume) const;
 
  protected:
   // Hooks: inputs are validated before these run.

@@ -19,6 +19,19 @@ using panda::kNumLearnedLinks;
 
 bool FinitePose(const Pose& X) { return X.matrix().allFinite(); }
 
+// The pose row of X_AC = X_AB * X_BC, written out: Eigen's general product
+// of the two affine blocks was a seventh of a robot query's time.
+inline void ComposeToRow12(const Pose& X_AB, const Pose& X_BC, float* row) {
+  const auto& A = X_AB.matrix();
+  const auto& B = X_BC.matrix();
+  for (int r = 0; r < 3; ++r) {
+    const double a0 = A(r, 0), a1 = A(r, 1), a2 = A(r, 2);
+    for (int c = 0; c < 3; ++c)
+      row[3 * r + c] = static_cast<float>(a0 * B(0, c) + a1 * B(1, c) + a2 * B(2, c));
+    row[9 + r] = static_cast<float>(a0 * B(0, 3) + a1 * B(1, 3) + a2 * B(2, 3) + A(r, 3));
+  }
+}
+
 // Reused per calling thread: FK frames for a large batch are megabytes, and
 // fresh allocations of that size are slow under concurrency.
 struct Scratch {
@@ -111,22 +124,22 @@ void RobotCollisionChecker::LinkPoses(const RobotQuery& query, float* poses) con
   for (int64_t i = 0; i < Q && query.num_openings > 0; ++i)
     s.openings[i] = query.openings[query.num_openings == 1 ? 0 : i];
   panda::ForwardKinematicsBatch(query.joints, s.openings.data(), Q, s.frames.data());
-  LinkPosesFromFrames(query, s.frames.data(), poses);
+  LinkPosesFromFrames(query, s.frames.data(), Q, poses);
 }
 
 void RobotCollisionChecker::LinkPosesFromFrames(const RobotQuery& query, const Pose* X_BF_all,
-                                                float* poses) const {
+                                                int64_t num_configs, float* poses) const {
   const int L = NumLinks(query);
-  for (int64_t q = 0; q < query.num_configs; ++q) {
+  for (int64_t q = 0; q < num_configs; ++q) {
     const Pose* X_BF = X_BF_all + q * kNumFrames;
     float* row = poses + 12 * L * q;
     for (int l = 0; l < kNumLearnedLinks; ++l) {
       const int f = panda::LinkFrameIndex(panda::kLearnedLinks[l]);
-      PoseToRow12(query.X_MB * X_BF[f], row + 12 * l);
+      ComposeToRow12(query.X_MB, X_BF[f], row + 12 * l);
     }
     if (query.attached) {
       const Pose& X_BH = X_BF[static_cast<int>(panda::Frame::kHand)];
-      PoseToRow12(query.X_MB * X_BH * query.X_HO, row + 12 * kNumLearnedLinks);
+      ComposeToRow12(query.X_MB * X_BH, query.X_HO, row + 12 * kNumLearnedLinks);
     }
   }
 }

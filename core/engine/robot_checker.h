@@ -91,8 +91,12 @@ class RobotCollisionChecker {
 
  private:
   RobotCollisionChecker() = default;
-  // LinkPoses from forward-kinematics frames X_BF (Q x panda::kNumFrames).
-  void LinkPosesFromFrames(const RobotQuery& query, const Pose* X_BF, float* poses) const;
+  // LinkPoses of `num_configs` configurations from their forward-kinematics
+  // frames X_BF (num_configs x panda::kNumFrames) into `poses`
+  // (num_configs x NumLinks x 12); only the query's frames and attachment
+  // are read.
+  void LinkPosesFromFrames(const RobotQuery& query, const Pose* X_BF, int64_t num_configs,
+                           float* poses) const;
   // Per configuration: the largest probability over the links in the volume
   // (0 and out_of_volume = 1 when none is).
   static void ReduceLinks(int64_t num_configs, int num_links, const float* link_probabilities,

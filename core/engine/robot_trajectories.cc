@@ -100,8 +100,15 @@ absl::Status RobotCollisionChecker::ValidateTrajectories(const TrajectoryQuery& 
     return absl::ResourceExhaustedError(absl::StrFormat(
         "one segment (%d checks x %d links) exceeds the %d link poses allowed per call",
         q.checks_per_segment, L, max_rows));
-  if (!FinitePose(q.X_MB)) return absl::InvalidArgumentError("X_MB is not finite");
-  if (q.attached && !FinitePose(q.X_HO)) return absl::InvalidArgumentError("X_HO is not finite");
+  // The frames once, rotations included: every link pose is then a product
+  // of rotations and scored without a per-row check (ScoreValidatedLinks).
+  float row[12];
+  PoseToRow12(q.X_MB, row);
+  if (!FinitePose(q.X_MB) || !ValidatePoses(row, 1, 1).ok())
+    return absl::InvalidArgumentError("X_MB is not finite, or its rotation is not orthonormal");
+  PoseToRow12(q.X_HO, row);
+  if (q.attached && (!FinitePose(q.X_HO) || !ValidatePoses(row, 1, 1).ok()))
+    return absl::InvalidArgumentError("X_HO is not finite, or its rotation is not orthonormal");
   return absl::OkStatus();
 }
 
@@ -160,7 +167,10 @@ absl::Status RobotCollisionChecker::CheckTrajectories(const SceneEncoding& scene
       Grow(&s.out_of_volume, n);
       Grow(&s.self, n);
       // Interpolate in double from the float32 rows: a = waypoint k - 1,
-      // b = waypoint k, checks at t = s / C for s = 1..C.
+      // b = waypoint k, checks at t = s / C for s = 1..C. (Kinematics stay
+      // on this thread: spreading a wave of a few thousand checks over the
+      // shared pool, between the checker's own parallel calls, was ten
+      // times slower here.)
       double* c = s.joints.data();
       for (size_t i = first; i < last; ++i) {
         const int64_t r = s.live[i];
@@ -177,7 +187,7 @@ absl::Status RobotCollisionChecker::CheckTrajectories(const SceneEncoding& scene
       wave.joints = s.joints.data();
       wave.num_configs = n;
       panda::ForwardKinematicsBatch(s.joints.data(), n, q.opening, s.frames.data());
-      LinkPosesFromFrames(wave, s.frames.data(), s.poses.data());
+      LinkPosesFromFrames(wave, s.frames.data(), n, s.poses.data());
       if (q.self_collision) {
         self_collision_->CheckBatch(s.joints.data(), s.frames.data(), n, 0.0, s.self.data());
       } else {
@@ -187,7 +197,7 @@ absl::Status RobotCollisionChecker::CheckTrajectories(const SceneEncoding& scene
         }
       }
       const SteadyTime::time_point t1 = SteadyTime::now();
-      SCN_RETURN_IF_ERROR(checker_->ScoreLinks(scene, links.data(), L, s.poses.data(), n,
+      SCN_RETURN_IF_ERROR(checker_->ScoreValidatedLinks(scene, links.data(), L, s.poses.data(), n,
                                                s.link_probabilities.data(),
                                                s.link_out_of_volume.data()));
       ReduceLinks(n, L, s.link_probabilities.data(), s.link_out_of_volume.data(),

@@ -34,6 +34,12 @@ if(TARGET scn_planning)
   target_sources(scn PRIVATE cmd_bench_mppi.cc)
   target_link_libraries(scn PRIVATE scn_planning)
 endif()
+# bench-mppi --target times the policy call through a running scn_server
+# (client/ is configured after tools/; CMake resolves the name at generation).
+if(SCN_BUILD_SERVICE)
+  target_link_libraries(scn PRIVATE scn_service_scorer)
+  target_compile_definitions(scn PRIVATE SCN_HAVE_SERVICE=1)
+endif()
 if(TARGET scn_perception)
   target_sources(scn PRIVATE cmd_bench_perception.cc)
   target_link_libraries(scn PRIVATE scn_perception)

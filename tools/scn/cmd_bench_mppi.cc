@@ -1,8 +1,11 @@
 // bench-mppi: the time of one MPPI policy call (core/planning/mppi.h) with
-// the in-process learned scorer on a generated table scene, at the issue's
-// size (T = 300 rollouts, H = 40 steps, 10 checks a segment: 120,000
-// configurations) and over T and H. In-process is the lower bound of a call
-// through the collision service (which adds transport and batching).
+// the learned scorer on a generated table scene, at the size (T =
+// 300 rollouts, H = 40 steps, 10 checks a segment: 120,000 configurations)
+// and 200 x 40 x 10, over T and H. With --target ADDR the same calls also
+// go through a running scn_server (client/service_scorer.h), side by side
+// with the in-process ones (core/benchmarks/policy_call_benchmark.h), and
+// each path is timed through the trajectory query and through the
+// configuration query it replaced ("configurations" rows).
 #include <algorithm>
 #include <cstdio>
 #include <memory>
@@ -18,12 +21,17 @@
 #include "core/engine/robot_checker.h"
 #include "core/planning/configuration_scorer.h"
 #include "core/planning/mppi.h"
+#include "core/benchmarks/policy_call_benchmark.h"
 #include "core/robot/ik.h"
 #include "core/robot/link_geometry.h"
 #include "core/world/synthetic.h"
 #include "core/world/workcell_layout.h"
 #include "scn_shipped_model.h"
 #include "tools/scn/commands.h"
+#ifdef SCN_HAVE_SERVICE
+#include "client/replicated_client.h"
+#include "client/service_scorer.h"
+#endif
 
 namespace scn::tools {
 namespace {
@@ -42,36 +50,9 @@ struct BenchMppiArgs {
   bool weighted = false;
   uint64_t seed = 1;
   std::string json_path;
-};
-
-// Forwards to a scorer and adds up the time spent in configuration calls,
-// so the report splits a policy call into scoring and the planner's own work.
-class TimedScorer : public planning::ConfigurationScorer {
- public:
-  explicit TimedScorer(planning::ConfigurationScorer* inner) : inner_(inner) {}
-  absl::Status SetScene(const float* c, int64_t n) override { return inner_->SetScene(c, n); }
-  absl::StatusOr<planning::ObjectHandle> AddObject(const float* c, int64_t n) override {
-    return inner_->AddObject(c, n);
-  }
-  absl::Status ReleaseObject(const planning::ObjectHandle& o) override {
-    return inner_->ReleaseObject(o);
-  }
-  absl::Status ScoreConfigurations(const planning::ConfigurationQuery& q,
-                                   RobotResult* r) const override {
-    const auto t0 = Clock::now();
-    absl::Status st = inner_->ScoreConfigurations(q, r);
-    seconds_ += SecondsSince(t0);
-    return st;
-  }
-  absl::Status ScoreObjectPoses(const planning::ObjectHandle& o, const float* poses, int64_t n,
-                                float* p, uint8_t* oov) const override {
-    return inner_->ScoreObjectPoses(o, poses, n, p, oov);
-  }
-  double threshold() const override { return inner_->threshold(); }
-  mutable double seconds_ = 0;
-
- private:
-  planning::ConfigurationScorer* inner_;
+  std::string target;          // host:port of a scn_server; empty: in process only
+  std::string checker;         // the server's checker (empty: its default)
+  bool configurations = true;  // also time the configuration path (before the trajectory query)
 };
 
 int Fail(const std::string& message) {
@@ -102,11 +83,66 @@ int RunBenchMppi(const BenchMppiArgs& a) {
                          .cast<float>()
                          .transpose();
   planning::InProcessScorer in_process(*std::move(robot), X_MB);
-  TimedScorer scorer(&in_process);
-  if (auto st = scorer.SetScene(scene_B.data(), scene_B.rows()); !st.ok())
+  if (auto st = in_process.SetScene(scene_B.data(), scene_B.rows()); !st.ok())
     return Fail(std::string(st.message()));
-  auto held = scorer.AddObject(pair.object_cloud_Q.data(), pair.object_cloud_Q.rows());
+  auto held = in_process.AddObject(pair.object_cloud_Q.data(), pair.object_cloud_Q.rows());
   if (!held.ok()) return Fail(std::string(held.status().message()));
+  benchmarks::ConfigurationPathScorer in_process_configs(&in_process);
+
+  // The scorers side by side: in process, then (with --target) through the
+  // service, each also along the configuration path it replaced.
+  struct Entry {
+    benchmarks::PolicyScorer scorer;
+    planning::ObjectHandle held;
+  };
+  std::vector<Entry> entries;
+  entries.push_back({{"in-process", &in_process, {}, nullptr}, *held});
+  if (a.configurations)
+    entries.push_back({{"in-process configurations", &in_process_configs, {}, nullptr}, *held});
+#ifdef SCN_HAVE_SERVICE
+  std::unique_ptr<client::ReplicatedClient> service;
+  std::unique_ptr<client::ServiceScorer> remote;
+  std::unique_ptr<benchmarks::ConfigurationPathScorer> remote_configs;
+  planning::ObjectHandle remote_held;
+  client::QueryTiming seen;  // the service scorer's summed timing at the last split
+  auto take_split = [&]() {
+    const client::QueryTiming now = remote->stats().timing;
+    benchmarks::ScorerCallSplit s;
+    s.client_encode = 1e-6 * static_cast<double>(now.client_encode_us - seen.client_encode_us);
+    s.client_decode = 1e-6 * static_cast<double>(now.client_decode_us - seen.client_decode_us);
+    s.server_queue = 1e-6 * static_cast<double>(now.queue_us - seen.queue_us);
+    s.server_kinematics = 1e-6 * static_cast<double>(now.kinematics_us - seen.kinematics_us);
+    s.server_scoring = 1e-6 * static_cast<double>(now.scoring_us - seen.scoring_us);
+    s.server_compute = 1e-6 * static_cast<double>(now.compute_us - seen.compute_us);
+    seen = now;
+    return s;
+  };
+  if (!a.target.empty()) {
+    client::ReplicatedClientOptions ro;
+    ro.client.target = a.target;
+    auto c = client::ReplicatedClient::Create(ro);
+    if (!c.ok()) return Fail(std::string(c.status().message()));
+    service = *std::move(c);
+    client::ServiceScorerOptions so;
+    so.checker = a.checker;
+    so.X_BM = X_MB.inverse();
+    auto r = client::ServiceScorer::Create(service.get(), so);
+    if (!r.ok()) return Fail(std::string(r.status().message()));
+    remote = *std::move(r);
+    if (auto st = remote->SetScene(scene_B.data(), scene_B.rows()); !st.ok())
+      return Fail(std::string(st.message()));
+    auto h = remote->AddObject(pair.object_cloud_Q.data(), pair.object_cloud_Q.rows());
+    if (!h.ok()) return Fail(std::string(h.status().message()));
+    remote_held = *h;
+    remote_configs = std::make_unique<benchmarks::ConfigurationPathScorer>(remote.get());
+    entries.push_back({{"service", remote.get(), {}, take_split}, remote_held});
+    if (a.configurations)
+      entries.push_back(
+          {{"service configurations", remote_configs.get(), {}, take_split}, remote_held});
+  }
+#else
+  if (!a.target.empty()) return Fail("--target: this scn was built without the service client");
+#endif
 
   // Start at the reference's initial configuration; the goal a hand-down
   // grasp over the table's far side.
@@ -122,55 +158,64 @@ int RunBenchMppi(const BenchMppiArgs& a) {
   std::vector<panda::JointVector> goals = {goal->q};
   const Pose X_HO(Eigen::Translation3d(0, 0, 0.15));
 
-  // One row: the median and best of `repeats` calls after one warm-up call.
+  // One shape: every scorer's median and best of `repeats` calls, side by
+  // side, after one warm-up call each.
   auto time_call = [&](int T, int H, bool with_object, bool skip) -> json {
-    planning::MppiOptions o;
+    benchmarks::PolicyCallOptions po;
+    planning::MppiOptions& o = po.mppi;
     o.method = a.weighted ? planning::MppiMethod::kWeighted : planning::MppiMethod::kBestOfN;
     o.rollouts = T;
     o.horizon = H;
     o.checks_per_segment = a.checks;
     o.seed = a.seed;
     o.skip_beyond_best = skip;
-    auto mppi = planning::MppiPlanner::Create(o);
-    if (!mppi.ok()) return json{{"error", std::string(mppi.status().message())}};
-    const planning::ObjectHandle object = with_object ? *held : planning::ObjectHandle{};
-    std::vector<double> total, scoring;
-    planning::MppiResult last;
-    for (int r = 0; r <= a.repeats; ++r) {
-      scorer.seconds_ = 0;
-      const auto t0 = Clock::now();
-      auto plan = mppi->Plan(scorer, q0, goals, 0.08, object, X_HO);
-      const double s = SecondsSince(t0);
-      if (!plan.ok()) return json{{"error", std::string(plan.status().message())}};
-      if (r == 0) continue;  // warm-up: first-touch of the buffers
-      total.push_back(s);
-      scoring.push_back(scorer.seconds_);
-      last = *std::move(plan);
+    o.collision_threshold = in_process.threshold();
+    po.repeats = a.repeats;
+    std::vector<benchmarks::PolicyScorer> scorers;
+    for (const Entry& e : entries) {
+      benchmarks::PolicyScorer ps = e.scorer;
+      if (with_object) ps.held = e.held;
+      scorers.push_back(ps);
     }
-    std::sort(total.begin(), total.end());
-    std::sort(scoring.begin(), scoring.end());
-    const int64_t configs = last.configurations_checked;
-    json row{
-        {"rollouts", T},
-        {"horizon", H},
-        {"checks_per_segment", a.checks},
-        {"held_object", with_object},
-        {"skip_beyond_best", skip},
-        {"configurations", configs},
-        {"median_s", total[total.size() / 2]},
-        {"best_s", total.front()},
-        {"median_scoring_s", scoring[scoring.size() / 2]},
-        {"us_per_configuration", 1e6 * total[total.size() / 2] / std::max<int64_t>(configs, 1)},
-        {"goal_distance_rad", (goals[0] - q0).norm()},
-        {"plan_waypoints", last.trajectory.size()},
-        {"plan_cost", last.cost}};
-    std::printf("| %4d | %3d | %2d | %-4s | %-4s | %8lld | %8.3f | %8.3f | %8.3f | %6.2f |\n", T, H,
-                a.checks, with_object ? "yes" : "no", skip ? "yes" : "no",
-                static_cast<long long>(configs), row["median_s"].get<double>(),
-                row["best_s"].get<double>(), row["median_scoring_s"].get<double>(),
-                row["us_per_configuration"].get<double>());
+    bool same = false;
+    auto rows = benchmarks::TimePolicyCalls(scorers, q0, goals, 0.08, X_HO, po, &same);
+    if (!rows.ok()) return json{{"error", std::string(rows.status().message())}};
+    json out{{"rollouts", T},
+             {"horizon", H},
+             {"checks_per_segment", a.checks},
+             {"held_object", with_object},
+             {"skip_beyond_best", skip},
+             {"goal_distance_rad", (goals[0] - q0).norm()},
+             {"same_plans", same}};
+    const double base = rows->front().median_s;
+    json list = json::array();
+    for (const benchmarks::PolicyCallRow& r : *rows) {
+      const benchmarks::ScorerCallSplit& sp = r.median_split;
+      list.push_back({{"scorer", r.scorer},
+                      {"configurations", r.configurations},
+                      {"median_s", r.median_s},
+                      {"best_s", r.best_s},
+                      {"median_scoring_s", r.median_scoring_s},
+                      {"ratio_to_in_process", r.median_s / base},
+                      {"client_encode_s", sp.client_encode},
+                      {"client_decode_s", sp.client_decode},
+                      {"server_queue_s", sp.server_queue},
+                      {"server_kinematics_s", sp.server_kinematics},
+                      {"server_scoring_s", sp.server_scoring},
+                      {"server_compute_s", sp.server_compute},
+                      {"plan_waypoints", r.plan_waypoints},
+                      {"plan_cost", r.plan_cost}});
+      std::printf(
+          "| %4d | %3d | %2d | %-3s | %-3s | %-25s | %7lld | %7.1f | %7.1f | %7.1f | %5.2f | %6.1f | "
+          "%6.1f | %6.1f | %6.1f |\n",
+          T, H, a.checks, with_object ? "yes" : "no", skip ? "yes" : "no", r.scorer.c_str(),
+          static_cast<long long>(r.configurations), 1e3 * r.median_s, 1e3 * r.best_s,
+          1e3 * r.median_scoring_s, r.median_s / base, 1e3 * sp.client_encode,
+          1e3 * sp.client_decode, 1e3 * sp.server_kinematics, 1e3 * sp.server_scoring);
+    }
     std::fflush(stdout);
-    return row;
+    out["scorers"] = list;
+    return out;
   };
 
   json out{{"model", a.model},
@@ -179,17 +224,18 @@ int RunBenchMppi(const BenchMppiArgs& a) {
            {"points_per_link", a.points_per_link},
            {"method", a.weighted ? "weighted" : "best-of-n"},
            {"repeats", a.repeats},
+           {"target", a.target},
            {"scene_points", scene_B.rows()},
            {"goal_distance_rad", (goal->q - q0).norm()}};
   std::printf(
-      "| T | H | C | held object | skip beyond best | configurations | median s | best s | "
-      "scoring s | us/config |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+      "| T | H | C | held | skip | scorer | configurations | median ms | best ms | scoring ms | "
+      "x in-process | encode ms | decode ms | server kinematics ms | server scoring ms |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   // Every segment checked (the fixed workload), then the default.
   out["headline"] = time_call(a.rollouts, a.horizon, false, false);
+  out["reference_200x40"] = time_call(200, 40, false, false);
   out["headline_held_object"] = time_call(a.rollouts, a.horizon, true, false);
   out["headline_skip_beyond_best"] = time_call(a.rollouts, a.horizon, false, true);
-  out["reference_200x40"] = time_call(200, 40, false, false);
   out["reference_200x40_skip_beyond_best"] = time_call(200, 40, false, true);
   goals = {q_near};
   out["near_goal"] = time_call(a.rollouts, a.horizon, false, false);
@@ -214,7 +260,8 @@ void RegisterBenchMppiCommand(CLI::App& app) {
   auto a = std::make_shared<BenchMppiArgs>();
   CLI::App* cmd = app.add_subcommand(
       "bench-mppi",
-      "time one MPPI policy call with the in-process learned scorer, and its scaling");
+      "time one MPPI policy call with the learned scorer, in process and (--target) through "
+      "the service, and its scaling");
   cmd->add_option("--model", a->model, "learned model file")->capture_default_str();
   cmd->add_option("--precision", a->precision, "float32, bf16 or bf16-full")->capture_default_str();
   cmd->add_option("--threads", a->threads, "checker threads (0 = all)")->capture_default_str();
@@ -237,6 +284,13 @@ void RegisterBenchMppiCommand(CLI::App& app) {
   cmd->add_flag("--weighted", a->weighted, "time the weighted MPPI variant instead of best-of-N");
   cmd->add_option("--seed", a->seed, "scene and sampling seed")->capture_default_str();
   cmd->add_option("--json", a->json_path, "write the results as JSON");
+  cmd->add_option("--target", a->target,
+                  "host:port of a running scn_server: time the same calls through it, side by "
+                  "side with the in-process ones");
+  cmd->add_option("--checker", a->checker, "with --target: the server's checker (default: its own)");
+  cmd->add_flag("!--no-configurations", a->configurations,
+                "skip the rows that score every check as a configuration (the path before the "
+                "trajectory query)");
   cmd->callback([a]() {
     EnsurePassiveOpenMpWait();
     const int rc = RunBenchMppi(*a);
