@@ -24,7 +24,9 @@ absl::StatusOr<Observation> GivenGrasps::Observe(const client::DepthFrame& frame
   client::SimGraspHintsRequest request;
   request.object_ids = obs.sim_object_ids;
   request.grasps_per_object = options_.grasps_per_object;
-  request.seed = Rng::Mix(options_.seed, static_cast<uint64_t>(index));
+  // One seed for the episode: an object that has not moved is given the
+  // same grasps at every perception (and the driver answers from its cache).
+  request.seed = options_.seed;
   request.opening = options_.opening;
   request.pregrasp_offset = options_.pregrasp_offset;
   SCN_ASSIGN_OR_RETURN(std::vector<client::SimObjectGrasps> hints, source_(request));
@@ -43,9 +45,9 @@ absl::StatusOr<Observation> GivenGrasps::Observe(const client::DepthFrame& frame
         planning::GivenGraspsInBase(grasps_W, X_BW_, options_.pregrasp_offset);
     total += static_cast<int>(grasps_W.size());
   }
-  spdlog::info("planner: given-grasps protocol (simulation only): {} objects from masks, {} "
-               "grasps on their true meshes",
-               obs.sim_object_ids.size(), total);
+  spdlog::info("planner: perception {}, given-grasps protocol (simulation only): {} objects from "
+               "masks, {} grasps on their true meshes",
+               index, obs.sim_object_ids.size(), total);
   return obs;
 }
 

@@ -49,9 +49,10 @@ class GivenGrasps {
   GivenGrasps(GraspHintSource source, const Pose& X_WB, const GivenGraspsOptions& options);
 
   // The frame's observation under the protocol: ObserveWithMasks, then one
-  // SimGraspHints call for every object seen, the grasps in B on each
-  // ObservedObject (given_grasps_B). `index`: the perception's number,
-  // which seeds the draw. ObserveWithMasks' errors; the source's status.
+  // SimGraspHints call for every object seen (seeded once per episode, so
+  // an object that has not moved keeps its grasps), the grasps in B on each
+  // ObservedObject (given_grasps_B). `index`: the perception's number, for
+  // the log. ObserveWithMasks' errors; the source's status.
   absl::StatusOr<Observation> Observe(const client::DepthFrame& frame,
                                       const CameraIntrinsics& intrinsics,
                                       const panda::LinkCollisionModel& links,

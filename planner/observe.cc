@@ -140,6 +140,7 @@ absl::StatusOr<Observation> ObserveWithMasks(const client::DepthFrame& frame,
     }
     SCN_ASSIGN_OR_RETURN(planning::ObservedObject object,
                          ObjectFrom(perception::SelectRows(cloud.cloud_B, rows), obs, options));
+    object.sim_object_id = id;
     obs.perception.objects.push_back(std::move(object));
     obs.sim_object_ids.push_back(id);
   }

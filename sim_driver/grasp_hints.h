@@ -18,6 +18,9 @@ struct GraspHintTarget {
   int id = -1;
   std::shared_ptr<const ObjectModel> model;  // null: held or fallen, no grasps
   Pose X_WO = Pose::Identity();
+  // The table top the grasps must clear (W: top at z = 0; far below when
+  // the scene has no table).
+  double table_z_W = 0;
 };
 
 // Under the driver's lock: the requested objects. InvalidArgument for no
@@ -28,7 +31,10 @@ absl::Status CollectGraspHintTargets(const sim::Workcell& workcell,
                                      std::vector<GraspHintTarget>* targets);
 
 // Without the lock: grasps on each target's true mesh, seeded per object
-// (request seed mixed with the id), in the request's order.
+// (request seed mixed with the id), in the request's order. An object asked
+// again at the same pose with the same seed and options is answered from a
+// small cache (the planner asks at every perception; sampling on a mesh
+// takes tens of milliseconds). Thread-safe.
 absl::Status SampleGraspHints(const std::vector<GraspHintTarget>& targets,
                               const robot::v1::SimGraspHintsRequest& request,
                               robot::v1::SimGraspHintsResponse* response);

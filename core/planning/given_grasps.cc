@@ -18,17 +18,32 @@ absl::StatusOr<std::vector<GivenGrasp>> SampleTrueMeshGrasps(const TriangleMesh&
   if (options.num_grasps < 0 || options.num_grasps > 1000 ||
       !(options.opening > 0 && options.opening <= panda::kMaxOpening) ||
       !(options.pregrasp_offset >= 0 && options.pregrasp_offset <= 0.3) ||
-      options.approach_checks < 0 || options.approach_checks > 100) {
+      options.approach_checks < 0 || options.approach_checks > 100 || options.oversample < 1 ||
+      options.oversample > 20 || !std::isfinite(options.table_z_W) ||
+      !(options.table_clearance >= 0) || !(std::abs(options.max_approach_elevation_deg) <= 90)) {
     return absl::InvalidArgumentError(
         "SampleTrueMeshGrasps: num_grasps in [0, 1000], opening in (0, 0.08] m, "
-        "pregrasp_offset in [0, 0.3] m, approach_checks in [0, 100]");
+        "pregrasp_offset in [0, 0.3] m, approach_checks in [0, 100], oversample in [1, 20], "
+        "a finite table height, clearance >= 0, elevation in [-90, 90] degrees");
   }
   SCN_ASSIGN_OR_RETURN(Gripper gripper,
                        Gripper::Create(panda::LinkCollisionModel::BuiltIn(), options.opening));
   AntipodalSamplerOptions sampler;
-  sampler.num_grasps = options.num_grasps;
+  sampler.num_grasps = options.usable_on_table ? options.oversample * options.num_grasps
+                                               : options.num_grasps;
+  if (options.usable_on_table) sampler.approaches_per_contact = 4;
   SCN_ASSIGN_OR_RETURN(std::vector<Grasp> grasps,
                        SampleAntipodalGrasps(mesh_O, gripper, sampler, seed));
+  // The table test's cloud: the gripper mesh's vertices, whose lowest is
+  // the gripper's lowest point.
+  const PointCloud vertices_H = gripper.mesh_H().vertices.cast<float>();
+  const double max_up = std::sin(options.max_approach_elevation_deg * M_PI / 180);
+  const double z_min = options.table_z_W + options.table_clearance;
+  auto usable = [&](const Pose& X_WH) {
+    if (!options.usable_on_table) return true;
+    return X_WH.linear()(2, 2) <= max_up && AboveTable(vertices_H, X_WH, z_min) &&
+           AboveTable(vertices_H, PreGraspPose(X_WH, options.pregrasp_offset), z_min);
+  };
   // The sampler tests the grasp itself; the hand comes in from the
   // pre-grasp, and the target is left out of the checker's scene (it would
   // collide with every grasp), so the true mesh must clear the approach.
@@ -36,6 +51,8 @@ absl::StatusOr<std::vector<GivenGrasp>> SampleTrueMeshGrasps(const TriangleMesh&
   object_O.AddObject(CollisionMesh::Create(mesh_O), Pose::Identity());
   std::vector<GivenGrasp> out;
   for (const Grasp& g : grasps) {
+    if (static_cast<int>(out.size()) >= options.num_grasps) break;
+    if (!usable(X_WO * g.X_OH)) continue;
     bool free = true;
     const int steps = options.approach_checks + 1;
     for (int k = 1; k <= steps && free && options.pregrasp_offset > 0; ++k) {

@@ -44,13 +44,27 @@ struct TrueMeshGraspOptions {
   double opening = panda::kMaxOpening;  // the fingers' opening while approaching, (0, 0.08] m
   double pregrasp_offset = 0.1;         // m back along the approach, [0, 0.3]
   int approach_checks = 4;              // gripper poses tested between grasp and pre-grasp
+  // Only grasps an arm beside the table can use, by the cloud sampler's
+  // geometric rules (cloud_grasps.h) against the true table top z =
+  // table_z_W: the approach (hand z) at most max_approach_elevation_deg
+  // upward, the gripper at the grasp and the pre-grasp table_clearance
+  // above the top. Without this, about nine in ten mesh grasps of an
+  // object on a table come from below or through the table, and the
+  // planner drops them. The mesh sampler is asked for `oversample` times
+  // num_grasps (at most 4 approaches per contact pair) to find them.
+  bool usable_on_table = true;
+  double table_z_W = 0;                  // m
+  double table_clearance = 0.005;        // m
+  double max_approach_elevation_deg = 0;
+  int oversample = 8;                    // [1, 20]
 };
 
 // Up to options.num_grasps grasps on `mesh_O` placed at X_WO (fewer when the
 // mesh sampler finds fewer, or the approach meets the object), each free of
 // the object at the grasp, at the pre-grasp and at approach_checks poses
-// between. Deterministic in its inputs and seed. InvalidArgument for an
-// empty mesh or options outside the ranges above.
+// between (and usable on the table, with usable_on_table). Deterministic in
+// its inputs and seed. InvalidArgument for an empty mesh or options
+// outside the ranges above.
 absl::StatusOr<std::vector<GivenGrasp>> SampleTrueMeshGrasps(const TriangleMesh& mesh_O,
                                                              const Pose& X_WO,
                                                              const TrueMeshGraspOptions& options,

@@ -113,6 +113,7 @@ void RearrangementPolicy::Transition(PolicyState to, TransitionCause cause,
 void RearrangementPolicy::NextObject(TransitionCause cause, const std::string& detail,
                                      double time_s) {
   if (target_) done_places_B_.push_back(target_->Centroid());
+  if (target_ && target_->sim_object_id >= 0) done_sim_ids_.push_back(target_->sim_object_id);
   target_.reset();
   grasp_plans_.clear();
   grasp_.reset();
@@ -171,7 +172,8 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
     const ObservedObject& o = perception.objects[i];
     if (o.points_B.size() < 6 || o.normals_B.size() != o.points_B.size()) continue;
     const Vec3 c = o.Centroid();
-    bool done = false;
+    bool done = o.sim_object_id >= 0 && std::count(done_sim_ids_.begin(), done_sim_ids_.end(),
+                                                   o.sim_object_id) > 0;
     for (const Vec3& p : done_places_B_)
       done = done || (p - c).norm() < options_.object_match_distance;
     if (!done) pick = static_cast<int>(i);

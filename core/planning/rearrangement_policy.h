@@ -66,6 +66,10 @@ struct ObservedObject {
   // harness sampled on this object's true mesh, used only with
   // PolicyOptions::given_grasps.
   std::vector<CloudGrasp> given_grasps_B;
+  // SIMULATION ONLY, the given-grasps protocol's masks: the simulator's id
+  // of the object (-1 otherwise). An object left (placed or given up) is not
+  // selected again by id, whatever its centroid says.
+  int sim_object_id = -1;
   Vec3 Centroid() const;  // of the observed points
   std::vector<float> SurfacePoints() const;   // observed then inferred
   std::vector<float> SurfaceNormals() const;  // in the same order
@@ -241,6 +245,7 @@ class RearrangementPolicy {
   int objects_done_ = 0, object_index_ = 0;
   std::vector<PolicyTransition> transitions_;
   std::vector<Vec3> done_places_B_;
+  std::vector<int> done_sim_ids_;  // ObservedObject::sim_object_id of the objects left
   // The current target and what was planned for it.
   std::optional<ObservedObject> target_;
   std::vector<GraspPlan> grasp_plans_;

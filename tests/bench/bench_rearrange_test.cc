@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "bench/rearrange/rearrange_results.h"
@@ -113,15 +114,20 @@ TEST(BenchRearrange, GivenGraspsProtocolRunsAndIsMarkedSimulationOnly) {
   const auto& e = j["methods"][0]["episodes"][0];
   EXPECT_EQ(e["planner_exit"], 0) << e.dump();
   EXPECT_EQ(e["outcome"], "done") << e.dump();
+  // An object is moved once: the masks name it, so a placed one is not taken again.
+  EXPECT_LE(e["placements_succeeded"].get<int>(), e["objects"].get<int>()) << e.dump();
   EXPECT_NE(Slurp(out + "/rearrange.md").find("(given-grasps protocol, simulation only)"),
             std::string::npos);
   // The planner perceived from the masks and was handed grasps on the true
   // meshes, which its checker then judged.
   const std::string log = Slurp(out + "/point-distance-default/scene-0/planner.log");
   EXPECT_NE(log.find("protocol given-grasps (SIMULATION ONLY)"), std::string::npos) << log;
-  const size_t at = log.find("objects from masks, ");
-  ASSERT_NE(at, std::string::npos) << log;
-  EXPECT_GT(std::stoi(log.substr(at + 20)), 0) << log.substr(at, 80);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(
+      log, m, std::regex(R"((\d+) objects from masks, (\d+) grasps)")))
+      << log;
+  EXPECT_GT(std::stoi(m[1]), 0) << m[0];
+  EXPECT_GT(std::stoi(m[2]), 0) << m[0];
 }
 
 TEST(BenchRearrange, BadArgumentsExitWithAMessage) {

@@ -53,6 +53,15 @@ TEST(GivenGraspsTest, TrueMeshGraspsTouchTheSurfaceAndClearTheApproach) {
     // Closing along hand y, the TCP standoff behind the contacts' midpoint.
     const Vec3 y_W = g.X_WH.linear().col(1);
     EXPECT_GT(std::abs(y_W.dot((g.contact2_W - g.contact1_W).normalized())), 0.999);
+    // Usable beside the table (its top at z = 0): not from below, the
+    // gripper above the top at the grasp and the pre-grasp.
+    EXPECT_LE(g.X_WH.linear()(2, 2), 1e-9);
+    for (const Pose& X : {g.X_WH, PreGraspPose(g.X_WH, o.pregrasp_offset)}) {
+      const Eigen::MatrixXd v_W =
+          (gripper->mesh_H().vertices * X.linear().transpose()).rowwise() +
+          X.translation().transpose();
+      EXPECT_GE(v_W.col(2).minCoeff(), o.table_clearance - 1e-9);
+    }
     // Free of the object at the grasp and at the pre-grasp.
     EXPECT_FALSE(object_W.Collides(*gripper->collision(), g.X_WH));
     EXPECT_FALSE(object_W.Collides(*gripper->collision(), PreGraspPose(g.X_WH, o.pregrasp_offset)));
@@ -71,7 +80,9 @@ TEST(GivenGraspsTest, BadOptionsAreRefused) {
   for (auto bad : {+[](TrueMeshGraspOptions* o) { o->num_grasps = -1; },
                    +[](TrueMeshGraspOptions* o) { o->opening = 0.09; },
                    +[](TrueMeshGraspOptions* o) { o->pregrasp_offset = -0.1; },
-                   +[](TrueMeshGraspOptions* o) { o->approach_checks = 101; }}) {
+                   +[](TrueMeshGraspOptions* o) { o->approach_checks = 101; },
+                   +[](TrueMeshGraspOptions* o) { o->oversample = 0; },
+                   +[](TrueMeshGraspOptions* o) { o->table_clearance = -0.01; }}) {
     TrueMeshGraspOptions o;
     bad(&o);
     EXPECT_EQ(SampleTrueMeshGrasps(box, Pose::Identity(), o, 1).status().code(),
