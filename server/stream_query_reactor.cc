@@ -4,7 +4,11 @@
 // failed request (status in the response) and the stream goes on. All gRPC
 // operations are issued from Pump(), outside the lock, from whatever thread
 // changed the state. The stream finishes only when nothing is in progress,
-// so worker completions never outlive it.
+// so worker completions never outlive it: a worker decides under the lock
+// in the same section that drops its request, and an operation decided but
+// not yet issued (starting_) holds the finish back, because once Finish has
+// run gRPC may delete the reactor (OnDone) and a late StartRead/StartWrite
+// would reach freed memory.
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -158,21 +162,24 @@ class StreamQueryReactor : public RpcReactor<BidiReactor>, public DrainableStrea
                               out->batch_rows, out->batch_requests);
       core_->Log("StreamQuery.request", peer_, s, seconds, fields);
     }
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      --outstanding_;
-      if (!finish_called_ && !write_failed_) queue_.push_back(std::move(bytes));
-    }
-    Pump();
+    // No unlock between dropping the request and deciding what follows: once
+    // outstanding_ is 0 another thread may finish, and `this` may be gone.
+    std::unique_lock<std::mutex> lock(mu_);
+    --outstanding_;
+    if (!finish_called_ && !write_failed_) queue_.push_back(std::move(bytes));
+    Pump(std::move(lock));
   }
 
-  void Pump() {
-    const grpc::ByteBuffer* write = nullptr;
-    grpc::ByteBuffer* read = nullptr;
-    bool finish = false;
-    absl::Status final_status;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
+  void Pump() { Pump(std::unique_lock<std::mutex>(mu_)); }
+
+  // Enters holding mu_. After it returns the caller must not touch `this`
+  // unless gRPC holds the reactor for it (a reaction such as OnReadDone).
+  void Pump(std::unique_lock<std::mutex> lock) {
+    for (;;) {
+      const grpc::ByteBuffer* write = nullptr;
+      grpc::ByteBuffer* read = nullptr;
+      bool finish = false;
+      absl::Status final_status;
       if (finish_called_) return;
       if (write_failed_) queue_.clear();
       if (!writing_ && !queue_.empty()) {
@@ -186,7 +193,7 @@ class StreamQueryReactor : public RpcReactor<BidiReactor>, public DrainableStrea
         read_pending_ = true;
         read = &next_;
       }
-      if (!writing_ && queue_.empty() && outstanding_ == 0 && stop_reading) {
+      if (!writing_ && queue_.empty() && outstanding_ == 0 && stop_reading && starting_ == 0) {
         finish_called_ = true;
         finish = true;
         if (cancelled_seen_ || write_failed_) {
@@ -198,10 +205,19 @@ class StreamQueryReactor : public RpcReactor<BidiReactor>, public DrainableStrea
               received_));
         }
       }
+      if (finish) {
+        lock.unlock();
+        RpcReactor::FinishWith(final_status);
+        return;
+      }
+      if (write == nullptr && read == nullptr) return;
+      ++starting_;
+      lock.unlock();
+      if (write != nullptr) StartWrite(write);
+      if (read != nullptr) StartRead(read);
+      lock.lock();
+      --starting_;  // then look again: the finish may have waited for this thread
     }
-    if (write != nullptr) StartWrite(write);
-    if (read != nullptr) StartRead(read);
-    if (finish) RpcReactor::FinishWith(final_status);
   }
 
   const uint64_t id_;
@@ -214,6 +230,7 @@ class StreamQueryReactor : public RpcReactor<BidiReactor>, public DrainableStrea
   std::deque<grpc::ByteBuffer> queue_;
   grpc::ByteBuffer current_;  // being written
   int outstanding_ = 0;
+  int starting_ = 0;  // threads between deciding on a read/write and issuing it
   int64_t received_ = 0;
   int64_t answered_ = 0;
   bool read_pending_ = false;

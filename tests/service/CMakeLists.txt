@@ -15,6 +15,12 @@ scn_add_test(scn_service_test
     service_test.cc
   LIBS scn_service scn_client scn_proto scn_robot gRPC::grpc++)
 
+# StreamQuery streams cancelled or dropped with requests in flight; forks
+# a client process of itself to kill.
+scn_add_test(scn_stream_cancel_test
+  SOURCES stream_cancel_test.cc
+  LIBS scn_service scn_client scn_proto gRPC::grpc++)
+
 # Every cloud checker served by one server on the hand-made box scene.
 scn_add_test(scn_served_checkers_test
   SOURCES served_checkers_test.cc ../baselines/test_scene.cc
