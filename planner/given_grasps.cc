@@ -45,15 +45,17 @@ absl::StatusOr<Observation> GivenGrasps::Observe(const client::DepthFrame& frame
         planning::GivenGraspsInBase(grasps_W, X_BW_, options_.pregrasp_offset);
     total += static_cast<int>(grasps_W.size());
   }
-  spdlog::info("planner: perception {}, given-grasps protocol (simulation only): {} objects from "
-               "masks, {} grasps on their true meshes",
-               index, obs.sim_object_ids.size(), total);
+  spdlog::info(
+      "planner: perception {}, given-grasps protocol (simulation only): {} objects from "
+      "masks, {} grasps on their true meshes",
+      index, obs.sim_object_ids.size(), total);
   return obs;
 }
 
-absl::StatusOr<std::unique_ptr<GivenGrasps>> ConnectGivenGrasps(
-    const client::RobotInfo& robot, const std::string& target, std::chrono::milliseconds deadline,
-    const GivenGraspsOptions& options) {
+absl::StatusOr<std::unique_ptr<GivenGrasps>> ConnectGivenGrasps(const client::RobotInfo& robot,
+                                                                const std::string& target,
+                                                                std::chrono::milliseconds deadline,
+                                                                const GivenGraspsOptions& options) {
   if (!robot.simulated) {
     return absl::FailedPreconditionError(
         "--protocol given-grasps is simulation only: the driver does not simulate (no masks, no "

@@ -32,7 +32,7 @@ inline constexpr char kProtocolPerception[] = "perception";
 inline constexpr char kProtocolGivenGrasps[] = "given-grasps";
 
 struct GivenGraspsOptions {
-  int grasps_per_object = 100;  // asked of the driver per object, [1, 1000]
+  int grasps_per_object = 100;          // asked of the driver per object, [1, 1000]
   double opening = panda::kMaxOpening;  // the approach opening (m), as grasp selection's
   double pregrasp_offset = 0.1;         // m, as grasp selection's sampler
   uint64_t seed = 0;                    // mixed with each perception's index
@@ -68,8 +68,9 @@ class GivenGrasps {
 // driver at `target` (its SimControl service), the base pose from `robot`.
 // FailedPrecondition for a driver that does not simulate (a real arm has
 // neither masks nor true meshes); the connection's status.
-absl::StatusOr<std::unique_ptr<GivenGrasps>> ConnectGivenGrasps(
-    const client::RobotInfo& robot, const std::string& target, std::chrono::milliseconds deadline,
-    const GivenGraspsOptions& options);
+absl::StatusOr<std::unique_ptr<GivenGrasps>> ConnectGivenGrasps(const client::RobotInfo& robot,
+                                                                const std::string& target,
+                                                                std::chrono::milliseconds deadline,
+                                                                const GivenGraspsOptions& options);
 
 }  // namespace scn::planner

@@ -1,6 +1,7 @@
 #include "planner/observe.h"
 
 #include <map>
+#include <string>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -23,8 +24,9 @@ absl::StatusOr<planning::ObservedObject> ObjectFrom(const PointCloud& points_B,
   const Vec3 viewpoint_B = obs.frame.X_BC.translation();
   SCN_ASSIGN_OR_RETURN(perception::NormalResult normals,
                        perception::EstimateNormals(points_B, viewpoint_B, options.target.normals));
-  SCN_ASSIGN_OR_RETURN(perception::CompletedSurface hidden,
-                       perception::CompleteOnTable(points_B, obs.result.table_B, options.completion));
+  SCN_ASSIGN_OR_RETURN(
+      perception::CompletedSurface hidden,
+      perception::CompleteOnTable(points_B, obs.result.table_B, options.completion));
   planning::ObservedObject object;
   object.points_B = Flatten(points_B);
   object.normals_B = Flatten(normals.normals_B);
@@ -97,8 +99,8 @@ absl::StatusOr<Observation> ObserveWithMasks(const client::DepthFrame& frame,
                                              const panda::LinkCollisionModel& links,
                                              perception::PerceptionOptions options) {
   const size_t pixels = static_cast<size_t>(frame.image.width) * frame.image.height;
-  if (frame.image.segment.size() != pixels || frame.sim_label_object_ids.size() !=
-                                                  frame.sim_label_kinds.size()) {
+  if (frame.image.segment.size() != pixels ||
+      frame.sim_label_object_ids.size() != frame.sim_label_kinds.size()) {
     return absl::InvalidArgumentError(
         "ObserveWithMasks: the frame carries no simulator segments (ask for sim_segments)");
   }
@@ -107,20 +109,27 @@ absl::StatusOr<Observation> ObserveWithMasks(const client::DepthFrame& frame,
   SCN_ASSIGN_OR_RETURN(perception::DepthToCloudResult cloud,
                        perception::DepthToCloud(obs.frame, options.cloud));
   // Every point perception kept (the table, clusters, unclustered points
-  // above the table) goes to the object its mask names, else to the table
-  // or the background as perception labelled it.
+  // above the table) goes to the object its mask names, to the table where
+  // the table's mask covers it (perception may leave a rim of table points
+  // at an object's foot, which would read as an obstacle beside the
+  // fingers), else to the table or the background as perception labelled
+  // it.
+  static const std::string kNoKind;
   std::map<int, std::vector<int32_t>> rows_of_object;
-  std::vector<int64_t> unmasked;
+  std::vector<int64_t> unmasked, table_rows;
   for (int64_t i = 0; i < cloud.num_points(); ++i) {
     const int64_t pixel = cloud.pixel_index[i];
     const int32_t label = r.pixel_label[pixel];
     if (label != perception::kLabelTable && label != perception::kLabelUnclustered && label < 0)
       continue;  // the robot, outside the workspace, below the table, no return
     const int32_t segment = frame.image.segment[pixel];
-    const bool object = segment >= 0 && segment < static_cast<int32_t>(frame.sim_label_kinds.size()) &&
-                        frame.sim_label_kinds[segment] == "object";
-    if (object) {
+    const bool labelled =
+        segment >= 0 && segment < static_cast<int32_t>(frame.sim_label_kinds.size());
+    const std::string& kind = labelled ? frame.sim_label_kinds[segment] : kNoKind;
+    if (kind == "object") {
       rows_of_object[frame.sim_label_object_ids[segment]].push_back(static_cast<int32_t>(i));
+    } else if (kind == "table") {
+      table_rows.push_back(i);
     } else {
       unmasked.push_back(i);
     }
@@ -128,6 +137,7 @@ absl::StatusOr<Observation> ObserveWithMasks(const client::DepthFrame& frame,
   auto add = [&](int64_t i, std::vector<float>* to) {
     for (int k = 0; k < 3; ++k) to->push_back(cloud.cloud_B(i, k));
   };
+  for (int64_t i : table_rows) add(i, &obs.perception.table_B);
   for (int64_t i : unmasked) {
     add(i, r.pixel_label[cloud.pixel_index[i]] == perception::kLabelTable
                ? &obs.perception.table_B

@@ -42,7 +42,8 @@ absl::StatusOr<Observation> Observe(const client::DepthFrame& frame,
 // are the simulator's segmentation masks (frame.image.segment with its
 // labels) instead of perception's clusters: an object is the kept points
 // its mask covers, when there are at least options.clusters.min_points of
-// them; kept points under no object mask are background (or table). Sets
+// them; kept points under the table's mask are the table, the others
+// background or table as perception labelled them. Sets
 // sim_object_ids. InvalidArgument for a frame without segments; Observe's
 // errors.
 absl::StatusOr<Observation> ObserveWithMasks(const client::DepthFrame& frame,

@@ -55,9 +55,9 @@ GraspCache& Cache() {
 }
 
 std::string OptionsKey(const planning::TrueMeshGraspOptions& o) {
-  return absl::StrCat(o.num_grasps, " ", o.opening, " ", o.pregrasp_offset, " ",
-                      o.approach_checks, " ", o.usable_on_table, " ", o.table_z_W, " ",
-                      o.table_clearance, " ", o.max_approach_elevation_deg, " ", o.oversample);
+  return absl::StrCat(o.num_grasps, " ", o.opening, " ", o.pregrasp_offset, " ", o.approach_checks,
+                      " ", o.usable_on_table, " ", o.table_z_W, " ", o.table_clearance, " ",
+                      o.max_approach_elevation_deg, " ", o.oversample);
 }
 
 planning::TrueMeshGraspOptions Options(const pb::SimGraspHintsRequest& request) {
@@ -77,7 +77,8 @@ absl::Status CollectGraspHintTargets(const sim::Workcell& workcell,
   if (request.object_ids().empty() || request.object_ids().size() > 30)
     return absl::InvalidArgumentError("SimGraspHints: give 1 to 30 object ids");
   const planning::TrueMeshGraspOptions o = Options(request);
-  if (o.num_grasps < 0 || o.num_grasps > 1000 || !(o.opening > 0 && o.opening <= panda::kMaxOpening) ||
+  if (o.num_grasps < 0 || o.num_grasps > 1000 ||
+      !(o.opening > 0 && o.opening <= panda::kMaxOpening) ||
       !(o.pregrasp_offset >= 0 && o.pregrasp_offset <= 0.3)) {
     return absl::InvalidArgumentError(
         "SimGraspHints: grasps_per_object in [0, 1000], opening in [0, 0.08] m (0: open), "
@@ -110,7 +111,8 @@ absl::Status SampleGraspHints(const std::vector<GraspHintTarget>& targets,
     GraspCache::Key key{t.model, t.X_WO, seed, OptionsKey(o)};
     std::vector<planning::GivenGrasp> grasps;
     if (!Cache().Find(key, &grasps)) {
-      SCN_ASSIGN_OR_RETURN(grasps, planning::SampleTrueMeshGrasps(t.model->mesh_O, t.X_WO, o, seed));
+      SCN_ASSIGN_OR_RETURN(grasps,
+                           planning::SampleTrueMeshGrasps(t.model->mesh_O, t.X_WO, o, seed));
       Cache().Add(std::move(key), grasps);
     }
     for (const planning::GivenGrasp& g : grasps) {

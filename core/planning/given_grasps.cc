@@ -29,8 +29,8 @@ absl::StatusOr<std::vector<GivenGrasp>> SampleTrueMeshGrasps(const TriangleMesh&
   SCN_ASSIGN_OR_RETURN(Gripper gripper,
                        Gripper::Create(panda::LinkCollisionModel::BuiltIn(), options.opening));
   AntipodalSamplerOptions sampler;
-  sampler.num_grasps = options.usable_on_table ? options.oversample * options.num_grasps
-                                               : options.num_grasps;
+  sampler.num_grasps =
+      options.usable_on_table ? options.oversample * options.num_grasps : options.num_grasps;
   if (options.usable_on_table) sampler.approaches_per_contact = 4;
   SCN_ASSIGN_OR_RETURN(std::vector<Grasp> grasps,
                        SampleAntipodalGrasps(mesh_O, gripper, sampler, seed));
@@ -71,8 +71,8 @@ absl::StatusOr<std::vector<GivenGrasp>> SampleTrueMeshGrasps(const TriangleMesh&
   return out;
 }
 
-std::vector<CloudGrasp> GivenGraspsInBase(const std::vector<GivenGrasp>& grasps_W,
-                                          const Pose& X_BW, double pregrasp_offset) {
+std::vector<CloudGrasp> GivenGraspsInBase(const std::vector<GivenGrasp>& grasps_W, const Pose& X_BW,
+                                          double pregrasp_offset) {
   std::vector<CloudGrasp> out;
   out.reserve(grasps_W.size());
   for (const GivenGrasp& g : grasps_W) {

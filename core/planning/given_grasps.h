@@ -53,10 +53,10 @@ struct TrueMeshGraspOptions {
   // planner drops them. The mesh sampler is asked for `oversample` times
   // num_grasps (at most 4 approaches per contact pair) to find them.
   bool usable_on_table = true;
-  double table_z_W = 0;                  // m
-  double table_clearance = 0.005;        // m
+  double table_z_W = 0;            // m
+  double table_clearance = 0.005;  // m
   double max_approach_elevation_deg = 0;
-  int oversample = 8;                    // [1, 20]
+  int oversample = 8;  // [1, 20]
 };
 
 // Up to options.num_grasps grasps on `mesh_O` placed at X_WO (fewer when the
@@ -75,8 +75,8 @@ absl::StatusOr<std::vector<GivenGrasp>> SampleTrueMeshGrasps(const TriangleMesh&
 // approach. The ground truth says nothing about the friction cone angle
 // beyond the mesh sampler's 15 degrees: antipodal_angle is 0, and no
 // contact is inferred.
-std::vector<CloudGrasp> GivenGraspsInBase(const std::vector<GivenGrasp>& grasps_W,
-                                          const Pose& X_BW, double pregrasp_offset);
+std::vector<CloudGrasp> GivenGraspsInBase(const std::vector<GivenGrasp>& grasps_W, const Pose& X_BW,
+                                          double pregrasp_offset);
 
 // The candidates SampleCloudGrasps would have kept by its geometric rules:
 // those approaching from below more than sampler.max_approach_elevation_deg,

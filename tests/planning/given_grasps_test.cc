@@ -26,12 +26,14 @@ namespace {
 const Vec3 kBoxSize(0.05, 0.05, 0.08);
 Pose BoxPose_W() { return Pose(Eigen::Translation3d(0.5, 0.0, 0.04)); }
 
-panda::JointVector Home() { return Eigen::Map<const panda::JointVector>(panda::kInitialConfiguration); }
+panda::JointVector Home() {
+  return Eigen::Map<const panda::JointVector>(panda::kInitialConfiguration);
+}
 
 TEST(GivenGraspsTest, TrueMeshGraspsTouchTheSurfaceAndClearTheApproach) {
   const TriangleMesh box = MakeBoxMesh(kBoxSize);
-  const Pose X_WO = Pose(Eigen::Translation3d(0.4, -0.1, 0.04)) *
-                    Pose(Eigen::AngleAxisd(0.7, Vec3::UnitZ()));
+  const Pose X_WO =
+      Pose(Eigen::Translation3d(0.4, -0.1, 0.04)) * Pose(Eigen::AngleAxisd(0.7, Vec3::UnitZ()));
   TrueMeshGraspOptions o;
   o.num_grasps = 40;
   auto grasps = SampleTrueMeshGrasps(box, X_WO, o, 7);
@@ -57,9 +59,8 @@ TEST(GivenGraspsTest, TrueMeshGraspsTouchTheSurfaceAndClearTheApproach) {
     // gripper above the top at the grasp and the pre-grasp.
     EXPECT_LE(g.X_WH.linear()(2, 2), 1e-9);
     for (const Pose& X : {g.X_WH, PreGraspPose(g.X_WH, o.pregrasp_offset)}) {
-      const Eigen::MatrixXd v_W =
-          (gripper->mesh_H().vertices * X.linear().transpose()).rowwise() +
-          X.translation().transpose();
+      const Eigen::MatrixXd v_W = (gripper->mesh_H().vertices * X.linear().transpose()).rowwise() +
+                                  X.translation().transpose();
       EXPECT_GE(v_W.col(2).minCoeff(), o.table_clearance - 1e-9);
     }
     // Free of the object at the grasp and at the pre-grasp.

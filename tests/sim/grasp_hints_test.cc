@@ -127,8 +127,7 @@ TEST_F(GraspHintsTest, BadRequestsAreRefused) {
   client::SimGraspHintsRequest too_many;
   too_many.object_ids = {0};
   too_many.grasps_per_object = 5000;
-  EXPECT_EQ(control_->SimGraspHints(too_many).status().code(),
-            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(control_->SimGraspHints(too_many).status().code(), absl::StatusCode::kInvalidArgument);
   client::SimGraspHintsRequest wide;
   wide.object_ids = {0};
   wide.opening = 0.2;
