@@ -15,5 +15,9 @@ target_compile_definitions(scn_faults_test PRIVATE
   SCN_SERVER_BIN="$<TARGET_FILE:scn_server>"
   SCN_SIM_DRIVER_BIN="$<TARGET_FILE:scn_sim_driver>"
   SCN_PLANNER_BIN="$<TARGET_FILE:scn_planner>"
-  SCN_FAULT_PROXY_BIN="$<TARGET_FILE:scn_fault_proxy>")
+  SCN_FAULT_PROXY_BIN="$<TARGET_FILE:scn_fault_proxy>"
+  # The balancer (tests/scaleout/replicas.h): nginx and its config renderer.
+  SCN_NGINX_BIN="${SCN_NGINX}"
+  SCN_NGINX_RENDER="${PROJECT_SOURCE_DIR}/deploy/nginx/render_conf.py"
+  SCN_PYTHON="${SCN_PYTHON3}")
 add_dependencies(scn_faults_test scn_server scn_sim_driver scn_planner scn_fault_proxy)
