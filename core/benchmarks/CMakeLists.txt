@@ -16,6 +16,7 @@ add_library(scn_benchmarks
   query_labels.cc
   query_pairs.cc
   query_report.cc
+  query_rescore.cc
   policy_call_benchmark.cc
 )
 target_link_libraries(scn_benchmarks

@@ -12,6 +12,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "core/benchmarks/query_pairs.h"
+#include "core/benchmarks/query_rescore.h"
 #include "core/common/status.h"
 
 namespace scn::benchmarks {
@@ -163,6 +164,10 @@ absl::StatusOr<QueryReport> ReportQueries(const std::string& in_dir,
     SCN_ASSIGN_OR_RETURN(rec.questions,
                          planning::ReadQueryLog(dir + "/" + planning::kQuestionsFile));
     SCN_ASSIGN_OR_RETURN(rec.labels, planning::ReadQueryLog(dir + "/" + planning::kLabelsFile));
+    if (options.rescore != nullptr) {
+      SCN_ASSIGN_OR_RETURN(rec.questions, RescoreQuestions(rec.questions, *options.rescore));
+      rec.method = absl::StrCat(rec.method, " rescored by ", options.rescore_name);
+    }
     recordings.push_back(std::move(rec));
   }
   return ScoreRecordings(recordings, options);

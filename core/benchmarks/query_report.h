@@ -25,10 +25,19 @@
 #include "core/model/metrics.h"
 #include "core/planning/query_log.h"
 
+namespace scn::planning {
+class ConfigurationScorer;
+}  // namespace scn::planning
+
 namespace scn::benchmarks {
 
 struct QueryReportOptions {
   std::optional<double> threshold;  // none: each log's scorer threshold, else 0.5
+  // ReportQueries: ask every recorded question again of this scorer
+  // (RescoreQuestions, query_rescore.h) and judge its answers instead of the
+  // recorded ones; each method is then named "<method> rescored by <name>".
+  planning::ConfigurationScorer* rescore = nullptr;
+  std::string rescore_name;
 };
 
 // One labelled recording: `method` is the folder under the report's root.

@@ -7,5 +7,5 @@ scn_add_test(scn_query_labels_test
   LIBS scn_benchmarks scn_planning scn_world scn_robot)
 # The per-question report over labelled recordings.
 scn_add_test(scn_query_report_test
-  SOURCES query_report_test.cc
-  LIBS scn_benchmarks scn_planning)
+  SOURCES query_report_test.cc query_rescore_test.cc
+  LIBS scn_benchmarks scn_planning nlohmann_json::nlohmann_json)

@@ -8,14 +8,40 @@
 
 #include "core/benchmarks/query_report.h"
 #include "core/common/file_io.h"
+#include "core/common/status.h"
+#include "core/engine/learned_checker.h"
+#include "core/engine/robot_checker.h"
+#include "core/planning/configuration_scorer.h"
+#include "core/robot/link_geometry.h"
+#include "core/world/workcell_layout.h"
 #include "tools/scn/commands.h"
 
 namespace scn::tools {
+namespace {
+
+// The learned checker of `model_path` in process, its scene volume where
+// the workcell layout puts it (as the recordings' X_BM has it): the
+// scorer the planner would have asked. *planner_threshold: the model's
+// planner operating point (0: none).
+absl::StatusOr<std::unique_ptr<planning::InProcessScorer>> RescoringScorer(
+    const std::string& model_path, double* planner_threshold) {
+  SCN_ASSIGN_OR_RETURN(std::unique_ptr<LearnedChecker> learned,
+                       LearnedChecker::Load(model_path, LearnedCheckerOptions{}));
+  *planner_threshold = learned->config().planner_threshold;
+  std::shared_ptr<const CollisionChecker> checker = std::move(learned);
+  SCN_ASSIGN_OR_RETURN(std::unique_ptr<RobotCollisionChecker> robot,
+                       RobotCollisionChecker::Create(checker, panda::LinkCollisionModel::BuiltIn()));
+  return std::make_unique<planning::InProcessScorer>(std::move(robot),
+                                                     DefaultWorkcellLayout().X_BM().inverse());
+}
+
+}  // namespace
 
 void RegisterQueryReportCommand(CLI::App& app) {
   struct Args {
     std::string in, json, markdown;
     double threshold = 0;  // 0: the log's scorer threshold, else 0.5
+    std::string rescore_model;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -29,11 +55,29 @@ void RegisterQueryReportCommand(CLI::App& app) {
                   "collision iff probability > this (default: each log's scorer threshold, "
                   "else 0.5)")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--rescore-model", args->rescore_model,
+                  "ask every recorded question again of this learned model (in process, the "
+                  "built-in link clouds) and judge its answers instead of the recorded ones "
+                  "(default threshold: the model's planner operating point, else its own)");
   cmd->add_option("--json", args->json, "also write the report as JSON here");
   cmd->add_option("--markdown", args->markdown, "also write the Markdown table here");
   cmd->callback([args, cmd]() {
     benchmarks::QueryReportOptions options;
     if (cmd->count("--threshold") > 0) options.threshold = args->threshold;
+    std::unique_ptr<planning::InProcessScorer> rescorer;
+    if (!args->rescore_model.empty()) {
+      double planner_threshold = 0;
+      absl::StatusOr<std::unique_ptr<planning::InProcessScorer>> s =
+          RescoringScorer(args->rescore_model, &planner_threshold);
+      if (!s.ok()) {
+        std::fprintf(stderr, "query-report: %s\n", s.status().ToString().c_str());
+        std::exit(kExitError);
+      }
+      rescorer = *std::move(s);
+      options.rescore = rescorer.get();
+      options.rescore_name = args->rescore_model;
+      if (!options.threshold && planner_threshold > 0) options.threshold = planner_threshold;
+    }
     const absl::StatusOr<benchmarks::QueryReport> report =
         benchmarks::ReportQueries(args->in, options);
     if (!report.ok()) {
