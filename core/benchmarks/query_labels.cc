@@ -1,6 +1,8 @@
 #include "core/benchmarks/query_labels.h"
 
 #include <algorithm>
+#include <map>
+#include <set>
 
 #include "absl/strings/str_cat.h"
 #include "core/benchmarks/robot_configs.h"
@@ -47,6 +49,7 @@ absl::StatusOr<std::vector<QuestionLabels>> LabelQuestions(const planning::Query
   };
 
   for (const planning::PoseQuestion& q : log.pose_questions) {
+    if (q.question_id < truth.from_question) continue;
     if (q.question_id >= truth.before_question) {
       ++stats.late;
       continue;
@@ -72,6 +75,7 @@ absl::StatusOr<std::vector<QuestionLabels>> LabelQuestions(const planning::Query
 
   const RobotGroundTruth robot(links);
   for (const planning::ConfigQuestion& q : log.config_questions) {
+    if (q.question_id < truth.from_question) continue;
     if (q.question_id >= truth.before_question) {
       ++stats.late;
       continue;
@@ -122,22 +126,6 @@ struct World {
   int held = -1;
   Pose X_HO = Pose::Identity();
 };
-
-// The questions of `log` with ids in [from, to) (scenes, objects, notes and
-// the model frame kept whole).
-planning::QueryLog QuestionsBetween(const planning::QueryLog& log, uint64_t from, uint64_t to) {
-  planning::QueryLog part;
-  part.scenes = log.scenes;
-  part.objects = log.objects;
-  part.scene_notes = log.scene_notes;
-  part.has_X_BM = log.has_X_BM;
-  part.X_BM = log.X_BM;
-  for (const planning::PoseQuestion& q : log.pose_questions)
-    if (q.question_id >= from && q.question_id < to) part.pose_questions.push_back(q);
-  for (const planning::ConfigQuestion& q : log.config_questions)
-    if (q.question_id >= from && q.question_id < to) part.config_questions.push_back(q);
-  return part;
-}
 
 }  // namespace
 
@@ -202,8 +190,19 @@ absl::StatusOr<std::vector<QuestionLabels>> LabelEpisode(const planning::QueryLo
     const uint64_t from = first_question[k];
     const uint64_t to = k + 1 < worlds.size() ? first_question[k + 1] : last_known;
     if (to <= from) continue;
-    const planning::QueryLog part = QuestionsBetween(log, from, to);
-    if (part.pose_questions.empty() && part.config_questions.empty()) continue;
+    // The scenes this world's questions name (and held objects with the
+    // planner's X_HO): only those get a labelling scene.
+    auto in_segment = [&](uint64_t id) { return id >= from && id < to; };
+    std::set<uint64_t> scenes_named;
+    std::map<uint64_t, Pose> held_X_HO;  // recorded held object -> the planner's X_HO, first seen
+    for (const planning::PoseQuestion& q : log.pose_questions)
+      if (in_segment(q.question_id)) scenes_named.insert(q.scene_id);
+    for (const planning::ConfigQuestion& q : log.config_questions) {
+      if (!in_segment(q.question_id)) continue;
+      scenes_named.insert(q.scene_id);
+      if (q.held_object_id >= 0) held_X_HO.emplace(static_cast<uint64_t>(q.held_object_id), q.X_HO);
+    }
+    if (scenes_named.empty()) continue;
 
     auto in_scene = [&](size_t i) { return !world.out[i] && static_cast<int>(i) != world.held; };
     auto make_scene = [&](bool with_table, int skip) {
@@ -237,7 +236,10 @@ absl::StatusOr<std::vector<QuestionLabels>> LabelEpisode(const planning::QueryLo
     segment.scene_W = whole.get();
     segment.X_WB = X_TW * truth.X_WB;
     segment.meshes_O[0] = truth.gripper_H;
+    segment.from_question = from;
+    segment.before_question = to;
     for (const planning::SceneNote& note : log.scene_notes) {
+      if (!scenes_named.count(note.scene_id)) continue;
       const int skip =
           note.has_target && note.target == planning::SceneTarget::kNone ? target_of(note) : -1;
       segment.scenes_W[note.scene_id] = make_scene(note.with_table, skip);
@@ -246,15 +248,17 @@ absl::StatusOr<std::vector<QuestionLabels>> LabelEpisode(const planning::QueryLo
       // The true held object in each recorded held object's frame, from
       // the first configuration that holds it (the planner's X_HO).
       const TriangleMesh& held_mesh = truth.objects_W[world.held].mesh_O->mesh();
-      for (const planning::ConfigQuestion& q : part.config_questions) {
-        if (q.held_object_id < 0 || segment.meshes_O.count(q.held_object_id)) continue;
-        segment.meshes_O[static_cast<uint64_t>(q.held_object_id)] =
-            CollisionMesh::Create(TransformMesh(q.X_HO.inverse() * world.X_HO, held_mesh));
+      for (const auto& [id, X_HO] : held_X_HO) {
+        if (id == 0) continue;  // object 0 is the gripper
+        segment.meshes_O[id] =
+            CollisionMesh::Create(TransformMesh(X_HO.inverse() * world.X_HO, held_mesh));
       }
     }
+    // Its late count is the later worlds' questions: the episode's own
+    // `late` is counted below.
     LabelStats part_stats;
     SCN_ASSIGN_OR_RETURN(std::vector<QuestionLabels> labels,
-                         LabelQuestions(part, segment, links, &part_stats));
+                         LabelQuestions(log, segment, links, &part_stats));
     for (QuestionLabels& l : labels) out.push_back(std::move(l));
     stats.questions += part_stats.questions;
     stats.skipped += part_stats.skipped;

@@ -39,8 +39,11 @@ struct QuestionGroundTruth {
   // Per recorded scene id, a scene to label its questions against instead
   // of scene_W (one that leaves out what that scene's cloud left out).
   std::map<uint64_t, std::shared_ptr<const CollisionScene>> scenes_W;
-  // Questions with an id at or past this are not labelled: the world they
-  // were asked about is gone (objects moved).
+  // Labelled: the questions with ids in [from_question, before_question).
+  // One before it belongs to another truth (an earlier world) and is
+  // neither labelled nor counted; one at or past before_question is not
+  // labelled (the world it was asked about is gone) and counts as late.
+  uint64_t from_question = 0;
   uint64_t before_question = UINT64_MAX;
 };
 
