@@ -164,8 +164,14 @@ absl::StatusOr<QueryReport> ReportQueries(const std::string& in_dir,
     SCN_ASSIGN_OR_RETURN(rec.questions,
                          planning::ReadQueryLog(dir + "/" + planning::kQuestionsFile));
     SCN_ASSIGN_OR_RETURN(rec.labels, planning::ReadQueryLog(dir + "/" + planning::kLabelsFile));
-    if (options.rescore != nullptr) {
-      SCN_ASSIGN_OR_RETURN(rec.questions, RescoreQuestions(rec.questions, *options.rescore));
+    if (options.rescore) {
+      if (!rec.questions.has_X_BM) {
+        return absl::FailedPreconditionError(
+            absl::StrCat(dir, ": the log records no model frame X_BM to rescore in"));
+      }
+      SCN_ASSIGN_OR_RETURN(std::unique_ptr<planning::ConfigurationScorer> scorer,
+                           options.rescore(rec.questions.X_BM));
+      SCN_ASSIGN_OR_RETURN(rec.questions, RescoreQuestions(rec.questions, *scorer));
       rec.method = absl::StrCat(rec.method, " rescored by ", options.rescore_name);
     }
     recordings.push_back(std::move(rec));

@@ -17,11 +17,14 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/geometry/types.h"
 #include "core/model/metrics.h"
 #include "core/planning/query_log.h"
 
@@ -33,10 +36,13 @@ namespace scn::benchmarks {
 
 struct QueryReportOptions {
   std::optional<double> threshold;  // none: each log's scorer threshold, else 0.5
-  // ReportQueries: ask every recorded question again of this scorer
-  // (RescoreQuestions, query_rescore.h) and judge its answers instead of the
-  // recorded ones; each method is then named "<method> rescored by <name>".
-  planning::ConfigurationScorer* rescore = nullptr;
+  // ReportQueries: ask every recorded question again of the scorer this
+  // makes for the recording's model frame (its X_BM: the checker's volume
+  // where the recorded one had it; RescoreQuestions, query_rescore.h) and
+  // judge its answers instead of the recorded ones; each method is then
+  // named "<method> rescored by <name>".
+  std::function<absl::StatusOr<std::unique_ptr<planning::ConfigurationScorer>>(const Pose& X_BM)>
+      rescore;
   std::string rescore_name;
 };
 

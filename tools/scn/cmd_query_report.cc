@@ -13,17 +13,15 @@
 #include "core/engine/robot_checker.h"
 #include "core/planning/configuration_scorer.h"
 #include "core/robot/link_geometry.h"
-#include "core/world/workcell_layout.h"
 #include "tools/scn/commands.h"
 
 namespace scn::tools {
 namespace {
 
-// The learned checker of `model_path` in process, its scene volume where
-// the workcell layout puts it (as the recordings' X_BM has it): the
-// scorer the planner would have asked. *planner_threshold: the model's
+// The learned checker of `model_path` with the built-in link clouds, as
+// an in-process scorer would ask it; *planner_threshold: the model's
 // planner operating point (0: none).
-absl::StatusOr<std::unique_ptr<planning::InProcessScorer>> RescoringScorer(
+absl::StatusOr<std::shared_ptr<const RobotCollisionChecker>> RescoringChecker(
     const std::string& model_path, double* planner_threshold) {
   SCN_ASSIGN_OR_RETURN(std::unique_ptr<LearnedChecker> learned,
                        LearnedChecker::Load(model_path, LearnedCheckerOptions{}));
@@ -31,8 +29,7 @@ absl::StatusOr<std::unique_ptr<planning::InProcessScorer>> RescoringScorer(
   std::shared_ptr<const CollisionChecker> checker = std::move(learned);
   SCN_ASSIGN_OR_RETURN(std::unique_ptr<RobotCollisionChecker> robot,
                        RobotCollisionChecker::Create(checker, panda::LinkCollisionModel::BuiltIn()));
-  return std::make_unique<planning::InProcessScorer>(std::move(robot),
-                                                     DefaultWorkcellLayout().X_BM().inverse());
+  return std::shared_ptr<const RobotCollisionChecker>(std::move(robot));
 }
 
 }  // namespace
@@ -64,17 +61,20 @@ void RegisterQueryReportCommand(CLI::App& app) {
   cmd->callback([args, cmd]() {
     benchmarks::QueryReportOptions options;
     if (cmd->count("--threshold") > 0) options.threshold = args->threshold;
-    std::unique_ptr<planning::InProcessScorer> rescorer;
     if (!args->rescore_model.empty()) {
       double planner_threshold = 0;
-      absl::StatusOr<std::unique_ptr<planning::InProcessScorer>> s =
-          RescoringScorer(args->rescore_model, &planner_threshold);
-      if (!s.ok()) {
-        std::fprintf(stderr, "query-report: %s\n", s.status().ToString().c_str());
+      absl::StatusOr<std::shared_ptr<const RobotCollisionChecker>> robot =
+          RescoringChecker(args->rescore_model, &planner_threshold);
+      if (!robot.ok()) {
+        std::fprintf(stderr, "query-report: %s\n", robot.status().ToString().c_str());
         std::exit(kExitError);
       }
-      rescorer = *std::move(s);
-      options.rescore = rescorer.get();
+      // One checker for every recording; each gets a scorer with its own
+      // model frame.
+      options.rescore = [checker = *robot](const Pose& X_BM)
+          -> absl::StatusOr<std::unique_ptr<planning::ConfigurationScorer>> {
+        return std::make_unique<planning::InProcessScorer>(checker, X_BM.inverse());
+      };
       options.rescore_name = args->rescore_model;
       if (!options.threshold && planner_threshold > 0) options.threshold = planner_threshold;
     }
