@@ -73,7 +73,7 @@ absl::StatusOr<TrajectoryResult> RunTrajectoryBenchmark(PairSource& source, int6
   for (int64_t p = 0; p < total; ++p) {
     auto next = source.Next();
     if (!next.ok()) {
-      if (absl::IsOutOfRange(next.status()) || absl::IsNotFound(next.status())) break;
+      if (IsEndOfData(next.status())) break;
       return next.status();
     }
     const PairSample& pair = *next;

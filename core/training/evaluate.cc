@@ -72,7 +72,7 @@ absl::StatusOr<EvalReport> EvaluateModel(const CollisionNet& model, PairSource& 
   for (int64_t i = 0; i < total; ++i) {
     auto pair = source.Next();
     if (!pair.ok()) {
-      if (absl::IsOutOfRange(pair.status()) || absl::IsNotFound(pair.status())) break;
+      if (IsEndOfData(pair.status())) break;
       return pair.status();
     }
     const int64_t n = pair->poses.rows();

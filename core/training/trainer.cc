@@ -40,21 +40,6 @@ using Json = nlohmann::json;
 using Clock = SteadyClock;
 using torch::Tensor;
 
-bool IsEndOfData(const absl::Status& s) { return absl::IsOutOfRange(s) || absl::IsNotFound(s); }
-
-// Reads the next pair, rewinding a finite source once when it runs out.
-absl::StatusOr<PairSample> NextWrapping(PairSource& source) {
-  auto pair = source.Next();
-  if (pair.ok() || !IsEndOfData(pair.status()) || source.size() == 0) {
-    if (!pair.ok() && source.size() == 0) {
-      return absl::FailedPreconditionError("the training data holds no pairs");
-    }
-    return pair;
-  }
-  SCN_RETURN_IF_ERROR(source.Rewind());
-  return source.Next();
-}
-
 // ---- background prefetching -------------------------------------------------
 
 struct Batch {
@@ -722,16 +707,6 @@ absl::StatusOr<TrainResult> Trainer::Run(const TrainSourceFactory& factory) {
 }
 
 }  // namespace
-
-absl::Status SkipPairs(PairSource& source, int64_t n) {
-  const int64_t size = source.size();
-  if (size > 0) n %= size;
-  for (int64_t i = 0; i < n; ++i) {
-    auto pair = NextWrapping(source);
-    if (!pair.ok()) return pair.status();
-  }
-  return absl::OkStatus();
-}
 
 absl::StatusOr<TrainResult> Train(const TrainOptions& options, const TrainSourceFactory& train,
                                   PairSource* val) {

@@ -53,13 +53,10 @@ struct TrainOptions {
 
 // Opens the training data positioned at pair `first_pair` (pairs already
 // consumed by earlier steps; 0 on a fresh run). Finite sources may simply
-// be opened and skipped with SkipPairs().
+// be opened and skipped with SkipPairs() (core/world/pair.h).
 using TrainSourceFactory =
     std::function<absl::StatusOr<std::unique_ptr<PairSource>>(int64_t first_pair)>;
 
-// Advances a finite source by n pairs modulo its size (rewinding as
-// needed); for an endless source it reads n pairs.
-absl::Status SkipPairs(PairSource& source, int64_t n);
 
 struct EpochRecord {
   int epoch = 0;          // 1-based

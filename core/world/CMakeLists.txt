@@ -14,6 +14,7 @@ add_library(scn_world
   label_check.cc
   workcell_layout.cc
   interleaved_pairs.cc
+  pair.cc
 )
 target_link_libraries(scn_world
   PUBLIC scn_geometry scn_common

@@ -6,27 +6,6 @@
 #include "core/common/status.h"
 
 namespace scn {
-namespace {
-
-bool IsEnd(const absl::Status& s) { return absl::IsOutOfRange(s) || absl::IsNotFound(s); }
-
-// The next pair of a finite source, rewinding it once when it runs out.
-absl::StatusOr<PairSample> NextRewinding(PairSource& source) {
-  auto pair = source.Next();
-  if (pair.ok() || !IsEnd(pair.status())) return pair;
-  SCN_RETURN_IF_ERROR(source.Rewind());
-  return source.Next();
-}
-
-// Advances a source by n pairs (modulo its size when finite).
-absl::Status Skip(PairSource& source, int64_t n) {
-  if (source.size() > 0) n %= source.size();
-  for (int64_t i = 0; i < n; ++i) SCN_RETURN_IF_ERROR(NextRewinding(source).status());
-  return absl::OkStatus();
-}
-
-}  // namespace
-
 bool InterleavedPairSource::FromSecond(uint64_t seed, int64_t index, double second_share) {
   Rng draw(Rng::Mix(seed, static_cast<uint64_t>(index)));
   return draw.Uniform() < second_share;
@@ -53,8 +32,8 @@ absl::StatusOr<std::unique_ptr<InterleavedPairSource>> InterleavedPairSource::Cr
   if (first_pair < 0) return absl::InvalidArgumentError("interleaving: negative first pair");
   int64_t from_second = 0;
   for (int64_t i = 0; i < first_pair; ++i) from_second += FromSecond(seed, i, second_share);
-  SCN_RETURN_IF_ERROR(Skip(*first, first_pair - from_second));
-  SCN_RETURN_IF_ERROR(Skip(*second, from_second));
+  SCN_RETURN_IF_ERROR(SkipPairs(*first, first_pair - from_second));
+  SCN_RETURN_IF_ERROR(SkipPairs(*second, from_second));
   std::unique_ptr<InterleavedPairSource> source(
       new InterleavedPairSource(std::move(first), std::move(second), second_share, seed));
   source->next_index_ = first_pair;
@@ -63,7 +42,7 @@ absl::StatusOr<std::unique_ptr<InterleavedPairSource>> InterleavedPairSource::Cr
 
 absl::StatusOr<PairSample> InterleavedPairSource::Next() {
   const bool second = FromSecond(seed_, next_index_, second_share_);
-  SCN_ASSIGN_OR_RETURN(PairSample pair, NextRewinding(second ? *second_ : *first_));
+  SCN_ASSIGN_OR_RETURN(PairSample pair, NextWrapping(second ? *second_ : *first_));
   ++next_index_;
   return pair;
 }

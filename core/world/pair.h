@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/geometry/types.h"
 #include "core/world/shapes.h"
@@ -53,5 +54,16 @@ class PairSource {
   // Number of pairs, or -1 for an endless stream.
   virtual int64_t size() const = 0;
 };
+
+// Whether a Next() status says the source ran out (OutOfRange, NotFound).
+bool IsEndOfData(const absl::Status& status);
+
+// The next pair, rewinding a finite source once when it runs out
+// (OutOfRange or NotFound). FailedPrecondition for a source of no pairs.
+absl::StatusOr<PairSample> NextWrapping(PairSource& source);
+
+// Advances a finite source by n pairs modulo its size (rewinding as
+// needed); for an endless source it reads n pairs.
+absl::Status SkipPairs(PairSource& source, int64_t n);
 
 }  // namespace scn
