@@ -68,8 +68,9 @@ if [ -z "$BIN" ]; then
   fi
 fi
 SCN="$BIN/scn"
+# The benchmark without its model: each call names the model it runs.
 BENCH=("$BIN/scn_bench_rearrange" --server-bin "$BIN/scn_server"
-       --driver-bin "$BIN/scn_sim_driver" --planner-bin "$BIN/scn_planner" --model "$MODEL")
+       --driver-bin "$BIN/scn_sim_driver" --planner-bin "$BIN/scn_planner")
 MESH_ARGS=()
 [ -d "$ROBOT_MESHES" ] && MESH_ARGS=(--robot-meshes "$ROBOT_MESHES")
 
@@ -92,7 +93,7 @@ record() {  # name seed scenes
     log "recording $name scene seed $k"
     local tmp="$ROUND/$name/recording"
     rm -rf "$ROUND/$name/episodes/seed-$k" "$tmp"
-    nice -n 19 "${BENCH[@]}" --scenes 1 --seed "$k" \
+    nice -n 19 "${BENCH[@]}" --model "$MODEL" --scenes 1 --seed "$k" \
       --methods learned/default,mc-fcl/default,mc-sdf-scene/default \
       --out "$ROUND/$name/episodes/seed-$k" --record-queries "$tmp" \
       > "$ROUND/$name/seed-$k.log" 2>&1
@@ -167,7 +168,7 @@ if [ "$CHOOSE_SCENES" -gt 0 ]; then
       done_step "choose-$name-$k" && continue
       log "choosing set: $name on seed $k"
       rm -rf "$ROUND/choose/$name/seed-$k"
-      nice -n 19 "${BENCH[@]/$MODEL/$model}" --scenes 1 --seed "$k" --methods learned/default \
+      nice -n 19 "${BENCH[@]}" --model "$model" --scenes 1 --seed "$k" --methods learned/default \
         --thresholds "$THRESHOLD" --out "$ROUND/choose/$name/seed-$k" \
         > "$ROUND/choose/$name-seed-$k.log" 2>&1
       mark "choose-$name-$k"
