@@ -21,6 +21,8 @@ add_library(scn_perception
   perceive.cc
   label_image.cc
   tabletop_frame.cc
+  tsdf_fusion.cc
+  fused_target.cc
 )
 target_link_libraries(scn_perception
   PUBLIC scn_world scn_robot scn_geometry scn_common absl::status absl::statusor

@@ -14,6 +14,7 @@ add_library(scn_planning
   policy_transition.cc
   thresholds.cc
   rearrangement_policy.cc
+  viewpoints.cc
   tcp_line.cc
   robot_query_objects.cc
   query_log.cc
