@@ -146,6 +146,10 @@ void AddProtocolFlags(CLI::App* app, PlannerConfig* c) {
 
 void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
   EnvOption(app, "--targets", c->targets, "objects to move (0: all)");
+  EnvOption(app, "--views", c->policy.views,
+            "wrist-camera looks at each target before its grasps, fused with the external view "
+            "(0: none; docs/planning.md)")
+      ->check(CLI::Range(0, 8));
   EnvOption(app, "--zone", c->zone_B,
             "placement zone in the base frame: 'xmin xmax ymin ymax' (m; default: the table less "
             "its edge margin)");

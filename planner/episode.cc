@@ -31,6 +31,7 @@ const char* CommandName(planning::PolicyCommand::Type type) {
     case T::kTrajectory: return "trajectory";
     case T::kGripperMove: return "gripper-move";
     case T::kGripperGrasp: return "gripper-grasp";
+    case T::kLook: return "look";
     case T::kDone: return "done";
   }
   return "?";
@@ -73,6 +74,16 @@ absl::Status Episode::Loop(EpisodeReport* report) {
   SCN_ASSIGN_OR_RETURN(robot_info_, driver_->GetRobotInfo());
   SCN_ASSIGN_OR_RETURN(camera_, driver_->GetCameraInfo(options_.camera));
   intrinsics_ = camera_.intrinsics;
+  // The wrist camera, asked only when the policy looks (a driver without
+  // one leaves the looks out).
+  if (policy_->options().views > 0 && !wrist_) {
+    absl::StatusOr<client::RobotCameraInfo> wrist = driver_->GetCameraInfo("wrist");
+    if (wrist.ok()) {
+      wrist_ = *std::move(wrist);
+    } else {
+      spdlog::warn("planner: no wrist camera ({}): no looks", wrist.status().ToString());
+    }
+  }
   const Clock::time_point t0 = start_;
   size_t perceived_at_transitions = static_cast<size_t>(-1);
   int idle_calls = 0;
@@ -101,6 +112,8 @@ absl::Status Episode::Loop(EpisodeReport* report) {
     obs.finger_width = state.finger_width;
     obs.completed_command_id = completed_id_;
     obs.grasp_succeeded = grasp_verdict_;
+    if (wrist_) obs.X_HC_wrist = wrist_->X_HC;
+    if (looked_ && looked_id_ == completed_id_) obs.looked_target = &*looked_;
 
     // Perception when the policy picks a target: on entering reach, or when
     // it keeps waiting there.
@@ -168,7 +181,10 @@ absl::Status Episode::Loop(EpisodeReport* report) {
     SCN_RETURN_IF_ERROR(Execute(*command, report));
     const double exec_s = Since(te);
     report->execution_s += exec_s;
-    report->state_seconds[state_name] += rec.seconds + exec_s;
+    // The looks' motions, captures and fusion are their own line of the
+    // episode's time (inside reach).
+    const bool look = std::string(command->purpose) == "look";
+    report->state_seconds[look ? "look" : state_name] += rec.seconds + exec_s;
   }
   report->outcome = "policy call limit";
   return absl::OkStatus();
@@ -245,6 +261,63 @@ absl::Status Episode::Perceive(planning::Perception* perception, EpisodeReport* 
     }
   }
   *perception = std::move(obs.perception);
+  perception->camera_B = obs.frame.X_BC.translation();
+  last_table_B_ = obs.result.table_B;
+  last_frame_ = std::move(obs.frame);
+  return absl::OkStatus();
+}
+
+absl::Status Episode::Look(const planning::PolicyCommand& command, EpisodeReport* report) {
+  const Clock::time_point t0 = Clock::now();
+  looked_.reset();
+  if (!wrist_) return absl::FailedPreconditionError("Episode: a look without a wrist camera");
+  client::DepthCaptureRequest capture;
+  capture.camera = "wrist";
+  capture.sim_noise = options_.sim_depth_noise;
+  // Seeds apart from the external frames' (noise_seed + perception index).
+  capture.sim_noise_seed = options_.noise_seed + 1000003 * uint64_t(looks_ + 1);
+  SCN_ASSIGN_OR_RETURN(client::DepthFrame frame, driver_->CaptureDepth(capture));
+  SCN_RETURN_IF_ERROR(ValidateDepthFrame(frame, *wrist_, robot_info_));
+  const perception::DepthFrame view = ToPerceptionFrame(frame, wrist_->intrinsics);
+  const int index = looks_++;
+  const bool same_box = volume_ && volume_box_B_.min == command.look_box_B.min &&
+                        volume_box_B_.max == command.look_box_B.max;
+  if (!same_box) {
+    perception::TsdfOptions o = options_.fusion;
+    o.box_B = command.look_box_B;
+    SCN_ASSIGN_OR_RETURN(perception::TsdfVolume v, perception::TsdfVolume::Create(o));
+    SCN_RETURN_IF_ERROR(
+        perception::IntegrateWithoutRobot(last_frame_, links_, options_.perception.robot, &v)
+            .status());
+    volume_ = std::move(v);
+    volume_box_B_ = command.look_box_B;
+  }
+  SCN_RETURN_IF_ERROR(
+      perception::IntegrateWithoutRobot(view, links_, options_.perception.robot, &*volume_)
+          .status());
+  SCN_ASSIGN_OR_RETURN(perception::FusedSurface surface, volume_->ExtractSurface());
+  absl::StatusOr<perception::FusedTarget> target = perception::FusedTargetSurface(
+      surface, *volume_, last_table_B_, command.look_target_B, options_.fused_target);
+  const double seconds = Since(t0);
+  report->perception_s += seconds;
+  if (!target.ok()) {
+    spdlog::warn("planner: look {} in {:.3f} s: no target in the fused views: {}", index, seconds,
+                 target.status().ToString());
+    return absl::OkStatus();
+  }
+  auto rows = [](const PointCloud& c) { return std::vector<float>(c.data(), c.data() + c.size()); };
+  planning::ObservedObject o;
+  o.points_B = rows(target->points_B);
+  o.normals_B = rows(target->normals_B);
+  o.inferred_points_B = rows(target->inferred_points_B);
+  o.inferred_normals_B = rows(target->inferred_normals_B);
+  looked_ = std::move(o);
+  looked_id_ = command.id;
+  spdlog::info(
+      "planner: look {} in {:.3f} s: {} views fused over {} voxels, target {} points "
+      "({} seen twice), {} inferred ({} dropped where a view saw)",
+      index, seconds, volume_->num_views(), volume_->num_voxels(), target->points_B.rows(),
+      target->num_multi_view, target->inferred_points_B.rows(), target->num_inferred_dropped);
   return absl::OkStatus();
 }
 
@@ -315,6 +388,9 @@ absl::Status Episode::Execute(const planning::PolicyCommand& command, EpisodeRep
       }
       break;
     }
+    case T::kLook:
+      SCN_RETURN_IF_ERROR(Look(command, report));
+      break;
     case T::kGripperMove: {
       SCN_ASSIGN_OR_RETURN(client::GripperOutcome g,
                            driver_->GripperMove(command.width, command.speed));

@@ -21,7 +21,9 @@
 #include "absl/status/status.h"
 #include "core/common/png_writer.h"
 #include "client/robot_driver.h"
+#include "core/perception/fused_target.h"
 #include "core/perception/perceive.h"
+#include "core/perception/tsdf_fusion.h"
 #include "core/planning/rearrangement_policy.h"
 #include "planner/driver_recovery.h"
 #include "planner/episode_observer.h"
@@ -59,6 +61,11 @@ struct EpisodeOptions {
   // objects from the simulator's masks with grasps on their true meshes;
   // null (the default): perception only. Must outlive the episode.
   GivenGrasps* given_grasps = nullptr;
+  // Looks (the policy's kLook): the wrist camera's views fused with the
+  // external view the target was selected from, over the box the command
+  // names (its box_B is set per look), and the target out of the fusion.
+  perception::TsdfOptions fusion;
+  perception::FusedTargetOptions fused_target;
 };
 
 class Episode {
@@ -79,6 +86,11 @@ class Episode {
   absl::Status Recover(const absl::Status& lost, EpisodeReport* report);
   absl::Status Perceive(planning::Perception* perception, EpisodeReport* report);
   absl::Status Execute(const planning::PolicyCommand& command, EpisodeReport* report);
+  // A kLook: captures the wrist camera, fuses it (a new box: a new volume
+  // that starts from the last external view), and keeps the fused target
+  // for the next observation. A frame the checks refuse ends the episode;
+  // fusion that finds no target only leaves none.
+  absl::Status Look(const planning::PolicyCommand& command, EpisodeReport* report);
   // A picture of the call's decision (grasp candidates, the chosen grasp,
   // MPPI rollouts) over the last perception picture, on the first call of
   // each state.
@@ -98,6 +110,17 @@ class Episode {
   CameraIntrinsics intrinsics_;
   panda::LinkCollisionModel links_;
   uint64_t completed_id_ = 0;
+  // Looks: the wrist camera (when the driver has one), the last external
+  // frame and table, the volume being fused and its box, the fused target
+  // and the look command that made it.
+  std::optional<client::RobotCameraInfo> wrist_;
+  perception::DepthFrame last_frame_;
+  perception::Plane last_table_B_;
+  std::optional<perception::TsdfVolume> volume_;
+  Aabb volume_box_B_;
+  std::optional<planning::ObservedObject> looked_;
+  uint64_t looked_id_ = 0;
+  int looks_ = 0;
   std::optional<bool> grasp_verdict_;
   // Pictures: the last perception's label picture and camera pose, the
   // gripper's surface for drawing grasps, the transitions already drawn.

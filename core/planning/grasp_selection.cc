@@ -96,8 +96,12 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     order.push_back(i);
   }
   stats.gripper_free = static_cast<int>(order.size());
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int64_t a, int64_t b) { return pre[a] < pre[b]; });
+  const bool measured_first = options_.measured_contacts_first;
+  std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) {
+    if (measured_first && candidates[a].inferred_contact != candidates[b].inferred_contact)
+      return !candidates[a].inferred_contact;
+    return pre[a] < pre[b];
+  });
   if (static_cast<int>(order.size()) > options_.max_ik) order.resize(options_.max_ik);
 
   // 2. IK: pre-grasp from q_now, grasp from the pre-grasp solution.
@@ -166,8 +170,11 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     }
   }
   stats.arm_free = static_cast<int>(kept.size());
-  std::stable_sort(kept.begin(), kept.end(),
-                   [](const GraspPlan& a, const GraspPlan& b) { return a.score < b.score; });
+  std::stable_sort(kept.begin(), kept.end(), [&](const GraspPlan& a, const GraspPlan& b) {
+    if (measured_first && a.grasp.inferred_contact != b.grasp.inferred_contact)
+      return !a.grasp.inferred_contact;
+    return a.score < b.score;
+  });
   if (static_cast<int>(kept.size()) > options_.max_results) kept.resize(options_.max_results);
   if (stats_out != nullptr) *stats_out = stats;
   return kept;

@@ -52,6 +52,10 @@ struct GraspSelectionOptions {
   // (shape completion's guess of the unseen side): the benchmark's missed
   // grasps were mostly such contacts landing off the friction cone.
   double inferred_contact_weight = 0.5;
+  // Rank every grasp with both contacts measured before any with an
+  // inferred one (then by score): with fused views most grasps close on two
+  // measured faces, and a guess should not outrank one of them.
+  bool measured_contacts_first = false;
   // Threshold of the gripper-pose check (step 1) and of the arm check at
   // both solutions (step 3, a robot configuration query like MPPI's), both
   // in (0, 1]: Thresholds::gripper_pose and ::configuration of

@@ -74,10 +74,12 @@ absl::StatusOr<RearrangementPolicy> RearrangementPolicy::Create(ConfigurationSco
   if (!(o.reach_tolerance > 0) || o.approach_waypoints < 1 || o.straight_waypoints < 1 ||
       o.max_no_progress < 1 || o.max_grasp_attempts < 1 || !(o.empty_width >= 0) ||
       !(o.open_width > 0 && o.open_width <= panda::kMaxOpening) || o.max_objects < 0 ||
-      !(o.lift_height >= 0) || !(o.retreat_distance >= 0)) {
+      !(o.lift_height >= 0) || !(o.retreat_distance >= 0) || o.views < 0 || o.views > 8 ||
+      !(o.look_margin >= 0)) {
     return absl::InvalidArgumentError(
         "RearrangementPolicy: reach_tolerance > 0; waypoint counts, max_no_progress and "
-        "max_grasp_attempts >= 1; open_width in (0, 0.08]; lift, retreat, max_objects >= 0");
+        "max_grasp_attempts >= 1; open_width in (0, 0.08]; lift, retreat, max_objects, "
+        "look_margin >= 0; views in [0, 8]");
   }
   SCN_ASSIGN_OR_RETURN(
       Thresholds thresholds,
@@ -88,6 +90,8 @@ absl::StatusOr<RearrangementPolicy> RearrangementPolicy::Create(ConfigurationSco
   resolved.placement.object_pose_threshold = thresholds.object_pose;
   resolved.placement.configuration_threshold = thresholds.configuration;
   resolved.mppi.collision_threshold = thresholds.mppi;
+  // With looks most grasps close on two measured faces: those go first.
+  if (o.views > 0) resolved.grasp.measured_contacts_first = true;
   SCN_ASSIGN_OR_RETURN(MppiPlanner mppi, MppiPlanner::Create(resolved.mppi));
   SCN_ASSIGN_OR_RETURN(GraspSelector grasps, GraspSelector::Create(*scorer, resolved.grasp));
   RearrangementPolicy policy(scorer, resolved, std::move(mppi), std::move(grasps));
@@ -112,7 +116,9 @@ void RearrangementPolicy::Transition(PolicyState to, TransitionCause cause,
 
 void RearrangementPolicy::NextObject(TransitionCause cause, const std::string& detail,
                                      double time_s) {
-  if (target_) done_places_B_.push_back(target_->Centroid());
+  // Where the target was seen when selected (looks change its cloud, not
+  // where the next external view will see it).
+  if (target_) done_places_B_.push_back(target_seen_at_B_);
   if (target_ && target_->sim_object_id >= 0) done_sim_ids_.push_back(target_->sim_object_id);
   target_.reset();
   grasp_plans_.clear();
@@ -189,6 +195,25 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
   table_B_ = perception.table_B;
   table_z_ = perception.table_z;
   target_ = perception.objects[pick];  // before the scene: its note names the target
+  target_seen_at_B_ = target_->Centroid();
+  camera_B_ = perception.camera_B;
+  looks_done_ = 0;
+  looks_over_ = false;
+  phases_.look = LookPhase::kPlan;
+  // The looks' volume, the same for every look at this target: its
+  // observed and inferred extent when selected, grown, from just under the
+  // table top.
+  const std::vector<float> pts = target_->SurfacePoints();
+  look_box_B_.min = Vec3::Constant(1e9);
+  look_box_B_.max = Vec3::Constant(-1e9);
+  for (size_t i = 0; i + 2 < pts.size(); i += 3) {
+    const Vec3 p(pts[i], pts[i + 1], pts[i + 2]);
+    look_box_B_.min = look_box_B_.min.cwiseMin(p);
+    look_box_B_.max = look_box_B_.max.cwiseMax(p);
+  }
+  look_box_B_.min -= Vec3::Constant(options_.look_margin);
+  look_box_B_.max += Vec3::Constant(options_.look_margin);
+  look_box_B_.min.z() = std::min(look_box_B_.min.z(), table_z_ - 0.01);
   SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/true));
   *found = true;
   return absl::OkStatus();
@@ -249,6 +274,11 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
       done.type = PolicyCommand::Type::kDone;
       return done;
     }
+  }
+  if (grasp_plans_.empty() && options_.views > 0 && !looks_over_) {
+    PolicyCommand look;
+    SCN_ASSIGN_OR_RETURN(const bool looking, StepLook(obs, &look));
+    if (looking) return look;
   }
   if (grasp_plans_.empty()) {
     // Observed and inferred surface: from one view the far faces a grasp
@@ -372,6 +402,81 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     return None();
   }
   return cmd;
+}
+
+absl::StatusOr<bool> RearrangementPolicy::StepLook(const PolicyObservation& obs,
+                                                   PolicyCommand* command) {
+  for (;;) {
+    if (phases_.look == LookPhase::kFused) {
+      if (Waiting(obs)) {
+        *command = None();
+        return true;
+      }
+      if (obs.looked_target == nullptr) {
+        spdlog::warn("policy: object {}: look {} brought no fused target; no more looks",
+                     object_index_, looks_done_);
+        looks_done_ = options_.views;
+      } else {
+        // The fused views replace what the first view saw; the simulation
+        // extras stay the target's.
+        const ObservedObject& fused = *obs.looked_target;
+        spdlog::info(
+            "policy: object {}: look {} fused: {} measured points ({} before), {} "
+            "inferred ({} before)",
+            object_index_, looks_done_, fused.points_B.size() / 3, target_->points_B.size() / 3,
+            fused.inferred_points_B.size() / 3, target_->inferred_points_B.size() / 3);
+        target_->points_B = fused.points_B;
+        target_->normals_B = fused.normals_B;
+        target_->inferred_points_B = fused.inferred_points_B;
+        target_->inferred_normals_B = fused.inferred_normals_B;
+      }
+      phases_.look = LookPhase::kPlan;
+    }
+    if (phases_.look == LookPhase::kPlan) {
+      if (looks_done_ >= options_.views || !obs.X_HC_wrist.has_value()) {
+        if (!obs.X_HC_wrist.has_value()) spdlog::warn("policy: no wrist camera: no looks");
+        looks_over_ = true;
+        SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/true));  // the target out again
+        return false;
+      }
+      look_goals_ = ViewpointConfigurations(target_seen_at_B_, camera_B_, looks_done_,
+                                            *obs.X_HC_wrist, obs.q, options_.viewpoints);
+      ++looks_done_;
+      if (look_goals_.empty()) {
+        spdlog::info("policy: object {}: no IK for viewpoint {}; skipped", object_index_,
+                     looks_done_ - 1);
+        continue;
+      }
+      // The arm goes around the target on the way: it is in the scene.
+      SCN_RETURN_IF_ERROR(SetSceneCloud(/*with_table=*/true, TargetInScene::kSurface));
+      mppi_.Reset();
+      no_progress_ = 0;
+      phases_.look = LookPhase::kMppiToView;
+    }
+    bool reached = false;
+    int goal = -1;
+    SCN_ASSIGN_OR_RETURN(PolicyCommand cmd,
+                         MppiStep(obs, look_goals_, obs.finger_width, &reached, &goal));
+    if (reached) {
+      PolicyCommand look;
+      look.type = PolicyCommand::Type::kLook;
+      look.purpose = "look";
+      look.look_target_B = target_seen_at_B_;
+      look.look_box_B = look_box_B_;
+      phases_.look = LookPhase::kFused;
+      *command = Discrete(std::move(look));
+      return true;
+    }
+    if (no_progress_ >= options_.max_no_progress) {
+      spdlog::info("policy: object {}: no MPPI progress toward viewpoint {}; skipped",
+                   object_index_, looks_done_ - 1);
+      phases_.look = LookPhase::kPlan;
+      continue;
+    }
+    cmd.purpose = "look";
+    *command = std::move(cmd);
+    return true;
+  }
 }
 
 absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObservation& obs) {

@@ -30,6 +30,15 @@
 // to the pre-grasp also avoids the target (reach_avoids_target). The held object is
 // made known to the scorer at the grasp and released after the release.
 //
+// Looks (PolicyOptions::views > 0): once a target is selected and before its
+// grasps are selected, the policy reaches (MPPI, the target in the scene)
+// each of `views` wrist-camera viewpoints (viewpoints.h) and asks for a look
+// (kLook: capture the wrist camera, fuse it with the views before, the
+// process's job); the fused target the next observation brings replaces
+// the target's points, normals and inferred surface, and grasps with both
+// contacts measured rank first. A viewpoint without IK or without MPPI
+// progress is skipped; a look that brings no fused target ends the looks.
+//
 // Objects are identified across observations by their centroid: an object
 // whose centroid lies within object_match_distance of a place an object was
 // taken from or put at is considered done.
@@ -50,6 +59,7 @@
 #include "core/planning/placement.h"
 #include "core/planning/policy_transition.h"
 #include "core/planning/thresholds.h"
+#include "core/planning/viewpoints.h"
 
 namespace scn::planning {
 
@@ -82,6 +92,7 @@ struct Perception {
   std::vector<float> table_B;       // n x 3: the table's points
   double table_z = 0;               // the table plane's height in B (m)
   std::vector<ObservedObject> objects;
+  Vec3 camera_B = Vec3::Zero();  // where the camera that saw them stood (the looks' rule)
 };
 
 struct PolicyObservation {
@@ -91,6 +102,12 @@ struct PolicyObservation {
   uint64_t completed_command_id = 0;       // the last discrete command finished
   std::optional<bool> grasp_succeeded;     // the gripper's verdict on that command, if a grasp
   const Perception* perception = nullptr;  // fresh perception, when there is one
+  // The target after the look command completed_command_id names (the
+  // views fused), when that command was a look and fusion found it.
+  const ObservedObject* looked_target = nullptr;
+  // The wrist camera's mount on the hand (the driver's camera info), when
+  // the robot has one; looks need it.
+  std::optional<Pose> X_HC_wrist;
 };
 
 struct TrajectoryWaypoint {
@@ -99,13 +116,19 @@ struct TrajectoryWaypoint {
 };
 
 struct PolicyCommand {
-  enum class Type { kNone, kTrajectory, kGripperMove, kGripperGrasp, kDone };
+  // kLook: capture the wrist camera where the arm stands and fuse it with
+  // the target's views so far over look_box_B (a discrete command).
+  enum class Type { kNone, kTrajectory, kGripperMove, kGripperGrasp, kLook, kDone };
   Type type = Type::kNone;
   uint64_t id = 0;  // discrete commands: wait for completed_command_id >= id; MPPI trajectories: 0
   std::vector<TrajectoryWaypoint> trajectory;
   double width = 0;  // m: move target or grasp width
   double speed = 0;  // m/s
   double force = 0;  // N (grasp)
+  // kLook: the volume to fuse (the target's bounds, grown), and where the
+  // target was seen (its first view's centroid).
+  Aabb look_box_B;
+  Vec3 look_target_B = Vec3::Zero();
   // What the command is for ("reach", "approach", "close", "lift", ...):
   // reports attribute what happens while it runs (e.g. a contact) to it.
   const char* purpose = "";
@@ -149,6 +172,11 @@ struct PolicyOptions {
   // After a missed grasp, plans whose closing axis lies within this angle of
   // a missed one's are tried only when no other plan is left (rad).
   double retry_axis_change_rad = 0.5;
+  // Wrist-camera looks at each target before its grasps are selected
+  // (0: none, the single external view).
+  int views = 0;
+  ViewpointOptions viewpoints;
+  double look_margin = 0.05;  // m around the target's bounds: the fused volume
   // SIMULATION ONLY, the given-grasps protocol: grasp selection takes the
   // target's given_grasps_B as its candidates instead of sampling them on
   // the cloud (a target given none has no grasp); every collision check is
@@ -168,6 +196,7 @@ class RearrangementPolicy {
   absl::StatusOr<PolicyCommand> Step(const PolicyObservation& observation);
 
   PolicyState state() const { return state_; }
+  const PolicyOptions& options() const { return options_; }
   // Every check's threshold, as Create resolved it.
   const Thresholds& thresholds() const { return thresholds_; }
   const std::vector<PolicyTransition>& transitions() const { return transitions_; }
@@ -226,12 +255,17 @@ class RearrangementPolicy {
   enum class GraspPhase { kApproach, kClose, kCheckHeld, kBackOut, kRetryOrGiveUp };
   enum class LiftPhase { kLift, kSelectPlacements };
   enum class ReleasePhase { kOpen, kRetreat, kForgetObject };
+  enum class LookPhase { kPlan, kMppiToView, kFused };
   struct Phases {
     ReachPhase reach = ReachPhase::kOpenGripper;
     GraspPhase grasp = GraspPhase::kApproach;
     LiftPhase lift = LiftPhase::kLift;
     ReleasePhase release = ReleasePhase::kOpen;
+    LookPhase look = LookPhase::kPlan;
   };
+  // One step of the looks (PolicyOptions::views): true with *command while
+  // looking, false once the looks of this target are over.
+  absl::StatusOr<bool> StepLook(const PolicyObservation& obs, PolicyCommand* command);
 
   PolicyState state_ = PolicyState::kReach;
   Phases phases_;
@@ -248,6 +282,12 @@ class RearrangementPolicy {
   std::vector<int> done_sim_ids_;  // ObservedObject::sim_object_id of the objects left
   // The current target and what was planned for it.
   std::optional<ObservedObject> target_;
+  Vec3 target_seen_at_B_ = Vec3::Zero();  // its centroid when selected: how later views match it
+  Vec3 camera_B_ = Vec3::Zero();          // the camera the target was selected from
+  int looks_done_ = 0;                    // looks tried at the current target
+  bool looks_over_ = false;
+  std::vector<panda::JointVector> look_goals_;
+  Aabb look_box_B_;  // the looks' volume: the target's extent when selected, grown
   std::vector<GraspPlan> grasp_plans_;
   std::optional<GraspPlan> grasp_;
   ObjectHandle held_;

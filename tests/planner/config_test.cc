@@ -81,6 +81,23 @@ TEST(PlannerConfigTest, EveryFlagHasAnEnvironmentMirrorTheCommandLineBeats) {
   unsetenv("SCN_MPPI_NOISE");
 }
 
+// --views: 0 by default (the single external view), the looks asked for
+// otherwise, more than 8 refused.
+TEST(PlannerConfigTest, ViewsDefaultToNoneAndAreBounded) {
+  PlannerConfig none;
+  ASSERT_TRUE(Parse({}, &none));
+  ASSERT_TRUE(FinalizePlannerConfig(&none).ok());
+  EXPECT_EQ(none.policy.views, 0);
+  PlannerConfig two;
+  ASSERT_TRUE(Parse({"--views", "2"}, &two));
+  ASSERT_TRUE(FinalizePlannerConfig(&two).ok());
+  EXPECT_EQ(two.policy.views, 2);
+  PlannerConfig bad;
+  std::string error;
+  EXPECT_FALSE(Parse({"--views", "9"}, &bad, &error));
+  EXPECT_NE(error.find("--views"), std::string::npos) << error;
+}
+
 TEST(PlannerConfigTest, ZoneAndVolumeParseOrAreRefused) {
   PlannerConfig c;
   ASSERT_TRUE(Parse({"--zone", "0.3 0.9 -0.5 0.5", "--volume", "0.6 0 0.1"}, &c));

@@ -38,6 +38,12 @@ struct FakeWorkcell {
   int fail_grasps = 0;         // the next grasps close on nothing
   bool drop_on_place = false;  // lose the object at the first placing motion
   double time = 0;
+  // Looks: the wrist camera's mount, and what a look brings (the box seen
+  // from two sides: more points) until `fail_looks` looks bring nothing.
+  std::optional<Pose> X_HC_wrist;
+  int fail_looks = 0;
+  uint64_t looked_id = 0;
+  ObservedObject looked;
   Perception perception;
   std::vector<PolicyCommand> log;
 
@@ -62,6 +68,8 @@ struct FakeWorkcell {
     obs.completed_command_id = completed;
     obs.grasp_succeeded = grasp_result;
     obs.perception = &perception;
+    obs.X_HC_wrist = X_HC_wrist;
+    if (looked_id > 0 && completed == looked_id) obs.looked_target = &looked;
     time += 0.05;
     return obs;
   }
@@ -101,6 +109,17 @@ struct FakeWorkcell {
         }
         break;
       }
+      case Type::kLook:
+        if (fail_looks > 0) {
+          --fail_looks;
+          looked_id = 0;
+        } else {
+          looked = ObservedObject();
+          testing::BoxCloud(box_center.x(), box_center.y(), 0.0, box_size, 300, 5,
+                            &looked.points_B, &looked.normals_B);
+          looked_id = c.id;
+        }
+        break;
       default:
         break;
     }
@@ -193,6 +212,52 @@ TEST(RearrangementPolicyTest, MovesOneObjectThroughAllStates) {
   // the gripper stays.
   EXPECT_EQ(scorer.released, 1);
   EXPECT_EQ(scorer.objects.size(), 1u);
+}
+
+// views = 1: after the target is selected the arm reaches a viewpoint
+// (MPPI, the target in the scene), asks for one look, and plans its grasps
+// on what the look brought; without a wrist camera, or when the look
+// brings nothing, it goes on with the first view.
+TEST(RearrangementPolicyTest, LooksOnceBeforeSelectingGrasps) {
+  for (const bool wrist : {true, false}) {
+    for (const int fail_looks : {0, 1}) {
+      SCOPED_TRACE(::testing::Message() << "wrist " << wrist << ", fail_looks " << fail_looks);
+      testing::FakeScorer scorer;
+      PolicyOptions o = TestOptions();
+      o.views = 1;
+      auto policy = RearrangementPolicy::Create(&scorer, o);
+      ASSERT_TRUE(policy.ok()) << policy.status();
+      FakeWorkcell cell;
+      cell.perception.camera_B = Vec3(1.8, 0, 1.0);
+      if (wrist) cell.X_HC_wrist = Pose(Eigen::Translation3d(0.07, 0, 0.05));
+      cell.fail_looks = fail_looks;
+      const Vec3 start = cell.box_center;
+      RunPolicy(*policy, cell, 400);
+      ASSERT_EQ(policy->state(), PolicyState::kDone);
+      EXPECT_EQ(policy->objects_done(), 1);
+      int looks = 0, look_motions = 0;
+      size_t first_look = cell.log.size(), first_grasp = cell.log.size();
+      for (size_t i = 0; i < cell.log.size(); ++i) {
+        const PolicyCommand& c = cell.log[i];
+        if (c.type == Type::kLook) {
+          ++looks;
+          first_look = std::min(first_look, i);
+          EXPECT_TRUE(c.look_box_B.Contains(start));
+        }
+        if (c.type == Type::kTrajectory && std::string(c.purpose) == "look") ++look_motions;
+        if (c.type == Type::kGripperGrasp) first_grasp = std::min(first_grasp, i);
+      }
+      EXPECT_EQ(looks, wrist ? 1 : 0);
+      EXPECT_EQ(look_motions > 0, wrist);
+      if (wrist) {
+        EXPECT_LT(first_look, first_grasp);
+      }
+      // The same states as without a look: looks stay inside reach.
+      const std::vector<std::string> expected = {"reach>grasp",   "grasp>lift",    "lift>place",
+                                                 "place>release", "release>reach", "reach>done"};
+      EXPECT_EQ(States(*policy), expected);
+    }
+  }
 }
 
 // gripper_check_with_target: the gripper poses are scored with the
