@@ -9,8 +9,13 @@
 #   engine/     scn_engine_bench: in-process engine throughput, the
 #               reference for served throughput
 #   load/       scn_loadtest: the service's load generator
+#   robot/      scn_robot_bench: the robot model's per-configuration costs
+#   fusion/     scn_bench_fusion: the wrist look's fused cloud against the
+#               single external view (accuracy, coverage, time per view)
 # A binary's own timing mode stays with it (scn_sim_driver --bench times the
 # driver's control step on the driver's config).
 add_subdirectory(rearrange)
 add_subdirectory(engine)
 add_subdirectory(load)
+add_subdirectory(robot)
+add_subdirectory(fusion)

@@ -93,6 +93,7 @@ std::string EpisodeReportJson(const EpisodeReport& r) {
   j["perception_s"] = r.perception_s;
   j["execution_s"] = r.execution_s;
   j["state_seconds"] = r.state_seconds;
+  j["checker_seconds"] = r.checker_seconds;
   j["policy_calls"] = nlohmann::json::array();
   for (const PolicyCallRecord& c : r.policy_calls) {
     j["policy_calls"].push_back({{"index", c.index},
@@ -141,6 +142,9 @@ absl::StatusOr<EpisodeReport> ParseEpisodeReportJson(const std::string& text) {
     r.perception_s = j.at("perception_s").get<double>();
     r.execution_s = j.at("execution_s").get<double>();
     r.state_seconds = j.at("state_seconds").get<std::map<std::string, double>>();
+    // Absent from reports before the checker's time was kept.
+    if (j.contains("checker_seconds"))
+      r.checker_seconds = j.at("checker_seconds").get<std::map<std::string, double>>();
     for (const nlohmann::json& c : j.at("policy_calls")) r.policy_calls.push_back(CallFromJson(c));
     for (const nlohmann::json& jt : j.at("transitions")) {
       absl::StatusOr<planning::PolicyTransition> t = TransitionFromJson(jt, r.transitions.size());

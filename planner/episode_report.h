@@ -48,6 +48,10 @@ struct EpisodeReport {
   double wall_s = 0, perception_s = 0, execution_s = 0;
   std::vector<PolicyCallRecord> policy_calls;
   std::map<std::string, double> state_seconds;  // wall time per policy state
+  // Wall time waiting on the collision checker per scorer call kind
+  // (planning::TimingScorer: "set_scene", "poses", "configurations",
+  // "trajectories", ...), counted inside the policy calls' time.
+  std::map<std::string, double> checker_seconds;
   std::vector<planning::PolicyTransition> transitions;
   std::vector<int> objects_seen;  // clusters per perception
 

@@ -18,6 +18,7 @@
 #include "client/service_scorer.h"
 #include "client/sim_control_client.h"
 #include "core/planning/recording_scorer.h"
+#include "core/planning/timing_scorer.h"
 #include "planner/config.h"
 #include "planner/episode.h"
 #include "planner/recorder.h"
@@ -106,7 +107,10 @@ int main(int argc, char** argv) {
   // scene clouds are tapped on their way to the service.
   std::unique_ptr<planner::EpisodeRecorder> episode_recorder;
   std::unique_ptr<client::SimControlClient> sim_control;
-  planning::ConfigurationScorer* asked = scorer->get();
+  // The checker's share of the planning time, measured where the planner
+  // waits on it (innermost, so the recorders the policy finds stay outside).
+  planning::TimingScorer timed(scorer->get());
+  planning::ConfigurationScorer* asked = &timed;
   std::unique_ptr<planner::SceneTapScorer> scene_tap;
   if (!config.record.empty()) {
     planner::RecorderOptions record;
@@ -213,6 +217,22 @@ int main(int argc, char** argv) {
       st.reuploads, (*collision)->stats().failovers);
   for (const auto& [state, seconds] : report.state_seconds)
     spdlog::info("planner: {:8s} {:.2f} s", state, seconds);
+  std::string checker_time;
+  for (int c = 0; c < planning::kNumScorerCalls; ++c) {
+    const auto call = static_cast<planning::ScorerCall>(c);
+    const planning::ScorerCallTotals t = timed.totals(call);
+    report.checker_seconds[planning::ScorerCallName(call)] = t.seconds;
+    if (t.calls > 0)
+      checker_time += fmt::format(", {} {:.2f} s ({} calls)", planning::ScorerCallName(call),
+                                  t.seconds, t.calls);
+  }
+  spdlog::info("planner: waiting on the checker {:.2f} s{}", timed.total_seconds(), checker_time);
+  // The service's own split of its robot and trajectory answers.
+  spdlog::info(
+      "planner: robot and trajectory queries on the server: queue {:.2f} s, compute {:.2f} s "
+      "(kinematics {:.2f} s, scoring {:.2f} s), {} rollouts, {} checks scored",
+      1e-6 * st.timing.queue_us, 1e-6 * st.timing.compute_us, 1e-6 * st.timing.kinematics_us,
+      1e-6 * st.timing.scoring_us, st.rollouts, st.checks_scored);
   if (recorder) {
     const absl::Status closed = recorder->Close();
     const planning::RecordingScorer::Counts rc = recorder->counts();

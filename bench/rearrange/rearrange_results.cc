@@ -142,6 +142,7 @@ void AddPlannerReport(const EpisodeReport& report, EpisodeResult* r) {
   r->perception_s = report.perception_s;
   r->policy_calls = static_cast<int>(report.policy_calls.size());
   for (const PolicyCallRecord& c : report.policy_calls) r->planning_s += c.seconds;
+  r->checker_s = report.checker_seconds;
   r->mppi_call_median_s = report.MppiCalls().median;
   using planning::TransitionCause;
   r->no_grasp_found = report.CountTransitions(TransitionCause::kNoGraspFound);
@@ -213,6 +214,7 @@ absl::Status WriteRearrangeJson(const std::string& path, const RearrangeRun& run
           {"deep_contacts_by_purpose", e.deep_contacts_by_purpose},
           {"wall_s", e.wall_s},
           {"planning_s", e.planning_s},
+          {"checker_s", e.checker_s},
           {"perception_s", e.perception_s},
           {"policy_calls", e.policy_calls},
           {"mppi_call_median_s", e.mppi_call_median_s},
@@ -269,6 +271,8 @@ absl::StatusOr<RearrangeRun> ReadRearrangeJson(const std::string& path) {
             je.at("deep_contacts_by_purpose").get<std::map<std::string, int>>();
         e.wall_s = je.at("wall_s").get<double>();
         e.planning_s = je.at("planning_s").get<double>();
+        if (je.contains("checker_s"))
+          e.checker_s = je.at("checker_s").get<std::map<std::string, double>>();
         e.perception_s = je.at("perception_s").get<double>();
         e.policy_calls = je.at("policy_calls").get<int>();
         e.mppi_call_median_s = je.at("mppi_call_median_s").get<double>();
@@ -347,6 +351,25 @@ std::string RearrangeMarkdown(const RearrangeRun& run) {
           for (const auto& e : m.episodes) o.push_back(e.outcome);
           return absl::StrJoin(o, ", ");
         }());
+  }
+  md +=
+      "\nPlanning time and, of it, the wait on the collision checker by call (uploads with "
+      "their encoding, pose, configuration and trajectory queries); the rest is the planner's "
+      "own work (grasp sampling, IK, MPPI's sampling).\n\n";
+  for (const MethodSummary& m : run.methods) {
+    std::map<std::string, double> by_call;
+    for (const auto& e : m.episodes)
+      for (const auto& [call, s] : e.checker_s) by_call[call] += s;
+    double checker = 0;
+    std::vector<std::string> parts;
+    for (const auto& [call, s] : by_call) {
+      checker += s;
+      if (s > 0) parts.push_back(absl::StrFormat("%s %.1f s", call, s));
+    }
+    md += absl::StrFormat("- %s: planning %.1f s, checker %.1f s (%s), planner %.1f s\n",
+                          m.method.Name(), m.Sum(&EpisodeResult::planning_s), checker,
+                          parts.empty() ? std::string("not reported") : absl::StrJoin(parts, ", "),
+                          m.Sum(&EpisodeResult::planning_s) - checker);
   }
   md +=
       "\nContacts (every type) by the planner command running when each began: count (deeper "

@@ -51,6 +51,9 @@ struct EpisodeResult {
   std::map<std::string, int> contacts_by_purpose, deep_contacts_by_purpose;
   double wall_s = 0;        // the planner's episode wall time
   double planning_s = 0;    // summed policy-call time
+  // Of it, the time waiting on the collision checker, per scorer call kind
+  // (the planner report's checker_seconds; empty from older reports).
+  std::map<std::string, double> checker_s;
   double perception_s = 0;
   int policy_calls = 0;
   double mppi_call_median_s = 0;

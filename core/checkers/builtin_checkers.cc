@@ -27,18 +27,24 @@ CheckerInfo MakeInfo(std::string name, std::string description, bool exact, bool
   return info;
 }
 
-// Learned engine threads per call: the environment's, else the cores shared
-// among the workers that may call at once (oversubscribing 2 cores costs
-// more than it gives).
+// Learned engine threads per call: the environment's, else every core, as
+// the baselines take. The engine's pool shares its workers among concurrent
+// calls (each caller works on its own loop too), so with several server
+// workers busy at once the machine runs at most workers + cores - 1 threads;
+// a lone client (a planner waiting on its one policy call) gets every core
+// instead of cores / workers of them (scripts/bench_checker_threads.sh
+// measures both: docs/service.md, Threads per engine call).
 int LearnedThreads(const CheckerEnvironment& env) {
-  const int hw = DefaultThreads();
-  return env.threads > 0 ? env.threads : std::max(1, hw / std::max(1, env.workers));
+  return env.threads > 0 ? env.threads : DefaultThreads();
 }
 
 const std::vector<CheckerParam> kLearnedParams = {
     {"precision", "float32",
      "float32 | bf16 (classifier in bf16) | bf16-full (encoders too); bf16 needs AVX512_BF16"},
     {"max_scene_points", "0", "scene point budget (0: the model's)"},
+    {"free_space_margin", "-1",
+     "score 0 without the network for a pose whose object stays farther than this (m) from "
+     "every scene point in the volume (below 0: off)"},
 };
 
 absl::StatusOr<int64_t> MaxScenePoints(const CheckerParams& p) {
@@ -55,6 +61,7 @@ absl::StatusOr<LearnedCheckerOptions> LearnedOptions(const CheckerParams& p,
         absl::StrCat("checker parameter precision: ", precision.status().message()));
   lo.precision = *precision;
   SCN_ASSIGN_OR_RETURN(lo.max_scene_points, MaxScenePoints(p));
+  SCN_ASSIGN_OR_RETURN(lo.free_space_margin, p.Double("free_space_margin", -1e9, 10));
   return lo;
 }
 
@@ -69,6 +76,9 @@ absl::StatusOr<CreatedChecker> LearnedCreated(
   created.metadata["kernels"] = (*checker)->kernel_name();
   created.metadata["threads"] = absl::StrFormat("%d", (*checker)->threads());
   created.metadata["precision"] = EnginePrecisionName((*checker)->options().precision);
+  if ((*checker)->options().free_space_margin >= 0)
+    created.metadata["free_space_margin"] =
+        absl::StrFormat("%g", (*checker)->options().free_space_margin);
   created.checker = std::move(*checker);
   return created;
 }
@@ -125,6 +135,10 @@ absl::StatusOr<CreatedChecker> LearnedOnDevice(const CheckerParams& p,
     return absl::InvalidArgumentError(absl::StrCat(
         "checker 'learned': precision=", p.String("precision"),
         " is the CPU engine's; device=", device, " runs float32"));
+  if (p.String("free_space_margin") != "-1")
+    return absl::InvalidArgumentError(absl::StrCat(
+        "checker 'learned': free_space_margin is the CPU engine's; device=", device,
+        " scores every pose"));
   LearnedDeviceRequest request;
   request.model = p.String("model");
   // torch-cpu: libtorch's own CPU kernels (a reference; "cpu" is the engine).

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <vector>
 
 #include "absl/container/inlined_vector.h"
@@ -10,6 +13,7 @@
 #include "core/common/parallel_for.h"
 #include "core/common/random.h"
 #include "core/common/status.h"
+#include "core/geometry/distance_bound_grid.h"
 #include "core/common/stopwatch.h"
 #include "core/engine/internal/engine_net.h"
 #include "core/engine/learned_inputs.h"
@@ -27,9 +31,14 @@ constexpr int kBlock = 128;
 
 class LearnedSceneEncoding final : public SceneEncoding {
  public:
-  size_t bytes() const override { return sizeof(*this) + vox_term.size() * sizeof(float); }
+  size_t bytes() const override {
+    return sizeof(*this) + vox_term.size() * sizeof(float) + (free_space ? free_space->bytes() : 0);
+  }
   uint32_t fingerprint = 0;
   internal::AlignedArray<float> vox_term;  // coarse voxels x h1
+  // With the free-space skip: bounds on the distance to the scene's points
+  // in the volume (LearnedCheckerOptions::free_space_margin).
+  std::optional<DistanceBoundGrid> free_space;
 };
 
 class LearnedObjectEncoding final : public ObjectEncoding {
@@ -37,6 +46,65 @@ class LearnedObjectEncoding final : public ObjectEncoding {
   size_t bytes() const override { return sizeof(*this) + obj_term.size() * sizeof(float); }
   uint32_t fingerprint = 0;
   internal::AlignedArray<float> obj_term;  // h1
+  // Spheres in O covering every given point (the free-space skip's bound).
+  std::vector<Vec3> cover_centres_O;
+  std::vector<double> cover_radii;
+};
+
+// Up to kCoverSpheres spheres that hold every point of cloud_O: centres by
+// farthest-point sampling, each point to its nearest centre, a radius per
+// centre. Elongated links are covered far more tightly than by one sphere.
+constexpr int kCoverSpheres = 8;
+void CoverWithSpheres(const float* cloud_O, int64_t n, std::vector<Vec3>* centres,
+                      std::vector<double>* radii) {
+  centres->clear();
+  radii->clear();
+  if (n == 0) return;
+  auto point = [cloud_O](int64_t i) {
+    return Vec3(cloud_O[3 * i], cloud_O[3 * i + 1], cloud_O[3 * i + 2]);
+  };
+  std::vector<double> d2(n, std::numeric_limits<double>::infinity());
+  std::vector<int> owner(n, 0);
+  int64_t next = 0;
+  for (int k = 0; k < kCoverSpheres; ++k) {
+    centres->push_back(point(next));
+    double far = -1;
+    for (int64_t i = 0; i < n; ++i) {
+      const double d = (point(i) - centres->back()).squaredNorm();
+      if (d < d2[i]) {
+        d2[i] = d;
+        owner[i] = k;
+      }
+      if (d2[i] > far) {
+        far = d2[i];
+        next = i;
+      }
+    }
+    if (far <= 0) break;  // every point is a centre
+  }
+  radii->assign(centres->size(), 0.0);
+  for (int64_t i = 0; i < n; ++i)
+    (*radii)[owner[i]] = std::max((*radii)[owner[i]], std::sqrt(d2[i]));
+}
+
+// The free-space skip of one scene and object: a pose is skipped when, for
+// every covering sphere, the scene's distance bound at its centre exceeds
+// its radius plus the margin.
+struct FreeSpaceSkip {
+  const DistanceBoundGrid* grid = nullptr;  // null: off
+  const LearnedObjectEncoding* object = nullptr;
+  double margin = 0;
+  bool Skips(const float* p) const {
+    if (grid == nullptr) return false;
+    for (size_t k = 0; k < object->cover_centres_O.size(); ++k) {
+      const Vec3& c = object->cover_centres_O[k];
+      double t[3];
+      for (int r = 0; r < 3; ++r)
+        t[r] = p[3 * r] * c.x() + p[3 * r + 1] * c.y() + p[3 * r + 2] * c.z() + p[9 + r];
+      if (grid->LowerBound(t) <= object->cover_radii[k] + margin) return false;
+    }
+    return true;
+  }
 };
 
 inline float Sigmoid(float x) { return 1.0f / (1.0f + std::exp(-x)); }
@@ -52,8 +120,11 @@ struct PoseRange {
 
 void ScoreRange(const EngineNet& net, const QueryGeometry& g, int block, bool bf16,
                 const internal::Bf16Refine& refine, const LearnedSceneEncoding& scene,
-                const LearnedObjectEncoding& object, const PoseRange& r, int64_t b, int64_t e) {
+                const LearnedObjectEncoding& object, const FreeSpaceSkip& skip,
+                const PoseRange& r, int64_t b, int64_t e, std::atomic<int64_t>* skipped,
+                std::atomic<int64_t>* scored) {
   Scratch& s = internal::ThreadScratch();
+  int64_t skips = 0, network = 0;
   if (s.features.size() < static_cast<size_t>(block) * 9) s.features.resize(block * 9);
   if (s.voxel.size() < static_cast<size_t>(block)) s.voxel.resize(block);
   if (s.index.size() < static_cast<size_t>(block)) s.index.resize(block);
@@ -63,8 +134,14 @@ void ScoreRange(const EngineNet& net, const QueryGeometry& g, int block, bool bf
     int m = 0;
     for (int64_t i = b0; i < e0; ++i) {
       const int64_t row = r.stride * i + r.offset;
-      if (PoseFeatures(g, r.poses + 12 * row, object.centroid_O, &s.features[9 * m], &s.voxel[m])) {
+      const float* pose = r.poses + 12 * row;
+      if (PoseFeatures(g, pose, object.centroid_O, &s.features[9 * m], &s.voxel[m])) {
         r.out_of_volume[row] = 0;
+        if (skip.Skips(pose)) {
+          r.probabilities[row] = 0.0f;
+          ++skips;
+          continue;
+        }
         s.index[m++] = static_cast<int32_t>(i - b0);
       } else {
         r.out_of_volume[row] = 1;
@@ -72,6 +149,7 @@ void ScoreRange(const EngineNet& net, const QueryGeometry& g, int block, bool bf
       }
     }
     if (m == 0) continue;
+    network += m;
     net.ScoreBlock(m, s.features.data(), s.voxel.data(), object.obj_term.data(),
                    scene.vox_term.data(), bf16, s, s.logits.data());
     int near = 0;
@@ -91,6 +169,8 @@ void ScoreRange(const EngineNet& net, const QueryGeometry& g, int block, bool bf
     for (int j = 0; j < near; ++j)
       r.probabilities[r.stride * (b0 + s.index[j]) + r.offset] = Sigmoid(s.logits[j]);
   }
+  if (skips > 0) skipped->fetch_add(skips, std::memory_order_relaxed);
+  if (network > 0) scored->fetch_add(network, std::memory_order_relaxed);
 }
 
 internal::Bf16Refine MakeRefine(const LearnedCheckerOptions& o, const ModelConfig& c) {
@@ -148,6 +228,11 @@ absl::StatusOr<std::unique_ptr<LearnedChecker>> LearnedChecker::FromModelFile(
   for (double t : options.bf16_refine_thresholds)
     if (!(t >= 0 && t <= 1))
       return absl::InvalidArgumentError("bf16 refine thresholds must lie in [0, 1]");
+  if (!(options.free_space_margin <= 10) ||
+      !(options.free_space_cell >= 0.002 && options.free_space_cell <= 0.5))
+    return absl::InvalidArgumentError(
+        "free_space_margin must be a number <= 10 m (below 0: off) and free_space_cell in "
+        "[0.002, 0.5] m");
   const uint32_t fingerprint = ModelFingerprint(file);
   auto loaded = LoadModelFromFile(std::move(file), source);
   if (!loaded.ok()) return loaded.status();
@@ -210,6 +295,17 @@ absl::StatusOr<std::shared_ptr<const SceneEncoding>> LearnedChecker::DoEncodeSce
   enc->points_outside = n - total;
   enc->vox_term.Resize(static_cast<size_t>(net_->coarse_voxels()) * net_->h1());
   net_->EncodeScene(sorted, *pool_, enc->vox_term.data());
+  if (options_.free_space_margin >= 0) {
+    // Every point the volume holds, not only the sampled ones: the bound
+    // must hold for all that the model was given.
+    const ModelConfig& c = net_->config();
+    Aabb volume;
+    volume.min = c.volume_lower;
+    volume.max = c.volume_upper;
+    SCN_ASSIGN_OR_RETURN(DistanceBoundGrid grid, DistanceBoundGrid::Build(
+                                                     cloud_M, n, volume, options_.free_space_cell));
+    enc->free_space = std::move(grid);
+  }
   enc->encode_seconds = SecondsSince(t0);
   return std::shared_ptr<const SceneEncoding>(std::move(enc));
 }
@@ -227,6 +323,8 @@ absl::StatusOr<std::shared_ptr<const ObjectEncoding>> LearnedChecker::DoEncodeOb
   enc->fingerprint = fingerprint_;
   enc->centroid_O = centroid;
   enc->points_in = n;
+  if (options_.free_space_margin >= 0)
+    CoverWithSpheres(cloud_O, n, &enc->cover_centres_O, &enc->cover_radii);
   enc->obj_term.Resize(net_->h1());
   net_->EncodeObject(*input, *pool_, enc->obj_term.data());
   enc->encode_seconds = SecondsSince(t0);
@@ -247,6 +345,17 @@ absl::StatusOr<const Enc*> Cast(const Base& base, uint32_t fingerprint, const ch
   return e;
 }
 
+FreeSpaceSkip SkipFor(const LearnedCheckerOptions& o, const LearnedSceneEncoding& scene,
+                      const LearnedObjectEncoding& object) {
+  FreeSpaceSkip skip;
+  if (o.free_space_margin >= 0 && scene.free_space) {
+    skip.grid = &*scene.free_space;
+    skip.object = &object;
+    skip.margin = o.free_space_margin;
+  }
+  return skip;
+}
+
 }  // namespace
 
 absl::Status LearnedChecker::DoScorePoses(const SceneEncoding& scene_base,
@@ -260,8 +369,9 @@ absl::Status LearnedChecker::DoScorePoses(const SceneEncoding& scene_base,
   const QueryGeometry g = QueryGeometryOf(net_->config());
   const bool bf16 = options_.precision != EnginePrecision::kFloat32;
   const PoseRange r{poses, 1, 0, probabilities, out_of_volume};
+  const FreeSpaceSkip skip = SkipFor(options_, *scene, *object);
   pool_->ParallelFor(n, kBlock, [&](int64_t b, int64_t e) {
-    ScoreRange(*net_, g, kBlock, bf16, *refine_, *scene, *object, r, b, e);
+    ScoreRange(*net_, g, kBlock, bf16, *refine_, *scene, *object, skip, r, b, e, &free_space_skips_, &network_poses_);
   });
   return absl::OkStatus();
 }
@@ -287,7 +397,8 @@ absl::Status LearnedChecker::DoScoreLinks(const SceneEncoding& scene_base,
       const int l = static_cast<int>(it / blocks);
       const int64_t q0 = (it % blocks) * kBlock, q1 = std::min(num_configs, q0 + kBlock);
       const PoseRange r{poses, num_links, l, probabilities, out_of_volume};
-      ScoreRange(*net_, g, kBlock, bf16, *refine_, *scene, *objs[l], r, q0, q1);
+      ScoreRange(*net_, g, kBlock, bf16, *refine_, *scene, *objs[l],
+                 SkipFor(options_, *scene, *objs[l]), r, q0, q1, &free_space_skips_, &network_poses_);
     }
   });
   return absl::OkStatus();

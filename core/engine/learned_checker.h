@@ -41,6 +41,7 @@
 //     InvalidArgument.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -90,6 +91,21 @@ struct LearnedCheckerOptions {
   // turns refinement off.
   double bf16_refine_margin = 0.02;
   std::vector<double> bf16_refine_thresholds;  // empty: the model's default threshold
+  // Free-space skip (off below 0): a pose whose object cannot come within
+  // this many metres of any scene point kept in the volume scores 0 without
+  // the network. The bound: up to 8 spheres covering the object's whole
+  // cloud (as uploaded), each against a grid of lower bounds on the distance
+  // to the scene's points (core/geometry's DistanceBoundGrid, cells of
+  // free_space_cell metres), so a skipped pose
+  // is one whose every point stays farther than the margin from every point
+  // the model was given. Most robot links of a configuration are such
+  // poses; what the network would have said there (it may infer hidden
+  // surfaces near what it saw, not far from it) is what the margin bounds,
+  // and the margin a model ships with is chosen on recorded, labelled
+  // questions (docs/engine.md, Free-space skip). Such poses are not flagged
+  // out of volume.
+  double free_space_margin = -1;
+  double free_space_cell = 0.015;
 };
 
 // Parses "float32" / "bf16" / "bf16-full"; InvalidArgument otherwise.
@@ -122,6 +138,10 @@ class LearnedChecker : public CollisionChecker {
   std::string kernel_name() const;
   // CRC-32 over the model's metadata and weights.
   uint32_t fingerprint() const { return fingerprint_; }
+  // Poses the free-space skip answered without the network, since loading.
+  int64_t free_space_skips() const { return free_space_skips_.load(std::memory_order_relaxed); }
+  // Poses the network scored, since loading.
+  int64_t network_poses() const { return network_poses_.load(std::memory_order_relaxed); }
 
  protected:
   absl::StatusOr<std::shared_ptr<const SceneEncoding>> DoEncodeScene(const float* cloud_M,
@@ -143,6 +163,8 @@ class LearnedChecker : public CollisionChecker {
   std::unique_ptr<internal::EngineNet> net_;
   std::unique_ptr<ThreadPool> pool_;
   std::unique_ptr<internal::Bf16Refine> refine_;
+  mutable std::atomic<int64_t> free_space_skips_{0};
+  mutable std::atomic<int64_t> network_poses_{0};
 };
 
 }  // namespace scn

@@ -8,6 +8,7 @@ add_library(scn_geometry
   internal/stl_io.cc
   internal/ply_io.cc
   mesh_properties.cc
+  distance_bound_grid.cc
 )
 target_include_directories(scn_geometry PRIVATE ${QHULL_INCLUDE_DIR})
 target_link_libraries(scn_geometry

@@ -19,6 +19,7 @@ add_library(scn_planning
   robot_query_objects.cc
   query_log.cc
   recording_scorer.cc
+  timing_scorer.cc
 )
 target_link_libraries(scn_planning
   PUBLIC scn_world scn_robot scn_geometry scn_common scn_engine absl::status absl::statusor

@@ -3,7 +3,7 @@
 # core/training's libtorch CollisionNet, so it is its own binary, built with
 # SCN_BUILD_TORCH only.
 scn_add_test(scn_engine_test
-  SOURCES robot_checker_test.cc robot_trajectories_test.cc
+  SOURCES robot_checker_test.cc robot_trajectories_test.cc free_space_skip_test.cc
   LIBS scn_engine scn_model_format scn_world scn_robot scn_baselines)
 if(SCN_BUILD_TORCH)
   scn_add_test(scn_engine_torch_test

@@ -35,6 +35,7 @@ EpisodeReport FullReport() {
                     {1, "reach", 0.3, 1.0 / 7, "trajectory", "reach", 13.0, 32, 80000, 0.75},
                     {2, "grasp", 1.9, 0.002, "none", "", 14.25, 0, 0}};
   r.state_seconds = {{"reach", 2.0 / 3}, {"grasp", 0.5}};
+  r.checker_seconds = {{"set_scene", 0.125}, {"trajectories", 1.0 / 3}};
   r.transitions = {{PolicyState::kReach, PolicyState::kGrasp, TransitionCause::kPregraspReached,
                     "pre-grasp 0 reached: width 0.0500 m", 1.75, 0},
                    {PolicyState::kGrasp, PolicyState::kReach, TransitionCause::kGraspMissed,
@@ -75,6 +76,7 @@ void ExpectSameReport(const EpisodeReport& a, const EpisodeReport& b) {
     EXPECT_EQ(x.plan_age_s, y.plan_age_s) << i;
   }
   EXPECT_EQ(a.state_seconds, b.state_seconds);
+  EXPECT_EQ(a.checker_seconds, b.checker_seconds);
   ASSERT_EQ(a.transitions.size(), b.transitions.size());
   for (size_t i = 0; i < a.transitions.size(); ++i) {
     const PolicyTransition &x = a.transitions[i], &y = b.transitions[i];
@@ -107,9 +109,11 @@ TEST(EpisodeReportTest, AReportWithoutTheFaultCountsReadsAsNone) {
   nlohmann::json j = nlohmann::json::parse(EpisodeReportJson(FullReport()));
   j.erase("late_plans");
   j.erase("driver_recoveries");
+  j.erase("checker_seconds");
   for (auto& c : j["policy_calls"]) c.erase("plan_age_s");
   const absl::StatusOr<EpisodeReport> read = ParseEpisodeReportJson(j.dump());
   ASSERT_TRUE(read.ok()) << read.status();
+  EXPECT_TRUE(read->checker_seconds.empty());
   EXPECT_EQ(read->late_plans, 0);
   EXPECT_EQ(read->driver_recoveries, 0);
   EXPECT_EQ(read->policy_calls[1].plan_age_s, 0.0);
@@ -125,7 +129,7 @@ TEST(EpisodeReportTest, TheKeysAreTheFieldNames) {
       "gripper_opens", "perceptions",   "trajectories",     "collided_motions",
       "wall_s",        "perception_s",  "execution_s",      "policy_calls",
       "state_seconds", "transitions",   "objects_seen",     "mppi_call_seconds",
-      "late_plans",    "driver_recoveries"};
+      "late_plans",    "driver_recoveries", "checker_seconds"};
   EXPECT_EQ(keys, expected);
   const nlohmann::json& t = j["transitions"][1];
   EXPECT_EQ(t["from"], "grasp");

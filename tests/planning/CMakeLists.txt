@@ -21,7 +21,7 @@ scn_add_test(scn_planning_algorithms_test
 target_include_directories(scn_planning_algorithms_test PRIVATE ${PROJECT_SOURCE_DIR})
 # The recording scorer and its query log (the planner's questions on disk).
 scn_add_test(scn_recording_scorer_test
-  SOURCES recording_scorer_test.cc
+  SOURCES recording_scorer_test.cc timing_scorer_test.cc
   LIBS scn_planning)
 target_include_directories(scn_recording_scorer_test PRIVATE ${PROJECT_SOURCE_DIR})
 # The given-grasps protocol's grasps on true meshes, judged by a real checker.

@@ -22,11 +22,14 @@ namespace {
 // an in-process scorer would ask it; *planner_threshold: the model's
 // planner operating point (0: none).
 absl::StatusOr<std::shared_ptr<const RobotCollisionChecker>> RescoringChecker(
-    const std::string& model_path, double* planner_threshold) {
-  SCN_ASSIGN_OR_RETURN(std::unique_ptr<LearnedChecker> learned,
-                       LearnedChecker::Load(model_path, LearnedCheckerOptions{}));
-  *planner_threshold = learned->config().planner_threshold;
-  std::shared_ptr<const CollisionChecker> checker = std::move(learned);
+    const std::string& model_path, const LearnedCheckerOptions& options, double* planner_threshold,
+    std::shared_ptr<const LearnedChecker>* learned_out) {
+  SCN_ASSIGN_OR_RETURN(std::unique_ptr<LearnedChecker> loaded,
+                       LearnedChecker::Load(model_path, options));
+  *planner_threshold = loaded->config().planner_threshold;
+  std::shared_ptr<const LearnedChecker> learned = std::move(loaded);
+  *learned_out = learned;
+  std::shared_ptr<const CollisionChecker> checker = learned;
   SCN_ASSIGN_OR_RETURN(std::unique_ptr<RobotCollisionChecker> robot,
                        RobotCollisionChecker::Create(checker, panda::LinkCollisionModel::BuiltIn()));
   return std::shared_ptr<const RobotCollisionChecker>(std::move(robot));
@@ -39,6 +42,7 @@ void RegisterQueryReportCommand(CLI::App& app) {
     std::string in, json, markdown;
     double threshold = 0;  // 0: the log's scorer threshold, else 0.5
     std::string rescore_model;
+    double free_space_margin = -1;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -56,15 +60,21 @@ void RegisterQueryReportCommand(CLI::App& app) {
                   "ask every recorded question again of this learned model (in process, the "
                   "built-in link clouds) and judge its answers instead of the recorded ones "
                   "(default threshold: the model's planner operating point, else its own)");
+  cmd->add_option("--free-space-margin", args->free_space_margin,
+                  "with --rescore-model: the learned checker's free-space skip margin (m; below "
+                  "0: off), to see what it changes in the answers");
   cmd->add_option("--json", args->json, "also write the report as JSON here");
   cmd->add_option("--markdown", args->markdown, "also write the Markdown table here");
   cmd->callback([args, cmd]() {
     benchmarks::QueryReportOptions options;
     if (cmd->count("--threshold") > 0) options.threshold = args->threshold;
+    std::shared_ptr<const LearnedChecker> learned;
     if (!args->rescore_model.empty()) {
       double planner_threshold = 0;
+      LearnedCheckerOptions lo;
+      lo.free_space_margin = args->free_space_margin;
       absl::StatusOr<std::shared_ptr<const RobotCollisionChecker>> robot =
-          RescoringChecker(args->rescore_model, &planner_threshold);
+          RescoringChecker(args->rescore_model, lo, &planner_threshold, &learned);
       if (!robot.ok()) {
         std::fprintf(stderr, "query-report: %s\n", robot.status().ToString().c_str());
         std::exit(kExitError);
@@ -86,6 +96,12 @@ void RegisterQueryReportCommand(CLI::App& app) {
     }
     const std::string md = benchmarks::QueryReportMarkdown(*report);
     std::fputs(md.c_str(), stdout);
+    if (learned)
+      std::printf(
+          "\nrescoring: the network scored %lld in-volume poses, the free-space skip (margin %g "
+          "m) answered %lld without it\n",
+          static_cast<long long>(learned->network_poses()), args->free_space_margin,
+          static_cast<long long>(learned->free_space_skips()));
     if (!args->markdown.empty()) {
       if (absl::Status st = WriteFile(args->markdown, md); !st.ok()) {
         std::fprintf(stderr, "query-report: %s\n", st.ToString().c_str());

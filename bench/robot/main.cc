@@ -1,0 +1,70 @@
+// scn_robot_bench: the per-configuration cost of the robot model's pieces
+// that every robot and trajectory query pays before any checker scores a
+// link (forward kinematics, the self-collision capsules from those frames),
+// on one thread, so that the policy call's "kinematics" share can be split
+// and a change to either measured by itself. Random in-limit configurations,
+// the MPPI wave's size by default.
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include "core/robot/kinematics.h"
+#include "core/robot/panda_model.h"
+#include "core/robot/self_collision.h"
+
+namespace {
+
+using scn::Pose;
+namespace panda = scn::panda;
+
+std::vector<double> RandomConfigurations(int64_t n, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<double> q(n * panda::kNumJoints);
+  for (int64_t i = 0; i < n; ++i)
+    for (int j = 0; j < panda::kNumJoints; ++j)
+      q[i * panda::kNumJoints + j] = std::uniform_real_distribution<double>(
+          panda::kLowerLimits[j], panda::kUpperLimits[j])(rng);
+  return q;
+}
+
+void BM_ForwardKinematics(benchmark::State& state) {
+  const int64_t n = state.range(0);
+  const std::vector<double> q = RandomConfigurations(n, 1);
+  std::vector<Pose> frames(n * panda::kNumFrames);
+  for (auto _ : state) {
+    for (int64_t i = 0; i < n; ++i)
+      panda::ForwardKinematics(q.data() + i * panda::kNumJoints, 0.08,
+                               frames.data() + i * panda::kNumFrames);
+    benchmark::DoNotOptimize(frames.data());
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+
+void BM_SelfCollisionFromFrames(benchmark::State& state) {
+  const int64_t n = state.range(0);
+  const std::vector<double> q = RandomConfigurations(n, 2);
+  std::vector<Pose> frames(n * panda::kNumFrames);
+  for (int64_t i = 0; i < n; ++i)
+    panda::ForwardKinematics(q.data() + i * panda::kNumJoints, 0.08,
+                             frames.data() + i * panda::kNumFrames);
+  const panda::SelfCollisionChecker checker;
+  std::vector<panda::SelfCollisionResult> out(n);
+  for (auto _ : state) {
+    // n below the checker's parallel threshold stays on this thread.
+    for (int64_t i = 0; i < n; i += 512) {
+      const int64_t m = std::min<int64_t>(512, n - i);
+      checker.CheckBatch(q.data() + i * panda::kNumJoints, frames.data() + i * panda::kNumFrames,
+                         m, 0.0, out.data() + i);
+    }
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+
+BENCHMARK(BM_ForwardKinematics)->Arg(8000);
+BENCHMARK(BM_SelfCollisionFromFrames)->Arg(8000);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,71 @@
+// A ConfigurationScorer that forwards every call unchanged to another and
+// keeps, per method, how many calls it made and the wall time they took:
+// the share of a planner's time spent waiting on its collision checker
+// (uploads and encodings, pose, configuration and trajectory queries), the
+// rest being the planner's own work (perception, grasp sampling, IK, MPPI's
+// sampling). The inner scorer must outlive it. Wrapped around the scorer that
+// talks to the checker (innermost), so that decorators which the policy
+// finds by type (a RecordingScorer) stay outermost.
+//
+// Thread safety: as the inner scorer's; the totals are atomic, so
+// concurrent Score* calls are counted exactly (their times overlap).
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "core/planning/configuration_scorer.h"
+
+namespace scn::planning {
+
+enum class ScorerCall { kSetScene, kAddObject, kReleaseObject, kPoses, kConfigurations, kTrajectories };
+inline constexpr int kNumScorerCalls = 6;
+// "set_scene", "add_object", "release_object", "poses", "configurations",
+// "trajectories": the keys of reports.
+const char* ScorerCallName(ScorerCall call);
+
+struct ScorerCallTotals {
+  int64_t calls = 0;
+  double seconds = 0;
+  int64_t items = 0;  // points uploaded, poses, configurations or rollouts
+};
+
+class TimingScorer : public ConfigurationScorer {
+ public:
+  explicit TimingScorer(ConfigurationScorer* inner) : inner_(inner) {}
+
+  ScorerCallTotals totals(ScorerCall call) const;
+  double total_seconds() const;
+
+  absl::Status SetScene(const float* cloud_B, int64_t n) override;
+  absl::StatusOr<ObjectHandle> AddObject(const float* cloud_O, int64_t n) override;
+  absl::Status ReleaseObject(const ObjectHandle& object) override;
+  absl::Status ScoreConfigurations(const ConfigurationQuery& query,
+                                   RobotResult* result) const override;
+  // The inner scorer's own trajectory query (a service's or the engine's
+  // cut-at-first-collision one), not the default that interpolates here.
+  absl::Status ScoreTrajectories(const TrajectoryScoringQuery& query,
+                                 TrajectoryResult* result) const override;
+  absl::Status ScoreObjectPoses(const ObjectHandle& object, const float* poses_B, int64_t n,
+                                float* probabilities, uint8_t* out_of_volume) const override;
+  double threshold() const override { return inner_->threshold(); }
+  std::string threshold_source() const override { return inner_->threshold_source(); }
+
+ private:
+  struct Totals {
+    std::atomic<int64_t> calls{0};
+    std::atomic<int64_t> nanoseconds{0};
+    std::atomic<int64_t> items{0};
+  };
+  void Add(ScorerCall call, int64_t nanoseconds, int64_t items) const;
+  // fn()'s result, its wall time added to `call` with `items`.
+  template <typename Fn>
+  auto Timed(ScorerCall call, int64_t items, const Fn& fn) const;
+
+  ConfigurationScorer* inner_;
+  mutable std::array<Totals, kNumScorerCalls> totals_;
+};
+
+}  // namespace scn::planning
