@@ -36,7 +36,10 @@ absl::StatusOr<FusedTarget> FusedTargetSurface(const FusedSurface& surface,
   FusedTarget out;
   out.points_B = SelectRows(surface.points_B, rows);
   out.normals_B = SelectRows(surface.normals_B, rows);
-  for (int32_t r : rows) out.num_multi_view += surface.num_views[size_t(r)] >= 2 ? 1 : 0;
+  for (int32_t r : rows) {
+    out.num_views.push_back(surface.num_views[size_t(r)]);
+    out.num_multi_view += surface.num_views[size_t(r)] >= 2 ? 1 : 0;
+  }
 
   SCN_ASSIGN_OR_RETURN(CompletedSurface completed,
                        CompleteOnTable(out.points_B, table_B, options.completion));

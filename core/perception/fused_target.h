@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "core/geometry/types.h"
@@ -30,6 +31,7 @@ struct FusedTargetOptions {
 struct FusedTarget {
   PointCloud points_B;           // measured by at least one view
   PointCloud normals_B;          // unit, outward
+  std::vector<uint8_t> num_views;  // views that measured each point (the FusedSurface's)
   PointCloud inferred_points_B;  // shape completion where no view saw
   PointCloud inferred_normals_B;
   int64_t num_multi_view = 0;        // points measured by two views or more

@@ -11,6 +11,7 @@
 #include "core/common/status.h"
 #include "core/perception/fused_target.h"
 #include "core/planning/viewpoints.h"
+#include "core/sim/capture_frame.h"
 #include "core/sim/workcell.h"
 #include "core/world/collision.h"
 #include "core/world/shapes.h"
@@ -31,16 +32,6 @@ struct Views {
 const panda::LinkCollisionModel& Links() {
   static const auto* links = new panda::LinkCollisionModel(panda::LinkCollisionModel::BuiltIn());
   return *links;
-}
-
-DepthFrame ToFrame(const sim::DepthCapture& c, const Pose& X_WB) {
-  DepthFrame f;
-  f.intrinsics = c.camera.intrinsics;
-  f.depth_m = c.image.depth;
-  f.X_BC = X_WB.inverse() * c.camera.X_WC;
-  f.q = c.state.q;
-  f.finger_opening_m = c.state.finger_width;
-  return f;
 }
 
 std::shared_ptr<const ObjectModel> Model(TriangleMesh mesh) {
@@ -68,8 +59,8 @@ Views Render(std::shared_ptr<const ObjectModel> model) {
   SCN_CHECK((*wc)->SetJointPositions(q[0]).ok());
   v.external_capture = (*wc)->CaptureDepth();
   v.wrist_capture = (*wc)->CaptureWristDepth();
-  v.external = ToFrame(v.external_capture, v.X_WB);
-  v.wrist = ToFrame(v.wrist_capture, v.X_WB);
+  v.external = sim::ToPerceptionFrame(v.external_capture, v.X_WB);
+  v.wrist = sim::ToPerceptionFrame(v.wrist_capture, v.X_WB);
   return v;
 }
 
