@@ -32,7 +32,20 @@ absl::Status Named(const absl::Status& s, const char* call) {
 struct ChosenThreshold {
   double value;
   std::string source;  // ServiceScorer::threshold_source()
+  planning::ThresholdOverrides questions;  // the model's per-question points
 };
+
+// A threshold in (0, 1) from the checker's metadata `key`, 0 when absent.
+absl::StatusOr<double> MetadataThreshold(const CheckerSummary& c, const std::string& key) {
+  auto it = c.metadata.find(key);
+  if (it == c.metadata.end()) return 0.0;
+  double t = 0;
+  if (!absl::SimpleAtod(it->second, &t) || !(t > 0 && t < 1))
+    return absl::InvalidArgumentError(absl::StrCat("ServiceScorer: checker '", c.name,
+                                                   "' reports ", key, " '", it->second,
+                                                   "', not a number in (0, 1)"));
+  return t;
+}
 
 // The model's planner operating point, else the checker's default (a
 // user's override is applied by planning::ResolveThresholds, above the
@@ -41,15 +54,15 @@ struct ChosenThreshold {
 // fallback: the planner would run at another operating point than the
 // model card chose.
 absl::StatusOr<ChosenThreshold> ChooseThreshold(const CheckerSummary& c) {
-  auto it = c.metadata.find("planner_threshold");
-  if (it == c.metadata.end()) return ChosenThreshold{c.default_threshold, "default_threshold"};
-  double t = 0;
-  if (!absl::SimpleAtod(it->second, &t) || !(t > 0 && t < 1)) {
-    return absl::InvalidArgumentError(absl::StrCat("ServiceScorer: checker '", c.name,
-                                                   "' reports planner_threshold '", it->second,
-                                                   "', not a number in (0, 1)"));
-  }
-  return ChosenThreshold{t, "planner_threshold"};
+  ChosenThreshold chosen{c.default_threshold, "default_threshold", {}};
+  SCN_ASSIGN_OR_RETURN(const double planner, MetadataThreshold(c, "planner_threshold"));
+  if (planner > 0) chosen = {planner, "planner_threshold", {}};
+  SCN_ASSIGN_OR_RETURN(chosen.questions.gripper_pose,
+                       MetadataThreshold(c, "planner_threshold.gripper_pose"));
+  SCN_ASSIGN_OR_RETURN(chosen.questions.configuration,
+                       MetadataThreshold(c, "planner_threshold.configuration"));
+  SCN_ASSIGN_OR_RETURN(chosen.questions.mppi, MetadataThreshold(c, "planner_threshold.mppi"));
+  return chosen;
 }
 
 }  // namespace
@@ -67,10 +80,12 @@ absl::StatusOr<std::unique_ptr<ServiceScorer>> ServiceScorer::Create(
           "ServiceScorer: checker '", name, "' answers no robot queries (start the server with --robot)"));
     }
     SCN_ASSIGN_OR_RETURN(ChosenThreshold threshold, ChooseThreshold(c));
-    return std::unique_ptr<ServiceScorer>(
+    std::unique_ptr<ServiceScorer> scorer(
         new ServiceScorer(service, options, name, threshold.value, std::move(threshold.source),
                           info->max_configs_per_request, info->max_poses_per_request,
                           info->max_checks_per_request));
+    scorer->question_thresholds_ = threshold.questions;
+    return scorer;
   }
   std::string names;
   for (const CheckerSummary& c : info->checkers) absl::StrAppend(&names, names.empty() ? "" : ", ", c.name);

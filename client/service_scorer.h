@@ -79,6 +79,11 @@ class ServiceScorer : public planning::ConfigurationScorer {
   double threshold() const override { return threshold_; }
   // "planner_threshold" or "default_threshold".
   std::string threshold_source() const override { return threshold_source_; }
+  // The model's per-question points: "planner_threshold.gripper_pose",
+  // ".configuration" and ".mppi" metadata (0 where absent).
+  planning::ThresholdOverrides question_thresholds() const override {
+    return question_thresholds_;
+  }
 
   const std::string& checker() const { return checker_; }
   ServiceScorerStats stats() const;
@@ -98,6 +103,7 @@ class ServiceScorer : public planning::ConfigurationScorer {
   std::string checker_;
   double threshold_;
   std::string threshold_source_;
+  planning::ThresholdOverrides question_thresholds_;
   // The server's limits (ServerInfo): larger queries are split into
   // requests of at most these, so a planner's batch size never depends on
   // how the server was started.

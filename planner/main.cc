@@ -166,10 +166,12 @@ int main(int argc, char** argv) {
   }
   const planning::MppiOptions& mppi = config.policy.mppi;
   spdlog::info(
-      "planner: service {} (checker {}, threshold {} from {}), driver {}, MPPI {} x {} x {}",
+      "planner: service {} (checker {}, threshold {} from {}; gripper {}, arm {}, MPPI {}), "
+      "driver {}, MPPI {} x {} x {}",
       (*collision)->CurrentTarget(), (*scorer)->checker(), policy->thresholds().object_pose,
-      policy->thresholds().source, config.driver, mppi.rollouts, mppi.horizon,
-      mppi.checks_per_segment);
+      policy->thresholds().source, policy->thresholds().gripper_pose,
+      policy->thresholds().configuration, policy->thresholds().mppi, config.driver, mppi.rollouts,
+      mppi.horizon, mppi.checks_per_segment);
 
   // --protocol given-grasps (SIMULATION ONLY): the simulated driver's masks
   // and grasps on the true meshes, judged by the same checker.

@@ -45,6 +45,9 @@ class SceneTapScorer : public planning::ConfigurationScorer {
   }
   double threshold() const override { return inner_->threshold(); }
   std::string threshold_source() const override { return inner_->threshold_source(); }
+  planning::ThresholdOverrides question_thresholds() const override {
+    return inner_->question_thresholds();
+  }
 
  private:
   planning::ConfigurationScorer* inner_;

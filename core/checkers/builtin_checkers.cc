@@ -307,6 +307,12 @@ std::map<std::string, std::string> LearnedModelMetadata(const ModelConfig& mc,
   // The planner reads it from ServerInfo (client/service_scorer.cc).
   if (mc.planner_threshold > 0)
     m["planner_threshold"] = absl::StrFormat("%g", mc.planner_threshold);
+  // Per-question operating points, under the keys a service scorer reads
+  // (planner_threshold.<ThresholdOverrides field>).
+  for (const auto& [key, t] : {std::pair{"gripper_pose", mc.planner_gripper_threshold},
+                               std::pair{"configuration", mc.planner_configuration_threshold},
+                               std::pair{"mppi", mc.planner_mppi_threshold}})
+    if (t > 0) m[absl::StrCat("planner_threshold.", key)] = absl::StrFormat("%g", t);
   return m;
 }
 

@@ -138,8 +138,10 @@ absl::Status ValidateModelConfig(const ModelConfig& c) {
   if (!(c.default_threshold >= 0 && c.default_threshold <= 1)) {
     return absl::InvalidArgumentError("default threshold must lie in [0, 1]");
   }
-  if (!(c.planner_threshold >= 0 && c.planner_threshold < 1)) {
-    return absl::InvalidArgumentError("planner threshold must lie in [0, 1) (0: none)");
+  for (double t : {c.planner_threshold, c.planner_gripper_threshold,
+                   c.planner_configuration_threshold, c.planner_mppi_threshold}) {
+    if (!(t >= 0 && t < 1))
+      return absl::InvalidArgumentError("planner thresholds must lie in [0, 1) (0: none)");
   }
   const Mat3 R = c.X_MW.linear();
   if (!ValidateRotation(R).ok() || !c.X_MW.translation().allFinite()) {
@@ -170,6 +172,12 @@ std::string ModelConfigToJson(const ModelConfig& c, int indent) {
   j["default_threshold"] = c.default_threshold;
   // Written only when set, so that configs without one keep their bytes.
   if (c.planner_threshold > 0) j["planner_threshold"] = c.planner_threshold;
+  Json per_question = Json::object();
+  if (c.planner_gripper_threshold > 0) per_question["gripper_pose"] = c.planner_gripper_threshold;
+  if (c.planner_configuration_threshold > 0)
+    per_question["configuration"] = c.planner_configuration_threshold;
+  if (c.planner_mppi_threshold > 0) per_question["mppi"] = c.planner_mppi_threshold;
+  if (!per_question.empty()) j["planner_thresholds"] = per_question;
   return j.dump(indent);
 }
 
@@ -198,6 +206,16 @@ absl::StatusOr<ModelConfig> ModelConfigFromJson(const std::string& json_text) {
     c.scene_points = j.at("scene_points").get<int>();
     c.default_threshold = j.at("default_threshold").get<double>();
     c.planner_threshold = j.value("planner_threshold", 0.0);
+    if (j.contains("planner_thresholds")) {
+      const Json& q = j.at("planner_thresholds");
+      for (const auto& [key, value] : q.items())
+        if (key != "gripper_pose" && key != "configuration" && key != "mppi")
+          throw std::invalid_argument("planner_thresholds: unknown question '" + key +
+                                      "' (known: gripper_pose, configuration, mppi)");
+      c.planner_gripper_threshold = q.value("gripper_pose", 0.0);
+      c.planner_configuration_threshold = q.value("configuration", 0.0);
+      c.planner_mppi_threshold = q.value("mppi", 0.0);
+    }
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(absl::StrCat("bad model config JSON: ", e.what()));
   }

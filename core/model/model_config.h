@@ -55,6 +55,15 @@ struct ModelConfig {
   // planner trades objects placed for contacts, and reads its point off a
   // threshold sweep of the episodes (scn_bench_rearrange --thresholds).
   double planner_threshold = 0;
+  // Per-question operating points of the planner's checks (0: the one
+  // above), when a model card chose them on the planner's recorded,
+  // labelled questions and its episodes: the gripper poses of grasp
+  // selection, the arm's configurations (grasps, pre-grasps, placements),
+  // MPPI's rollout checks (planning::ThresholdOverrides' fields). A user's
+  // planner flags still override them.
+  double planner_gripper_threshold = 0;
+  double planner_configuration_threshold = 0;
+  double planner_mppi_threshold = 0;
 
   // Derived sizes.
   std::array<int, 3> GridDims() const;        // fine grid, e.g. 8 x 16 x 4

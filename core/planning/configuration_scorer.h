@@ -28,6 +28,7 @@
 #include "absl/status/statusor.h"
 #include "core/engine/robot_checker.h"
 #include "core/geometry/types.h"
+#include "core/planning/thresholds.h"
 
 namespace scn::planning {
 
@@ -102,6 +103,9 @@ class ConfigurationScorer {
   // checker's calibrated one; a service scorer may report the model's
   // "planner_threshold").
   virtual std::string threshold_source() const { return "default_threshold"; }
+  // The model's per-question operating points (0: none; `all` unused),
+  // ResolveThresholds' `model`. A decorator forwards its inner scorer's.
+  virtual ThresholdOverrides question_thresholds() const { return {}; }
 };
 
 // The in-process adapter: one checker, one RobotCollisionChecker, the

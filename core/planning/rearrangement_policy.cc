@@ -83,7 +83,8 @@ absl::StatusOr<RearrangementPolicy> RearrangementPolicy::Create(ConfigurationSco
   }
   SCN_ASSIGN_OR_RETURN(
       Thresholds thresholds,
-      ResolveThresholds(o.thresholds, scorer->threshold(), scorer->threshold_source()));
+      ResolveThresholds(o.thresholds, scorer->threshold(), scorer->threshold_source(),
+                        scorer->question_thresholds()));
   PolicyOptions resolved = o;
   resolved.grasp.gripper_threshold = thresholds.gripper_pose;
   resolved.grasp.configuration_threshold = thresholds.configuration;

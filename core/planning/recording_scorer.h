@@ -94,6 +94,7 @@ class RecordingScorer : public ConfigurationScorer {
                                 float* probabilities, uint8_t* out_of_volume) const override;
   double threshold() const override { return inner_->threshold(); }
   std::string threshold_source() const override { return inner_->threshold_source(); }
+  ThresholdOverrides question_thresholds() const override { return inner_->question_thresholds(); }
 
  private:
   RecordingScorer(ConfigurationScorer* inner, RecordingOptions options,

@@ -40,9 +40,15 @@ struct ThresholdOverrides {
 // InvalidArgument for an override outside [0, 1) or a scorer threshold
 // outside (0, 1). `scorer_source` names where the scorer's threshold came
 // from (kept in Thresholds::source when no override replaces it).
+// `model`: the scorer's per-question operating points
+// (ConfigurationScorer::question_thresholds; `all` unused), which take the
+// place of inheriting where the user set neither that question's threshold
+// nor one for every check: the user's flags, then the model's per-question
+// points, then the one threshold.
 absl::StatusOr<Thresholds> ResolveThresholds(const ThresholdOverrides& overrides,
                                              double scorer_threshold,
-                                             const std::string& scorer_source);
+                                             const std::string& scorer_source,
+                                             const ThresholdOverrides& model = {});
 
 // InvalidArgument unless every threshold is in (0, 1]; `who` names the caller.
 absl::Status ValidateThreshold(double threshold, const char* who, const char* name);

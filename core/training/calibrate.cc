@@ -91,6 +91,31 @@ absl::Status SetModelPlannerThreshold(ModelFile* file, double threshold,
   });
 }
 
+absl::Status SetModelPlannerQuestionThresholds(ModelFile* file,
+                                               const std::map<std::string, double>& thresholds,
+                                               const std::string& note_json) {
+  for (const auto& [key, t] : thresholds) {
+    if (key != "gripper_pose" && key != "configuration" && key != "mppi")
+      return absl::InvalidArgumentError(absl::StrCat(
+          "unknown planner question '", key, "' (known: gripper_pose, configuration, mppi)"));
+    if (!(t >= 0.0 && t < 1.0))
+      return absl::InvalidArgumentError(
+          absl::StrCat("planner threshold for ", key, " ", t, " outside [0, 1) (0: none)"));
+  }
+  return EditModelMetadata(file, [&](Json& meta) {
+    Json& q = meta["config"]["planner_thresholds"];
+    if (!q.is_object()) q = Json::object();
+    for (const auto& [key, t] : thresholds) {
+      if (t > 0)
+        q[key] = t;
+      else
+        q.erase(key);
+    }
+    if (q.empty()) meta["config"].erase("planner_thresholds");
+    meta["planner_question_thresholds"] = Json::parse(note_json.empty() ? "{}" : note_json);
+  });
+}
+
 namespace {
 
 // Strips `prefix` (ending in '/') from every string in `j` that starts with it.

@@ -3,6 +3,8 @@
 // model file's config and metadata. Torch-free (works on an EvalReport).
 #pragma once
 
+#include <map>
+
 #include <string>
 #include <vector>
 
@@ -40,6 +42,15 @@ absl::Status SetModelThreshold(ModelFile* file, double threshold,
 // its calibration stay as they are.
 absl::Status SetModelPlannerThreshold(ModelFile* file, double threshold,
                                       const std::string& note_json);
+
+// Sets the planner's per-question operating points (config
+// "planner_thresholds": keys gripper_pose, configuration, mppi, each in
+// (0, 1); 0 removes that key) and records `note_json` under
+// metadata["planner_question_thresholds"]. InvalidArgument for an unknown
+// key or a value outside [0, 1).
+absl::Status SetModelPlannerQuestionThresholds(ModelFile* file,
+                                               const std::map<std::string, double>& thresholds,
+                                               const std::string& note_json);
 
 // Rewrites every metadata string that names a path under `base_dir` (an
 // absolute folder) relative to it, so that a published model file records

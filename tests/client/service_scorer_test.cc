@@ -427,6 +427,7 @@ class PlannerThresholdScorerTest : public ServiceScorerTest {
     ModelConfig config = *ModelConfigPreset("compact");
     config.default_threshold = 0.54;
     config.planner_threshold = 0.45;
+    config.planner_gripper_threshold = 0.6;
     model_path_ = ::testing::TempDir() + "/planner_threshold.scnmodel";
     ASSERT_TRUE(WriteModelFile(model_path_, RandomModelFile(config, 5)).ok());
     c->checkers = {"learned"};
@@ -451,6 +452,23 @@ TEST_F(PlannerThresholdScorerTest, TheModelsPlannerThresholdIsTheDefault) {
   ASSERT_TRUE(own.ok());
   EXPECT_DOUBLE_EQ(own->object_pose, 0.6);
   EXPECT_EQ(own->source, "options");
+}
+
+// The model's per-question point reaches the planner through ServerInfo:
+// the gripper check takes it, the others the planner threshold.
+TEST_F(PlannerThresholdScorerTest, TheModelsPerQuestionPointsReachThePlanner) {
+  auto served = ServiceScorer::Create(service_.get(), {});
+  ASSERT_TRUE(served.ok()) << served.status();
+  const planning::ThresholdOverrides q = (*served)->question_thresholds();
+  EXPECT_DOUBLE_EQ(q.gripper_pose, 0.6);
+  EXPECT_DOUBLE_EQ(q.configuration, 0);
+  EXPECT_DOUBLE_EQ(q.mppi, 0);
+  auto resolved = planning::ResolveThresholds({}, (*served)->threshold(),
+                                              (*served)->threshold_source(), q);
+  ASSERT_TRUE(resolved.ok());
+  EXPECT_DOUBLE_EQ(resolved->gripper_pose, 0.6);
+  EXPECT_DOUBLE_EQ(resolved->configuration, 0.45);
+  EXPECT_DOUBLE_EQ(resolved->mppi, 0.45);
 }
 
 // A server with small request limits: the scorer splits larger queries into

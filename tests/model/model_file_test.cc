@@ -68,6 +68,27 @@ TEST(ModelConfigTest, PlannerThresholdIsOptional) {
   }
 }
 
+// Per-question planner points: written only when set, read back, an
+// unknown question or a value outside [0, 1) refused.
+TEST(ModelConfigTest, PlannerQuestionThresholdsAreOptional) {
+  ModelConfig c = *ModelConfigPreset("compact");
+  EXPECT_EQ(ModelConfigToJson(c).find("planner_thresholds"), std::string::npos);
+  c.planner_gripper_threshold = 0.6;
+  c.planner_mppi_threshold = 0.35;
+  auto back = ModelConfigFromJson(ModelConfigToJson(c));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_DOUBLE_EQ(back->planner_gripper_threshold, 0.6);
+  EXPECT_DOUBLE_EQ(back->planner_configuration_threshold, 0);
+  EXPECT_DOUBLE_EQ(back->planner_mppi_threshold, 0.35);
+  std::string json = ModelConfigToJson(c);
+  const size_t at = json.find("\"gripper_pose\"");
+  ASSERT_NE(at, std::string::npos);
+  json.replace(at, 14, "\"gripper_posе\"");  // a Cyrillic e: an unknown key
+  EXPECT_TRUE(absl::IsInvalidArgument(ModelConfigFromJson(json).status()));
+  c.planner_configuration_threshold = 1.0;
+  EXPECT_TRUE(absl::IsInvalidArgument(ValidateModelConfig(c)));
+}
+
 TEST(ModelConfigTest, RejectsInconsistentConfigs) {
   ModelConfig c;
   c.voxel_size.x() = 0.3;  // 1.0 m is not a whole number of 0.3 m voxels

@@ -46,6 +46,41 @@ TEST(ThresholdsTest, OverridesInheritInOrder) {
   EXPECT_EQ(each->mppi, 0.7);
 }
 
+// The model's per-question points stand in for inheriting: under the
+// user's flag for that question, and not at all under a flag for every check.
+TEST(ThresholdsTest, TheModelsPerQuestionPointsComeBetweenTheUserAndTheOneThreshold) {
+  ThresholdOverrides model;
+  model.gripper_pose = 0.6;
+  model.mppi = 0.35;
+  auto t = ResolveThresholds({}, 0.4, "planner_threshold", model);
+  ASSERT_TRUE(t.ok()) << t.status();
+  EXPECT_EQ(t->object_pose, 0.4);
+  EXPECT_EQ(t->gripper_pose, 0.6);
+  EXPECT_EQ(t->configuration, 0.4);
+  EXPECT_EQ(t->mppi, 0.35);
+  ThresholdOverrides user;
+  user.gripper_pose = 0.5;
+  t = ResolveThresholds(user, 0.4, "planner_threshold", model);
+  ASSERT_TRUE(t.ok());
+  EXPECT_EQ(t->gripper_pose, 0.5);
+  EXPECT_EQ(t->mppi, 0.35);
+  // A user's arm threshold is MPPI's too (the flag's rule), over the model's.
+  user.configuration = 0.3;
+  t = ResolveThresholds(user, 0.4, "planner_threshold", model);
+  ASSERT_TRUE(t.ok());
+  EXPECT_EQ(t->configuration, 0.3);
+  EXPECT_EQ(t->mppi, 0.3);
+  ThresholdOverrides every;
+  every.all = 0.45;
+  t = ResolveThresholds(every, 0.4, "planner_threshold", model);
+  ASSERT_TRUE(t.ok());
+  EXPECT_EQ(t->gripper_pose, 0.45);
+  EXPECT_EQ(t->mppi, 0.45);
+  model.configuration = 1.0;
+  EXPECT_EQ(ResolveThresholds({}, 0.4, "x", model).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
 TEST(ThresholdsTest, RefusesOutOfRange) {
   ThresholdOverrides o;
   o.mppi = 1.0;

@@ -91,6 +91,31 @@ TEST(CalibrateTest, PlannerThresholdIsStoredBesideTheCalibratedOne) {
   EXPECT_FALSE(meta["config"].contains("planner_threshold"));
 }
 
+TEST(CalibrateTest, PlannerQuestionThresholdsAreStoredInTheConfig) {
+  const ModelConfig config = testing::TinyConfig();
+  ModelFile file = RandomModelFile(config, 5);
+  ASSERT_TRUE(SetModelPlannerQuestionThresholds(&file, {{"gripper_pose", 0.6}, {"mppi", 0.35}},
+                                                R"({"note": "recorded questions"})")
+                  .ok());
+  auto loaded = LoadModelFromFile(file, "test");
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_DOUBLE_EQ(loaded->config.planner_gripper_threshold, 0.6);
+  EXPECT_DOUBLE_EQ(loaded->config.planner_mppi_threshold, 0.35);
+  EXPECT_DOUBLE_EQ(loaded->config.planner_configuration_threshold, 0);
+  const std::string before = file.metadata_json;
+  EXPECT_TRUE(absl::IsInvalidArgument(
+      SetModelPlannerQuestionThresholds(&file, {{"grip", 0.6}}, "{}")));
+  EXPECT_TRUE(absl::IsInvalidArgument(
+      SetModelPlannerQuestionThresholds(&file, {{"mppi", 1.0}}, "{}")));
+  EXPECT_EQ(file.metadata_json, before);
+  ASSERT_TRUE(
+      SetModelPlannerQuestionThresholds(&file, {{"gripper_pose", 0}, {"mppi", 0}}, "{}").ok());
+  loaded = LoadModelFromFile(file, "test");
+  ASSERT_TRUE(loaded.ok());
+  EXPECT_DOUBLE_EQ(loaded->config.planner_gripper_threshold, 0);
+  EXPECT_FALSE(nlohmann::json::parse(file.metadata_json)["config"].contains("planner_thresholds"));
+}
+
 TEST(CalibrateTest, MetadataPathsBecomeRelativeToTheRunFolder) {
   const ModelConfig config = testing::TinyConfig();
   ModelFile file = RandomModelFile(config, 4);

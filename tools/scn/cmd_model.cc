@@ -1,10 +1,12 @@
 // Model subcommands: train, eval, model-info.
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/common/file_io.h"
@@ -318,6 +320,8 @@ struct StoreModelArgs {
   // `planner_note` (where it was read) recorded beside it.
   double planner_threshold = 0;
   std::string planner_note;
+  // QUESTION=T: the planner's per-question operating points.
+  std::vector<std::string> question_thresholds;
   // Non-empty: metadata paths under this folder become relative to it.
   std::string paths_relative_to;
 };
@@ -341,6 +345,20 @@ int RunStoreModel(const StoreModelArgs& a) {
   if (a.planner_threshold > 0) {
     nlohmann::json j{{"threshold", a.planner_threshold}, {"note", a.planner_note}};
     if (auto st = SetModelPlannerThreshold(&model->file, a.planner_threshold, j.dump()); !st.ok())
+      return Fail(st);
+  }
+  if (!a.question_thresholds.empty()) {
+    std::map<std::string, double> thresholds;
+    for (const std::string& kv : a.question_thresholds) {
+      const size_t eq = kv.find('=');
+      double t = 0;
+      if (eq == std::string::npos || !absl::SimpleAtod(kv.substr(eq + 1), &t))
+        return Fail(absl::InvalidArgumentError(
+            absl::StrCat("--planner-question-threshold '", kv, "': expected QUESTION=T")));
+      thresholds[kv.substr(0, eq)] = t;
+    }
+    nlohmann::json j{{"thresholds", thresholds}, {"note", a.planner_note}};
+    if (auto st = SetModelPlannerQuestionThresholds(&model->file, thresholds, j.dump()); !st.ok())
       return Fail(st);
   }
   if (!a.paths_relative_to.empty()) {
@@ -494,8 +512,13 @@ void RegisterModelCommands(CLI::App& app) {
                     "the planner's operating point, read off a threshold sweep of the episodes "
                     "(scn_planner uses it for every check unless --threshold; 0: keep)")
         ->check(CLI::Range(0.0, 0.999));
+    cmd->add_option("--planner-question-threshold", a->question_thresholds,
+                    "QUESTION=T (repeat): the planner's operating point for one kind of check "
+                    "(gripper_pose, configuration, mppi; 0 removes it), chosen on recorded "
+                    "questions and episodes; a planner flag still overrides it")
+        ->delimiter(',');
     cmd->add_option("--planner-note", a->planner_note,
-                    "where the planner threshold was read (stored beside it)");
+                    "where the planner thresholds were read (stored beside them)");
     cmd->add_option("--paths-relative-to", a->paths_relative_to,
                     "absolute folder: metadata paths under it (training data, warm start, "
                     "calibration set) are stored relative to it, so a published file names no "
