@@ -42,7 +42,7 @@ namespace {
 
 // --paired A.json ... --against B.json ...: no episodes run.
 int RunPaired(const std::vector<std::string>& paired_paths,
-              const std::vector<std::string>& against_paths) {
+              const std::vector<std::string>& against_paths, bool across_methods) {
   if (paired_paths.empty() || against_paths.empty()) {
     std::fprintf(stderr, "--paired and --against go together\n");
     return 2;
@@ -59,7 +59,9 @@ int RunPaired(const std::vector<std::string>& paired_paths,
       out->push_back(*std::move(r));
     }
   }
-  auto rows = scn::planner::PairEpisodes(runs, reference);
+  scn::planner::PairedOptions options;
+  options.across_methods = across_methods;
+  auto rows = scn::planner::PairEpisodes(runs, reference, options);
   if (!rows.ok()) {
     std::fprintf(stderr, "%s\n", std::string(rows.status().message()).c_str());
     return 2;
@@ -248,6 +250,10 @@ int main(int argc, char** argv) {
                  "placed and contacts with 90% intervals over resampled scenes");
   app.add_option("--against", against_paths,
                  "the reference runs for --paired (rearrange.json, repeat), on the same scenes");
+  bool pair_across_methods = false;
+  app.add_flag("--pair-across-methods", pair_across_methods,
+               "with --paired: pair every method with every other method of --against (one "
+               "checker against another; pass one run to both), not only with its own");
   app.add_option("--model", model, "model file for the learned checker")->capture_default_str();
   app.add_option("--objects", objects_dir, "directory of object meshes (default: procedural)");
   app.add_flag("--noise", noise, "noisy depth (the simulator's noise model)");
@@ -291,7 +297,7 @@ int main(int argc, char** argv) {
   if (png_path.empty()) png_path = out_dir + "/rearrange.png";
   const std::string sweep_png_path = out_dir + "/threshold_sweep.png";
   if (!paired_paths.empty() || !against_paths.empty())
-    return RunPaired(paired_paths, against_paths);
+    return RunPaired(paired_paths, against_paths, pair_across_methods);
 
   std::vector<scn::planner::RearrangeMethod> methods;
   if (!methods_arg.empty()) {

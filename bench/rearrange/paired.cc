@@ -85,7 +85,8 @@ absl::StatusOr<std::vector<PairedDifference>> PairEpisodes(
   std::vector<PairedDifference> rows;
   for (const PooledMethod& m : *mine) {
     for (const PooledMethod& r : *theirs) {
-      if (m.method.Group() != r.method.Group()) continue;
+      if (options.across_methods ? m.label == r.label : m.method.Group() != r.method.Group())
+        continue;
       PairedDifference row;
       row.method = m.label;
       row.reference = r.label;

@@ -33,10 +33,14 @@ struct PairedDifference {
 struct PairedOptions {
   int resamples = 4000;
   uint64_t seed = 1;  // of the resampling, so that a report reads the same twice
+  // Pair every method with every other method of the reference runs (one
+  // checker against another on the same scenes, e.g. one run passed as both
+  // sides), not only with the reference's same checker/variant.
+  bool across_methods = false;
 };
 
 // Every method of `runs` against every method of `reference` with the same
-// checker/variant; the runs of each side are pooled (e.g. two scene sets).
+// checker/variant (across_methods: with every other method); the runs of each side are pooled (e.g. two scene sets).
 // InvalidArgument when a side ran one scene twice for one method (the
 // pairing would be ambiguous), when no scene is shared, or for options
 // out of range.

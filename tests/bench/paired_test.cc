@@ -97,6 +97,31 @@ TEST(PairedTest, AmbiguousOrDisjointRunsAreRefused) {
   EXPECT_TRUE(absl::IsInvalidArgument(PairEpisodes({a}, {a}, few).status()));
 }
 
+// One run of two checkers, passed as both sides: across_methods pairs each
+// checker with the other on the same scenes, and never with itself.
+TEST(PairedTest, AcrossMethodsPairsOneCheckerWithAnother) {
+  RearrangeRun run = MakeRun("m", 8001, 0.0, {5, 3, 6}, {2, 1, 0});
+  MethodSummary fcl = run.methods[0];
+  fcl.method.checker = "mc-fcl";
+  for (size_t i = 0; i < fcl.episodes.size(); ++i) fcl.episodes[i].placements_succeeded = 4;
+  run.methods.push_back(fcl);
+  PairedOptions across;
+  across.across_methods = true;
+  auto rows = PairEpisodes({run}, {run}, across);
+  ASSERT_TRUE(rows.ok()) << rows.status();
+  ASSERT_EQ(rows->size(), 2u);
+  EXPECT_EQ((*rows)[0].method, "m learned/default");
+  EXPECT_EQ((*rows)[0].reference, "m mc-fcl/default");
+  EXPECT_EQ((*rows)[0].placed, 14);
+  EXPECT_EQ((*rows)[0].reference_placed, 12);
+  EXPECT_EQ((*rows)[1].method, "m mc-fcl/default");
+  // Without it, each checker pairs only with itself.
+  auto own = PairEpisodes({run}, {run});
+  ASSERT_TRUE(own.ok());
+  ASSERT_EQ(own->size(), 2u);
+  EXPECT_EQ((*own)[0].method, (*own)[0].reference);
+}
+
 TEST(PairedTest, TheToolPrintsThePairedTable) {
   const std::string dir = ::testing::TempDir();
   ASSERT_TRUE(
