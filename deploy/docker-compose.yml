@@ -37,6 +37,9 @@ services:
       SCN_CHECKERS: "${SCN_CHECKERS:-learned,point-distance}"   # the first is the planner's
       SCN_MODEL: "${SCN_MODEL:-/models/compact-v2/model.scnmodel}"   # the shipped model
       SCN_ROBOT: "true"                # robot configuration queries: the planner's MPPI needs them
+      # The learned checker skips link poses 6 cm clear of every scene point
+      # (docs/engine.md, Free-space skip: chosen on recorded questions).
+      SCN_CHECKER_PARAM: "${SCN_CHECKER_PARAM:-learned.free_space_margin=0.06}"
       SCN_WORKERS: "2"
       SCN_CACHE_BYTES: "2147483648"
       SCN_DRAIN_GRACE_MS: "3000"       # NOT_SERVING before streams are closed
