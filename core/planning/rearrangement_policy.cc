@@ -524,6 +524,10 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObserva
   SCN_ASSIGN_OR_RETURN(
       held_, scorer_->AddObject(cloud_O.data(), static_cast<int64_t>(cloud_O.size() / 3)));
   X_BO_rest_ = Pose(Eigen::Translation3d(c));
+  // Where the external view saw it, in O: a placed or dropped object is
+  // matched against the next view there (the fused cloud's centroid after
+  // a look lies centimetres from what one view sees; zero without looks).
+  seen_O_ = target_seen_at_B_ - c;
   X_HO_ = HandPose(obs.q, obs.finger_width).inverse() * X_BO_rest_;
   Transition(PolicyState::kLift, TransitionCause::kGrasped,
              absl::StrFormat("grasped at width %.4f m", obs.finger_width), obs.time_s);
@@ -616,7 +620,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObserva
   SCN_ASSIGN_OR_RETURN(PolicyCommand cmd, MppiStep(obs, goals, obs.finger_width, &reached, &goal));
   cmd.purpose = "place";
   if (reached) {
-    done_places_B_.push_back(placements_[goal].X_BO.translation());
+    done_places_B_.push_back(placements_[goal].X_BO * seen_O_);
     ++objects_done_;
     Transition(PolicyState::kRelease, TransitionCause::kPlacementReached,
                absl::StrCat("placement ", goal, " reached"), obs.time_s);
@@ -660,8 +664,8 @@ void RearrangementPolicy::RememberDroppedHere(const PolicyObservation& obs) {
   // Released away from a placement, the object comes to rest under the hand
   // (at about its old centroid height): that is where perception will see
   // it next, and it must not be picked again as a new object.
-  Vec3 c = (HandPose(obs.q, obs.finger_width) * X_HO_).translation();
-  c.z() = X_BO_rest_.translation().z();
+  Vec3 c = HandPose(obs.q, obs.finger_width) * X_HO_ * seen_O_;
+  c.z() = X_BO_rest_.translation().z() + seen_O_.z();
   done_places_B_.push_back(c);
 }
 

@@ -288,6 +288,7 @@ class RearrangementPolicy {
   bool looks_over_ = false;
   std::vector<panda::JointVector> look_goals_;
   Aabb look_box_B_;  // the looks' volume: the target's extent when selected, grown
+  Vec3 seen_O_ = Vec3::Zero();  // the selecting view's centroid in the held object's frame O
   std::vector<GraspPlan> grasp_plans_;
   std::optional<GraspPlan> grasp_;
   ObjectHandle held_;
