@@ -9,7 +9,7 @@
 #   scripts/dagger_round.sh --round DIR [--model FILE] [--record-seed S]
 #       [--record-scenes N] [--val-seed S] [--val-scenes N]
 #       [--query-share F] [--train-minutes M] [--bin DIR]
-#       [--choose-scenes N] [--threshold T]
+#       [--choose-scenes N] [--threshold T] [--extra-copies KIND=N ...]
 #
 # Scene seeds: record on seeds no decision uses (5001 on, see
 # docs/benchmarks.md, "Choosing on one set, reporting on another"); the
@@ -34,6 +34,7 @@ BIN=
 CHOOSE_SEED=6001
 CHOOSE_SCENES=0
 THRESHOLD=0.4
+EXTRA_COPIES=()
 ROBOT_MESHES=../shared/assets/franka_panda
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -48,6 +49,7 @@ while [ $# -gt 0 ]; do
     --bin) BIN="$2"; shift 2 ;;
     --choose-scenes) CHOOSE_SCENES="$2"; shift 2 ;;
     --threshold) THRESHOLD="$2"; shift 2 ;;
+    --extra-copies) EXTRA_COPIES+=(--extra-copies "$2"); shift 2 ;;
     *) echo "unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -113,12 +115,22 @@ mkdir -p "$ROUND/train" "$ROUND/val"
 record train "$RECORD_SEED" "$RECORD_SCENES"
 record val "$VAL_SEED" "$VAL_SCENES"
 
-# 3. Labelled questions -> shards (train and validation apart).
+# 3. Labelled questions -> shards (train and validation apart). The
+#    training shards may weight a question kind (--extra-copies KIND=N:
+#    N more pairs of each pose question's items of that kind); validation
+#    stays as recorded. The converter is copied when this step starts, as
+#    the trainer is below, so a round recorded by an older build converts
+#    with the current one.
+SHARDER="$BIN/scn-shards"
+[ "$BIN" = "$ROUND/bin" ] && ! done_step shards-train && cp build/tools/scn/scn "$SHARDER"
+[ -x "$SHARDER" ] || SHARDER="$SCN"
 for name in train val; do
   if ! done_step "shards-$name"; then
     log "shards from the $name recordings"
     rm -rf "$ROUND/$name/shards"
-    "$SCN" queries-to-shards --in "$ROUND/$name/queries" --out "$ROUND/$name/shards"
+    extra=()
+    [ "$name" = train ] && extra=("${EXTRA_COPIES[@]}")
+    "$SHARDER" queries-to-shards --in "$ROUND/$name/queries" --out "$ROUND/$name/shards" "${extra[@]}"
     mark "shards-$name"
   fi
 done

@@ -234,7 +234,32 @@ absl::StatusOr<std::vector<PairSample>> QueryPairs(const planning::QueryLog& que
     pair.labels = l->second->labels;
     stats.poses += static_cast<int64_t>(m);
     for (uint8_t v : pair.labels) stats.collisions += v;
+    // Copies of the items of a weighted kind, after the whole question.
+    std::vector<PairSample> extra;
+    for (int kind = 0; kind < planning::kNumQuestionKinds; ++kind) {
+      const int copies = options.extra_copies[static_cast<size_t>(kind)];
+      if (copies <= 0 || q.kinds.size() != m) continue;
+      std::vector<Eigen::Index> rows;
+      for (size_t j = 0; j < m; ++j)
+        if (q.kinds[j] == kind) rows.push_back(static_cast<Eigen::Index>(j));
+      if (rows.empty()) continue;
+      PairSample only = pair;
+      only.object_name = absl::StrCat(pair.object_name, "-",
+                                      planning::QuestionKindName(static_cast<planning::QuestionKind>(kind)));
+      only.poses.resize(static_cast<Eigen::Index>(rows.size()), 7);
+      only.labels.resize(rows.size());
+      for (size_t i = 0; i < rows.size(); ++i) {
+        only.poses.row(static_cast<Eigen::Index>(i)) = pair.poses.row(rows[i]);
+        only.labels[i] = pair.labels[static_cast<size_t>(rows[i])];
+      }
+      for (int c = 0; c < copies; ++c) extra.push_back(only);
+    }
     pairs.push_back(std::move(pair));
+    for (PairSample& e : extra) {
+      e.pair_index = first_index + pairs.size();
+      pairs.push_back(std::move(e));
+      ++stats.extra_pairs;
+    }
   }
   if (options.link_clouds != nullptr) {
     SCN_RETURN_IF_ERROR(AddConfigurationPairs(questions, label_of, scene_of, object_of, X_MB,
@@ -259,11 +284,14 @@ absl::StatusOr<std::vector<std::string>> LabelledRecordingDirs(const std::string
   return dirs;
 }
 
-absl::StatusOr<QueryPairStats> ConvertRecordings(const std::string& in_dir,
-                                                 const std::string& out_dir,
-                                                 int pairs_per_shard) {
+absl::StatusOr<QueryPairStats> ConvertRecordings(
+    const std::string& in_dir, const std::string& out_dir, int pairs_per_shard,
+    const std::array<int, planning::kNumQuestionKinds>& extra_copies) {
   if (pairs_per_shard < 1)
     return absl::InvalidArgumentError("ConvertRecordings: pairs_per_shard must be >= 1");
+  for (int c : extra_copies)
+    if (c < 0 || c > 16)
+      return absl::InvalidArgumentError("ConvertRecordings: extra copies must be in [0, 16]");
   SCN_ASSIGN_OR_RETURN(const std::vector<std::string> dirs, LabelledRecordingDirs(in_dir));
   std::error_code ec;
   fs::create_directories(out_dir, ec);
@@ -273,6 +301,7 @@ absl::StatusOr<QueryPairStats> ConvertRecordings(const std::string& in_dir,
                        panda::SampleLinkPointClouds(panda::LinkCollisionModel::BuiltIn()));
   QueryPairOptions options;
   options.link_clouds = &clouds;
+  options.extra_copies = extra_copies;
   QueryPairStats total;
   std::vector<PairSample> pending;
   int shard = 0;
@@ -303,6 +332,7 @@ absl::StatusOr<QueryPairStats> ConvertRecordings(const std::string& in_dir,
     total.converted_configuration_questions += stats.converted_configuration_questions;
     total.unlabelled_configurations += stats.unlabelled_configurations;
     total.configuration_pairs += stats.configuration_pairs;
+    total.extra_pairs += stats.extra_pairs;
     absl::StrAppend(&listing, listing.empty() ? "" : ", ", "{\"dir\": \"", dir,
                     "\", \"pairs\": ", stats.pairs, "}");
     for (PairSample& p : pairs) pending.push_back(std::move(p));
@@ -314,10 +344,10 @@ absl::StatusOr<QueryPairStats> ConvertRecordings(const std::string& in_dir,
              "{\"format\": \"scn-query-pairs\", \"pairs\": %d, \"poses\": %d, \"collisions\": %d, "
              "\"unlabelled_pose_questions\": %d, \"configuration_questions\": %d, "
              "\"unlabelled_configuration_questions\": %d, \"configuration_pairs\": %d, "
-             "\"recordings\": [%s]}\n",
+             "\"extra_pairs\": %d, \"recordings\": [%s]}\n",
              total.pairs, total.poses, total.collisions, total.unlabelled,
              total.converted_configuration_questions, total.unlabelled_configurations,
-             total.configuration_pairs, listing);
+             total.configuration_pairs, total.extra_pairs, listing);
   return total;
 }
 

@@ -14,6 +14,8 @@
 // recorded object's cloud frame, Q its centroid frame. Units: metres.
 #pragma once
 
+#include <array>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -32,6 +34,7 @@ struct QueryPairStats {
   int64_t converted_configuration_questions = 0;
   int64_t unlabelled_configurations = 0;  // configuration questions without labels
   int64_t configuration_pairs = 0;        // of `pairs`, made from configurations
+  int64_t extra_pairs = 0;  // of `pairs`, copies of one question kind (extra_copies)
 };
 
 struct QueryPairOptions {
@@ -41,6 +44,12 @@ struct QueryPairOptions {
   const panda::LinkPointClouds* link_clouds = nullptr;
   // Poses kept in one configuration pair (one scene and link).
   int max_poses_per_pair = 2048;
+  // Per question kind (planning::QuestionKind as index): besides its pair,
+  // each pose question adds this many pairs holding only its items of that
+  // kind, so a kind the model answers worst weighs more in training than its
+  // share of the recorded items (the recorded pairs are drawn uniformly).
+  // Pose questions only; 0 everywhere: one pair per question.
+  std::array<int, planning::kNumQuestionKinds> extra_copies{};
 };
 
 // The pairs of `questions`' labelled pose questions (labels from `labels`,
@@ -66,8 +75,10 @@ absl::StatusOr<std::vector<std::string>> LabelledRecordingDirs(const std::string
 // points a link, seed 0, as RobotCollisionChecker samples them). The
 // reader's and QueryPairs' errors; NotFound when no labelled recording is
 // found.
-absl::StatusOr<QueryPairStats> ConvertRecordings(const std::string& in_dir,
-                                                 const std::string& out_dir,
-                                                 int pairs_per_shard = 256);
+// `extra_copies`: QueryPairOptions::extra_copies. InvalidArgument for a
+// count outside [0, 16].
+absl::StatusOr<QueryPairStats> ConvertRecordings(
+    const std::string& in_dir, const std::string& out_dir, int pairs_per_shard = 256,
+    const std::array<int, planning::kNumQuestionKinds>& extra_copies = {});
 
 }  // namespace scn::benchmarks

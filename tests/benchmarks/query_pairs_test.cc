@@ -98,6 +98,31 @@ TEST(QueryPairs, ALabelledPoseQuestionBecomesAPairInM) {
   EXPECT_NEAR(pair->poses(1, 0), 0.31, 1e-5);
   EXPECT_NEAR(pair->poses(1, 1), 0.5, 1e-5);
   EXPECT_EQ(pair->labels, (std::vector<uint8_t>{1, 0}));
+
+  // Extra copies of one kind: the question's pair, then two pairs of only
+  // its placement items (both are); none of a kind it does not hold.
+  std::array<int, planning::kNumQuestionKinds> extra{};
+  extra[static_cast<size_t>(planning::QuestionKind::kPlacementObjectPoses)] = 2;
+  extra[static_cast<size_t>(planning::QuestionKind::kGripperAtGrasp)] = 3;
+  const std::string weighted = root + "/weighted";
+  auto w = ConvertRecordings(root + "/learned-default", weighted, 8, extra);
+  ASSERT_TRUE(w.ok()) << w.status();
+  EXPECT_EQ(w->pairs, 3);
+  EXPECT_EQ(w->extra_pairs, 2);
+  EXPECT_EQ(w->poses, 2);  // each recorded item counted once
+  auto ws = OpenDataset(weighted);
+  ASSERT_TRUE(ws.ok()) << ws.status();
+  ASSERT_EQ((*ws)->size(), 3);
+  std::vector<uint64_t> indices;
+  for (int i = 0; i < 3; ++i) {
+    auto p = (*ws)->Next();
+    ASSERT_TRUE(p.ok()) << p.status();
+    EXPECT_EQ(p->labels, (std::vector<uint8_t>{1, 0}));
+    indices.push_back(p->pair_index);
+  }
+  EXPECT_EQ(indices, (std::vector<uint64_t>{0, 1, 2}));
+  extra[0] = 17;
+  EXPECT_TRUE(absl::IsInvalidArgument(ConvertRecordings(root, weighted, 8, extra).status()));
 }
 
 TEST(QueryPairs, ConfigurationQuestionsBecomeOnePairPerSceneAndLink) {

@@ -1,5 +1,6 @@
 // Data subcommands: generate, inspect, render, bench-data, demo.
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -8,12 +9,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
 #include "core/benchmarks/query_pairs.h"
 #include "core/common/parallel_for.h"
 #include "core/common/png_writer.h"
 #include "core/common/progress.h"
 #include "core/common/stopwatch.h"
+#include "core/planning/query_log.h"
 #include "core/geometry/mesh_io.h"
 #include "core/world/dataset.h"
 #include "core/world/label_check.h"
@@ -442,6 +445,7 @@ void RegisterQueriesToShardsCommand(CLI::App& app) {
   struct Args {
     std::string in, out;
     int pairs_per_shard = 256;
+    std::vector<std::string> extra_copies;  // KIND=N
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -454,9 +458,27 @@ void RegisterQueriesToShardsCommand(CLI::App& app) {
   cmd->add_option("--out", args->out, "folder for queries-NNNNN.scnd and queries.json")->required();
   cmd->add_option("--pairs-per-shard", args->pairs_per_shard, "pairs per shard")
       ->check(CLI::Range(1, 1 << 20));
+  cmd->add_option("--extra-copies", args->extra_copies,
+                  "KIND=N (repeat): each pose question also adds N pairs of only its items of "
+                  "that question kind (e.g. gripper_at_grasp=2), so the kind weighs more in "
+                  "training; N in [0, 16]");
   cmd->callback([args]() {
+    std::array<int, planning::kNumQuestionKinds> extra{};
+    for (const std::string& kv : args->extra_copies) {
+      const size_t eq = kv.find('=');
+      int n = -1;
+      const absl::StatusOr<planning::QuestionKind> kind =
+          eq == std::string::npos ? absl::InvalidArgumentError("no '='")
+                                  : planning::ParseQuestionKind(kv.substr(0, eq));
+      if (!kind.ok() || !absl::SimpleAtoi(kv.substr(eq + 1), &n)) {
+        std::fprintf(stderr, "queries-to-shards: --extra-copies '%s': expected KIND=N (%s)\n",
+                     kv.c_str(), kind.ok() ? "N is not an integer" : std::string(kind.status().message()).c_str());
+        std::exit(2);
+      }
+      extra[static_cast<size_t>(*kind)] = n;
+    }
     const absl::StatusOr<benchmarks::QueryPairStats> st =
-        benchmarks::ConvertRecordings(args->in, args->out, args->pairs_per_shard);
+        benchmarks::ConvertRecordings(args->in, args->out, args->pairs_per_shard, extra);
     if (!st.ok()) {
       std::fprintf(stderr, "queries-to-shards: %s\n", st.status().ToString().c_str());
       std::exit(1);
