@@ -46,7 +46,7 @@ absl::StatusOr<std::unique_ptr<RecordingScorer>> RecordingScorer::Create(Configu
 
 RecordingScorer::RecordingScorer(ConfigurationScorer* inner, RecordingOptions options,
                                  std::unique_ptr<QueryLogWriter> writer)
-    : inner_(inner), options_(std::move(options)), writer_(std::move(writer)) {
+    : ForwardingScorer(inner), options_(std::move(options)), writer_(std::move(writer)) {
   thread_ = std::thread([this] { WriterLoop(); });
 }
 
@@ -154,7 +154,7 @@ std::vector<uint32_t> RecordingScorer::Subsample(int64_t n, int max, uint64_t qu
 }
 
 absl::Status RecordingScorer::SetScene(const float* cloud_B, int64_t n) {
-  SCN_RETURN_IF_ERROR(inner_->SetScene(cloud_B, n));
+  SCN_RETURN_IF_ERROR(inner()->SetScene(cloud_B, n));
   uint64_t scene_id = 0;
   std::optional<SceneNote> note;
   {
@@ -175,7 +175,7 @@ absl::Status RecordingScorer::SetScene(const float* cloud_B, int64_t n) {
 }
 
 absl::StatusOr<ObjectHandle> RecordingScorer::AddObject(const float* cloud_O, int64_t n) {
-  SCN_ASSIGN_OR_RETURN(ObjectHandle handle, inner_->AddObject(cloud_O, n));
+  SCN_ASSIGN_OR_RETURN(ObjectHandle handle, inner()->AddObject(cloud_O, n));
   ObjectRecord r;
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -191,13 +191,13 @@ absl::StatusOr<ObjectHandle> RecordingScorer::AddObject(const float* cloud_O, in
 }
 
 absl::Status RecordingScorer::ReleaseObject(const ObjectHandle& object) {
-  return inner_->ReleaseObject(object);
+  return inner()->ReleaseObject(object);
 }
 
 absl::Status RecordingScorer::ScoreObjectPoses(const ObjectHandle& object, const float* poses_B,
                                                int64_t n, float* probabilities,
                                                uint8_t* out_of_volume) const {
-  SCN_RETURN_IF_ERROR(inner_->ScoreObjectPoses(object, poses_B, n, probabilities, out_of_volume));
+  SCN_RETURN_IF_ERROR(inner()->ScoreObjectPoses(object, poses_B, n, probabilities, out_of_volume));
   PoseQuestion r;
   std::vector<QuestionKind> pattern;
   {
@@ -232,7 +232,7 @@ absl::Status RecordingScorer::ScoreObjectPoses(const ObjectHandle& object, const
 
 absl::Status RecordingScorer::ScoreConfigurations(const ConfigurationQuery& query,
                                                   RobotResult* result) const {
-  SCN_RETURN_IF_ERROR(inner_->ScoreConfigurations(query, result));
+  SCN_RETURN_IF_ERROR(inner()->ScoreConfigurations(query, result));
   ConfigQuestion r;
   std::vector<QuestionKind> pattern;
   {

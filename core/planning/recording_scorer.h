@@ -32,7 +32,7 @@
 #include <thread>
 #include <vector>
 
-#include "core/planning/configuration_scorer.h"
+#include "core/planning/forwarding_scorer.h"
 #include "core/planning/query_log.h"
 
 namespace scn::planning {
@@ -57,7 +57,7 @@ struct QuestionKinds {
   static QuestionKinds All(QuestionKind kind) { return {{kind}, {kind}}; }
 };
 
-class RecordingScorer : public ConfigurationScorer {
+class RecordingScorer : public ForwardingScorer {
  public:
   // InvalidArgument for bad options or a null inner scorer, Unavailable when
   // the directory or file cannot be created. `inner` must outlive this.
@@ -92,9 +92,13 @@ class RecordingScorer : public ConfigurationScorer {
                                    RobotResult* result) const override;
   absl::Status ScoreObjectPoses(const ObjectHandle& object, const float* poses_B, int64_t n,
                                 float* probabilities, uint8_t* out_of_volume) const override;
-  double threshold() const override { return inner_->threshold(); }
-  std::string threshold_source() const override { return inner_->threshold_source(); }
-  ThresholdOverrides question_thresholds() const override { return inner_->question_thresholds(); }
+  // Not the inner scorer's trajectory query: the interface's default, which
+  // asks every interpolated check as configurations through this scorer, so
+  // MPPI's rollouts are recorded as the questions they are.
+  absl::Status ScoreTrajectories(const TrajectoryScoringQuery& query,
+                                 TrajectoryResult* result) const override {
+    return ConfigurationScorer::ScoreTrajectories(query, result);
+  }
 
  private:
   RecordingScorer(ConfigurationScorer* inner, RecordingOptions options,
@@ -106,7 +110,6 @@ class RecordingScorer : public ConfigurationScorer {
   // Which of n items a call records (increasing), and its question id.
   std::vector<uint32_t> Subsample(int64_t n, int max, uint64_t question_id) const;
 
-  ConfigurationScorer* inner_;
   RecordingOptions options_;
 
   mutable std::mutex mu_;  // everything below

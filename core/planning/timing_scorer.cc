@@ -57,34 +57,34 @@ double TimingScorer::total_seconds() const {
 }
 
 absl::Status TimingScorer::SetScene(const float* cloud_B, int64_t n) {
-  return Timed(ScorerCall::kSetScene, n, [&] { return inner_->SetScene(cloud_B, n); });
+  return Timed(ScorerCall::kSetScene, n, [&] { return inner()->SetScene(cloud_B, n); });
 }
 
 absl::StatusOr<ObjectHandle> TimingScorer::AddObject(const float* cloud_O, int64_t n) {
-  return Timed(ScorerCall::kAddObject, n, [&] { return inner_->AddObject(cloud_O, n); });
+  return Timed(ScorerCall::kAddObject, n, [&] { return inner()->AddObject(cloud_O, n); });
 }
 
 absl::Status TimingScorer::ReleaseObject(const ObjectHandle& object) {
-  return Timed(ScorerCall::kReleaseObject, 0, [&] { return inner_->ReleaseObject(object); });
+  return Timed(ScorerCall::kReleaseObject, 0, [&] { return inner()->ReleaseObject(object); });
 }
 
 absl::Status TimingScorer::ScoreConfigurations(const ConfigurationQuery& query,
                                                RobotResult* result) const {
   return Timed(ScorerCall::kConfigurations, query.num_configs,
-               [&] { return inner_->ScoreConfigurations(query, result); });
+               [&] { return inner()->ScoreConfigurations(query, result); });
 }
 
 absl::Status TimingScorer::ScoreTrajectories(const TrajectoryScoringQuery& query,
                                              TrajectoryResult* result) const {
   return Timed(ScorerCall::kTrajectories, query.num_rollouts,
-               [&] { return inner_->ScoreTrajectories(query, result); });
+               [&] { return inner()->ScoreTrajectories(query, result); });
 }
 
 absl::Status TimingScorer::ScoreObjectPoses(const ObjectHandle& object, const float* poses_B,
                                             int64_t n, float* probabilities,
                                             uint8_t* out_of_volume) const {
   return Timed(ScorerCall::kPoses, n, [&] {
-    return inner_->ScoreObjectPoses(object, poses_B, n, probabilities, out_of_volume);
+    return inner()->ScoreObjectPoses(object, poses_B, n, probabilities, out_of_volume);
   });
 }
 

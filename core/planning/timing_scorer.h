@@ -16,7 +16,7 @@
 #include <cstdint>
 #include <string>
 
-#include "core/planning/configuration_scorer.h"
+#include "core/planning/forwarding_scorer.h"
 
 namespace scn::planning {
 
@@ -32,9 +32,9 @@ struct ScorerCallTotals {
   int64_t items = 0;  // points uploaded, poses, configurations or rollouts
 };
 
-class TimingScorer : public ConfigurationScorer {
+class TimingScorer : public ForwardingScorer {
  public:
-  explicit TimingScorer(ConfigurationScorer* inner) : inner_(inner) {}
+  explicit TimingScorer(ConfigurationScorer* inner) : ForwardingScorer(inner) {}
 
   ScorerCallTotals totals(ScorerCall call) const;
   double total_seconds() const;
@@ -44,15 +44,10 @@ class TimingScorer : public ConfigurationScorer {
   absl::Status ReleaseObject(const ObjectHandle& object) override;
   absl::Status ScoreConfigurations(const ConfigurationQuery& query,
                                    RobotResult* result) const override;
-  // The inner scorer's own trajectory query (a service's or the engine's
-  // cut-at-first-collision one), not the default that interpolates here.
   absl::Status ScoreTrajectories(const TrajectoryScoringQuery& query,
                                  TrajectoryResult* result) const override;
   absl::Status ScoreObjectPoses(const ObjectHandle& object, const float* poses_B, int64_t n,
                                 float* probabilities, uint8_t* out_of_volume) const override;
-  double threshold() const override { return inner_->threshold(); }
-  std::string threshold_source() const override { return inner_->threshold_source(); }
-  ThresholdOverrides question_thresholds() const override { return inner_->question_thresholds(); }
 
  private:
   struct Totals {
@@ -65,7 +60,6 @@ class TimingScorer : public ConfigurationScorer {
   template <typename Fn>
   auto Timed(ScorerCall call, int64_t items, const Fn& fn) const;
 
-  ConfigurationScorer* inner_;
   mutable std::array<Totals, kNumScorerCalls> totals_;
 };
 
