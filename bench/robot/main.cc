@@ -6,9 +6,10 @@
 // the MPPI wave's size by default.
 #include <benchmark/benchmark.h>
 
-#include <random>
+#include <algorithm>
 #include <vector>
 
+#include "core/common/random.h"
 #include "core/robot/kinematics.h"
 #include "core/robot/panda_model.h"
 #include "core/robot/self_collision.h"
@@ -19,12 +20,11 @@ using scn::Pose;
 namespace panda = scn::panda;
 
 std::vector<double> RandomConfigurations(int64_t n, uint64_t seed) {
-  std::mt19937_64 rng(seed);
+  scn::Rng rng(seed);
   std::vector<double> q(n * panda::kNumJoints);
   for (int64_t i = 0; i < n; ++i)
     for (int j = 0; j < panda::kNumJoints; ++j)
-      q[i * panda::kNumJoints + j] = std::uniform_real_distribution<double>(
-          panda::kLowerLimits[j], panda::kUpperLimits[j])(rng);
+      q[i * panda::kNumJoints + j] = rng.Uniform(panda::kLowerLimits[j], panda::kUpperLimits[j]);
   return q;
 }
 

@@ -10,7 +10,6 @@
 #include "core/baselines/point_distance_checker.h"
 #include "core/baselines/sdf_checker.h"
 #include "core/checkers/catalogue.h"
-#include "core/common/parallel_for.h"
 #include "core/common/status.h"
 #include "core/engine/learned_checker.h"
 #include "core/engine/random_model.h"
@@ -27,17 +26,6 @@ CheckerInfo MakeInfo(std::string name, std::string description, bool exact, bool
   return info;
 }
 
-// Learned engine threads per call: the environment's, else every core, as
-// the baselines take. The engine's pool shares its workers among concurrent
-// calls (each caller works on its own loop too), so with several server
-// workers busy at once the machine runs at most workers + cores - 1 threads;
-// a lone client (a planner waiting on its one policy call) gets every core
-// instead of cores / workers of them (scripts/bench_checker_threads.sh
-// measures both: docs/service.md, Threads per engine call).
-int LearnedThreads(const CheckerEnvironment& env) {
-  return env.threads > 0 ? env.threads : DefaultThreads();
-}
-
 const std::vector<CheckerParam> kLearnedParams = {
     {"precision", "float32",
      "float32 | bf16 (classifier in bf16) | bf16-full (encoders too); bf16 needs AVX512_BF16"},
@@ -51,17 +39,27 @@ absl::StatusOr<int64_t> MaxScenePoints(const CheckerParams& p) {
   return p.Int("max_scene_points", 0, std::numeric_limits<int32_t>::max());
 }
 
+absl::StatusOr<double> FreeSpaceMargin(const CheckerParams& p) {
+  return p.Double("free_space_margin", -1e9, 10);
+}
+
 absl::StatusOr<LearnedCheckerOptions> LearnedOptions(const CheckerParams& p,
                                                      const CheckerEnvironment& env) {
   LearnedCheckerOptions lo;
-  lo.threads = LearnedThreads(env);
+  // The environment's threads per call, else (0) every core, as the
+  // baselines take. The engine's pool shares its workers among concurrent
+  // calls (each caller works on its own loop too), so with several server
+  // workers busy at once the machine runs at most workers + cores - 1
+  // threads; a lone client (a planner waiting on its one policy call) gets
+  // every core (scripts/bench_checker_threads.sh measures both).
+  lo.threads = env.threads;
   auto precision = ParseEnginePrecision(p.String("precision"));
   if (!precision.ok())
     return absl::InvalidArgumentError(
         absl::StrCat("checker parameter precision: ", precision.status().message()));
   lo.precision = *precision;
   SCN_ASSIGN_OR_RETURN(lo.max_scene_points, MaxScenePoints(p));
-  SCN_ASSIGN_OR_RETURN(lo.free_space_margin, p.Double("free_space_margin", -1e9, 10));
+  SCN_ASSIGN_OR_RETURN(lo.free_space_margin, FreeSpaceMargin(p));
   return lo;
 }
 
@@ -135,7 +133,8 @@ absl::StatusOr<CreatedChecker> LearnedOnDevice(const CheckerParams& p,
     return absl::InvalidArgumentError(absl::StrCat(
         "checker 'learned': precision=", p.String("precision"),
         " is the CPU engine's; device=", device, " runs float32"));
-  if (p.String("free_space_margin") != "-1")
+  SCN_ASSIGN_OR_RETURN(const double free_space_margin, FreeSpaceMargin(p));
+  if (free_space_margin >= 0)
     return absl::InvalidArgumentError(absl::StrCat(
         "checker 'learned': free_space_margin is the CPU engine's; device=", device,
         " scores every pose"));

@@ -298,12 +298,9 @@ absl::StatusOr<std::shared_ptr<const SceneEncoding>> LearnedChecker::DoEncodeSce
   if (options_.free_space_margin >= 0) {
     // Every point the volume holds, not only the sampled ones: the bound
     // must hold for all that the model was given.
-    const ModelConfig& c = net_->config();
-    Aabb volume;
-    volume.min = c.volume_lower;
-    volume.max = c.volume_upper;
-    SCN_ASSIGN_OR_RETURN(DistanceBoundGrid grid, DistanceBoundGrid::Build(
-                                                     cloud_M, n, volume, options_.free_space_cell));
+    SCN_ASSIGN_OR_RETURN(DistanceBoundGrid grid,
+                         DistanceBoundGrid::Build(cloud_M, n, QueryGeometryOf(net_->config()).volume,
+                                                  options_.free_space_cell));
     enc->free_space = std::move(grid);
   }
   enc->encode_seconds = SecondsSince(t0);

@@ -6,11 +6,13 @@
 
 #include <cmath>
 #include <limits>
-#include <random>
 #include <vector>
 
+#include "core/common/random.h"
 #include "core/engine/learned_checker.h"
 #include "core/engine/robot_checker.h"
+#include "core/geometry/pose.h"
+#include "core/geometry/pose_rows.h"
 #include "core/robot/link_geometry.h"
 #include "core/robot/panda_model.h"
 #include "scn_shipped_model.h"
@@ -23,37 +25,37 @@ constexpr double kMargin = 0.03;
 // A table top at z = 0 over the front half of the volume and a 10 cm box on
 // it; nothing over the rest, so both kinds of pose occur.
 std::vector<float> Scene() {
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<float> u(0, 1);
+  Rng rng(11);
   std::vector<float> pts;
-  for (int i = 0; i < 4000; ++i) pts.insert(pts.end(), {0.5f * u(rng) - 0.5f, 1.6f * u(rng) - 0.8f, 0.f});
+  auto add = [&pts](double x, double y, double z) {
+    pts.insert(pts.end(), {static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)});
+  };
+  for (int i = 0; i < 4000; ++i) add(rng.Uniform(-0.5, 0.0), rng.Uniform(-0.8, 0.8), 0.0);
   for (int i = 0; i < 1000; ++i)
-    pts.insert(pts.end(), {-0.3f + 0.1f * u(rng), 0.1f * u(rng), 0.1f * u(rng)});
+    add(rng.Uniform(-0.3, -0.2), rng.Uniform(0.0, 0.1), rng.Uniform(0.0, 0.1));
   return pts;
 }
 
 // A rod 20 cm long, 2 cm thick: elongated, as robot links are.
 std::vector<float> Rod() {
-  std::mt19937 rng(12);
-  std::uniform_real_distribution<float> u(-1, 1);
+  Rng rng(12);
   std::vector<float> pts;
-  for (int i = 0; i < 1024; ++i) pts.insert(pts.end(), {0.1f * u(rng), 0.01f * u(rng), 0.01f * u(rng)});
+  for (int i = 0; i < 1024; ++i)
+    pts.insert(pts.end(), {static_cast<float>(rng.Uniform(-0.1, 0.1)),
+                           static_cast<float>(rng.Uniform(-0.01, 0.01)),
+                           static_cast<float>(rng.Uniform(-0.01, 0.01))});
   return pts;
 }
 
-std::vector<float> RandomPoses(int n, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<float> rows;
+// n poses (rows of 12) over the model volume, uniform rotations.
+std::vector<float> RandomPoses(int n, uint64_t seed, const Aabb& volume) {
+  Rng rng(seed);
+  std::vector<float> rows(12 * static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) {
-    Eigen::Quaterniond q(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
-    q.normalize();
-    const Eigen::Matrix3d M = q.toRotationMatrix();
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) rows.push_back(static_cast<float>(M(r, c)));
-    rows.push_back(static_cast<float>(-0.5 + u(rng)));
-    rows.push_back(static_cast<float>(-0.8 + 1.6 * u(rng)));
-    rows.push_back(static_cast<float>(-0.06 + 0.36 * u(rng)));
+    const Vec3 t(rng.Uniform(volume.min.x(), volume.max.x()),
+                 rng.Uniform(volume.min.y(), volume.max.y()),
+                 rng.Uniform(volume.min.z(), volume.max.z()));
+    PoseToRow12(MakePose(RandomRotation(rng), t), &rows[12 * static_cast<size_t>(i)]);
   }
   return rows;
 }
@@ -91,8 +93,9 @@ TEST(FreeSpaceSkipTest, SkipsOnlyPosesClearOfTheSceneAndKeepsEveryOtherAnswer) {
   ASSERT_TRUE(full && skipping);
   EXPECT_LT(LearnedCheckerOptions{}.free_space_margin, 0) << "the skip is opt-in";
   const std::vector<float> scene = Scene(), rod = Rod();
+  const Aabb volume = full->capabilities().volume_M;
   const int n = 300;
-  const std::vector<float> poses = RandomPoses(n, 5);
+  const std::vector<float> poses = RandomPoses(n, 5, volume);
   std::vector<float> p_full(n), p_skip(n);
   std::vector<uint8_t> oov_full(n), oov_skip(n);
   for (const auto* c : {full.get(), skipping.get()}) {
@@ -104,9 +107,6 @@ TEST(FreeSpaceSkipTest, SkipsOnlyPosesClearOfTheSceneAndKeepsEveryOtherAnswer) {
                               f ? oov_full.data() : oov_skip.data())
                     .ok());
   }
-  Aabb volume;
-  volume.min = full->config().volume_lower;
-  volume.max = full->config().volume_upper;
   // The object's points relative to its centroid are what the pose places.
   Vec3 c = Vec3::Zero();
   for (size_t i = 0; i < rod.size(); i += 3) c += Vec3(rod[i], rod[i + 1], rod[i + 2]);
@@ -147,13 +147,12 @@ TEST(FreeSpaceSkipTest, RobotLinksFollowTheSameRule) {
   const auto full = Load(-1), skipping = Load(kMargin);
   ASSERT_TRUE(full && skipping);
   const std::vector<float> scene = Scene();
-  std::mt19937_64 rng(9);
+  Rng rng(9);
   const int Q = 200;
   std::vector<double> q(Q * panda::kNumJoints);
   for (int i = 0; i < Q; ++i)
     for (int j = 0; j < panda::kNumJoints; ++j)
-      q[i * panda::kNumJoints + j] = std::uniform_real_distribution<double>(
-          panda::kLowerLimits[j], panda::kUpperLimits[j])(rng);
+      q[i * panda::kNumJoints + j] = rng.Uniform(panda::kLowerLimits[j], panda::kUpperLimits[j]);
   RobotResult r_full, r_skip;
   for (const LearnedChecker* c : {full.get(), skipping.get()}) {
     std::shared_ptr<const CollisionChecker> shared(c, [](const CollisionChecker*) {});
