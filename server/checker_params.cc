@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "core/common/key_value.h"
 #include "core/common/status.h"
 
 namespace scn::service {
@@ -48,12 +49,12 @@ absl::StatusOr<CheckerRequests> ResolveCheckerParams(const ServerConfig& config,
     }
   }
   for (const std::string& kv : config.checker_params) {
-    const size_t eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0)
+    auto key_value = SplitKeyValue(kv);
+    if (!key_value)
       return absl::InvalidArgumentError(
           absl::StrCat("--checker-param '", kv, "' is not [CHECKER.]KEY=VALUE"));
-    std::string key = kv.substr(0, eq);
-    const std::string value = kv.substr(eq + 1);
+    std::string key = key_value->first;
+    const std::string value = key_value->second;
     // "NAME.KEY": only checker NAME (checker names have no dots; keys neither).
     const size_t dot = key.find('.');
     if (dot != std::string::npos) {

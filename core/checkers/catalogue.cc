@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
@@ -9,6 +10,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "core/common/key_value.h"
 #include "core/common/status.h"
 
 namespace scn::checkers {
@@ -114,11 +116,11 @@ absl::StatusOr<std::pair<std::string, ParamMap>> ParseCheckerSpec(absl::string_v
     return absl::InvalidArgumentError(absl::StrCat("checker spec '", spec, "' names no checker"));
   if (colon == absl::string_view::npos) return out;
   for (absl::string_view kv : absl::StrSplit(spec.substr(colon + 1), ',', absl::SkipEmpty())) {
-    const size_t eq = kv.find('=');
-    if (eq == absl::string_view::npos || eq == 0)
+    auto key_value = SplitKeyValue(kv);
+    if (!key_value)
       return absl::InvalidArgumentError(
           absl::StrCat("checker spec '", spec, "': '", kv, "' is not key=value"));
-    out.second[std::string(kv.substr(0, eq))] = std::string(kv.substr(eq + 1));
+    out.second[key_value->first] = std::move(key_value->second);
   }
   return out;
 }

@@ -12,6 +12,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
 #include "core/benchmarks/query_pairs.h"
+#include "core/common/key_value.h"
 #include "core/common/parallel_for.h"
 #include "core/common/png_writer.h"
 #include "core/common/progress.h"
@@ -465,14 +466,16 @@ void RegisterQueriesToShardsCommand(CLI::App& app) {
   cmd->callback([args]() {
     std::array<int, planning::kNumQuestionKinds> extra{};
     for (const std::string& kv : args->extra_copies) {
-      const size_t eq = kv.find('=');
+      const auto key_value = SplitKeyValue(kv);
       int n = -1;
       const absl::StatusOr<planning::QuestionKind> kind =
-          eq == std::string::npos ? absl::InvalidArgumentError("no '='")
-                                  : planning::ParseQuestionKind(kv.substr(0, eq));
-      if (!kind.ok() || !absl::SimpleAtoi(kv.substr(eq + 1), &n)) {
+          key_value ? planning::ParseQuestionKind(key_value->first)
+                    : absl::InvalidArgumentError("no KIND before '='");
+      if (!kind.ok() || !absl::SimpleAtoi(key_value->second, &n)) {
         std::fprintf(stderr, "queries-to-shards: --extra-copies '%s': expected KIND=N (%s)\n",
-                     kv.c_str(), kind.ok() ? "N is not an integer" : std::string(kind.status().message()).c_str());
+                     kv.c_str(),
+                     kind.ok() ? "N is not an integer"
+                               : std::string(kind.status().message()).c_str());
         std::exit(2);
       }
       extra[static_cast<size_t>(*kind)] = n;

@@ -10,6 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/common/file_io.h"
+#include "core/common/key_value.h"
 #include "core/common/openmp_env.h"
 #include "core/common/random.h"
 #include "core/model/model_config.h"
@@ -350,12 +351,12 @@ int RunStoreModel(const StoreModelArgs& a) {
   if (!a.question_thresholds.empty()) {
     std::map<std::string, double> thresholds;
     for (const std::string& kv : a.question_thresholds) {
-      const size_t eq = kv.find('=');
+      const auto key_value = SplitKeyValue(kv);
       double t = 0;
-      if (eq == std::string::npos || !absl::SimpleAtod(kv.substr(eq + 1), &t))
+      if (!key_value || !absl::SimpleAtod(key_value->second, &t))
         return Fail(absl::InvalidArgumentError(
             absl::StrCat("--planner-question-threshold '", kv, "': expected QUESTION=T")));
-      thresholds[kv.substr(0, eq)] = t;
+      thresholds[key_value->first] = t;
     }
     nlohmann::json j{{"thresholds", thresholds}, {"note", a.planner_note}};
     if (auto st = SetModelPlannerQuestionThresholds(&model->file, thresholds, j.dump()); !st.ok())
