@@ -84,6 +84,9 @@ void AddMppiFlags(CLI::App* app, PlannerConfig* c) {
           "weighted MPPI (Williams et al.) instead of best-of-N");
   EnvOption(app, "--max-no-progress", c->policy.max_no_progress,
             "MPPI calls without progress before giving up");
+  EnvFlag(app, "--table-plane-check,!--no-table-plane-check", c->policy.table_plane_check,
+          "test every arm configuration and trajectory check against the perceived table plane "
+          "too: a link below the table top collides, whatever the checker answers (default: on)");
   EnvFlag(app, "--reach-ignores-target", c->reach_ignores_target,
           "MPPI's reach leaves the target out of its scene, as the reference does (default: it "
           "avoids the target's observed and inferred points)");

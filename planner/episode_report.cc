@@ -94,6 +94,7 @@ std::string EpisodeReportJson(const EpisodeReport& r) {
   j["execution_s"] = r.execution_s;
   j["state_seconds"] = r.state_seconds;
   j["checker_seconds"] = r.checker_seconds;
+  j["checks_below_table"] = r.checks_below_table;
   j["policy_calls"] = nlohmann::json::array();
   for (const PolicyCallRecord& c : r.policy_calls) {
     j["policy_calls"].push_back({{"index", c.index},
@@ -145,6 +146,8 @@ absl::StatusOr<EpisodeReport> ParseEpisodeReportJson(const std::string& text) {
     // Absent from reports before the checker's time was kept.
     if (j.contains("checker_seconds"))
       r.checker_seconds = j.at("checker_seconds").get<std::map<std::string, double>>();
+    // Absent from reports before the table plane was tested.
+    r.checks_below_table = j.value("checks_below_table", int64_t{0});
     for (const nlohmann::json& c : j.at("policy_calls")) r.policy_calls.push_back(CallFromJson(c));
     for (const nlohmann::json& jt : j.at("transitions")) {
       absl::StatusOr<planning::PolicyTransition> t = TransitionFromJson(jt, r.transitions.size());

@@ -52,6 +52,9 @@ struct EpisodeReport {
   // (planning::TimingScorer: "set_scene", "poses", "configurations",
   // "trajectories", ...), counted inside the policy calls' time.
   std::map<std::string, double> checker_seconds;
+  // Configuration and trajectory checks the perceived table plane called
+  // colliding (planning::TablePlaneScorer), whatever the checker answered.
+  int64_t checks_below_table = 0;
   std::vector<planning::PolicyTransition> transitions;
   std::vector<int> objects_seen;  // clusters per perception
 

@@ -229,6 +229,9 @@ int main(int argc, char** argv) {
                                   t.seconds, t.calls);
   }
   spdlog::info("planner: waiting on the checker {:.2f} s{}", timed.total_seconds(), checker_time);
+  report.checks_below_table = policy->checks_below_table();
+  spdlog::info("planner: {} checks collided with the perceived table plane",
+               report.checks_below_table);
   // The service's own split of its robot and trajectory answers.
   spdlog::info(
       "planner: robot and trajectory queries on the server: queue {:.2f} s, compute {:.2f} s "

@@ -11,6 +11,9 @@
 #       [--query-share F] [--train-minutes M] [--bin DIR]
 #       [--choose-scenes N] [--threshold T] [--extra-copies KIND=N ...]
 #
+# The choosing set runs both models at the start model's operating points
+# unless --threshold T is given.
+#
 # Scene seeds: record on seeds no decision uses (5001 on, see
 # docs/benchmarks.md, "Choosing on one set, reporting on another"); the
 # validation recordings come from their own seeds, apart from the training
@@ -33,7 +36,7 @@ TRAIN_MINUTES=60
 BIN=
 CHOOSE_SEED=6001
 CHOOSE_SCENES=0
-THRESHOLD=0.4
+THRESHOLD=
 EXTRA_COPIES=()
 ROBOT_MESHES=../shared/assets/franka_panda
 while [ $# -gt 0 ]; do
@@ -170,9 +173,30 @@ fi
 log "trained: $ROUND/run/best.scnmodel"
 
 # 6. The choosing set (docs/benchmarks.md, "Choosing on one set"): the
-#    round's model against the one it started from, the learned checker at
-#    one operating point, scene by scene, then paired.
+#    round's model against the one it started from, scene by scene, then
+#    paired. Both run at the start model's operating points: the round's
+#    model is stamped with its planner thresholds (DIR/run/choose.scnmodel),
+#    so the comparison is of weights, not of thresholds. --threshold T runs
+#    both at one threshold for every check instead.
 if [ "$CHOOSE_SCENES" -gt 0 ]; then
+  CANDIDATE="$ROUND/run/choose.scnmodel"
+  if ! done_step stamp; then
+    stamp=()
+    while IFS= read -r qt; do stamp+=(--planner-question-threshold "$qt"); done < <(
+      "$SCN" model-info --model "$MODEL" | python3 -c '
+import json, sys
+d = json.load(sys.stdin).get("planner_question_thresholds", {})
+for q, t in d.get("thresholds", {}).items(): print(f"{q}={t}")')
+    planner=$("$SCN" model-info --model "$MODEL" | python3 -c '
+import json, sys
+print(json.load(sys.stdin).get("planner_operating_point", {}).get("threshold", 0))')
+    "$SCN" store-model --model "$ROUND/run/best.scnmodel" --out "$CANDIDATE" --storage float16 \
+        --planner-threshold "$planner" "${stamp[@]}" \
+        --planner-note "operating points copied from $(basename "$MODEL") for the choosing set"
+    mark stamp
+  fi
+  threshold_args=()
+  [ -n "$THRESHOLD" ] && threshold_args=(--thresholds "$THRESHOLD")
   choose() {  # name model
     local name=$1 model=$2
     for ((s = 0; s < CHOOSE_SCENES; ++s)); do
@@ -181,14 +205,14 @@ if [ "$CHOOSE_SCENES" -gt 0 ]; then
       log "choosing set: $name on seed $k"
       rm -rf "$ROUND/choose/$name/seed-$k"
       nice -n 19 "${BENCH[@]}" --model "$model" --scenes 1 --seed "$k" --methods learned/default \
-        --thresholds "$THRESHOLD" --out "$ROUND/choose/$name/seed-$k" \
+        "${threshold_args[@]}" --out "$ROUND/choose/$name/seed-$k" \
         > "$ROUND/choose/$name-seed-$k.log" 2>&1
       mark "choose-$name-$k"
     done
   }
   mkdir -p "$ROUND/choose"
   choose start "$MODEL"
-  choose round "$ROUND/run/best.scnmodel"
+  choose round "$CANDIDATE"
   paired=() against=()
   for ((s = 0; s < CHOOSE_SCENES; ++s)); do
     k=$((CHOOSE_SEED + s))

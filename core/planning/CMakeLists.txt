@@ -20,6 +20,7 @@ add_library(scn_planning
   query_log.cc
   recording_scorer.cc
   timing_scorer.cc
+  table_plane_scorer.cc
 )
 target_link_libraries(scn_planning
   PUBLIC scn_world scn_robot scn_geometry scn_common scn_engine absl::status absl::statusor

@@ -8,8 +8,26 @@
 #include "core/engine/collision_checker.h"
 #include "core/planning/given_grasps.h"
 #include "core/planning/gripper.h"
+#include "core/robot/panda_model.h"
 
 namespace scn::planning {
+namespace {
+
+// What refused configuration c of an arm batch (GraspSelectionStats::
+// arm_refused_by): the limits, self-collision, or the most probable link.
+std::string RefusedBy(const RobotResult& r, size_t c, double threshold) {
+  if (r.within_limits[c] == 0) return "limits";
+  if (r.probabilities[c] <= threshold) return "self";
+  const int L = r.num_links;
+  if (L <= 0 || r.link_probabilities.size() < (c + 1) * L) return "scene";
+  int best = 0;
+  for (int l = 1; l < L; ++l)
+    if (r.link_probabilities[c * L + l] > r.link_probabilities[c * L + best]) best = l;
+  return best < panda::kNumLearnedLinks ? panda::LinkName(panda::kLearnedLinks[best]) : "held";
+}
+
+}  // namespace
+
 
 absl::StatusOr<GraspSelector> GraspSelector::Create(ConfigurationScorer& scorer,
                                                     const GraspSelectionOptions& options) {
@@ -144,9 +162,10 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     stats.configurations_scored = query.num_configs;
     for (size_t k = 0; k < plans.size(); ++k) {
       bool ok = true;
-      for (size_t c = 2 * k; c < 2 * k + 2; ++c) {
-        ok = ok && r.probabilities[c] <= arm_thr && r.within_limits[c] != 0 &&
+      for (size_t c = 2 * k; c < 2 * k + 2 && ok; ++c) {
+        ok = r.probabilities[c] <= arm_thr && r.within_limits[c] != 0 &&
              (r.self_collision.empty() || r.self_collision[c] == 0);
+        if (!ok) ++stats.arm_refused_by[RefusedBy(r, c, arm_thr)];
       }
       if (!ok) continue;
       GraspPlan plan = plans[k];

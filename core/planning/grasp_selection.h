@@ -30,6 +30,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -116,6 +118,10 @@ struct GraspSelectionStats {
   int gripper_free = 0;  // after the pose batch
   int ik_pairs = 0;      // pairs with close IK solutions
   int arm_free = 0;      // after the configuration batch
+  // IK pairs refused by the configuration batch, by what decided at the
+  // first refused configuration of the pair: the most probable link's name
+  // (panda::LinkName, "held" for a held object), "self" or "limits".
+  std::map<std::string, int> arm_refused_by;
   int64_t poses_scored = 0;
   int64_t configurations_scored = 0;
 };

@@ -102,7 +102,11 @@ absl::StatusOr<RearrangementPolicy> RearrangementPolicy::Create(ConfigurationSco
 
 RearrangementPolicy::RearrangementPolicy(ConfigurationScorer* scorer, const PolicyOptions& options,
                                          MppiPlanner mppi, GraspSelector grasps)
-    : scorer_(scorer), options_(options), mppi_(std::move(mppi)), grasps_(std::move(grasps)) {}
+    : scorer_(scorer),
+      checks_(std::make_unique<TablePlaneScorer>(scorer)),
+      options_(options),
+      mppi_(std::move(mppi)),
+      grasps_(std::move(grasps)) {}
 
 void RearrangementPolicy::Transition(PolicyState to, TransitionCause cause,
                                      const std::string& detail, double time_s) {
@@ -195,6 +199,10 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
   }
   table_B_ = perception.table_B;
   table_z_ = perception.table_z;
+  // Links below the table top are tested against the perceived plane, for
+  // every checker alike (table_plane_scorer.h).
+  checks_->SetTable(options_.table_plane_check ? TablePlane::FromCloud(table_B_, table_z_)
+                                               : std::nullopt);
   target_ = perception.objects[pick];  // before the scene: its note names the target
   target_seen_at_B_ = target_->Centroid();
   camera_B_ = perception.camera_B;
@@ -232,7 +240,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::MppiStep(
     }
   }
   TagQuestions(scorer_, QuestionKinds::All(QuestionKind::kMppiRollouts));
-  SCN_ASSIGN_OR_RETURN(MppiResult plan, mppi_.Plan(*scorer_, obs.q, goals, opening, held_, X_HO_));
+  SCN_ASSIGN_OR_RETURN(MppiResult plan, mppi_.Plan(*checks_, obs.q, goals, opening, held_, X_HO_));
   no_progress_ = plan.trajectory.empty() ? no_progress_ + 1 : 0;
   PolicyCommand cmd;
   cmd.type = PolicyCommand::Type::kTrajectory;
@@ -299,8 +307,9 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     // sampler tests it against the perceived plane exactly (table_clearance),
     // which no cloud-based checker resolves as finely (pads 5 mm above the
     // table read as contact). The arm at the grasp and pre-grasp is scored
-    // in the same scene (the hand is as near the table as the gripper);
-    // the reach after selection keeps the table in its scene.
+    // in the same scene (the hand is as near the table as the gripper), its
+    // links tested against the plane by checks_ (TablePlaneScorer); the
+    // reach after selection keeps the table in its scene.
     // (gripper_check_with_table keeps the table's points: a checker trained
     // only on scenes with a table may read their absence as obstacles.)
     const bool swap = !options_.gripper_check_with_table || options_.gripper_check_with_target;
@@ -323,7 +332,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     grasp_kinds.configurations = {QuestionKind::kArmAtGrasp};
     TagQuestions(scorer_, std::move(grasp_kinds));
     absl::StatusOr<std::vector<GraspPlan>> plans = grasps_.Select(
-        *scorer_, obs.q, surface, Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_),
+        *checks_, obs.q, surface, Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_),
         &stats, arm_scene);
     // The reach's scene (with the table, and the target when it avoids it).
     const bool reach_scene = options_.reach_avoids_target && plans.ok() && !plans->empty();
@@ -346,11 +355,16 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     }
     if (!other_axis.empty()) grasp_plans_ = std::move(other_axis);
     if (grasp_plans_.empty()) {
-      // The counts per stage say which check removed every candidate.
+      // The counts per stage say which check removed every candidate, and
+      // what refused the arm.
+      std::string refused;
+      for (const auto& [by, count] : stats.arm_refused_by)
+        absl::StrAppend(&refused, refused.empty() ? "; arm refused by " : ", ", by, " ", count);
       NextObject(TransitionCause::kNoGraspFound,
                  absl::StrCat("no grasp found (", n, " object points: ", stats.candidates,
                               " candidates, ", stats.gripper_free, " gripper-free, ",
-                              stats.ik_pairs, " IK pairs, ", stats.arm_free, " arm-free)"),
+                              stats.ik_pairs, " IK pairs, ", stats.arm_free, " arm-free",
+                              refused, ")"),
                  obs.time_s);
       return None();
     }
@@ -581,7 +595,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepLift(const PolicyObservat
   TagQuestions(scorer_, {{QuestionKind::kPlacementObjectPoses}, {QuestionKind::kPlacementArm}});
   SCN_ASSIGN_OR_RETURN(
       placements_,
-      SelectPlacements(*scorer_, obs.q, held_, X_HO_, X_BO_rest_, obs.finger_width,
+      SelectPlacements(*checks_, obs.q, held_, X_HO_, X_BO_rest_, obs.finger_width,
                        options_.placement, Rng::Mix(options_.seed, 1000 + object_index_), &stats));
   if (placements_.empty()) {
     RememberDroppedHere(obs);

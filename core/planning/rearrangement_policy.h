@@ -48,6 +48,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,6 +59,7 @@
 #include "core/planning/mppi.h"
 #include "core/planning/placement.h"
 #include "core/planning/policy_transition.h"
+#include "core/planning/table_plane_scorer.h"
 #include "core/planning/thresholds.h"
 #include "core/planning/viewpoints.h"
 
@@ -162,6 +164,10 @@ struct PolicyOptions {
   // reference does for the whole episode: its hand would otherwise sweep
   // through the target on the way to the pre-grasp, unchecked.
   bool reach_avoids_target = true;
+  // Every robot configuration and trajectory check also tests the links
+  // against the perceived table plane (table_plane_scorer.h): a link below
+  // the table top collides whatever the checker answers.
+  bool table_plane_check = true;
   int max_grasp_attempts = 2;     // per object
   double empty_width = 0.002;     // m: both fingers < 1 mm, nothing held
   double open_width = panda::kMaxOpening;
@@ -199,6 +205,9 @@ class RearrangementPolicy {
   const PolicyOptions& options() const { return options_; }
   // Every check's threshold, as Create resolved it.
   const Thresholds& thresholds() const { return thresholds_; }
+  // Checks the perceived table plane called colliding, whatever the
+  // checker answered (PolicyOptions::table_plane_check).
+  int64_t checks_below_table() const { return checks_->checks_below_table(); }
   const std::vector<PolicyTransition>& transitions() const { return transitions_; }
   int objects_done() const { return objects_done_; }
   // The last MPPI call's result (for pictures and logs), if any.
@@ -242,7 +251,10 @@ class RearrangementPolicy {
   // Picks the target among perception's objects and sets the scene.
   absl::Status SelectTarget(const Perception& perception, double time_s, bool* found);
 
-  ConfigurationScorer* scorer_;
+  ConfigurationScorer* scorer_;  // the caller's (a recorder's tags reach it)
+  // Every check goes through it: the caller's scorer, then the perceived
+  // table plane (on the heap, so that a moved policy keeps it in place).
+  std::unique_ptr<TablePlaneScorer> checks_;
   PolicyOptions options_;
   Thresholds thresholds_;
   MppiPlanner mppi_;

@@ -36,6 +36,7 @@ EpisodeReport FullReport() {
                     {2, "grasp", 1.9, 0.002, "none", "", 14.25, 0, 0}};
   r.state_seconds = {{"reach", 2.0 / 3}, {"grasp", 0.5}};
   r.checker_seconds = {{"set_scene", 0.125}, {"trajectories", 1.0 / 3}};
+  r.checks_below_table = 7;
   r.transitions = {{PolicyState::kReach, PolicyState::kGrasp, TransitionCause::kPregraspReached,
                     "pre-grasp 0 reached: width 0.0500 m", 1.75, 0},
                    {PolicyState::kGrasp, PolicyState::kReach, TransitionCause::kGraspMissed,
@@ -57,6 +58,7 @@ void ExpectSameReport(const EpisodeReport& a, const EpisodeReport& b) {
   EXPECT_EQ(a.collided_motions, b.collided_motions);
   EXPECT_EQ(a.late_plans, b.late_plans);
   EXPECT_EQ(a.driver_recoveries, b.driver_recoveries);
+  EXPECT_EQ(a.checks_below_table, b.checks_below_table);
   // Exactly: the JSON keeps every double's shortest round-trip form.
   EXPECT_EQ(a.wall_s, b.wall_s);
   EXPECT_EQ(a.perception_s, b.perception_s);
@@ -110,10 +112,12 @@ TEST(EpisodeReportTest, AReportWithoutTheFaultCountsReadsAsNone) {
   j.erase("late_plans");
   j.erase("driver_recoveries");
   j.erase("checker_seconds");
+  j.erase("checks_below_table");
   for (auto& c : j["policy_calls"]) c.erase("plan_age_s");
   const absl::StatusOr<EpisodeReport> read = ParseEpisodeReportJson(j.dump());
   ASSERT_TRUE(read.ok()) << read.status();
   EXPECT_TRUE(read->checker_seconds.empty());
+  EXPECT_EQ(read->checks_below_table, 0);
   EXPECT_EQ(read->late_plans, 0);
   EXPECT_EQ(read->driver_recoveries, 0);
   EXPECT_EQ(read->policy_calls[1].plan_age_s, 0.0);
@@ -129,7 +133,7 @@ TEST(EpisodeReportTest, TheKeysAreTheFieldNames) {
       "gripper_opens", "perceptions",   "trajectories",     "collided_motions",
       "wall_s",        "perception_s",  "execution_s",      "policy_calls",
       "state_seconds", "transitions",   "objects_seen",     "mppi_call_seconds",
-      "late_plans",    "driver_recoveries", "checker_seconds"};
+      "late_plans",    "driver_recoveries", "checker_seconds", "checks_below_table"};
   EXPECT_EQ(keys, expected);
   const nlohmann::json& t = j["transitions"][1];
   EXPECT_EQ(t["from"], "grasp");

@@ -17,6 +17,7 @@ scn_add_test(scn_planning_algorithms_test
     rearrangement_policy_test.cc
     tcp_line_test.cc
     learned_planning_test.cc
+    table_plane_scorer_test.cc
   LIBS scn_planning)
 target_include_directories(scn_planning_algorithms_test PRIVATE ${PROJECT_SOURCE_DIR})
 # The recording scorer and its query log (the planner's questions on disk).

@@ -97,9 +97,15 @@ TEST(GraspSelectionTest, CollidingGripperPosesAndArmsAreDropped) {
     EXPECT_EQ(p.arm_link, 8);
   }
   scorer.config_probability = [](const double*, const ConfigurationQuery&) { return 0.8f; };
-  auto blocked = selector->Select(scorer, Home(), Surface(pts, nrm), 3);
+  GraspSelectionStats stats;
+  auto blocked = selector->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
   ASSERT_TRUE(blocked.ok());
   EXPECT_TRUE(blocked->empty());
+  // Every pair refused, each by the link that decided (the fake's left
+  // finger).
+  ASSERT_GT(stats.ik_pairs, 0);
+  ASSERT_EQ(stats.arm_refused_by.size(), 1u);
+  EXPECT_EQ(stats.arm_refused_by.at("leftfinger"), stats.ik_pairs);
 }
 
 // A bar the approach line crosses but neither end touches: hand origins
