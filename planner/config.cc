@@ -116,6 +116,9 @@ void AddGraspFlags(CLI::App* app, PlannerConfig* c) {
   EnvOption(app, "--grasp-measured-clearance", g.sampler.measured_side_clearance,
             "grasp sampler: with an inferred far contact, shift the hand toward it until the "
             "measured contact's pad clears it by this much (m; 0: centred on the contacts)");
+  EnvFlag(app, "--grasp-arm-links-only", g.arm_check_links_only,
+          "grasp selection: the arm check at the grasp and pre-grasp judges link1..link7 only "
+          "(the hand and fingers there were just checked as the gripper at the same poses)");
   EnvOption(app, "--grasp-approach-checks", g.approach_checks,
             "grasp selection: gripper poses checked between the pre-grasp and the grasp");
   EnvOption(app, "--grasp-gripper-pad", g.gripper_pad,

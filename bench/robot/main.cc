@@ -2,7 +2,8 @@
 // that every robot and trajectory query pays before any checker scores a
 // link (forward kinematics, the self-collision capsules from those frames),
 // on one thread, so that the policy call's "kinematics" share can be split
-// and a change to either measured by itself. Random in-limit configurations,
+// and a change to either measured by itself; and the planner's table-plane
+// test, which every trajectory check pays in the planner. Random in-limit configurations,
 // the MPPI wave's size by default.
 #include <benchmark/benchmark.h>
 
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "core/common/random.h"
+#include "core/planning/table_plane_scorer.h"
 #include "core/robot/kinematics.h"
 #include "core/robot/panda_model.h"
 #include "core/robot/self_collision.h"
@@ -28,6 +30,16 @@ std::vector<double> RandomConfigurations(int64_t n, uint64_t seed) {
   return q;
 }
 
+// Every frame of each configuration (row-major n x 7), fingers open.
+std::vector<Pose> FramesOf(const std::vector<double>& q) {
+  const int64_t n = static_cast<int64_t>(q.size()) / panda::kNumJoints;
+  std::vector<Pose> frames(n * panda::kNumFrames);
+  for (int64_t i = 0; i < n; ++i)
+    panda::ForwardKinematics(q.data() + i * panda::kNumJoints, 0.08,
+                             frames.data() + i * panda::kNumFrames);
+  return frames;
+}
+
 void BM_ForwardKinematics(benchmark::State& state) {
   const int64_t n = state.range(0);
   const std::vector<double> q = RandomConfigurations(n, 1);
@@ -44,10 +56,7 @@ void BM_ForwardKinematics(benchmark::State& state) {
 void BM_SelfCollisionFromFrames(benchmark::State& state) {
   const int64_t n = state.range(0);
   const std::vector<double> q = RandomConfigurations(n, 2);
-  std::vector<Pose> frames(n * panda::kNumFrames);
-  for (int64_t i = 0; i < n; ++i)
-    panda::ForwardKinematics(q.data() + i * panda::kNumJoints, 0.08,
-                             frames.data() + i * panda::kNumFrames);
+  const std::vector<Pose> frames = FramesOf(q);
   const panda::SelfCollisionChecker checker;
   std::vector<panda::SelfCollisionResult> out(n);
   for (auto _ : state) {
@@ -62,7 +71,28 @@ void BM_SelfCollisionFromFrames(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * n);
 }
 
+// The planner's table-plane test (core/planning/table_plane_scorer.h) of
+// each configuration from its frames: every link's shape points against a
+// plane at the base's height, the table 1 m x 1.6 m in front of it.
+void BM_TablePlaneFromFrames(benchmark::State& state) {
+  const int64_t n = state.range(0);
+  const std::vector<Pose> frames = FramesOf(RandomConfigurations(n, 3));
+  scn::planning::TablePlane plane;
+  plane.min_x_B = 0.12;
+  plane.max_x_B = 1.12;
+  plane.min_y_B = -0.8;
+  plane.max_y_B = 0.8;
+  std::vector<uint32_t> below(n);
+  for (auto _ : state) {
+    for (int64_t i = 0; i < n; ++i)
+      below[i] = scn::planning::LinksBelowTable(frames.data() + i * panda::kNumFrames, plane);
+    benchmark::DoNotOptimize(below.data());
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+
 BENCHMARK(BM_ForwardKinematics)->Arg(8000);
+BENCHMARK(BM_TablePlaneFromFrames)->Arg(8000);
 BENCHMARK(BM_SelfCollisionFromFrames)->Arg(8000);
 
 }  // namespace

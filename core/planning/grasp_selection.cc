@@ -26,6 +26,24 @@ std::string RefusedBy(const RobotResult& r, size_t c, double threshold) {
   return best < panda::kNumLearnedLinks ? panda::LinkName(panda::kLearnedLinks[best]) : "held";
 }
 
+// The configurations' probabilities from link1..link7 alone (and a held
+// object, after the learned links), the hand's and fingers' links set to 0
+// (GraspSelectionOptions::arm_check_links_only).
+void ArmLinksOnly(RobotResult* r) {
+  const int L = r->num_links;
+  if (L <= 0 || r->link_probabilities.size() != r->probabilities.size() * L) return;
+  constexpr int kFirstGripperLink = 7;  // hand, leftfinger, rightfinger in kLearnedLinks
+  for (size_t c = 0; c < r->probabilities.size(); ++c) {
+    float p = 0;
+    for (int l = 0; l < L; ++l) {
+      float& link = r->link_probabilities[c * L + l];
+      if (l >= kFirstGripperLink && l < panda::kNumLearnedLinks) link = 0;
+      p = std::max(p, link);
+    }
+    r->probabilities[c] = p;
+  }
+}
+
 }  // namespace
 
 
@@ -160,6 +178,7 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     RobotResult r;
     SCN_RETURN_IF_ERROR(scorer.ScoreConfigurations(query, &r));
     stats.configurations_scored = query.num_configs;
+    if (options_.arm_check_links_only) ArmLinksOnly(&r);
     for (size_t k = 0; k < plans.size(); ++k) {
       bool ok = true;
       for (size_t c = 2 * k; c < 2 * k + 2 && ok; ++c) {

@@ -74,6 +74,12 @@ struct GraspSelectionOptions {
   // approach passes the target's neighbours closest, and nothing else
   // checks it against them.
   int approach_checks = 2;
+  // The arm check (step 3) judges link1..link7 only: the hand and fingers
+  // at both solutions stand where step 1 just checked the gripper (hand
+  // and fingers as one body, the same poses to the IK's tolerance), so
+  // their second answer is the same question asked again of another query
+  // cloud at another threshold. Self-collision and the limits still count.
+  bool arm_check_links_only = false;
   panda::IkOptions ik = [] {
     panda::IkOptions o;
     o.max_restarts = 20;  // a pose the seed cannot reach is usually not worth 200 restarts here

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <utility>
 
+#include "core/common/parallel_for.h"
 #include "core/common/status.h"
 #include "core/robot/kinematics.h"
 #include "core/robot/link_geometry.h"
@@ -23,6 +24,10 @@ struct ShapePoint {
 struct LinkPoints {
   int frame;  // the forward-kinematics frame carrying the link
   std::vector<ShapePoint> points;
+  // A sphere holding the whole shape: a link whose sphere is above the
+  // plane is skipped with one row product.
+  Vec3 center_L = Vec3::Zero();
+  double radius = 0;
 };
 
 std::array<LinkPoints, panda::kNumLearnedLinks> BuildLinkPoints() {
@@ -43,6 +48,14 @@ std::array<LinkPoints, panda::kNumLearnedLinks> BuildLinkPoints() {
         out[k].points.push_back({b.X_LBx * s.cwiseProduct(b.size), 0.0});
       }
     }
+    Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+    for (const ShapePoint& p : out[k].points) {
+      lo = lo.cwiseMin(p.p_L);
+      hi = hi.cwiseMax(p.p_L);
+    }
+    out[k].center_L = 0.5 * (lo + hi);
+    for (const ShapePoint& p : out[k].points)
+      out[k].radius = std::max(out[k].radius, (p.p_L - out[k].center_L).norm() + p.radius);
   }
   return out;
 }
@@ -52,22 +65,61 @@ const std::array<LinkPoints, panda::kNumLearnedLinks>& Links() {
   return *links;
 }
 
-// Bit per learned link below the plane, for each of n configurations.
+// Bit per learned link below the plane, for each of n configurations
+// (forward kinematics one configuration at a time, on the shared pool: no
+// batch of frames is ever held).
 std::vector<uint32_t> BelowPerConfiguration(const double* joints, int64_t n,
                                             const double* openings, int64_t num_openings,
                                             const TablePlane& plane) {
   std::vector<uint32_t> below(static_cast<size_t>(n), 0);
-  if (n == 0) return below;
-  std::vector<Pose> X_BF(static_cast<size_t>(n) * panda::kNumFrames);
-  if (num_openings == static_cast<int64_t>(n) && n > 1) {
-    panda::ForwardKinematicsBatch(joints, openings, n, X_BF.data());
-  } else {
-    const double opening = num_openings > 0 ? openings[0] : panda::kMaxOpening;
-    panda::ForwardKinematicsBatch(joints, n, opening, X_BF.data());
-  }
-  for (int64_t i = 0; i < n; ++i)
-    below[i] = LinksBelowTable(&X_BF[static_cast<size_t>(i) * panda::kNumFrames], plane);
+  const bool per_config = num_openings == n && n > 1;
+  const double one = num_openings > 0 ? openings[0] : panda::kMaxOpening;
+  ParallelFor(n, GrainFor(n, 0, 64), 0, [&](int64_t b, int64_t e) {
+    Pose X_BF[panda::kNumFrames];
+    for (int64_t i = b; i < e; ++i) {
+      panda::ForwardKinematics(joints + kJ * i, per_config ? openings[i] : one, X_BF);
+      below[i] = LinksBelowTable(X_BF, plane);
+    }
+  });
   return below;
+}
+
+// Each rollout's first check below the plane (-1: none), interpolated as
+// InterpolateTrajectories does (q = a + (s / C) (b - a) in double from the
+// float rows), stopping at the first.
+std::vector<int32_t> FirstChecksBelow(const RobotTrajectories& query, const TablePlane& plane) {
+  const int64_t R = query.num_rollouts;
+  const int C = query.checks_per_segment;
+  std::vector<const float*> starts(static_cast<size_t>(R));
+  const float* row = query.joints;
+  for (int64_t r = 0; r < R; ++r) {
+    starts[r] = row;
+    row += static_cast<size_t>(query.waypoint_counts[r] + 1) * kJ;
+  }
+  std::vector<int32_t> first(static_cast<size_t>(R), -1);
+  ParallelFor(R, GrainFor(R, 0, 4), 0, [&](int64_t b, int64_t e) {
+    Pose X_BF[panda::kNumFrames];
+    double q[kJ];
+    for (int64_t r = b; r < e; ++r) {
+      const float* w = starts[r];
+      int32_t k = 0;
+      for (int32_t seg = 0; seg < query.waypoint_counts[r] && first[r] < 0; ++seg, w += kJ) {
+        for (int s = 1; s <= C; ++s, ++k) {
+          const double t = static_cast<double>(s) / C;
+          for (int j = 0; j < kJ; ++j) {
+            const double a = w[j], c = w[kJ + j];
+            q[j] = a + t * (c - a);
+          }
+          panda::ForwardKinematics(q, query.opening, X_BF);
+          if (LinksBelowTable(X_BF, plane) != 0) {
+            first[r] = k;
+            break;
+          }
+        }
+      }
+    }
+  });
+  return first;
 }
 
 }  // namespace
@@ -97,9 +149,13 @@ uint32_t LinksBelowTable(const Pose* X_BF, const TablePlane& plane) {
   const auto& links = Links();
   for (int k = 0; k < panda::kNumLearnedLinks; ++k) {
     const Pose& X_BL = X_BF[links[k].frame];
+    const auto R_z = X_BL.linear().row(2);
+    const double t_z = X_BL.translation().z();
+    if (R_z.dot(links[k].center_L) + t_z - links[k].radius >= z_limit) continue;
     for (const ShapePoint& s : links[k].points) {
+      // The height first: most points are far above, and it is one row.
+      if (R_z.dot(s.p_L) + t_z - s.radius >= z_limit) continue;
       const Vec3 p_B = X_BL * s.p_L;
-      if (p_B.z() - s.radius >= z_limit) continue;
       if (p_B.x() < plane.min_x_B - s.radius || p_B.x() > plane.max_x_B + s.radius ||
           p_B.y() < plane.min_y_B - s.radius || p_B.y() > plane.max_y_B + s.radius) {
         continue;
@@ -138,30 +194,18 @@ absl::Status TablePlaneScorer::ScoreConfigurations(const ConfigurationQuery& que
 absl::Status TablePlaneScorer::ScoreTrajectories(const TrajectoryScoringQuery& query,
                                                  TrajectoryResult* result) const {
   if (!plane_) return inner()->ScoreTrajectories(query, result);
-  SCN_ASSIGN_OR_RETURN(std::vector<double> checks, InterpolateTrajectories(query));
   const int C = query.checks_per_segment;
   const int64_t R = query.num_rollouts;
-  // Each rollout's first check below the plane (-1: none), and the
-  // waypoints the inner scorer needs: through the segment holding it.
-  std::vector<int32_t> plane_first(static_cast<size_t>(R), -1);
+  if (R < 0 || C < 1 || (R > 0 && (query.joints == nullptr || query.waypoint_counts == nullptr)))
+    return inner()->ScoreTrajectories(query, result);  // the inner scorer's error
+  for (int64_t r = 0; r < R; ++r)
+    if (query.waypoint_counts[r] < 0) return inner()->ScoreTrajectories(query, result);
+  // Each rollout's first check below the plane, and the waypoints the
+  // inner scorer needs: through the segment holding it.
+  const std::vector<int32_t> plane_first = FirstChecksBelow(query, *plane_);
   std::vector<int32_t> counts(query.waypoint_counts, query.waypoint_counts + R);
-  {
-    const int64_t n = static_cast<int64_t>(checks.size()) / kJ;
-    const std::vector<uint32_t> below =
-        BelowPerConfiguration(checks.data(), n, &query.opening, 1, *plane_);
-    int64_t row = 0;
-    for (int64_t r = 0; r < R; ++r) {
-      const int64_t m = static_cast<int64_t>(counts[r]) * C;
-      for (int64_t k = 0; k < m; ++k) {
-        if (below[row + k] != 0) {
-          plane_first[r] = static_cast<int32_t>(k);
-          counts[r] = static_cast<int32_t>(k / C + 1);
-          break;
-        }
-      }
-      row += m;
-    }
-  }
+  for (int64_t r = 0; r < R; ++r)
+    if (plane_first[r] >= 0) counts[r] = plane_first[r] / C + 1;
   const bool any = std::any_of(plane_first.begin(), plane_first.end(),
                                [](int32_t k) { return k >= 0; });
   if (!any) return inner()->ScoreTrajectories(query, result);

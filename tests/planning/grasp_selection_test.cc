@@ -106,6 +106,16 @@ TEST(GraspSelectionTest, CollidingGripperPosesAndArmsAreDropped) {
   ASSERT_GT(stats.ik_pairs, 0);
   ASSERT_EQ(stats.arm_refused_by.size(), 1u);
   EXPECT_EQ(stats.arm_refused_by.at("leftfinger"), stats.ik_pairs);
+  // Judging link1..link7 only, the finger's answer (the gripper's, checked
+  // in step 1) no longer refuses them.
+  GraspSelectionOptions links_only = o;
+  links_only.arm_check_links_only = true;
+  auto arm_only = GraspSelector::Create(scorer, links_only);
+  ASSERT_TRUE(arm_only.ok());
+  auto passed = arm_only->Select(scorer, Home(), Surface(pts, nrm), 3);
+  ASSERT_TRUE(passed.ok());
+  ASSERT_FALSE(passed->empty());
+  for (const GraspPlan& p : *passed) EXPECT_NEAR(p.arm_probability, 0.0, 1e-6);
 }
 
 // A bar the approach line crosses but neither end touches: hand origins
