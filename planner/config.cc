@@ -96,6 +96,13 @@ void AddGraspFlags(CLI::App* app, PlannerConfig* c) {
   planning::GraspSelectionOptions& g = c->policy.grasp;
   EnvOption(app, "--friction-cone-deg", g.sampler.friction_cone_deg,
             "grasp sampler: friction cone half-angle about the observed normals");
+  EnvOption(app, "--grasp-min-contact-height", g.sampler.min_contact_height,
+            "grasp sampler: contacts lower than this (m) above the table's clearance are not "
+            "tried (default: the pads' reach past the TCP)")
+      ->check(CLI::Range(0.0, 0.05));
+  EnvFlag(app, "--grasp-downward-first", g.sampler.downward_first,
+          "grasp sampler: the approaches about each closing axis start at the most downward one "
+          "(straight down for a level axis) instead of a random angle");
   EnvOption(app, "--grasp-inferred-weight", g.inferred_contact_weight,
             "grasp ranking: penalty for a contact on the inferred (unseen) side");
   EnvFlag(app, "--grasp-check-with-table", c->policy.gripper_check_with_table,

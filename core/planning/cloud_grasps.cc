@@ -127,7 +127,7 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
                                                           const float* normals_B, int64_t n,
                                                           const PointCloud& gripper_cloud_H,
                                                           const CloudGraspOptions& o,
-                                                          uint64_t seed) {
+                                                          uint64_t seed, CloudGraspStats* stats) {
   if (points_B == nullptr || normals_B == nullptr || n < 2) {
     return absl::InvalidArgumentError("SampleCloudGrasps: need at least 2 points with normals");
   }
@@ -176,6 +176,7 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
   auto reachable = [&](int64_t k) { return hash.P(k).z() >= min_contact_z; };
   const int attempts = o.max_attempts > 0 ? o.max_attempts : 20 * o.num_candidates;
   Rng rng(seed);
+  CloudGraspStats counts;
   std::vector<CloudGrasp> out;
   std::vector<int64_t> near, good;
   std::vector<double> good_angle;
@@ -240,7 +241,11 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
 
   for (int a = 0; a < attempts && static_cast<int>(out.size()) < o.num_candidates; ++a) {
     const int64_t i = rng.UniformInt(0, first_pool - 1);
-    if (!reachable(i)) continue;
+    ++counts.first_contacts;
+    if (!reachable(i)) {
+      ++counts.too_low;
+      continue;
+    }
     const Vec3 p1 = hash.P(i);
     hash.Near(i, o.max_width, &near);
     good.clear();
@@ -259,7 +264,11 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
         good_angle.push_back(std::max(a1, a2));
       }
     }
-    if (good.empty()) continue;
+    if (good.empty()) {
+      ++counts.no_partner;
+      continue;
+    }
+    ++counts.pairs;
     const size_t pick =
         static_cast<size_t>(rng.UniformInt(0, static_cast<int64_t>(good.size()) - 1));
     const Vec3 p2 = hash.P(good[pick]);
@@ -284,12 +293,22 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
     // Two unit vectors orthogonal to the axis span the approach circle.
     const Vec3 u = (std::abs(y.z()) < 0.9 ? Vec3::UnitZ() : Vec3::UnitX()).cross(y).normalized();
     const Vec3 v = y.cross(u);
-    const double start = rng.Uniform(0, 2 * M_PI);
+    double start = rng.Uniform(0, 2 * M_PI);
+    if (o.downward_first) {
+      // -z projected on the approach plane (u, v); none for a vertical axis.
+      const double du = -u.z(), dv = -v.z();
+      if (std::hypot(du, dv) > 1e-6) start = std::atan2(dv, du);
+    }
     int kept = 0;
     for (int k = 0; k < o.approach_angles && kept < o.approaches_per_pair; ++k) {
       const double phi = start + 2 * M_PI * k / o.approach_angles;
       const Vec3 approach = std::cos(phi) * u + std::sin(phi) * v;
-      if (approach.z() > max_up) continue;  // from below
+      ++counts.approaches;
+      if (approach.z() > max_up) {  // from below
+        ++counts.from_below;
+        continue;
+      }
+      bool above_table_once = false, kept_one = false;
       for (double s = 0; s <= o.max_standoff + 1e-12; s += o.standoff_step) {
         const Pose X_BH = GraspPose(c - s * approach, y, approach);
         const Pose X_BP = PreGraspPose(X_BH, o.pregrasp_offset);
@@ -297,8 +316,10 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
             !AboveTable(gripper_cloud_H, X_BP, z_min)) {
           continue;
         }
+        above_table_once = true;
         Touch touch;
         if (!free_of_target(X_BH, &touch)) continue;
+        kept_one = true;
         CloudGrasp g;
         g.X_BH = X_BH;
         g.X_BH_pregrasp = X_BP;
@@ -323,9 +344,11 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
         ++kept;
         break;
       }
+      if (!kept_one) ++(above_table_once ? counts.into_target : counts.below_table);
       if (static_cast<int>(out.size()) >= o.num_candidates) break;
     }
   }
+  if (stats != nullptr) *stats = counts;
   return out;
 }
 

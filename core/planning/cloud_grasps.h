@@ -56,6 +56,12 @@ struct CloudGraspOptions {
   // allowed approach reaches lower (an object's hidden bottom, inferred on
   // the table, is never a contact).
   double min_contact_height = kPadReach;  // m
+  // The approach circle's angles start at the most downward approach about
+  // the closing axis (straight down for a level axis) instead of a random
+  // angle: low objects leave little room beside a top-down hand, and eight
+  // evenly spaced angles from a random start miss vertical by up to 22.5
+  // degrees.
+  bool downward_first = false;
   double standoff_step = 0.005;           // m
   double max_standoff = kPadReach;        // m
   // The first contact is drawn from the first `measured_points` rows only
@@ -120,6 +126,18 @@ struct CloudGrasp {
   bool touch1_inferred = false, touch2_inferred = false;
 };
 
+// Where the sampler's tries went, for a caller to say why a target got no
+// candidate: first contacts drawn, those too low for any pad to reach,
+// those with no antipodal partner within the opening, the pairs kept; then
+// per pair's approach tried, those from below, those with the gripper below
+// the table plane at every standoff, those with the target's points in the
+// palm, a finger or the swept approach at every standoff (the table passed
+// at one at least).
+struct CloudGraspStats {
+  int64_t first_contacts = 0, too_low = 0, no_partner = 0, pairs = 0;
+  int64_t approaches = 0, from_below = 0, below_table = 0, into_target = 0;
+};
+
 // Up to options.num_candidates candidates on the cloud (points_B and
 // normals_B: n x 3 row-major float; normals need not be unit).
 // `gripper_cloud_H`: the gripper's surface points in H at `opening` (m x 3,
@@ -131,6 +149,7 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
                                                           const float* normals_B, int64_t n,
                                                           const PointCloud& gripper_cloud_H,
                                                           const CloudGraspOptions& options,
-                                                          uint64_t seed);
+                                                          uint64_t seed,
+                                                          CloudGraspStats* stats = nullptr);
 
 }  // namespace scn::planning

@@ -87,7 +87,8 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     candidates = KeepReachableFromAbove(*target.given_candidates_B, gripper_cloud_H_, sampler);
   } else {
     SCN_ASSIGN_OR_RETURN(candidates, SampleCloudGrasps(target.points_B, target.normals_B, target.n,
-                                                       gripper_cloud_H_, sampler, seed));
+                                                       gripper_cloud_H_, sampler, seed,
+                                                       &stats.sampler));
   }
   stats.candidates = static_cast<int>(candidates.size());
   const double gripper_thr = options_.gripper_threshold;

@@ -121,6 +121,7 @@ struct GraspPlan {
 
 struct GraspSelectionStats {
   int candidates = 0;    // from the sampler
+  CloudGraspStats sampler;  // where its tries went (the cloud sampler's; none for given grasps)
   int gripper_free = 0;  // after the pose batch
   int ik_pairs = 0;      // pairs with close IK solutions
   int arm_free = 0;      // after the configuration batch

@@ -360,8 +360,27 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
       std::string refused;
       for (const auto& [by, count] : stats.arm_refused_by)
         absl::StrAppend(&refused, refused.empty() ? "; arm refused by " : ", ", by, " ", count);
+      const CloudGraspStats& c = stats.sampler;
+      if (stats.candidates == 0 && c.first_contacts > 0) {
+        absl::StrAppend(&refused, "; sampler: ", c.first_contacts, " first contacts, ", c.too_low,
+                        " too low, ", c.no_partner, " without an antipodal partner; ", c.pairs,
+                        " pairs, ", c.approaches, " approaches: ", c.from_below, " from below, ",
+                        c.below_table, " below the table, ", c.into_target, " into the target");
+      }
+      // The target's measured extent: most targets without a candidate
+      // are wider than the opening or lower than the pads reach.
+      Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+      for (size_t i = 0; i + 2 < target_->points_B.size(); i += 3) {
+        const Vec3 p(target_->points_B[i], target_->points_B[i + 1], target_->points_B[i + 2]);
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+      const Vec3 size = (hi - lo).cwiseMax(Vec3::Zero());
       NextObject(TransitionCause::kNoGraspFound,
-                 absl::StrCat("no grasp found (", n, " object points: ", stats.candidates,
+                 absl::StrCat("no grasp found (", n, " object points, ", surface.n_measured,
+                              " measured over ", absl::StrFormat("%.3f x %.3f x %.3f", size.x(),
+                                                                 size.y(), size.z()),
+                              " m in B: ", stats.candidates,
                               " candidates, ", stats.gripper_free, " gripper-free, ",
                               stats.ik_pairs, " IK pairs, ", stats.arm_free, " arm-free",
                               refused, ")"),

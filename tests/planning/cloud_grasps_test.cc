@@ -320,5 +320,68 @@ TEST(CloudGraspsTest, RejectsBadInput) {
             absl::StatusCode::kInvalidArgument);
 }
 
+// The stats say where the tries went: on a box taller than the pads'
+// reach most first contacts find a partner; on one lower than that every
+// first contact is too low for any pad.
+TEST(CloudGraspsTest, TheStatsSayWhereTheTriesWent) {
+  std::vector<float> pts, nrm;
+  testing::BoxCloud(0.5, 0.1, 0.0, Vec3(0.05, 0.04, 0.06), 200, 3, &pts, &nrm);
+  CloudGraspOptions o;
+  o.num_candidates = 20;
+  CloudGraspStats stats;
+  auto grasps =
+      SampleCloudGrasps(pts.data(), nrm.data(), pts.size() / 3, GripperCloud(), o, 4, &stats);
+  ASSERT_TRUE(grasps.ok());
+  EXPECT_EQ(static_cast<int>(grasps->size()), o.num_candidates);
+  EXPECT_EQ(stats.first_contacts, stats.too_low + stats.no_partner + stats.pairs);
+  EXPECT_GT(stats.pairs, 0);
+  EXPECT_GE(stats.approaches, stats.from_below + stats.below_table + stats.into_target);
+  EXPECT_GT(stats.from_below, 0);  // half the approach circle points up
+  std::vector<float> flat_pts, flat_nrm;
+  testing::BoxCloud(0.5, 0.1, 0.0, Vec3(0.05, 0.04, 0.008), 200, 3, &flat_pts, &flat_nrm);
+  CloudGraspStats flat;
+  auto none = SampleCloudGrasps(flat_pts.data(), flat_nrm.data(), flat_pts.size() / 3,
+                                GripperCloud(), o, 4, &flat);
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none->empty());
+  EXPECT_GT(flat.first_contacts, 0);
+  EXPECT_EQ(flat.too_low, flat.first_contacts);
+  EXPECT_EQ(flat.pairs, 0);
+}
+
+// With downward_first the approach circle starts at the most downward
+// approach: a box's side faces give near-level closing axes, and the first
+// approach (the one kept per pair here) points down as far as it can.
+TEST(CloudGraspsTest, DownwardFirstStartsTheApproachesStraightDown) {
+  std::vector<float> pts, nrm;
+  testing::BoxCloud(0.5, 0.1, 0.0, Vec3(0.05, 0.04, 0.06), 200, 3, &pts, &nrm);
+  CloudGraspOptions o;
+  o.num_candidates = 30;
+  o.approaches_per_pair = 1;
+  o.downward_first = true;
+  auto grasps = SampleCloudGrasps(pts.data(), nrm.data(), pts.size() / 3, GripperCloud(), o, 4);
+  ASSERT_TRUE(grasps.ok());
+  ASSERT_FALSE(grasps->empty());
+  // The approaches lie a multiple of 45 degrees from the most downward one
+  // about the closing axis y (-z projected off y), and most are that one
+  // (the others: the target's points were in the hand there).
+  int downward = 0;
+  for (const CloudGrasp& g : *grasps) {
+    const Vec3 y = g.X_BH.linear().col(1), z = g.X_BH.linear().col(2);
+    const Vec3 down = (-Vec3::UnitZ() + y.z() * y).normalized();
+    const double steps = std::acos(std::clamp(z.dot(down), -1.0, 1.0)) / (M_PI / 4);
+    EXPECT_NEAR(steps, std::round(steps), 1e-6);
+    downward += std::round(steps) == 0;
+  }
+  EXPECT_GE(downward, 0.8 * grasps->size());
+  // Without it the approaches start at a random angle: some are tilted.
+  o.downward_first = false;
+  auto random = SampleCloudGrasps(pts.data(), nrm.data(), pts.size() / 3, GripperCloud(), o, 4);
+  ASSERT_TRUE(random.ok());
+  int tilted = 0;
+  for (const CloudGrasp& g : *random) tilted += g.X_BH.linear().col(2).z() > -0.999;
+  EXPECT_GT(tilted, 0);
+}
+
 }  // namespace
 }  // namespace scn::planning
