@@ -187,6 +187,10 @@ void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
   EnvFlag(app, "--pictures,!--no-pictures", c->episode.pictures,
           "PNG of perception per perception");
   EnvOption(app, "--camera", c->episode.camera, "driver camera ('' external, 'wrist')");
+  EnvOption(app, "--normal-radius", c->episode.perception.target.normals.radius_m,
+            "perception: the neighbourhood radius (m) of the objects' surface normals, which the "
+            "grasp sampler's friction cone tests")
+      ->check(CLI::Range(0.003, 0.05));
   EnvFlag(app, "--sim-depth-noise", c->episode.sim_depth_noise,
           "ask a simulated driver for noisy depth (its noise model, seeded by --seed)");
   EnvOption(app, "--time-limit", c->episode.time_limit_s, "episode time limit (s)");

@@ -6,6 +6,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <tuple>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -14,6 +15,7 @@
 #include "core/benchmarks/query_pairs.h"
 #include "core/benchmarks/query_rescore.h"
 #include "core/common/status.h"
+#include "core/robot/panda_model.h"
 
 namespace scn::benchmarks {
 namespace fs = std::filesystem;
@@ -52,11 +54,20 @@ std::pair<double, std::string> ThresholdOf(const planning::QueryLog& questions,
 
 double Ratio(int64_t a, int64_t b) { return b > 0 ? static_cast<double>(a) / b : 0.0; }
 
+// A per-link row's name: the learned link's, then the held object (-1:
+// whole items, no name).
+std::string LinkLabel(int link) {
+  if (link < 0) return "";
+  if (link < panda::kNumLearnedLinks) return panda::LinkName(panda::kLearnedLinks[link]);
+  return "held object";
+}
+
 }  // namespace
 
 absl::StatusOr<QueryReport> ScoreRecordings(const std::vector<LabelledRecording>& recordings,
                                             const QueryReportOptions& options) {
-  std::map<std::pair<std::string, int>, Accumulator> acc;
+  // (method, kind, link): link -1 for whole items.
+  std::map<std::tuple<std::string, int, int>, Accumulator> acc;
   QueryReport report;
   for (const LabelledRecording& rec : recordings) {
     report.recordings.push_back(rec.dir);
@@ -66,13 +77,27 @@ absl::StatusOr<QueryReport> ScoreRecordings(const std::vector<LabelledRecording>
 
     // Adds a question's m items: kinds, probabilities, out-of-volume flags;
     // `collides(k)` the label of item k.
+    // Adds one judged answer of item k (of kind `kind`) to its accumulator.
+    auto judge = [&](const std::string& method, int kind, int link, float p, uint8_t y,
+                     bool oov) {
+      Accumulator& a = acc[{method, kind, link}];
+      a.by_threshold[threshold].scores.push_back(p);
+      a.by_threshold[threshold].labels.push_back(y);
+      a.all.scores.push_back(p);
+      a.all.labels.push_back(y);
+      a.sources.insert(source);
+      a.dirs.insert(rec.dir);
+      if (oov) ++a.out_of_volume;
+    };
     auto add = [&](uint64_t id, const std::vector<uint8_t>& kinds, const std::vector<float>& p,
-                   const std::vector<uint8_t>& oov, bool configuration) -> absl::Status {
+                   const std::vector<uint8_t>& oov, bool configuration,
+                   const planning::ConfigQuestion* links) -> absl::Status {
       const size_t m = p.size();
       const auto it = label_of.find(id);
       if (it == label_of.end()) {
         for (size_t k = 0; k < m; ++k)
-          ++acc[{rec.method, static_cast<int>(KindOf(k < kinds.size() ? kinds[k] : 0))}].unlabelled;
+          ++acc[{rec.method, static_cast<int>(KindOf(k < kinds.size() ? kinds[k] : 0)), -1}]
+                .unlabelled;
         return absl::OkStatus();
       }
       const planning::QuestionLabels& l = *it->second;
@@ -89,28 +114,33 @@ absl::StatusOr<QueryReport> ScoreRecordings(const std::vector<LabelledRecording>
           y = 0;
           for (int j = 0; j < l.num_links; ++j) y |= l.link_labels[k * l.num_links + j] != 0;
         }
-        Accumulator& a =
-            acc[{rec.method, static_cast<int>(KindOf(k < kinds.size() ? kinds[k] : 0))}];
-        a.by_threshold[threshold].scores.push_back(p[k]);
-        a.by_threshold[threshold].labels.push_back(y);
-        a.all.scores.push_back(p[k]);
-        a.all.labels.push_back(y);
-        a.sources.insert(source);
-        a.dirs.insert(rec.dir);
-        if (k < oov.size() && oov[k] != 0) ++a.out_of_volume;
+        const int kind = static_cast<int>(KindOf(k < kinds.size() ? kinds[k] : 0));
+        judge(rec.method, kind, -1, p[k], y, k < oov.size() && oov[k] != 0);
+        // Each link's answer against its own label, when both are there.
+        const int L = links != nullptr ? links->num_links : 0;
+        if (!per_link || L != l.num_links ||
+            links->link_probabilities.size() != m * static_cast<size_t>(L)) {
+          continue;
+        }
+        for (int j = 0; j < L; ++j)
+          judge(rec.method, kind, j, links->link_probabilities[k * L + j],
+                l.link_labels[k * L + j] != 0, false);
       }
       return absl::OkStatus();
     };
     for (const planning::PoseQuestion& q : rec.questions.pose_questions)
-      SCN_RETURN_IF_ERROR(add(q.question_id, q.kinds, q.probabilities, q.out_of_volume, false));
+      SCN_RETURN_IF_ERROR(
+          add(q.question_id, q.kinds, q.probabilities, q.out_of_volume, false, nullptr));
     for (const planning::ConfigQuestion& q : rec.questions.config_questions)
-      SCN_RETURN_IF_ERROR(add(q.question_id, q.kinds, q.probabilities, q.out_of_volume, true));
+      SCN_RETURN_IF_ERROR(
+          add(q.question_id, q.kinds, q.probabilities, q.out_of_volume, true, &q));
   }
 
   for (const auto& [key, a] : acc) {
     QueryReportRow row;
-    row.method = key.first;
-    row.kind = static_cast<QuestionKind>(key.second);
+    row.method = std::get<0>(key);
+    row.kind = static_cast<QuestionKind>(std::get<1>(key));
+    row.link = LinkLabel(std::get<2>(key));
     row.recordings = static_cast<int64_t>(a.dirs.size());
     row.unlabelled = a.unlabelled;
     row.out_of_volume = a.out_of_volume;
@@ -192,7 +222,9 @@ std::string QueryReportMarkdown(const QueryReport& report) {
                                             r.mixed_thresholds ? " mixed" : "", r.threshold_source);
     absl::StrAppendFormat(
         &out, "| %s | %s | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %s | %s | %d | %d |\n", r.method,
-        planning::QuestionKindName(r.kind), m.count, r.collision_rate, m.accuracy,
+        r.link.empty() ? std::string(planning::QuestionKindName(r.kind))
+                       : absl::StrCat(planning::QuestionKindName(r.kind), ": ", r.link),
+        m.count, r.collision_rate, m.accuracy,
         r.false_free_rate, m.precision, m.recall, ap, thr, r.unlabelled, r.out_of_volume);
   }
   return out;
@@ -206,6 +238,7 @@ std::string QueryReportJson(const QueryReport& report) {
     if (!std::isnan(m.average_precision)) ap = m.average_precision;
     rows.push_back({{"method", r.method},
                     {"kind", planning::QuestionKindName(r.kind)},
+                    {"link", r.link},
                     {"recordings", r.recordings},
                     {"items", m.count},
                     {"collisions", m.positives},

@@ -57,6 +57,10 @@ struct LabelledRecording {
 struct QueryReportRow {
   std::string method;
   planning::QuestionKind kind = planning::QuestionKind::kOther;
+  // Empty: whole items. A link's name (panda::LinkName, "held object"):
+  // that link's answers against its own labels, for configuration kinds
+  // whose questions carry per-link answers (a rescored recording).
+  std::string link;
   int64_t recordings = 0;     // recordings with a labelled item of this kind
   int64_t unlabelled = 0;     // recorded items without a label (late or skipped)
   int64_t out_of_volume = 0;  // labelled items the checker said were outside its volume
@@ -72,7 +76,9 @@ struct QueryReportRow {
 
 struct QueryReport {
   std::vector<std::string> recordings;  // dirs, in the order scored
-  std::vector<QueryReportRow> rows;     // by method, then kind (QuestionKind order); no empty rows
+  // By method, then kind (QuestionKind order), the whole items' row before
+  // the kind's per-link rows (kLearnedLinks order); no empty rows.
+  std::vector<QueryReportRow> rows;
 };
 
 // Scores `recordings`. DataLoss when a label record disagrees with its

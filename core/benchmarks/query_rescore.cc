@@ -85,10 +85,13 @@ absl::StatusOr<planning::QueryLog> RescoreQuestions(const planning::QueryLog& lo
       SCN_ASSIGN_OR_RETURN(query.held, handle_of(static_cast<uint64_t>(q.held_object_id), id));
       query.X_HO = q.X_HO;
     }
+    query.return_links = true;  // for the report's rows per link
     if (query.num_configs == 0) continue;
     SCN_RETURN_IF_ERROR(scorer.ScoreConfigurations(query, &result));
     q.probabilities = result.probabilities;
     q.out_of_volume = result.out_of_volume;
+    q.num_links = result.num_links;
+    q.link_probabilities = result.link_probabilities;
   }
   nlohmann::json info = nlohmann::json::parse(log.info_json, nullptr, false);
   if (!info.is_object()) info = nlohmann::json::object();

@@ -19,7 +19,9 @@ namespace scn::benchmarks {
 // probabilities and out-of-volume flags replaced by `scorer`'s answers: the
 // scene each question names is set before it (questions in id order, a
 // scene set again only when it changes) and each recorded object added
-// once. The info record's threshold becomes the scorer's. The scorer's
+// once; configuration questions also get the scorer's per-link answers
+// (ConfigQuestion::link_probabilities). The info record's threshold
+// becomes the scorer's. The scorer's
 // errors (naming the question); FailedPrecondition for a question that
 // names a scene or an object the log does not hold.
 absl::StatusOr<planning::QueryLog> RescoreQuestions(const planning::QueryLog& log,

@@ -131,6 +131,11 @@ struct ConfigQuestion {
   std::vector<uint8_t> out_of_volume;  // m
   std::vector<uint8_t> self_collides;  // m (0 when the query skipped the check)
   std::vector<uint8_t> within_limits;  // m
+  // Per-link answers, m x num_links (the learned links, then a held object),
+  // when the questions were asked again with them (RescoreQuestions in
+  // core/benchmarks); never written to or read from a file.
+  int num_links = 0;
+  std::vector<float> link_probabilities;
 };
 
 // Ground-truth labels of one question's recorded items (same order).

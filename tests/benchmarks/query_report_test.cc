@@ -63,9 +63,10 @@ planning::ConfigQuestion Configs(uint64_t id, uint8_t kind, std::vector<float> p
   return q;
 }
 
-const QueryReportRow* Find(const QueryReport& r, const std::string& method, QuestionKind kind) {
+const QueryReportRow* Find(const QueryReport& r, const std::string& method, QuestionKind kind,
+                           const std::string& link = "") {
   for (const QueryReportRow& row : r.rows)
-    if (row.method == method && row.kind == kind) return &row;
+    if (row.method == method && row.kind == kind && row.link == link) return &row;
   return nullptr;
 }
 
@@ -167,6 +168,41 @@ TEST(QueryReport, KnownAnswersGiveTheirAccuracyAndFalseFreeRatePerKind) {
       << md;
   const std::string json = QueryReportJson(*report);
   EXPECT_NE(json.find("\"false_free_rate\": 0.5"), std::string::npos) << json;
+}
+
+// Configuration questions carrying per-link answers (a rescored recording)
+// get a row per link beside the whole items' row: each link's answer
+// against its own label.
+TEST(QueryReport, PerLinkAnswersGiveARowPerLink) {
+  const uint8_t kArm = static_cast<uint8_t>(QuestionKind::kArmAtGrasp);
+  LabelledRecording rec;
+  rec.method = "learned-default";
+  rec.dir = "in-memory";
+  rec.questions.info_json = R"({"threshold": 0.5})";
+  // Two configurations, two links. Configuration 0: link1 0.2 (label 0),
+  // link2 0.9 (label 0: a false collision); configuration 1: link1 0.7
+  // (label 1), link2 0.1 (label 0).
+  planning::ConfigQuestion q = Configs(0, kArm, {0.9f, 0.7f});
+  q.num_links = 2;
+  q.link_probabilities = {0.2f, 0.9f, 0.7f, 0.1f};
+  rec.questions.config_questions.push_back(q);
+  rec.labels.labels.push_back(planning::QuestionLabels{0, {0, 1}, 2, {0, 0, 1, 0}});
+  const absl::StatusOr<QueryReport> report = ScoreRecordings({rec});
+  ASSERT_TRUE(report.ok()) << report.status();
+  ASSERT_EQ(report->rows.size(), 3u);
+  EXPECT_TRUE(report->rows[0].link.empty());  // the whole items first
+  const QueryReportRow* whole = Find(*report, "learned-default", QuestionKind::kArmAtGrasp);
+  ASSERT_NE(whole, nullptr);
+  EXPECT_EQ(whole->metrics.fp, 1);
+  EXPECT_EQ(whole->metrics.tp, 1);
+  const QueryReportRow* l1 = Find(*report, "learned-default", QuestionKind::kArmAtGrasp, "link1");
+  const QueryReportRow* l2 = Find(*report, "learned-default", QuestionKind::kArmAtGrasp, "link2");
+  ASSERT_NE(l1, nullptr);
+  ASSERT_NE(l2, nullptr);
+  EXPECT_DOUBLE_EQ(l1->metrics.accuracy, 1.0);
+  EXPECT_EQ(l2->metrics.fp, 1);
+  EXPECT_EQ(l2->metrics.positives, 0);
+  EXPECT_NE(QueryReportMarkdown(*report).find("| arm_at_grasp: link2 | 2 |"), std::string::npos);
 }
 
 TEST(QueryReport, ALabelCountThatDisagreesIsDataLoss) {
