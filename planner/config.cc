@@ -123,9 +123,12 @@ void AddGraspFlags(CLI::App* app, PlannerConfig* c) {
   EnvOption(app, "--grasp-measured-clearance", g.sampler.measured_side_clearance,
             "grasp sampler: with an inferred far contact, shift the hand toward it until the "
             "measured contact's pad clears it by this much (m; 0: centred on the contacts)");
-  EnvFlag(app, "--grasp-arm-links-only", g.arm_check_links_only,
-          "grasp selection: the arm check at the grasp and pre-grasp judges link1..link7 only "
-          "(the hand and fingers there were just checked as the gripper at the same poses)");
+  EnvOption(app, "--grasp-arm-gripper-links", c->grasp_arm_gripper_links,
+            "grasp selection: how the arm check at the grasp and pre-grasp judges the hand and "
+            "fingers, which step 1 just checked as the gripper at the same poses: arm (with the "
+            "arm, at the configuration threshold), gripper (at the gripper-pose threshold), "
+            "ignored")
+      ->check(CLI::IsMember({"arm", "gripper", "ignored"}));
   EnvOption(app, "--grasp-approach-checks", g.approach_checks,
             "grasp selection: gripper poses checked between the pre-grasp and the grasp");
   EnvOption(app, "--grasp-gripper-pad", g.gripper_pad,
@@ -214,6 +217,11 @@ absl::Status FinalizePlannerConfig(PlannerConfig* c) {
   planning::PolicyOptions& p = c->policy;
   p.reach_avoids_target = !c->reach_ignores_target;
   p.grasp.sampler.sweep_target = !c->grasp_no_approach_sweep;
+  p.grasp.gripper_links = c->grasp_arm_gripper_links == "gripper"
+                              ? planning::GripperLinksInArmCheck::kGripperThreshold
+                          : c->grasp_arm_gripper_links == "ignored"
+                              ? planning::GripperLinksInArmCheck::kIgnored
+                              : planning::GripperLinksInArmCheck::kArmThreshold;
   p.mppi.method = c->weighted_mppi ? planning::MppiMethod::kWeighted : planning::MppiMethod::kBestOfN;
   p.mppi.seed = c->seed;
   p.seed = c->seed;

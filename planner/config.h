@@ -44,6 +44,9 @@ struct PlannerConfig {
   bool weighted_mppi = false;
   bool reach_ignores_target = false;
   bool grasp_no_approach_sweep = false;
+  // --grasp-arm-gripper-links: "arm", "gripper" or "ignored"
+  // (planning::GripperLinksInArmCheck).
+  std::string grasp_arm_gripper_links = "arm";
   int targets = 0;  // objects to move; 0: all observed
   // "xmin xmax ymin ymax" in B (m); empty: the table less the edge margin.
   std::string zone_B;

@@ -13,11 +13,16 @@
 namespace scn::planning {
 namespace {
 
+constexpr int kFirstGripperLink = 7;  // hand, leftfinger, rightfinger in kLearnedLinks
+
+bool IsGripperLink(int link) { return link >= kFirstGripperLink && link < panda::kNumLearnedLinks; }
+
 // What refused configuration c of an arm batch (GraspSelectionStats::
-// arm_refused_by): the limits, self-collision, or the most probable link.
-std::string RefusedBy(const RobotResult& r, size_t c, double threshold) {
+// arm_refused_by): the limits, the scene (the most probable link), or
+// self-collision.
+std::string RefusedBy(const RobotResult& r, size_t c, bool scene) {
   if (r.within_limits[c] == 0) return "limits";
-  if (r.probabilities[c] <= threshold) return "self";
+  if (!scene) return "self";
   const int L = r.num_links;
   if (L <= 0 || r.link_probabilities.size() < (c + 1) * L) return "scene";
   int best = 0;
@@ -28,20 +33,32 @@ std::string RefusedBy(const RobotResult& r, size_t c, double threshold) {
 
 // The configurations' probabilities from link1..link7 alone (and a held
 // object, after the learned links), the hand's and fingers' links set to 0
-// (GraspSelectionOptions::arm_check_links_only).
-void ArmLinksOnly(RobotResult* r) {
+// (GripperLinksInArmCheck::kIgnored).
+void WithoutGripperLinks(RobotResult* r) {
   const int L = r->num_links;
   if (L <= 0 || r->link_probabilities.size() != r->probabilities.size() * L) return;
-  constexpr int kFirstGripperLink = 7;  // hand, leftfinger, rightfinger in kLearnedLinks
   for (size_t c = 0; c < r->probabilities.size(); ++c) {
     float p = 0;
     for (int l = 0; l < L; ++l) {
       float& link = r->link_probabilities[c * L + l];
-      if (l >= kFirstGripperLink && l < panda::kNumLearnedLinks) link = 0;
+      if (IsGripperLink(l)) link = 0;
       p = std::max(p, link);
     }
     r->probabilities[c] = p;
   }
+}
+
+// Whether configuration c of an arm batch collides with the scene: its
+// probability above arm_thr, or, with per-link answers and a separate
+// threshold for the hand and fingers, a gripper link above gripper_thr or
+// another above arm_thr.
+bool SceneCollides(const RobotResult& r, size_t c, double arm_thr, double gripper_thr) {
+  const int L = r.num_links;
+  if (gripper_thr == arm_thr || L <= 0 || r.link_probabilities.size() != r.probabilities.size() * L)
+    return r.probabilities[c] > arm_thr;
+  for (int l = 0; l < L; ++l)
+    if (r.link_probabilities[c * L + l] > (IsGripperLink(l) ? gripper_thr : arm_thr)) return true;
+  return false;
 }
 
 }  // namespace
@@ -179,13 +196,16 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     RobotResult r;
     SCN_RETURN_IF_ERROR(scorer.ScoreConfigurations(query, &r));
     stats.configurations_scored = query.num_configs;
-    if (options_.arm_check_links_only) ArmLinksOnly(&r);
+    if (options_.gripper_links == GripperLinksInArmCheck::kIgnored) WithoutGripperLinks(&r);
+    const double gripper_link_thr =
+        options_.gripper_links == GripperLinksInArmCheck::kGripperThreshold ? gripper_thr : arm_thr;
     for (size_t k = 0; k < plans.size(); ++k) {
       bool ok = true;
       for (size_t c = 2 * k; c < 2 * k + 2 && ok; ++c) {
-        ok = r.probabilities[c] <= arm_thr && r.within_limits[c] != 0 &&
+        const bool scene = SceneCollides(r, c, arm_thr, gripper_link_thr);
+        ok = !scene && r.within_limits[c] != 0 &&
              (r.self_collision.empty() || r.self_collision[c] == 0);
-        if (!ok) ++stats.arm_refused_by[RefusedBy(r, c, arm_thr)];
+        if (!ok) ++stats.arm_refused_by[RefusedBy(r, c, scene)];
       }
       if (!ok) continue;
       GraspPlan plan = plans[k];

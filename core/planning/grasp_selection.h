@@ -42,6 +42,8 @@
 
 namespace scn::planning {
 
+enum class GripperLinksInArmCheck { kArmThreshold, kGripperThreshold, kIgnored };
+
 struct GraspSelectionOptions {
   CloudGraspOptions sampler;
   int max_ik = 50;                // candidates given to IK
@@ -74,12 +76,16 @@ struct GraspSelectionOptions {
   // approach passes the target's neighbours closest, and nothing else
   // checks it against them.
   int approach_checks = 2;
-  // The arm check (step 3) judges link1..link7 only: the hand and fingers
-  // at both solutions stand where step 1 just checked the gripper (hand
-  // and fingers as one body, the same poses to the IK's tolerance), so
-  // their second answer is the same question asked again of another query
-  // cloud at another threshold. Self-collision and the limits still count.
-  bool arm_check_links_only = false;
+  // How the arm check (step 3) judges the hand and finger links. At both
+  // solutions they stand where step 1 just checked the gripper (hand and
+  // fingers as one body, the same poses to the IK's tolerance), so their
+  // answer is that question asked again of another query cloud:
+  // kArmThreshold judges them with the rest of the arm at
+  // configuration_threshold; kGripperThreshold at gripper_threshold, the
+  // gripper question's operating point (link1..link7 and a held object
+  // stay at configuration_threshold); kIgnored leaves them to step 1.
+  // Self-collision and the limits count in every mode.
+  GripperLinksInArmCheck gripper_links = GripperLinksInArmCheck::kArmThreshold;
   panda::IkOptions ik = [] {
     panda::IkOptions o;
     o.max_restarts = 20;  // a pose the seed cannot reach is usually not worth 200 restarts here

@@ -106,16 +106,28 @@ TEST(GraspSelectionTest, CollidingGripperPosesAndArmsAreDropped) {
   ASSERT_GT(stats.ik_pairs, 0);
   ASSERT_EQ(stats.arm_refused_by.size(), 1u);
   EXPECT_EQ(stats.arm_refused_by.at("leftfinger"), stats.ik_pairs);
+  // The plans another way of judging the hand and fingers gives.
+  auto plans_with = [&](GripperLinksInArmCheck mode, double gripper_threshold) {
+    GraspSelectionOptions with = o;
+    with.gripper_links = mode;
+    with.gripper_threshold = gripper_threshold;
+    auto s = GraspSelector::Create(scorer, with);
+    EXPECT_TRUE(s.ok());
+    auto plans = s->Select(scorer, Home(), Surface(pts, nrm), 3);
+    EXPECT_TRUE(plans.ok());
+    return plans.ok() ? *plans : std::vector<GraspPlan>{};
+  };
   // Judging link1..link7 only, the finger's answer (the gripper's, checked
   // in step 1) no longer refuses them.
-  GraspSelectionOptions links_only = o;
-  links_only.arm_check_links_only = true;
-  auto arm_only = GraspSelector::Create(scorer, links_only);
-  ASSERT_TRUE(arm_only.ok());
-  auto passed = arm_only->Select(scorer, Home(), Surface(pts, nrm), 3);
-  ASSERT_TRUE(passed.ok());
-  ASSERT_FALSE(passed->empty());
-  for (const GraspPlan& p : *passed) EXPECT_NEAR(p.arm_probability, 0.0, 1e-6);
+  const std::vector<GraspPlan> passed = plans_with(GripperLinksInArmCheck::kIgnored, 0.5);
+  ASSERT_FALSE(passed.empty());
+  for (const GraspPlan& p : passed) EXPECT_NEAR(p.arm_probability, 0.0, 1e-6);
+  // Judged at the gripper-pose threshold (0.9 here), the finger's 0.8
+  // passes; with the arm at 0.5 it is refused.
+  const std::vector<GraspPlan> judged = plans_with(GripperLinksInArmCheck::kGripperThreshold, 0.9);
+  ASSERT_FALSE(judged.empty());
+  for (const GraspPlan& p : judged) EXPECT_NEAR(p.arm_probability, 0.8, 1e-6);
+  EXPECT_TRUE(plans_with(GripperLinksInArmCheck::kArmThreshold, 0.9).empty());
 }
 
 // A bar the approach line crosses but neither end touches: hand origins
