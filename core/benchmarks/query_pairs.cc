@@ -73,12 +73,14 @@ absl::Status AddConfigurationPairs(
     const std::map<uint64_t, const planning::ObjectRecord*>& object_of, const Pose& X_MB,
     const QueryPairOptions& options, uint64_t first_index, std::vector<PairSample>* pairs,
     QueryPairStats* stats) {
-  // (scene, link slot, held object or -1) -> X_MQ poses and labels.
+  // (scene, link slot, held object or -1, kind or -1) -> X_MQ poses and
+  // labels. Kind -1 pools every configuration; a kind with extra copies
+  // (options.extra_copies) also gets its own group, emitted that many times.
   struct Group {
     std::vector<Pose> X_MQ;
     std::vector<uint8_t> labels;
   };
-  std::map<std::tuple<uint64_t, int, int64_t>, Group> groups;
+  std::map<std::tuple<uint64_t, int, int64_t, int>, Group> groups;
   const panda::LinkPointClouds& clouds = *options.link_clouds;
   std::map<int64_t, Vec3> held_centroid_O;
   std::vector<Pose> X_BF(panda::kNumFrames);
@@ -123,15 +125,24 @@ absl::Status AddConfigurationPairs(
                  Pose(Eigen::Translation3d(c->second));
         }
         if (!InModelVolume(X_MQ.translation())) continue;
-        Group& g = groups[{q.scene_id, j, j < panda::kNumLearnedLinks ? -1 : q.held_object_id}];
+        const int64_t held_key = j < panda::kNumLearnedLinks ? -1 : q.held_object_id;
+        const uint8_t y = label.link_labels[k * label.num_links + j];
+        Group& g = groups[{q.scene_id, j, held_key, -1}];
         g.X_MQ.push_back(X_MQ);
-        g.labels.push_back(label.link_labels[k * label.num_links + j]);
+        g.labels.push_back(y);
+        const int kind = k < q.kinds.size() ? q.kinds[k] : 0;
+        if (kind < planning::kNumQuestionKinds && options.extra_copies[kind] > 0) {
+          Group& e = groups[{q.scene_id, j, held_key, kind}];
+          e.X_MQ.push_back(X_MQ);
+          e.labels.push_back(y);
+        }
       }
     }
   }
   const size_t cap = static_cast<size_t>(std::max(1, options.max_poses_per_pair));
   for (const auto& [key, g] : groups) {
-    const auto& [scene_id, slot, held_id] = key;
+    const auto& [scene_id, slot, held_id, kind] = key;
+    const int copies = kind < 0 ? 1 : options.extra_copies[static_cast<size_t>(kind)];
     std::vector<size_t> positive, negative;
     for (size_t i = 0; i < g.labels.size(); ++i) (g.labels[i] ? positive : negative).push_back(i);
     auto strided = [](const std::vector<size_t>& from, size_t n) {
@@ -169,11 +180,21 @@ absl::Status AddConfigurationPairs(
     for (size_t i = 0; i < keep.size(); ++i) {
       SetPoseRow(g.X_MQ[keep[i]], &pair.poses, static_cast<Eigen::Index>(i));
       pair.labels[i] = g.labels[keep[i]];
-      stats->collisions += pair.labels[i];
     }
-    stats->poses += static_cast<int64_t>(keep.size());
-    ++stats->configuration_pairs;
-    pairs->push_back(std::move(pair));
+    if (kind < 0) {  // the recorded items, counted once; copies only add pairs
+      for (uint8_t v : pair.labels) stats->collisions += v;
+      stats->poses += static_cast<int64_t>(keep.size());
+      ++stats->configuration_pairs;
+    } else {
+      absl::StrAppend(&pair.object_name, "-",
+                      planning::QuestionKindName(static_cast<planning::QuestionKind>(kind)));
+    }
+    for (int c = 0; c < copies; ++c) {
+      PairSample copy = pair;
+      copy.pair_index = first_index + pairs->size();
+      pairs->push_back(std::move(copy));
+      if (kind >= 0) ++stats->extra_pairs;
+    }
   }
   return absl::OkStatus();
 }

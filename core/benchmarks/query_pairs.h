@@ -46,9 +46,11 @@ struct QueryPairOptions {
   int max_poses_per_pair = 2048;
   // Per question kind (planning::QuestionKind as index): besides its pair,
   // each pose question adds this many pairs holding only its items of that
-  // kind, so a kind the model answers worst weighs more in training than its
-  // share of the recorded items (the recorded pairs are drawn uniformly).
-  // Pose questions only; 0 everywhere: one pair per question.
+  // kind, and each (scene, link) of the configuration pairs this many
+  // holding only its configurations of that kind (with link_clouds), so a
+  // kind the model answers worst weighs more in training than its share of
+  // the recorded items (the recorded pairs are drawn uniformly). 0
+  // everywhere: one pair per question, one per scene and link.
   std::array<int, planning::kNumQuestionKinds> extra_copies{};
 };
 

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -213,6 +215,31 @@ TEST(QueryPairs, ConfigurationQuestionsBecomeOnePairPerSceneAndLink) {
   }
   EXPECT_TRUE(saw_hand);
   EXPECT_FALSE(saw_link1);
+
+  // Weighting the configurations' kind: each scene and link adds two pairs
+  // of only that kind's configurations (here every one), named for it.
+  std::array<int, planning::kNumQuestionKinds> extra{};
+  extra[4] = 2;
+  const std::string weighted_out = root + "/weighted";
+  auto weighted = ConvertRecordings(root, weighted_out, 64, extra);
+  ASSERT_TRUE(weighted.ok()) << weighted.status();
+  EXPECT_EQ(weighted->configuration_pairs, converted->configuration_pairs);
+  EXPECT_EQ(weighted->extra_pairs, 2 * converted->configuration_pairs);
+  EXPECT_EQ(weighted->pairs, 3 * converted->configuration_pairs);
+  EXPECT_EQ(weighted->poses, converted->poses);  // the recorded items, counted once
+  auto weighted_source = OpenDataset(weighted_out);
+  ASSERT_TRUE(weighted_source.ok()) << weighted_source.status();
+  int kind_pairs = 0;
+  const std::string suffix =
+      std::string("-") + planning::QuestionKindName(static_cast<planning::QuestionKind>(4));
+  for (int64_t i = 0; i < (*weighted_source)->size(); ++i) {
+    auto pair = (*weighted_source)->Next();
+    ASSERT_TRUE(pair.ok()) << pair.status();
+    const std::string& name = pair->object_name;
+    kind_pairs += name.size() > suffix.size() &&
+                  name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+  }
+  EXPECT_EQ(kind_pairs, 2 * converted->configuration_pairs);
 }
 
 TEST(QueryPairs, ALogWithoutTheModelFrameIsRefused) {

@@ -461,8 +461,9 @@ void RegisterQueriesToShardsCommand(CLI::App& app) {
       ->check(CLI::Range(1, 1 << 20));
   cmd->add_option("--extra-copies", args->extra_copies,
                   "KIND=N (repeat): each pose question also adds N pairs of only its items of "
-                  "that question kind (e.g. gripper_at_grasp=2), so the kind weighs more in "
-                  "training; N in [0, 16]");
+                  "that question kind (e.g. gripper_at_grasp=2), and each scene and link N pairs "
+                  "of only its configurations of that kind (e.g. arm_at_grasp=3), so the kind "
+                  "weighs more in training; N in [0, 16]");
   cmd->callback([args]() {
     std::array<int, planning::kNumQuestionKinds> extra{};
     for (const std::string& kv : args->extra_copies) {
