@@ -113,7 +113,9 @@ void AddGraspFlags(CLI::App* app, PlannerConfig* c) {
           "scene (for a checker trained on grippers around objects)");
   EnvFlag(app, "--grasp-pad-contacts", g.sampler.predict_pad_contacts,
           "grasp sampler: judge a grasp by where the pads will first touch the cloud when "
-          "closing (default: by its sampled contact pair)");
+          "closing (default: with --views, else by its sampled contact pair)");
+  EnvFlag(app, "--no-grasp-pad-contacts", c->grasp_no_pad_contacts,
+          "grasp sampler: judge grasps by their sampled contact pair even with --views");
   EnvFlag(app, "--grasp-no-approach-sweep", c->grasp_no_approach_sweep,
           "grasp sampler: keep the target's points out of the gripper at the grasp only "
           "(default: all along the approach from the pre-grasp)");
@@ -217,6 +219,11 @@ absl::Status FinalizePlannerConfig(PlannerConfig* c) {
   planning::PolicyOptions& p = c->policy;
   p.reach_avoids_target = !c->reach_ignores_target;
   p.grasp.sampler.sweep_target = !c->grasp_no_approach_sweep;
+  if (c->grasp_no_pad_contacts) {
+    if (p.grasp.sampler.predict_pad_contacts)
+      return absl::InvalidArgumentError("--grasp-pad-contacts and --no-grasp-pad-contacts together");
+    p.pad_contacts_with_looks = false;
+  }
   p.grasp.gripper_links = c->grasp_arm_gripper_links == "gripper"
                               ? planning::GripperLinksInArmCheck::kGripperThreshold
                           : c->grasp_arm_gripper_links == "ignored"

@@ -44,6 +44,7 @@ struct PlannerConfig {
   bool weighted_mppi = false;
   bool reach_ignores_target = false;
   bool grasp_no_approach_sweep = false;
+  bool grasp_no_pad_contacts = false;  // --no-grasp-pad-contacts
   // --grasp-arm-gripper-links: "arm", "gripper" or "ignored"
   // (planning::GripperLinksInArmCheck).
   std::string grasp_arm_gripper_links = "arm";

@@ -93,6 +93,7 @@ absl::StatusOr<RearrangementPolicy> RearrangementPolicy::Create(ConfigurationSco
   resolved.mppi.collision_threshold = thresholds.mppi;
   // With looks most grasps close on two measured faces: those go first.
   if (o.views > 0) resolved.grasp.measured_contacts_first = true;
+  if (o.views > 0 && o.pad_contacts_with_looks) resolved.grasp.sampler.predict_pad_contacts = true;
   SCN_ASSIGN_OR_RETURN(MppiPlanner mppi, MppiPlanner::Create(resolved.mppi));
   SCN_ASSIGN_OR_RETURN(GraspSelector grasps, GraspSelector::Create(*scorer, resolved.grasp));
   RearrangementPolicy policy(scorer, resolved, std::move(mppi), std::move(grasps));

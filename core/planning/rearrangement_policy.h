@@ -181,6 +181,12 @@ struct PolicyOptions {
   // Wrist-camera looks at each target before its grasps are selected
   // (0: none, the single external view).
   int views = 0;
+  // With looks, the sampler also judges each grasp by where the pads will
+  // first touch (CloudGraspOptions::predict_pad_contacts): the fused
+  // surface rounds edges, and a pair that looks antipodal on it meets the
+  // sharp edge (docs/benchmarks.md, "Wrist looks": misses 54% -> 31% of
+  // attempts with mc-fcl on the choosing set, 47% -> 32% on 7000-7009).
+  bool pad_contacts_with_looks = true;
   ViewpointOptions viewpoints;
   double look_margin = 0.05;  // m around the target's bounds: the fused volume
   // SIMULATION ONLY, the given-grasps protocol: grasp selection takes the

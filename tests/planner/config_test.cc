@@ -53,6 +53,35 @@ TEST(PlannerConfigTest, FlagsReachThePolicyAndTheEpisode) {
   EXPECT_FALSE(c.episode.pictures);
 }
 
+// This session's planning flags: the table plane, the arm check's gripper
+// links, the sampler's floor and approaches, the normals, pad contacts.
+TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
+  PlannerConfig d;
+  ASSERT_TRUE(Parse({}, &d));
+  ASSERT_TRUE(FinalizePlannerConfig(&d).ok());
+  EXPECT_TRUE(d.policy.table_plane_check);
+  EXPECT_EQ(d.policy.grasp.gripper_links, planning::GripperLinksInArmCheck::kArmThreshold);
+  EXPECT_TRUE(d.policy.pad_contacts_with_looks);
+  PlannerConfig c;
+  ASSERT_TRUE(Parse({"--no-table-plane-check", "--grasp-arm-gripper-links", "gripper",
+                     "--grasp-min-contact-height", "0.003", "--grasp-downward-first",
+                     "--normal-radius", "0.01", "--no-grasp-pad-contacts"},
+                    &c));
+  ASSERT_TRUE(FinalizePlannerConfig(&c).ok());
+  EXPECT_FALSE(c.policy.table_plane_check);
+  EXPECT_EQ(c.policy.grasp.gripper_links, planning::GripperLinksInArmCheck::kGripperThreshold);
+  EXPECT_EQ(c.policy.grasp.sampler.min_contact_height, 0.003);
+  EXPECT_TRUE(c.policy.grasp.sampler.downward_first);
+  EXPECT_EQ(c.episode.perception.target.normals.radius_m, 0.01);
+  EXPECT_FALSE(c.policy.pad_contacts_with_looks);
+  std::string error;
+  PlannerConfig bad;
+  EXPECT_FALSE(Parse({"--grasp-arm-gripper-links", "hand"}, &bad, &error));
+  PlannerConfig both;
+  ASSERT_TRUE(Parse({"--grasp-pad-contacts", "--no-grasp-pad-contacts"}, &both));
+  EXPECT_FALSE(FinalizePlannerConfig(&both).ok());
+}
+
 // Renamed flags keep their old spelling for a release (docs/flags.md).
 TEST(PlannerConfigTest, OldSpellingsAreAliases) {
   PlannerConfig c;

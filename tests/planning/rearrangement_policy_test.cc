@@ -260,6 +260,27 @@ TEST(RearrangementPolicyTest, LooksOnceBeforeSelectingGrasps) {
   }
 }
 
+// With looks the grasps come from fused, edge-rounded surfaces: the
+// sampler predicts the pads' first touches and measured contacts rank
+// first, unless the options say otherwise; without looks neither.
+TEST(RearrangementPolicyTest, WithLooksTheSamplerPredictsPadContacts) {
+  testing::FakeScorer scorer;
+  PolicyOptions o = TestOptions();
+  auto single = RearrangementPolicy::Create(&scorer, o);
+  ASSERT_TRUE(single.ok()) << single.status();
+  EXPECT_FALSE(single->options().grasp.sampler.predict_pad_contacts);
+  EXPECT_FALSE(single->options().grasp.measured_contacts_first);
+  o.views = 1;
+  auto looking = RearrangementPolicy::Create(&scorer, o);
+  ASSERT_TRUE(looking.ok()) << looking.status();
+  EXPECT_TRUE(looking->options().grasp.sampler.predict_pad_contacts);
+  EXPECT_TRUE(looking->options().grasp.measured_contacts_first);
+  o.pad_contacts_with_looks = false;
+  auto pairs = RearrangementPolicy::Create(&scorer, o);
+  ASSERT_TRUE(pairs.ok()) << pairs.status();
+  EXPECT_FALSE(pairs->options().grasp.sampler.predict_pad_contacts);
+}
+
 // gripper_check_with_target: the gripper poses are scored with the
 // target's measured points in the scene, the arm at the same grasps without
 // them; by default both without.
