@@ -196,6 +196,10 @@ void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
             "perception: the neighbourhood radius (m) of the objects' surface normals, which the "
             "grasp sampler's friction cone tests")
       ->check(CLI::Range(0.003, 0.05));
+  EnvOption(app, "--normal-refine", c->episode.perception.target.normals.refine_passes,
+            "perception: edge-aware refinement passes of the objects' normals (0: off; each "
+            "refits a normal over the neighbours whose normals agree with it)")
+      ->check(CLI::Range(0, 10));
   EnvFlag(app, "--sim-depth-noise", c->episode.sim_depth_noise,
           "ask a simulated driver for noisy depth (its noise model, seeded by --seed)");
   EnvOption(app, "--time-limit", c->episode.time_limit_s, "episode time limit (s)");

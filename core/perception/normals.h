@@ -16,6 +16,17 @@ struct NormalOptions {
   // a camera 1.5-2 m away.
   double radius_m = 0.015;
   int k = 0;
+  // Edge-aware refinement (0: off, PCL's normals as they are). A first pass
+  // at seed_radius_m, then this many passes each refitting every point's
+  // normal over its radius_m neighbours whose current normal lies within
+  // refine_angle_deg of its own: on a small face the neighbourhood no
+  // longer mixes in the face across an edge (a 2 cm side's normals lean
+  // 25 degrees or more toward the top at 1.5 cm), while a flat face keeps
+  // the full neighbourhood's averaging. A point with fewer than 3 agreeing
+  // neighbours keeps its normal.
+  int refine_passes = 0;
+  double seed_radius_m = 0.006;
+  double refine_angle_deg = 30;
 };
 
 struct NormalResult {
