@@ -1,0 +1,75 @@
+#!/usr/bin/env python3
+"""Where the missed grasps of a rearrangement benchmark run went wrong
+(scn_bench_rearrange --out RUN): per method, each grasp the simulator
+refused as not antipodal, by which finger met the object off its friction
+cone (the planner's left contact is the sampled measured point, its right
+the other, measured or inferred), with the angles the simulator measured
+and how much wider the fingers stopped than the planned width. Read from
+the planner logs (RUN/<method>/scene-*/planner.log): the pre-grasp line
+names the planned width and contacts, the grasp line the simulator's
+verdict.
+
+  scripts/grasp_misses.py RUN [RUN ...]
+"""
+import glob
+import os
+import re
+import statistics
+import sys
+
+PLAN = re.compile(r"pre-grasp \d+ reached: width ([\d.]+) m.*left (measured|inferred) .*"
+                  r"right (measured|inferred)")
+MISS = re.compile(r"grasp at ([\d.]+) m: missed \(width ([\d.]+) m\).*not antipodal within "
+                  r"the friction cone \(([\d.]+) deg\): left ([\d.]+) deg.*right ([\d.]+) deg")
+
+
+def quartiles(values, scale=1.0):
+    if len(values) < 2:
+        return "-"
+    return " / ".join(f"{scale * q:.0f}" for q in statistics.quantiles(values, n=4))
+
+
+def main(runs):
+    print("| run | method | not antipodal | off: left only | off: right only | off: both "
+          "| right contact inferred | off angle quartiles (deg) | stopped wider by (mm, quartiles) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for run in runs:
+        for method_dir in sorted(glob.glob(os.path.join(run, "*", ""))):
+            logs = sorted(glob.glob(os.path.join(method_dir, "scene-*", "planner.log")))
+            if not logs:
+                continue
+            counts = {"left": 0, "right": 0, "both": 0}
+            inferred = 0
+            angles, wider = [], []
+            for path in logs:
+                plan = None
+                with open(path, encoding="utf-8", errors="replace") as f:
+                    for line in f:
+                        m = PLAN.search(line)
+                        if m:
+                            plan = m
+                            continue
+                        m = MISS.search(line)
+                        if not m or plan is None:
+                            continue
+                        cone = float(m.group(3))
+                        left, right = float(m.group(4)), float(m.group(5))
+                        off_l, off_r = left > cone, right > cone
+                        if not (off_l or off_r):
+                            continue
+                        counts["both" if off_l and off_r else "left" if off_l else "right"] += 1
+                        inferred += plan.group(3) == "inferred"
+                        angles.append(max(left if off_l else 0, right if off_r else 0))
+                        wider.append(float(m.group(2)) - float(m.group(1)))
+            total = sum(counts.values())
+            print(f"| {os.path.basename(os.path.normpath(run))} | "
+                  f"{os.path.basename(os.path.normpath(method_dir))} | {total} | {counts['left']} | "
+                  f"{counts['right']} | {counts['both']} | {inferred} | {quartiles(angles)} | "
+                  f"{quartiles(wider, 1000.0)} |")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 2:
+        print(__doc__, file=sys.stderr)
+        sys.exit(2)
+    main(sys.argv[1:])
