@@ -11,11 +11,11 @@ verdict.
 
   scripts/grasp_misses.py RUN [RUN ...]
 """
-import glob
-import os
 import re
 import statistics
 import sys
+
+from bench_runs import method_files
 
 PLAN = re.compile(r"pre-grasp \d+ reached: width ([\d.]+) m.*left (measured|inferred) .*"
                   r"right (measured|inferred)")
@@ -33,39 +33,33 @@ def main(runs):
     print("| run | method | not antipodal | off: left only | off: right only | off: both "
           "| right contact inferred | off angle quartiles (deg) | stopped wider by (mm, quartiles) |")
     print("|---|---|---|---|---|---|---|---|---|")
-    for run in runs:
-        for method_dir in sorted(glob.glob(os.path.join(run, "*", ""))):
-            logs = sorted(glob.glob(os.path.join(method_dir, "scene-*", "planner.log")))
-            if not logs:
-                continue
-            counts = {"left": 0, "right": 0, "both": 0}
-            inferred = 0
-            angles, wider = [], []
-            for path in logs:
-                plan = None
-                with open(path, encoding="utf-8", errors="replace") as f:
-                    for line in f:
-                        m = PLAN.search(line)
-                        if m:
-                            plan = m
-                            continue
-                        m = MISS.search(line)
-                        if not m or plan is None:
-                            continue
-                        cone = float(m.group(3))
-                        left, right = float(m.group(4)), float(m.group(5))
-                        off_l, off_r = left > cone, right > cone
-                        if not (off_l or off_r):
-                            continue
-                        counts["both" if off_l and off_r else "left" if off_l else "right"] += 1
-                        inferred += plan.group(3) == "inferred"
-                        angles.append(max(left if off_l else 0, right if off_r else 0))
-                        wider.append(float(m.group(2)) - float(m.group(1)))
-            total = sum(counts.values())
-            print(f"| {os.path.basename(os.path.normpath(run))} | "
-                  f"{os.path.basename(os.path.normpath(method_dir))} | {total} | {counts['left']} | "
-                  f"{counts['right']} | {counts['both']} | {inferred} | {quartiles(angles)} | "
-                  f"{quartiles(wider, 1000.0)} |")
+    for run_name, method, logs in method_files(runs, "planner.log"):
+        counts = {"left": 0, "right": 0, "both": 0}
+        inferred = 0
+        angles, wider = [], []
+        for path in logs:
+            plan = None
+            with open(path, encoding="utf-8", errors="replace") as f:
+                for line in f:
+                    m = PLAN.search(line)
+                    if m:
+                        plan = m
+                        continue
+                    m = MISS.search(line)
+                    if not m or plan is None:
+                        continue
+                    cone = float(m.group(3))
+                    left, right = float(m.group(4)), float(m.group(5))
+                    off_l, off_r = left > cone, right > cone
+                    if not (off_l or off_r):
+                        continue
+                    counts["both" if off_l and off_r else "left" if off_l else "right"] += 1
+                    inferred += plan.group(3) == "inferred"
+                    angles.append(max(left if off_l else 0, right if off_r else 0))
+                    wider.append(float(m.group(2)) - float(m.group(1)))
+        print(f"| {run_name} | {method} | {sum(counts.values())} | {counts['left']} | "
+              f"{counts['right']} | {counts['both']} | {inferred} | {quartiles(angles)} | "
+              f"{quartiles(wider, 1000.0)} |")
 
 
 if __name__ == "__main__":
