@@ -1,8 +1,10 @@
 #include "core/planning/table_plane_scorer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <utility>
+#include <vector>
 
 #include "core/common/parallel_for.h"
 #include "core/common/status.h"
