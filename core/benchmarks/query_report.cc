@@ -15,7 +15,7 @@
 #include "core/benchmarks/query_pairs.h"
 #include "core/benchmarks/query_rescore.h"
 #include "core/common/status.h"
-#include "core/robot/panda_model.h"
+#include "core/engine/robot_checker.h"
 
 namespace scn::benchmarks {
 namespace fs = std::filesystem;
@@ -54,12 +54,9 @@ std::pair<double, std::string> ThresholdOf(const planning::QueryLog& questions,
 
 double Ratio(int64_t a, int64_t b) { return b > 0 ? static_cast<double>(a) / b : 0.0; }
 
-// A per-link row's name: the learned link's, then the held object (-1:
-// whole items, no name).
+// A per-link row's name (-1: whole items, no name).
 std::string LinkLabel(int link) {
-  if (link < 0) return "";
-  if (link < panda::kNumLearnedLinks) return panda::LinkName(panda::kLearnedLinks[link]);
-  return "held object";
+  return link < 0 ? "" : RobotCollisionChecker::LinkColumnName(link);
 }
 
 }  // namespace

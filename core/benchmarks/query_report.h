@@ -57,7 +57,8 @@ struct LabelledRecording {
 struct QueryReportRow {
   std::string method;
   planning::QuestionKind kind = planning::QuestionKind::kOther;
-  // Empty: whole items. A link's name (panda::LinkName, "held object"):
+  // Empty: whole items. A link's name (RobotCollisionChecker::LinkColumnName,
+  // "attached" for a held object):
   // that link's answers against its own labels, for configuration kinds
   // whose questions carry per-link answers (a rescored recording).
   std::string link;

@@ -83,6 +83,12 @@ std::vector<std::string> RobotCollisionChecker::LinkNames() {
   return names;
 }
 
+std::string RobotCollisionChecker::LinkColumnName(int column) {
+  static const std::vector<std::string>* names = new std::vector<std::string>(LinkNames());
+  if (column >= 0 && column < static_cast<int>(names->size())) return (*names)[column];
+  return "unknown link";
+}
+
 absl::Status RobotCollisionChecker::ValidateQuery(const RobotQuery& query) const {
   if (query.num_configs < 0) return absl::InvalidArgumentError("negative configuration count");
   if (query.num_configs > 0 && !query.joints)

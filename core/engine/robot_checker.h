@@ -85,6 +85,9 @@ class RobotCollisionChecker {
   int NumLinks(const RobotQuery& query) const;
   // "link1" ... "rightfinger", then "attached".
   static std::vector<std::string> LinkNames();
+  // The name of RobotResult's link column `column` (LinkNames()' entry),
+  // "unknown link" outside them.
+  static std::string LinkColumnName(int column);
 
   const CollisionChecker& checker() const { return *checker_; }
   int points_per_link() const { return points_per_link_; }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/geometry/types.h"
+#include "core/robot/panda_model.h"
 
 namespace scn {
 
@@ -88,6 +89,19 @@ struct RobotTrajectories {
   float threshold = 0.5f;           // collision iff probability > threshold
   bool return_step_probabilities = false;
 };
+
+// Check s (1..C) of the segment from waypoint a to waypoint b (7 float32
+// joints each), as RobotTrajectories defines it: q = a + (s / C) (b - a),
+// in double. Every layer that checks trajectories (the engine, the scorer
+// interface's default, the planner's table plane) computes its checks
+// here, so they agree to the bit.
+inline void TrajectoryCheck(const float* a, const float* b, int s, int C, double* q) {
+  const double t = static_cast<double>(s) / C;
+  for (int j = 0; j < panda::kNumJoints; ++j) {
+    const double aj = a[j], bj = b[j];
+    q[j] = aj + t * (bj - aj);
+  }
+}
 
 // The engine's trajectory query: as RobotQuery, the base in the checker's
 // model frame and an optional attached encoding of the same checker.

@@ -176,13 +176,7 @@ absl::Status RobotCollisionChecker::CheckTrajectories(const SceneEncoding& scene
         const int64_t r = s.live[i];
         const float* a = q.joints + (s.start[r] + s.segment[r]) * kNumJoints;
         const float* b = a + kNumJoints;
-        for (int k = 1; k <= C; ++k, c += kNumJoints) {
-          const double t = static_cast<double>(k) / C;
-          for (int j = 0; j < kNumJoints; ++j) {
-            const double aj = a[j], bj = b[j];
-            c[j] = aj + t * (bj - aj);
-          }
-        }
+        for (int k = 1; k <= C; ++k, c += kNumJoints) TrajectoryCheck(a, b, k, C, c);
       }
       wave.joints = s.joints.data();
       wave.num_configs = n;

@@ -123,7 +123,7 @@ Aabb ComputeBounds(const TriangleMesh& mesh) {
   return box;
 }
 
-Aabb ComputeBounds(const PointCloud& cloud) {
+Aabb ComputeBounds(const Eigen::Ref<const PointCloud>& cloud) {
   Aabb box;
   if (cloud.rows() == 0) return box;
   box.min = cloud.colwise().minCoeff().transpose().cast<double>();

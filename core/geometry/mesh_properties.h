@@ -9,7 +9,9 @@
 namespace scn {
 
 Aabb ComputeBounds(const TriangleMesh& mesh);
-Aabb ComputeBounds(const PointCloud& cloud);
+// Of any n x 3 float cloud (a PointCloud, or a Map over flat rows);
+// zero for no rows.
+Aabb ComputeBounds(const Eigen::Ref<const PointCloud>& cloud);
 
 // Signed volume by the divergence theorem (m^3); positive for outward faces.
 // A mesh made of several closed shells counts each shell.

@@ -24,11 +24,8 @@ absl::StatusOr<std::vector<double>> InterpolateTrajectories(const RobotTrajector
     if (W < 0) return absl::InvalidArgumentError("trajectories: a negative waypoint count");
     for (int32_t k = 0; k < W; ++k, row += kJ) {
       for (int s = 1; s <= C; ++s) {
-        const double t = static_cast<double>(s) / C;
-        for (int j = 0; j < kJ; ++j) {
-          const double a = row[j], b = row[kJ + j];
-          checks.push_back(a + t * (b - a));
-        }
+        checks.resize(checks.size() + kJ);
+        TrajectoryCheck(row, row + kJ, s, C, &checks[checks.size() - kJ]);
       }
     }
     row += kJ;  // past the rollout's last waypoint

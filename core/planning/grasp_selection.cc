@@ -6,6 +6,7 @@
 
 #include "core/common/status.h"
 #include "core/engine/collision_checker.h"
+#include "core/engine/robot_checker.h"
 #include "core/planning/given_grasps.h"
 #include "core/planning/gripper.h"
 #include "core/robot/panda_model.h"
@@ -28,7 +29,7 @@ std::string RefusedBy(const RobotResult& r, size_t c, bool scene) {
   int best = 0;
   for (int l = 1; l < L; ++l)
     if (r.link_probabilities[c * L + l] > r.link_probabilities[c * L + best]) best = l;
-  return best < panda::kNumLearnedLinks ? panda::LinkName(panda::kLearnedLinks[best]) : "held";
+  return RobotCollisionChecker::LinkColumnName(best);
 }
 
 // The configurations' probabilities from link1..link7 alone (and a held

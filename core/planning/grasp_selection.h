@@ -133,7 +133,8 @@ struct GraspSelectionStats {
   int arm_free = 0;      // after the configuration batch
   // IK pairs refused by the configuration batch, by what decided at the
   // first refused configuration of the pair: the most probable link's name
-  // (panda::LinkName, "held" for a held object), "self" or "limits".
+  // (RobotCollisionChecker::LinkColumnName: "attached" for a held object),
+  // "self" or "limits".
   std::map<std::string, int> arm_refused_by;
   int64_t poses_scored = 0;
   int64_t configurations_scored = 0;

@@ -10,6 +10,7 @@
 #include "absl/strings/str_format.h"
 #include "core/common/random.h"
 #include "core/common/status.h"
+#include "core/geometry/mesh_properties.h"
 #include "core/planning/gripper.h"
 #include "core/planning/recording_scorer.h"
 #include "core/planning/tcp_line.h"
@@ -19,11 +20,35 @@
 namespace scn::planning {
 namespace {
 
-// The name of a RobotResult link column (the held object after the links).
-std::string ArmLinkName(int link) {
-  const std::vector<std::string> names = RobotCollisionChecker::LinkNames();
-  if (link >= 0 && link < static_cast<int>(names.size())) return names[link];
-  return link >= 0 ? "held object" : "unknown link";
+// The bounds of n x 3 flat points in B.
+Aabb BoundsOf(const std::vector<float>& points_B) {
+  return ComputeBounds(Eigen::Map<const PointCloud>(
+      points_B.data(), static_cast<Eigen::Index>(points_B.size() / 3), 3));
+}
+
+// Why grasp selection left a target without a grasp: its points, its
+// measured extent, the candidates left at each stage, what refused the arm
+// pairs and, with no candidate at all, where the sampler's tries went.
+std::string NoGraspDetail(const GraspSelectionStats& stats, int64_t n, int64_t n_measured,
+                          const std::vector<float>& measured_B) {
+  std::string refused;
+  for (const auto& [by, count] : stats.arm_refused_by)
+    absl::StrAppend(&refused, refused.empty() ? "; arm refused by " : ", ", by, " ", count);
+  const CloudGraspStats& c = stats.sampler;
+  if (stats.candidates == 0 && c.first_contacts > 0) {
+    absl::StrAppend(&refused, "; sampler: ", c.first_contacts, " first contacts, ", c.too_low,
+                    " too low, ", c.no_partner, " without an antipodal partner; ", c.pairs,
+                    " pairs, ", c.approaches, " approaches: ", c.from_below, " from below, ",
+                    c.below_table, " below the table, ", c.into_target, " into the target");
+  }
+  // Most targets without a candidate are wider than the opening or lower
+  // than the pads reach.
+  const Vec3 size = BoundsOf(measured_B).extent();
+  return absl::StrCat("no grasp found (", n, " object points, ", n_measured, " measured over ",
+                      absl::StrFormat("%.3f x %.3f x %.3f", size.x(), size.y(), size.z()),
+                      " m in B: ", stats.candidates, " candidates, ", stats.gripper_free,
+                      " gripper-free, ", stats.ik_pairs, " IK pairs, ", stats.arm_free,
+                      " arm-free", refused, ")");
 }
 
 PolicyCommand None() { return PolicyCommand{}; }
@@ -213,14 +238,7 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
   // The looks' volume, the same for every look at this target: its
   // observed and inferred extent when selected, grown, from just under the
   // table top.
-  const std::vector<float> pts = target_->SurfacePoints();
-  look_box_B_.min = Vec3::Constant(1e9);
-  look_box_B_.max = Vec3::Constant(-1e9);
-  for (size_t i = 0; i + 2 < pts.size(); i += 3) {
-    const Vec3 p(pts[i], pts[i + 1], pts[i + 2]);
-    look_box_B_.min = look_box_B_.min.cwiseMin(p);
-    look_box_B_.max = look_box_B_.max.cwiseMax(p);
-  }
+  look_box_B_ = BoundsOf(target_->SurfacePoints());
   look_box_B_.min -= Vec3::Constant(options_.look_margin);
   look_box_B_.max += Vec3::Constant(options_.look_margin);
   look_box_B_.min.z() = std::min(look_box_B_.min.z(), table_z_ - 0.01);
@@ -356,35 +374,9 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     }
     if (!other_axis.empty()) grasp_plans_ = std::move(other_axis);
     if (grasp_plans_.empty()) {
-      // The counts per stage say which check removed every candidate, and
-      // what refused the arm.
-      std::string refused;
-      for (const auto& [by, count] : stats.arm_refused_by)
-        absl::StrAppend(&refused, refused.empty() ? "; arm refused by " : ", ", by, " ", count);
-      const CloudGraspStats& c = stats.sampler;
-      if (stats.candidates == 0 && c.first_contacts > 0) {
-        absl::StrAppend(&refused, "; sampler: ", c.first_contacts, " first contacts, ", c.too_low,
-                        " too low, ", c.no_partner, " without an antipodal partner; ", c.pairs,
-                        " pairs, ", c.approaches, " approaches: ", c.from_below, " from below, ",
-                        c.below_table, " below the table, ", c.into_target, " into the target");
-      }
-      // The target's measured extent: most targets without a candidate
-      // are wider than the opening or lower than the pads reach.
-      Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
-      for (size_t i = 0; i + 2 < target_->points_B.size(); i += 3) {
-        const Vec3 p(target_->points_B[i], target_->points_B[i + 1], target_->points_B[i + 2]);
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-      }
-      const Vec3 size = (hi - lo).cwiseMax(Vec3::Zero());
+      // The counts per stage say which check removed every candidate.
       NextObject(TransitionCause::kNoGraspFound,
-                 absl::StrCat("no grasp found (", n, " object points, ", surface.n_measured,
-                              " measured over ", absl::StrFormat("%.3f x %.3f x %.3f", size.x(),
-                                                                 size.y(), size.z()),
-                              " m in B: ", stats.candidates,
-                              " candidates, ", stats.gripper_free, " gripper-free, ",
-                              stats.ik_pairs, " IK pairs, ", stats.arm_free, " arm-free",
-                              refused, ")"),
+                 NoGraspDetail(stats, n, surface.n_measured, target_->points_B),
                  obs.time_s);
       return None();
     }
@@ -425,7 +417,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
                         "p %.3f (gripper %.3f, arm %.3f at %s), left %s, right %s in B",
                         goal, g.width, g.antipodal_angle * 180 / M_PI, grasp_->max_probability,
                         grasp_->gripper_probability, grasp_->arm_probability,
-                        ArmLinkName(grasp_->arm_link).c_str(), touch(g.touch1_B, g.touch1_inferred),
+                        RobotCollisionChecker::LinkColumnName(grasp_->arm_link).c_str(), touch(g.touch1_B, g.touch1_inferred),
                         touch(g.touch2_B, g.touch2_inferred)),
         obs.time_s);
     return StepGrasp(obs);

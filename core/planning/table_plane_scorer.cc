@@ -8,6 +8,7 @@
 
 #include "core/common/parallel_for.h"
 #include "core/common/status.h"
+#include "core/geometry/mesh_properties.h"
 #include "core/robot/kinematics.h"
 #include "core/robot/link_geometry.h"
 
@@ -86,9 +87,8 @@ std::vector<uint32_t> BelowPerConfiguration(const double* joints, int64_t n,
   return below;
 }
 
-// Each rollout's first check below the plane (-1: none), interpolated as
-// InterpolateTrajectories does (q = a + (s / C) (b - a) in double from the
-// float rows), stopping at the first.
+// Each rollout's first check below the plane (-1: none), its checks those
+// every layer scores (TrajectoryCheck), stopping at the first.
 std::vector<int32_t> FirstChecksBelow(const RobotTrajectories& query, const TablePlane& plane) {
   const int64_t R = query.num_rollouts;
   const int C = query.checks_per_segment;
@@ -107,11 +107,7 @@ std::vector<int32_t> FirstChecksBelow(const RobotTrajectories& query, const Tabl
       int32_t k = 0;
       for (int32_t seg = 0; seg < query.waypoint_counts[r] && first[r] < 0; ++seg, w += kJ) {
         for (int s = 1; s <= C; ++s, ++k) {
-          const double t = static_cast<double>(s) / C;
-          for (int j = 0; j < kJ; ++j) {
-            const double a = w[j], c = w[kJ + j];
-            q[j] = a + t * (c - a);
-          }
+          TrajectoryCheck(w, w + kJ, s, C, q);
           panda::ForwardKinematics(q, query.opening, X_BF);
           if (LinksBelowTable(X_BF, plane) != 0) {
             first[r] = k;
@@ -128,20 +124,16 @@ std::vector<int32_t> FirstChecksBelow(const RobotTrajectories& query, const Tabl
 
 std::optional<TablePlane> TablePlane::FromCloud(const std::vector<float>& table_B, double z_B) {
   if (table_B.size() < 3 || !std::isfinite(z_B)) return std::nullopt;
+  const Eigen::Map<const PointCloud> cloud(table_B.data(),
+                                           static_cast<Eigen::Index>(table_B.size() / 3), 3);
+  if (!cloud.allFinite()) return std::nullopt;
+  const Aabb bounds = ComputeBounds(cloud);
   TablePlane plane;
   plane.z_B = z_B;
-  plane.min_x_B = plane.min_y_B = INFINITY;
-  plane.max_x_B = plane.max_y_B = -INFINITY;
-  for (size_t i = 0; i + 2 < table_B.size(); i += 3) {
-    const float x = table_B[i], y = table_B[i + 1];
-    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(table_B[i + 2])) {
-      return std::nullopt;
-    }
-    plane.min_x_B = std::min<double>(plane.min_x_B, x);
-    plane.max_x_B = std::max<double>(plane.max_x_B, x);
-    plane.min_y_B = std::min<double>(plane.min_y_B, y);
-    plane.max_y_B = std::max<double>(plane.max_y_B, y);
-  }
+  plane.min_x_B = bounds.min.x();
+  plane.max_x_B = bounds.max.x();
+  plane.min_y_B = bounds.min.y();
+  plane.max_y_B = bounds.max.y();
   return plane;
 }
 
