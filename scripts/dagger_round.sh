@@ -181,17 +181,17 @@ log "trained: $ROUND/run/best.scnmodel"
 if [ "$CHOOSE_SCENES" -gt 0 ]; then
   CANDIDATE="$ROUND/run/choose.scnmodel"
   if ! done_step stamp; then
+    # The start model's operating points as store-model flags, read once.
     stamp=()
-    while IFS= read -r qt; do stamp+=(--planner-question-threshold "$qt"); done < <(
+    while read -r flag value; do stamp+=("$flag" "$value"); done < <(
       "$SCN" model-info --model "$MODEL" | python3 -c '
 import json, sys
-d = json.load(sys.stdin).get("planner_question_thresholds", {})
-for q, t in d.get("thresholds", {}).items(): print(f"{q}={t}")')
-    planner=$("$SCN" model-info --model "$MODEL" | python3 -c '
-import json, sys
-print(json.load(sys.stdin).get("planner_operating_point", {}).get("threshold", 0))')
+d = json.load(sys.stdin)
+print("--planner-threshold", d.get("planner_operating_point", {}).get("threshold", 0))
+for q, t in d.get("planner_question_thresholds", {}).get("thresholds", {}).items():
+    print("--planner-question-threshold", f"{q}={t}")')
     "$SCN" store-model --model "$ROUND/run/best.scnmodel" --out "$CANDIDATE" --storage float16 \
-        --planner-threshold "$planner" "${stamp[@]}" \
+        "${stamp[@]}" \
         --planner-note "operating points copied from $(basename "$MODEL") for the choosing set"
     mark stamp
   fi
