@@ -143,32 +143,49 @@ absl::StatusOr<GripperResult> Workcell::GripperGrasp(double width, double speed,
                             width + epsilon_outer, "]");
   } else {
     // Antipodal test: the parallel-jaw pads squeeze along the closing axis,
-    // so that axis must lie inside both friction cones (half-angle atan(mu)
-    // about each contact's inward normal). Nearest points on parallel faces
-    // are arbitrary within the overlap, so the axis, not the line between
-    // them, carries the force.
+    // which must lie inside the friction cone (half-angle atan(mu)) about
+    // the inward normal of a face each finger presses. The faces a finger
+    // presses are those it crosses one step further in: a flat pad over an
+    // object's edge presses the face beside it, and the face across the
+    // edge, touched only along it, carries no squeeze. FCL's one nearest
+    // triangle is an arbitrary pick among such ties: a cube held square
+    // with its top edge within the pads read as 90 degrees off
+    // (GraspTest.AFlatPadOverAnEdgeHoldsByTheFaceItPresses).
     const auto X_WL = LinkPoses();
     const SimObject& obj = objects_[tl];
-    const auto nl = internal::NearestPoints(
-        bodies_->link(static_cast<int>(panda::Link::kLeftFinger)),
-        X_WL[static_cast<int>(panda::Link::kLeftFinger)], *obj.body, obj.X_WO);
-    const auto nr = internal::NearestPoints(
-        bodies_->link(static_cast<int>(panda::Link::kRightFinger)),
-        X_WL[static_cast<int>(panda::Link::kRightFinger)], *obj.body, obj.X_WO);
-    const Vec3 n_left = internal::FaceNormal_W(*obj.body, obj.X_WO, nl.triangle_b);
-    const Vec3 n_right = internal::FaceNormal_W(*obj.body, obj.X_WO, nr.triangle_b);
     // From the left finger toward the right one: the hand's -y axis.
     const Vec3 d = -X_WL[static_cast<int>(panda::Link::kHand)].linear().col(1);
+    const auto X_WL_in = LinkPosesAt(q_, std::max(0.0, finger_left_ - kFingerStep),
+                                     std::max(0.0, finger_right_ - kFingerStep));
+    struct FingerContact {
+      double cos_axis;  // cosine between the squeeze and the best pressed face's inward normal
+      Vec3 p_W;         // the nearest point on the object
+    };
+    auto contact = [&](panda::Link link, const Vec3& squeeze_W) {
+      const int l = static_cast<int>(link);
+      const internal::Nearest near =
+          internal::NearestPoints(bodies_->link(l), X_WL[l], *obj.body, obj.X_WO);
+      std::vector<int> faces =
+          internal::CrossingTrianglesOfB(bodies_->link(l), X_WL_in[l], *obj.body, obj.X_WO, 256);
+      if (faces.empty()) faces.push_back(near.triangle_b);
+      FingerContact c{-1.0, near.p_b_W};
+      for (int f : faces)
+        c.cos_axis =
+            std::max(c.cos_axis, (-internal::FaceNormal_W(*obj.body, obj.X_WO, f)).dot(squeeze_W));
+      return c;
+    };
+    const FingerContact left = contact(panda::Link::kLeftFinger, d);
+    const FingerContact right = contact(panda::Link::kRightFinger, -d);
     const double cos_cone = std::cos(std::atan(options_.friction_mu));
-    const bool left_ok = (-n_left).dot(d) >= cos_cone;
-    const bool right_ok = (-n_right).dot(-d) >= cos_cone;
+    const bool left_ok = left.cos_axis >= cos_cone;
+    const bool right_ok = right.cos_axis >= cos_cone;
     if (!left_ok || !right_ok) {
       auto deg = [](double c) { return std::acos(std::clamp(c, -1.0, 1.0)) * 180 / M_PI; };
       r.reason = absl::StrFormat(
           "contacts not antipodal within the friction cone (%.1f deg): left %.1f deg at "
           "(%.3f, %.3f, %.3f), right %.1f deg at (%.3f, %.3f, %.3f)",
-          deg(cos_cone), deg((-n_left).dot(d)), nl.p_b_W.x(), nl.p_b_W.y(), nl.p_b_W.z(),
-          deg((-n_right).dot(-d)), nr.p_b_W.x(), nr.p_b_W.y(), nr.p_b_W.z());
+          deg(cos_cone), deg(left.cos_axis), left.p_W.x(), left.p_W.y(), left.p_W.z(),
+          deg(right.cos_axis), right.p_W.x(), right.p_W.y(), right.p_W.z());
     } else {
       held_ = tl;
       X_HO_ = X_WL[static_cast<int>(panda::Link::kHand)].inverse() * obj.X_WO;

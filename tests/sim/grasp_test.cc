@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "tests/sim/test_scenes.h"
 
@@ -100,6 +101,49 @@ TEST(GraspTest, SlantedFacesOutsideTheFrictionConeSlip) {
   EXPECT_FALSE(r->held) << r->reason;
 }
 
+// The pads are flat (the built-in finger's grasp pad box). A cube held square
+// but off centre along the approach, so that one of its edges lies within
+// the pads' 18.5 mm height: each pad presses the side face, and the face
+// across the edge is touched only along it. The old rule took FCL's one
+// nearest triangle, which read the edge's other face (90 degrees off) for
+// every offset here.
+TEST(GraspTest, AFlatPadOverAnEdgeHoldsByTheFaceItPresses) {
+  for (double dz : {-0.025, -0.02, -0.015, 0.015, 0.02, 0.025}) {
+    for (double roll : {0.0, 0.3}) {  // about the closing axis: the faces stay parallel
+      auto wc = EmptyWorkcell();
+      const Pose X_WH = wc->LinkPoses()[static_cast<int>(panda::Link::kHand)];
+      Pose X = wc->TcpPose_W();
+      X.translation() += dz * X_WH.linear().col(2);
+      X.linear() = X_WH.linear() * AxisAngle(Vec3::UnitY(), roll);
+      wc->AddObject(BoxModel(Vec3(0.04, 0.04, 0.04)), X);
+      auto r = wc->GripperGrasp(0.04, 0.1, 40.0, 0.01, 0.01);
+      ASSERT_TRUE(r.ok()) << r.status();
+      EXPECT_TRUE(r->held) << "offset " << dz << " m, roll " << roll << ": " << r->reason;
+    }
+  }
+}
+
+// A face tilted toward the approach: the pad's lower or upper edge meets it,
+// and the squeeze leaves that face's cone once the tilt passes atan(0.5).
+TEST(GraspTest, APadEdgeOnAFaceTiltedPastTheConeSlips) {
+  for (double tilt : {0.2, 0.7}) {  // radians about the pad's width axis (the hand's x)
+    auto wc = EmptyWorkcell();
+    const Pose X_WH = wc->LinkPoses()[static_cast<int>(panda::Link::kHand)];
+    Pose X = wc->TcpPose_W();
+    X.linear() = X_WH.linear() * AxisAngle(Vec3::UnitX(), tilt);
+    wc->AddObject(BoxModel(Vec3(0.03, 0.03, 0.03)), X);
+    auto r = wc->GripperGrasp(0.03, 0.1, 40.0, 0.03, 0.03);
+    ASSERT_TRUE(r.ok()) << r.status();
+    ASSERT_TRUE(r->left_contact && r->right_contact) << r->reason;
+    if (tilt < std::atan(0.5)) {
+      EXPECT_TRUE(r->held) << "tilt " << tilt << ": " << r->reason;
+    } else {
+      EXPECT_FALSE(r->held) << "tilt " << tilt;
+      EXPECT_NE(r->reason.find("not antipodal"), std::string::npos) << r->reason;
+    }
+  }
+}
+
 TEST(GraspTest, BadArgumentsAreRejectedAndChangeNothing) {
   auto wc = EmptyWorkcell();
   const double before = wc->state().finger_width;
@@ -113,3 +157,4 @@ TEST(GraspTest, BadArgumentsAreRejectedAndChangeNothing) {
 
 }  // namespace
 }  // namespace scn::sim
+

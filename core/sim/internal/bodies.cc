@@ -129,6 +129,19 @@ Nearest NearestPoints(const Body& a, const Pose& X_Wa, const Body& b, const Pose
   return out;
 }
 
+std::vector<int> CrossingTrianglesOfB(const Body& a, const Pose& X_Wa, const Body& b,
+                                      const Pose& X_Wb, int max_pairs) {
+  std::vector<int> out;
+  if (a.mesh->mesh().empty() || b.mesh->mesh().empty()) return out;
+  fcl::CollisionRequestd request(max_pairs, /*enable_contact=*/false);
+  fcl::CollisionResultd result;
+  fcl::collide(a.bvh.get(), ToFcl(X_Wa), b.bvh.get(), ToFcl(X_Wb), request, result);
+  for (size_t i = 0; i < result.numContacts(); ++i) out.push_back(result.getContact(i).b2);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
 Vec3 FaceNormal_W(const Body& body, const Pose& X_Wb, int f) {
   const TriangleMesh& m = body.mesh->mesh();
   if (f < 0 || f >= m.num_faces()) return Vec3::Zero();

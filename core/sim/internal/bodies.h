@@ -40,6 +40,11 @@ struct Nearest {
   int triangle_b = -1;
 };
 Nearest NearestPoints(const Body& a, const Pose& X_Wa, const Body& b, const Pose& X_Wb);
+// Indices of b's triangles that cross a at the given poses (FCL's triangle
+// pairs, at most max_pairs of them; each index once). Empty when they do
+// not cross.
+std::vector<int> CrossingTrianglesOfB(const Body& a, const Pose& X_Wa, const Body& b,
+                                      const Pose& X_Wb, int max_pairs);
 // Outward unit normal of triangle f of the body, in the world frame.
 Vec3 FaceNormal_W(const Body& body, const Pose& X_Wb, int f);
 
