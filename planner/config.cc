@@ -168,6 +168,11 @@ void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
             "wrist-camera looks at each target before its grasps, fused with the external view "
             "(0: none; docs/planning.md)")
       ->check(CLI::Range(0, 8));
+  EnvOption(app, "--look-when", c->look_when,
+            "with --views: always (before each target's first grasp selection), no-grasp (only "
+            "once the external view gave the target no grasp), no-grasp-or-miss (then, and after "
+            "a missed grasp)")
+      ->check(CLI::IsMember({"always", "no-grasp", "no-grasp-or-miss"}));
   EnvOption(app, "--zone", c->zone_B,
             "placement zone in the base frame: 'xmin xmax ymin ymax' (m; default: the table less "
             "its edge margin)");
@@ -233,6 +238,9 @@ absl::Status FinalizePlannerConfig(PlannerConfig* c) {
                           : c->grasp_arm_gripper_links == "ignored"
                               ? planning::GripperLinksInArmCheck::kIgnored
                               : planning::GripperLinksInArmCheck::kArmThreshold;
+  p.look_when = c->look_when == "no-grasp"           ? planning::PolicyOptions::LookWhen::kNoGrasp
+                : c->look_when == "no-grasp-or-miss" ? planning::PolicyOptions::LookWhen::kNoGraspOrMiss
+                                                     : planning::PolicyOptions::LookWhen::kAlways;
   p.mppi.method = c->weighted_mppi ? planning::MppiMethod::kWeighted : planning::MppiMethod::kBestOfN;
   p.mppi.seed = c->seed;
   p.seed = c->seed;

@@ -116,23 +116,31 @@ absl::StatusOr<RearrangementPolicy> RearrangementPolicy::Create(ConfigurationSco
   resolved.placement.object_pose_threshold = thresholds.object_pose;
   resolved.placement.configuration_threshold = thresholds.configuration;
   resolved.mppi.collision_threshold = thresholds.mppi;
-  // With looks most grasps close on two measured faces: those go first.
-  if (o.views > 0) resolved.grasp.measured_contacts_first = true;
-  if (o.views > 0 && o.pad_contacts_with_looks) resolved.grasp.sampler.predict_pad_contacts = true;
   SCN_ASSIGN_OR_RETURN(MppiPlanner mppi, MppiPlanner::Create(resolved.mppi));
   SCN_ASSIGN_OR_RETURN(GraspSelector grasps, GraspSelector::Create(*scorer, resolved.grasp));
-  RearrangementPolicy policy(scorer, resolved, std::move(mppi), std::move(grasps));
+  std::optional<GraspSelector> grasps_looked;
+  if (o.views > 0) {
+    // With looks most grasps close on two measured faces: those go first.
+    GraspSelectionOptions looked = resolved.grasp;
+    looked.measured_contacts_first = true;
+    if (o.pad_contacts_with_looks) looked.sampler.predict_pad_contacts = true;
+    SCN_ASSIGN_OR_RETURN(grasps_looked, GraspSelector::Create(*scorer, looked));
+  }
+  RearrangementPolicy policy(scorer, resolved, std::move(mppi), std::move(grasps),
+                             std::move(grasps_looked));
   policy.thresholds_ = std::move(thresholds);
   return policy;
 }
 
 RearrangementPolicy::RearrangementPolicy(ConfigurationScorer* scorer, const PolicyOptions& options,
-                                         MppiPlanner mppi, GraspSelector grasps)
+                                         MppiPlanner mppi, GraspSelector grasps,
+                                         std::optional<GraspSelector> grasps_looked)
     : scorer_(scorer),
       checks_(std::make_unique<TablePlaneScorer>(scorer)),
       options_(options),
       mppi_(std::move(mppi)),
-      grasps_(std::move(grasps)) {}
+      grasps_(std::move(grasps)),
+      grasps_looked_(std::move(grasps_looked)) {}
 
 void RearrangementPolicy::Transition(PolicyState to, TransitionCause cause,
                                      const std::string& detail, double time_s) {
@@ -233,6 +241,7 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
   target_seen_at_B_ = target_->Centroid();
   camera_B_ = perception.camera_B;
   looks_done_ = 0;
+  looks_wanted_ = options_.look_when == PolicyOptions::LookWhen::kAlways;
   looks_over_ = false;
   phases_.look = LookPhase::kPlan;
   // The looks' volume, the same for every look at this target: its
@@ -303,7 +312,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
       return done;
     }
   }
-  if (grasp_plans_.empty() && options_.views > 0 && !looks_over_) {
+  if (grasp_plans_.empty() && options_.views > 0 && looks_wanted_ && !looks_over_) {
     PolicyCommand look;
     SCN_ASSIGN_OR_RETURN(const bool looking, StepLook(obs, &look));
     if (looking) return look;
@@ -350,7 +359,8 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     grasp_kinds.poses[0] = QuestionKind::kGripperAtGrasp;
     grasp_kinds.configurations = {QuestionKind::kArmAtGrasp};
     TagQuestions(scorer_, std::move(grasp_kinds));
-    absl::StatusOr<std::vector<GraspPlan>> plans = grasps_.Select(
+    GraspSelector& selector = looks_over_ && grasps_looked_ ? *grasps_looked_ : grasps_;
+    absl::StatusOr<std::vector<GraspPlan>> plans = selector.Select(
         *checks_, obs.q, surface, Rng::Mix(options_.seed, 16 * object_index_ + grasp_attempts_),
         &stats, arm_scene);
     // The reach's scene (with the table, and the target when it avoids it).
@@ -373,6 +383,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
       if (!similar) other_axis.push_back(p);
     }
     if (!other_axis.empty()) grasp_plans_ = std::move(other_axis);
+    if (grasp_plans_.empty() && WantLooks("the external view gave it no grasp")) return None();
     if (grasp_plans_.empty()) {
       // The counts per stage say which check removed every candidate.
       NextObject(TransitionCause::kNoGraspFound,
@@ -429,6 +440,13 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     return None();
   }
   return cmd;
+}
+
+bool RearrangementPolicy::WantLooks(const char* why) {
+  if (options_.views == 0 || looks_wanted_ || looks_over_) return false;
+  spdlog::info("policy: object {}: {}: looking", object_index_, why);
+  looks_wanted_ = true;
+  return true;
 }
 
 absl::StatusOr<bool> RearrangementPolicy::StepLook(const PolicyObservation& obs,
@@ -578,7 +596,9 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepMissedGrasp(const PolicyO
                                missed_width_, grasp_attempts_),
                obs.time_s);
   } else {
-    grasp_plans_.clear();  // select again from the same observation
+    if (options_.look_when == PolicyOptions::LookWhen::kNoGraspOrMiss)
+      WantLooks("a grasp on it missed");
+    grasp_plans_.clear();  // select again from the same observation (or the looks')
     grasp_.reset();
     Transition(PolicyState::kReach, TransitionCause::kGraspMissed,
                absl::StrFormat("fingers closed on nothing (width %.4f m)", missed_width_),

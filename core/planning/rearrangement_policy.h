@@ -38,6 +38,9 @@
 // the target's points, normals and inferred surface, and grasps with both
 // contacts measured rank first. A viewpoint without IK or without MPPI
 // progress is skipped; a look that brings no fused target ends the looks.
+// With look_when other than kAlways the looks wait until the external view
+// gives the target no grasp (or, kNoGraspOrMiss, until a grasp on it
+// misses); the grasps are then selected again on the fused target.
 //
 // Objects are identified across observations by their centroid: an object
 // whose centroid lies within object_match_distance of a place an object was
@@ -181,6 +184,13 @@ struct PolicyOptions {
   // Wrist-camera looks at each target before its grasps are selected
   // (0: none, the single external view).
   int views = 0;
+  // When a target gets its looks (views > 0): before its first grasp
+  // selection; only once the external view gave it no grasp; or then and
+  // also after a missed grasp. A look is a second arm motion per object,
+  // so looking only where the first view fell short keeps most targets at
+  // one motion.
+  enum class LookWhen { kAlways, kNoGrasp, kNoGraspOrMiss };
+  LookWhen look_when = LookWhen::kAlways;
   // With looks, the sampler also judges each grasp by where the pads will
   // first touch (CloudGraspOptions::predict_pad_contacts): the fused
   // surface rounds edges, and a pair that looks antipodal on it meets the
@@ -209,6 +219,12 @@ class RearrangementPolicy {
 
   PolicyState state() const { return state_; }
   const PolicyOptions& options() const { return options_; }
+  // Grasp selection's options on the external view's target, and on the
+  // looked-at one (views > 0; else the same).
+  const GraspSelectionOptions& grasp_options() const { return grasps_.options(); }
+  const GraspSelectionOptions& looked_grasp_options() const {
+    return grasps_looked_ ? grasps_looked_->options() : grasps_.options();
+  }
   // Every check's threshold, as Create resolved it.
   const Thresholds& thresholds() const { return thresholds_; }
   // Checks the perceived table plane called colliding, whatever the
@@ -226,7 +242,7 @@ class RearrangementPolicy {
 
  private:
   RearrangementPolicy(ConfigurationScorer* scorer, const PolicyOptions& options, MppiPlanner mppi,
-                      GraspSelector grasps);
+                      GraspSelector grasps, std::optional<GraspSelector> grasps_looked);
   void Transition(PolicyState to, TransitionCause cause, const std::string& detail, double time_s);
   void NextObject(TransitionCause cause, const std::string& detail, double time_s);
   PolicyCommand Discrete(PolicyCommand command);
@@ -264,7 +280,10 @@ class RearrangementPolicy {
   PolicyOptions options_;
   Thresholds thresholds_;
   MppiPlanner mppi_;
-  GraspSelector grasps_;
+  GraspSelector grasps_;  // on the external view's target
+  // With views > 0, on the looked-at target (both contacts measured first,
+  // pad contacts predicted): used once the target's looks are over.
+  std::optional<GraspSelector> grasps_looked_;
   // The steps within the states that take several calls, each named for
   // what its call does next (the discrete command issued by the step
   // before, if any, has completed by then). Every transition starts the
@@ -284,16 +303,19 @@ class RearrangementPolicy {
   // One step of the looks (PolicyOptions::views): true with *command while
   // looking, false once the looks of this target are over.
   absl::StatusOr<bool> StepLook(const PolicyObservation& obs, PolicyCommand* command);
+  // Makes the current target's looks due (look_when other than kAlways);
+  // false when there are none to take: no views, or already due or over.
+  bool WantLooks(const char* why);
 
   PolicyState state_ = PolicyState::kReach;
   Phases phases_;
   uint64_t next_id_ = 1, pending_ = 0;
   int no_progress_ = 0;
   int grasp_attempts_ = 0;
-  double missed_width_ = 0;
+  double missed_width_ = 0;  // m, the fingers' width after the last missed grasp
   std::vector<Vec3> missed_axes_B_;  // closing axes of the target's missed grasps
   std::vector<float> scene_B_, table_B_;  // the target's scene without / the table's points
-  double table_z_ = 0;  // m, the fingers' width after the last missed grasp
+  double table_z_ = 0;  // m, the perceived table top's height in B
   int objects_done_ = 0, object_index_ = 0;
   std::vector<PolicyTransition> transitions_;
   std::vector<Vec3> done_places_B_;
@@ -303,6 +325,7 @@ class RearrangementPolicy {
   Vec3 target_seen_at_B_ = Vec3::Zero();  // its centroid when selected: how later views match it
   Vec3 camera_B_ = Vec3::Zero();          // the camera the target was selected from
   int looks_done_ = 0;                    // looks tried at the current target
+  bool looks_wanted_ = false;             // the current target's looks are due
   bool looks_over_ = false;
   std::vector<panda::JointVector> look_goals_;
   Aabb look_box_B_;  // the looks' volume: the target's extent when selected, grown

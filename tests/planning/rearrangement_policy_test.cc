@@ -262,23 +262,75 @@ TEST(RearrangementPolicyTest, LooksOnceBeforeSelectingGrasps) {
 
 // With looks the grasps come from fused, edge-rounded surfaces: the
 // sampler predicts the pads' first touches and measured contacts rank
-// first, unless the options say otherwise; without looks neither.
+// first on the looked-at target, unless the options say otherwise; on the
+// external view's target neither.
 TEST(RearrangementPolicyTest, WithLooksTheSamplerPredictsPadContacts) {
   testing::FakeScorer scorer;
   PolicyOptions o = TestOptions();
   auto single = RearrangementPolicy::Create(&scorer, o);
   ASSERT_TRUE(single.ok()) << single.status();
-  EXPECT_FALSE(single->options().grasp.sampler.predict_pad_contacts);
-  EXPECT_FALSE(single->options().grasp.measured_contacts_first);
+  EXPECT_FALSE(single->looked_grasp_options().sampler.predict_pad_contacts);
+  EXPECT_FALSE(single->looked_grasp_options().measured_contacts_first);
   o.views = 1;
   auto looking = RearrangementPolicy::Create(&scorer, o);
   ASSERT_TRUE(looking.ok()) << looking.status();
-  EXPECT_TRUE(looking->options().grasp.sampler.predict_pad_contacts);
-  EXPECT_TRUE(looking->options().grasp.measured_contacts_first);
+  EXPECT_TRUE(looking->looked_grasp_options().sampler.predict_pad_contacts);
+  EXPECT_TRUE(looking->looked_grasp_options().measured_contacts_first);
+  EXPECT_FALSE(looking->grasp_options().sampler.predict_pad_contacts);
+  EXPECT_FALSE(looking->grasp_options().measured_contacts_first);
   o.pad_contacts_with_looks = false;
   auto pairs = RearrangementPolicy::Create(&scorer, o);
   ASSERT_TRUE(pairs.ok()) << pairs.status();
-  EXPECT_FALSE(pairs->options().grasp.sampler.predict_pad_contacts);
+  EXPECT_FALSE(pairs->looked_grasp_options().sampler.predict_pad_contacts);
+}
+
+int CountLooks(const FakeWorkcell& cell) {
+  int looks = 0;
+  for (const PolicyCommand& c : cell.log) looks += c.type == Type::kLook;
+  return looks;
+}
+
+// look_when = kNoGrasp: a target the external view gives grasps is taken
+// without a look; one it gives none gets its looks, and its grasps are
+// selected again on what they brought. kNoGraspOrMiss also looks after a
+// missed grasp, before the second attempt; kNoGrasp does not.
+TEST(RearrangementPolicyTest, LooksOnDemandWaitForNoGraspOrAMiss) {
+  using LookWhen = PolicyOptions::LookWhen;
+  auto run = [](LookWhen when, bool grasps_from_first_view, int fail_grasps) {
+    testing::FakeScorer scorer;
+    // Before the look the gripper collides everywhere when the first view
+    // is to give no grasp; the fused target the look brings has grasps.
+    auto looked = std::make_shared<bool>(false);
+    if (!grasps_from_first_view) {
+      scorer.pose_probability = [looked](const Pose&, const ObjectHandle&) {
+        return *looked ? 0.f : 1.f;
+      };
+    }
+    PolicyOptions o = TestOptions();
+    o.views = 1;
+    o.look_when = when;
+    auto policy = RearrangementPolicy::Create(&scorer, o);
+    EXPECT_TRUE(policy.ok()) << policy.status();
+    FakeWorkcell cell;
+    cell.perception.camera_B = Vec3(1.8, 0, 1.0);
+    cell.X_HC_wrist = Pose(Eigen::Translation3d(0.07, 0, 0.05));
+    cell.fail_grasps = fail_grasps;
+    for (int i = 0; i < 600 && policy->state() != PolicyState::kDone; ++i) {
+      auto cmd = policy->Step(cell.Observe());
+      EXPECT_TRUE(cmd.ok()) << cmd.status();
+      if (!cmd.ok()) break;
+      if (cmd->type == Type::kLook) *looked = true;
+      cell.Execute(*cmd, policy->state());
+    }
+    EXPECT_EQ(policy->state(), PolicyState::kDone);
+    EXPECT_EQ(policy->objects_done(), 1);
+    return CountLooks(cell);
+  };
+  EXPECT_EQ(run(LookWhen::kNoGrasp, /*grasps_from_first_view=*/true, 0), 0);
+  EXPECT_EQ(run(LookWhen::kNoGrasp, false, 0), 1);
+  EXPECT_EQ(run(LookWhen::kNoGrasp, true, 1), 0);
+  EXPECT_EQ(run(LookWhen::kNoGraspOrMiss, true, 1), 1);
+  EXPECT_EQ(run(LookWhen::kAlways, true, 0), 1);
 }
 
 // gripper_check_with_target: the gripper poses are scored with the
