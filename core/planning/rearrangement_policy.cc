@@ -188,6 +188,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::Step(const PolicyObservation&
   if (!obs.q.allFinite() || !std::isfinite(obs.finger_width) || !std::isfinite(obs.time_s)) {
     return absl::InvalidArgumentError("RearrangementPolicy::Step: non-finite observation");
   }
+  if (!start_q_) start_q_ = obs.q;
   switch (state_) {
     case PolicyState::kReach:
       return StepReach(obs);
@@ -299,9 +300,12 @@ std::vector<TrajectoryWaypoint> RearrangementPolicy::ApproachLine(const panda::J
 
 absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObservation& obs) {
   if (!target_) {
+    if (clearing_view_) return StepClearView(obs);
     if (obs.perception == nullptr) return None();  // wait for perception
     bool found = false;
     SCN_RETURN_IF_ERROR(SelectTarget(*obs.perception, obs.time_s, &found));
+    if (found) view_cleared_ = false;  // the next "none left" may again be the arm's shadow
+    if (!found && StartClearView(obs, *obs.perception)) return StepClearView(obs);
     if (!found) {
       Transition(PolicyState::kDone, TransitionCause::kNoObjectsLeft,
                  absl::StrCat("no objects left (", objects_done_, " moved, ", object_index_,
@@ -439,6 +443,47 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
                obs.time_s);
     return None();
   }
+  return cmd;
+}
+
+bool RearrangementPolicy::StartClearView(const PolicyObservation& obs,
+                                         const Perception& perception) {
+  if (!options_.clear_view_before_done || view_cleared_ || !start_q_) return false;
+  if ((obs.q - *start_q_).cwiseAbs().maxCoeff() < options_.reach_tolerance) return false;
+  // MPPI back among everything perceived: no target, every object in.
+  scene_B_ = perception.background_B;
+  for (const ObservedObject& o : perception.objects)
+    scene_B_.insert(scene_B_.end(), o.points_B.begin(), o.points_B.end());
+  table_B_ = perception.table_B;
+  table_z_ = perception.table_z;
+  if (scene_B_.empty() && table_B_.empty()) return false;
+  checks_->SetTable(options_.table_plane_check ? TablePlane::FromCloud(table_B_, table_z_)
+                                               : std::nullopt);
+  if (!SetSceneCloud(/*with_table=*/true).ok()) return false;
+  spdlog::info("policy: no object left in view ({} moved, {} attempted); back to the start "
+               "configuration, clear of the camera, to look again",
+               objects_done_, object_index_);
+  clearing_view_ = true;
+  mppi_.Reset();
+  no_progress_ = 0;
+  return true;
+}
+
+absl::StatusOr<PolicyCommand> RearrangementPolicy::StepClearView(const PolicyObservation& obs) {
+  if (Waiting(obs)) return None();
+  bool reached = false;
+  int goal = -1;
+  SCN_ASSIGN_OR_RETURN(PolicyCommand cmd,
+                       MppiStep(obs, {*start_q_}, obs.finger_width, &reached, &goal));
+  if (reached || no_progress_ >= options_.max_no_progress) {
+    if (!reached) spdlog::info("policy: no MPPI progress toward the start configuration");
+    // The next perception (the episode perceives after two idle calls)
+    // decides: a target, or done.
+    clearing_view_ = false;
+    view_cleared_ = true;
+    return None();
+  }
+  cmd.purpose = "clear the view";
   return cmd;
 }
 

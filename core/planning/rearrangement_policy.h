@@ -199,6 +199,13 @@ struct PolicyOptions {
   bool pad_contacts_with_looks = true;
   ViewpointOptions viewpoints;
   double look_margin = 0.05;  // m around the target's bounds: the fused volume
+  // Before saying no object is left, go back (MPPI, everything perceived
+  // in the scene) to the configuration of the first observation and look
+  // again: the arm, wherever the last object left it, hides part of the
+  // table from the external camera, and perception sees only what it
+  // does not hide. Once per "none left"; the episode started there, so
+  // that view saw the table.
+  bool clear_view_before_done = true;
   // SIMULATION ONLY, the given-grasps protocol: grasp selection takes the
   // target's given_grasps_B as its candidates instead of sampling them on
   // the cloud (a target given none has no grasp); every collision check is
@@ -303,6 +310,12 @@ class RearrangementPolicy {
   // One step of the looks (PolicyOptions::views): true with *command while
   // looking, false once the looks of this target are over.
   absl::StatusOr<bool> StepLook(const PolicyObservation& obs, PolicyCommand* command);
+  // With no target left in view: starts the move back to the start
+  // configuration (false when there is none to make: off, done once
+  // already, already there, or nothing perceived), then one MPPI step of
+  // it per call.
+  bool StartClearView(const PolicyObservation& obs, const Perception& perception);
+  absl::StatusOr<PolicyCommand> StepClearView(const PolicyObservation& obs);
   // Makes the current target's looks due (look_when other than kAlways);
   // false when there are none to take: no views, or already due or over.
   bool WantLooks(const char* why);
@@ -319,6 +332,9 @@ class RearrangementPolicy {
   int objects_done_ = 0, object_index_ = 0;
   std::vector<PolicyTransition> transitions_;
   std::vector<Vec3> done_places_B_;
+  std::optional<panda::JointVector> start_q_;  // the first observation's configuration
+  bool clearing_view_ = false;  // moving back to start_q_ to perceive again
+  bool view_cleared_ = false;   // back there since the last target was found
   std::vector<int> done_sim_ids_;  // ObservedObject::sim_object_id of the objects left
   // The current target and what was planned for it.
   std::optional<ObservedObject> target_;

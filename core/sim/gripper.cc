@@ -349,8 +349,16 @@ ReleaseResult Workcell::Release() {
   r.X_WO = X_rest;
   r.fall_height = std::max(0.0, X_release.translation().z() - X_rest.translation().z());
   r.in_zone = !obj.on_floor && InZone(X_rest.translation());
-  if (r.in_zone && r.stable) ++metrics_.placements_in_zone;
-  if (r.placement_succeeded()) ++metrics_.placements_succeeded;
+  // Each object counts once: one picked again from where it was put and
+  // put down again is one object rearranged, not two.
+  if (r.in_zone && r.stable && !obj.placed_in_zone) {
+    obj.placed_in_zone = true;
+    ++metrics_.placements_in_zone;
+  }
+  if (r.placement_succeeded() && !obj.placed) {
+    obj.placed = true;
+    ++metrics_.placements_succeeded;
+  }
   return r;
 }
 

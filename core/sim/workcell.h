@@ -160,6 +160,8 @@ class Workcell {
     std::shared_ptr<const internal::Body> body;
     Pose X_WO = Pose::Identity();
     bool on_floor = false;  // fell off the table: out of the scene
+    // Already counted in the metrics' placements: each object once.
+    bool placed = false, placed_in_zone = false;
   };
   struct SelfCapsule {
     int link;

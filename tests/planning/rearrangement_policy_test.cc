@@ -46,6 +46,10 @@ struct FakeWorkcell {
   ObservedObject looked;
   Perception perception;
   std::vector<PolicyCommand> log;
+  // A second box that the arm hides from the camera everywhere but near
+  // the start configuration (never graspable here: grasps close on the
+  // first box only).
+  std::optional<Vec3> hidden_box_center;
 
   PolicyObservation Observe() {
     perception.background_B.clear();
@@ -59,6 +63,13 @@ struct FakeWorkcell {
       ObservedObject o;
       testing::BoxCloud(box_center.x(), box_center.y(), 0.0, box_size, 100, 2, &o.points_B,
                         &o.normals_B);
+      perception.objects.push_back(std::move(o));
+    }
+    const JointVector start = Eigen::Map<const JointVector>(panda::kInitialConfiguration);
+    if (hidden_box_center && (q - start).cwiseAbs().maxCoeff() < 0.1) {
+      ObservedObject o;
+      testing::BoxCloud(hidden_box_center->x(), hidden_box_center->y(), 0.0, box_size, 100, 2,
+                        &o.points_B, &o.normals_B);
       perception.objects.push_back(std::move(o));
     }
     PolicyObservation obs;
@@ -204,10 +215,16 @@ TEST(RearrangementPolicyTest, MovesOneObjectThroughAllStates) {
     break;
   }
   EXPECT_TRUE(saw_approach);
-  // The reach's scene had the target in it; every other scene and the last
-  // one was without it (the background's 400 points only).
+  // The reach's scene had the target in it; the last one, the move back to
+  // the start before saying none is left, has everything perceived: the
+  // background's 400 points and the moved box's 500.
   EXPECT_GT(*std::max_element(scorer.scene_sizes.begin(), scorer.scene_sizes.end()), 400);
-  EXPECT_EQ(scorer.scene_points, 400);
+  EXPECT_EQ(scorer.scene_points, 900);
+  ASSERT_FALSE(cell.log.empty());
+  bool cleared = false;
+  for (const auto& c : cell.log)
+    cleared = cleared || (c.type == Type::kTrajectory && std::string(c.purpose) == "clear the view");
+  EXPECT_TRUE(cleared);
   // The held object was made known at the grasp and forgotten at the release;
   // the gripper stays.
   EXPECT_EQ(scorer.released, 1);
@@ -355,6 +372,28 @@ TEST(RearrangementPolicyTest, TheGripperCheckCanSeeTheTarget) {
     } else {
       EXPECT_EQ(gripper_scene, arm_scene);
     }
+  }
+}
+
+// Before saying no object is left the arm goes back to where the episode
+// started, clear of the camera, and perception looks again: an object the
+// arm hid is then attempted. Off, the episode ends with it unseen.
+TEST(RearrangementPolicyTest, NoneLeftIsSaidOnlyWithTheArmOutOfTheView) {
+  for (const bool clear : {true, false}) {
+    SCOPED_TRACE(::testing::Message() << "clear_view_before_done " << clear);
+    testing::FakeScorer scorer;
+    PolicyOptions o = TestOptions();
+    o.clear_view_before_done = clear;
+    auto policy = RearrangementPolicy::Create(&scorer, o);
+    ASSERT_TRUE(policy.ok()) << policy.status();
+    FakeWorkcell cell;
+    cell.hidden_box_center = Vec3(0.45, 0.25, 0.04);
+    // The first view (at the start) sees both; the first box is taken.
+    RunPolicy(*policy, cell, 1500);
+    ASSERT_EQ(policy->state(), PolicyState::kDone);
+    EXPECT_EQ(policy->objects_done(), 1);
+    const std::string last = policy->transitions().back().detail;
+    EXPECT_NE(last.find(clear ? "2 attempted" : "1 attempted"), std::string::npos) << last;
   }
 }
 

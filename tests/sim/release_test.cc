@@ -2,6 +2,7 @@
 // stable there or counted as toppled.
 #include <gtest/gtest.h>
 
+#include "core/robot/ik.h"
 #include "tests/sim/test_scenes.h"
 
 namespace scn::sim {
@@ -38,6 +39,35 @@ TEST(ReleaseTest, ObjectReleasedAboveTheTableDropsAndSettles) {
   EXPECT_EQ(m.drops, 0);
   EXPECT_EQ(wc->state().held_object, -1);
   EXPECT_FALSE(wc->Objects()[0].held);
+}
+
+// An object picked again from where it was put and put down again is one
+// object placed: the metrics count each object's placement once.
+TEST(ReleaseTest, AnObjectPlacedTwiceCountsOnce) {
+  auto wc = EmptyWorkcell();
+  wc->AddObject(BoxModel(Vec3(0.05, 0.05, 0.05)), wc->TcpPose_W());
+  for (int round = 0; round < 2; ++round) {
+    SCOPED_TRACE(::testing::Message() << "round " << round);
+    if (round > 0) {
+      // The hand back around the box where it rests, by IK (teleported).
+      Pose X_WT = wc->TcpPose_W();
+      X_WT.translation() = wc->Objects()[0].X_WO.translation();
+      auto ik = panda::SolveIk(wc->X_WB().inverse() * X_WT, wc->state().q);
+      ASSERT_TRUE(ik.ok()) << ik.status();
+      ASSERT_TRUE(wc->GripperMove(0.08, 0.1).ok());
+      ASSERT_TRUE(wc->SetJointPositions(ik->q).ok());
+    }
+    auto g = wc->GripperGrasp(0.05, 0.1, 40);
+    ASSERT_TRUE(g.ok() && g->held) << (g.ok() ? g->reason : g.status().ToString());
+    auto r = wc->GripperMove(0.08, 0.1);
+    ASSERT_TRUE(r.ok());
+    EXPECT_TRUE(r->release.placement_succeeded());
+  }
+  const EpisodeMetrics& m = wc->metrics();
+  EXPECT_EQ(m.grasps_succeeded, 2);
+  EXPECT_EQ(m.placements_attempted, 2);
+  EXPECT_EQ(m.placements_succeeded, 1);
+  EXPECT_EQ(m.placements_in_zone, 1);
 }
 
 TEST(ReleaseTest, AMoveToTheHeldWidthReleasesAndANarrowerOneKeepsHolding) {
