@@ -168,6 +168,10 @@ void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
             "wrist-camera looks at each target before its grasps, fused with the external view "
             "(0: none; docs/planning.md)")
       ->check(CLI::Range(0, 8));
+  EnvFlag(app, "--no-clear-view", c->no_clear_view,
+          "end the episode when perception finds no object left, wherever the arm stands (by "
+          "default the arm first moves back to its starting configuration, out of the camera's "
+          "view, and perception looks again)");
   EnvOption(app, "--look-when", c->look_when,
             "with --views: always (before each target's first grasp selection), no-grasp (only "
             "once the external view gave the target no grasp), no-grasp-or-miss (then, and after "
@@ -227,6 +231,7 @@ void AddPlannerFlags(CLI::App* app, PlannerConfig* config) {
 absl::Status FinalizePlannerConfig(PlannerConfig* c) {
   planning::PolicyOptions& p = c->policy;
   p.reach_avoids_target = !c->reach_ignores_target;
+  p.clear_view_before_done = !c->no_clear_view;
   p.grasp.sampler.sweep_target = !c->grasp_no_approach_sweep;
   if (c->grasp_no_pad_contacts) {
     if (p.grasp.sampler.predict_pad_contacts)
