@@ -20,6 +20,15 @@
 namespace scn::planning {
 namespace {
 
+// A voxel's key: 21 bits per axis (2^21 voxels of 1 cm span 20 km).
+int64_t VoxelKey(const Vec3& p, double size) {
+  auto axis = [size](double x) {
+    return (static_cast<int64_t>(std::floor(x / size)) + (int64_t{1} << 20)) & ((int64_t{1} << 21) - 1);
+  };
+  return (axis(p.x()) << 42) | (axis(p.y()) << 21) | axis(p.z());
+}
+
+
 // The bounds of n x 3 flat points in B.
 Aabb BoundsOf(const std::vector<float>& points_B) {
   return ComputeBounds(Eigen::Map<const PointCloud>(
@@ -222,6 +231,7 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
                                                    o.sim_object_id) > 0;
     for (const Vec3& p : done_places_B_)
       done = done || (p - c).norm() < options_.object_match_distance;
+    done = done || OnAPlacedObject(o.points_B);
     if (!done) pick = static_cast<int>(i);
   }
   if (pick < 0) return absl::OkStatus();
@@ -446,6 +456,24 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
   return cmd;
 }
 
+bool RearrangementPolicy::OnAPlacedObject(const std::vector<float>& points_B) const {
+  if (options_.placed_share <= 0 || placed_voxels_B_.empty() || points_B.empty()) return false;
+  const double v = options_.placed_voxel_m;
+  int64_t on = 0;
+  const int64_t n = static_cast<int64_t>(points_B.size() / 3);
+  for (int64_t i = 0; i < n; ++i) {
+    const Vec3 p(points_B[3 * i], points_B[3 * i + 1], points_B[3 * i + 2]);
+    bool near = false;
+    // The voxel and its 26 neighbours: within one voxel of a placed point.
+    for (int dx = -1; dx <= 1 && !near; ++dx)
+      for (int dy = -1; dy <= 1 && !near; ++dy)
+        for (int dz = -1; dz <= 1 && !near; ++dz)
+          near = placed_voxels_B_.count(VoxelKey(p + v * Vec3(dx, dy, dz), v)) > 0;
+    on += near;
+  }
+  return on >= options_.placed_share * n;
+}
+
 bool RearrangementPolicy::StartClearView(const PolicyObservation& obs,
                                          const Perception& perception) {
   if (!options_.clear_view_before_done || view_cleared_ || !start_q_) return false;
@@ -612,6 +640,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObserva
   for (size_t i = 0; i < cloud_O.size(); ++i) cloud_O[i] -= static_cast<float>(c[i % 3]);
   SCN_ASSIGN_OR_RETURN(
       held_, scorer_->AddObject(cloud_O.data(), static_cast<int64_t>(cloud_O.size() / 3)));
+  held_cloud_O_ = cloud_O;
   X_BO_rest_ = Pose(Eigen::Translation3d(c));
   // Where the external view saw it, in O: a placed or dropped object is
   // matched against the next view there (the fused cloud's centroid after
@@ -712,6 +741,11 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObserva
   cmd.purpose = "place";
   if (reached) {
     done_places_B_.push_back(placements_[goal].X_BO * seen_O_);
+    const Pose& X_BO = placements_[goal].X_BO;
+    for (size_t i = 0; i + 2 < held_cloud_O_.size(); i += 3) {
+      const Vec3 p_B = X_BO * Vec3(held_cloud_O_[i], held_cloud_O_[i + 1], held_cloud_O_[i + 2]);
+      placed_voxels_B_.insert(VoxelKey(p_B, options_.placed_voxel_m));
+    }
     ++objects_done_;
     Transition(PolicyState::kRelease, TransitionCause::kPlacementReached,
                absl::StrCat("placement ", goal, " reached"), obs.time_s);

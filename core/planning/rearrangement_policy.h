@@ -44,7 +44,8 @@
 //
 // Objects are identified across observations by their centroid: an object
 // whose centroid lies within object_match_distance of a place an object was
-// taken from or put at is considered done.
+// taken from or put at is considered done; so is one whose points lie
+// mostly on the cloud of an object where it was put (placed_share).
 //
 // Frames: B the robot base; clouds n x 3 float in B. Units: metres, radians,
 // seconds, newtons.
@@ -54,6 +55,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -178,6 +180,13 @@ struct PolicyOptions {
   double grasp_force = 40;              // N
   int max_objects = 0;                  // objects to move; 0: all observed
   double object_match_distance = 0.05;  // m
+  // An object whose points lie mostly (this share or more) within one
+  // placed_voxel_m voxel of where a placed object's cloud (observed and
+  // inferred) was put is that object: a placed object seen from its new
+  // side has its visible centroid centimetres from where the old view's
+  // centroid lands, and was taken again (0: the centroid test alone).
+  double placed_share = 0.5;
+  double placed_voxel_m = 0.01;
   // After a missed grasp, plans whose closing axis lies within this angle of
   // a missed one's are tried only when no other plan is left (rad).
   double retry_axis_change_rad = 0.5;
@@ -332,6 +341,11 @@ class RearrangementPolicy {
   int objects_done_ = 0, object_index_ = 0;
   std::vector<PolicyTransition> transitions_;
   std::vector<Vec3> done_places_B_;
+  // Voxel keys (placed_voxel_m) of every placed object's cloud where it was
+  // put, and the held object's cloud in its frame O.
+  std::unordered_set<int64_t> placed_voxels_B_;
+  std::vector<float> held_cloud_O_;
+  bool OnAPlacedObject(const std::vector<float>& points_B) const;
   std::optional<panda::JointVector> start_q_;  // the first observation's configuration
   bool clearing_view_ = false;  // moving back to start_q_ to perceive again
   bool view_cleared_ = false;   // back there since the last target was found

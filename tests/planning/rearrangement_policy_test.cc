@@ -50,6 +50,10 @@ struct FakeWorkcell {
   // the start configuration (never graspable here: grasps close on the
   // first box only).
   std::optional<Vec3> hidden_box_center;
+  // Once released, the box is seen only from its far end in x (the points
+  // more than 4 cm past its centre): a placed object shows another side.
+  bool far_end_after_release = false;
+  int releases = 0;
 
   PolicyObservation Observe() {
     perception.background_B.clear();
@@ -63,6 +67,16 @@ struct FakeWorkcell {
       ObservedObject o;
       testing::BoxCloud(box_center.x(), box_center.y(), 0.0, box_size, 100, 2, &o.points_B,
                         &o.normals_B);
+      if (far_end_after_release && releases > 0) {
+        ObservedObject far;
+        for (size_t i = 0; i < o.points_B.size(); i += 3) {
+          if (o.points_B[i] < box_center.x() + 0.04) continue;
+          far.points_B.insert(far.points_B.end(), o.points_B.begin() + i, o.points_B.begin() + i + 3);
+          far.normals_B.insert(far.normals_B.end(), o.normals_B.begin() + i,
+                               o.normals_B.begin() + i + 3);
+        }
+        o = std::move(far);
+      }
       perception.objects.push_back(std::move(o));
     }
     const JointVector start = Eigen::Map<const JointVector>(panda::kInitialConfiguration);
@@ -100,6 +114,7 @@ struct FakeWorkcell {
         width = c.width;
         if (held) {  // released: the box drops onto the table below the hand
           held = false;
+          ++releases;
           box_center = (Hand(q, width) * X_HO).translation();
           box_center.z() = box_size.z() / 2;
         }
@@ -394,6 +409,31 @@ TEST(RearrangementPolicyTest, NoneLeftIsSaidOnlyWithTheArmOutOfTheView) {
     EXPECT_EQ(policy->objects_done(), 1);
     const std::string last = policy->transitions().back().detail;
     EXPECT_NE(last.find(clear ? "2 attempted" : "1 attempted"), std::string::npos) << last;
+  }
+}
+
+// A placed object seen from another side has its centroid more than
+// object_match_distance from where the first view's centroid was put; its
+// points still lie on its cloud where it was put, so it is not taken again.
+TEST(RearrangementPolicyTest, APlacedObjectSeenFromAnotherSideIsNotTakenAgain) {
+  for (const double share : {0.5, 0.0}) {
+    SCOPED_TRACE(::testing::Message() << "placed_share " << share);
+    testing::FakeScorer scorer;
+    PolicyOptions o = TestOptions();
+    o.placed_share = share;
+    o.clear_view_before_done = false;
+    auto policy = RearrangementPolicy::Create(&scorer, o);
+    ASSERT_TRUE(policy.ok()) << policy.status();
+    FakeWorkcell cell;
+    cell.box_size = Vec3(0.14, 0.05, 0.08);  // grasped across its 5 cm
+    cell.far_end_after_release = true;
+    RunPolicy(*policy, cell, 1500);
+    if (share > 0) {
+      EXPECT_EQ(policy->state(), PolicyState::kDone);
+      EXPECT_EQ(cell.releases, 1);
+    } else {
+      EXPECT_GT(cell.releases, 1);  // the centroid test alone takes it again
+    }
   }
 }
 
