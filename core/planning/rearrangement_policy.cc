@@ -477,6 +477,8 @@ bool RearrangementPolicy::OnAPlacedObject(const std::vector<float>& points_B) co
 bool RearrangementPolicy::StartClearView(const PolicyObservation& obs,
                                          const Perception& perception) {
   if (!options_.clear_view_before_done || view_cleared_ || !start_q_) return false;
+  // max_objects moved: done by choice, not for want of a target.
+  if (options_.max_objects > 0 && object_index_ >= options_.max_objects) return false;
   if ((obs.q - *start_q_).cwiseAbs().maxCoeff() < options_.reach_tolerance) return false;
   // MPPI back among everything perceived: no target, every object in.
   scene_B_ = perception.background_B;

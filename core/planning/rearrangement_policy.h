@@ -321,7 +321,7 @@ class RearrangementPolicy {
   absl::StatusOr<bool> StepLook(const PolicyObservation& obs, PolicyCommand* command);
   // With no target left in view: starts the move back to the start
   // configuration (false when there is none to make: off, done once
-  // already, already there, or nothing perceived), then one MPPI step of
+  // already, max_objects moved, already there, or nothing perceived), then one MPPI step of
   // it per call.
   bool StartClearView(const PolicyObservation& obs, const Perception& perception);
   absl::StatusOr<PolicyCommand> StepClearView(const PolicyObservation& obs);

@@ -392,13 +392,17 @@ TEST(RearrangementPolicyTest, TheGripperCheckCanSeeTheTarget) {
 
 // Before saying no object is left the arm goes back to where the episode
 // started, clear of the camera, and perception looks again: an object the
-// arm hid is then attempted. Off, the episode ends with it unseen.
+// arm hid is then attempted. Off, or with max_objects moved, the episode
+// ends with it unseen.
 TEST(RearrangementPolicyTest, NoneLeftIsSaidOnlyWithTheArmOutOfTheView) {
-  for (const bool clear : {true, false}) {
-    SCOPED_TRACE(::testing::Message() << "clear_view_before_done " << clear);
+  for (const int mode : {0, 1, 2}) {
+    const bool clear = mode != 1;
+    SCOPED_TRACE(::testing::Message() << "clear_view_before_done " << clear << ", max_objects "
+                                      << (mode == 2 ? 1 : 0));
     testing::FakeScorer scorer;
     PolicyOptions o = TestOptions();
     o.clear_view_before_done = clear;
+    if (mode == 2) o.max_objects = 1;
     auto policy = RearrangementPolicy::Create(&scorer, o);
     ASSERT_TRUE(policy.ok()) << policy.status();
     FakeWorkcell cell;
@@ -408,7 +412,11 @@ TEST(RearrangementPolicyTest, NoneLeftIsSaidOnlyWithTheArmOutOfTheView) {
     ASSERT_EQ(policy->state(), PolicyState::kDone);
     EXPECT_EQ(policy->objects_done(), 1);
     const std::string last = policy->transitions().back().detail;
-    EXPECT_NE(last.find(clear ? "2 attempted" : "1 attempted"), std::string::npos) << last;
+    EXPECT_NE(last.find(mode == 0 ? "2 attempted" : "1 attempted"), std::string::npos) << last;
+    bool moved_back = false;
+    for (const auto& c : cell.log)
+      moved_back = moved_back || std::string(c.purpose) == "clear the view";
+    EXPECT_EQ(moved_back, mode == 0);
   }
 }
 
