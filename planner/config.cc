@@ -168,6 +168,10 @@ void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
             "wrist-camera looks at each target before its grasps, fused with the external view "
             "(0: none; docs/planning.md)")
       ->check(CLI::Range(0, 8));
+  EnvOption(app, "--placed-share", c->policy.placed_share,
+            "a perceived object with this share of its points on a placed object's cloud where "
+            "it was put is that object, not a new one (0: the centroid test alone)")
+      ->check(CLI::Range(0.0, 1.0));
   EnvFlag(app, "--no-clear-view", c->no_clear_view,
           "end the episode when perception finds no object left, wherever the arm stands (by "
           "default the arm first moves back to its starting configuration, out of the camera's "

@@ -44,8 +44,8 @@
 //
 // Objects are identified across observations by their centroid: an object
 // whose centroid lies within object_match_distance of a place an object was
-// taken from or put at is considered done; so is one whose points lie
-// mostly on the cloud of an object where it was put (placed_share).
+// taken from or put at is considered done; with placed_share, so is one
+// whose points lie mostly on the cloud of an object where it was put.
 //
 // Frames: B the robot base; clouds n x 3 float in B. Units: metres, radians,
 // seconds, newtons.
@@ -184,8 +184,12 @@ struct PolicyOptions {
   // placed_voxel_m voxel of where a placed object's cloud (observed and
   // inferred) was put is that object: a placed object seen from its new
   // side has its visible centroid centimetres from where the old view's
-  // centroid lands, and was taken again (0: the centroid test alone).
-  double placed_share = 0.5;
+  // centroid lands, and was taken again (0: the centroid test alone). Off
+  // by default: at 0.5 the learned checker's episodes on the choosing set
+  // took placed objects again 9 times fewer but placed 51 objects against
+  // 54 (docs/benchmarks.md, "Counted once"), a neighbour of a placed
+  // object read as that object.
+  double placed_share = 0;
   double placed_voxel_m = 0.01;
   // After a missed grasp, plans whose closing axis lies within this angle of
   // a missed one's are tried only when no other plan is left (rad).
