@@ -22,12 +22,12 @@ namespace {
 
 // A voxel's key: 21 bits per axis (2^21 voxels of 1 cm span 20 km).
 int64_t VoxelKey(const Vec3& p, double size) {
+  constexpr int64_t kOffset = int64_t{1} << 20, kMask = (int64_t{1} << 21) - 1;
   auto axis = [size](double x) {
-    return (static_cast<int64_t>(std::floor(x / size)) + (int64_t{1} << 20)) & ((int64_t{1} << 21) - 1);
+    return (static_cast<int64_t>(std::floor(x / size)) + kOffset) & kMask;
   };
   return (axis(p.x()) << 42) | (axis(p.y()) << 21) | axis(p.z());
 }
-
 
 // The bounds of n x 3 flat points in B.
 Aabb BoundsOf(const std::vector<float>& points_B) {
@@ -109,11 +109,12 @@ absl::StatusOr<RearrangementPolicy> RearrangementPolicy::Create(ConfigurationSco
       o.max_no_progress < 1 || o.max_grasp_attempts < 1 || !(o.empty_width >= 0) ||
       !(o.open_width > 0 && o.open_width <= panda::kMaxOpening) || o.max_objects < 0 ||
       !(o.lift_height >= 0) || !(o.retreat_distance >= 0) || o.views < 0 || o.views > 8 ||
-      !(o.look_margin >= 0)) {
+      !(o.look_margin >= 0) || !(o.placed_share >= 0 && o.placed_share <= 1) ||
+      !(o.placed_voxel_m > 0)) {
     return absl::InvalidArgumentError(
         "RearrangementPolicy: reach_tolerance > 0; waypoint counts, max_no_progress and "
         "max_grasp_attempts >= 1; open_width in (0, 0.08]; lift, retreat, max_objects, "
-        "look_margin >= 0; views in [0, 8]");
+        "look_margin >= 0; views in [0, 8]; placed_share in [0, 1]; placed_voxel_m > 0");
   }
   SCN_ASSIGN_OR_RETURN(
       Thresholds thresholds,

@@ -543,6 +543,16 @@ TEST(RearrangementPolicyTest, RejectsBadInput) {
   o.max_no_progress = 0;
   EXPECT_EQ(RearrangementPolicy::Create(&scorer, o).status().code(),
             absl::StatusCode::kInvalidArgument);
+  for (const double share : {-0.1, 1.5, std::nan("")}) {
+    PolicyOptions bad;
+    bad.placed_share = share;
+    EXPECT_EQ(RearrangementPolicy::Create(&scorer, bad).status().code(),
+              absl::StatusCode::kInvalidArgument);
+  }
+  PolicyOptions no_voxel;
+  no_voxel.placed_voxel_m = 0;
+  EXPECT_EQ(RearrangementPolicy::Create(&scorer, no_voxel).status().code(),
+            absl::StatusCode::kInvalidArgument);
   auto policy = RearrangementPolicy::Create(&scorer, TestOptions());
   PolicyObservation obs;
   obs.q[0] = std::nan("");
