@@ -172,10 +172,10 @@ void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
             "a perceived object with this share of its points on a placed object's cloud where "
             "it was put is that object, not a new one (0: the centroid test alone)")
       ->check(CLI::Range(0.0, 1.0));
-  EnvFlag(app, "--no-clear-view", c->no_clear_view,
-          "end the episode when perception finds no object left, wherever the arm stands (by "
-          "default the arm first moves back to its starting configuration, out of the camera's "
-          "view, and perception looks again)");
+  EnvFlag(app, "--clear-view,!--no-clear-view", c->policy.clear_view_before_done,
+          "before ending the episode for want of objects, move the arm back to its starting "
+          "configuration, out of the camera's view, and perceive again (default; "
+          "--no-clear-view ends it wherever the arm stands)");
   EnvOption(app, "--look-when", c->look_when,
             "with --views: always (before each target's first grasp selection), no-grasp (only "
             "once the external view gave the target no grasp), no-grasp-or-miss (then, and after "
@@ -235,7 +235,6 @@ void AddPlannerFlags(CLI::App* app, PlannerConfig* config) {
 absl::Status FinalizePlannerConfig(PlannerConfig* c) {
   planning::PolicyOptions& p = c->policy;
   p.reach_avoids_target = !c->reach_ignores_target;
-  p.clear_view_before_done = !c->no_clear_view;
   p.grasp.sampler.sweep_target = !c->grasp_no_approach_sweep;
   if (c->grasp_no_pad_contacts) {
     if (p.grasp.sampler.predict_pad_contacts)
@@ -247,9 +246,10 @@ absl::Status FinalizePlannerConfig(PlannerConfig* c) {
                           : c->grasp_arm_gripper_links == "ignored"
                               ? planning::GripperLinksInArmCheck::kIgnored
                               : planning::GripperLinksInArmCheck::kArmThreshold;
-  p.look_when = c->look_when == "no-grasp"           ? planning::PolicyOptions::LookWhen::kNoGrasp
-                : c->look_when == "no-grasp-or-miss" ? planning::PolicyOptions::LookWhen::kNoGraspOrMiss
-                                                     : planning::PolicyOptions::LookWhen::kAlways;
+  using LookWhen = planning::PolicyOptions::LookWhen;
+  p.look_when = c->look_when == "no-grasp"           ? LookWhen::kNoGrasp
+                : c->look_when == "no-grasp-or-miss" ? LookWhen::kNoGraspOrMiss
+                                                     : LookWhen::kAlways;
   p.mppi.method = c->weighted_mppi ? planning::MppiMethod::kWeighted : planning::MppiMethod::kBestOfN;
   p.mppi.seed = c->seed;
   p.seed = c->seed;

@@ -49,7 +49,6 @@ struct PlannerConfig {
   // (planning::GripperLinksInArmCheck).
   std::string grasp_arm_gripper_links = "arm";
   std::string look_when = "always";  // --look-when
-  bool no_clear_view = false;        // --no-clear-view
   int targets = 0;  // objects to move; 0: all observed
   // "xmin xmax ymin ymax" in B (m); empty: the table less the edge margin.
   std::string zone_B;

@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "core/common/random.h"
+#include "core/geometry/voxel_key.h"
 
 namespace scn::planning {
 namespace {
@@ -15,7 +16,8 @@ namespace {
 class VoxelHash {
  public:
   VoxelHash(const float* p, int64_t n, double cell) : p_(p), cell_(cell) {
-    for (int64_t i = 0; i < n; ++i) cells_[Key(Cell(i, 0), Cell(i, 1), Cell(i, 2))].push_back(i);
+    for (int64_t i = 0; i < n; ++i)
+      cells_[VoxelKey(Cell(i, 0), Cell(i, 1), Cell(i, 2))].push_back(i);
   }
   // Indices within `radius` (<= cell) of point i, into `out`.
   void Near(int64_t i, double radius, std::vector<int64_t>* out) const {
@@ -25,7 +27,7 @@ class VoxelHash {
     for (int64_t dx = -1; dx <= 1; ++dx)
       for (int64_t dy = -1; dy <= 1; ++dy)
         for (int64_t dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(Key(cx + dx, cy + dy, cz + dz));
+          const auto it = cells_.find(VoxelKey(cx + dx, cy + dy, cz + dz));
           if (it == cells_.end()) continue;
           for (int64_t j : it->second)
             if (j != i && (P(j) - pi).squaredNorm() <= radius * radius) out->push_back(j);
@@ -36,9 +38,6 @@ class VoxelHash {
  private:
   int64_t Cell(int64_t i, int k) const {
     return static_cast<int64_t>(std::floor(p_[3 * i + k] / cell_));
-  }
-  static int64_t Key(int64_t x, int64_t y, int64_t z) {
-    return (x & 0x1FFFFF) | ((y & 0x1FFFFF) << 21) | ((z & 0x1FFFFF) << 42);
   }
   const float* p_;
   double cell_;

@@ -11,6 +11,7 @@
 #include "core/common/random.h"
 #include "core/common/status.h"
 #include "core/geometry/mesh_properties.h"
+#include "core/geometry/voxel_key.h"
 #include "core/planning/gripper.h"
 #include "core/planning/recording_scorer.h"
 #include "core/planning/tcp_line.h"
@@ -19,15 +20,6 @@
 
 namespace scn::planning {
 namespace {
-
-// A voxel's key: 21 bits per axis (2^21 voxels of 1 cm span 20 km).
-int64_t VoxelKey(const Vec3& p, double size) {
-  constexpr int64_t kOffset = int64_t{1} << 20, kMask = (int64_t{1} << 21) - 1;
-  auto axis = [size](double x) {
-    return (static_cast<int64_t>(std::floor(x / size)) + kOffset) & kMask;
-  };
-  return (axis(p.x()) << 42) | (axis(p.y()) << 21) | axis(p.z());
-}
 
 // The bounds of n x 3 flat points in B.
 Aabb BoundsOf(const std::vector<float>& points_B) {
@@ -236,19 +228,7 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
     if (!done) pick = static_cast<int>(i);
   }
   if (pick < 0) return absl::OkStatus();
-  // The scene: the background, the table and every object but the target.
-  scene_B_ = perception.background_B;
-  for (size_t i = 0; i < perception.objects.size(); ++i) {
-    if (static_cast<int>(i) == pick) continue;
-    const auto& pts = perception.objects[i].points_B;
-    scene_B_.insert(scene_B_.end(), pts.begin(), pts.end());
-  }
-  table_B_ = perception.table_B;
-  table_z_ = perception.table_z;
-  // Links below the table top are tested against the perceived plane, for
-  // every checker alike (table_plane_scorer.h).
-  checks_->SetTable(options_.table_plane_check ? TablePlane::FromCloud(table_B_, table_z_)
-                                               : std::nullopt);
+  TakeScene(perception, pick);
   target_ = perception.objects[pick];  // before the scene: its note names the target
   target_seen_at_B_ = target_->Centroid();
   camera_B_ = perception.camera_B;
@@ -443,8 +423,8 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
                         "p %.3f (gripper %.3f, arm %.3f at %s), left %s, right %s in B",
                         goal, g.width, g.antipodal_angle * 180 / M_PI, grasp_->max_probability,
                         grasp_->gripper_probability, grasp_->arm_probability,
-                        RobotCollisionChecker::LinkColumnName(grasp_->arm_link).c_str(), touch(g.touch1_B, g.touch1_inferred),
-                        touch(g.touch2_B, g.touch2_inferred)),
+                        RobotCollisionChecker::LinkColumnName(grasp_->arm_link).c_str(),
+                        touch(g.touch1_B, g.touch1_inferred), touch(g.touch2_B, g.touch2_inferred)),
         obs.time_s);
     return StepGrasp(obs);
   }
@@ -455,6 +435,22 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     return None();
   }
   return cmd;
+}
+
+void RearrangementPolicy::TakeScene(const Perception& perception, int target) {
+  // The scene: the background, the table and every object but the target.
+  scene_B_ = perception.background_B;
+  for (size_t i = 0; i < perception.objects.size(); ++i) {
+    if (static_cast<int>(i) == target) continue;
+    const auto& pts = perception.objects[i].points_B;
+    scene_B_.insert(scene_B_.end(), pts.begin(), pts.end());
+  }
+  table_B_ = perception.table_B;
+  table_z_ = perception.table_z;
+  // Links below the table top are tested against the perceived plane, for
+  // every checker alike (table_plane_scorer.h).
+  checks_->SetTable(options_.table_plane_check ? TablePlane::FromCloud(table_B_, table_z_)
+                                               : std::nullopt);
 }
 
 bool RearrangementPolicy::OnAPlacedObject(const std::vector<float>& points_B) const {
@@ -469,7 +465,7 @@ bool RearrangementPolicy::OnAPlacedObject(const std::vector<float>& points_B) co
     for (int dx = -1; dx <= 1 && !near; ++dx)
       for (int dy = -1; dy <= 1 && !near; ++dy)
         for (int dz = -1; dz <= 1 && !near; ++dz)
-          near = placed_voxels_B_.count(VoxelKey(p + v * Vec3(dx, dy, dz), v)) > 0;
+          near = placed_voxels_B_.count(VoxelKeyOf(p + v * Vec3(dx, dy, dz), v)) > 0;
     on += near;
   }
   return on >= options_.placed_share * n;
@@ -482,14 +478,8 @@ bool RearrangementPolicy::StartClearView(const PolicyObservation& obs,
   if (options_.max_objects > 0 && object_index_ >= options_.max_objects) return false;
   if ((obs.q - *start_q_).cwiseAbs().maxCoeff() < options_.reach_tolerance) return false;
   // MPPI back among everything perceived: no target, every object in.
-  scene_B_ = perception.background_B;
-  for (const ObservedObject& o : perception.objects)
-    scene_B_.insert(scene_B_.end(), o.points_B.begin(), o.points_B.end());
-  table_B_ = perception.table_B;
-  table_z_ = perception.table_z;
+  TakeScene(perception, /*target=*/-1);
   if (scene_B_.empty() && table_B_.empty()) return false;
-  checks_->SetTable(options_.table_plane_check ? TablePlane::FromCloud(table_B_, table_z_)
-                                               : std::nullopt);
   if (!SetSceneCloud(/*with_table=*/true).ok()) return false;
   spdlog::info("policy: no object left in view ({} moved, {} attempted); back to the start "
                "configuration, clear of the camera, to look again",
@@ -643,7 +633,8 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObserva
   for (size_t i = 0; i < cloud_O.size(); ++i) cloud_O[i] -= static_cast<float>(c[i % 3]);
   SCN_ASSIGN_OR_RETURN(
       held_, scorer_->AddObject(cloud_O.data(), static_cast<int64_t>(cloud_O.size() / 3)));
-  held_cloud_O_ = cloud_O;
+  // Kept for the placed-cloud test only (off: nothing to keep or insert).
+  if (options_.placed_share > 0) held_cloud_O_ = cloud_O;
   X_BO_rest_ = Pose(Eigen::Translation3d(c));
   // Where the external view saw it, in O: a placed or dropped object is
   // matched against the next view there (the fused cloud's centroid after
@@ -747,7 +738,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObserva
     const Pose& X_BO = placements_[goal].X_BO;
     for (size_t i = 0; i + 2 < held_cloud_O_.size(); i += 3) {
       const Vec3 p_B = X_BO * Vec3(held_cloud_O_[i], held_cloud_O_[i + 1], held_cloud_O_[i + 2]);
-      placed_voxels_B_.insert(VoxelKey(p_B, options_.placed_voxel_m));
+      placed_voxels_B_.insert(VoxelKeyOf(p_B, options_.placed_voxel_m));
     }
     ++objects_done_;
     Transition(PolicyState::kRelease, TransitionCause::kPlacementReached,

@@ -325,9 +325,12 @@ class RearrangementPolicy {
   absl::StatusOr<bool> StepLook(const PolicyObservation& obs, PolicyCommand* command);
   // With no target left in view: starts the move back to the start
   // configuration (false when there is none to make: off, done once
-  // already, max_objects moved, already there, or nothing perceived), then one MPPI step of
-  // it per call.
+  // already, max_objects moved, already there, or nothing perceived), then
+  // one MPPI step of it per call.
   bool StartClearView(const PolicyObservation& obs, const Perception& perception);
+  // Takes perception's scene: the background and every object but
+  // `target` (-1: none left out), the table's points and its plane.
+  void TakeScene(const Perception& perception, int target);
   absl::StatusOr<PolicyCommand> StepClearView(const PolicyObservation& obs);
   // Makes the current target's looks due (look_when other than kAlways);
   // false when there are none to take: no views, or already due or over.
@@ -345,8 +348,9 @@ class RearrangementPolicy {
   int objects_done_ = 0, object_index_ = 0;
   std::vector<PolicyTransition> transitions_;
   std::vector<Vec3> done_places_B_;
-  // Voxel keys (placed_voxel_m) of every placed object's cloud where it was
-  // put, and the held object's cloud in its frame O.
+  // With placed_share: voxel keys (placed_voxel_m) of every placed
+  // object's cloud where it was put, and the held object's cloud in its
+  // frame O.
   std::unordered_set<int64_t> placed_voxels_B_;
   std::vector<float> held_cloud_O_;
   bool OnAPlacedObject(const std::vector<float>& points_B) const;

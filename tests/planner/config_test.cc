@@ -62,10 +62,14 @@ TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
   EXPECT_TRUE(d.policy.table_plane_check);
   EXPECT_EQ(d.policy.grasp.gripper_links, planning::GripperLinksInArmCheck::kArmThreshold);
   EXPECT_TRUE(d.policy.pad_contacts_with_looks);
+  EXPECT_TRUE(d.policy.clear_view_before_done);
+  EXPECT_EQ(d.policy.look_when, planning::PolicyOptions::LookWhen::kAlways);
+  EXPECT_EQ(d.policy.placed_share, 0);
   PlannerConfig c;
   ASSERT_TRUE(Parse({"--no-table-plane-check", "--grasp-arm-gripper-links", "gripper",
                      "--grasp-min-contact-height", "0.003", "--grasp-downward-first",
-                     "--normal-radius", "0.01", "--no-grasp-pad-contacts"},
+                     "--normal-radius", "0.01", "--no-grasp-pad-contacts", "--no-clear-view",
+                     "--look-when", "no-grasp-or-miss", "--placed-share", "0.5"},
                     &c));
   ASSERT_TRUE(FinalizePlannerConfig(&c).ok());
   EXPECT_FALSE(c.policy.table_plane_check);
@@ -74,6 +78,9 @@ TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
   EXPECT_TRUE(c.policy.grasp.sampler.downward_first);
   EXPECT_EQ(c.episode.perception.target.normals.radius_m, 0.01);
   EXPECT_FALSE(c.policy.pad_contacts_with_looks);
+  EXPECT_FALSE(c.policy.clear_view_before_done);
+  EXPECT_EQ(c.policy.look_when, planning::PolicyOptions::LookWhen::kNoGraspOrMiss);
+  EXPECT_EQ(c.policy.placed_share, 0.5);
   std::string error;
   PlannerConfig bad;
   EXPECT_FALSE(Parse({"--grasp-arm-gripper-links", "hand"}, &bad, &error));
