@@ -172,6 +172,14 @@ void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
             "a perceived object with this share of its points on a placed object's cloud where "
             "it was put is that object, not a new one (0: the centroid test alone)")
       ->check(CLI::Range(0.0, 1.0));
+  EnvOption(app, "--retry-left", c->policy.retry_left,
+            "take an object left unmoved (no grasp found, grasps missed, no progress) again up "
+            "to N times, once no untried object is left and another has been placed since "
+            "(default 1; 0: never)")
+      ->check(CLI::Range(0, 10));
+  EnvFlag(app, "--looks-fuse-scene,!--no-looks-fuse-scene", c->policy.scene_from_looks,
+          "with --views: the scene the checker gets takes the fused neighbours in the looks' "
+          "volume in place of the external view's points there (default: off)");
   EnvFlag(app, "--clear-view,!--no-clear-view", c->policy.clear_view_before_done,
           "before ending the episode for want of objects, move the arm back to its starting "
           "configuration, out of the camera's view, and perceive again (default; "

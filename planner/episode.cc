@@ -113,7 +113,10 @@ absl::Status Episode::Loop(EpisodeReport* report) {
     obs.completed_command_id = completed_id_;
     obs.grasp_succeeded = grasp_verdict_;
     if (wrist_) obs.X_HC_wrist = wrist_->X_HC;
-    if (looked_ && looked_id_ == completed_id_) obs.looked_target = &*looked_;
+    if (looked_ && looked_id_ == completed_id_) {
+      obs.looked_target = &*looked_;
+      obs.looked_scene_B = &looked_scene_B_;
+    }
 
     // Perception when the policy picks a target: on entering reach, or when
     // it keeps waiting there.
@@ -312,12 +315,14 @@ absl::Status Episode::Look(const planning::PolicyCommand& command, EpisodeReport
   o.inferred_points_B = rows(target->inferred_points_B);
   o.inferred_normals_B = rows(target->inferred_normals_B);
   looked_ = std::move(o);
+  looked_scene_B_ = rows(target->others_B);
   looked_id_ = command.id;
   spdlog::info(
       "planner: look {} in {:.3f} s: {} views fused over {} voxels, target {} points "
-      "({} seen twice), {} inferred ({} dropped where a view saw)",
+      "({} seen twice), {} inferred ({} dropped where a view saw), {} beside it",
       index, seconds, volume_->num_views(), volume_->num_voxels(), target->points_B.rows(),
-      target->num_multi_view, target->inferred_points_B.rows(), target->num_inferred_dropped);
+      target->num_multi_view, target->inferred_points_B.rows(), target->num_inferred_dropped,
+      target->others_B.rows());
   return absl::OkStatus();
 }
 

@@ -119,6 +119,7 @@ class Episode {
   std::optional<perception::TsdfVolume> volume_;
   Aabb volume_box_B_;
   std::optional<planning::ObservedObject> looked_;
+  std::vector<float> looked_scene_B_;  // the fused points beside the looked-at target
   uint64_t looked_id_ = 0;
   int looks_ = 0;
   std::optional<bool> grasp_verdict_;

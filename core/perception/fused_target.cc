@@ -1,6 +1,7 @@
 #include "core/perception/fused_target.h"
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "core/common/status.h"
@@ -34,6 +35,12 @@ absl::StatusOr<FusedTarget> FusedTargetSurface(const FusedSurface& surface,
   std::vector<int32_t> rows;
   for (int32_t i : clusters.clusters[best].index) rows.push_back(above[size_t(i)]);
   FusedTarget out;
+  std::vector<uint8_t> in_target(above.size(), 0);
+  for (int32_t i : clusters.clusters[best].index) in_target[size_t(i)] = 1;
+  std::vector<int32_t> others;
+  for (size_t k = 0; k < above.size(); ++k)
+    if (!in_target[k]) others.push_back(above[k]);
+  out.others_B = SelectRows(surface.points_B, others);
   out.points_B = SelectRows(surface.points_B, rows);
   out.normals_B = SelectRows(surface.normals_B, rows);
   for (int32_t r : rows) {

@@ -1,6 +1,7 @@
 // The target object out of a fused surface (tsdf_fusion.h): the surface
 // points above the table, clustered, the cluster nearest where the first
 // view saw the target; and shape completion kept only where no view saw.
+// The other points above the table are the fused neighbours.
 //
 // Frames: B the robot base. Units: metres.
 #pragma once
@@ -35,6 +36,9 @@ struct FusedTarget {
   PointCloud inferred_points_B;  // shape completion where no view saw
   PointCloud inferred_normals_B;
   int64_t num_multi_view = 0;        // points measured by two views or more
+  // Every other fused point above the table: the target's neighbours as
+  // the views together saw them (the scene the checker gets near it).
+  PointCloud others_B;
   int64_t num_inferred_dropped = 0;  // completion points a view contradicted or covered
 };
 

@@ -102,11 +102,12 @@ absl::StatusOr<RearrangementPolicy> RearrangementPolicy::Create(ConfigurationSco
       !(o.open_width > 0 && o.open_width <= panda::kMaxOpening) || o.max_objects < 0 ||
       !(o.lift_height >= 0) || !(o.retreat_distance >= 0) || o.views < 0 || o.views > 8 ||
       !(o.look_margin >= 0) || !(o.placed_share >= 0 && o.placed_share <= 1) ||
-      !(o.placed_voxel_m > 0)) {
+      !(o.placed_voxel_m > 0) || o.retry_left < 0) {
     return absl::InvalidArgumentError(
         "RearrangementPolicy: reach_tolerance > 0; waypoint counts, max_no_progress and "
         "max_grasp_attempts >= 1; open_width in (0, 0.08]; lift, retreat, max_objects, "
-        "look_margin >= 0; views in [0, 8]; placed_share in [0, 1]; placed_voxel_m > 0");
+        "look_margin, retry_left >= 0; views in [0, 8]; placed_share in [0, 1]; "
+        "placed_voxel_m > 0");
   }
   SCN_ASSIGN_OR_RETURN(
       Thresholds thresholds,
@@ -159,8 +160,22 @@ void RearrangementPolicy::NextObject(TransitionCause cause, const std::string& d
                                      double time_s) {
   // Where the target was seen when selected (looks change its cloud, not
   // where the next external view will see it).
-  if (target_) done_places_B_.push_back(target_seen_at_B_);
-  if (target_ && target_->sim_object_id >= 0) done_sim_ids_.push_back(target_->sim_object_id);
+  const bool left_unmoved = cause == TransitionCause::kNoGraspFound ||
+                            cause == TransitionCause::kGraspMissed ||
+                            cause == TransitionCause::kNoProgress;
+  if (target_) {
+    LeftObject entry = retrying_.value_or(LeftObject{});
+    if (left_unmoved && entry.retries < options_.retry_left) {
+      entry.seen_at_B = target_seen_at_B_;
+      entry.sim_object_id = target_->sim_object_id;
+      entry.placed_before = objects_done_;
+      left_.push_back(entry);
+    } else {
+      done_places_B_.push_back(target_seen_at_B_);
+      if (target_->sim_object_id >= 0) done_sim_ids_.push_back(target_->sim_object_id);
+    }
+  }
+  retrying_.reset();
   target_.reset();
   grasp_plans_.clear();
   grasp_.reset();
@@ -215,7 +230,9 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
   (void)time_s;
   *found = false;
   if (options_.max_objects > 0 && object_index_ >= options_.max_objects) return absl::OkStatus();
-  int pick = -1;
+  // An untried object first; else one left unmoved whose neighbours have
+  // changed since (another object placed), retry_left times at most.
+  int pick = -1, retry_pick = -1, retry_entry = -1;
   for (size_t i = 0; i < perception.objects.size() && pick < 0; ++i) {
     const ObservedObject& o = perception.objects[i];
     if (o.points_B.size() < 6 || o.normals_B.size() != o.points_B.size()) continue;
@@ -225,7 +242,22 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
     for (const Vec3& p : done_places_B_)
       done = done || (p - c).norm() < options_.object_match_distance;
     done = done || OnAPlacedObject(o.points_B);
-    if (!done) pick = static_cast<int>(i);
+    if (done) continue;
+    const int left = LeftIndexOf(o);
+    if (left < 0) {
+      pick = static_cast<int>(i);
+    } else if (retry_pick < 0 && left_[left].placed_before < objects_done_) {
+      retry_pick = static_cast<int>(i);
+      retry_entry = left;
+    }
+  }
+  if (pick < 0 && retry_pick >= 0) {
+    pick = retry_pick;
+    retrying_ = left_[retry_entry];
+    ++retrying_->retries;
+    left_.erase(left_.begin() + retry_entry);
+    spdlog::info("policy: object {}: taken again (try {} after it was left; {} placed since)",
+                 object_index_, retrying_->retries + 1, objects_done_ - retrying_->placed_before);
   }
   if (pick < 0) return absl::OkStatus();
   TakeScene(perception, pick);
@@ -471,6 +503,19 @@ bool RearrangementPolicy::OnAPlacedObject(const std::vector<float>& points_B) co
   return on >= options_.placed_share * n;
 }
 
+int RearrangementPolicy::LeftIndexOf(const ObservedObject& o) const {
+  const Vec3 c = o.Centroid();
+  for (size_t k = 0; k < left_.size(); ++k) {
+    const LeftObject& l = left_[k];
+    if (o.sim_object_id >= 0 && l.sim_object_id >= 0) {
+      if (o.sim_object_id == l.sim_object_id) return static_cast<int>(k);
+    } else if ((l.seen_at_B - c).norm() < options_.object_match_distance) {
+      return static_cast<int>(k);
+    }
+  }
+  return -1;
+}
+
 bool RearrangementPolicy::StartClearView(const PolicyObservation& obs,
                                          const Perception& perception) {
   if (!options_.clear_view_before_done || view_cleared_ || !start_q_) return false;
@@ -540,6 +585,21 @@ absl::StatusOr<bool> RearrangementPolicy::StepLook(const PolicyObservation& obs,
         target_->normals_B = fused.normals_B;
         target_->inferred_points_B = fused.inferred_points_B;
         target_->inferred_normals_B = fused.inferred_normals_B;
+        if (options_.scene_from_looks && obs.looked_scene_B != nullptr) {
+          std::vector<float> scene;
+          for (size_t i = 0; i + 2 < scene_B_.size(); i += 3) {
+            const Vec3 p(scene_B_[i], scene_B_[i + 1], scene_B_[i + 2]);
+            if (look_box_B_.Contains(p)) continue;
+            scene.insert(scene.end(), scene_B_.begin() + i, scene_B_.begin() + i + 3);
+          }
+          const size_t outside = scene.size() / 3;
+          scene.insert(scene.end(), obs.looked_scene_B->begin(), obs.looked_scene_B->end());
+          spdlog::info("policy: object {}: the scene's {} points in the looks' volume replaced "
+                       "by {} fused points beside the target",
+                       object_index_, scene_B_.size() / 3 - outside,
+                       obs.looked_scene_B->size() / 3);
+          scene_B_ = std::move(scene);
+        }
       }
       phases_.look = LookPhase::kPlan;
     }

@@ -45,7 +45,9 @@
 // Objects are identified across observations by their centroid: an object
 // whose centroid lies within object_match_distance of a place an object was
 // taken from or put at is considered done; with placed_share, so is one
-// whose points lie mostly on the cloud of an object where it was put.
+// whose points lie mostly on the cloud of an object where it was put. With
+// retry_left, an object left without being moved is taken again once no
+// untried object is left and another has been placed since.
 //
 // Frames: B the robot base; clouds n x 3 float in B. Units: metres, radians,
 // seconds, newtons.
@@ -112,6 +114,10 @@ struct PolicyObservation {
   // The target after the look command completed_command_id names (the
   // views fused), when that command was a look and fusion found it.
   const ObservedObject* looked_target = nullptr;
+  // With looked_target: the other fused points above the table in the
+  // look's volume (the target's neighbours as the views together saw
+  // them), n x 3 in B.
+  const std::vector<float>* looked_scene_B = nullptr;
   // The wrist camera's mount on the hand (the driver's camera info), when
   // the robot has one; looks need it.
   std::optional<Pose> X_HC_wrist;
@@ -191,6 +197,14 @@ struct PolicyOptions {
   // object read as that object.
   double placed_share = 0;
   double placed_voxel_m = 0.01;
+  // An object left without being moved (no grasp found, grasps missed, no
+  // MPPI progress) is taken again, up to this many times, once every
+  // object not yet tried has been and at least one object has been placed
+  // since it was left: its neighbours are what refused its grasps, and
+  // they move (0: an object left is never taken again). Chosen by the
+  // protocol (docs/benchmarks.md, "Objects left, taken again"): 1 placed
+  // more with every checker on both the choosing and confirming sets.
+  int retry_left = 1;
   // After a missed grasp, plans whose closing axis lies within this angle of
   // a missed one's are tried only when no other plan is left (rad).
   double retry_axis_change_rad = 0.5;
@@ -210,6 +224,10 @@ struct PolicyOptions {
   // sharp edge (docs/benchmarks.md, "Wrist looks": misses 54% -> 31% of
   // attempts with mc-fcl on the choosing set, 47% -> 32% on 7000-7009).
   bool pad_contacts_with_looks = true;
+  // With looks, the scene the checker gets takes the fused neighbours in
+  // the looks' volume in place of the external view's points there, so
+  // the sides of the neighbours that only the wrist saw are checked too.
+  bool scene_from_looks = false;
   ViewpointOptions viewpoints;
   double look_margin = 0.05;  // m around the target's bounds: the fused volume
   // Before saying no object is left, go back (MPPI, everything perceived
@@ -358,6 +376,18 @@ class RearrangementPolicy {
   bool clearing_view_ = false;  // moving back to start_q_ to perceive again
   bool view_cleared_ = false;   // back there since the last target was found
   std::vector<int> done_sim_ids_;  // ObservedObject::sim_object_id of the objects left
+  // With retry_left: the objects left without being moved, where they were
+  // seen, and the current target's entry while it is being taken again.
+  struct LeftObject {
+    Vec3 seen_at_B = Vec3::Zero();
+    int sim_object_id = -1;
+    int placed_before = 0;  // objects_done_ when it was left
+    int retries = 0;
+  };
+  std::vector<LeftObject> left_;
+  std::optional<LeftObject> retrying_;
+  // The entry of left_ an observed object is (-1: none).
+  int LeftIndexOf(const ObservedObject& o) const;
   // The current target and what was planned for it.
   std::optional<ObservedObject> target_;
   Vec3 target_seen_at_B_ = Vec3::Zero();  // its centroid when selected: how later views match it

@@ -27,6 +27,7 @@ struct Views {
   sim::DepthCapture external_capture, wrist_capture;
   Pose X_WB;
   Pose X_WO;  // the object
+  Pose X_WN;  // the neighbour, if any
 };
 
 const panda::LinkCollisionModel& Links() {
@@ -42,7 +43,10 @@ std::shared_ptr<const ObjectModel> Model(TriangleMesh mesh) {
 
 // One object at the reachable region's centre; both views taken with the
 // arm at the viewpoint, so the arm is in the external picture too.
-Views Render(std::shared_ptr<const ObjectModel> model) {
+// With a neighbour, it stands `neighbour_offset_W` from the object.
+Views Render(std::shared_ptr<const ObjectModel> model,
+             std::shared_ptr<const ObjectModel> neighbour = nullptr,
+             const Vec3& neighbour_offset_W = Vec3::Zero()) {
   auto wc = sim::Workcell::Create({});
   SCN_CHECK(wc.ok());
   (*wc)->ClearScene();
@@ -51,6 +55,12 @@ Views Render(std::shared_ptr<const ObjectModel> model) {
   v.X_WO = Pose::Identity();
   v.X_WO.translation() = Vec3(0.1, 0.05, -model->bounds_O.min.z());
   (*wc)->AddObject(model, v.X_WO);
+  if (neighbour) {
+    v.X_WN = Pose::Identity();
+    v.X_WN.translation() = v.X_WO.translation() + neighbour_offset_W;
+    v.X_WN.translation().z() = -neighbour->bounds_O.min.z();
+    (*wc)->AddObject(neighbour, v.X_WN);
+  }
   const Vec3 centroid_B = v.X_WB.inverse() * v.X_WO.translation();
   const Vec3 camera_B = v.X_WB.inverse() * (*wc)->camera().X_WC.translation();
   const std::vector<panda::JointVector> q = planning::ViewpointConfigurations(
@@ -188,6 +198,48 @@ TEST(TsdfFusionTest, CylinderFarSideMeasuredAfterSecondView) {
   ASSERT_TRUE(target.ok()) << target.status();
   EXPECT_GT(target->num_multi_view, 100);
   EXPECT_GT(target->num_inferred_dropped, target->inferred_points_B.rows());
+}
+
+// The fused points that are not the target are its neighbours: they lie
+// on the neighbour box (95% within 3 mm), none on the target, and none of
+// the target's points on the neighbour.
+TEST(TsdfFusionTest, FusedPointsBesideTheTargetAreItsNeighbours) {
+  const Vec3 size(0.06, 0.05, 0.08), neighbour_size(0.05, 0.05, 0.10);
+  const auto model = Model(MakeBoxMesh(size));
+  const auto neighbour = Model(MakeBoxMesh(neighbour_size));
+  const Views v = Render(model, neighbour, Vec3(0, 0.11, 0));
+  TsdfOptions o = ObjectVolume(v, *model);
+  o.box_B.max.y() += 0.12;  // the neighbour inside the looks' volume too
+  o.box_B.min.y() -= 0.12;
+  o.box_B.max.x() += 0.12;
+  o.box_B.min.x() -= 0.12;
+  auto volume = TsdfVolume::Create(o);
+  ASSERT_TRUE(volume.ok());
+  ASSERT_TRUE(IntegrateWithoutRobot(v.external, Links(), {}, &*volume).ok());
+  ASSERT_TRUE(IntegrateWithoutRobot(v.wrist, Links(), {}, &*volume).ok());
+  auto surface = volume->ExtractSurface();
+  ASSERT_TRUE(surface.ok());
+  Plane table_B;
+  table_B.normal_B = v.X_WB.inverse().linear() * Vec3::UnitZ();
+  table_B.offset_m = Vec3::UnitZ().dot(v.X_WB.translation());
+  auto target =
+      FusedTargetSurface(*surface, *volume, table_B, v.X_WB.inverse() * v.X_WO.translation());
+  ASSERT_TRUE(target.ok()) << target.status();
+  ASSERT_GT(target->others_B.rows(), 200);
+  const Pose X_OB = v.X_WO.inverse() * v.X_WB, X_NB = v.X_WN.inverse() * v.X_WB;
+  std::vector<double> on_neighbour;
+  int64_t on_target = 0;
+  for (int64_t i = 0; i < target->others_B.rows(); ++i) {
+    const Vec3 p_B = target->others_B.row(i).transpose().cast<double>();
+    on_neighbour.push_back(std::abs(BoxDistance(X_NB * p_B, neighbour_size / 2)));
+    on_target += std::abs(BoxDistance(X_OB * p_B, size / 2)) < 0.003 ? 1 : 0;
+  }
+  EXPECT_LT(Quantile(on_neighbour, 0.95), 0.003);
+  EXPECT_EQ(on_target, 0);
+  for (int64_t i = 0; i < target->points_B.rows(); ++i) {
+    const Vec3 p_B = target->points_B.row(i).transpose().cast<double>();
+    ASSERT_GT(std::abs(BoxDistance(X_NB * p_B, neighbour_size / 2)), 0.003);
+  }
 }
 
 // The robot's own points are gone from every view: each view's robot

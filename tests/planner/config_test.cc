@@ -65,11 +65,13 @@ TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
   EXPECT_TRUE(d.policy.clear_view_before_done);
   EXPECT_EQ(d.policy.look_when, planning::PolicyOptions::LookWhen::kAlways);
   EXPECT_EQ(d.policy.placed_share, 0);
+  EXPECT_EQ(d.policy.retry_left, 1);
+  EXPECT_FALSE(d.policy.scene_from_looks);
   PlannerConfig c;
   ASSERT_TRUE(Parse({"--no-table-plane-check", "--grasp-arm-gripper-links", "gripper",
                      "--grasp-min-contact-height", "0.003", "--grasp-downward-first",
                      "--normal-radius", "0.01", "--no-grasp-pad-contacts", "--no-clear-view",
-                     "--look-when", "no-grasp-or-miss", "--placed-share", "0.5"},
+                     "--look-when", "no-grasp-or-miss", "--placed-share", "0.5", "--retry-left", "2", "--looks-fuse-scene"},
                     &c));
   ASSERT_TRUE(FinalizePlannerConfig(&c).ok());
   EXPECT_FALSE(c.policy.table_plane_check);
@@ -81,6 +83,8 @@ TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
   EXPECT_FALSE(c.policy.clear_view_before_done);
   EXPECT_EQ(c.policy.look_when, planning::PolicyOptions::LookWhen::kNoGraspOrMiss);
   EXPECT_EQ(c.policy.placed_share, 0.5);
+  EXPECT_EQ(c.policy.retry_left, 2);
+  EXPECT_TRUE(c.policy.scene_from_looks);
   std::string error;
   PlannerConfig bad;
   EXPECT_FALSE(Parse({"--grasp-arm-gripper-links", "hand"}, &bad, &error));

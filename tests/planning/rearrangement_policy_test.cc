@@ -44,6 +44,7 @@ struct FakeWorkcell {
   int fail_looks = 0;
   uint64_t looked_id = 0;
   ObservedObject looked;
+  std::vector<float> looked_scene;  // what a look brings beside the target
   Perception perception;
   std::vector<PolicyCommand> log;
   // A second box that the arm hides from the camera everywhere but near
@@ -54,6 +55,9 @@ struct FakeWorkcell {
   // more than 4 cm past its centre): a placed object shows another side.
   bool far_end_after_release = false;
   int releases = 0;
+  // More boxes, always seen, of box_size: a grasp on one makes it the box
+  // above (the one that rides in the hand) and puts that one in its place.
+  std::vector<Vec3> other_boxes;
 
   PolicyObservation Observe() {
     perception.background_B.clear();
@@ -79,6 +83,11 @@ struct FakeWorkcell {
       }
       perception.objects.push_back(std::move(o));
     }
+    for (const Vec3& c : other_boxes) {
+      ObservedObject o;
+      testing::BoxCloud(c.x(), c.y(), 0.0, box_size, 100, 2, &o.points_B, &o.normals_B);
+      perception.objects.push_back(std::move(o));
+    }
     const JointVector start = Eigen::Map<const JointVector>(panda::kInitialConfiguration);
     if (hidden_box_center && (q - start).cwiseAbs().maxCoeff() < 0.1) {
       ObservedObject o;
@@ -94,7 +103,10 @@ struct FakeWorkcell {
     obs.grasp_succeeded = grasp_result;
     obs.perception = &perception;
     obs.X_HC_wrist = X_HC_wrist;
-    if (looked_id > 0 && completed == looked_id) obs.looked_target = &looked;
+    if (looked_id > 0 && completed == looked_id) {
+      obs.looked_target = &looked;
+      obs.looked_scene_B = &looked_scene;
+    }
     time += 0.05;
     return obs;
   }
@@ -121,8 +133,12 @@ struct FakeWorkcell {
         break;
       case Type::kGripperGrasp: {
         const Vec3 tcp = panda::TcpPose(q).translation();
-        const bool on_box =
-            ((tcp - box_center).cwiseAbs() - box_size / 2).maxCoeff() < kGraspMargin;
+        auto near = [&](const Vec3& c) {
+          return ((tcp - c).cwiseAbs() - box_size / 2).maxCoeff() < kGraspMargin;
+        };
+        for (Vec3& other : other_boxes)
+          if (!near(box_center) && near(other)) std::swap(other, box_center);
+        const bool on_box = near(box_center);
         if (fail_grasps == 0 && on_box) {
           held = true;
           width = c.width;
@@ -296,6 +312,42 @@ TEST(RearrangementPolicyTest, LooksOnceBeforeSelectingGrasps) {
 // sampler predicts the pads' first touches and measured contacts rank
 // first on the looked-at target, unless the options say otherwise; on the
 // external view's target neither.
+// With scene_from_looks the scene the checker gets after a look holds the
+// fused points beside the target in place of the external view's points
+// in the looks' volume, and the rest of the external scene; without it the
+// external scene stays.
+TEST(RearrangementPolicyTest, TheFusedNeighboursReplaceTheSceneInTheLooksVolume) {
+  for (const bool fuse : {true, false}) {
+    SCOPED_TRACE(::testing::Message() << "scene_from_looks " << fuse);
+    testing::FakeScorer scorer;
+    PolicyOptions o = TestOptions();
+    o.views = 1;
+    o.scene_from_looks = fuse;
+    auto policy = RearrangementPolicy::Create(&scorer, o);
+    ASSERT_TRUE(policy.ok()) << policy.status();
+    FakeWorkcell cell;
+    cell.perception.camera_B = Vec3(1.8, 0, 1.0);
+    cell.X_HC_wrist = Pose(Eigen::Translation3d(0.07, 0, 0.05));
+    for (int i = 0; i < 37; ++i) cell.looked_scene.insert(cell.looked_scene.end(), {0.5f, 0.06f, 0.01f * i});
+    RunPolicy(*policy, cell, 400);
+    ASSERT_EQ(policy->state(), PolicyState::kDone);
+    const PolicyCommand* look = nullptr;
+    for (const PolicyCommand& c : cell.log)
+      if (c.type == Type::kLook) look = &c;
+    ASSERT_NE(look, nullptr);
+    const std::vector<float>& background = cell.perception.background_B;
+    int64_t outside = 0;
+    for (size_t i = 0; i + 2 < background.size(); i += 3)
+      outside += look->look_box_B.Contains(Vec3(background[i], background[i + 1], background[i + 2]))
+                     ? 0
+                     : 1;
+    ASSERT_LT(outside, int64_t(background.size() / 3));  // some of the scene is in the volume
+    const int64_t fused = outside + 37;
+    const bool seen = std::count(scorer.scene_sizes.begin(), scorer.scene_sizes.end(), fused) > 0;
+    EXPECT_EQ(seen, fuse);
+  }
+}
+
 TEST(RearrangementPolicyTest, WithLooksTheSamplerPredictsPadContacts) {
   testing::FakeScorer scorer;
   PolicyOptions o = TestOptions();
@@ -445,6 +497,36 @@ TEST(RearrangementPolicyTest, APlacedObjectSeenFromAnotherSideIsNotTakenAgain) {
   }
 }
 
+// A box whose grasps its neighbour refuses is left, and taken again once
+// the neighbour has been placed elsewhere (retry_left); never without it.
+TEST(RearrangementPolicyTest, AnObjectLeftIsTakenAgainOnceANeighbourMoved) {
+  for (const int retry : {1, 0}) {
+    SCOPED_TRACE(::testing::Message() << "retry_left " << retry);
+    FakeWorkcell cell;
+    cell.other_boxes = {Vec3(0.5, 0.25, 0.04)};
+    const Vec3 first = cell.box_center;
+    testing::FakeScorer scorer;
+    // Until something has been released, every gripper pose near the first
+    // box collides (its neighbour's fault, as the checker would say).
+    scorer.pose_probability = [&cell, first](const Pose& X, const ObjectHandle&) {
+      return cell.releases == 0 && (X.translation() - first).norm() < 0.15 ? 1.f : 0.f;
+    };
+    PolicyOptions o = TestOptions();
+    o.retry_left = retry;
+    o.clear_view_before_done = false;
+    auto policy = RearrangementPolicy::Create(&scorer, o);
+    ASSERT_TRUE(policy.ok()) << policy.status();
+    RunPolicy(*policy, cell, 3000);
+    ASSERT_EQ(policy->state(), PolicyState::kDone);
+    const auto causes = Causes(*policy);
+    ASSERT_FALSE(causes.empty());
+    EXPECT_EQ(causes[0], TransitionCause::kNoGraspFound);
+    EXPECT_EQ(policy->objects_done(), retry > 0 ? 2 : 1);
+    EXPECT_EQ(cell.releases, retry > 0 ? 2 : 1);
+    if (retry > 0) EXPECT_EQ(policy->transitions()[1].object, 1);
+  }
+}
+
 TEST(RearrangementPolicyTest, ClosedOnNothingGoesBackToReach) {
   testing::FakeScorer scorer;
   auto policy = RearrangementPolicy::Create(&scorer, TestOptions());
@@ -552,6 +634,10 @@ TEST(RearrangementPolicyTest, RejectsBadInput) {
   PolicyOptions no_voxel;
   no_voxel.placed_voxel_m = 0;
   EXPECT_EQ(RearrangementPolicy::Create(&scorer, no_voxel).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  PolicyOptions negative_retry;
+  negative_retry.retry_left = -1;
+  EXPECT_EQ(RearrangementPolicy::Create(&scorer, negative_retry).status().code(),
             absl::StatusCode::kInvalidArgument);
   auto policy = RearrangementPolicy::Create(&scorer, TestOptions());
   PolicyObservation obs;
