@@ -133,6 +133,10 @@ void AddGraspFlags(CLI::App* app, PlannerConfig* c) {
       ->check(CLI::IsMember({"arm", "gripper", "ignored"}));
   EnvOption(app, "--grasp-approach-checks", g.approach_checks,
             "grasp selection: gripper poses checked between the pre-grasp and the grasp");
+  EnvOption(app, "--grasp-approach-threshold", g.approach_threshold,
+            "grasp selection: threshold of the pre-grasp and approach gripper poses (the grasp "
+            "pose keeps the gripper threshold; 0: the gripper threshold for all)")
+      ->check(CLI::Range(0.0, 0.999));
   EnvOption(app, "--grasp-gripper-pad", g.gripper_pad,
             "grasp selection: clearance (m) the gripper-pose check asks of the scene (the scored "
             "gripper cloud grown by it)")
@@ -172,6 +176,10 @@ void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
             "a perceived object with this share of its points on a placed object's cloud where "
             "it was put is that object, not a new one (0: the centroid test alone)")
       ->check(CLI::Range(0.0, 1.0));
+  EnvFlag(app, "--placed-claims-nearest,!--no-placed-claims-nearest",
+          c->policy.placed_claims_nearest,
+          "each placed object is the perceived object nearest where it was put, when within "
+          "its own extent (default: off; only within 5 cm)");
   EnvOption(app, "--retry-left", c->policy.retry_left,
             "take an object left unmoved (no grasp found, grasps missed, no progress) again up "
             "to N times, once no untried object is left and another has been placed since "

@@ -69,10 +69,11 @@ absl::StatusOr<GraspSelector> GraspSelector::Create(ConfigurationScorer& scorer,
                                                     const GraspSelectionOptions& options) {
   if (options.max_ik < 1 || options.max_results < 1 || !(options.max_joint_delta > 0) ||
       options.gripper_points < 16 || options.approach_checks < 0 || options.approach_checks > 100 ||
+      !(options.approach_threshold >= 0 && options.approach_threshold <= 1) ||
       !(options.gripper_pad >= 0 && options.gripper_pad <= 0.05)) {
     return absl::InvalidArgumentError(
         "GraspSelector: max_ik and max_results >= 1, max_joint_delta > 0, gripper_points >= 16, "
-        "approach_checks in [0, 100], gripper_pad in [0, 0.05] m");
+        "approach_checks in [0, 100], approach_threshold in [0, 1], gripper_pad in [0, 0.05] m");
   }
   SCN_RETURN_IF_ERROR(
       ValidateThreshold(options.gripper_threshold, "GraspSelector", "gripper_threshold"));
@@ -144,9 +145,12 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
   std::vector<int64_t> order;
   std::vector<double> pre(N);
   std::vector<double> gripper_p(N);
+  const double approach_thr =
+      options_.approach_threshold > 0 ? options_.approach_threshold : gripper_thr;
   for (int64_t i = 0; i < N; ++i) {
     gripper_p[i] = *std::max_element(&p[K * i], &p[K * i] + K);
-    if (gripper_p[i] > gripper_thr) continue;
+    if (p[K * i] > gripper_thr) continue;
+    if (K > 1 && *std::max_element(&p[K * i + 1], &p[K * i] + K) > approach_thr) continue;
     pre[i] = gripper_p[i] + shape_score(candidates[i]);
     order.push_back(i);
   }

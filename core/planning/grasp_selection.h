@@ -76,6 +76,11 @@ struct GraspSelectionOptions {
   // approach passes the target's neighbours closest, and nothing else
   // checks it against them.
   int approach_checks = 2;
+  // Threshold of the approach's poses in step 1 (the pre-grasp and the
+  // approach_checks poses; the grasp pose keeps gripper_threshold): 0 uses
+  // gripper_threshold for all. The fingers pass the neighbours closest on
+  // the way in, where a checker that misses them touches the scene.
+  double approach_threshold = 0;
   // How the arm check (step 3) judges the hand and finger links. At both
   // solutions they stand where step 1 just checked the gripper (hand and
   // fingers as one body, the same poses to the IK's tolerance), so their

@@ -232,13 +232,30 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
   if (options_.max_objects > 0 && object_index_ >= options_.max_objects) return absl::OkStatus();
   // An untried object first; else one left unmoved whose neighbours have
   // changed since (another object placed), retry_left times at most.
+  // Each placed object claims its nearest perceived object within its extent.
+  std::vector<uint8_t> claimed(perception.objects.size(), 0);
+  for (const PlacedObject& placed : placed_) {
+    int nearest = -1;
+    double best = std::max(options_.object_match_distance, placed.radius_m);
+    for (size_t i = 0; i < perception.objects.size(); ++i) {
+      const ObservedObject& o = perception.objects[i];
+      if (o.points_B.empty()) continue;
+      const double d = (o.Centroid() - placed.seen_at_B).norm();
+      if (d < best) {
+        best = d;
+        nearest = static_cast<int>(i);
+      }
+    }
+    if (nearest >= 0) claimed[size_t(nearest)] = 1;
+  }
   int pick = -1, retry_pick = -1, retry_entry = -1;
   for (size_t i = 0; i < perception.objects.size() && pick < 0; ++i) {
     const ObservedObject& o = perception.objects[i];
     if (o.points_B.size() < 6 || o.normals_B.size() != o.points_B.size()) continue;
     const Vec3 c = o.Centroid();
-    bool done = o.sim_object_id >= 0 && std::count(done_sim_ids_.begin(), done_sim_ids_.end(),
-                                                   o.sim_object_id) > 0;
+    bool done = claimed[i] || (o.sim_object_id >= 0 &&
+                               std::count(done_sim_ids_.begin(), done_sim_ids_.end(),
+                                          o.sim_object_id) > 0);
     for (const Vec3& p : done_places_B_)
       done = done || (p - c).norm() < options_.object_match_distance;
     done = done || OnAPlacedObject(o.points_B);
@@ -695,6 +712,11 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObserva
       held_, scorer_->AddObject(cloud_O.data(), static_cast<int64_t>(cloud_O.size() / 3)));
   // Kept for the placed-cloud test only (off: nothing to keep or insert).
   if (options_.placed_share > 0) held_cloud_O_ = cloud_O;
+  held_radius_m_ = 0;
+  for (size_t i = 0; i + 2 < cloud_O.size(); i += 3) {
+    held_radius_m_ = std::max(
+        held_radius_m_, Vec3(cloud_O[i], cloud_O[i + 1], cloud_O[i + 2]).norm());
+  }
   X_BO_rest_ = Pose(Eigen::Translation3d(c));
   // Where the external view saw it, in O: a placed or dropped object is
   // matched against the next view there (the fused cloud's centroid after
@@ -795,6 +817,8 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObserva
   cmd.purpose = "place";
   if (reached) {
     done_places_B_.push_back(placements_[goal].X_BO * seen_O_);
+    if (options_.placed_claims_nearest)
+      placed_.push_back({placements_[goal].X_BO * seen_O_, held_radius_m_});
     const Pose& X_BO = placements_[goal].X_BO;
     for (size_t i = 0; i + 2 < held_cloud_O_.size(); i += 3) {
       const Vec3 p_B = X_BO * Vec3(held_cloud_O_[i], held_cloud_O_[i + 1], held_cloud_O_[i + 2]);

@@ -197,6 +197,14 @@ struct PolicyOptions {
   // object read as that object.
   double placed_share = 0;
   double placed_voxel_m = 0.01;
+  // Each placed object claims the one perceived object nearest where it
+  // was put, when that lies within the placed object's own extent (its
+  // cloud's largest distance from its centroid) rather than only within
+  // object_match_distance: a large object seen from its new side has its
+  // visible centroid further off than 5 cm, and was taken again; a
+  // neighbour is taken for it only where it lies nearer than the placed
+  // object itself, or that is out of view.
+  bool placed_claims_nearest = false;
   // An object left without being moved (no grasp found, grasps missed, no
   // MPPI progress) is taken again, up to this many times, once every
   // object not yet tried has been and at least one object has been placed
@@ -370,6 +378,14 @@ class RearrangementPolicy {
   // object's cloud where it was put, and the held object's cloud in its
   // frame O.
   std::unordered_set<int64_t> placed_voxels_B_;
+  // With placed_claims_nearest: where each placed object was put (its
+  // selecting view's centroid) and its extent; the held object's extent.
+  struct PlacedObject {
+    Vec3 seen_at_B = Vec3::Zero();
+    double radius_m = 0;
+  };
+  std::vector<PlacedObject> placed_;
+  double held_radius_m_ = 0;
   std::vector<float> held_cloud_O_;
   bool OnAPlacedObject(const std::vector<float>& points_B) const;
   std::optional<panda::JointVector> start_q_;  // the first observation's configuration

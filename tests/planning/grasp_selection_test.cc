@@ -195,6 +195,37 @@ TEST(GraspSelectionTest, GripperThresholdAppliesToTheGripperCheckOnly) {
   EXPECT_GT(stats.ik_pairs, 0);
 }
 
+// approach_threshold judges the pre-grasp and the approach's poses; the
+// grasp pose keeps gripper_threshold.
+TEST(GraspSelectionTest, TheApproachThresholdJudgesTheApproachOnly) {
+  BoxTarget box;
+  testing::FakeScorer scorer;
+  scorer.pose_probability = [](const Pose&, const ObjectHandle&) { return 0.5f; };
+  GraspSelectionOptions o = testing::GraspAt();
+  o.sampler.num_candidates = 40;
+  o.gripper_threshold = 0.6;
+  GraspSelectionStats stats;
+  auto same = GraspSelector::Create(scorer, o);
+  auto all = same->Select(scorer, Home(), box.surface(), 3, &stats);
+  ASSERT_TRUE(all.ok());
+  EXPECT_GT(stats.gripper_free, 0);  // 0.5 <= 0.6 everywhere
+  o.approach_threshold = 0.4;
+  auto strict = GraspSelector::Create(scorer, o);
+  auto none = strict->Select(scorer, Home(), box.surface(), 3, &stats);
+  ASSERT_TRUE(none.ok());
+  EXPECT_EQ(stats.gripper_free, 0);  // every approach pose at 0.5 > 0.4
+  // 0.5 low, at the grasps, and free higher up, where the pre-grasps and
+  // the approach of grasps from above lie: those pass on the grasp's 0.6.
+  scorer.pose_probability = [](const Pose& X, const ObjectHandle&) {
+    return X.translation().z() < 0.2 ? 0.5f : 0.0f;
+  };
+  auto grasp_only = strict->Select(scorer, Home(), box.surface(), 3, &stats);
+  ASSERT_TRUE(grasp_only.ok());
+  EXPECT_GT(stats.gripper_free, 0);
+  o.approach_threshold = 1.5;
+  EXPECT_FALSE(GraspSelector::Create(scorer, o).ok());
+}
+
 // A robot threshold (MPPI's) for the arm check; the gripper poses keep
 // the scorer's.
 TEST(GraspSelectionTest, ConfigurationThresholdAppliesToTheArmCheckOnly) {

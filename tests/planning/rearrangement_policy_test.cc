@@ -475,12 +475,17 @@ TEST(RearrangementPolicyTest, NoneLeftIsSaidOnlyWithTheArmOutOfTheView) {
 // A placed object seen from another side has its centroid more than
 // object_match_distance from where the first view's centroid was put; its
 // points still lie on its cloud where it was put, so it is not taken again.
+// So is it when it claims the perceived object nearest where it was put,
+// within its own extent (placed_claims_nearest).
 TEST(RearrangementPolicyTest, APlacedObjectSeenFromAnotherSideIsNotTakenAgain) {
-  for (const double share : {0.5, 0.0}) {
-    SCOPED_TRACE(::testing::Message() << "placed_share " << share);
+  for (const int mode : {0, 1, 2}) {
+    const double share = mode == 0 ? 0.5 : 0.0;
+    SCOPED_TRACE(::testing::Message() << "placed_share " << share << ", placed_claims_nearest "
+                                      << (mode == 1));
     testing::FakeScorer scorer;
     PolicyOptions o = TestOptions();
     o.placed_share = share;
+    o.placed_claims_nearest = mode == 1;
     o.clear_view_before_done = false;
     auto policy = RearrangementPolicy::Create(&scorer, o);
     ASSERT_TRUE(policy.ok()) << policy.status();
@@ -488,7 +493,7 @@ TEST(RearrangementPolicyTest, APlacedObjectSeenFromAnotherSideIsNotTakenAgain) {
     cell.box_size = Vec3(0.14, 0.05, 0.08);  // grasped across its 5 cm
     cell.far_end_after_release = true;
     RunPolicy(*policy, cell, 1500);
-    if (share > 0) {
+    if (mode < 2) {
       EXPECT_EQ(policy->state(), PolicyState::kDone);
       EXPECT_EQ(cell.releases, 1);
     } else {
