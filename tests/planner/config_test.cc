@@ -67,11 +67,14 @@ TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
   EXPECT_EQ(d.policy.placed_share, 0);
   EXPECT_EQ(d.policy.retry_left, 1);
   EXPECT_FALSE(d.policy.scene_from_looks);
+  EXPECT_FALSE(d.policy.placed_claims_nearest);
+  EXPECT_EQ(d.policy.grasp.approach_threshold, 0);
   PlannerConfig c;
   ASSERT_TRUE(Parse({"--no-table-plane-check", "--grasp-arm-gripper-links", "gripper",
                      "--grasp-min-contact-height", "0.003", "--grasp-downward-first",
                      "--normal-radius", "0.01", "--no-grasp-pad-contacts", "--no-clear-view",
-                     "--look-when", "no-grasp-or-miss", "--placed-share", "0.5", "--retry-left", "2", "--looks-fuse-scene"},
+                     "--look-when", "no-grasp-or-miss", "--placed-share", "0.5", "--retry-left", "2", "--looks-fuse-scene",
+                     "--placed-claims-nearest", "--grasp-approach-threshold", "0.4"},
                     &c));
   ASSERT_TRUE(FinalizePlannerConfig(&c).ok());
   EXPECT_FALSE(c.policy.table_plane_check);
@@ -85,6 +88,8 @@ TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
   EXPECT_EQ(c.policy.placed_share, 0.5);
   EXPECT_EQ(c.policy.retry_left, 2);
   EXPECT_TRUE(c.policy.scene_from_looks);
+  EXPECT_TRUE(c.policy.placed_claims_nearest);
+  EXPECT_EQ(c.policy.grasp.approach_threshold, 0.4);
   std::string error;
   PlannerConfig bad;
   EXPECT_FALSE(Parse({"--grasp-arm-gripper-links", "hand"}, &bad, &error));
