@@ -230,9 +230,8 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
   (void)time_s;
   *found = false;
   if (options_.max_objects > 0 && object_index_ >= options_.max_objects) return absl::OkStatus();
-  // An untried object first; else one left unmoved whose neighbours have
-  // changed since (another object placed), retry_left times at most.
-  // Each placed object claims its nearest perceived object within its extent.
+  // With placed_claims_nearest, each placed object claims its nearest
+  // perceived object within its extent (placed_ is empty otherwise).
   std::vector<uint8_t> claimed(perception.objects.size(), 0);
   for (const PlacedObject& placed : placed_) {
     int nearest = -1;
@@ -248,6 +247,8 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
     }
     if (nearest >= 0) claimed[size_t(nearest)] = 1;
   }
+  // An untried object first; else one left unmoved whose neighbours have
+  // changed since (another object placed), retry_left times at most.
   int pick = -1, retry_pick = -1, retry_entry = -1;
   for (size_t i = 0; i < perception.objects.size() && pick < 0; ++i) {
     const ObservedObject& o = perception.objects[i];
