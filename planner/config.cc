@@ -131,8 +131,16 @@ void AddGraspFlags(CLI::App* app, PlannerConfig* c) {
             "arm, at the configuration threshold), gripper (at the gripper-pose threshold), "
             "ignored")
       ->check(CLI::IsMember({"arm", "gripper", "ignored"}));
+  EnvOption(app, "--grasp-arm-gripper-links-with-looks", c->grasp_arm_gripper_links_with_looks,
+            "the same for a target the wrist has looked at (--views N): its grasps close on "
+            "measured faces")
+      ->check(CLI::IsMember({"arm", "gripper", "ignored"}));
   EnvOption(app, "--grasp-approach-checks", g.approach_checks,
             "grasp selection: gripper poses checked between the pre-grasp and the grasp");
+  EnvOption(app, "--grasp-probability-weight", g.probability_weight,
+            "grasp selection: weight of the checks' probability in the grasp ranking (0: the "
+            "grasp's shape and reach alone, the checks only filtering)")
+      ->check(CLI::NonNegativeNumber);
   EnvOption(app, "--grasp-approach-threshold", g.approach_threshold,
             "grasp selection: threshold of the pre-grasp and approach gripper poses (the grasp "
             "pose keeps the gripper threshold; 0: the gripper threshold for all)")
@@ -257,11 +265,13 @@ absl::Status FinalizePlannerConfig(PlannerConfig* c) {
       return absl::InvalidArgumentError("--grasp-pad-contacts and --no-grasp-pad-contacts together");
     p.pad_contacts_with_looks = false;
   }
-  p.grasp.gripper_links = c->grasp_arm_gripper_links == "gripper"
-                              ? planning::GripperLinksInArmCheck::kGripperThreshold
-                          : c->grasp_arm_gripper_links == "ignored"
-                              ? planning::GripperLinksInArmCheck::kIgnored
-                              : planning::GripperLinksInArmCheck::kArmThreshold;
+  auto links = [](const std::string& name) {
+    return name == "gripper"   ? planning::GripperLinksInArmCheck::kGripperThreshold
+           : name == "ignored" ? planning::GripperLinksInArmCheck::kIgnored
+                               : planning::GripperLinksInArmCheck::kArmThreshold;
+  };
+  p.grasp.gripper_links = links(c->grasp_arm_gripper_links);
+  p.gripper_links_with_looks = links(c->grasp_arm_gripper_links_with_looks);
   using LookWhen = planning::PolicyOptions::LookWhen;
   p.look_when = c->look_when == "no-grasp"           ? LookWhen::kNoGrasp
                 : c->look_when == "no-grasp-or-miss" ? LookWhen::kNoGraspOrMiss

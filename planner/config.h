@@ -48,6 +48,7 @@ struct PlannerConfig {
   // --grasp-arm-gripper-links: "arm", "gripper" or "ignored"
   // (planning::GripperLinksInArmCheck).
   std::string grasp_arm_gripper_links = "arm";
+  std::string grasp_arm_gripper_links_with_looks = "arm";  // the same, with --views N
   std::string look_when = "always";  // --look-when
   int targets = 0;  // objects to move; 0: all observed
   // "xmin xmax ymin ymax" in B (m); empty: the table less the edge margin.

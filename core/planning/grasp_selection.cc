@@ -70,10 +70,12 @@ absl::StatusOr<GraspSelector> GraspSelector::Create(ConfigurationScorer& scorer,
   if (options.max_ik < 1 || options.max_results < 1 || !(options.max_joint_delta > 0) ||
       options.gripper_points < 16 || options.approach_checks < 0 || options.approach_checks > 100 ||
       !(options.approach_threshold >= 0 && options.approach_threshold <= 1) ||
+      !(options.probability_weight >= 0) ||
       !(options.gripper_pad >= 0 && options.gripper_pad <= 0.05)) {
     return absl::InvalidArgumentError(
         "GraspSelector: max_ik and max_results >= 1, max_joint_delta > 0, gripper_points >= 16, "
-        "approach_checks in [0, 100], approach_threshold in [0, 1], gripper_pad in [0, 0.05] m");
+        "approach_checks in [0, 100], approach_threshold in [0, 1], probability_weight >= 0, "
+        "gripper_pad in [0, 0.05] m");
   }
   SCN_RETURN_IF_ERROR(
       ValidateThreshold(options.gripper_threshold, "GraspSelector", "gripper_threshold"));
@@ -151,7 +153,7 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
     gripper_p[i] = *std::max_element(&p[K * i], &p[K * i] + K);
     if (p[K * i] > gripper_thr) continue;
     if (K > 1 && *std::max_element(&p[K * i + 1], &p[K * i] + K) > approach_thr) continue;
-    pre[i] = gripper_p[i] + shape_score(candidates[i]);
+    pre[i] = options_.probability_weight * gripper_p[i] + shape_score(candidates[i]);
     order.push_back(i);
   }
   stats.gripper_free = static_cast<int>(order.size());
@@ -228,7 +230,7 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
         }
       }
       plan.max_probability = std::max(plan.gripper_probability, plan.arm_probability);
-      plan.score = plan.max_probability + shape_score(plan.grasp) +
+      plan.score = options_.probability_weight * plan.max_probability + shape_score(plan.grasp) +
                    options_.joint_weight * (plan.q_pregrasp - q_now).norm() / M_PI;
       kept.push_back(plan);
     }

@@ -18,7 +18,7 @@
 // what the pose batch could not (the arm, self-collision).
 //
 // Score (lower is better), documented and weighted by the options:
-//   p_max                                   the largest probability (gripper poses, arm)
+//   probability_weight * p_max              the largest probability (gripper poses, arm)
 // + antipodal_weight * angle / cone         antipodal quality (0 ideal)
 // + approach_weight * (1 + approach_z) / 2  0 for a top-down approach
 // + joint_weight * |q_pregrasp - q_now| / pi
@@ -49,6 +49,11 @@ struct GraspSelectionOptions {
   int max_ik = 50;                // candidates given to IK
   double max_joint_delta = 0.25;  // rad, grasp vs pre-grasp, every joint
   int max_results = 10;           // plans returned at most
+  // Below the threshold a probability says "free", and a learned checker's
+  // lowest ones lie where the target's own points were taken out of the
+  // scene: grasps whose fingers sweep through the target. Weight 0 ranks
+  // by the grasp's shape and reach alone, the checks only filtering.
+  double probability_weight = 1.0;
   double antipodal_weight = 0.5;
   double approach_weight = 0.5;
   double joint_weight = 0.2;

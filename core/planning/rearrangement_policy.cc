@@ -127,6 +127,7 @@ absl::StatusOr<RearrangementPolicy> RearrangementPolicy::Create(ConfigurationSco
     GraspSelectionOptions looked = resolved.grasp;
     looked.measured_contacts_first = true;
     if (o.pad_contacts_with_looks) looked.sampler.predict_pad_contacts = true;
+    looked.gripper_links = o.gripper_links_with_looks;
     SCN_ASSIGN_OR_RETURN(grasps_looked, GraspSelector::Create(*scorer, looked));
   }
   RearrangementPolicy policy(scorer, resolved, std::move(mppi), std::move(grasps),

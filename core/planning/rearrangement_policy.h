@@ -232,6 +232,10 @@ struct PolicyOptions {
   // sharp edge (docs/benchmarks.md, "Wrist looks": misses 54% -> 31% of
   // attempts with mc-fcl on the choosing set, 47% -> 32% on 7000-7009).
   bool pad_contacts_with_looks = true;
+  // With looks, how the looked-at target's arm check judges the hand and
+  // fingers (GraspSelectionOptions::gripper_links; the external view's
+  // selection keeps grasp.gripper_links).
+  GripperLinksInArmCheck gripper_links_with_looks = GripperLinksInArmCheck::kArmThreshold;
   // With looks, the scene the checker gets takes the fused neighbours in
   // the looks' volume in place of the external view's points there, so
   // the sides of the neighbours that only the wrist saw are checked too.

@@ -226,6 +226,33 @@ TEST(GraspSelectionTest, TheApproachThresholdJudgesTheApproachOnly) {
   EXPECT_FALSE(GraspSelector::Create(scorer, o).ok());
 }
 
+// probability_weight 0 ranks by the grasp's shape and reach alone: a
+// checker that calls the grasps from above likelier (yet free) no longer
+// puts the side grasps first.
+TEST(GraspSelectionTest, TheProbabilityWeightSetsWhatTheRankingTakesFromTheChecks) {
+  BoxTarget box;
+  testing::FakeScorer scorer;
+  scorer.pose_probability = [](const Pose& X, const ObjectHandle&) {
+    return X.linear()(2, 2) < -0.7 ? 0.45f : 0.0f;  // the hand's approach axis pointing down
+  };
+  GraspSelectionOptions o = testing::GraspAt();
+  o.sampler.num_candidates = 80;
+  o.max_results = 50;
+  auto first_approach_z = [&](double weight) {
+    o.probability_weight = weight;
+    auto selector = GraspSelector::Create(scorer, o);
+    EXPECT_TRUE(selector.ok());
+    auto plans = selector->Select(scorer, Home(), box.surface(), 3);
+    EXPECT_TRUE(plans.ok());
+    EXPECT_FALSE(plans->empty());
+    return plans->empty() ? 0.0 : plans->front().grasp.X_BH.linear()(2, 2);
+  };
+  EXPECT_GT(first_approach_z(1.0), -0.7);  // the probability outweighs the approach term
+  EXPECT_LT(first_approach_z(0.0), -0.7);  // from above, as the shape score prefers
+  o.probability_weight = -1;
+  EXPECT_FALSE(GraspSelector::Create(scorer, o).ok());
+}
+
 // A robot threshold (MPPI's) for the arm check; the gripper poses keep
 // the scorer's.
 TEST(GraspSelectionTest, ConfigurationThresholdAppliesToTheArmCheckOnly) {

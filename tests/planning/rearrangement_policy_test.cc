@@ -366,6 +366,12 @@ TEST(RearrangementPolicyTest, WithLooksTheSamplerPredictsPadContacts) {
   auto pairs = RearrangementPolicy::Create(&scorer, o);
   ASSERT_TRUE(pairs.ok()) << pairs.status();
   EXPECT_FALSE(pairs->looked_grasp_options().sampler.predict_pad_contacts);
+  // The hand and fingers' rule of the arm check, for the looked-at target only.
+  o.gripper_links_with_looks = GripperLinksInArmCheck::kGripperThreshold;
+  auto links = RearrangementPolicy::Create(&scorer, o);
+  ASSERT_TRUE(links.ok()) << links.status();
+  EXPECT_EQ(links->looked_grasp_options().gripper_links, GripperLinksInArmCheck::kGripperThreshold);
+  EXPECT_EQ(links->grasp_options().gripper_links, GripperLinksInArmCheck::kArmThreshold);
 }
 
 int CountLooks(const FakeWorkcell& cell) {
