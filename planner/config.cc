@@ -188,6 +188,10 @@ void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
           c->policy.placed_claims_nearest,
           "each placed object is the perceived object nearest where it was put, when within "
           "its own extent (default: off; only within 5 cm)");
+  EnvOption(app, "--placement-clearance", c->policy.placement.clearance_m,
+            "placements that keep the held object this far (m, x-y) from every perceived scene "
+            "point are tried first (0: the lowest first, wherever)")
+      ->check(CLI::Range(0.0, 0.5));
   EnvOption(app, "--retry-left", c->policy.retry_left,
             "take an object left unmoved (no grasp found, grasps missed, no progress) again up "
             "to N times, once no untried object is left and another has been placed since "

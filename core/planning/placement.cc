@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <unordered_map>
+#include <vector>
 
 #include "core/common/random.h"
 #include "core/common/status.h"
@@ -16,12 +18,16 @@ absl::StatusOr<std::vector<Placement>> SelectPlacements(const ConfigurationScore
                                                         const ObjectHandle& held, const Pose& X_HO,
                                                         const Pose& X_BO_rest, double opening,
                                                         const PlacementOptions& o, uint64_t seed,
-                                                        PlacementStats* stats_out) {
+                                                        PlacementStats* stats_out,
+                                                        const PlacementScene* scene) {
   if (o.num_samples < 1 || o.max_candidates < 1 || o.num_random_seeds < 0 || o.max_results < 1 ||
-      !(o.max_lift >= 0) || !(o.min_distance >= 0) || !(o.edge_margin >= 0)) {
+      !(o.max_lift >= 0) || !(o.min_distance >= 0) || !(o.edge_margin >= 0) ||
+      !(o.clearance_m >= 0) ||
+      (scene != nullptr && (scene->n < 0 || (scene->n > 0 && scene->points_B == nullptr) ||
+                            !(scene->object_radius_m >= 0)))) {
     return absl::InvalidArgumentError(
         "SelectPlacements: num_samples, max_candidates, max_results >= 1; seeds, lift, distance, "
-        "margin >= 0");
+        "margin, clearance, the scene's size and object radius >= 0");
   }
   SCN_RETURN_IF_ERROR(
       ValidateThreshold(o.object_pose_threshold, "SelectPlacements", "object_pose_threshold"));
@@ -65,15 +71,56 @@ absl::StatusOr<std::vector<Placement>> SelectPlacements(const ConfigurationScore
   const double thr = o.object_pose_threshold;
   const double arm_thr = o.configuration_threshold;
 
-  // IK for the lowest free samples, several seeds each.
+  // Which free samples keep clearance_m from the scene: a grid of the
+  // scene's points in x-y, searched within the held object's radius plus
+  // the clearance.
+  std::vector<uint8_t> clear(N, 0);
+  const bool by_clearance = o.clearance_m > 0 && scene != nullptr && scene->n > 0;
+  if (by_clearance) {
+    const double reach = scene->object_radius_m + o.clearance_m;
+    const double cell = std::max(reach, 0.01);
+    auto key = [cell](double x, double y) {
+      return (int64_t(std::floor(x / cell)) << 32) ^ (int64_t(std::floor(y / cell)) & 0xffffffff);
+    };
+    std::unordered_map<int64_t, std::vector<int64_t>> grid;
+    for (int64_t k = 0; k < scene->n; ++k)
+      grid[key(scene->points_B[3 * k], scene->points_B[3 * k + 1])].push_back(k);
+    for (int64_t i = 0; i < N; ++i) {
+      if (p[i] > thr) continue;
+      const double x = positions[i].x(), y = positions[i].y();
+      bool ok = true;
+      for (int dx = -1; dx <= 1 && ok; ++dx) {
+        for (int dy = -1; dy <= 1 && ok; ++dy) {
+          auto it = grid.find(key(x + dx * cell, y + dy * cell));
+          if (it == grid.end()) continue;
+          for (int64_t k : it->second) {
+            const double ex = scene->points_B[3 * k] - x, ey = scene->points_B[3 * k + 1] - y;
+            if (ex * ex + ey * ey < reach * reach) {
+              ok = false;
+              break;
+            }
+          }
+        }
+      }
+      clear[i] = ok ? 1 : 0;
+      stats.clear += clear[i];
+    }
+  }
+
+  // IK for the lowest free samples (the clear ones first), several seeds each.
   const Pose X_OH = X_HO.inverse();
   const Pose X_HT = Gripper::X_HT();
   std::vector<Placement> solutions;
+  std::vector<uint8_t> solution_clear;
   int taken = 0;
-  for (int64_t i = 0; i < N && taken < o.max_candidates; ++i) {
-    if (p[i] > thr) continue;
-    ++stats.object_free;
+  std::vector<int64_t> order;
+  for (int pass = by_clearance ? 0 : 1; pass < 2; ++pass)
+    for (int64_t i = 0; i < N; ++i)
+      if (p[i] <= thr && (!by_clearance || clear[i] == (pass == 0 ? 1 : 0))) order.push_back(i);
+  for (int64_t i : order) {
+    if (taken >= o.max_candidates) break;
     ++taken;
+    ++stats.object_free;
     Placement pl;
     pl.X_BO = PoseFromRow12(&poses[12 * i]);
     const Pose X_BT = pl.X_BO * X_OH * X_HT;
@@ -91,10 +138,12 @@ absl::StatusOr<std::vector<Placement>> SelectPlacements(const ConfigurationScore
       if (dup) continue;
       pl.q = ik->q;
       solutions.push_back(pl);
+      solution_clear.push_back(clear[i]);
     }
   }
   stats.ik_solutions = static_cast<int>(solutions.size());
   std::vector<Placement> kept;
+  std::vector<uint8_t> kept_clear;
   if (!solutions.empty()) {
     std::vector<double> q(solutions.size() * panda::kNumJoints);
     for (size_t k = 0; k < solutions.size(); ++k)
@@ -115,13 +164,21 @@ absl::StatusOr<std::vector<Placement>> SelectPlacements(const ConfigurationScore
       }
       solutions[k].probability = r.probabilities[k];
       kept.push_back(solutions[k]);
+      kept_clear.push_back(solution_clear[k]);
     }
   }
-  std::stable_sort(kept.begin(), kept.end(), [&](const Placement& a, const Placement& b) {
+  std::vector<size_t> rank(kept.size());
+  std::iota(rank.begin(), rank.end(), size_t{0});
+  std::stable_sort(rank.begin(), rank.end(), [&](size_t ia, size_t ib) {
+    if (kept_clear[ia] != kept_clear[ib]) return kept_clear[ia] > kept_clear[ib];
+    const Placement &a = kept[ia], &b = kept[ib];
     if (a.X_BO.translation().z() != b.X_BO.translation().z())
       return a.X_BO.translation().z() < b.X_BO.translation().z();
     return (a.q - q_now).norm() < (b.q - q_now).norm();
   });
+  std::vector<Placement> ranked;
+  for (size_t k : rank) ranked.push_back(kept[k]);
+  kept = std::move(ranked);
   stats.free = static_cast<int>(kept.size());
   if (static_cast<int>(kept.size()) > o.max_results) kept.resize(o.max_results);
   if (stats_out != nullptr) *stats_out = stats;

@@ -50,6 +50,12 @@ struct PlacementOptions {
   int num_random_seeds = 4;    // IK seeds besides the current configuration
   int max_results = 20;
   double same_solution = 1e-3;  // rad: IK solutions closer than this are one
+  // With a PlacementScene: free samples whose held object (a disc of its
+  // radius in x-y) keeps at least this far from every scene point are
+  // tried and returned first, each group lowest first (0: height alone).
+  // Objects set down against a neighbour touch it on the way and merge
+  // with it in the next view.
+  double clearance_m = 0;
   // Thresholds, in (0, 1]: of the object-pose samples (the held object
   // alone; Thresholds::object_pose) and of the arm-and-object check at the
   // IK solutions (a robot configuration query like MPPI's, which must
@@ -70,11 +76,20 @@ struct Placement {
   double probability = 0;  // the arm-and-object check's
 };
 
+// What the clearance rule keeps clear of: the scene's points (n x 3 in B,
+// the table's left out) and the held object's radius about its frame O.
+struct PlacementScene {
+  const float* points_B = nullptr;
+  int64_t n = 0;
+  double object_radius_m = 0;
+};
+
 struct PlacementStats {
   int samples = 0;
   int object_free = 0;
   int ik_solutions = 0;
   int free = 0;
+  int clear = 0;  // free samples with clearance_m to the scene
 };
 
 // `X_BO_rest`: the object's pose when it was picked (its resting height and
@@ -83,6 +98,6 @@ struct PlacementStats {
 absl::StatusOr<std::vector<Placement>> SelectPlacements(
     const ConfigurationScorer& scorer, const panda::JointVector& q_now, const ObjectHandle& held,
     const Pose& X_HO, const Pose& X_BO_rest, double opening, const PlacementOptions& options,
-    uint64_t seed, PlacementStats* stats = nullptr);
+    uint64_t seed, PlacementStats* stats = nullptr, const PlacementScene* scene = nullptr);
 
 }  // namespace scn::planning

@@ -776,11 +776,18 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepLift(const PolicyObservat
   }
   if (Waiting(obs)) return None();
   PlacementStats stats;
+  // The scene without the table (the other objects, the background): what
+  // placement_clearance keeps the object clear of.
+  PlacementScene keep_clear;
+  keep_clear.points_B = scene_B_.data();
+  keep_clear.n = static_cast<int64_t>(scene_B_.size() / 3);
+  keep_clear.object_radius_m = held_radius_m_;
   TagQuestions(scorer_, {{QuestionKind::kPlacementObjectPoses}, {QuestionKind::kPlacementArm}});
   SCN_ASSIGN_OR_RETURN(
       placements_,
       SelectPlacements(*checks_, obs.q, held_, X_HO_, X_BO_rest_, obs.finger_width,
-                       options_.placement, Rng::Mix(options_.seed, 1000 + object_index_), &stats));
+                       options_.placement, Rng::Mix(options_.seed, 1000 + object_index_), &stats,
+                       &keep_clear));
   if (placements_.empty()) {
     RememberDroppedHere(obs);
     Transition(PolicyState::kRelease, TransitionCause::kNoPlacementFound,

@@ -71,13 +71,15 @@ TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
   EXPECT_EQ(d.policy.gripper_links_with_looks, planning::GripperLinksInArmCheck::kArmThreshold);
   EXPECT_EQ(d.policy.grasp.approach_threshold, 0);
   EXPECT_EQ(d.policy.grasp.probability_weight, 1.0);
+  EXPECT_EQ(d.policy.placement.clearance_m, 0);
   PlannerConfig c;
   ASSERT_TRUE(Parse({"--no-table-plane-check", "--grasp-arm-gripper-links", "gripper",
                      "--grasp-min-contact-height", "0.003", "--grasp-downward-first",
                      "--normal-radius", "0.01", "--no-grasp-pad-contacts", "--no-clear-view",
                      "--look-when", "no-grasp-or-miss", "--placed-share", "0.5", "--retry-left", "2", "--looks-fuse-scene",
                      "--placed-claims-nearest", "--grasp-approach-threshold", "0.4",
-                     "--grasp-arm-gripper-links-with-looks", "ignored", "--grasp-probability-weight", "0"},
+                     "--grasp-arm-gripper-links-with-looks", "ignored", "--grasp-probability-weight", "0",
+                     "--placement-clearance", "0.03"},
                     &c));
   ASSERT_TRUE(FinalizePlannerConfig(&c).ok());
   EXPECT_FALSE(c.policy.table_plane_check);
@@ -95,6 +97,7 @@ TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
   EXPECT_EQ(c.policy.gripper_links_with_looks, planning::GripperLinksInArmCheck::kIgnored);
   EXPECT_EQ(c.policy.grasp.approach_threshold, 0.4);
   EXPECT_EQ(c.policy.grasp.probability_weight, 0.0);
+  EXPECT_EQ(c.policy.placement.clearance_m, 0.03);
   std::string error;
   PlannerConfig bad;
   EXPECT_FALSE(Parse({"--grasp-arm-gripper-links", "hand"}, &bad, &error));

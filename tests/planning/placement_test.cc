@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <vector>
+
 #include "core/planning/gripper.h"
 #include "core/robot/kinematics.h"
 #include "tests/planning/planning_fakes.h"
@@ -72,6 +75,54 @@ TEST(PlacementTest, LowestFreePlacesAwayFromTheCurrentOne) {
   o.configuration_threshold = 1.5;
   EXPECT_EQ(SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5).status().code(),
             absl::StatusCode::kInvalidArgument);
+}
+
+// With clearance_m and a scene, the placements that keep the held object
+// clear of every scene point come first; the rest follow, lowest first.
+TEST(PlacementTest, PlacementsClearOfTheSceneComeFirst) {
+  testing::FakeScorer scorer;  // free everywhere
+  auto held = scorer.AddObject(nullptr, 100);
+  const JointVector home = Eigen::Map<const JointVector>(panda::kInitialConfiguration);
+  Pose X_BT = Pose::Identity();
+  X_BT.linear() = Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix();
+  X_BT.translation() = Vec3(0.5, 0.0, 0.3);
+  auto ik = panda::SolveIk(X_BT, home);
+  ASSERT_TRUE(ik.ok());
+  const Pose X_BH = panda::ForwardKinematics(ik->q)[static_cast<int>(panda::Frame::kHand)];
+  const Pose X_BO_rest(Eigen::Translation3d(0.5, 0.0, 0.03));
+  const Pose X_HO = X_BH.inverse() * Pose(Eigen::Translation3d(0.5, 0.0, 0.3 - 0.04));
+  // A wall of scene points along x = 0.45 over the whole table's width: a
+  // place within 5 cm + 3 cm of it in x is not clear.
+  std::vector<float> wall;
+  for (int k = 0; k <= 160; ++k) wall.insert(wall.end(), {0.45f, -0.8f + 0.01f * k, 0.05f});
+  PlacementScene scene;
+  scene.points_B = wall.data();
+  scene.n = static_cast<int64_t>(wall.size() / 3);
+  scene.object_radius_m = 0.05;
+  PlacementOptions o = testing::PlacementAt();
+  o.num_samples = 2000;
+  o.max_candidates = 30;
+  o.clearance_m = 0.03;
+  PlacementStats stats;
+  auto places = SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5, &stats, &scene);
+  ASSERT_TRUE(places.ok()) << places.status();
+  ASSERT_FALSE(places->empty());
+  EXPECT_GT(stats.clear, 0);
+  EXPECT_LT(stats.clear, stats.samples);
+  for (const Placement& p : *places)
+    EXPECT_GE(std::abs(p.X_BO.translation().x() - 0.45), 0.08 - 1e-6);
+  // Without the rule the lowest free places lie anywhere, the wall's
+  // neighbourhood among them.
+  o.clearance_m = 0;
+  o.max_results = 100;
+  auto anywhere = SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5, &stats, &scene);
+  ASSERT_TRUE(anywhere.ok());
+  int near_wall = 0;
+  for (const Placement& p : *anywhere) near_wall += std::abs(p.X_BO.translation().x() - 0.45) < 0.08;
+  EXPECT_GT(near_wall, 0);
+  o.clearance_m = -0.01;
+  EXPECT_FALSE(
+      SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5, &stats, &scene).ok());
 }
 
 TEST(PlacementTest, RejectsBadInput) {
