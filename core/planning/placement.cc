@@ -13,13 +13,10 @@
 
 namespace scn::planning {
 
-absl::StatusOr<std::vector<Placement>> SelectPlacements(const ConfigurationScorer& scorer,
-                                                        const panda::JointVector& q_now,
-                                                        const ObjectHandle& held, const Pose& X_HO,
-                                                        const Pose& X_BO_rest, double opening,
-                                                        const PlacementOptions& o, uint64_t seed,
-                                                        PlacementStats* stats_out,
-                                                        const PlacementScene* scene) {
+absl::StatusOr<std::vector<Placement>> SelectPlacements(
+    const ConfigurationScorer& scorer, const panda::JointVector& q_now, const ObjectHandle& held,
+    const Pose& X_HO, const Pose& X_BO_rest, double opening, const PlacementOptions& o,
+    uint64_t seed, PlacementStats* stats_out, const PlacementScene* scene) {
   if (o.num_samples < 1 || o.max_candidates < 1 || o.num_random_seeds < 0 || o.max_results < 1 ||
       !(o.max_lift >= 0) || !(o.min_distance >= 0) || !(o.edge_margin >= 0) ||
       !(o.clearance_m >= 0) ||

@@ -255,9 +255,9 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
     const ObservedObject& o = perception.objects[i];
     if (o.points_B.size() < 6 || o.normals_B.size() != o.points_B.size()) continue;
     const Vec3 c = o.Centroid();
-    bool done = claimed[i] || (o.sim_object_id >= 0 &&
-                               std::count(done_sim_ids_.begin(), done_sim_ids_.end(),
-                                          o.sim_object_id) > 0);
+    bool done =
+        claimed[i] || (o.sim_object_id >= 0 &&
+                       std::count(done_sim_ids_.begin(), done_sim_ids_.end(), o.sim_object_id) > 0);
     for (const Vec3& p : done_places_B_)
       done = done || (p - c).norm() < options_.object_match_distance;
     done = done || OnAPlacedObject(o.points_B);
@@ -613,10 +613,10 @@ absl::StatusOr<bool> RearrangementPolicy::StepLook(const PolicyObservation& obs,
           }
           const size_t outside = scene.size() / 3;
           scene.insert(scene.end(), obs.looked_scene_B->begin(), obs.looked_scene_B->end());
-          spdlog::info("policy: object {}: the scene's {} points in the looks' volume replaced "
-                       "by {} fused points beside the target",
-                       object_index_, scene_B_.size() / 3 - outside,
-                       obs.looked_scene_B->size() / 3);
+          spdlog::info(
+              "policy: object {}: the scene's {} points in the looks' volume replaced "
+              "by {} fused points beside the target",
+              object_index_, scene_B_.size() / 3 - outside, obs.looked_scene_B->size() / 3);
           scene_B_ = std::move(scene);
         }
       }
@@ -716,8 +716,8 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepGrasp(const PolicyObserva
   if (options_.placed_share > 0) held_cloud_O_ = cloud_O;
   held_radius_m_ = 0;
   for (size_t i = 0; i + 2 < cloud_O.size(); i += 3) {
-    held_radius_m_ = std::max(
-        held_radius_m_, Vec3(cloud_O[i], cloud_O[i + 1], cloud_O[i + 2]).norm());
+    held_radius_m_ =
+        std::max(held_radius_m_, Vec3(cloud_O[i], cloud_O[i + 1], cloud_O[i + 2]).norm());
   }
   X_BO_rest_ = Pose(Eigen::Translation3d(c));
   // Where the external view saw it, in O: a placed or dropped object is
@@ -783,11 +783,10 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepLift(const PolicyObservat
   keep_clear.n = static_cast<int64_t>(scene_B_.size() / 3);
   keep_clear.object_radius_m = held_radius_m_;
   TagQuestions(scorer_, {{QuestionKind::kPlacementObjectPoses}, {QuestionKind::kPlacementArm}});
-  SCN_ASSIGN_OR_RETURN(
-      placements_,
-      SelectPlacements(*checks_, obs.q, held_, X_HO_, X_BO_rest_, obs.finger_width,
-                       options_.placement, Rng::Mix(options_.seed, 1000 + object_index_), &stats,
-                       &keep_clear));
+  SCN_ASSIGN_OR_RETURN(placements_, SelectPlacements(*checks_, obs.q, held_, X_HO_, X_BO_rest_,
+                                                     obs.finger_width, options_.placement,
+                                                     Rng::Mix(options_.seed, 1000 + object_index_),
+                                                     &stats, &keep_clear));
   if (placements_.empty()) {
     RememberDroppedHere(obs);
     Transition(PolicyState::kRelease, TransitionCause::kNoPlacementFound,

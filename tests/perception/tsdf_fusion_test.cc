@@ -97,6 +97,18 @@ FusedSurface Fuse(const Views& v, const TsdfOptions& o, bool with_wrist) {
   return *std::move(surface);
 }
 
+// Both views fused over o, and the target out of the fused surface.
+absl::StatusOr<FusedTarget> FuseTarget(const Views& v, const TsdfOptions& o) {
+  SCN_ASSIGN_OR_RETURN(TsdfVolume volume, TsdfVolume::Create(o));
+  SCN_RETURN_IF_ERROR(IntegrateWithoutRobot(v.external, Links(), {}, &volume).status());
+  SCN_RETURN_IF_ERROR(IntegrateWithoutRobot(v.wrist, Links(), {}, &volume).status());
+  SCN_ASSIGN_OR_RETURN(FusedSurface surface, volume.ExtractSurface());
+  Plane table_B;
+  table_B.normal_B = v.X_WB.inverse().linear() * Vec3::UnitZ();
+  table_B.offset_m = Vec3::UnitZ().dot(v.X_WB.translation());
+  return FusedTargetSurface(surface, volume, table_B, v.X_WB.inverse() * v.X_WO.translation());
+}
+
 // Signed distance (m) to an axis-aligned box of half sizes h about the origin.
 double BoxDistance(const Vec3& p, const Vec3& h) {
   const Vec3 q = p.cwiseAbs() - h;
@@ -184,17 +196,7 @@ TEST(TsdfFusionTest, CylinderFarSideMeasuredAfterSecondView) {
 
   // The target out of the fused surface keeps shape completion only where
   // no view saw: most of the far side is measured, little is inferred.
-  auto volume = TsdfVolume::Create(o);
-  ASSERT_TRUE(volume.ok());
-  ASSERT_TRUE(IntegrateWithoutRobot(v.external, Links(), {}, &*volume).ok());
-  ASSERT_TRUE(IntegrateWithoutRobot(v.wrist, Links(), {}, &*volume).ok());
-  auto surface = volume->ExtractSurface();
-  ASSERT_TRUE(surface.ok());
-  Plane table_B;
-  table_B.normal_B = v.X_WB.inverse().linear() * Vec3::UnitZ();
-  table_B.offset_m = Vec3::UnitZ().dot(v.X_WB.translation());
-  auto target =
-      FusedTargetSurface(*surface, *volume, table_B, v.X_WB.inverse() * v.X_WO.translation());
+  auto target = FuseTarget(v, o);
   ASSERT_TRUE(target.ok()) << target.status();
   EXPECT_GT(target->num_multi_view, 100);
   EXPECT_GT(target->num_inferred_dropped, target->inferred_points_B.rows());
@@ -213,17 +215,7 @@ TEST(TsdfFusionTest, FusedPointsBesideTheTargetAreItsNeighbours) {
   o.box_B.min.y() -= 0.12;
   o.box_B.max.x() += 0.12;
   o.box_B.min.x() -= 0.12;
-  auto volume = TsdfVolume::Create(o);
-  ASSERT_TRUE(volume.ok());
-  ASSERT_TRUE(IntegrateWithoutRobot(v.external, Links(), {}, &*volume).ok());
-  ASSERT_TRUE(IntegrateWithoutRobot(v.wrist, Links(), {}, &*volume).ok());
-  auto surface = volume->ExtractSurface();
-  ASSERT_TRUE(surface.ok());
-  Plane table_B;
-  table_B.normal_B = v.X_WB.inverse().linear() * Vec3::UnitZ();
-  table_B.offset_m = Vec3::UnitZ().dot(v.X_WB.translation());
-  auto target =
-      FusedTargetSurface(*surface, *volume, table_B, v.X_WB.inverse() * v.X_WO.translation());
+  auto target = FuseTarget(v, o);
   ASSERT_TRUE(target.ok()) << target.status();
   ASSERT_GT(target->others_B.rows(), 200);
   const Pose X_OB = v.X_WO.inverse() * v.X_WB, X_NB = v.X_WN.inverse() * v.X_WB;

@@ -76,10 +76,11 @@ TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
   ASSERT_TRUE(Parse({"--no-table-plane-check", "--grasp-arm-gripper-links", "gripper",
                      "--grasp-min-contact-height", "0.003", "--grasp-downward-first",
                      "--normal-radius", "0.01", "--no-grasp-pad-contacts", "--no-clear-view",
-                     "--look-when", "no-grasp-or-miss", "--placed-share", "0.5", "--retry-left", "2", "--looks-fuse-scene",
-                     "--placed-claims-nearest", "--grasp-approach-threshold", "0.4",
-                     "--grasp-arm-gripper-links-with-looks", "ignored", "--grasp-probability-weight", "0",
-                     "--placement-clearance", "0.03"},
+                     "--look-when", "no-grasp-or-miss", "--placed-share", "0.5",
+                     "--retry-left", "2", "--looks-fuse-scene", "--placed-claims-nearest",
+                     "--grasp-approach-threshold", "0.4",
+                     "--grasp-arm-gripper-links-with-looks", "ignored",
+                     "--grasp-probability-weight", "0", "--placement-clearance", "0.03"},
                     &c));
   ASSERT_TRUE(FinalizePlannerConfig(&c).ok());
   EXPECT_FALSE(c.policy.table_plane_check);

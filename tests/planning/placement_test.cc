@@ -14,19 +14,30 @@ namespace {
 
 using panda::JointVector;
 
+// Holding an object from above: the hand pointing down over (0.5, 0, 0.3),
+// the object 4 cm below the TCP; it rested at (0.5, 0, 0.03).
+struct HeldFromAbove {
+  absl::StatusOr<panda::IkSolution> ik;
+  Pose X_BO_rest = Pose(Eigen::Translation3d(0.5, 0.0, 0.03));
+  Pose X_HO = Pose::Identity();
+  HeldFromAbove() {
+    Pose X_BT = Pose::Identity();
+    X_BT.linear() = Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix();
+    X_BT.translation() = Vec3(0.5, 0.0, 0.3);
+    ik = panda::SolveIk(X_BT, Eigen::Map<const JointVector>(panda::kInitialConfiguration));
+    if (!ik.ok()) return;
+    const Pose X_BH = panda::ForwardKinematics(ik->q)[static_cast<int>(panda::Frame::kHand)];
+    X_HO = X_BH.inverse() * Pose(Eigen::Translation3d(0.5, 0.0, 0.3 - 0.04));
+  }
+};
+
 TEST(PlacementTest, LowestFreePlacesAwayFromTheCurrentOne) {
   testing::FakeScorer scorer;
   auto held = scorer.AddObject(nullptr, 100);
-  // Holding an object from above: hand pointing down over (0.5, 0, 0.3).
-  const JointVector home = Eigen::Map<const JointVector>(panda::kInitialConfiguration);
-  Pose X_BT = Pose::Identity();
-  X_BT.linear() = Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix();
-  X_BT.translation() = Vec3(0.5, 0.0, 0.3);
-  auto ik = panda::SolveIk(X_BT, home);
-  ASSERT_TRUE(ik.ok());
-  const Pose X_BH = panda::ForwardKinematics(ik->q)[static_cast<int>(panda::Frame::kHand)];
-  const Pose X_BO_rest(Eigen::Translation3d(0.5, 0.0, 0.03));
-  const Pose X_HO = X_BH.inverse() * Pose(Eigen::Translation3d(0.5, 0.0, 0.3 - 0.04));
+  const HeldFromAbove h;
+  ASSERT_TRUE(h.ik.ok());
+  const auto& ik = h.ik;
+  const Pose &X_BO_rest = h.X_BO_rest, &X_HO = h.X_HO;
   // The object collides on the table's +y half and below 3 cm of lift.
   scorer.pose_probability = [](const Pose& X, const ObjectHandle&) {
     return X.translation().y() > 0 || X.translation().z() < 0.06 ? 0.9f : 0.f;
@@ -80,17 +91,12 @@ TEST(PlacementTest, LowestFreePlacesAwayFromTheCurrentOne) {
 // With clearance_m and a scene, the placements that keep the held object
 // clear of every scene point come first; the rest follow, lowest first.
 TEST(PlacementTest, PlacementsClearOfTheSceneComeFirst) {
-  testing::FakeScorer scorer;  // free everywhere
+  testing::FakeScorer scorer;
   auto held = scorer.AddObject(nullptr, 100);
-  const JointVector home = Eigen::Map<const JointVector>(panda::kInitialConfiguration);
-  Pose X_BT = Pose::Identity();
-  X_BT.linear() = Eigen::AngleAxisd(M_PI, Vec3::UnitX()).toRotationMatrix();
-  X_BT.translation() = Vec3(0.5, 0.0, 0.3);
-  auto ik = panda::SolveIk(X_BT, home);
-  ASSERT_TRUE(ik.ok());
-  const Pose X_BH = panda::ForwardKinematics(ik->q)[static_cast<int>(panda::Frame::kHand)];
-  const Pose X_BO_rest(Eigen::Translation3d(0.5, 0.0, 0.03));
-  const Pose X_HO = X_BH.inverse() * Pose(Eigen::Translation3d(0.5, 0.0, 0.3 - 0.04));
+  const HeldFromAbove h;
+  ASSERT_TRUE(h.ik.ok());
+  const auto& ik = h.ik;
+  const Pose &X_BO_rest = h.X_BO_rest, &X_HO = h.X_HO;
   // A wall of scene points along x = 0.45 over the whole table's width: a
   // place within 5 cm + 3 cm of it in x is not clear.
   std::vector<float> wall;
@@ -115,10 +121,12 @@ TEST(PlacementTest, PlacementsClearOfTheSceneComeFirst) {
   // neighbourhood among them.
   o.clearance_m = 0;
   o.max_results = 100;
-  auto anywhere = SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5, &stats, &scene);
+  auto anywhere =
+      SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5, &stats, &scene);
   ASSERT_TRUE(anywhere.ok());
   int near_wall = 0;
-  for (const Placement& p : *anywhere) near_wall += std::abs(p.X_BO.translation().x() - 0.45) < 0.08;
+  for (const Placement& p : *anywhere)
+    near_wall += std::abs(p.X_BO.translation().x() - 0.45) < 0.08;
   EXPECT_GT(near_wall, 0);
   o.clearance_m = -0.01;
   EXPECT_FALSE(

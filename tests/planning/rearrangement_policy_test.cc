@@ -328,7 +328,8 @@ TEST(RearrangementPolicyTest, TheFusedNeighboursReplaceTheSceneInTheLooksVolume)
     FakeWorkcell cell;
     cell.perception.camera_B = Vec3(1.8, 0, 1.0);
     cell.X_HC_wrist = Pose(Eigen::Translation3d(0.07, 0, 0.05));
-    for (int i = 0; i < 37; ++i) cell.looked_scene.insert(cell.looked_scene.end(), {0.5f, 0.06f, 0.01f * i});
+    for (int i = 0; i < 37; ++i)
+      cell.looked_scene.insert(cell.looked_scene.end(), {0.5f, 0.06f, 0.01f * i});
     RunPolicy(*policy, cell, 400);
     ASSERT_EQ(policy->state(), PolicyState::kDone);
     const PolicyCommand* look = nullptr;
@@ -338,9 +339,9 @@ TEST(RearrangementPolicyTest, TheFusedNeighboursReplaceTheSceneInTheLooksVolume)
     const std::vector<float>& background = cell.perception.background_B;
     int64_t outside = 0;
     for (size_t i = 0; i + 2 < background.size(); i += 3)
-      outside += look->look_box_B.Contains(Vec3(background[i], background[i + 1], background[i + 2]))
-                     ? 0
-                     : 1;
+      outside +=
+          look->look_box_B.Contains(Vec3(background[i], background[i + 1], background[i + 2])) ? 0
+                                                                                               : 1;
     ASSERT_LT(outside, int64_t(background.size() / 3));  // some of the scene is in the volume
     const int64_t fused = outside + 37;
     const bool seen = std::count(scorer.scene_sizes.begin(), scorer.scene_sizes.end(), fused) > 0;
@@ -486,8 +487,8 @@ TEST(RearrangementPolicyTest, NoneLeftIsSaidOnlyWithTheArmOutOfTheView) {
 TEST(RearrangementPolicyTest, APlacedObjectSeenFromAnotherSideIsNotTakenAgain) {
   for (const int mode : {0, 1, 2}) {
     const double share = mode == 0 ? 0.5 : 0.0;
-    SCOPED_TRACE(::testing::Message() << "placed_share " << share << ", placed_claims_nearest "
-                                      << (mode == 1));
+    SCOPED_TRACE(::testing::Message()
+                 << "placed_share " << share << ", placed_claims_nearest " << (mode == 1));
     testing::FakeScorer scorer;
     PolicyOptions o = TestOptions();
     o.placed_share = share;
