@@ -9,6 +9,7 @@
 #include "core/common/random.h"
 #include "core/common/status.h"
 #include "core/engine/collision_checker.h"
+#include "core/geometry/voxel_key.h"
 #include "core/planning/gripper.h"
 
 namespace scn::planning {
@@ -68,58 +69,53 @@ absl::StatusOr<std::vector<Placement>> SelectPlacements(
   const double thr = o.object_pose_threshold;
   const double arm_thr = o.configuration_threshold;
 
-  // Which free samples keep clearance_m from the scene: a grid of the
-  // scene's points in x-y, searched within the held object's radius plus
-  // the clearance.
+  // The free samples, lowest first; with a scene, those that keep
+  // clearance_m from it (a grid of its points in x-y, searched within the
+  // held object's radius plus the clearance) first.
+  std::vector<int64_t> order;
+  for (int64_t i = 0; i < N; ++i)
+    if (p[i] <= thr) order.push_back(i);
   std::vector<uint8_t> clear(N, 0);
-  const bool by_clearance = o.clearance_m > 0 && scene != nullptr && scene->n > 0;
-  if (by_clearance) {
+  if (o.clearance_m > 0 && scene != nullptr && scene->n > 0) {
     const double reach = scene->object_radius_m + o.clearance_m;
     const double cell = std::max(reach, 0.01);
-    auto key = [cell](double x, double y) {
-      return (int64_t(std::floor(x / cell)) << 32) ^ (int64_t(std::floor(y / cell)) & 0xffffffff);
-    };
+    auto cell_of = [cell](double v) { return static_cast<int64_t>(std::floor(v / cell)); };
     std::unordered_map<int64_t, std::vector<int64_t>> grid;
-    for (int64_t k = 0; k < scene->n; ++k)
-      grid[key(scene->points_B[3 * k], scene->points_B[3 * k + 1])].push_back(k);
-    for (int64_t i = 0; i < N; ++i) {
-      if (p[i] > thr) continue;
-      const double x = positions[i].x(), y = positions[i].y();
-      bool ok = true;
-      for (int dx = -1; dx <= 1 && ok; ++dx) {
-        for (int dy = -1; dy <= 1 && ok; ++dy) {
-          auto it = grid.find(key(x + dx * cell, y + dy * cell));
+    for (int64_t k = 0; k < scene->n; ++k) {
+      const float* q = &scene->points_B[3 * k];
+      grid[VoxelKey(cell_of(q[0]), cell_of(q[1]), 0)].push_back(k);
+    }
+    auto keeps_clear = [&](const Vec3& at) {
+      const int64_t cx = cell_of(at.x()), cy = cell_of(at.y());
+      for (int64_t dx = -1; dx <= 1; ++dx)
+        for (int64_t dy = -1; dy <= 1; ++dy) {
+          const auto it = grid.find(VoxelKey(cx + dx, cy + dy, 0));
           if (it == grid.end()) continue;
           for (int64_t k : it->second) {
-            const double ex = scene->points_B[3 * k] - x, ey = scene->points_B[3 * k + 1] - y;
-            if (ex * ex + ey * ey < reach * reach) {
-              ok = false;
-              break;
-            }
+            const double ex = scene->points_B[3 * k] - at.x();
+            const double ey = scene->points_B[3 * k + 1] - at.y();
+            if (ex * ex + ey * ey < reach * reach) return false;
           }
         }
-      }
-      clear[i] = ok ? 1 : 0;
+      return true;
+    };
+    for (int64_t i : order) {
+      clear[i] = keeps_clear(positions[i]) ? 1 : 0;
       stats.clear += clear[i];
     }
+    std::stable_partition(order.begin(), order.end(), [&](int64_t i) { return clear[i] != 0; });
   }
 
-  // IK for the lowest free samples (the clear ones first), several seeds each.
+  // IK for the first max_candidates of them, several seeds each.
   const Pose X_OH = X_HO.inverse();
   const Pose X_HT = Gripper::X_HT();
   std::vector<Placement> solutions;
-  std::vector<uint8_t> solution_clear;
-  int taken = 0;
-  std::vector<int64_t> order;
-  for (int pass = by_clearance ? 0 : 1; pass < 2; ++pass)
-    for (int64_t i = 0; i < N; ++i)
-      if (p[i] <= thr && (!by_clearance || clear[i] == (pass == 0 ? 1 : 0))) order.push_back(i);
   for (int64_t i : order) {
-    if (taken >= o.max_candidates) break;
-    ++taken;
+    if (stats.object_free >= o.max_candidates) break;
     ++stats.object_free;
     Placement pl;
     pl.X_BO = PoseFromRow12(&poses[12 * i]);
+    pl.clear = clear[i] != 0;
     const Pose X_BT = pl.X_BO * X_OH * X_HT;
     const size_t first = solutions.size();
     for (int s = 0; s <= o.num_random_seeds; ++s) {
@@ -135,12 +131,10 @@ absl::StatusOr<std::vector<Placement>> SelectPlacements(
       if (dup) continue;
       pl.q = ik->q;
       solutions.push_back(pl);
-      solution_clear.push_back(clear[i]);
     }
   }
   stats.ik_solutions = static_cast<int>(solutions.size());
   std::vector<Placement> kept;
-  std::vector<uint8_t> kept_clear;
   if (!solutions.empty()) {
     std::vector<double> q(solutions.size() * panda::kNumJoints);
     for (size_t k = 0; k < solutions.size(); ++k)
@@ -161,21 +155,14 @@ absl::StatusOr<std::vector<Placement>> SelectPlacements(
       }
       solutions[k].probability = r.probabilities[k];
       kept.push_back(solutions[k]);
-      kept_clear.push_back(solution_clear[k]);
     }
   }
-  std::vector<size_t> rank(kept.size());
-  std::iota(rank.begin(), rank.end(), size_t{0});
-  std::stable_sort(rank.begin(), rank.end(), [&](size_t ia, size_t ib) {
-    if (kept_clear[ia] != kept_clear[ib]) return kept_clear[ia] > kept_clear[ib];
-    const Placement &a = kept[ia], &b = kept[ib];
+  std::stable_sort(kept.begin(), kept.end(), [&](const Placement& a, const Placement& b) {
+    if (a.clear != b.clear) return a.clear;
     if (a.X_BO.translation().z() != b.X_BO.translation().z())
       return a.X_BO.translation().z() < b.X_BO.translation().z();
     return (a.q - q_now).norm() < (b.q - q_now).norm();
   });
-  std::vector<Placement> ranked;
-  for (size_t k : rank) ranked.push_back(kept[k]);
-  kept = std::move(ranked);
   stats.free = static_cast<int>(kept.size());
   if (static_cast<int>(kept.size()) > o.max_results) kept.resize(o.max_results);
   if (stats_out != nullptr) *stats_out = stats;

@@ -74,6 +74,7 @@ struct Placement {
   Pose X_BO = Pose::Identity();  // where the object goes
   panda::JointVector q = panda::JointVector::Zero();
   double probability = 0;  // the arm-and-object check's
+  bool clear = false;      // keeps clearance_m from the scene (with a PlacementScene)
 };
 
 // What the clearance rule keeps clear of: the scene's points (n x 3 in B,

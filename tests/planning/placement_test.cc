@@ -95,8 +95,6 @@ TEST(PlacementTest, PlacementsClearOfTheSceneComeFirst) {
   auto held = scorer.AddObject(nullptr, 100);
   const HeldFromAbove h;
   ASSERT_TRUE(h.ik.ok());
-  const auto& ik = h.ik;
-  const Pose &X_BO_rest = h.X_BO_rest, &X_HO = h.X_HO;
   // A wall of scene points along x = 0.45 over the whole table's width: a
   // place within 5 cm + 3 cm of it in x is not clear.
   std::vector<float> wall;
@@ -110,27 +108,33 @@ TEST(PlacementTest, PlacementsClearOfTheSceneComeFirst) {
   o.max_candidates = 30;
   o.clearance_m = 0.03;
   PlacementStats stats;
-  auto places = SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5, &stats, &scene);
+  auto select = [&] {
+    return SelectPlacements(scorer, h.ik->q, *held, h.X_HO, h.X_BO_rest, 0.04, o, 5, &stats,
+                            &scene);
+  };
+  auto places = select();
   ASSERT_TRUE(places.ok()) << places.status();
   ASSERT_FALSE(places->empty());
   EXPECT_GT(stats.clear, 0);
   EXPECT_LT(stats.clear, stats.samples);
-  for (const Placement& p : *places)
+  for (const Placement& p : *places) {
     EXPECT_GE(std::abs(p.X_BO.translation().x() - 0.45), 0.08 - 1e-6);
+    EXPECT_TRUE(p.clear);
+  }
   // Without the rule the lowest free places lie anywhere, the wall's
   // neighbourhood among them.
   o.clearance_m = 0;
   o.max_results = 100;
-  auto anywhere =
-      SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5, &stats, &scene);
+  auto anywhere = select();
   ASSERT_TRUE(anywhere.ok());
   int near_wall = 0;
-  for (const Placement& p : *anywhere)
+  for (const Placement& p : *anywhere) {
     near_wall += std::abs(p.X_BO.translation().x() - 0.45) < 0.08;
+    EXPECT_FALSE(p.clear);
+  }
   EXPECT_GT(near_wall, 0);
   o.clearance_m = -0.01;
-  EXPECT_FALSE(
-      SelectPlacements(scorer, ik->q, *held, X_HO, X_BO_rest, 0.04, o, 5, &stats, &scene).ok());
+  EXPECT_FALSE(select().ok());
 }
 
 TEST(PlacementTest, RejectsBadInput) {

@@ -55,6 +55,12 @@ struct FakeWorkcell {
   // more than 4 cm past its centre): a placed object shows another side.
   bool far_end_after_release = false;
   int releases = 0;
+  // The external camera's place and a wrist camera on the hand: what the
+  // looks need.
+  void AddWristCamera() {
+    perception.camera_B = Vec3(1.8, 0, 1.0);
+    X_HC_wrist = Pose(Eigen::Translation3d(0.07, 0, 0.05));
+  }
   // More boxes, always seen, of box_size: a grasp on one makes it the box
   // above (the one that rides in the hand) and puts that one in its place.
   std::vector<Vec3> other_boxes;
@@ -326,8 +332,7 @@ TEST(RearrangementPolicyTest, TheFusedNeighboursReplaceTheSceneInTheLooksVolume)
     auto policy = RearrangementPolicy::Create(&scorer, o);
     ASSERT_TRUE(policy.ok()) << policy.status();
     FakeWorkcell cell;
-    cell.perception.camera_B = Vec3(1.8, 0, 1.0);
-    cell.X_HC_wrist = Pose(Eigen::Translation3d(0.07, 0, 0.05));
+    cell.AddWristCamera();
     for (int i = 0; i < 37; ++i)
       cell.looked_scene.insert(cell.looked_scene.end(), {0.5f, 0.06f, 0.01f * i});
     RunPolicy(*policy, cell, 400);
@@ -403,8 +408,7 @@ TEST(RearrangementPolicyTest, LooksOnDemandWaitForNoGraspOrAMiss) {
     auto policy = RearrangementPolicy::Create(&scorer, o);
     EXPECT_TRUE(policy.ok()) << policy.status();
     FakeWorkcell cell;
-    cell.perception.camera_B = Vec3(1.8, 0, 1.0);
-    cell.X_HC_wrist = Pose(Eigen::Translation3d(0.07, 0, 0.05));
+    cell.AddWristCamera();
     cell.fail_grasps = fail_grasps;
     for (int i = 0; i < 600 && policy->state() != PolicyState::kDone; ++i) {
       auto cmd = policy->Step(cell.Observe());
