@@ -241,6 +241,14 @@ void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
             "perception: edge-aware refinement passes of the objects' normals (0: off; each "
             "refits a normal over the neighbours whose normals agree with it)")
       ->check(CLI::Range(0, 10));
+  EnvFlag(app, "--mirror-completion", c->episode.perception.mirror_completion,
+          "perception: each object's hidden side as its seen side reflected through a centre "
+          "that the depth image bounds (core/perception/mirror_completion.h); the hull "
+          "completion where no centre passes");
+  EnvFlag(app, "--mirror-fill-walls,!--no-mirror-fill-walls",
+          c->episode.perception.mirror.fill_walls,
+          "with --mirror-completion: the hull's walls fill what the half turn leaves open "
+          "(--no-mirror-fill-walls: its bottom only)");
   EnvFlag(app, "--sim-depth-noise", c->episode.sim_depth_noise,
           "ask a simulated driver for noisy depth (its noise model, seeded by --seed)");
   EnvOption(app, "--time-limit", c->episode.time_limit_s, "episode time limit (s)");

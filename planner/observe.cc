@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/common/status.h"
+#include "core/perception/mirror_completion.h"
 #include "core/perception/normals.h"
 #include "core/perception/shape_completion.h"
 
@@ -24,12 +25,23 @@ absl::StatusOr<planning::ObservedObject> ObjectFrom(const PointCloud& points_B,
   const Vec3 viewpoint_B = obs.frame.X_BC.translation();
   SCN_ASSIGN_OR_RETURN(perception::NormalResult normals,
                        perception::EstimateNormals(points_B, viewpoint_B, options.target.normals));
-  SCN_ASSIGN_OR_RETURN(
-      perception::CompletedSurface hidden,
-      perception::CompleteOnTable(points_B, obs.result.table_B, options.completion));
   planning::ObservedObject object;
   object.points_B = Flatten(points_B);
   object.normals_B = Flatten(normals.normals_B);
+  if (options.mirror_completion) {
+    SCN_ASSIGN_OR_RETURN(
+        perception::HalfTurnSurface turned,
+        perception::CompleteByHalfTurn(points_B, normals.normals_B, obs.result.table_B, obs.frame,
+                                       options.mirror, options.completion));
+    if (turned.found) {
+      object.inferred_points_B = Flatten(turned.points_B);
+      object.inferred_normals_B = Flatten(turned.normals_B);
+      return object;
+    }
+  }
+  SCN_ASSIGN_OR_RETURN(
+      perception::CompletedSurface hidden,
+      perception::CompleteOnTable(points_B, obs.result.table_B, options.completion));
   object.inferred_points_B = Flatten(hidden.points_B);
   object.inferred_normals_B = Flatten(hidden.normals_B);
   return object;

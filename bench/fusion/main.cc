@@ -13,7 +13,9 @@
 // integration of one view and the extraction, median over objects.
 // --dump writes the frames (the robot's pixels zeroed), the mesh and the
 // samples for scripts/open3d_tsdf_compare.sh; --png draws the fused cloud
-// beside the single view for one object.
+// beside the single view for one object. The single view's hidden side is
+// also scored, the hull completion (shape_completion.h) against the half
+// turn (mirror_completion.h); --png-completion draws the two.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -32,6 +34,7 @@
 #include "core/perception/clustering.h"
 #include "core/perception/depth_to_cloud.h"
 #include "core/perception/fused_target.h"
+#include "core/perception/mirror_completion.h"
 #include "core/perception/normals.h"
 #include "core/perception/robot_filter.h"
 #include "core/perception/shape_completion.h"
@@ -52,7 +55,7 @@ struct Args {
   double voxel_m = 0.003, truncation_m = 0.012;
   double coverage_m = 0.005;
   bool noise = false;
-  std::string dump, png, score_open3d;
+  std::string dump, png, png_completion, score_open3d;
   int picture = 2;  // object index drawn by --png
 };
 
@@ -72,15 +75,67 @@ double Quantile(std::vector<double> v, double q) {
   return v[size_t(q * double(v.size() - 1))];
 }
 
-double MeshDistance(const TriangleMesh& mesh_B, const Vec3& p) {
+// The distance from p to the mesh, and the nearest triangle (its index).
+double MeshDistance(const TriangleMesh& mesh_B, const Vec3& p, int64_t* nearest = nullptr) {
   double best = 1e9;
   for (int64_t t = 0; t < mesh_B.num_faces(); ++t) {
-    best =
-        std::min(best, PointTriangleDistance(p, mesh_B.vertices.row(mesh_B.faces(t, 0)).transpose(),
-                                             mesh_B.vertices.row(mesh_B.faces(t, 1)).transpose(),
-                                             mesh_B.vertices.row(mesh_B.faces(t, 2)).transpose()));
+    const double d = PointTriangleDistance(p, mesh_B.vertices.row(mesh_B.faces(t, 0)).transpose(),
+                                           mesh_B.vertices.row(mesh_B.faces(t, 1)).transpose(),
+                                           mesh_B.vertices.row(mesh_B.faces(t, 2)).transpose());
+    if (d < best) {
+      best = d;
+      if (nearest != nullptr) *nearest = t;
+    }
   }
   return best;
+}
+
+Vec3 TriangleNormal(const TriangleMesh& mesh_B, int64_t t) {
+  const Vec3 a = mesh_B.vertices.row(mesh_B.faces(t, 0)).transpose();
+  const Vec3 b = mesh_B.vertices.row(mesh_B.faces(t, 1)).transpose();
+  const Vec3 c = mesh_B.vertices.row(mesh_B.faces(t, 2)).transpose();
+  return (b - a).cross(c - a).normalized();
+}
+
+// An inferred surface against the true mesh: |distance| (95%) and the
+// angle of its normals to the nearest triangle's (median) over its points
+// above the table; coverage of the hidden surface, the samples with no
+// measured point within coverage_m, by an inferred point within it.
+struct InferredScore {
+  double p95_mm = NAN, normal_deg = NAN, hidden_coverage = NAN;
+  int64_t points = 0;
+};
+InferredScore ScoreInferred(const PointCloud& inferred_B, const PointCloud& normals_B,
+                            const PointCloud& measured_B, const TriangleMesh& mesh_B,
+                            const std::vector<Vec3>& samples, double coverage_m, double table_z) {
+  InferredScore s;
+  std::vector<double> d, angle;
+  for (int64_t i = 0; i < inferred_B.rows(); ++i) {
+    const Vec3 p = inferred_B.row(i).transpose().cast<double>();
+    if (p.z() < table_z + 0.006) continue;  // the bottom: no grasp meets it
+    int64_t t = 0;
+    d.push_back(MeshDistance(mesh_B, p, &t));
+    const Vec3 n = normals_B.row(i).transpose().cast<double>().normalized();
+    angle.push_back(std::acos(std::clamp(n.dot(TriangleNormal(mesh_B, t)), -1.0, 1.0)) * 180 /
+                    M_PI);
+  }
+  s.points = int64_t(d.size());
+  s.p95_mm = 1e3 * Quantile(d, 0.95);
+  s.normal_deg = Quantile(angle, 0.5);
+  auto near = [&](const PointCloud& cloud, const Vec3& q) {
+    for (int64_t i = 0; i < cloud.rows(); ++i)
+      if ((cloud.row(i).transpose().cast<double>() - q).squaredNorm() < coverage_m * coverage_m)
+        return true;
+    return false;
+  };
+  int64_t hidden = 0, covered = 0;
+  for (const Vec3& q : samples) {
+    if (near(measured_B, q)) continue;
+    ++hidden;
+    covered += near(inferred_B, q) ? 1 : 0;
+  }
+  s.hidden_coverage = hidden > 0 ? double(covered) / double(hidden) : NAN;
+  return s;
 }
 
 // Area-uniform samples of the mesh above min_z (B's z is up).
@@ -162,6 +217,38 @@ void DrawPanel(const std::vector<Splats>& layers, const Pose& X_BC, const Camera
   }
 }
 
+constexpr std::array<uint8_t, 3> kOrange{235, 140, 40}, kGrey{170, 170, 170}, kBlue{60, 110, 220},
+    kGreen{40, 170, 90}, kPurple{150, 70, 190};
+
+// The pictures' camera: across the external camera's line of sight, so
+// that its unseen side shows.
+CameraIntrinsics SideIntrinsics() {
+  CameraIntrinsics k;
+  k.width = 480;
+  k.height = 400;
+  k.fx = k.fy = 900;
+  k.cx = 240;
+  k.cy = 200;
+  return k;
+}
+Pose SideCamera_B(const Vec3& centroid_B, const Vec3& camera_B) {
+  planning::ViewpointOptions side;
+  side.distance_m = 0.55;
+  side.elevation_rad = 0.5;
+  side.spread_rad = 1.6;
+  return planning::ViewpointCamera_B(centroid_B, camera_B, 1, side);
+}
+
+// Two panels of k's size side by side, a black line between them.
+bool WritePanels(const std::string& path, const CameraIntrinsics& k, RgbImage* img) {
+  for (int v = 0; v < k.height; ++v) img->Set(k.width, v, 0, 0, 0);
+  if (auto st = WritePng(path, *img); !st.ok()) {
+    std::fprintf(stderr, "error: %s\n", st.ToString().c_str());
+    return false;
+  }
+  return true;
+}
+
 void WriteDump(const std::string& dir, int index, const perception::DepthFrame& external,
                const perception::DepthFrame& wrist, const TriangleMesh& mesh_B,
                const std::vector<Vec3>& samples, const perception::TsdfOptions& o, double table_z,
@@ -221,7 +308,8 @@ int Run(const Args& a) {
       "| object | single view: points | median | 95%% | coverage | fused: points | median "
       "| 95%% | coverage | integrate ms/view | extract ms | target ms |\n|---|---|---|---|---|"
       "---|---|---|---|---|---|---|\n");
-  std::vector<std::string> open3d_rows;
+  std::vector<std::string> open3d_rows, completion_rows;
+  std::vector<double> hull_normal, hull_p95, turn_normal, turn_p95;
   std::vector<double> integrate_ms, extract_ms, select_ms, cov1, cov2, p95_1, p95_2;
   for (size_t m = 0; m < models.size(); ++m) {
     auto wc = sim::Workcell::Create({});
@@ -274,6 +362,36 @@ int Run(const Args& a) {
         best = c;
     }
     const PointCloud single_B = perception::SelectRows(in_box_B, clusters->clusters[best].index);
+    perception::Plane table_B;
+    table_B.normal_B = Vec3::UnitZ();
+    table_B.offset_m = -table_z;
+
+    // The single view's hidden side: the hull completion against the half
+    // turn (mirror_completion.h), each scored on the true mesh.
+    auto normals1 = perception::EstimateNormals(single_B, external.X_BC.translation());
+    auto hull = perception::CompleteOnTable(single_B, table_B);
+    auto turned = perception::CompleteByHalfTurn(single_B, normals1->normals_B, table_B, external);
+    if (hull.ok() && turned.ok()) {
+      const InferredScore h = ScoreInferred(hull->points_B, hull->normals_B, single_B, mesh_B,
+                                            samples, a.coverage_m, table_z);
+      InferredScore t;
+      if (turned->found)
+        t = ScoreInferred(turned->points_B, turned->normals_B, single_B, mesh_B, samples,
+                          a.coverage_m, table_z);
+      char line[256];
+      std::snprintf(line, sizeof line,
+                    "| %s | %.1f mm | %.0f deg | %.0f%% | %s | %.1f mm | %.0f deg | %.0f%% |",
+                    model.name.c_str(), h.p95_mm, h.normal_deg, 100 * h.hidden_coverage,
+                    turned->found ? "yes" : "no (the hull)", t.p95_mm, t.normal_deg,
+                    100 * t.hidden_coverage);
+      completion_rows.push_back(line);
+      hull_normal.push_back(h.normal_deg);
+      hull_p95.push_back(h.p95_mm);
+      if (turned->found) {
+        turn_normal.push_back(t.normal_deg);
+        turn_p95.push_back(t.p95_mm);
+      }
+    }
 
     auto volume = perception::TsdfVolume::Create(o);
     if (!volume.ok()) return 1;
@@ -287,9 +405,6 @@ int Run(const Args& a) {
     auto surface = volume->ExtractSurface();
     const double extract =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    perception::Plane table_B;
-    table_B.normal_B = Vec3::UnitZ();
-    table_B.offset_m = -table_z;
     const auto t1 = std::chrono::steady_clock::now();
     auto target = perception::FusedTargetSurface(*surface, *volume, table_B, centroid_B);
     const double select =
@@ -341,41 +456,41 @@ int Run(const Args& a) {
       WriteDump(a.dump, int(m), external, wrist, mesh_B, samples, o, table_z, model.name);
 
     if (!a.png.empty() && int(m) == a.picture) {
-      // Both panels from the same side camera, across the line of sight of
-      // the external camera, so that its unseen side shows.
-      CameraIntrinsics k;
-      k.width = 480;
-      k.height = 400;
-      k.fx = k.fy = 900;
-      k.cx = 240;
-      k.cy = 200;
-      planning::ViewpointOptions side;
-      side.distance_m = 0.55;
-      side.elevation_rad = 0.5;
-      side.spread_rad = 1.6;
-      const Pose X_BC = planning::ViewpointCamera_B(centroid_B, camera_B, 1, side);
-      auto normals1 = perception::EstimateNormals(single_B, external.X_BC.translation());
-      auto completed1 = perception::CompleteOnTable(single_B, table_B);
+      const CameraIntrinsics k = SideIntrinsics();
+      const Pose X_BC = SideCamera_B(centroid_B, camera_B);
       RgbImage img(2 * k.width, k.height, 255);
-      const std::array<uint8_t, 3> orange{235, 140, 40}, grey{170, 170, 170}, blue{60, 110, 220},
-          green{40, 170, 90};
-      std::vector<std::array<uint8_t, 3>> c_single(size_t(single_B.rows()), orange);
-      std::vector<std::array<uint8_t, 3>> c_inf1(size_t(completed1->points_B.rows()), grey);
+      std::vector<std::array<uint8_t, 3>> c_single(size_t(single_B.rows()), kOrange);
+      std::vector<std::array<uint8_t, 3>> c_inf1(size_t(hull->points_B.rows()), kGrey);
       DrawPanel({{&single_B, &normals1->normals_B, c_single},
-                 {&completed1->points_B, &completed1->normals_B, c_inf1}},
+                 {&hull->points_B, &hull->normals_B, c_inf1}},
                 X_BC, k, 0, &img);
       // One view blue, both green.
       std::vector<std::array<uint8_t, 3>> c_fused;
-      for (uint8_t n : target->num_views) c_fused.push_back(n >= 2 ? green : blue);
-      std::vector<std::array<uint8_t, 3>> c_inf2(size_t(target->inferred_points_B.rows()), grey);
+      for (uint8_t n : target->num_views) c_fused.push_back(n >= 2 ? kGreen : kBlue);
+      std::vector<std::array<uint8_t, 3>> c_inf2(size_t(target->inferred_points_B.rows()), kGrey);
       DrawPanel({{&target->points_B, &target->normals_B, c_fused},
                  {&target->inferred_points_B, &target->inferred_normals_B, c_inf2}},
                 X_BC, k, k.width, &img);
-      for (int v = 0; v < k.height; ++v) img.Set(k.width, v, 0, 0, 0);
-      if (auto st = WritePng(a.png, img); !st.ok()) {
-        std::fprintf(stderr, "error: %s\n", st.ToString().c_str());
-        return 1;
-      }
+      if (!WritePanels(a.png, k, &img)) return 1;
+    }
+    if (!a.png_completion.empty() && int(m) == a.picture && hull.ok() && turned.ok() &&
+        turned->found) {
+      // The single view with the hull completion, beside it with the half
+      // turn (purple) and the hull's fill (grey), from the same side camera.
+      const CameraIntrinsics k = SideIntrinsics();
+      const Pose X_BC = SideCamera_B(centroid_B, camera_B);
+      RgbImage img(2 * k.width, k.height, 255);
+      std::vector<std::array<uint8_t, 3>> c_single(size_t(single_B.rows()), kOrange);
+      std::vector<std::array<uint8_t, 3>> c_hull(size_t(hull->points_B.rows()), kGrey);
+      std::vector<std::array<uint8_t, 3>> c_turn(size_t(turned->points_B.rows()), kGrey);
+      std::fill(c_turn.begin(), c_turn.begin() + turned->turned, kPurple);
+      DrawPanel({{&single_B, &normals1->normals_B, c_single},
+                 {&hull->points_B, &hull->normals_B, c_hull}},
+                X_BC, k, 0, &img);
+      DrawPanel({{&single_B, &normals1->normals_B, c_single},
+                 {&turned->points_B, &turned->normals_B, c_turn}},
+                X_BC, k, k.width, &img);
+      if (!WritePanels(a.png_completion, k, &img)) return 1;
     }
   }
   if (!open3d_rows.empty()) {
@@ -385,6 +500,17 @@ int Run(const Args& a) {
         "|\n|---|---|---|---|---|\n");
     for (const std::string& r : open3d_rows) std::printf("%s\n", r.c_str());
   }
+  std::printf(
+      "\nThe single view's hidden side (points above the table): the hull completion "
+      "against the half turn about the vertical\n\n| object | hull: 95%% |distance| | "
+      "median normal error | hidden surface covered | half turn found | 95%% |distance| | "
+      "median normal error | hidden surface covered |\n|---|---|---|---|---|---|---|---|\n");
+  for (const std::string& r : completion_rows) std::printf("%s\n", r.c_str());
+  std::printf(
+      "\nmedian over objects: hull %.1f mm, %.0f deg; half turn (where found) %.1f mm, %.0f "
+      "deg\n",
+      Quantile(hull_p95, 0.5), Quantile(hull_normal, 0.5), Quantile(turn_p95, 0.5),
+      Quantile(turn_normal, 0.5));
   std::printf(
       "\nmedian over objects: coverage %.0f%% single view, %.0f%% fused; 95%% |distance| "
       "%.2f mm single view, %.2f mm fused; integrate %.1f ms per view, extract %.1f ms, "
@@ -411,6 +537,8 @@ int main(int argc, char** argv) {
   app.add_option("--score-open3d", a.score_open3d,
                  "score the clouds open3d_compare wrote into this --dump folder the same way");
   app.add_option("--png", a.png, "draw the single view beside the fused cloud of one object");
+  app.add_option("--png-completion", a.png_completion,
+                 "draw the single view's hull completion beside its half turn for one object");
   app.add_option("--picture", a.picture,
                  "the object --png draws (0 box, 1 cylinder, 2 on "
                  "procedural)")

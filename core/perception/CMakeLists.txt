@@ -17,6 +17,7 @@ add_library(scn_perception
   normals.cc
   target.cc
   shape_completion.cc
+  mirror_completion.cc
   cluster_merge.cc
   perceive.cc
   label_image.cc

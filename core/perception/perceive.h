@@ -13,6 +13,7 @@
 #include "core/perception/cluster_merge.h"
 #include "core/perception/clustering.h"
 #include "core/perception/depth_to_cloud.h"
+#include "core/perception/mirror_completion.h"
 #include "core/perception/robot_filter.h"
 #include "core/perception/shape_completion.h"
 #include "core/perception/table_plane.h"
@@ -31,6 +32,11 @@ struct PerceptionOptions {
   ClusterMergeOptions merge;  // stacked clusters become one object (cluster_merge.h)
   TargetOptions target;
   ShapeCompletionOptions completion;  // the hidden surface of each object (shape_completion.h)
+  // The hidden surface by point symmetry through a centre the image bounds
+  // (mirror_completion.h) where one passes, the hull completion above
+  // where none does. Off: the hull completion for every object.
+  bool mirror_completion = false;
+  MirrorCompletionOptions mirror;
   bool select_target = true;  // false: stop after clustering (no target, no normals)
 };
 

@@ -82,13 +82,14 @@ absl::StatusOr<CompletedSurface> CompleteOnTable(const PointCloud& points_B, con
     area += 0.5 * (a.x() * b.y() - a.y() * b.x());
   }
   double wall_area = 0;
-  for (int k = 0; k < layers; ++k) wall_area += Perimeter(hulls[k]) * o.layer_m;
+  if (o.walls)
+    for (int k = 0; k < layers; ++k) wall_area += Perimeter(hulls[k]) * o.layer_m;
   const double estimate = (wall_area + (o.bottom ? area : 0)) / (o.spacing_m * o.spacing_m);
   const double spacing =
       estimate > o.max_points ? o.spacing_m * std::sqrt(estimate / o.max_points) : o.spacing_m;
 
   std::vector<Vec3> pts, nrm;
-  for (int k = 0; k < layers; ++k) {
+  for (int k = 0; k < (o.walls ? layers : 0); ++k) {
     const Polygon2d& hull = hulls[k];
     if (hull.size() < 3) continue;
     ++out.num_layers;

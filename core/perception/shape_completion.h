@@ -30,6 +30,7 @@ struct ShapeCompletionOptions {
   double layer_m = 0.01;     // height of one cross-section
   double spacing_m = 0.004;  // distance between inferred points
   bool bottom = true;        // fill the footprint at the table height
+  bool walls = true;         // false: the bottom only (another completion gave the sides)
   int max_points = 20000;    // inferred points at most (coarser spacing beyond)
 };
 

@@ -56,6 +56,19 @@ TEST(ShapeCompletionTest, InfersTheHiddenFacesOfABoxWithOutwardNormals) {
   EXPECT_GT(bottom, 50);
 }
 
+TEST(ShapeCompletionTest, WithoutWallsOnlyTheBottomIsFilled) {
+  ShapeCompletionOptions o;
+  o.walls = false;
+  const auto surface = CompleteOnTable(VisibleBoxSide(), Plane{}, o);
+  ASSERT_TRUE(surface.ok()) << surface.status();
+  ASSERT_GT(surface->points_B.rows(), 50);
+  EXPECT_EQ(surface->num_layers, 0);
+  for (Eigen::Index i = 0; i < surface->points_B.rows(); ++i) {
+    EXPECT_NEAR(surface->points_B(i, 2), 0, 1e-6);
+    EXPECT_NEAR(surface->normals_B(i, 2), -1, 1e-6);
+  }
+}
+
 TEST(ShapeCompletionTest, CrossSectionsShrinkUpward) {
   // A wide base (z < 2 cm) under a narrow neck: the upper layers' walls
   // stay at the neck.

@@ -72,6 +72,8 @@ TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
   EXPECT_EQ(d.policy.grasp.approach_threshold, 0);
   EXPECT_EQ(d.policy.grasp.probability_weight, 1.0);
   EXPECT_EQ(d.policy.placement.clearance_m, 0);
+  EXPECT_FALSE(d.episode.perception.mirror_completion);
+  EXPECT_TRUE(d.episode.perception.mirror.fill_walls);
   PlannerConfig c;
   ASSERT_TRUE(Parse({"--no-table-plane-check", "--grasp-arm-gripper-links", "gripper",
                      "--grasp-min-contact-height", "0.003", "--grasp-downward-first",
@@ -80,7 +82,8 @@ TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
                      "--retry-left", "2", "--looks-fuse-scene", "--placed-claims-nearest",
                      "--grasp-approach-threshold", "0.4",
                      "--grasp-arm-gripper-links-with-looks", "ignored",
-                     "--grasp-probability-weight", "0", "--placement-clearance", "0.03"},
+                     "--grasp-probability-weight", "0", "--placement-clearance", "0.03",
+                     "--mirror-completion", "--no-mirror-fill-walls"},
                     &c));
   ASSERT_TRUE(FinalizePlannerConfig(&c).ok());
   EXPECT_FALSE(c.policy.table_plane_check);
@@ -99,6 +102,8 @@ TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
   EXPECT_EQ(c.policy.grasp.approach_threshold, 0.4);
   EXPECT_EQ(c.policy.grasp.probability_weight, 0.0);
   EXPECT_EQ(c.policy.placement.clearance_m, 0.03);
+  EXPECT_TRUE(c.episode.perception.mirror_completion);
+  EXPECT_FALSE(c.episode.perception.mirror.fill_walls);
   std::string error;
   PlannerConfig bad;
   EXPECT_FALSE(Parse({"--grasp-arm-gripper-links", "hand"}, &bad, &error));
