@@ -55,7 +55,10 @@ struct PlacementOptions {
   // tried and returned first, each group lowest first (0: height alone).
   // Objects set down against a neighbour touch it on the way and merge
   // with it in the next view.
-  double clearance_m = 0;
+  // 3 cm: chosen on the protocol's choosing set and confirmed on 30
+  // further scenes declared in advance (docs/benchmarks.md, "Placements
+  // clear of the scene").
+  double clearance_m = 0.03;
   // Thresholds, in (0, 1]: of the object-pose samples (the held object
   // alone; Thresholds::object_pose) and of the arm-and-object check at the
   // IK solutions (a robot configuration query like MPPI's, which must

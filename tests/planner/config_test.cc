@@ -71,7 +71,7 @@ TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
   EXPECT_EQ(d.policy.gripper_links_with_looks, planning::GripperLinksInArmCheck::kArmThreshold);
   EXPECT_EQ(d.policy.grasp.approach_threshold, 0);
   EXPECT_EQ(d.policy.grasp.probability_weight, 1.0);
-  EXPECT_EQ(d.policy.placement.clearance_m, 0);
+  EXPECT_EQ(d.policy.placement.clearance_m, 0.03);
   EXPECT_FALSE(d.episode.perception.mirror_completion);
   EXPECT_TRUE(d.episode.perception.mirror.fill_walls);
   PlannerConfig c;
@@ -82,7 +82,7 @@ TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
                      "--retry-left", "2", "--looks-fuse-scene", "--placed-claims-nearest",
                      "--grasp-approach-threshold", "0.4",
                      "--grasp-arm-gripper-links-with-looks", "ignored",
-                     "--grasp-probability-weight", "0", "--placement-clearance", "0.03",
+                     "--grasp-probability-weight", "0", "--placement-clearance", "0",
                      "--mirror-completion", "--no-mirror-fill-walls"},
                     &c));
   ASSERT_TRUE(FinalizePlannerConfig(&c).ok());
@@ -101,7 +101,7 @@ TEST(PlannerConfigTest, GraspAndTableFlagsReachThePolicy) {
   EXPECT_EQ(c.policy.gripper_links_with_looks, planning::GripperLinksInArmCheck::kIgnored);
   EXPECT_EQ(c.policy.grasp.approach_threshold, 0.4);
   EXPECT_EQ(c.policy.grasp.probability_weight, 0.0);
-  EXPECT_EQ(c.policy.placement.clearance_m, 0.03);
+  EXPECT_EQ(c.policy.placement.clearance_m, 0);
   EXPECT_TRUE(c.episode.perception.mirror_completion);
   EXPECT_FALSE(c.episode.perception.mirror.fill_walls);
   std::string error;

@@ -530,6 +530,9 @@ TEST(RearrangementPolicyTest, AnObjectLeftIsTakenAgainOnceANeighbourMoved) {
     PolicyOptions o = TestOptions();
     o.retry_left = retry;
     o.clear_view_before_done = false;
+    // The fake cell's placement zone is small: a neighbour set down clear
+    // of the scene leaves the first box no free spot within reach.
+    o.placement.clearance_m = 0;
     auto policy = RearrangementPolicy::Create(&scorer, o);
     ASSERT_TRUE(policy.ok()) << policy.status();
     RunPolicy(*policy, cell, 3000);
