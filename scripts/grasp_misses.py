@@ -2,8 +2,10 @@
 """Where the missed grasps of a rearrangement benchmark run went wrong
 (scn_bench_rearrange --out RUN): per method, each grasp the simulator
 refused as not antipodal, by which finger met the object off its friction
-cone (the planner's left contact is the sampled measured point, its right
-the other, measured or inferred), with the angles the simulator measured
+cone (left: the finger on the hand's +y; the planner's line names each
+pad's planned contact, measured or inferred; logs written before
+2026-12-25's label fix name them the other way round without pad
+prediction), with the angles the simulator measured
 and how much wider the fingers stopped than the planned width. Read from
 the planner logs (RUN/<method>/scene-*/planner.log): the pre-grasp line
 names the planned width and contacts, the grasp line the simulator's
@@ -31,7 +33,7 @@ def quartiles(values, scale=1.0):
 
 def main(runs):
     print("| run | method | not antipodal | off: left only | off: right only | off: both "
-          "| right contact inferred | off angle quartiles (deg) | stopped wider by (mm, quartiles) |")
+          "| a contact inferred | off angle quartiles (deg) | stopped wider by (mm, quartiles) |")
     print("|---|---|---|---|---|---|---|---|---|")
     for run_name, method, logs in method_files(runs, "planner.log"):
         counts = {"left": 0, "right": 0, "both": 0}
@@ -54,7 +56,7 @@ def main(runs):
                     if not (off_l or off_r):
                         continue
                     counts["both" if off_l and off_r else "left" if off_l else "right"] += 1
-                    inferred += plan.group(3) == "inferred"
+                    inferred += "inferred" in (plan.group(2), plan.group(3))
                     angles.append(max(left if off_l else 0, right if off_r else 0))
                     wider.append(float(m.group(2)) - float(m.group(1)))
         print(f"| {run_name} | {method} | {sum(counts.values())} | {counts['left']} | "

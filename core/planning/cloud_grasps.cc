@@ -327,9 +327,11 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
         g.antipodal_angle = good_angle[pick];
         g.contact1_B = p1;
         g.contact2_B = p2;
-        g.touch1_B = p1;
-        g.touch2_B = p2;
-        g.inferred_contact = g.touch2_inferred = p2_inferred;
+        // The hand's y runs from p1 to p2, and the left finger closes from
+        // +y: it meets p2, the right finger p1.
+        g.touch1_B = p2;
+        g.touch2_B = p1;
+        g.inferred_contact = g.touch1_inferred = p2_inferred;
         if (o.predict_pad_contacts) {
           g.width = touch.width;
           g.antipodal_angle = touch.angle;

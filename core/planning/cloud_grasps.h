@@ -114,8 +114,9 @@ struct CloudGrasp {
   // `standoff` behind their midpoint, or beside it with
   // measured_side_clearance).
   Vec3 contact1_B = Vec3::Zero(), contact2_B = Vec3::Zero();
-  // Where the left and right pads first touch the cloud when closing
-  // (predict_pad_contacts; else the sampled pair).
+  // Where the left (hand +y) and right pads first touch the cloud when
+  // closing (predict_pad_contacts; else the sampled pair: the left pad at
+  // contact2, the right at contact1).
   Vec3 touch1_B = Vec3::Zero(), touch2_B = Vec3::Zero();
   // A touched point (the sampled second contact without prediction) lies on
   // the inferred surface (a row at or past measured_points): its place and

@@ -197,6 +197,9 @@ TEST(CloudGraspsTest, PadsAreJudgedWhereTheyFirstTouch) {
   int below_lip = 0;
   for (const CloudGrasp& g : *sampled) {
     const Vec3 y = g.X_BH.linear().col(1);
+    // The left pad (touch1) closes from +y onto the second contact.
+    EXPECT_GT((g.touch1_B - g.touch2_B).dot(y), 0);
+    EXPECT_EQ(g.touch1_B, g.contact2_B);
     const double z = 0.5 * (g.contact1_B + g.contact2_B).z();
     below_lip += std::abs(y.x()) > 0.9 && z > top - lip - 0.009 && z < top - lip;
   }
