@@ -242,9 +242,9 @@ void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
             "refits a normal over the neighbours whose normals agree with it)")
       ->check(CLI::Range(0, 10));
   EnvFlag(app, "--mirror-completion", c->episode.perception.mirror_completion,
-          "perception: each object's hidden side as its seen side reflected through a centre "
-          "that the depth image bounds (core/perception/mirror_completion.h); the hull "
-          "completion where no centre passes");
+          "perception: each object's hidden side as its seen side turned half way about a "
+          "vertical axis that the depth image places (core/perception/mirror_completion.h); "
+          "the hull completion where no axis passes");
   EnvFlag(app, "--mirror-fill-walls,!--no-mirror-fill-walls",
           c->episode.perception.mirror.fill_walls,
           "with --mirror-completion: the hull's walls fill what the half turn leaves open "

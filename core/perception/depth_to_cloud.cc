@@ -90,10 +90,9 @@ absl::StatusOr<DepthToCloudResult> DepthToCloud(const DepthFrame& frame,
   image.height = k.height;
   image.depth.resize(size_t(result.num_pixels));
   const float lo = float(options.min_depth_m), hi = float(options.max_depth_m);
-  const bool raw = frame.depth_m.empty();
   result.pixel_index.reserve(size_t(result.num_pixels));
   for (int64_t i = 0; i < result.num_pixels; ++i) {
-    float z = raw ? float(frame.depth_raw[i] * frame.depth_scale_m) : frame.depth_m[i];
+    float z = float(PixelDepth_m(frame, size_t(i)));
     if (z == 0.0f) {
       ++result.num_no_return;
     } else if (z < lo || z > hi) {

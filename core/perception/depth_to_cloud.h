@@ -6,6 +6,8 @@
 // return, pixel centres sit at integer (u, v).
 #pragma once
 
+#include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -38,6 +40,24 @@ struct DepthFrame {
 // whose rotation is not a rotation or whose translation is not finite, a
 // non-finite q or opening.
 absl::Status ValidateFrame(const DepthFrame& frame);
+
+// The depth (m) of pixel i (row-major) of a valid frame, from depth_m or
+// depth_raw; 0 is no return.
+inline double PixelDepth_m(const DepthFrame& frame, size_t i) {
+  return frame.depth_m.empty() ? frame.depth_raw[i] * frame.depth_scale_m
+                               : double(frame.depth_m[i]);
+}
+
+// The row-major index of the pixel nearest the projection of p_C (camera
+// frame C, OpenCV's: pixel centres at integer (u, v)); -1 when p_C lies
+// less than min_z in front of the camera or projects outside the image.
+inline int64_t NearestPixel(const CameraIntrinsics& k, const Vec3& p_C, double min_z) {
+  if (!(p_C.z() >= min_z)) return -1;
+  const long u = std::lround(k.fx * p_C.x() / p_C.z() + k.cx);
+  const long v = std::lround(k.fy * p_C.y() / p_C.z() + k.cy);
+  if (u < 0 || v < 0 || u >= k.width || v >= k.height) return -1;
+  return int64_t(v) * k.width + u;
+}
 
 struct DepthToCloudOptions {
   // Depths outside [min_depth_m, max_depth_m] are dropped as unreliable

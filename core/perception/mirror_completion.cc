@@ -13,16 +13,10 @@ namespace scn::perception {
 namespace {
 
 // The measured depth (m) at the pixel nearest the point p_C in the camera
-// frame C (OpenCV's: z forward, pixel centres at integer (u, v)); 0 for no
-// return or outside the image.
+// frame C; 0 for no return or outside the image.
 double DepthAt(const DepthFrame& f, const Vec3& p_C) {
-  if (!(p_C.z() > 1e-6)) return 0;
-  const CameraIntrinsics& k = f.intrinsics;
-  const double u = k.fx * p_C.x() / p_C.z() + k.cx, v = k.fy * p_C.y() / p_C.z() + k.cy;
-  const long iu = std::lround(u), iv = std::lround(v);
-  if (iu < 0 || iv < 0 || iu >= k.width || iv >= k.height) return 0;
-  const size_t i = static_cast<size_t>(iv) * k.width + iu;
-  return f.depth_m.empty() ? f.depth_raw[i] * f.depth_scale_m : f.depth_m[i];
+  const int64_t pixel = NearestPixel(f.intrinsics, p_C, 1e-6);
+  return pixel < 0 ? 0.0 : PixelDepth_m(f, size_t(pixel));
 }
 
 // The seen points by cell of min_gap: a reflected point within min_gap of

@@ -32,9 +32,9 @@ struct PerceptionOptions {
   ClusterMergeOptions merge;  // stacked clusters become one object (cluster_merge.h)
   TargetOptions target;
   ShapeCompletionOptions completion;  // the hidden surface of each object (shape_completion.h)
-  // The hidden surface by point symmetry through a centre the image bounds
-  // (mirror_completion.h) where one passes, the hull completion above
-  // where none does. Off: the hull completion for every object.
+  // The hidden surface by a half turn about a vertical axis the image
+  // places (mirror_completion.h) where one passes, the hull completion
+  // above where none does. Off: the hull completion for every object.
   bool mirror_completion = false;
   MirrorCompletionOptions mirror;
   bool select_target = true;  // false: stop after clustering (no target, no normals)

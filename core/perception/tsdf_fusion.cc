@@ -72,8 +72,7 @@ absl::StatusOr<IntegrationStats> TsdfVolume::Integrate(const DepthFrame& frame,
   IntegrationStats stats;
   std::vector<float> depth(pixels, 0.0f);
   for (size_t p = 0; p < pixels; ++p) {
-    const double d = frame.depth_raw.empty() ? double(frame.depth_m[p])
-                                             : frame.depth_raw[p] * frame.depth_scale_m;
+    const double d = PixelDepth_m(frame, p);
     if (!(d >= options_.min_depth_m && d <= options_.max_depth_m)) continue;
     if (!skip_pixel.empty() && skip_pixel[p] != 0) {
       ++stats.pixels_masked;
@@ -94,11 +93,9 @@ absl::StatusOr<IntegrationStats> TsdfVolume::Integrate(const DepthFrame& frame,
       // The voxel centres of one row in C, one step of the box's x axis apart.
       Vec3 p_C = X_CB * VoxelCenter_B(0, y, z);
       for (int x = 0; x < nx_; ++x, p_C += step_x) {
-        if (p_C.z() < options_.min_depth_m) continue;
-        const long u = std::lround(k.fx * p_C.x() / p_C.z() + k.cx);
-        const long v = std::lround(k.fy * p_C.y() / p_C.z() + k.cy);
-        if (u < 0 || v < 0 || u >= k.width || v >= k.height) continue;
-        const float d = depth[size_t(v) * size_t(k.width) + size_t(u)];
+        const int64_t pixel = NearestPixel(k, p_C, options_.min_depth_m);
+        if (pixel < 0) continue;
+        const float d = depth[size_t(pixel)];
         if (d <= 0) continue;
         const double sdf = d - p_C.z();
         if (sdf < -trunc) continue;  // occluded by the surface: unknown
