@@ -27,8 +27,9 @@ CheckerInfo MakeInfo(std::string name, std::string description, bool exact, bool
 }
 
 const std::vector<CheckerParam> kLearnedParams = {
-    {"precision", "float32",
-     "float32 | bf16 (classifier in bf16) | bf16-full (encoders too); bf16 needs AVX512_BF16"},
+    {"precision", "auto",
+     "auto (bf16 where the CPU has AVX512_BF16, else float32) | float32 | bf16 (classifier in "
+     "bf16, refined in float32 near the model's thresholds) | bf16-full (encoders too)"},
     {"max_scene_points", "0", "scene point budget (0: the model's)"},
     {"free_space_margin", "-1",
      "score 0 without the network for a pose whose object stays farther than this (m) from "
@@ -129,7 +130,8 @@ LearnedDeviceFactory& DeviceFactory() {
 absl::StatusOr<CreatedChecker> LearnedOnDevice(const CheckerParams& p,
                                                const CheckerEnvironment& env,
                                                const std::string& device) {
-  if (p.String("precision") != "float32")
+  // auto is float32 on a libtorch device.
+  if (p.String("precision") != "float32" && p.String("precision") != "auto")
     return absl::InvalidArgumentError(absl::StrCat(
         "checker 'learned': precision=", p.String("precision"),
         " is the CPU engine's; device=", device, " runs float32"));
@@ -162,7 +164,7 @@ void RegisterLearned(CheckerCatalogue* c) {
                       "the SceneCollisionNet network (scene voxel encoder, object PointNet++, "
                       "MLP), torch-free inference",
                       /*exact=*/false, /*probabilistic=*/true);
-  learned.precisions = {"float32", "bf16", "bf16-full"};
+  learned.precisions = {"auto", "float32", "bf16", "bf16-full"};
   learned.params = kLearnedParams;
   learned.params.insert(learned.params.begin(), {"model", "", "model file (required)"});
   learned.params.push_back(

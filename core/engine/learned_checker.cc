@@ -177,7 +177,15 @@ internal::Bf16Refine MakeRefine(const LearnedCheckerOptions& o, const ModelConfi
   internal::Bf16Refine r;
   r.margin = static_cast<float>(o.bf16_refine_margin);
   if (o.bf16_refine_thresholds.empty()) {
-    r.thresholds.push_back(static_cast<float>(c.default_threshold));
+    // The model's default and every operating point its card stored for the
+    // planner: bf16 then decides as float32 at each threshold a planner
+    // reads from the file, not only at the default.
+    for (double t : {c.default_threshold, c.planner_threshold, c.planner_gripper_threshold,
+                     c.planner_configuration_threshold, c.planner_mppi_threshold}) {
+      const float f = static_cast<float>(t);
+      if (t > 0 && std::find(r.thresholds.begin(), r.thresholds.end(), f) == r.thresholds.end())
+        r.thresholds.push_back(f);
+    }
   } else {
     for (double t : o.bf16_refine_thresholds) r.thresholds.push_back(static_cast<float>(t));
   }
@@ -190,8 +198,9 @@ absl::StatusOr<EnginePrecision> ParseEnginePrecision(const std::string& name) {
   if (name == "float32" || name == "fp32") return EnginePrecision::kFloat32;
   if (name == "bf16") return EnginePrecision::kBf16;
   if (name == "bf16-full") return EnginePrecision::kBf16Full;
+  if (name == "auto") return EnginePrecision::kAuto;
   return absl::InvalidArgumentError(
-      absl::StrCat("unknown precision '", name, "' (known: float32, bf16, bf16-full)"));
+      absl::StrCat("unknown precision '", name, "' (known: float32, bf16, bf16-full, auto)"));
 }
 
 std::string EnginePrecisionName(EnginePrecision p) {
@@ -200,6 +209,8 @@ std::string EnginePrecisionName(EnginePrecision p) {
       return "bf16";
     case EnginePrecision::kBf16Full:
       return "bf16-full";
+    case EnginePrecision::kAuto:
+      return "auto";
     default:
       return "float32";
   }
@@ -236,7 +247,7 @@ absl::StatusOr<std::unique_ptr<LearnedChecker>> LearnedChecker::FromModelFile(
   const uint32_t fingerprint = ModelFingerprint(file);
   auto loaded = LoadModelFromFile(std::move(file), source);
   if (!loaded.ok()) return loaded.status();
-  const bool bf16 = options.precision != EnginePrecision::kFloat32;
+  LearnedCheckerOptions resolved = options;
   const internal::KernelTable* avx2 = internal::Avx2Kernels();
   if (options.kernels == EngineKernels::kAvx2 && avx2 == nullptr)
     return absl::FailedPreconditionError("AVX2 kernels need a CPU with AVX2 and FMA");
@@ -244,19 +255,31 @@ absl::StatusOr<std::unique_ptr<LearnedChecker>> LearnedChecker::FromModelFile(
       options.kernels == EngineKernels::kGeneric ? internal::GenericKernels()
       : options.kernels == EngineKernels::kAvx2  ? *avx2
                                                  : internal::Kernels();
+  absl::StatusOr<std::unique_ptr<EngineNet>> net;
+  if (resolved.precision == EnginePrecision::kAuto) {
+    // Emulated bf16 (generic kernels) is slower than float32: auto takes
+    // bf16 only where the CPU runs it natively and the widths allow it.
+    resolved.precision = EnginePrecision::kFloat32;
+    if (kernels.native_bf16) {
+      net = EngineNet::Create(loaded->config, loaded->file, /*bf16=*/true, /*bf16_full=*/false);
+      if (net.ok()) resolved.precision = EnginePrecision::kBf16;
+    }
+  }
+  const bool bf16 = resolved.precision != EnginePrecision::kFloat32;
   if (bf16 && !kernels.native_bf16 && options.kernels != EngineKernels::kGeneric)
     return absl::FailedPreconditionError(
         "bf16 precision needs a CPU with AVX512_BF16 (use float32)");
-  auto net = EngineNet::Create(loaded->config, loaded->file, bf16,
-                               options.precision == EnginePrecision::kBf16Full);
+  if (!bf16 || !net.ok())
+    net = EngineNet::Create(loaded->config, loaded->file, bf16,
+                            resolved.precision == EnginePrecision::kBf16Full);
   if (!net.ok())
     return absl::InvalidArgumentError(absl::StrCat(source, ": ", net.status().message()));
   std::unique_ptr<LearnedChecker> checker(new LearnedChecker());
-  checker->options_ = options;
+  checker->options_ = resolved;
   checker->fingerprint_ = fingerprint;
   checker->net_ = *std::move(net);
   checker->net_->set_kernels(&kernels);
-  checker->refine_ = std::make_unique<internal::Bf16Refine>(MakeRefine(options, loaded->config));
+  checker->refine_ = std::make_unique<internal::Bf16Refine>(MakeRefine(resolved, loaded->config));
   checker->pool_ = std::make_unique<ThreadPool>(ResolveThreads(options.threads));
   return checker;
 }

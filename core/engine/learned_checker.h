@@ -62,9 +62,15 @@ struct Bf16Refine;
 }  // namespace internal
 
 enum class EnginePrecision {
-  kFloat32,  // default; equal to the libtorch forward within 1e-4
-  kBf16,     // classifier layers 2+ in bf16 (needs AVX512_BF16)
+  kFloat32,   // default; equal to the libtorch forward within 1e-4
+  kBf16,      // classifier layers 2+ in bf16 (needs AVX512_BF16)
   kBf16Full,  // and the encoders' large products (see above)
+  // kBf16 where the CPU has AVX512_BF16 and the model's classifier allows
+  // it, else kFloat32; resolved when the checker is made (options()
+  // then names the one in use). The service's default: with refinement at
+  // the model's stored thresholds it decides as float32 there, and the
+  // planner's episodes placed and touched the same (docs/engine.md).
+  kAuto,
 };
 
 enum class EngineKernels {
@@ -90,7 +96,9 @@ struct LearnedCheckerOptions {
   // (the largest measured error is below it: docs/engine.md, Precision). 0
   // turns refinement off.
   double bf16_refine_margin = 0.02;
-  std::vector<double> bf16_refine_thresholds;  // empty: the model's default threshold
+  // Empty: the model's default threshold and the planner operating points
+  // its file stores (ModelConfig::planner_*threshold).
+  std::vector<double> bf16_refine_thresholds;
   // Free-space skip (off below 0): a pose whose object cannot come within
   // this many metres of any scene point kept in the volume scores 0 without
   // the network. The bound: up to 8 spheres covering the object's whole
@@ -119,7 +127,8 @@ class LearnedChecker : public CollisionChecker {
   // Reads a model file (core/model/model_file.h): NotFound when the file is
   // missing, InvalidArgument when it is not a valid model (messages name the
   // file and the problem), InvalidArgument for bad options,
-  // FailedPrecondition for bf16 on a CPU without AVX512_BF16.
+  // FailedPrecondition for bf16 on a CPU without AVX512_BF16 (kAuto falls
+  // back to float32 there).
   static absl::StatusOr<std::unique_ptr<LearnedChecker>> Load(
       const std::string& model_path, const LearnedCheckerOptions& options = {});
   // The same from a model file in memory (validated the same way).

@@ -38,7 +38,7 @@ TEST(CheckerCatalogue, KnowsEveryChecker) {
   EXPECT_EQ((*c.Info("ground-truth"))->input, CheckerInput::kMeshes);
   EXPECT_TRUE((*c.Info("learned"))->probabilistic);
   EXPECT_FALSE((*c.Info("point-distance"))->probabilistic);
-  EXPECT_EQ((*c.Info("learned"))->precisions.size(), 3u);
+  EXPECT_EQ((*c.Info("learned"))->precisions.size(), 4u);
 }
 
 TEST(CheckerCatalogue, UnknownNamesAndParametersAreRefusedWithTheKnownOnes) {

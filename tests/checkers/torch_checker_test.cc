@@ -194,7 +194,8 @@ TEST(TorchCheckerTest, CatalogueServesLibtorchDevicesOnceInstalled) {
   EXPECT_EQ(created->metadata["device"], "cpu");
   EXPECT_EQ(created->metadata["kernels"], "libtorch");
   EXPECT_EQ(created->metadata["param.device"], "torch-cpu");
-  auto engine = c.Create("learned", {{"model", CompactModelPath()}});
+  // The engine in float32: equal to libtorch within 1e-4 (auto may be bf16).
+  auto engine = c.Create("learned", {{"model", CompactModelPath()}, {"precision", "float32"}});
   ASSERT_TRUE(engine.ok()) << engine.status();
   EXPECT_NE(engine->metadata["kernels"], "libtorch");  // "cpu" stays the engine
   const PairSample pair = Pair(71);

@@ -433,6 +433,59 @@ TEST(LearnedCheckerTest, Bf16ChangesFewDecisions) {
   EXPECT_LT(double(refined) / total, 0.1);  // refinement stays cheap
 }
 
+// auto: bf16 where the CPU runs it natively, float32 elsewhere (and on the
+// portable kernels, where bf16 is emulated and slower). With the model's
+// stored planner thresholds among the refine thresholds, its decisions at
+// every one of them are float32's.
+TEST(LearnedCheckerTest, AutoPrecisionDecidesAsFloat32AtTheModelsThresholds) {
+  ModelConfig config = Compact();
+  config.planner_threshold = 0.40;
+  config.planner_gripper_threshold = 0.60;
+  auto file = CalibratedRandomModel(config, 7);
+  ASSERT_TRUE(file.ok()) << file.status();
+  LearnedCheckerOptions o;
+  o.precision = EnginePrecision::kAuto;
+  auto automatic = LearnedChecker::FromModelFile(*file, o);
+  ASSERT_TRUE(automatic.ok()) << automatic.status();
+  o.precision = EnginePrecision::kBf16;
+  const bool native = LearnedChecker::FromModelFile(*file, o).ok();
+  EXPECT_EQ((*automatic)->options().precision,
+            native ? EnginePrecision::kBf16 : EnginePrecision::kFloat32);
+  o.precision = EnginePrecision::kAuto;
+  o.kernels = EngineKernels::kGeneric;
+  auto portable = LearnedChecker::FromModelFile(*file, o);
+  ASSERT_TRUE(portable.ok()) << portable.status();
+  EXPECT_EQ((*portable)->options().precision, EnginePrecision::kFloat32);
+  if (!native) GTEST_SKIP() << "no AVX512_BF16: auto is float32 here";
+
+  o = LearnedCheckerOptions();
+  auto f32 = LearnedChecker::FromModelFile(*file, o);
+  o.precision = EnginePrecision::kBf16;
+  o.bf16_refine_margin = 0;
+  auto raw = LearnedChecker::FromModelFile(*file, o);
+  ASSERT_TRUE(f32.ok() && raw.ok());
+  const PairSample pair = Pair(31);
+  auto scene = (*f32)->EncodeScene(pair.scene_cloud_M.data(), pair.scene_cloud_M.rows());
+  auto object = (*f32)->EncodeObject(pair.object_cloud_Q.data(), pair.object_cloud_Q.rows());
+  ASSERT_TRUE(scene.ok() && object.ok());
+  const std::vector<float> poses = RandomPoses(50000, 31, 0.0);
+  const Scored a = Score(**f32, **scene, **object, poses);
+  const Scored b = Score(**automatic, **scene, **object, poses);
+  const Scored c = Score(**raw, **scene, **object, poses);
+  for (const double t : {(*f32)->capabilities().default_threshold, 0.40, 0.60}) {
+    const float threshold = static_cast<float>(t);
+    int64_t changed = 0, changed_raw = 0;
+    for (size_t i = 0; i < a.p.size(); ++i) {
+      if (a.oov[i]) continue;
+      changed += (a.p[i] > threshold) != (b.p[i] > threshold);
+      changed_raw += (a.p[i] > threshold) != (c.p[i] > threshold);
+    }
+    std::printf("threshold %.2f: %lld decisions changed with refinement, %lld without\n", t,
+                static_cast<long long>(changed), static_cast<long long>(changed_raw));
+    EXPECT_EQ(changed, 0) << "threshold " << t;
+  }
+}
+
 // bf16-full also rounds the encoders' large products: on the shipped model
 // and realistic pairs its decisions at the default threshold stay close to
 // float32 (the trajectory benchmark measures the accuracy it ends with).

@@ -259,7 +259,7 @@ TEST(EndToEnd, HelpListsCheckersAndTheirParameters) {
   std::string out;
   ASSERT_EQ(RunShell(std::string(SCN_SERVER_BIN) + " --help", &out), 0) << out;
   for (const char* text : {"learned  [probabilistic", "mc-sdf-scene", "mc-fcl-tuned",
-                           "clearance (default '0.01')", "precision (default 'float32')"})
+                           "clearance (default '0.01')", "precision (default 'auto')"})
     EXPECT_NE(out.find(text), std::string::npos) << text << "\n" << out;
 }
 

@@ -74,7 +74,7 @@ TEST(ServedCheckers, EveryCheckerAnswersPoseAndRobotQueriesOnTheBoxScene) {
       EXPECT_TRUE(ci.probabilistic);
       auto it = ci.metadata.find("precisions");
       ASSERT_NE(it, ci.metadata.end());
-      EXPECT_EQ(it->second, "float32,bf16,bf16-full");
+      EXPECT_EQ(it->second, "auto,float32,bf16,bf16-full");
     }
   }
 
