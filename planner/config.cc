@@ -151,6 +151,12 @@ void AddGraspFlags(CLI::App* app, PlannerConfig* c) {
       ->check(CLI::Range(0.0, 0.05));
   EnvOption(app, "--grasp-max-ik", g.max_ik,
             "grasp selection: gripper-free candidates given to IK, best first");
+  EnvFlag(app, "--grasp-ik-until-pairs", g.ik_until_pairs,
+          "grasp selection: IK down the ranking until --grasp-max-ik pairs are found (at most "
+          "--grasp-max-ik-tries candidates, 0: all) instead of the best --grasp-max-ik only");
+  EnvOption(app, "--grasp-max-ik-tries", g.max_ik_tries,
+            "grasp selection: with --grasp-ik-until-pairs, candidates given to IK at most (0: all)")
+      ->check(CLI::NonNegativeNumber);
   EnvOption(app, "--grasp-ik-restarts", g.ik.max_restarts,
             "grasp selection: IK restarts per pose after the seeded attempt");
   EnvOption(app, "--grasp-max-joint-delta", g.max_joint_delta,
@@ -197,6 +203,12 @@ void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
             "to N times, once no untried object is left and another has been placed since "
             "(default 1; 0: never)")
       ->check(CLI::Range(0, 10));
+  EnvFlag(app, "--placed-match-xy", c->policy.placed_match_xy,
+          "an object seen within the match distance of a place done in x-y, and below it, is "
+          "that object (a released object falls straight down; default: the 3-D distance)");
+  EnvFlag(app, "--retry-left-when-idle", c->policy.retry_left_when_idle,
+          "with --retry-left: once nothing else is left to take, take an object left unmoved "
+          "again even if nothing was placed since it was left");
   EnvFlag(app, "--looks-fuse-scene,!--no-looks-fuse-scene", c->policy.scene_from_looks,
           "with --views: the scene the checker gets takes the fused neighbours in the looks' "
           "volume in place of the external view's points there (default: off)");

@@ -67,13 +67,15 @@ bool SceneCollides(const RobotResult& r, size_t c, double arm_thr, double grippe
 
 absl::StatusOr<GraspSelector> GraspSelector::Create(ConfigurationScorer& scorer,
                                                     const GraspSelectionOptions& options) {
-  if (options.max_ik < 1 || options.max_results < 1 || !(options.max_joint_delta > 0) ||
-      options.gripper_points < 16 || options.approach_checks < 0 || options.approach_checks > 100 ||
+  if (options.max_ik < 1 || options.max_ik_tries < 0 || options.max_results < 1 ||
+      !(options.max_joint_delta > 0) || options.gripper_points < 16 ||
+      options.approach_checks < 0 || options.approach_checks > 100 ||
       !(options.approach_threshold >= 0 && options.approach_threshold <= 1) ||
       !(options.probability_weight >= 0) ||
       !(options.gripper_pad >= 0 && options.gripper_pad <= 0.05)) {
     return absl::InvalidArgumentError(
-        "GraspSelector: max_ik and max_results >= 1, max_joint_delta > 0, gripper_points >= 16, "
+        "GraspSelector: max_ik and max_results >= 1, max_ik_tries >= 0, max_joint_delta > 0, "
+        "gripper_points >= 16, "
         "approach_checks in [0, 100], approach_threshold in [0, 1], probability_weight >= 0, "
         "gripper_pad in [0, 0.05] m");
   }
@@ -163,12 +165,16 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
       return !candidates[a].inferred_contact;
     return pre[a] < pre[b];
   });
-  if (static_cast<int>(order.size()) > options_.max_ik) order.resize(options_.max_ik);
+  const int tries = !options_.ik_until_pairs    ? options_.max_ik
+                    : options_.max_ik_tries > 0 ? options_.max_ik_tries
+                                                : static_cast<int>(order.size());
+  if (static_cast<int>(order.size()) > tries) order.resize(tries);
 
   // 2. IK: pre-grasp from q_now, grasp from the pre-grasp solution.
   std::vector<GraspPlan> plans;
   const Pose X_HT = Gripper::X_HT();
   for (int64_t i : order) {
+    if (static_cast<int>(plans.size()) >= options_.max_ik) break;
     const CloudGrasp& g = candidates[i];
     auto pre_ik = panda::SolveIk(g.X_BH_pregrasp * X_HT, q_now, options_.ik);
     if (!pre_ik.ok()) continue;

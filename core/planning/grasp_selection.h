@@ -47,6 +47,11 @@ enum class GripperLinksInArmCheck { kArmThreshold, kGripperThreshold, kIgnored }
 struct GraspSelectionOptions {
   CloudGraspOptions sampler;
   int max_ik = 50;                // candidates given to IK
+  // With ik_until_pairs, IK goes on down the ranking until max_ik pairs
+  // are found (or max_ik_tries candidates were tried, 0: all): where the
+  // best max_ik are out of reach, the next ones are tried instead of none.
+  bool ik_until_pairs = false;
+  int max_ik_tries = 0;
   double max_joint_delta = 0.25;  // rad, grasp vs pre-grasp, every joint
   int max_results = 10;           // plans returned at most
   // Below the threshold a probability says "free", and a learned checker's

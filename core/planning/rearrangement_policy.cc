@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -250,7 +251,7 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
   }
   // An untried object first; else one left unmoved whose neighbours have
   // changed since (another object placed), retry_left times at most.
-  int pick = -1, retry_pick = -1, retry_entry = -1;
+  int pick = -1, retry_pick = -1, retry_entry = -1, idle_pick = -1, idle_entry = -1;
   for (size_t i = 0; i < perception.objects.size() && pick < 0; ++i) {
     const ObservedObject& o = perception.objects[i];
     if (o.points_B.size() < 6 || o.normals_B.size() != o.points_B.size()) continue;
@@ -258,8 +259,7 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
     bool done =
         claimed[i] || (o.sim_object_id >= 0 &&
                        std::count(done_sim_ids_.begin(), done_sim_ids_.end(), o.sim_object_id) > 0);
-    for (const Vec3& p : done_places_B_)
-      done = done || (p - c).norm() < options_.object_match_distance;
+    for (const Vec3& p : done_places_B_) done = done || IsSeenAt(c, p);
     done = done || OnAPlacedObject(o.points_B);
     if (done) continue;
     const int left = LeftIndexOf(o);
@@ -268,7 +268,14 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
     } else if (retry_pick < 0 && left_[left].placed_before < objects_done_) {
       retry_pick = static_cast<int>(i);
       retry_entry = left;
+    } else if (idle_pick < 0 && options_.retry_left_when_idle) {
+      idle_pick = static_cast<int>(i);
+      idle_entry = left;
     }
+  }
+  if (pick < 0 && retry_pick < 0 && idle_pick >= 0) {
+    retry_pick = idle_pick;
+    retry_entry = idle_entry;
   }
   if (pick < 0 && retry_pick >= 0) {
     pick = retry_pick;
@@ -279,6 +286,17 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
                  object_index_, retrying_->retries + 1, objects_done_ - retrying_->placed_before);
   }
   if (pick < 0) return absl::OkStatus();
+  {
+    // Where the target is against the nearest place an object was put: a
+    // placed object taken again shows here as a small distance.
+    const Vec3 c = perception.objects[pick].Centroid();
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const Vec3& p : done_places_B_) nearest = std::min(nearest, (p - c).norm());
+    spdlog::info(
+        "policy: object {}: target of {} points at ({:.3f}, {:.3f}, {:.3f}) in B, {:.3f} m "
+        "from the nearest place done",
+        object_index_, perception.objects[pick].points_B.size() / 3, c.x(), c.y(), c.z(), nearest);
+  }
   TakeScene(perception, pick);
   target_ = perception.objects[pick];  // before the scene: its note names the target
   target_seen_at_B_ = target_->Centroid();
@@ -502,6 +520,17 @@ void RearrangementPolicy::TakeScene(const Perception& perception, int target) {
   // every checker alike (table_plane_scorer.h).
   checks_->SetTable(options_.table_plane_check ? TablePlane::FromCloud(table_B_, table_z_)
                                                : std::nullopt);
+}
+
+bool RearrangementPolicy::IsSeenAt(const Vec3& centroid_B, const Vec3& done_B) const {
+  const double d = options_.object_match_distance;
+  if (!options_.placed_match_xy) return (centroid_B - done_B).norm() < d;
+  // An object released above its rest falls straight down: a placement
+  // whose lowest free sample was centimetres up (a checker that calls poses
+  // near the table colliding) lands that much lower than where its centroid
+  // was put. So the match is in x-y, and anywhere below (or up to the match
+  // distance above) where it was put.
+  return (centroid_B - done_B).head<2>().norm() < d && centroid_B.z() < done_B.z() + d;
 }
 
 bool RearrangementPolicy::OnAPlacedObject(const std::vector<float>& points_B) const {
@@ -833,8 +862,11 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObserva
       placed_voxels_B_.insert(VoxelKeyOf(p_B, options_.placed_voxel_m));
     }
     ++objects_done_;
+    const Vec3 put_B = done_places_B_.back();
     Transition(PolicyState::kRelease, TransitionCause::kPlacementReached,
-               absl::StrCat("placement ", goal, " reached"), obs.time_s);
+               absl::StrFormat("placement %d reached (seen centroid to (%.3f, %.3f, %.3f) in B)",
+                               goal, put_B.x(), put_B.y(), put_B.z()),
+               obs.time_s);
     return StepRelease(obs);
   }
   if (no_progress_ >= options_.max_no_progress) {

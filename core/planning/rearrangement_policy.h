@@ -43,8 +43,9 @@
 // misses); the grasps are then selected again on the fused target.
 //
 // Objects are identified across observations by their centroid: an object
-// whose centroid lies within object_match_distance of a place an object was
-// taken from or put at is considered done; with placed_share, so is one
+// whose centroid lies within object_match_distance (with placed_match_xy:
+// in x-y, and not further above) of a place an object was taken from or put
+// at is considered done; with placed_share, so is one
 // whose points lie mostly on the cloud of an object where it was put. With
 // retry_left, an object left without being moved is taken again once no
 // untried object is left and another has been placed since.
@@ -196,6 +197,14 @@ struct PolicyOptions {
   // 54 (docs/benchmarks.md, "Counted once"), a neighbour of a placed
   // object read as that object.
   double placed_share = 0;
+  // The centroid test in x-y, and anywhere below (up to
+  // object_match_distance above) the place: a released object falls
+  // straight down, and one put centimetres above its rest (the learned
+  // checker's lowest free placement) was seen lower and taken again.
+  // Off: on the protocol's sets it cut the learned checker's objects taken
+  // again from 10-14 to 1-2 per 10 scenes without placing more
+  // (docs/benchmarks.md, "Objects taken again, and IK down the ranking").
+  bool placed_match_xy = false;
   double placed_voxel_m = 0.01;
   // Each placed object claims the one perceived object nearest where it
   // was put, when that lies within the placed object's own extent (its
@@ -213,6 +222,11 @@ struct PolicyOptions {
   // protocol (docs/benchmarks.md, "Objects left, taken again"): 1 placed
   // more with every checker on both the choosing and confirming sets.
   int retry_left = 1;
+  // With retry_left: once nothing else is left to take (no untried object,
+  // none left with a placement since), an object left is taken again even
+  // with nothing placed since it was left: the view, the sampler's draws
+  // and the arm's start differ on the next try.
+  bool retry_left_when_idle = false;
   // After a missed grasp, plans whose closing axis lies within this angle of
   // a missed one's are tried only when no other plan is left (rad).
   double retry_axis_change_rad = 0.5;
@@ -391,6 +405,8 @@ class RearrangementPolicy {
   std::vector<PlacedObject> placed_;
   double held_radius_m_ = 0;
   std::vector<float> held_cloud_O_;
+  // Whether a perceived centroid is the object put (or left) at done_B.
+  bool IsSeenAt(const Vec3& centroid_B, const Vec3& done_B) const;
   bool OnAPlacedObject(const std::vector<float>& points_B) const;
   std::optional<panda::JointVector> start_q_;  // the first observation's configuration
   bool clearing_view_ = false;  // moving back to start_q_ to perceive again

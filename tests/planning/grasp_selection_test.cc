@@ -253,6 +253,48 @@ TEST(GraspSelectionTest, TheProbabilityWeightSetsWhatTheRankingTakesFromTheCheck
   EXPECT_FALSE(GraspSelector::Create(scorer, o).ok());
 }
 
+// Where the best-ranked candidates are out of reach, IK down the ranking
+// (ik_until_pairs) finds pairs on the next ones; the best max_ik alone
+// find none.
+TEST(GraspSelectionTest, IkGoesDownTheRankingUntilItFindsPairs) {
+  // Two boxes in one target: one in reach, one 1.5 m out, beyond the arm.
+  std::vector<float> pts, nrm, far_pts, far_nrm;
+  testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.08), 200, 5, &pts, &nrm);
+  testing::BoxCloud(1.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.08), 200, 5, &far_pts, &far_nrm);
+  pts.insert(pts.end(), far_pts.begin(), far_pts.end());
+  nrm.insert(nrm.end(), far_nrm.begin(), far_nrm.end());
+  testing::FakeScorer scorer;
+  // The far box's grasps score lowest, so they rank first.
+  scorer.pose_probability = [](const Pose& X, const ObjectHandle&) {
+    return X.translation().x() > 1.0 ? 0.0f : 0.3f;
+  };
+  GraspSelectionOptions o = testing::GraspAt();
+  o.sampler.num_candidates = 80;
+  o.max_ik = 4;
+  o.probability_weight = 10;
+  for (const bool until_pairs : {false, true}) {
+    SCOPED_TRACE(until_pairs ? "IK until pairs" : "the best max_ik only");
+    o.ik_until_pairs = until_pairs;
+    auto selector = GraspSelector::Create(scorer, o);
+    ASSERT_TRUE(selector.ok()) << selector.status();
+    GraspSelectionStats stats;
+    auto plans = selector->Select(scorer, Home(), Surface(pts, nrm), 3, &stats);
+    ASSERT_TRUE(plans.ok()) << plans.status();
+    ASSERT_GT(stats.gripper_free, 2 * o.max_ik);
+    if (!until_pairs) {
+      EXPECT_EQ(stats.ik_pairs, 0);
+      EXPECT_TRUE(plans->empty());
+    } else {
+      EXPECT_EQ(stats.ik_pairs, o.max_ik);
+      ASSERT_FALSE(plans->empty());
+      for (const GraspPlan& p : *plans) EXPECT_LT(p.grasp.X_BH.translation().x(), 1.0);
+    }
+  }
+  o.ik_until_pairs = true;
+  o.max_ik_tries = -1;
+  EXPECT_FALSE(GraspSelector::Create(scorer, o).ok());
+}
+
 // A robot threshold (MPPI's) for the arm check; the gripper poses keep
 // the scorer's.
 TEST(GraspSelectionTest, ConfigurationThresholdAppliesToTheArmCheckOnly) {

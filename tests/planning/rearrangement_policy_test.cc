@@ -513,6 +513,67 @@ TEST(RearrangementPolicyTest, APlacedObjectSeenFromAnotherSideIsNotTakenAgain) {
   }
 }
 
+// A lone box whose first grasps all collide is left with nothing placed
+// since: retry_left_when_idle takes it again once nothing else is left,
+// and the second selection finds it free.
+TEST(RearrangementPolicyTest, WhenIdleAnObjectLeftIsTakenAgainWithNothingPlaced) {
+  for (const bool idle : {false, true}) {
+    SCOPED_TRACE(::testing::Message() << "retry_left_when_idle " << idle);
+    testing::FakeScorer scorer;
+    FakeWorkcell cell;
+    // Every gripper pose collides until the box has been left once.
+    bool refuse = true;
+    scorer.pose_probability = [&refuse](const Pose&, const ObjectHandle&) {
+      return refuse ? 1.f : 0.f;
+    };
+    PolicyOptions o = TestOptions();
+    o.retry_left_when_idle = idle;
+    o.clear_view_before_done = false;
+    auto policy = RearrangementPolicy::Create(&scorer, o);
+    ASSERT_TRUE(policy.ok()) << policy.status();
+    for (int i = 0; i < 1500 && policy->state() != PolicyState::kDone; ++i) {
+      auto cmd = policy->Step(cell.Observe());
+      ASSERT_TRUE(cmd.ok()) << cmd.status();
+      refuse = refuse && policy->transitions().empty();
+      cell.Execute(*cmd, policy->state());
+    }
+    ASSERT_EQ(policy->state(), PolicyState::kDone);
+    const auto causes = Causes(*policy);
+    ASSERT_FALSE(causes.empty());
+    EXPECT_EQ(causes[0], TransitionCause::kNoGraspFound);
+    EXPECT_EQ(policy->objects_done(), idle ? 1 : 0);
+    EXPECT_EQ(cell.releases, idle ? 1 : 0);
+  }
+}
+
+// A checker that calls the held box colliding near the table makes the
+// placement centimetres up; released there, the box falls to the table.
+// Seen lower than where its centroid was put, it is still the placed box.
+// With placed_match_xy it is still the placed box; the 3-D test takes it
+// again.
+TEST(RearrangementPolicyTest, APlacedObjectFallenFromItsReleaseIsNotTakenAgain) {
+  for (const bool xy : {true, false}) {
+    SCOPED_TRACE(::testing::Message() << "placed_match_xy " << xy);
+    testing::FakeScorer scorer;
+    FakeWorkcell cell;  // an 8 cm box: its centroid rests 4 cm up
+    scorer.pose_probability = [&cell](const Pose& X, const ObjectHandle&) {
+      return cell.held && X.translation().z() < 0.11 ? 1.f : 0.f;
+    };
+    PolicyOptions o = TestOptions();
+    o.clear_view_before_done = false;
+    o.placed_match_xy = xy;
+    auto policy = RearrangementPolicy::Create(&scorer, o);
+    ASSERT_TRUE(policy.ok()) << policy.status();
+    RunPolicy(*policy, cell, 1500);
+    EXPECT_EQ(policy->state(), PolicyState::kDone);
+    if (xy) {
+      EXPECT_EQ(cell.releases, 1);
+    } else {
+      EXPECT_GT(cell.releases, 1);
+    }
+  }
+}
+
 // A box whose grasps its neighbour refuses is left, and taken again once
 // the neighbour has been placed elsewhere (retry_left); never without it.
 TEST(RearrangementPolicyTest, AnObjectLeftIsTakenAgainOnceANeighbourMoved) {
