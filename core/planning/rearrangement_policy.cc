@@ -250,7 +250,8 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
     if (nearest >= 0) claimed[size_t(nearest)] = 1;
   }
   // An untried object first; else one left unmoved whose neighbours have
-  // changed since (another object placed), retry_left times at most.
+  // changed since (another object placed), retry_left times at most; else,
+  // with retry_left_when_idle, one left unmoved with nothing placed since.
   int pick = -1, retry_pick = -1, retry_entry = -1, idle_pick = -1, idle_entry = -1;
   for (size_t i = 0; i < perception.objects.size() && pick < 0; ++i) {
     const ObservedObject& o = perception.objects[i];
