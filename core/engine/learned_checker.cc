@@ -255,23 +255,19 @@ absl::StatusOr<std::unique_ptr<LearnedChecker>> LearnedChecker::FromModelFile(
       options.kernels == EngineKernels::kGeneric ? internal::GenericKernels()
       : options.kernels == EngineKernels::kAvx2  ? *avx2
                                                  : internal::Kernels();
-  absl::StatusOr<std::unique_ptr<EngineNet>> net;
   if (resolved.precision == EnginePrecision::kAuto) {
     // Emulated bf16 (generic kernels) is slower than float32: auto takes
     // bf16 only where the CPU runs it natively and the widths allow it.
-    resolved.precision = EnginePrecision::kFloat32;
-    if (kernels.native_bf16) {
-      net = EngineNet::Create(loaded->config, loaded->file, /*bf16=*/true, /*bf16_full=*/false);
-      if (net.ok()) resolved.precision = EnginePrecision::kBf16;
-    }
+    resolved.precision = kernels.native_bf16 && EngineNet::ClassifierAllowsBf16(loaded->config)
+                             ? EnginePrecision::kBf16
+                             : EnginePrecision::kFloat32;
   }
   const bool bf16 = resolved.precision != EnginePrecision::kFloat32;
   if (bf16 && !kernels.native_bf16 && options.kernels != EngineKernels::kGeneric)
     return absl::FailedPreconditionError(
         "bf16 precision needs a CPU with AVX512_BF16 (use float32)");
-  if (!bf16 || !net.ok())
-    net = EngineNet::Create(loaded->config, loaded->file, bf16,
-                            resolved.precision == EnginePrecision::kBf16Full);
+  auto net = EngineNet::Create(loaded->config, loaded->file, bf16,
+                               resolved.precision == EnginePrecision::kBf16Full);
   if (!net.ok())
     return absl::InvalidArgumentError(absl::StrCat(source, ": ", net.status().message()));
   std::unique_ptr<LearnedChecker> checker(new LearnedChecker());

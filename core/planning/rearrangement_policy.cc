@@ -287,20 +287,20 @@ absl::Status RearrangementPolicy::SelectTarget(const Perception& perception, dou
                  object_index_, retrying_->retries + 1, objects_done_ - retrying_->placed_before);
   }
   if (pick < 0) return absl::OkStatus();
+  TakeScene(perception, pick);
+  target_ = perception.objects[pick];  // before the scene: its note names the target
+  target_seen_at_B_ = target_->Centroid();
   {
     // Where the target is against the nearest place an object was put: a
     // placed object taken again shows here as a small distance.
-    const Vec3 c = perception.objects[pick].Centroid();
+    const Vec3& c = target_seen_at_B_;
     double nearest = std::numeric_limits<double>::infinity();
     for (const Vec3& p : done_places_B_) nearest = std::min(nearest, (p - c).norm());
     spdlog::info(
         "policy: object {}: target of {} points at ({:.3f}, {:.3f}, {:.3f}) in B, {:.3f} m "
         "from the nearest place done",
-        object_index_, perception.objects[pick].points_B.size() / 3, c.x(), c.y(), c.z(), nearest);
+        object_index_, target_->points_B.size() / 3, c.x(), c.y(), c.z(), nearest);
   }
-  TakeScene(perception, pick);
-  target_ = perception.objects[pick];  // before the scene: its note names the target
-  target_seen_at_B_ = target_->Centroid();
   camera_B_ = perception.camera_B;
   looks_done_ = 0;
   looks_wanted_ = options_.look_when == PolicyOptions::LookWhen::kAlways;

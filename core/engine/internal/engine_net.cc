@@ -209,6 +209,13 @@ Scratch& ThreadScratch() {
   return s;
 }
 
+bool EngineNet::ClassifierAllowsBf16(const ModelConfig& c) {
+  const int layers = static_cast<int>(c.classifier.size());
+  bool ok = layers >= 2;
+  for (int i = 0; i + 1 < layers; ++i) ok = ok && c.classifier[i] % 2 == 0;
+  return ok;
+}
+
 absl::StatusOr<std::unique_ptr<EngineNet>> EngineNet::Create(const ModelConfig& c,
                                                              const ModelFile& file, bool bf16,
                                                              bool bf16_encoders) {
@@ -267,9 +274,7 @@ absl::StatusOr<std::unique_ptr<EngineNet>> EngineNet::Create(const ModelConfig& 
     cls.b1 = b->data;
   }
   const int layers = static_cast<int>(c.classifier.size());
-  bool bf16_ok = bf16 && layers >= 2;
-  for (int i = 0; i + 1 < layers; ++i) bf16_ok = bf16_ok && c.classifier[i] % 2 == 0;
-  if (bf16 && !bf16_ok)
+  if (bf16 && !ClassifierAllowsBf16(c))
     return absl::InvalidArgumentError(
         "bf16 needs at least two hidden classifier layers of even width");
   for (int i = 1; i < layers; ++i) {

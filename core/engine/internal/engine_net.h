@@ -106,6 +106,9 @@ class EngineNet {
   static absl::StatusOr<std::unique_ptr<EngineNet>> Create(const ModelConfig& config,
                                                            const ModelFile& file, bool bf16,
                                                            bool bf16_encoders = false);
+  // Whether the classifier can run in bf16: at least two hidden layers, of
+  // even widths (Create refuses bf16 otherwise).
+  static bool ClassifierAllowsBf16(const ModelConfig& config);
 
   const ModelConfig& config() const { return config_; }
   int h1() const { return cls_.h1; }
