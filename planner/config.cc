@@ -157,6 +157,11 @@ void AddGraspFlags(CLI::App* app, PlannerConfig* c) {
   EnvOption(app, "--grasp-max-ik-tries", g.max_ik_tries,
             "grasp selection: with --grasp-ik-until-pairs, candidates given to IK at most (0: all)")
       ->check(CLI::NonNegativeNumber);
+  EnvOption(
+      app, "--grasp-ik-batches", g.ik_batches,
+      "grasp selection: batches of --grasp-max-ik candidates tried down the ranking, the next "
+      "only when no plan of the ones before passed the arm check (1: the best batch alone)")
+      ->check(CLI::PositiveNumber);
   EnvOption(app, "--grasp-ik-restarts", g.ik.max_restarts,
             "grasp selection: IK restarts per pose after the seeded attempt");
   EnvOption(app, "--grasp-max-joint-delta", g.max_joint_delta,
@@ -197,6 +202,11 @@ void AddEpisodeFlags(CLI::App* app, PlannerConfig* c) {
   EnvOption(app, "--placement-clearance", c->policy.placement.clearance_m,
             "placements that keep the held object this far (m, x-y) from every perceived scene "
             "point are tried first (0: the lowest first, wherever)")
+      ->check(CLI::Range(0.0, 0.5));
+  EnvOption(app, "--place-lower-to", c->policy.place_lower_to_m,
+            "after a placement clear of the scene is reached, move the hand straight down until "
+            "the held object is this far (m) above the height it rested at, then open (0: open "
+            "where the placement was reached)")
       ->check(CLI::Range(0.0, 0.5));
   EnvOption(app, "--retry-left", c->policy.retry_left,
             "take an object left unmoved (no grasp found, grasps missed, no progress) again up "

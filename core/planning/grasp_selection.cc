@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
 
 #include "core/common/status.h"
@@ -62,19 +63,105 @@ bool SceneCollides(const RobotResult& r, size_t c, double arm_thr, double grippe
   return false;
 }
 
-}  // namespace
+// Step 2 on order[begin, end): IK pairs, the pre-grasp from q_now and the
+// grasp from the pre-grasp solution, at most max_ik.
+std::vector<GraspPlan> SolveIkPairs(const GraspSelectionOptions& o,
+                                    const std::vector<CloudGrasp>& candidates,
+                                    const std::vector<int64_t>& order, size_t begin, size_t end,
+                                    const std::vector<double>& gripper_p,
+                                    const panda::JointVector& q_now) {
+  std::vector<GraspPlan> plans;
+  const Pose X_HT = Gripper::X_HT();
+  for (size_t j = begin; j < end; ++j) {
+    if (static_cast<int>(plans.size()) >= o.max_ik) break;
+    const int64_t i = order[j];
+    const CloudGrasp& g = candidates[i];
+    auto pre_ik = panda::SolveIk(g.X_BH_pregrasp * X_HT, q_now, o.ik);
+    if (!pre_ik.ok()) continue;
+    auto grasp_ik = panda::SolveIk(g.X_BH * X_HT, pre_ik->q, o.ik);
+    if (!grasp_ik.ok()) continue;
+    if ((grasp_ik->q - pre_ik->q).cwiseAbs().maxCoeff() >= o.max_joint_delta) continue;
+    GraspPlan plan;
+    plan.grasp = g;
+    plan.q_pregrasp = pre_ik->q;
+    plan.q_grasp = grasp_ik->q;
+    plan.max_probability = plan.gripper_probability = gripper_p[i];
+    plans.push_back(plan);
+  }
+  return plans;
+}
 
+// Step 3: the arm at both solutions of every plan, one batch; the plans that
+// pass are scored and appended to *kept.
+absl::Status CheckArm(const GraspSelectionOptions& o, const ConfigurationScorer& scorer,
+                      const panda::JointVector& q_now, const std::vector<GraspPlan>& plans,
+                      const std::function<double(const CloudGrasp&)>& shape_score,
+                      GraspSelectionStats* stats, std::vector<GraspPlan>* kept) {
+  if (plans.empty()) return absl::OkStatus();
+  const double gripper_thr = o.gripper_threshold;
+  const double arm_thr = o.configuration_threshold;
+  std::vector<double> q(plans.size() * 2 * panda::kNumJoints);
+  for (size_t k = 0; k < plans.size(); ++k) {
+    std::copy(plans[k].q_grasp.data(), plans[k].q_grasp.data() + 7, &q[14 * k]);
+    std::copy(plans[k].q_pregrasp.data(), plans[k].q_pregrasp.data() + 7, &q[14 * k + 7]);
+  }
+  ConfigurationQuery query;
+  query.joints = q.data();
+  query.num_configs = static_cast<int64_t>(2 * plans.size());
+  query.openings = &o.sampler.opening;
+  query.num_openings = 1;
+  query.self_collision = true;
+  query.return_links = true;  // which link decides, for the log
+  RobotResult r;
+  SCN_RETURN_IF_ERROR(scorer.ScoreConfigurations(query, &r));
+  stats->configurations_scored += query.num_configs;
+  if (o.gripper_links == GripperLinksInArmCheck::kIgnored) WithoutGripperLinks(&r);
+  const double gripper_link_thr =
+      o.gripper_links == GripperLinksInArmCheck::kGripperThreshold ? gripper_thr : arm_thr;
+  for (size_t k = 0; k < plans.size(); ++k) {
+    bool ok = true;
+    for (size_t c = 2 * k; c < 2 * k + 2 && ok; ++c) {
+      const bool scene = SceneCollides(r, c, arm_thr, gripper_link_thr);
+      ok = !scene && r.within_limits[c] != 0 &&
+           (r.self_collision.empty() || r.self_collision[c] == 0);
+      if (!ok) ++stats->arm_refused_by[RefusedBy(r, c, scene)];
+    }
+    if (!ok) continue;
+    GraspPlan plan = plans[k];
+    plan.arm_probability = std::max(r.probabilities[2 * k], r.probabilities[2 * k + 1]);
+    const int L = r.num_links;
+    if (L > 0 && r.link_probabilities.size() == r.probabilities.size() * L) {
+      float best = -1;
+      for (size_t c = 2 * k; c < 2 * k + 2; ++c) {
+        for (int l = 0; l < L; ++l) {
+          if (r.link_probabilities[c * L + l] > best) {
+            best = r.link_probabilities[c * L + l];
+            plan.arm_link = l;
+          }
+        }
+      }
+    }
+    plan.max_probability = std::max(plan.gripper_probability, plan.arm_probability);
+    plan.score = o.probability_weight * plan.max_probability + shape_score(plan.grasp) +
+                 o.joint_weight * (plan.q_pregrasp - q_now).norm() / M_PI;
+    kept->push_back(plan);
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
 
 absl::StatusOr<GraspSelector> GraspSelector::Create(ConfigurationScorer& scorer,
                                                     const GraspSelectionOptions& options) {
-  if (options.max_ik < 1 || options.max_ik_tries < 0 || options.max_results < 1 ||
-      !(options.max_joint_delta > 0) || options.gripper_points < 16 ||
+  if (options.max_ik < 1 || options.max_ik_tries < 0 || options.ik_batches < 1 ||
+      options.max_results < 1 || !(options.max_joint_delta > 0) || options.gripper_points < 16 ||
       options.approach_checks < 0 || options.approach_checks > 100 ||
       !(options.approach_threshold >= 0 && options.approach_threshold <= 1) ||
       !(options.probability_weight >= 0) ||
       !(options.gripper_pad >= 0 && options.gripper_pad <= 0.05)) {
     return absl::InvalidArgumentError(
-        "GraspSelector: max_ik and max_results >= 1, max_ik_tries >= 0, max_joint_delta > 0, "
+        "GraspSelector: max_ik, ik_batches and max_results >= 1, max_ik_tries >= 0, "
+        "max_joint_delta > 0, "
         "gripper_points >= 16, "
         "approach_checks in [0, 100], approach_threshold in [0, 1], probability_weight >= 0, "
         "gripper_pad in [0, 0.05] m");
@@ -165,82 +252,27 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
       return !candidates[a].inferred_contact;
     return pre[a] < pre[b];
   });
+  // Batches of candidates down the ranking: one batch of max_ik (or, with
+  // ik_until_pairs, one of every candidate until max_ik pairs) unless
+  // ik_batches asks for more, and a later batch only when no plan of the
+  // earlier ones survived the arm check.
   const int tries = !options_.ik_until_pairs    ? options_.max_ik
                     : options_.max_ik_tries > 0 ? options_.max_ik_tries
                                                 : static_cast<int>(order.size());
-  if (static_cast<int>(order.size()) > tries) order.resize(tries);
-
-  // 2. IK: pre-grasp from q_now, grasp from the pre-grasp solution.
-  std::vector<GraspPlan> plans;
-  const Pose X_HT = Gripper::X_HT();
-  for (int64_t i : order) {
-    if (static_cast<int>(plans.size()) >= options_.max_ik) break;
-    const CloudGrasp& g = candidates[i];
-    auto pre_ik = panda::SolveIk(g.X_BH_pregrasp * X_HT, q_now, options_.ik);
-    if (!pre_ik.ok()) continue;
-    auto grasp_ik = panda::SolveIk(g.X_BH * X_HT, pre_ik->q, options_.ik);
-    if (!grasp_ik.ok()) continue;
-    if ((grasp_ik->q - pre_ik->q).cwiseAbs().maxCoeff() >= options_.max_joint_delta) continue;
-    GraspPlan plan;
-    plan.grasp = g;
-    plan.q_pregrasp = pre_ik->q;
-    plan.q_grasp = grasp_ik->q;
-    plan.max_probability = plan.gripper_probability = gripper_p[i];
-    plans.push_back(plan);
-  }
-  stats.ik_pairs = static_cast<int>(plans.size());
-
-  // 3. The arm at both solutions, one batch.
   std::vector<GraspPlan> kept;
-  if (before_arm_check) SCN_RETURN_IF_ERROR(before_arm_check());
-  if (!plans.empty()) {
-    std::vector<double> q(plans.size() * 2 * panda::kNumJoints);
-    for (size_t k = 0; k < plans.size(); ++k) {
-      std::copy(plans[k].q_grasp.data(), plans[k].q_grasp.data() + 7, &q[14 * k]);
-      std::copy(plans[k].q_pregrasp.data(), plans[k].q_pregrasp.data() + 7, &q[14 * k + 7]);
-    }
-    ConfigurationQuery query;
-    query.joints = q.data();
-    query.num_configs = static_cast<int64_t>(2 * plans.size());
-    query.openings = &options_.sampler.opening;
-    query.num_openings = 1;
-    query.self_collision = true;
-    query.return_links = true;  // which link decides, for the log
-    RobotResult r;
-    SCN_RETURN_IF_ERROR(scorer.ScoreConfigurations(query, &r));
-    stats.configurations_scored = query.num_configs;
-    if (options_.gripper_links == GripperLinksInArmCheck::kIgnored) WithoutGripperLinks(&r);
-    const double gripper_link_thr =
-        options_.gripper_links == GripperLinksInArmCheck::kGripperThreshold ? gripper_thr : arm_thr;
-    for (size_t k = 0; k < plans.size(); ++k) {
-      bool ok = true;
-      for (size_t c = 2 * k; c < 2 * k + 2 && ok; ++c) {
-        const bool scene = SceneCollides(r, c, arm_thr, gripper_link_thr);
-        ok = !scene && r.within_limits[c] != 0 &&
-             (r.self_collision.empty() || r.self_collision[c] == 0);
-        if (!ok) ++stats.arm_refused_by[RefusedBy(r, c, scene)];
-      }
-      if (!ok) continue;
-      GraspPlan plan = plans[k];
-      plan.arm_probability = std::max(r.probabilities[2 * k], r.probabilities[2 * k + 1]);
-      const int L = r.num_links;
-      if (L > 0 && r.link_probabilities.size() == r.probabilities.size() * L) {
-        float best = -1;
-        for (size_t c = 2 * k; c < 2 * k + 2; ++c) {
-          for (int l = 0; l < L; ++l) {
-            if (r.link_probabilities[c * L + l] > best) {
-              best = r.link_probabilities[c * L + l];
-              plan.arm_link = l;
-            }
-          }
-        }
-      }
-      plan.max_probability = std::max(plan.gripper_probability, plan.arm_probability);
-      plan.score = options_.probability_weight * plan.max_probability + shape_score(plan.grasp) +
-                   options_.joint_weight * (plan.q_pregrasp - q_now).norm() / M_PI;
-      kept.push_back(plan);
-    }
+  bool arm_scene_set = false;
+  size_t next = 0;
+  for (int batch = 0; batch < options_.ik_batches && next < order.size() && kept.empty(); ++batch) {
+    const size_t end = std::min(order.size(), next + static_cast<size_t>(tries));
+    std::vector<GraspPlan> plans =
+        SolveIkPairs(options_, candidates, order, next, end, gripper_p, q_now);
+    next = end;
+    stats.ik_pairs += static_cast<int>(plans.size());
+    if (!arm_scene_set && before_arm_check) SCN_RETURN_IF_ERROR(before_arm_check());
+    arm_scene_set = true;
+    SCN_RETURN_IF_ERROR(CheckArm(options_, scorer, q_now, plans, shape_score, &stats, &kept));
   }
+  if (!arm_scene_set && before_arm_check) SCN_RETURN_IF_ERROR(before_arm_check());
   stats.arm_free = static_cast<int>(kept.size());
   std::stable_sort(kept.begin(), kept.end(), [&](const GraspPlan& a, const GraspPlan& b) {
     if (measured_first && a.grasp.inferred_contact != b.grasp.inferred_contact)

@@ -11,7 +11,9 @@
 //     pair is kept when every joint differs by less than max_joint_delta;
 //  3. both solutions of every pair, 2K configurations in ONE
 //     ScoreConfigurations call (arm, hand and fingers, self-collision on):
-//     both must be free, self-collision-free and within the limits.
+//     both must be free, self-collision-free and within the limits;
+//     when no plan is left, 2 and 3 again on the next max_ik down the
+//     ranking, up to ik_batches batches.
 // We check the gripper as an object pose rather than as hand-only robot
 // configurations because a pose query needs no IK: the cheap pose batch
 // prunes the candidates before the costly IK, and the arm batch then checks
@@ -52,6 +54,14 @@ struct GraspSelectionOptions {
   // best max_ik are out of reach, the next ones are tried instead of none.
   bool ik_until_pairs = false;
   int max_ik_tries = 0;
+  // Batches of IK (the max_ik best, or with ik_until_pairs the tries
+  // above) tried down the ranking, the next only when no plan of the ones
+  // before passed the arm check: 1 is the best batch alone. Unlike
+  // ik_until_pairs this changes nothing where the first batch has a plan;
+  // it answers a target whose best grasps are all out of reach or refused.
+  // 4 placed more or as many for every checker on the choosing and
+  // confirming sets (docs/benchmarks.md, "IK batches down the ranking").
+  int ik_batches = 4;
   double max_joint_delta = 0.25;  // rad, grasp vs pre-grasp, every joint
   int max_results = 10;           // plans returned at most
   // Below the threshold a probability says "free", and a learned checker's

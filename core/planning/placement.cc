@@ -76,7 +76,7 @@ absl::StatusOr<std::vector<Placement>> SelectPlacements(
   for (int64_t i = 0; i < N; ++i)
     if (p[i] <= thr) order.push_back(i);
   std::vector<uint8_t> clear(N, 0);
-  if (o.clearance_m > 0 && scene != nullptr && scene->n > 0) {
+  if (o.clearance_m > 0 && scene != nullptr) {  // an empty scene leaves every sample clear
     const double reach = scene->object_radius_m + o.clearance_m;
     const double cell = std::max(reach, 0.01);
     auto cell_of = [cell](double v) { return static_cast<int64_t>(std::floor(v / cell)); };

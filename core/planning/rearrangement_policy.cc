@@ -55,18 +55,20 @@ std::string NoGraspDetail(const GraspSelectionStats& stats, int64_t n, int64_t n
 
 PolicyCommand None() { return PolicyCommand{}; }
 
-// The lift's and the retreat's move: the straight line, as far as it has
-// IK; when not even its first waypoint has, the joint-space chord to the
-// end's IK (tcp_line.h).
-absl::StatusOr<std::vector<TrajectoryWaypoint>> TcpMove(const panda::JointVector& q,
-                                                        const Vec3& delta_B, int n) {
+// The lift's, the set-down's and the retreat's move, a trajectory command:
+// the straight line, as far as it has IK; when not even its first waypoint
+// has, the joint-space chord to the end's IK (tcp_line.h).
+absl::StatusOr<PolicyCommand> TcpMove(const panda::JointVector& q, const Vec3& delta_B, int n,
+                                      const char* purpose) {
   std::string cut_short;
   SCN_ASSIGN_OR_RETURN(std::vector<panda::JointVector> line,
                        TcpLineOrChord(q, delta_B, n, &cut_short));
   if (!cut_short.empty()) spdlog::warn("policy: straight TCP move {}", cut_short);
-  std::vector<TrajectoryWaypoint> out;
-  for (const panda::JointVector& c : line) out.push_back({c, false});
-  return out;
+  PolicyCommand cmd;
+  cmd.type = PolicyCommand::Type::kTrajectory;
+  for (const panda::JointVector& c : line) cmd.trajectory.push_back({c, false});
+  cmd.purpose = purpose;
+  return cmd;
 }
 
 Pose HandPose(const panda::JointVector& q, double opening) {
@@ -793,14 +795,8 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepLift(const PolicyObservat
   if (phases_.lift == LiftPhase::kLift) {
     phases_.lift = LiftPhase::kSelectPlacements;
     auto lift =
-        TcpMove(obs.q, Vec3(0, 0, options_.lift_height), options_.straight_waypoints);
-    if (lift.ok()) {
-      PolicyCommand cmd;
-      cmd.type = PolicyCommand::Type::kTrajectory;
-      cmd.trajectory = *std::move(lift);
-      cmd.purpose = "lift";
-      return Discrete(std::move(cmd));
-    }
+        TcpMove(obs.q, Vec3(0, 0, options_.lift_height), options_.straight_waypoints, "lift");
+    if (lift.ok()) return Discrete(*std::move(lift));
     spdlog::warn("policy: no IK for the lift ({}); placing from here",
                  std::string(lift.status().message()));
   }
@@ -854,7 +850,15 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObserva
   SCN_ASSIGN_OR_RETURN(PolicyCommand cmd, MppiStep(obs, goals, obs.finger_width, &reached, &goal));
   cmd.purpose = "place";
   if (reached) {
-    done_places_B_.push_back(placements_[goal].X_BO * seen_O_);
+    // Set down from where the hand is (MPPI stops within reach_tolerance of
+    // the goal), only over a placement clear of the scene.
+    lower_by_m_ = 0;
+    if (options_.place_lower_to_m > 0 && placements_[goal].clear) {
+      const double above_rest_m = (HandPose(obs.q, obs.finger_width) * X_HO_).translation().z() -
+                                  X_BO_rest_.translation().z();
+      lower_by_m_ = std::max(0.0, above_rest_m - options_.place_lower_to_m);
+    }
+    done_places_B_.push_back(placements_[goal].X_BO * seen_O_ - Vec3(0, 0, lower_by_m_));
     if (options_.placed_claims_nearest)
       placed_.push_back({placements_[goal].X_BO * seen_O_, held_radius_m_});
     const Pose& X_BO = placements_[goal].X_BO;
@@ -914,6 +918,17 @@ void RearrangementPolicy::RememberDroppedHere(const PolicyObservation& obs) {
 }
 
 absl::StatusOr<PolicyCommand> RearrangementPolicy::StepRelease(const PolicyObservation& obs) {
+  if (phases_.release == ReleasePhase::kLower) {
+    phases_.release = ReleasePhase::kOpen;
+    const double down_m = std::exchange(lower_by_m_, 0.0);
+    if (down_m > 0) {
+      auto lower = TcpMove(obs.q, Vec3(0, 0, -down_m), options_.straight_waypoints, "set down");
+      if (lower.ok()) return Discrete(*std::move(lower));
+      spdlog::warn("policy: no IK for the set-down ({}); released here",
+                   std::string(lower.status().message()));
+    }
+  }
+  if (Waiting(obs)) return None();
   if (phases_.release == ReleasePhase::kOpen) {
     PolicyCommand open;
     open.type = PolicyCommand::Type::kGripperMove;
@@ -927,15 +942,9 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepRelease(const PolicyObser
   if (phases_.release == ReleasePhase::kRetreat) {
     phases_.release = ReleasePhase::kForgetObject;
     const Vec3 approach_B = HandPose(obs.q, obs.finger_width).linear().col(2);
-    auto retreat =
-        TcpMove(obs.q, -options_.retreat_distance * approach_B, options_.straight_waypoints);
-    if (retreat.ok()) {
-      PolicyCommand cmd;
-      cmd.type = PolicyCommand::Type::kTrajectory;
-      cmd.trajectory = *std::move(retreat);
-      cmd.purpose = "retreat";
-      return Discrete(std::move(cmd));
-    }
+    auto retreat = TcpMove(obs.q, -options_.retreat_distance * approach_B,
+                           options_.straight_waypoints, "retreat");
+    if (retreat.ok()) return Discrete(*std::move(retreat));
     spdlog::warn("policy: no IK for the retreat ({})", std::string(retreat.status().message()));
   }
   if (Waiting(obs)) return None();

@@ -205,6 +205,17 @@ struct PolicyOptions {
   // again from 10-14 to 1-2 per 10 scenes without placing more
   // (docs/benchmarks.md, "Objects taken again, and IK down the ranking").
   bool placed_match_xy = false;
+  // Set down (m; 0: released where the placement was reached): once a
+  // placement clear of the scene (PlacementOptions::clearance_m) is
+  // reached, the hand moves straight down until the held object's bottom
+  // lies this far above the height it rested at, then opens. A checker that
+  // calls the held object near the table colliding places it centimetres
+  // up, and the dropped object is seen lower than it was put. The descent
+  // is exact geometry, asked of no checker: the object's disc keeps
+  // clearance_m from every scene point in x-y at any height, it stops
+  // above the table by this much, and the fingers, which held the object
+  // at least the sampler's contact height above the table, stay above it.
+  double place_lower_to_m = 0;
   double placed_voxel_m = 0.01;
   // Each placed object claims the one perceived object nearest where it
   // was put, when that lies within the placed object's own extent (its
@@ -355,13 +366,13 @@ class RearrangementPolicy {
   enum class ReachPhase { kOpenGripper, kMppiToPregrasp };
   enum class GraspPhase { kApproach, kClose, kCheckHeld, kBackOut, kRetryOrGiveUp };
   enum class LiftPhase { kLift, kSelectPlacements };
-  enum class ReleasePhase { kOpen, kRetreat, kForgetObject };
+  enum class ReleasePhase { kLower, kOpen, kRetreat, kForgetObject };
   enum class LookPhase { kPlan, kMppiToView, kFused };
   struct Phases {
     ReachPhase reach = ReachPhase::kOpenGripper;
     GraspPhase grasp = GraspPhase::kApproach;
     LiftPhase lift = LiftPhase::kLift;
-    ReleasePhase release = ReleasePhase::kOpen;
+    ReleasePhase release = ReleasePhase::kLower;
     LookPhase look = LookPhase::kPlan;
   };
   // One step of the looks (PolicyOptions::views): true with *command while
@@ -404,6 +415,9 @@ class RearrangementPolicy {
   };
   std::vector<PlacedObject> placed_;
   double held_radius_m_ = 0;
+  // The straight descent after the placement reached (place_lower_to_m),
+  // 0 when the object is released where it is.
+  double lower_by_m_ = 0;
   std::vector<float> held_cloud_O_;
   // Whether a perceived centroid is the object put (or left) at done_B.
   bool IsSeenAt(const Vec3& centroid_B, const Vec3& done_B) const;

@@ -256,21 +256,32 @@ TEST(GraspSelectionTest, TheProbabilityWeightSetsWhatTheRankingTakesFromTheCheck
 // Where the best-ranked candidates are out of reach, IK down the ranking
 // (ik_until_pairs) finds pairs on the next ones; the best max_ik alone
 // find none.
-TEST(GraspSelectionTest, IkGoesDownTheRankingUntilItFindsPairs) {
-  // Two boxes in one target: one in reach, one 1.5 m out, beyond the arm.
-  std::vector<float> pts, nrm, far_pts, far_nrm;
-  testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.08), 200, 5, &pts, &nrm);
-  testing::BoxCloud(1.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.08), 200, 5, &far_pts, &far_nrm);
-  pts.insert(pts.end(), far_pts.begin(), far_pts.end());
-  nrm.insert(nrm.end(), far_nrm.begin(), far_nrm.end());
+// Two boxes in one target, one in reach and one 1.5 m out, beyond the arm,
+// whose grasps score lowest so that they rank first.
+struct FarBoxRanksFirst {
+  std::vector<float> pts, nrm;
   testing::FakeScorer scorer;
-  // The far box's grasps score lowest, so they rank first.
-  scorer.pose_probability = [](const Pose& X, const ObjectHandle&) {
-    return X.translation().x() > 1.0 ? 0.0f : 0.3f;
-  };
+  FarBoxRanksFirst() {
+    std::vector<float> far_pts, far_nrm;
+    testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.08), 200, 5, &pts, &nrm);
+    testing::BoxCloud(1.5, 0.0, 0.0, Vec3(0.05, 0.05, 0.08), 200, 5, &far_pts, &far_nrm);
+    pts.insert(pts.end(), far_pts.begin(), far_pts.end());
+    nrm.insert(nrm.end(), far_nrm.begin(), far_nrm.end());
+    scorer.pose_probability = [](const Pose& X, const ObjectHandle&) {
+      return X.translation().x() > 1.0 ? 0.0f : 0.3f;
+    };
+  }
+};
+
+TEST(GraspSelectionTest, IkGoesDownTheRankingUntilItFindsPairs) {
+  FarBoxRanksFirst target;
+  auto& pts = target.pts;
+  auto& nrm = target.nrm;
+  auto& scorer = target.scorer;
   GraspSelectionOptions o = testing::GraspAt();
   o.sampler.num_candidates = 80;
   o.max_ik = 4;
+  o.ik_batches = 1;  // the best max_ik alone
   o.probability_weight = 10;
   for (const bool until_pairs : {false, true}) {
     SCOPED_TRACE(until_pairs ? "IK until pairs" : "the best max_ik only");
@@ -293,6 +304,48 @@ TEST(GraspSelectionTest, IkGoesDownTheRankingUntilItFindsPairs) {
   o.ik_until_pairs = true;
   o.max_ik_tries = -1;
   EXPECT_FALSE(GraspSelector::Create(scorer, o).ok());
+}
+
+// Further IK batches go down the ranking only when the ones before left no
+// plan: out of reach first, they find the box in reach; where the first
+// batch has a plan they change nothing.
+TEST(GraspSelectionTest, NextIkBatchOnlyWhenTheOnesBeforeLeftNoPlan) {
+  FarBoxRanksFirst target;
+  GraspSelectionOptions o = testing::GraspAt();
+  o.sampler.num_candidates = 80;
+  o.max_ik = 4;
+  o.probability_weight = 10;
+  auto select = [&](int batches, const TargetSurface& surface, GraspSelectionStats* stats) {
+    o.ik_batches = batches;
+    auto selector = GraspSelector::Create(target.scorer, o);
+    EXPECT_TRUE(selector.ok()) << selector.status();
+    auto plans = selector->Select(target.scorer, Home(), surface, 3, stats);
+    EXPECT_TRUE(plans.ok()) << plans.status();
+    return plans.ok() ? *plans : std::vector<GraspPlan>{};
+  };
+  const TargetSurface two_boxes = Surface(target.pts, target.nrm);
+  GraspSelectionStats one, many;
+  EXPECT_TRUE(select(1, two_boxes, &one).empty());
+  const std::vector<GraspPlan> found = select(40, two_boxes, &many);
+  ASSERT_FALSE(found.empty());
+  for (const GraspPlan& p : found) EXPECT_LT(p.grasp.X_BH.translation().x(), 1.0);
+  EXPECT_EQ(one.ik_pairs, 0);
+  EXPECT_GT(many.ik_pairs, 0);
+  EXPECT_LE(many.ik_pairs, o.max_ik * 40);
+
+  // The box in reach alone: the first batch has plans, so more batches
+  // give the same plans from the same configurations scored.
+  const BoxTarget box;
+  GraspSelectionStats first, more;
+  const std::vector<GraspPlan> a = select(1, box.surface(), &first);
+  const std::vector<GraspPlan> b = select(5, box.surface(), &more);
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t k = 0; k < a.size(); ++k) EXPECT_TRUE(a[k].q_grasp.isApprox(b[k].q_grasp));
+  EXPECT_EQ(first.configurations_scored, more.configurations_scored);
+
+  o.ik_batches = 0;
+  EXPECT_FALSE(GraspSelector::Create(target.scorer, o).ok());
 }
 
 // A robot threshold (MPPI's) for the arm check; the gripper poses keep

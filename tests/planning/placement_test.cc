@@ -133,6 +133,13 @@ TEST(PlacementTest, PlacementsClearOfTheSceneComeFirst) {
     EXPECT_FALSE(p.clear);
   }
   EXPECT_GT(near_wall, 0);
+  // A scene with nothing in it leaves every free place clear.
+  o.clearance_m = 0.03;
+  scene.n = 0;
+  auto empty = select();
+  ASSERT_TRUE(empty.ok());
+  ASSERT_FALSE(empty->empty());
+  for (const Placement& p : *empty) EXPECT_TRUE(p.clear);
   o.clearance_m = -0.01;
   EXPECT_FALSE(select().ok());
 }

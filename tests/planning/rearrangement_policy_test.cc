@@ -55,6 +55,9 @@ struct FakeWorkcell {
   // more than 4 cm past its centre): a placed object shows another side.
   bool far_end_after_release = false;
   int releases = 0;
+  // The grid below the box is perceived as the table rather than as
+  // background (the scene then holds nothing but the objects).
+  bool grid_is_table = false;
   // The external camera's place and a wrist camera on the hand: what the
   // looks need.
   void AddWristCamera() {
@@ -72,6 +75,10 @@ struct FakeWorkcell {
         perception.background_B.insert(perception.background_B.end(),
                                        {0.1f + 0.05f * i, -0.5f + 0.05f * j, 0.f});
       }
+    if (grid_is_table) {
+      perception.table_B = std::move(perception.background_B);
+      perception.background_B.clear();
+    }
     perception.objects.clear();
     if (!held) {
       ObservedObject o;
@@ -603,7 +610,57 @@ TEST(RearrangementPolicyTest, AnObjectLeftIsTakenAgainOnceANeighbourMoved) {
     EXPECT_EQ(causes[0], TransitionCause::kNoGraspFound);
     EXPECT_EQ(policy->objects_done(), retry > 0 ? 2 : 1);
     EXPECT_EQ(cell.releases, retry > 0 ? 2 : 1);
-    if (retry > 0) EXPECT_EQ(policy->transitions()[1].object, 1);
+    if (retry > 0) {
+      EXPECT_EQ(policy->transitions()[1].object, 1);
+    }
+  }
+}
+
+// A checker that calls the held object colliding below 5 cm over its rest
+// gets a placement that high; with place_lower_to_m the hand then moves
+// straight down until the object is that far above its rest, and opens
+// there. Without it the object is released where the placement was reached.
+TEST(RearrangementPolicyTest, AClearPlacementIsSetDownToJustAboveTheRest) {
+  const double rest_z = FakeWorkcell().box_center.z();
+  for (const double lower_to : {0.0, 0.01}) {
+    SCOPED_TRACE(lower_to);
+    testing::FakeScorer scorer;
+    scorer.pose_probability = [rest_z](const Pose& X, const ObjectHandle& object) {
+      return object.id != "fake-1" && X.translation().z() < rest_z + 0.05 ? 1.f : 0.f;
+    };
+    PolicyOptions o = TestOptions();
+    o.place_lower_to_m = lower_to;
+    auto policy = RearrangementPolicy::Create(&scorer, o);
+    ASSERT_TRUE(policy.ok()) << policy.status();
+    FakeWorkcell cell;
+    cell.grid_is_table = true;
+    // The object's height over its rest when the fingers open, and the
+    // set-down that came before.
+    double released_above_rest = -1;
+    const PolicyCommand* set_down = nullptr;
+    for (int i = 0; i < 400 && policy->state() != PolicyState::kDone; ++i) {
+      auto cmd = policy->Step(cell.Observe());
+      ASSERT_TRUE(cmd.ok()) << cmd.status();
+      if (cmd->type == Type::kGripperMove && cell.held)
+        released_above_rest = (Hand(cell.q, cell.width) * cell.X_HO).translation().z() - rest_z;
+      cell.Execute(*cmd, policy->state());
+      if (cmd->type == Type::kTrajectory && std::string(cmd->purpose) == "set down")
+        set_down = &cell.log.back();
+    }
+    EXPECT_EQ(policy->objects_done(), 1);
+    ASSERT_GE(released_above_rest, 0);
+    if (lower_to == 0) {
+      EXPECT_EQ(set_down, nullptr);
+      EXPECT_GT(released_above_rest, 0.03);  // where the placement was reached
+    } else {
+      ASSERT_NE(set_down, nullptr);
+      EXPECT_NEAR(released_above_rest, lower_to, 0.003);
+      // Straight down: the TCP keeps its x-y.
+      const Vec3 a = panda::TcpPose(set_down->trajectory.front().q).translation();
+      const Vec3 b = panda::TcpPose(set_down->trajectory.back().q).translation();
+      EXPECT_LT((b - a).head<2>().norm(), 1e-3);
+      EXPECT_LT(b.z(), a.z() - 0.03);
+    }
   }
 }
 
