@@ -116,17 +116,39 @@ struct GripperBoxes {
   }
 };
 
+// Whether a finger closing at X_BH from `opening` meets one of `scene`'s
+// points before the target's (hash, n points): each finger's least travel
+// to a point in its parts' footprints, as the simulated and a real finger
+// stop at the first thing they meet. Each finger travels half the opening
+// at most.
+bool ClosesOnScene(const Pose& X_BH, const VoxelHash& hash, int64_t n, const GripperBoxes& boxes,
+                   const std::vector<Vec3>& scene, double opening) {
+  const Pose X_HB = X_BH.inverse();
+  auto least_travel = [&](auto&& point, int64_t count, double* left, double* right) {
+    for (int64_t i = 0; i < count; ++i) {
+      const Vec3 p = X_HB * point(i);
+      *left = std::min(*left, boxes.LeftTravelTo(p));
+      *right = std::min(*right, boxes.LeftTravelTo(Vec3(-p.x(), -p.y(), p.z())));
+    }
+  };
+  const double reach = opening / 2;
+  double target_l = reach, target_r = reach;
+  least_travel([&](int64_t i) { return hash.P(i); }, n, &target_l, &target_r);
+  double scene_l = std::numeric_limits<double>::infinity(), scene_r = scene_l;
+  least_travel([&](int64_t i) { return scene[i]; }, static_cast<int64_t>(scene.size()), &scene_l,
+               &scene_r);
+  return scene_l < target_l || scene_r < target_r;
+}
+
 double Angle(const Vec3& a, const Vec3& b) {
   return std::acos(std::clamp(a.dot(b) / (a.norm() * b.norm()), -1.0, 1.0));
 }
 
 }  // namespace
 
-absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
-                                                          const float* normals_B, int64_t n,
-                                                          const PointCloud& gripper_cloud_H,
-                                                          const CloudGraspOptions& o,
-                                                          uint64_t seed, CloudGraspStats* stats) {
+absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(
+    const float* points_B, const float* normals_B, int64_t n, const PointCloud& gripper_cloud_H,
+    const CloudGraspOptions& o, uint64_t seed, CloudGraspStats* stats, const ScenePoints* scene) {
   if (points_B == nullptr || normals_B == nullptr || n < 2) {
     return absl::InvalidArgumentError("SampleCloudGrasps: need at least 2 points with normals");
   }
@@ -164,6 +186,29 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
     normals[i].normalize();
   }
   const VoxelHash hash(points_B, n, o.max_width);
+  // The scene points a closing finger can meet: within the target's extent
+  // plus the gripper's reach (the fingers' footprints lie within 0.15 m of
+  // the hand's origin, which lies within kPadReach + max_standoff of the
+  // target's points).
+  std::vector<Vec3> nearby;
+  if (o.closing_clear_of_scene && scene != nullptr && scene->n > 0) {
+    if (scene->points_B == nullptr || scene->n < 0)
+      return absl::InvalidArgumentError("SampleCloudGrasps: scene points missing");
+    Vec3 lo = hash.P(0), hi = lo;
+    for (int64_t i = 1; i < n; ++i) {
+      lo = lo.cwiseMin(hash.P(i));
+      hi = hi.cwiseMax(hash.P(i));
+    }
+    const Vec3 pad = Vec3::Constant(0.15 + kPadReach + o.max_standoff);
+    for (int64_t k = 0; k < scene->n; ++k) {
+      const Vec3 q(scene->points_B[3 * k], scene->points_B[3 * k + 1], scene->points_B[3 * k + 2]);
+      if (!q.allFinite())
+        return absl::InvalidArgumentError("SampleCloudGrasps: non-finite scene point " +
+                                          std::to_string(k));
+      if (((q - lo).array() >= -pad.array()).all() && ((hi - q).array() >= -pad.array()).all())
+        nearby.push_back(q);
+    }
+  }
   const GripperBoxes boxes(gripper_cloud_H, o.opening);
   const double cone = o.friction_cone_deg * M_PI / 180;
   const double max_up = std::sin(o.max_approach_elevation_deg * M_PI / 180);
@@ -307,7 +352,7 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
         ++counts.from_below;
         continue;
       }
-      bool above_table_once = false, kept_one = false;
+      bool above_table_once = false, kept_one = false, closes_on_scene = false;
       for (double s = 0; s <= o.max_standoff + 1e-12; s += o.standoff_step) {
         const Pose X_BH = GraspPose(c - s * approach, y, approach);
         const Pose X_BP = PreGraspPose(X_BH, o.pregrasp_offset);
@@ -318,6 +363,10 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
         above_table_once = true;
         Touch touch;
         if (!free_of_target(X_BH, &touch)) continue;
+        if (!nearby.empty() && ClosesOnScene(X_BH, hash, n, boxes, nearby, o.opening)) {
+          closes_on_scene = true;
+          continue;
+        }
         kept_one = true;
         CloudGrasp g;
         g.X_BH = X_BH;
@@ -345,7 +394,10 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
         ++kept;
         break;
       }
-      if (!kept_one) ++(above_table_once ? counts.into_target : counts.below_table);
+      if (!kept_one)
+        ++(closes_on_scene    ? counts.closes_on_scene
+           : above_table_once ? counts.into_target
+                              : counts.below_table);
       if (static_cast<int>(out.size()) >= o.num_candidates) break;
     }
   }

@@ -99,6 +99,14 @@ struct CloudGraspOptions {
   // benchmark scenes this cut robot-object contacts from 124 to 80 with the
   // same objects grasped (docs/planning.md, "Contacts by command").
   double measured_side_clearance = 0.005;
+  // With the scene's points (SampleCloudGrasps' `scene`): a candidate is
+  // dropped when a finger, closing from `opening`, would meet a scene point
+  // before the target's (each finger's least travel to a point in its
+  // boxes' footprints). Closing on a neighbour holds nothing (the
+  // simulator's "the fingers touched different objects"), and the open
+  // gripper checked against the scene is free of it: the neighbour is in
+  // the fingers' way, not in them.
+  bool closing_clear_of_scene = false;
 };
 
 struct CloudGrasp {
@@ -137,6 +145,16 @@ struct CloudGrasp {
 struct CloudGraspStats {
   int64_t first_contacts = 0, too_low = 0, no_partner = 0, pairs = 0;
   int64_t approaches = 0, from_below = 0, below_table = 0, into_target = 0;
+  // Approaches whose standoffs free of the target would all close on a
+  // scene point first (closing_clear_of_scene).
+  int64_t closes_on_scene = 0;
+};
+
+// The target's neighbours for closing_clear_of_scene: n x 3 float in B
+// (the scene without the target and the table).
+struct ScenePoints {
+  const float* points_B = nullptr;
+  int64_t n = 0;
 };
 
 // Up to options.num_candidates candidates on the cloud (points_B and
@@ -146,11 +164,9 @@ struct CloudGraspStats {
 // measured_points outside [0, n],
 // non-finite values, a zero normal, an empty gripper cloud or bad options.
 // Deterministic in its inputs and seed.
-absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(const float* points_B,
-                                                          const float* normals_B, int64_t n,
-                                                          const PointCloud& gripper_cloud_H,
-                                                          const CloudGraspOptions& options,
-                                                          uint64_t seed,
-                                                          CloudGraspStats* stats = nullptr);
+absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(
+    const float* points_B, const float* normals_B, int64_t n, const PointCloud& gripper_cloud_H,
+    const CloudGraspOptions& options, uint64_t seed, CloudGraspStats* stats = nullptr,
+    const ScenePoints* scene = nullptr);
 
 }  // namespace scn::planning

@@ -196,13 +196,13 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
   if (target.given_candidates_B != nullptr) {
     candidates = KeepReachableFromAbove(*target.given_candidates_B, gripper_cloud_H_, sampler);
   } else {
-    SCN_ASSIGN_OR_RETURN(candidates, SampleCloudGrasps(target.points_B, target.normals_B, target.n,
-                                                       gripper_cloud_H_, sampler, seed,
-                                                       &stats.sampler));
+    const ScenePoints scene{target.scene_B, target.n_scene};
+    SCN_ASSIGN_OR_RETURN(
+        candidates, SampleCloudGrasps(target.points_B, target.normals_B, target.n, gripper_cloud_H_,
+                                      sampler, seed, &stats.sampler, &scene));
   }
   stats.candidates = static_cast<int>(candidates.size());
   const double gripper_thr = options_.gripper_threshold;
-  const double arm_thr = options_.configuration_threshold;
   const double cone = std::max(options_.sampler.friction_cone_deg * M_PI / 180, 1e-9);
   auto shape_score = [&](const CloudGrasp& g) {
     return options_.antipodal_weight * g.antipodal_angle / cone +

@@ -41,7 +41,10 @@ std::string NoGraspDetail(const GraspSelectionStats& stats, int64_t n, int64_t n
     absl::StrAppend(&refused, "; sampler: ", c.first_contacts, " first contacts, ", c.too_low,
                     " too low, ", c.no_partner, " without an antipodal partner; ", c.pairs,
                     " pairs, ", c.approaches, " approaches: ", c.from_below, " from below, ",
-                    c.below_table, " below the table, ", c.into_target, " into the target");
+                    c.below_table, " below the table, ", c.into_target, " into the target",
+                    c.closes_on_scene > 0
+                        ? absl::StrCat(", ", c.closes_on_scene, " closing on a neighbour")
+                        : std::string());
   }
   // Most targets without a candidate are wider than the opening or lower
   // than the pads reach.
@@ -396,6 +399,8 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     surface.n = n;
     surface.n_measured = static_cast<int64_t>(target_->points_B.size() / 3);
     surface.table_z = table_z_;
+    surface.scene_B = scene_B_.data();
+    surface.n_scene = static_cast<int64_t>(scene_B_.size() / 3);
     if (options_.given_grasps) surface.given_candidates_B = &target_->given_grasps_B;
     GraspSelectionStats stats;
     // The gripper is checked against the scene without the table: the

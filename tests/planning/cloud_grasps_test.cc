@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/common/random.h"
 #include "core/planning/gripper.h"
@@ -305,6 +306,48 @@ TEST(CloudGraspsTest, PalmNeverInsideTheTarget) {
     EXPECT_GT(0.5 * (g.contact1_B + g.contact2_B).z(), 0.25 - 0.06);
   }
   EXPECT_LT(top_down, static_cast<int>(grasps->size()));
+}
+
+// A thin neighbour as tall as the target stands 5 mm beside its +y face,
+// clear of the open fingers: a finger closing along y from the full
+// opening meets the neighbour first, so with the scene given no candidate
+// closes along y; along x the neighbour is outside the fingers' footprints
+// and candidates stay.
+TEST(CloudGraspsTest, TheClosingFingersMeetNoNeighbourFirst) {
+  std::vector<float> pts, nrm, wall, wall_nrm;
+  testing::BoxCloud(0.5, 0.0, 0.0, Vec3(0.05, 0.04, 0.08), 200, 3, &pts, &nrm);
+  testing::BoxCloud(0.5, 0.029, 0.0, Vec3(0.05, 0.008, 0.08), 200, 4, &wall, &wall_nrm);
+  const PointCloud gripper = GripperCloud();
+  CloudGraspOptions o;
+  o.num_candidates = 60;
+  const ScenePoints scene{wall.data(), static_cast<int64_t>(wall.size() / 3)};
+  auto along_y = [](const std::vector<CloudGrasp>& grasps) {
+    int n = 0;
+    for (const CloudGrasp& g : grasps) n += std::abs(g.X_BH.linear().col(1).y()) > 0.9;
+    return n;
+  };
+  for (const bool clear : {false, true}) {
+    SCOPED_TRACE(clear);
+    o.closing_clear_of_scene = clear;
+    CloudGraspStats stats;
+    auto grasps =
+        SampleCloudGrasps(pts.data(), nrm.data(), pts.size() / 3, gripper, o, 11, &stats, &scene);
+    ASSERT_TRUE(grasps.ok()) << grasps.status();
+    ASSERT_GE(grasps->size(), 10u);
+    if (clear) {
+      EXPECT_EQ(along_y(*grasps), 0);
+      EXPECT_GT(stats.closes_on_scene, 0);
+    } else {
+      EXPECT_GT(along_y(*grasps), 0);
+      EXPECT_EQ(stats.closes_on_scene, 0);
+    }
+  }
+  wall[4] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(
+      SampleCloudGrasps(pts.data(), nrm.data(), pts.size() / 3, gripper, o, 11, nullptr, &scene)
+          .status()
+          .code(),
+      absl::StatusCode::kInvalidArgument);
 }
 
 TEST(CloudGraspsTest, RejectsBadInput) {
