@@ -157,9 +157,10 @@ void AddGraspFlags(CLI::App* app, PlannerConfig* c) {
   EnvOption(app, "--grasp-max-ik-tries", g.max_ik_tries,
             "grasp selection: with --grasp-ik-until-pairs, candidates given to IK at most (0: all)")
       ->check(CLI::NonNegativeNumber);
-  EnvFlag(app, "--grasp-closing-clear-of-scene", g.sampler.closing_clear_of_scene,
+  EnvFlag(app, "--grasp-closing-clear-of-scene,!--no-grasp-closing-clear-of-scene",
+          g.sampler.closing_clear_of_scene,
           "grasp sampler: drop a candidate whose closing fingers would meet a perceived scene "
-          "point (a neighbour) before the target");
+          "point (a neighbour) before the target (default: on)");
   EnvOption(
       app, "--grasp-ik-batches", g.ik_batches,
       "grasp selection: batches of --grasp-max-ik candidates tried down the ranking, the next "

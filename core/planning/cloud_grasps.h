@@ -105,8 +105,10 @@ struct CloudGraspOptions {
   // boxes' footprints). Closing on a neighbour holds nothing (the
   // simulator's "the fingers touched different objects"), and the open
   // gripper checked against the scene is free of it: the neighbour is in
-  // the fingers' way, not in them.
-  bool closing_clear_of_scene = false;
+  // the fingers' way, not in them. On: it placed more or as many for every
+  // checker on 30 scenes declared in advance (docs/benchmarks.md, "Fingers
+  // that close on a neighbour").
+  bool closing_clear_of_scene = true;
 };
 
 struct CloudGrasp {
