@@ -117,27 +117,20 @@ struct GripperBoxes {
 };
 
 // Whether a finger closing at X_BH from `opening` meets one of `scene`'s
-// points before the target's (hash, n points): each finger's least travel
-// to a point in its parts' footprints, as the simulated and a real finger
-// stop at the first thing they meet. Each finger travels half the opening
-// at most.
-bool ClosesOnScene(const Pose& X_BH, const VoxelHash& hash, int64_t n, const GripperBoxes& boxes,
-                   const std::vector<Vec3>& scene, double opening) {
+// points before the target, whose points each finger first meets after
+// target_l and target_r (each finger's least travel to a point in its
+// parts' footprints, as the simulated and a real finger stop at the first
+// thing they meet). Each finger travels half the opening at most.
+bool ClosesOnScene(const Pose& X_BH, const GripperBoxes& boxes, const std::vector<Vec3>& scene,
+                   double opening, double target_l, double target_r) {
   const Pose X_HB = X_BH.inverse();
-  auto least_travel = [&](auto&& point, int64_t count, double* left, double* right) {
-    for (int64_t i = 0; i < count; ++i) {
-      const Vec3 p = X_HB * point(i);
-      *left = std::min(*left, boxes.LeftTravelTo(p));
-      *right = std::min(*right, boxes.LeftTravelTo(Vec3(-p.x(), -p.y(), p.z())));
-    }
-  };
-  const double reach = opening / 2;
-  double target_l = reach, target_r = reach;
-  least_travel([&](int64_t i) { return hash.P(i); }, n, &target_l, &target_r);
-  double scene_l = std::numeric_limits<double>::infinity(), scene_r = scene_l;
-  least_travel([&](int64_t i) { return scene[i]; }, static_cast<int64_t>(scene.size()), &scene_l,
-               &scene_r);
-  return scene_l < target_l || scene_r < target_r;
+  const double left = std::min(target_l, opening / 2), right = std::min(target_r, opening / 2);
+  for (const Vec3& q : scene) {
+    const Vec3 p = X_HB * q;
+    if (boxes.LeftTravelTo(p) < left || boxes.LeftTravelTo(Vec3(-p.x(), -p.y(), p.z())) < right)
+      return true;
+  }
+  return false;
 }
 
 double Angle(const Vec3& a, const Vec3& b) {
@@ -190,10 +183,10 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(
   // plus the gripper's reach (the fingers' footprints lie within 0.15 m of
   // the hand's origin, which lies within kPadReach + max_standoff of the
   // target's points).
+  if (scene != nullptr && (scene->n < 0 || (scene->n > 0 && scene->points_B == nullptr)))
+    return absl::InvalidArgumentError("SampleCloudGrasps: scene points missing");
   std::vector<Vec3> nearby;
   if (o.closing_clear_of_scene && scene != nullptr && scene->n > 0) {
-    if (scene->points_B == nullptr || scene->n < 0)
-      return absl::InvalidArgumentError("SampleCloudGrasps: scene points missing");
     Vec3 lo = hash.P(0), hi = lo;
     for (int64_t i = 1; i < n; ++i) {
       lo = lo.cwiseMin(hash.P(i));
@@ -231,18 +224,22 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(
   // as it closes from `opening` (the least travel to a point in a part's
   // footprint, each finger on its own as the gripper's fingers move): both
   // must touch, the point touched must face the finger within the cone,
-  // and at least one of them be measured.
+  // and at least one of them be measured. With scene points near, each
+  // finger's least travel to the target is kept for ClosesOnScene.
   struct Touch {
     int64_t left = -1, right = -1;
     double width = 0, angle = 0;
+    double travel_l = std::numeric_limits<double>::infinity(), travel_r = travel_l;
   };
   const double sweep = o.sweep_target ? o.pregrasp_offset : 0.0;
   // A row of the inferred surface (at or past measured_points).
   auto inferred = [&](int64_t row) { return o.measured_points > 0 && row >= o.measured_points; };
   std::vector<double> travel_to_l, travel_to_r;  // per point, reused across calls
+  const bool travels = o.predict_pad_contacts || !nearby.empty();
   auto free_of_target = [&](const Pose& X_BH, Touch* touch) {
     const Pose X_HB = X_BH.inverse();
-    double travel_l = std::numeric_limits<double>::infinity(), travel_r = travel_l;
+    double& travel_l = touch->travel_l;
+    double& travel_r = touch->travel_r;
     if (o.predict_pad_contacts) {
       travel_to_l.resize(n);
       travel_to_r.resize(n);
@@ -250,9 +247,10 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(
     for (int64_t i = 0; i < n; ++i) {
       const Vec3 p = X_HB * hash.P(i);
       if (boxes.Contains(p, sweep)) return false;
-      if (!o.predict_pad_contacts) continue;
-      const double tl = travel_to_l[i] = boxes.LeftTravelTo(p);
-      const double tr = travel_to_r[i] = boxes.LeftTravelTo(Vec3(-p.x(), -p.y(), p.z()));
+      if (!travels) continue;
+      const double tl = boxes.LeftTravelTo(p);
+      const double tr = boxes.LeftTravelTo(Vec3(-p.x(), -p.y(), p.z()));
+      if (o.predict_pad_contacts) travel_to_l[i] = tl, travel_to_r[i] = tr;
       if (tl < travel_l) travel_l = tl, touch->left = i;
       if (tr < travel_r) travel_r = tr, touch->right = i;
     }
@@ -363,7 +361,8 @@ absl::StatusOr<std::vector<CloudGrasp>> SampleCloudGrasps(
         above_table_once = true;
         Touch touch;
         if (!free_of_target(X_BH, &touch)) continue;
-        if (!nearby.empty() && ClosesOnScene(X_BH, hash, n, boxes, nearby, o.opening)) {
+        if (!nearby.empty() &&
+            ClosesOnScene(X_BH, boxes, nearby, o.opening, touch.travel_l, touch.travel_r)) {
           closes_on_scene = true;
           continue;
         }

@@ -196,10 +196,9 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
   if (target.given_candidates_B != nullptr) {
     candidates = KeepReachableFromAbove(*target.given_candidates_B, gripper_cloud_H_, sampler);
   } else {
-    const ScenePoints scene{target.scene_B, target.n_scene};
     SCN_ASSIGN_OR_RETURN(
         candidates, SampleCloudGrasps(target.points_B, target.normals_B, target.n, gripper_cloud_H_,
-                                      sampler, seed, &stats.sampler, &scene));
+                                      sampler, seed, &stats.sampler, &target.scene));
   }
   stats.candidates = static_cast<int>(candidates.size());
   const double gripper_thr = options_.gripper_threshold;
@@ -259,8 +258,9 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
   const int tries = !options_.ik_until_pairs    ? options_.max_ik
                     : options_.max_ik_tries > 0 ? options_.max_ik_tries
                                                 : static_cast<int>(order.size());
+  // The arm's scene once, for every batch (IK asks no scorer).
+  if (before_arm_check) SCN_RETURN_IF_ERROR(before_arm_check());
   std::vector<GraspPlan> kept;
-  bool arm_scene_set = false;
   size_t next = 0;
   for (int batch = 0; batch < options_.ik_batches && next < order.size() && kept.empty(); ++batch) {
     const size_t end = std::min(order.size(), next + static_cast<size_t>(tries));
@@ -268,11 +268,8 @@ absl::StatusOr<std::vector<GraspPlan>> GraspSelector::Select(
         SolveIkPairs(options_, candidates, order, next, end, gripper_p, q_now);
     next = end;
     stats.ik_pairs += static_cast<int>(plans.size());
-    if (!arm_scene_set && before_arm_check) SCN_RETURN_IF_ERROR(before_arm_check());
-    arm_scene_set = true;
     SCN_RETURN_IF_ERROR(CheckArm(options_, scorer, q_now, plans, shape_score, &stats, &kept));
   }
-  if (!arm_scene_set && before_arm_check) SCN_RETURN_IF_ERROR(before_arm_check());
   stats.arm_free = static_cast<int>(kept.size());
   std::stable_sort(kept.begin(), kept.end(), [&](const GraspPlan& a, const GraspPlan& b) {
     if (measured_first && a.grasp.inferred_contact != b.grasp.inferred_contact)

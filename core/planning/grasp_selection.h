@@ -135,10 +135,9 @@ struct TargetSurface {
   // geometric rules still drop those from below or below the table plane
   // (KeepReachableFromAbove), and every check below runs on the rest.
   const std::vector<CloudGrasp>* given_candidates_B = nullptr;
-  // The scene around it, without the target and the table (n_scene x 3
-  // float in B), for the sampler's closing_clear_of_scene; none: not tested.
-  const float* scene_B = nullptr;
-  int64_t n_scene = 0;
+  // The scene around it, without the target and the table, for the
+  // sampler's closing_clear_of_scene; none: not tested.
+  ScenePoints scene;
 };
 
 struct GraspPlan {

@@ -399,8 +399,7 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepReach(const PolicyObserva
     surface.n = n;
     surface.n_measured = static_cast<int64_t>(target_->points_B.size() / 3);
     surface.table_z = table_z_;
-    surface.scene_B = scene_B_.data();
-    surface.n_scene = static_cast<int64_t>(scene_B_.size() / 3);
+    surface.scene = {scene_B_.data(), static_cast<int64_t>(scene_B_.size() / 3)};
     if (options_.given_grasps) surface.given_candidates_B = &target_->given_grasps_B;
     GraspSelectionStats stats;
     // The gripper is checked against the scene without the table: the
@@ -863,16 +862,17 @@ absl::StatusOr<PolicyCommand> RearrangementPolicy::StepPlace(const PolicyObserva
                                   X_BO_rest_.translation().z();
       lower_by_m_ = std::max(0.0, above_rest_m - options_.place_lower_to_m);
     }
-    done_places_B_.push_back(placements_[goal].X_BO * seen_O_ - Vec3(0, 0, lower_by_m_));
-    if (options_.placed_claims_nearest)
-      placed_.push_back({placements_[goal].X_BO * seen_O_, held_radius_m_});
-    const Pose& X_BO = placements_[goal].X_BO;
+    // Where the object is put: the placement, less the set-down.
+    Pose X_BO = placements_[goal].X_BO;
+    X_BO.translation().z() -= lower_by_m_;
+    const Vec3 put_B = X_BO * seen_O_;
+    done_places_B_.push_back(put_B);
+    if (options_.placed_claims_nearest) placed_.push_back({put_B, held_radius_m_});
     for (size_t i = 0; i + 2 < held_cloud_O_.size(); i += 3) {
       const Vec3 p_B = X_BO * Vec3(held_cloud_O_[i], held_cloud_O_[i + 1], held_cloud_O_[i + 2]);
       placed_voxels_B_.insert(VoxelKeyOf(p_B, options_.placed_voxel_m));
     }
     ++objects_done_;
-    const Vec3 put_B = done_places_B_.back();
     Transition(PolicyState::kRelease, TransitionCause::kPlacementReached,
                absl::StrFormat("placement %d reached (seen centroid to (%.3f, %.3f, %.3f) in B)",
                                goal, put_B.x(), put_B.y(), put_B.z()),
